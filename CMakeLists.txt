@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.13.4)
+
+find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} /usr/share/cmake/deal.II)
+deal_ii_initialize_cached_variables()
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Release or Debug)" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+project(fdem-tm3d LANGUAGES CXX)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# The library: everything but main(), so that tests and the benchmark link the
+# same code the program runs.
+file(GLOB_RECURSE FDEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/source/*.cc)
+list(REMOVE_ITEM FDEM_SOURCES ${CMAKE_SOURCE_DIR}/source/main.cc)
+add_library(fdem ${FDEM_SOURCES})
+target_include_directories(fdem PUBLIC ${CMAKE_SOURCE_DIR}/include)
+deal_ii_setup_target(fdem)
+target_link_libraries(fdem OpenMP::OpenMP_CXX)
+
+add_executable(fdem-tm3d source/main.cc)
+deal_ii_setup_target(fdem-tm3d)
+target_link_libraries(fdem-tm3d fdem)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(benchmarks)
