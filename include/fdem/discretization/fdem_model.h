@@ -1,0 +1,90 @@
+#ifndef fdem_discretization_fdem_model_h
+#define fdem_discretization_fdem_model_h
+
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/grid/tria.h>
+
+#include <fdem/mechanics/kernels.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fdem
+{
+  /// A face of a tet on the outer boundary of the mesh.
+  struct BoundaryFace
+  {
+    std::uint32_t                tet;
+    std::array<std::uint32_t, 3> nodes; ///< global node ids, outward order
+    unsigned int                 boundary_id;
+    double                       reference_area;
+  };
+
+  /**
+   * The FDEM discretisation on flat arrays: every tet owns its 4 nodes
+   * (node 4 t + v is vertex v of tet t, the DoFs of
+   * FESystem(FE_SimplexDGP(1), 3)), one 6-node joint element ties each pair
+   * of tets across an interior face (sec. 2, Fig. 1), and the time loop works
+   * on these arrays only.
+   */
+  struct FDEMModel
+  {
+    unsigned int n_tets  = 0;
+    unsigned int n_nodes = 0;
+
+    // Nodes (3 doubles per node unless noted).
+    std::vector<double> X0;       ///< initial coordinates
+    std::vector<double> x;        ///< current coordinates
+    std::vector<double> v;        ///< velocities
+    std::vector<double> f;        ///< total nodal force of the step
+    std::vector<double> mass;     ///< lumped mass rho V / 4 (eq 13), 1 per node
+    std::vector<unsigned int> dof; ///< node*3+c -> DoF of the DG system
+
+    // Tets.
+    std::vector<Mat3>          reference_inverse; ///< inverse initial edge matrix
+    std::vector<double>        volume0;
+    std::vector<std::uint8_t>  material;
+    std::vector<std::int32_t>  face_joint; ///< 4 per tet: 2 j + side, or -1
+
+    // Joints (one per interior face).
+    unsigned int                             n_joints = 0;
+    std::vector<std::array<std::uint32_t, 6>> joint_nodes; ///< a0 a1 a2 b0 b1 b2
+    std::vector<std::uint32_t>               joint_tets;  ///< 2 per joint: a, b
+    std::vector<double>                      joint_size;  ///< h
+    std::vector<double>                      joint_area0;
+    std::vector<std::uint8_t>                joint_material;
+    std::vector<double>      joint_damage;
+    std::vector<double>      joint_normal_stress; ///< sigma of the last step
+    std::vector<double>      joint_shear_stress;  ///< tau of the last step
+    std::vector<double>      joint_opening, joint_slip;
+    std::vector<double>      joint_work;        ///< work done on the joint (J)
+    std::vector<double>      joint_traction;    ///< 3 per joint, last step
+    std::vector<double>      joint_mean_delta;  ///< 3 per joint, last step
+    std::vector<FailureMode> joint_state;
+    std::vector<double>      joint_force;       ///< 9 per joint: pair forces on a
+
+    std::vector<BoundaryFace> boundary_faces;
+
+    // Mesh measures.
+    double min_edge = 0, max_edge = 0, min_height = 0;
+
+    /// Build from a tet triangulation and the DG DoFHandler on it.
+    void
+    build(const dealii::Triangulation<3> &tria, const dealii::DoFHandler<3> &dh);
+
+    /// One-paragraph summary (tets, joints, boundary faces, sizes).
+    std::string
+    summary() const;
+
+    /// Index of the joint's node pair k on side s.
+    std::uint32_t
+    joint_node(const unsigned int j, const unsigned int side, const unsigned int k) const
+    {
+      return joint_nodes[j][3 * side + k];
+    }
+  };
+} // namespace fdem
+
+#endif

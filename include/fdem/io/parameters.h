@@ -1,0 +1,162 @@
+#ifndef fdem_io_parameters_h
+#define fdem_io_parameters_h
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/point.h>
+
+#include <fdem/mechanics/kernels.h>
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fdem
+{
+  /**
+   * Thrown for input the program refuses: the message names the parameter
+   * and the fix. main() prints it and exits with a non-zero code.
+   */
+  class InputError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// Thrown when a run becomes unstable (NaN or runaway motion).
+  class InstabilityError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  namespace Parameters
+  {
+    /// Where the mesh comes from (subsection "mesh").
+    struct Mesh
+    {
+      std::string source; ///< "box", "hollow cylinder" or "gmsh"
+      std::string file;   ///< .msh or .geo file for source = gmsh
+      double      gmsh_mesh_size;
+      // box
+      dealii::Point<3>          box_lower, box_upper;
+      std::array<unsigned int, 3> box_subdivisions;
+      // hollow cylinder
+      double cylinder_inner_radius, cylinder_outer_radius, cylinder_height,
+        cylinder_mesh_size;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm,
+                                   const std::string &       input_directory);
+      void        check() const;
+    };
+
+    /// Mechanical time stepping (subsection "time").
+    struct Time
+    {
+      double       end_time;
+      double       time_step; ///< 0: automatic
+      double       safety_factor;
+      unsigned int max_steps; ///< 0: no limit
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+      void        check() const;
+    };
+
+    /// One rock material (subsection "material N").
+    struct Material
+    {
+      double density, youngs_modulus, poissons_ratio, viscous_damping;
+      double tensile_strength, cohesion, internal_friction_angle,
+        fracture_friction_angle, energy_mode_I, energy_mode_II,
+        fracture_penalty;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+      void        check(const std::string &section) const;
+
+      TetMaterial tet_material() const;
+      JointLaw    joint_law(SofteningLaw law) const;
+      double      p_wave_modulus() const;
+    };
+
+    /// Global mechanical settings (subsection "mechanics").
+    struct Mechanics
+    {
+      dealii::Tensor<1, 3> gravity;
+      double               mass_damping; ///< 1/s
+      SofteningLaw         softening_law;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+      void        check() const;
+    };
+
+    /// What a boundary condition prescribes.
+    enum class BoundaryType
+    {
+      none,
+      fixed,
+      velocity,
+      displacement,
+      traction,
+      pressure
+    };
+
+    /// One boundary condition slot (subsection "boundary conditions/bc N").
+    struct Boundary
+    {
+      int                 boundary_id; ///< -1: slot unused
+      BoundaryType        type;
+      std::array<bool, 3> components;
+      std::string         function; ///< muParser expressions in x,y,z,t
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+      void        check(const std::string &section) const;
+      unsigned int n_function_components() const;
+    };
+
+    /// Output (subsection "output").
+    struct Output
+    {
+      std::string  directory;
+      double       vtu_interval;        ///< s; 0: first and last step only
+      unsigned int statistics_interval; ///< steps
+      double       progress_interval;   ///< wall-clock seconds
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+      void        check() const;
+    };
+
+    constexpr unsigned int max_materials  = 8;
+    constexpr unsigned int max_boundaries = 12;
+
+    /// All parameters of a run.
+    struct All
+    {
+      Mesh                  mesh;
+      Time                  time;
+      Mechanics             mechanics;
+      std::vector<Material> materials; ///< indexed by material id
+      std::vector<Boundary> boundaries;
+      Output                output;
+      unsigned int          n_threads;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm,
+                                   const std::string &       input_directory);
+      void        check() const;
+
+      /// Read, parse and check a .prm file (throws InputError).
+      static All from_file(const std::string &file_name);
+      /// Parse and check .prm text (tests; relative paths to @p directory).
+      static All from_string(const std::string &text,
+                             const std::string &directory = ".");
+    };
+  } // namespace Parameters
+} // namespace fdem
+
+#endif

@@ -1,0 +1,43 @@
+#ifndef fdem_io_time_function_h
+#define fdem_io_time_function_h
+
+#include <deal.II/base/function_parser.h>
+
+#include <memory>
+#include <string>
+
+namespace fdem
+{
+  /**
+   * A vector function of position (x, y, z) and time t given as muParser
+   * expressions separated by ';' (deal.II FunctionParser). The one helper
+   * the program uses for every prescribed value. Knows whether the
+   * expressions use the position at all, so that the time loop can evaluate
+   * a spatially uniform function once per step instead of once per node.
+   */
+  class TimeFunction
+  {
+  public:
+    TimeFunction(const std::string &expressions,
+                 unsigned int       n_components,
+                 const std::string &parameter_name);
+
+    double
+    value(const double *point, double time, unsigned int component) const;
+
+    bool
+    is_uniform() const
+    {
+      return uniform;
+    }
+
+    unsigned int
+    n_components() const;
+
+  private:
+    std::unique_ptr<dealii::FunctionParser<3>> parser;
+    bool                                       uniform;
+  };
+} // namespace fdem
+
+#endif

@@ -1,0 +1,127 @@
+#ifndef fdem_mechanics_explicit_solver_h
+#define fdem_mechanics_explicit_solver_h
+
+#include <fdem/discretization/fdem_model.h>
+#include <fdem/io/parameters.h>
+#include <fdem/io/time_function.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace fdem
+{
+  /// A joint that broke: the numerical counterpart of an acoustic emission.
+  struct BreakEvent
+  {
+    unsigned long step;
+    double        time;
+    unsigned int  joint;
+    FailureMode   mode;
+    Vec3          position; ///< centre of the joint's face
+  };
+
+  /// Energies of the mechanical system (J).
+  struct Energies
+  {
+    double kinetic          = 0;
+    double strain           = 0; ///< elastic energy of the tets
+    double joint_elastic    = 0; ///< recoverable energy of intact joints
+    double joint_dissipated = 0; ///< work on joints minus their elastic energy
+    double boundary_work    = 0; ///< work of prescribed motions and loads
+    double gravity_work     = 0; ///< work of gravity, m g . (x - X0)
+  };
+
+  /**
+   * Explicit central-difference solver of eq 1 and 13 with lumped masses:
+   * tet forces (eq 9-10), joint forces with the cohesive law (eq 11-12,
+   * Fig. 5), boundary conditions and gravity, mass-proportional damping.
+   * The step runs over the model's flat arrays with OpenMP; each tet writes
+   * only its own nodes and each joint only its own force buffer, which the
+   * tets then gather, so results are bitwise the same for any thread count.
+   */
+  class ExplicitSolver
+  {
+  public:
+    ExplicitSolver(FDEMModel &model, const Parameters::All &prm);
+    ~ExplicitSolver();
+
+    /// The largest stable step: P-wave speed, element heights, joint penalty.
+    double
+    stable_time_step() const
+    {
+      return critical_step;
+    }
+
+    /// Set the step; refuses one above the stable limit (InputError).
+    void
+    set_time_step(double dt);
+
+    double
+    time_step() const
+    {
+      return dt;
+    }
+
+    /// Advance by one step.
+    void
+    advance();
+
+    /// Energies now (one pass over tets and joints).
+    Energies
+    energies() const;
+
+    /// Throws InstabilityError if the state holds NaN or has run away.
+    void
+    check_stability() const;
+
+    double        time = 0;
+    unsigned long step = 0;
+
+    /// Every break so far, in the order of steps and joint numbers.
+    std::vector<BreakEvent> events;
+    /// Broken joints per mode (index: FailureMode).
+    std::array<unsigned int, 4> broken_count = {{0, 0, 0, 0}};
+
+    /// Cauchy stress of tet t now (tension positive).
+    Mat3
+    stress(unsigned int t) const;
+
+  private:
+    struct Constraint
+    {
+      std::uint32_t node;
+      std::uint8_t  component;
+      std::uint8_t  bc;
+    };
+    struct LoadedFace
+    {
+      std::uint32_t face; ///< index into model.boundary_faces
+      std::uint8_t  bc;
+    };
+
+    void
+    compute_stable_time_step(const Parameters::All &prm);
+    void
+    apply_constraints();
+    void
+    add_loads();
+
+    FDEMModel &                  model;
+    std::vector<TetMaterial>     tet_materials;
+    std::vector<JointLaw>        joint_laws;
+    Vec3                         gravity;
+    double                       mass_damping;
+    double                       dt            = 0;
+    double                       critical_step = 0;
+    double                       domain_size   = 0;
+    std::vector<Parameters::BoundaryType>       bc_type;
+    std::vector<std::unique_ptr<TimeFunction>>  bc_function;
+    std::vector<Constraint>      constraints;
+    std::vector<LoadedFace>      loaded_faces;
+    double                       boundary_work = 0;
+    std::vector<std::vector<BreakEvent>> thread_events;
+  };
+} // namespace fdem
+
+#endif

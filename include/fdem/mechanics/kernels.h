@@ -1,0 +1,424 @@
+#ifndef fdem_mechanics_kernels_h
+#define fdem_mechanics_kernels_h
+
+/**
+ * @file
+ * The physics kernels of the mechanical solver: plain inline functions on
+ * fixed-size arrays, called by the time loop over flat arrays and directly by
+ * the unit tests. Equation numbers refer to the paper the code implements
+ * (Yan et al., "A 3D thermal cracking model for rock based on the combined
+ * finite-discrete element method").
+ */
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace fdem
+{
+  using Vec3 = std::array<double, 3>;
+  /// 3x3 matrix, row-major: m[3*i+j] = m_ij.
+  using Mat3 = std::array<double, 9>;
+
+  inline Vec3
+  sub(const double *a, const double *b)
+  {
+    return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}};
+  }
+
+  inline Vec3
+  cross(const Vec3 &a, const Vec3 &b)
+  {
+    return {{a[1] * b[2] - a[2] * b[1],
+             a[2] * b[0] - a[0] * b[2],
+             a[0] * b[1] - a[1] * b[0]}};
+  }
+
+  inline double
+  dot(const Vec3 &a, const Vec3 &b)
+  {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  }
+
+  inline double
+  norm(const Vec3 &a)
+  {
+    return std::sqrt(dot(a, a));
+  }
+
+  inline double
+  determinant(const Mat3 &m)
+  {
+    return m[0] * (m[4] * m[8] - m[5] * m[7]) -
+           m[1] * (m[3] * m[8] - m[5] * m[6]) +
+           m[2] * (m[3] * m[7] - m[4] * m[6]);
+  }
+
+  /// Inverse of a 3x3 matrix (the caller guarantees det != 0).
+  inline Mat3
+  inverse(const Mat3 &m)
+  {
+    const double d = 1.0 / determinant(m);
+    return {{(m[4] * m[8] - m[5] * m[7]) * d,
+             (m[2] * m[7] - m[1] * m[8]) * d,
+             (m[1] * m[5] - m[2] * m[4]) * d,
+             (m[5] * m[6] - m[3] * m[8]) * d,
+             (m[0] * m[8] - m[2] * m[6]) * d,
+             (m[2] * m[3] - m[0] * m[5]) * d,
+             (m[3] * m[7] - m[4] * m[6]) * d,
+             (m[1] * m[6] - m[0] * m[7]) * d,
+             (m[0] * m[4] - m[1] * m[3]) * d}};
+  }
+
+  inline Mat3
+  multiply(const Mat3 &a, const Mat3 &b)
+  {
+    Mat3 c;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] +
+                       a[3 * i + 2] * b[6 + j];
+    return c;
+  }
+
+  /// Edge matrix of a tet: column k-1 is x_k - x_0 (k = 1, 2, 3).
+  inline Mat3
+  edge_matrix(const double *x)
+  {
+    Mat3 m;
+    for (unsigned int k = 0; k < 3; ++k)
+      for (unsigned int i = 0; i < 3; ++i)
+        m[3 * i + k] = x[3 * (k + 1) + i] - x[i];
+    return m;
+  }
+
+  /// Signed volume of a tet with node coordinates x[12].
+  inline double
+  tet_volume(const double *x)
+  {
+    return determinant(edge_matrix(x)) / 6.0;
+  }
+
+  /// Elastic constants of a tet as eq 9 uses them.
+  struct TetMaterial
+  {
+    double two_mu_lame; ///< E/(1+nu): factor of the deviatoric strain
+    double three_kappa; ///< E/(1-2nu): factor of the volumetric strain
+    double viscosity;   ///< mu of eq 9 (Pa s)
+  };
+
+  /**
+   * Cauchy stress of a constant-strain tet, eq 9 of the paper:
+   * T = |det F|^{-2/3} [E/(1+nu) E_d + E/(1-2nu) E_s + 2 mu D].
+   *
+   * The strain is the Green-St. Venant strain of the current frame,
+   * E = (F F^T - I)/2, split into its deviatoric (E_d) and volumetric (E_s)
+   * parts; in the small-strain limit T is the stress of linear elasticity,
+   * and a rigid rotation leaves E = 0, so the stress is objective. D is the
+   * symmetric part of the velocity gradient L = dF/dt F^{-1}.
+   *
+   * @param x current node coordinates (4 nodes x 3)
+   * @param v current node velocities (4 nodes x 3)
+   * @param reference_inverse inverse of the initial edge matrix
+   * @param elastic_only when true the viscous term is left out (energies)
+   */
+  inline Mat3
+  tet_stress(const double *     x,
+             const double *     v,
+             const Mat3 &       reference_inverse,
+             const TetMaterial &mat,
+             const bool         elastic_only = false)
+  {
+    const Mat3   F = multiply(edge_matrix(x), reference_inverse);
+    const double J = determinant(F);
+
+    // e = (F F^T - I) / 2
+    Mat3 e;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        e[3 * i + j] = 0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                              F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+    const double vol = (e[0] + e[4] + e[8]) / 3.0;
+
+    Mat3 T;
+    for (unsigned int k = 0; k < 9; ++k)
+      T[k] = mat.two_mu_lame * e[k];
+    const double diag = (mat.three_kappa - mat.two_mu_lame) * vol;
+    T[0] += diag;
+    T[4] += diag;
+    T[8] += diag;
+
+    if (!elastic_only && mat.viscosity > 0)
+      {
+        const Mat3 L =
+          multiply(multiply(edge_matrix(v), reference_inverse), inverse(F));
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            T[3 * i + j] += mat.viscosity * (L[3 * i + j] + L[3 * j + i]);
+      }
+
+    const double scale = 1.0 / std::cbrt(J * J);
+    for (auto &t : T)
+      t *= scale;
+    return T;
+  }
+
+  /**
+   * Nodal forces of a constant-strain tet under the Cauchy stress T, eq 10:
+   * f^(l) = T n^(l) S^(l) / 3, n^(l) S^(l) being the outward area vector of
+   * the face opposite node l in the current configuration. With the edge
+   * vectors c_k = x_k - x_0, the face opposite node 1 has the area vector
+   * -(c_2 x c_3)/2, and so on cyclically; node 0 takes minus the sum.
+   * The forces are added to f[12].
+   */
+  inline void
+  add_tet_forces(const double *x, const Mat3 &T, double *f)
+  {
+    const Vec3 c1 = sub(x + 3, x), c2 = sub(x + 6, x), c3 = sub(x + 9, x);
+    const Vec3 a[3] = {cross(c2, c3), cross(c3, c1), cross(c1, c2)};
+    for (unsigned int k = 0; k < 3; ++k)
+      for (unsigned int i = 0; i < 3; ++i)
+        {
+          const double fi = -(T[3 * i] * a[k][0] + T[3 * i + 1] * a[k][1] +
+                              T[3 * i + 2] * a[k][2]) /
+                            6.0;
+          f[3 * (k + 1) + i] += fi;
+          f[i] -= fi;
+        }
+  }
+
+  /// Which softening curve the joints follow past the peak (Fig. 5).
+  enum class SofteningLaw
+  {
+    linear,
+    munjiza
+  };
+
+  /**
+   * Munjiza's softening curve z(D) (Munjiza, The Combined Finite-Discrete
+   * Element Method, 2004), fitted to experiments on concrete: z(0) = 1,
+   * z(1) = 0.
+   */
+  inline double
+  munjiza_softening(const double D)
+  {
+    constexpr double a = 0.63, b = 1.8, c = 6.0;
+    const double     r  = 1.0 - D;
+    const double     r2 = r * r, r6 = r2 * r2 * r2;
+    return (1.0 - (a + b - 1.0) / (a + b) *
+                    std::exp(D * (a + c * b) / ((a + b) * (1.0 - a - b)))) *
+           (a * r + b * r6);
+  }
+
+  inline double
+  softening(const SofteningLaw law, const double D)
+  {
+    return law == SofteningLaw::linear ? 1.0 - D : munjiza_softening(D);
+  }
+
+  /// Integral of z(D) over [0, 1] (1/2 for the linear law).
+  double
+  softening_integral(SofteningLaw law);
+
+  /// Properties of a joint's cohesive law (sec. 2.4, eq 11-12, Fig. 5).
+  struct JointLaw
+  {
+    double       tensile_strength;  ///< f_t (Pa)
+    double       cohesion;          ///< c (Pa)
+    double       tan_friction;      ///< tan(phi) of intact material
+    double       energy_mode_I;     ///< G_I (J/m^2)
+    double       energy_mode_II;    ///< G_II (J/m^2)
+    double       penalty;           ///< fracture penalty p_f (Pa)
+    SofteningLaw law;
+    double       softening_area; ///< softening_integral(law)
+  };
+
+  /// Failure modes a broken joint is recorded with.
+  enum class FailureMode : unsigned char
+  {
+    intact   = 0,
+    mode_I   = 1,
+    mode_II  = 2,
+    mode_I_II = 3
+  };
+
+  /// What the cohesive law returns for the current opening and slip.
+  struct JointResponse
+  {
+    double      normal_stress;   ///< sigma, tension positive (Pa)
+    double      shear_stress;    ///< tau >= 0, along the slip (Pa)
+    double      normal_secant;   ///< sigma / (p_f o / h), 1 while elastic
+    double      shear_secant;    ///< tau / (p_f s / h)
+    double      damage;          ///< D after this evaluation, in [0, 1]
+    FailureMode broken;          ///< intact unless the joint broke now
+  };
+
+  /**
+   * The cohesive law of a joint element at its integration point (sec. 2.4).
+   *
+   * Elastic bonding: sigma = p_f o / h and tau = p_f s / h, h being the
+   * joint's characteristic size. The peaks o_p = f_t h / p_f and
+   * s_p = f_s h / p_f, with the Mohr-Coulomb shear strength
+   * f_s = c - sigma tan(phi) (eq 12, compression negative). Past the peak
+   * the stress follows f z(D), with the normalised excess openings
+   * d_n = (o - o_p)/(o_r - o_p), d_s = (s - s_p)/(s_r - s_p) and the damage
+   * D = max over history of sqrt(d_n^2 + d_s^2) (irreversible). o_r and s_r
+   * are chosen so that the work done on the joint until it breaks under pure
+   * mode I (II) is exactly G_I (G_II) per unit area, elastic part included:
+   * f_t o_p / 2 + f_t (o_r - o_p) int_0^1 z = G_I.
+   *
+   * The joint breaks when D reaches 1: mode I if only d_n > 0 (o >= o_r),
+   * mode II if only d_s > 0 (s >= s_r), mode I-II if both are past the peak
+   * and the elliptical criterion d_n^2 + d_s^2 >= 1 holds (Fig. 5c). Under
+   * compression (o < 0) the normal stress is the undamaged penalty stress.
+   *
+   * @param o normal opening (m), eq 11
+   * @param s tangential slip magnitude (m), eq 11
+   * @param h characteristic size of the joint (m)
+   * @param damage_before D of the previous evaluation
+   * @param normal_stress_before sigma of the previous step (used in eq 12)
+   */
+  inline JointResponse
+  joint_cohesive_law(const double    o,
+                     const double    s,
+                     const double    h,
+                     const double    damage_before,
+                     const double    normal_stress_before,
+                     const JointLaw &p)
+  {
+    JointResponse r;
+    const double  k = p.penalty / h; // elastic stiffness per unit area
+    const double  sigma_trial = k * o;
+    const double  f_t = p.tensile_strength;
+    const double  f_s =
+      std::max(p.cohesion - normal_stress_before * p.tan_friction,
+               1e-6 * p.cohesion);
+
+    const double o_p = f_t / k;
+    const double o_r =
+      o_p + (p.energy_mode_I - 0.5 * f_t * o_p) / (f_t * p.softening_area);
+    const double s_p = f_s / k;
+    const double s_r =
+      s_p + (p.energy_mode_II - 0.5 * f_s * s_p) / (f_s * p.softening_area);
+
+    const double d_n = o > o_p ? (o - o_p) / (o_r - o_p) : 0.0;
+    const double d_s = s > s_p ? (s - s_p) / (s_r - s_p) : 0.0;
+    const double d   = std::sqrt(d_n * d_n + d_s * d_s);
+
+    r.damage = std::max(damage_before, std::min(d, 1.0));
+    r.broken = FailureMode::intact;
+    if (d >= 1.0)
+      {
+        r.broken = (d_n > 0 && d_s > 0) ? FailureMode::mode_I_II :
+                   (d_n > 0)            ? FailureMode::mode_I :
+                                          FailureMode::mode_II;
+        r.damage        = 1.0;
+        r.normal_stress = o < 0 ? sigma_trial : 0.0;
+        r.shear_stress  = 0.0;
+        r.normal_secant = o < 0 ? 1.0 : 0.0;
+        r.shear_secant  = 0.0;
+        return r;
+      }
+
+    const double z = softening(p.law, r.damage);
+    if (o < 0)
+      {
+        r.normal_stress = sigma_trial;
+        r.normal_secant = 1.0;
+      }
+    else if (sigma_trial <= f_t)
+      {
+        r.normal_stress = z * sigma_trial;
+        r.normal_secant = z;
+      }
+    else
+      {
+        r.normal_stress = z * f_t;
+        r.normal_secant = z * f_t / sigma_trial;
+      }
+
+    const double tau_trial = k * s;
+    if (tau_trial <= f_s)
+      {
+        r.shear_stress = z * tau_trial;
+        r.shear_secant = z;
+      }
+    else
+      {
+        r.shear_stress = z * f_s;
+        r.shear_secant = z * f_s / tau_trial;
+      }
+    return r;
+  }
+
+  /// Kinematics of a joint element at its integration point (eq 11).
+  struct JointKinematics
+  {
+    Vec3   normal;     ///< unit normal of the mid-surface, from side a to b
+    Vec3   mean_delta; ///< mean relative displacement of the node pairs
+    Vec3   delta[3];   ///< relative displacement x(P'_k) - x(P_k)
+    double opening;    ///< o = mean_delta . n
+    double slip;       ///< s = |mean_delta - o n|
+    double area;       ///< area of the mid-surface
+  };
+
+  /**
+   * Opening and slip of a 6-node joint (eq 11): the mid-surface has the
+   * midpoints of the node pairs as vertices; its unit normal n points from
+   * face a to face b (a's node order is set up so that it does).
+   * @param xa the 3 nodes of face a (9 doubles each given by pointer)
+   */
+  inline JointKinematics
+  joint_kinematics(const double *const xa[3], const double *const xb[3])
+  {
+    JointKinematics jk;
+    double          m[3][3];
+    for (unsigned int k = 0; k < 3; ++k)
+      for (unsigned int i = 0; i < 3; ++i)
+        {
+          m[k][i]        = 0.5 * (xa[k][i] + xb[k][i]);
+          jk.delta[k][i] = xb[k][i] - xa[k][i];
+        }
+    const Vec3   n  = cross(sub(m[1], m[0]), sub(m[2], m[0]));
+    const double nn = norm(n);
+    jk.area         = 0.5 * nn;
+    for (unsigned int i = 0; i < 3; ++i)
+      {
+        jk.normal[i]     = n[i] / nn;
+        jk.mean_delta[i] = (jk.delta[0][i] + jk.delta[1][i] + jk.delta[2][i]) / 3.;
+      }
+    jk.opening = dot(jk.mean_delta, jk.normal);
+    Vec3 sv;
+    for (unsigned int i = 0; i < 3; ++i)
+      sv[i] = jk.mean_delta[i] - jk.opening * jk.normal[i];
+    jk.slip = norm(sv);
+    return jk;
+  }
+
+  /**
+   * Force on node pair k of a joint, acting on face a (face b gets minus it).
+   * The cohesive law is evaluated once, at the integration point; each pair
+   * is loaded by the same secant stiffness applied to its own relative
+   * displacement, so that the mean traction is exactly (sigma n + tau t)
+   * and a relative rotation of the two faces is resisted as well.
+   */
+  inline Vec3
+  joint_pair_force(const JointKinematics &jk,
+                   const JointResponse &  r,
+                   const double           stiffness_per_area, // p_f / h
+                   const unsigned int     k)
+  {
+    const double dn   = dot(jk.delta[k], jk.normal);
+    const double fac  = stiffness_per_area * jk.area / 3.0;
+    Vec3         f;
+    for (unsigned int i = 0; i < 3; ++i)
+      {
+        const double dn_i = dn * jk.normal[i];
+        f[i] = fac * (r.normal_secant * dn_i +
+                      r.shear_secant * (jk.delta[k][i] - dn_i));
+      }
+    return f;
+  }
+} // namespace fdem
+
+#endif

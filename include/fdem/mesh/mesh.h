@@ -1,0 +1,33 @@
+#ifndef fdem_mesh_mesh_h
+#define fdem_mesh_mesh_h
+
+#include <deal.II/grid/tria.h>
+
+#include <fdem/io/parameters.h>
+
+#include <string>
+
+namespace fdem
+{
+  /**
+   * Fill @p tria with the tetrahedral mesh the parameters ask for: a built-in
+   * box, a built-in hollow cylinder (meshed with gmsh's OpenCASCADE kernel),
+   * a gmsh .msh file, or a .geo file meshed by gmsh on the fly (the .msh is
+   * written to @p output_directory). Refuses non-tet cells, second-order
+   * elements, inverted and degenerate tetrahedra with an InputError.
+   */
+  void
+  create_mesh(const Parameters::Mesh &      prm,
+              const std::string &           output_directory,
+              dealii::Triangulation<3> &    tria);
+
+  /**
+   * Check a .msh file with the gmsh API before deal.II reads it (deal.II's
+   * reader silently reorders inverted tetrahedra): every 3D element must be
+   * a linear tet with positive volume.
+   */
+  void
+  check_msh_file(const std::string &file_name);
+} // namespace fdem
+
+#endif

@@ -1,0 +1,69 @@
+#ifndef fdem_simulator_simulator_h
+#define fdem_simulator_simulator_h
+
+#include <fdem/discretization/fdem_model.h>
+#include <fdem/io/parameters.h>
+#include <fdem/mechanics/explicit_solver.h>
+
+#include <iosfwd>
+#include <memory>
+
+namespace dealii
+{
+  template <int dim, int spacedim>
+  class FESystem;
+}
+
+namespace fdem
+{
+  class OutputWriter;
+
+  /**
+   * The top-level program: builds the mesh and the FDEM discretisation,
+   * then runs the explicit time loop and writes the output.
+   * run() reads like the algorithm; tests call setup() and the solver.
+   */
+  class Simulator
+  {
+  public:
+    explicit Simulator(const Parameters::All &prm, std::ostream &log);
+    ~Simulator();
+
+    /// Mesh, DoFs, FDEM topology, solver, output; prints the summary.
+    void
+    setup();
+
+    /// setup() and the time loop to the end time.
+    void
+    run();
+
+    FDEMModel &
+    model()
+    {
+      return fdem_model;
+    }
+    ExplicitSolver &
+    solver()
+    {
+      return *explicit_solver;
+    }
+
+  private:
+    void
+    print_summary() const;
+    void
+    report_progress(bool force);
+
+    Parameters::All                                parameters;
+    std::ostream &                                 log;
+    std::unique_ptr<dealii::Triangulation<3>>      triangulation;
+    std::unique_ptr<dealii::FESystem<3, 3>>        fe;
+    std::unique_ptr<dealii::DoFHandler<3>>         dof_handler;
+    FDEMModel                                      fdem_model;
+    std::unique_ptr<ExplicitSolver>                explicit_solver;
+    std::unique_ptr<OutputWriter>                  output;
+    double                                         wall_start = 0, last_progress = 0;
+  };
+} // namespace fdem
+
+#endif

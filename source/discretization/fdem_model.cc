@@ -1,0 +1,187 @@
+#include <deal.II/fe/fe.h>
+
+#include <fdem/discretization/fdem_model.h>
+#include <fdem/io/parameters.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace fdem
+{
+  void
+  FDEMModel::build(const dealii::Triangulation<3> &tria,
+                   const dealii::DoFHandler<3> &   dh)
+  {
+    n_tets  = tria.n_active_cells();
+    n_nodes = 4 * n_tets;
+    X0.assign(3 * n_nodes, 0.);
+    mass.assign(n_nodes, 0.);
+    dof.assign(3 * n_nodes, 0);
+    reference_inverse.resize(n_tets);
+    volume0.resize(n_tets);
+    material.resize(n_tets);
+    face_joint.assign(4 * n_tets, -1);
+
+    min_edge   = std::numeric_limits<double>::max();
+    max_edge   = 0;
+    min_height = std::numeric_limits<double>::max();
+
+    const auto &fe = dh.get_fe();
+    std::vector<dealii::types::global_dof_index> dofs(fe.n_dofs_per_cell());
+
+    for (const auto &cell : dh.active_cell_iterators())
+      {
+        const unsigned int t = cell->active_cell_index();
+        if (cell->material_id() >= Parameters::max_materials)
+          throw InputError("The mesh has material id " +
+                           std::to_string(cell->material_id()) +
+                           ": only ids 0 to " +
+                           std::to_string(Parameters::max_materials - 1) +
+                           " are supported (renumber the gmsh physical volumes).");
+        material[t] = cell->material_id();
+        for (unsigned int v = 0; v < 4; ++v)
+          for (unsigned int d = 0; d < 3; ++d)
+            X0[3 * (4 * t + v) + d] = cell->vertex(v)[d];
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < dofs.size(); ++i)
+          {
+            const auto ci = fe.system_to_component_index(i);
+            dof[3 * (4 * t + ci.second) + ci.first] = dofs[i];
+          }
+
+        const double *xt  = &X0[12 * t];
+        const Mat3    dX  = edge_matrix(xt);
+        const double  vol = determinant(dX) / 6.0;
+        double        lmax = 0, lmin = std::numeric_limits<double>::max();
+        for (unsigned int a = 0; a < 4; ++a)
+          for (unsigned int b = a + 1; b < 4; ++b)
+            {
+              const double l = norm(sub(xt + 3 * b, xt + 3 * a));
+              lmax           = std::max(lmax, l);
+              lmin           = std::min(lmin, l);
+            }
+        std::ostringstream where;
+        where << "tetrahedron " << t << " at " << cell->center();
+        if (std::abs(vol) < 1e-9 * lmax * lmax * lmax)
+          throw InputError("The mesh has a degenerate " + where.str() +
+                           " (zero volume): fix or remesh.");
+        if (vol < 0)
+          throw InputError("The mesh has an inverted " + where.str() +
+                           " (negative volume): fix the node order or remesh.");
+        min_edge = std::min(min_edge, lmin);
+        max_edge = std::max(max_edge, lmax);
+        // smallest height: 3 V / largest face area
+        const Vec3 c1 = sub(xt + 3, xt), c2 = sub(xt + 6, xt), c3 = sub(xt + 9, xt);
+        const Vec3 c4 = sub(xt + 9, xt + 3), c5 = sub(xt + 6, xt + 3);
+        const double amax = 0.5 * std::max({norm(cross(c1, c2)), norm(cross(c1, c3)),
+                                            norm(cross(c2, c3)), norm(cross(c5, c4))});
+        min_height = std::min(min_height, 3 * vol / amax);
+
+        reference_inverse[t] = inverse(dX);
+        volume0[t]           = vol;
+      }
+
+    // Joints on interior faces, boundary faces on the outer boundary.
+    joint_nodes.clear();
+    joint_tets.clear();
+    joint_size.clear();
+    joint_area0.clear();
+    joint_material.clear();
+    boundary_faces.clear();
+    auto local_vertex = [](const auto &cell, const unsigned int global) {
+      for (unsigned int v = 0; v < 4; ++v)
+        if (cell->vertex_index(v) == global)
+          return v;
+      return 4u;
+    };
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        const unsigned int a = cell->active_cell_index();
+        for (unsigned int f = 0; f < 4; ++f)
+          {
+            unsigned int gv[3], la[3];
+            for (unsigned int k = 0; k < 3; ++k)
+              {
+                gv[k] = cell->face(f)->vertex_index(k);
+                la[k] = local_vertex(cell, gv[k]);
+              }
+            // Order the face so that its normal points out of tet a.
+            const double *xa = &X0[12 * a];
+            unsigned int  opposite = 6 - la[0] - la[1] - la[2];
+            const Vec3 n = cross(sub(xa + 3 * la[1], xa + 3 * la[0]),
+                                 sub(xa + 3 * la[2], xa + 3 * la[0]));
+            if (dot(n, sub(xa + 3 * la[0], xa + 3 * opposite)) < 0)
+              {
+                std::swap(gv[1], gv[2]);
+                std::swap(la[1], la[2]);
+              }
+            const double area =
+              0.5 * norm(cross(sub(xa + 3 * la[1], xa + 3 * la[0]),
+                               sub(xa + 3 * la[2], xa + 3 * la[0])));
+
+            if (cell->at_boundary(f))
+              {
+                boundary_faces.push_back(
+                  {a,
+                   {{4 * a + la[0], 4 * a + la[1], 4 * a + la[2]}},
+                   static_cast<unsigned int>(cell->face(f)->boundary_id()),
+                   area});
+                continue;
+              }
+            const auto         nb = cell->neighbor(f);
+            const unsigned int b  = nb->active_cell_index();
+            if (b < a)
+              continue; // the joint was made from the other side
+            const unsigned int fb = cell->neighbor_of_neighbor(f);
+            const unsigned int j  = joint_nodes.size();
+            std::array<std::uint32_t, 6> nodes;
+            for (unsigned int k = 0; k < 3; ++k)
+              {
+                nodes[k]     = 4 * a + la[k];
+                nodes[3 + k] = 4 * b + local_vertex(nb, gv[k]);
+              }
+            joint_nodes.push_back(nodes);
+            joint_tets.push_back(a);
+            joint_tets.push_back(b);
+            face_joint[4 * a + f]  = 2 * j;
+            face_joint[4 * b + fb] = 2 * j + 1;
+            // characteristic size h: the mean edge length of the face
+            double h = 0;
+            for (unsigned int k = 0; k < 3; ++k)
+              h += norm(sub(xa + 3 * la[(k + 1) % 3], xa + 3 * la[k])) / 3.;
+            joint_size.push_back(h);
+            joint_area0.push_back(area);
+            joint_material.push_back(material[a]); // the solver picks the weaker
+          }
+      }
+    n_joints = joint_nodes.size();
+    joint_damage.assign(n_joints, 0.);
+    joint_normal_stress.assign(n_joints, 0.);
+    joint_shear_stress.assign(n_joints, 0.);
+    joint_opening.assign(n_joints, 0.);
+    joint_slip.assign(n_joints, 0.);
+    joint_work.assign(n_joints, 0.);
+    joint_traction.assign(3 * n_joints, 0.);
+    joint_mean_delta.assign(3 * n_joints, 0.);
+    joint_state.assign(n_joints, FailureMode::intact);
+    joint_force.assign(9 * n_joints, 0.);
+
+    x = X0;
+    v.assign(3 * n_nodes, 0.);
+    f.assign(3 * n_nodes, 0.);
+  }
+
+  std::string
+  FDEMModel::summary() const
+  {
+    std::ostringstream s;
+    s << "Mesh: " << n_tets << " tetrahedra, " << n_joints << " joint elements, "
+      << boundary_faces.size() << " boundary faces, " << n_nodes
+      << " FDEM nodes\n"
+      << "      edge length " << min_edge << " .. " << max_edge
+      << " m, smallest element height " << min_height << " m";
+    return s.str();
+  }
+} // namespace fdem

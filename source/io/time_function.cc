@@ -1,0 +1,48 @@
+#include <deal.II/base/point.h>
+
+#include <fdem/io/parameters.h>
+#include <fdem/io/time_function.h>
+
+#include <regex>
+
+namespace fdem
+{
+  TimeFunction::TimeFunction(const std::string &expressions,
+                             const unsigned int n_components,
+                             const std::string &parameter_name)
+    : parser(std::make_unique<dealii::FunctionParser<3>>(n_components))
+  {
+    try
+      {
+        parser->initialize("x,y,z,t",
+                           expressions,
+                           {{"pi", M_PI}},
+                           /*time_dependent=*/true);
+        // evaluate once so that syntax errors surface now, not in the loop
+        parser->set_time(0);
+        for (unsigned int c = 0; c < n_components; ++c)
+          parser->value(dealii::Point<3>(), c);
+      }
+    catch (const std::exception &e)
+      {
+        throw InputError("Parameter '" + parameter_name + "' = '" + expressions +
+                         "': not a valid function of x, y, z, t with " +
+                         std::to_string(n_components) +
+                         " component(s) separated by ';'.");
+      }
+    uniform = !std::regex_search(expressions, std::regex("\\b[xyz]\\b"));
+  }
+
+  double
+  TimeFunction::value(const double *p, const double time, const unsigned int c) const
+  {
+    parser->set_time(time);
+    return parser->value(dealii::Point<3>(p[0], p[1], p[2]), c);
+  }
+
+  unsigned int
+  TimeFunction::n_components() const
+  {
+    return parser->n_components;
+  }
+} // namespace fdem

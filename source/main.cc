@@ -1,0 +1,87 @@
+#include <deal.II/base/parameter_handler.h>
+
+#include <fdem/io/parameters.h>
+#include <fdem/simulator/simulator.h>
+
+#include <omp.h>
+
+#include <cstring>
+#include <iostream>
+#include <string>
+
+namespace
+{
+  void
+  usage()
+  {
+    std::cout
+      << "FDEM-TM3D: thermal cracking of rock with the combined finite-discrete "
+         "element method\n\n"
+         "usage: fdem-tm3d FILE.prm [--threads N]\n"
+         "       fdem-tm3d --print-parameters   all parameters, defaults and "
+         "descriptions\n";
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  std::string  prm_file;
+  unsigned int threads = 0;
+  for (int i = 1; i < argc; ++i)
+    {
+      const std::string a = argv[i];
+      if (a == "--print-parameters")
+        {
+          dealii::ParameterHandler prm;
+          fdem::Parameters::All::declare_parameters(prm);
+          prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
+          return 0;
+        }
+      else if (a == "--help" || a == "-h")
+        {
+          usage();
+          return 0;
+        }
+      else if (a == "--threads" && i + 1 < argc)
+        threads = std::stoi(argv[++i]);
+      else if (!a.empty() && a[0] != '-' && prm_file.empty())
+        prm_file = a;
+      else
+        {
+          std::cerr << "Unknown argument '" << a << "'.\n";
+          usage();
+          return 1;
+        }
+    }
+  if (prm_file.empty())
+    {
+      usage();
+      return 1;
+    }
+
+  try
+    {
+      auto prm = fdem::Parameters::All::from_file(prm_file);
+      if (threads > 0)
+        prm.n_threads = threads;
+      fdem::Simulator simulator(prm, std::cout);
+      simulator.run();
+    }
+  catch (const fdem::InputError &e)
+    {
+      std::cerr << "Input error: " << e.what() << std::endl;
+      return 1;
+    }
+  catch (const fdem::InstabilityError &e)
+    {
+      std::cerr << "Unstable run: " << e.what() << std::endl;
+      return 2;
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "Error: " << e.what() << std::endl;
+      return 3;
+    }
+  return 0;
+}

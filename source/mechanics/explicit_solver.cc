@@ -1,0 +1,479 @@
+#include <fdem/mechanics/explicit_solver.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace fdem
+{
+  double
+  softening_integral(const SofteningLaw law)
+  {
+    if (law == SofteningLaw::linear)
+      return 0.5;
+    // composite Simpson rule; z is smooth on [0, 1]
+    static const double munjiza = [] {
+      const unsigned int n = 20000;
+      double             s = munjiza_softening(0) + munjiza_softening(1);
+      for (unsigned int i = 1; i < n; ++i)
+        s += (i % 2 ? 4. : 2.) * munjiza_softening(double(i) / n);
+      return s / (3. * n);
+    }();
+    return munjiza;
+  }
+
+  ExplicitSolver::ExplicitSolver(FDEMModel &m, const Parameters::All &prm)
+    : model(m)
+    , mass_damping(prm.mechanics.mass_damping)
+  {
+    for (const auto &mat : prm.materials)
+      {
+        tet_materials.push_back(mat.tet_material());
+        joint_laws.push_back(mat.joint_law(prm.mechanics.softening_law));
+      }
+    for (unsigned int d = 0; d < 3; ++d)
+      gravity[d] = prm.mechanics.gravity[d];
+
+    // Lumped nodal masses, eq 13: a quarter of the tet's mass.
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      for (unsigned int i = 0; i < 4; ++i)
+        model.mass[4 * t + i] =
+          prm.materials[model.material[t]].density * model.volume0[t] / 4.;
+
+    // A joint between two materials follows the weaker one's law.
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      {
+        const auto ma = model.material[model.joint_tets[2 * j]];
+        const auto mb = model.material[model.joint_tets[2 * j + 1]];
+        model.joint_material[j] =
+          prm.materials[mb].tensile_strength < prm.materials[ma].tensile_strength ? mb : ma;
+      }
+
+    // Boundary conditions.
+    std::map<unsigned int, bool> ids_in_mesh;
+    for (const auto &bf : model.boundary_faces)
+      ids_in_mesh[bf.boundary_id] = true;
+    std::map<std::pair<std::uint32_t, unsigned int>, std::uint8_t> constrained;
+    for (unsigned int b = 0; b < prm.boundaries.size(); ++b)
+      {
+        const auto &bc   = prm.boundaries[b];
+        const auto  name = "boundary conditions/bc " + std::to_string(b);
+        bc_type.push_back(bc.boundary_id < 0 ? Parameters::BoundaryType::none : bc.type);
+        bc_function.emplace_back();
+        if (bc_type.back() == Parameters::BoundaryType::none)
+          continue;
+        if (ids_in_mesh.count(bc.boundary_id) == 0)
+          {
+            std::ostringstream ids;
+            for (const auto &i : ids_in_mesh)
+              ids << " " << i.first;
+            throw InputError("Parameter '" + name + "/boundary id' = " +
+                             std::to_string(bc.boundary_id) +
+                             ": the mesh has no boundary face with this id "
+                             "(ids in the mesh:" + ids.str() + ").");
+          }
+        if (bc.type != Parameters::BoundaryType::fixed)
+          bc_function.back() = std::make_unique<TimeFunction>(
+            bc.function, bc.n_function_components(), name + "/function");
+        for (unsigned int i = 0; i < model.boundary_faces.size(); ++i)
+          {
+            const auto &bf = model.boundary_faces[i];
+            if (bf.boundary_id != static_cast<unsigned int>(bc.boundary_id))
+              continue;
+            if (bc.type == Parameters::BoundaryType::traction ||
+                bc.type == Parameters::BoundaryType::pressure)
+              loaded_faces.push_back({i, static_cast<std::uint8_t>(b)});
+            else
+              for (const auto n : bf.nodes)
+                for (unsigned int c = 0; c < 3; ++c)
+                  if (bc.components[c])
+                    constrained[{n, c}] = b; // a later slot wins
+          }
+      }
+    for (const auto &c : constrained)
+      constraints.push_back({c.first.first,
+                             static_cast<std::uint8_t>(c.first.second),
+                             c.second});
+
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (unsigned int n = 0; n < model.n_nodes; ++n)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          lo[d] = std::min(lo[d], model.X0[3 * n + d]);
+          hi[d] = std::max(hi[d], model.X0[3 * n + d]);
+        }
+    domain_size = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) +
+                            (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                            (hi[2] - lo[2]) * (hi[2] - lo[2]));
+
+    compute_stable_time_step(prm);
+    set_time_step(prm.time.time_step > 0 ? prm.time.time_step :
+                                           prm.time.safety_factor * critical_step);
+  }
+
+  ExplicitSolver::~ExplicitSolver() = default;
+
+  void
+  ExplicitSolver::compute_stable_time_step(const Parameters::All &prm)
+  {
+    // Gershgorin-type bound of the highest frequency at each node: the tet's
+    // own highest mode (2 c_p / h_min) plus 2 k / m for each joint spring
+    // k = (p_f / h) A / 3 on the node; viscous damping lowers the limit to
+    // (2 / omega)(sqrt(1 + xi^2) - xi) with xi = omega mu / M.
+    std::vector<double> omega2(model.n_nodes, 0.);
+    std::vector<double> xi_rate(model.n_nodes, 0.); // mu / M per node
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      {
+        const auto & mat = prm.materials[model.material[t]];
+        const double *x  = &model.X0[12 * t];
+        double        amax = 0;
+        for (unsigned int o = 0; o < 4; ++o)
+          {
+            unsigned int q[3], k = 0;
+            for (unsigned int i = 0; i < 4; ++i)
+              if (i != o)
+                q[k++] = i;
+            amax = std::max(amax,
+                            0.5 * norm(cross(sub(x + 3 * q[1], x + 3 * q[0]),
+                                             sub(x + 3 * q[2], x + 3 * q[0]))));
+          }
+        const double h  = 3 * model.volume0[t] / amax;
+        const double cp = std::sqrt(mat.p_wave_modulus() / mat.density);
+        for (unsigned int i = 0; i < 4; ++i)
+          {
+            omega2[4 * t + i] = 4 * cp * cp / (h * h);
+            xi_rate[4 * t + i] = mat.viscous_damping / mat.p_wave_modulus();
+          }
+      }
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      {
+        const double k = joint_laws[model.joint_material[j]].penalty /
+                         model.joint_size[j] * model.joint_area0[j] / 3.;
+        for (unsigned int n : model.joint_nodes[j])
+          omega2[n] += 2 * k / model.mass[n];
+      }
+    critical_step = std::numeric_limits<double>::max();
+    for (unsigned int n = 0; n < model.n_nodes; ++n)
+      {
+        const double w  = std::sqrt(omega2[n]);
+        const double xi = w * xi_rate[n];
+        critical_step =
+          std::min(critical_step, 2. / w * (std::sqrt(1 + xi * xi) - xi));
+      }
+  }
+
+  void
+  ExplicitSolver::set_time_step(const double new_dt)
+  {
+    if (!(new_dt > 0) || new_dt > critical_step)
+      {
+        std::ostringstream s;
+        s << "Parameter 'time/time step' = " << new_dt
+          << " s is above the stable limit " << critical_step
+          << " s of this mesh and these materials (P-wave speed, smallest "
+             "element height, fracture penalty): set 0 for the automatic "
+             "step or a value below the limit.";
+        throw InputError(s.str());
+      }
+    dt = new_dt;
+  }
+
+  Mat3
+  ExplicitSolver::stress(const unsigned int t) const
+  {
+    return tet_stress(&model.x[12 * t],
+                      &model.v[12 * t],
+                      model.reference_inverse[t],
+                      tet_materials[model.material[t]]);
+  }
+
+  void
+  ExplicitSolver::advance()
+  {
+    double *const       x   = model.x.data();
+    double *const       v   = model.v.data();
+    double *const       f   = model.f.data();
+    const double *const m   = model.mass.data();
+    const int           nt  = model.n_tets;
+    const int           nj  = model.n_joints;
+    const int           nn  = model.n_nodes;
+    const Vec3          g   = gravity;
+
+    // 1. Tet forces (eq 9-10) and gravity: each tet writes its own 4 nodes.
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < nt; ++t)
+      {
+        const double *xt = x + 12 * t;
+        const Mat3    T  = tet_stress(xt,
+                                  v + 12 * t,
+                                  model.reference_inverse[t],
+                                  tet_materials[model.material[t]]);
+        double ft[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        add_tet_forces(xt, T, ft);
+        for (unsigned int i = 0; i < 4; ++i)
+          for (unsigned int d = 0; d < 3; ++d)
+            f[12 * t + 3 * i + d] = ft[3 * i + d] + m[4 * t + i] * g[d];
+      }
+
+    // 2. Joints (eq 11-12, Fig. 5): each joint writes its own force buffer.
+    const int n_threads = omp_get_max_threads();
+    thread_events.resize(n_threads);
+#pragma omp parallel
+    {
+      auto &my_events = thread_events[omp_get_thread_num()];
+      my_events.clear();
+#pragma omp for schedule(static)
+      for (int j = 0; j < nj; ++j)
+        {
+          if (model.joint_state[j] != FailureMode::intact)
+            continue;
+          const auto &  jn = model.joint_nodes[j];
+          const double *xa[3] = {x + 3 * jn[0], x + 3 * jn[1], x + 3 * jn[2]};
+          const double *xb[3] = {x + 3 * jn[3], x + 3 * jn[4], x + 3 * jn[5]};
+          const JointKinematics jk  = joint_kinematics(xa, xb);
+          const JointLaw &      law = joint_laws[model.joint_material[j]];
+          const double          h   = model.joint_size[j];
+          const JointResponse   r   = joint_cohesive_law(jk.opening,
+                                                     jk.slip,
+                                                     h,
+                                                     model.joint_damage[j],
+                                                     model.joint_normal_stress[j],
+                                                     law);
+          // traction at the integration point and the work done on the joint
+          const double k = law.penalty / h;
+          double       work = 0;
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              const double on = jk.opening * jk.normal[d];
+              const double tr =
+                k * (r.normal_secant * on + r.shear_secant * (jk.mean_delta[d] - on));
+              work += 0.5 * (tr + model.joint_traction[3 * j + d]) *
+                      (jk.mean_delta[d] - model.joint_mean_delta[3 * j + d]);
+              model.joint_traction[3 * j + d]   = tr;
+              model.joint_mean_delta[3 * j + d] = jk.mean_delta[d];
+            }
+          model.joint_work[j] += work * jk.area;
+          model.joint_damage[j]        = r.damage;
+          model.joint_normal_stress[j] = r.normal_stress;
+          model.joint_shear_stress[j]  = r.shear_stress;
+          model.joint_opening[j]       = jk.opening;
+          model.joint_slip[j]          = jk.slip;
+          double *fj = &model.joint_force[9 * j];
+          if (r.broken != FailureMode::intact)
+            {
+              model.joint_state[j] = r.broken;
+              std::fill(fj, fj + 9, 0.);
+              Vec3 c;
+              for (unsigned int d = 0; d < 3; ++d)
+                c[d] = (xa[0][d] + xa[1][d] + xa[2][d] + xb[0][d] + xb[1][d] + xb[2][d]) / 6.;
+              my_events.push_back({step + 1, time + dt, static_cast<unsigned int>(j), r.broken, c});
+              continue;
+            }
+          for (unsigned int p = 0; p < 3; ++p)
+            {
+              const Vec3 fp = joint_pair_force(jk, r, k, p);
+              fj[3 * p]     = fp[0];
+              fj[3 * p + 1] = fp[1];
+              fj[3 * p + 2] = fp[2];
+            }
+        }
+    }
+    // static schedule: thread i holds the i-th block of joints, so the
+    // concatenation is in joint order whatever the number of threads
+    for (auto &te : thread_events)
+      for (const auto &e : te)
+        {
+          events.push_back(e);
+          ++broken_count[static_cast<unsigned int>(e.mode)];
+        }
+
+    // 3. Each tet gathers the forces of the joints on its faces.
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < nt; ++t)
+      for (unsigned int fc = 0; fc < 4; ++fc)
+        {
+          const int code = model.face_joint[4 * t + fc];
+          if (code < 0)
+            continue;
+          const unsigned int j = code >> 1, side = code & 1;
+          if (model.joint_state[j] != FailureMode::intact)
+            continue;
+          const double  sign = side == 0 ? 1. : -1.;
+          const double *fj   = &model.joint_force[9 * j];
+          for (unsigned int p = 0; p < 3; ++p)
+            {
+              const unsigned int n = model.joint_nodes[j][3 * side + p];
+              f[3 * n]     += sign * fj[3 * p];
+              f[3 * n + 1] += sign * fj[3 * p + 1];
+              f[3 * n + 2] += sign * fj[3 * p + 2];
+            }
+        }
+
+    // 4. Tractions and pressures on boundary faces (few: serial).
+    add_loads();
+
+    // 5. Central-difference update with mass damping (eq 1, 13).
+    const double a  = 0.5 * mass_damping * dt;
+    const double c1 = (1 - a) / (1 + a), c2 = dt / (1 + a);
+#pragma omp parallel for schedule(static)
+    for (int n = 0; n < nn; ++n)
+      {
+        const double im = c2 / m[n];
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            v[3 * n + d] = c1 * v[3 * n + d] + im * f[3 * n + d];
+            x[3 * n + d] += dt * v[3 * n + d];
+          }
+      }
+
+    apply_constraints();
+    time += dt;
+    ++step;
+  }
+
+  void
+  ExplicitSolver::add_loads()
+  {
+    double *const f = model.f.data();
+    for (const auto &lf : loaded_faces)
+      {
+        const auto &        bf  = model.boundary_faces[lf.face];
+        const TimeFunction &fun = *bc_function[lf.bc];
+        double              c0[3];
+        for (unsigned int d = 0; d < 3; ++d)
+          c0[d] = (model.X0[3 * bf.nodes[0] + d] + model.X0[3 * bf.nodes[1] + d] +
+                   model.X0[3 * bf.nodes[2] + d]) / 3.;
+        Vec3 force;
+        if (bc_type[lf.bc] == Parameters::BoundaryType::traction)
+          for (unsigned int d = 0; d < 3; ++d)
+            force[d] = fun.value(c0, time, d) * bf.reference_area / 3.;
+        else
+          {
+            // follower pressure on the current face: -p n A
+            const double *x  = model.x.data();
+            const Vec3    an = cross(sub(x + 3 * bf.nodes[1], x + 3 * bf.nodes[0]),
+                                  sub(x + 3 * bf.nodes[2], x + 3 * bf.nodes[0]));
+            const double  p  = fun.value(c0, time, 0);
+            for (unsigned int d = 0; d < 3; ++d)
+              force[d] = -p * 0.5 * an[d] / 3.;
+          }
+        // work with the velocity of the previous half step (first order)
+        for (const auto n : bf.nodes)
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              f[3 * n + d] += force[d];
+              boundary_work += force[d] * model.v[3 * n + d] * dt;
+            }
+      }
+  }
+
+  void
+  ExplicitSolver::apply_constraints()
+  {
+    double *const x = model.x.data();
+    double *const v = model.v.data();
+    // uniform functions are evaluated once per boundary condition
+    std::vector<std::array<double, 3>> uniform(bc_function.size());
+    for (unsigned int b = 0; b < bc_function.size(); ++b)
+      if (bc_function[b] && bc_function[b]->is_uniform() &&
+          bc_function[b]->n_components() == 3)
+        {
+          const double origin[3] = {0, 0, 0};
+          const double tb = bc_type[b] == Parameters::BoundaryType::velocity ?
+                              time + 0.5 * dt :
+                              time + dt;
+          for (unsigned int c = 0; c < 3; ++c)
+            uniform[b][c] = bc_function[b]->value(origin, tb, c);
+        }
+    for (const auto &c : constraints)
+      {
+        const unsigned int i      = 3 * c.node + c.component;
+        const double       x_old  = x[i] - dt * v[i];
+        const double       v_free = v[i];
+        const auto         type   = bc_type[c.bc];
+        double             v_new  = 0;
+        if (type == Parameters::BoundaryType::velocity)
+          v_new = bc_function[c.bc]->is_uniform() ?
+                    uniform[c.bc][c.component] :
+                    bc_function[c.bc]->value(&model.X0[3 * c.node], time + 0.5 * dt, c.component);
+        else if (type == Parameters::BoundaryType::displacement)
+          {
+            const double u = bc_function[c.bc]->is_uniform() ?
+                               uniform[c.bc][c.component] :
+                               bc_function[c.bc]->value(&model.X0[3 * c.node], time + dt, c.component);
+            v_new = (model.X0[i] + u - x_old) / dt;
+          }
+        v[i] = v_new;
+        x[i] = x_old + dt * v_new;
+        // reaction force that enforces the constraint, and its work
+        const double reaction = model.mass[c.node] * (v_new - v_free) / dt;
+        boundary_work += reaction * v_new * dt;
+      }
+  }
+
+  Energies
+  ExplicitSolver::energies() const
+  {
+    Energies e;
+    for (unsigned int n = 0; n < model.n_nodes; ++n)
+      {
+        const double *v = &model.v[3 * n];
+        e.kinetic += 0.5 * model.mass[n] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        for (unsigned int d = 0; d < 3; ++d)
+          e.gravity_work += model.mass[n] * gravity[d] * (model.x[3 * n + d] - model.X0[3 * n + d]);
+      }
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      {
+        const double *x = &model.x[12 * t];
+        const Mat3    T = tet_stress(x, &model.v[12 * t], model.reference_inverse[t],
+                                  tet_materials[model.material[t]], true);
+        const Mat3    F = multiply(edge_matrix(x), model.reference_inverse[t]);
+        double        w = 0;
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            {
+              const double eij = 0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                                        F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+              w += 0.5 * T[3 * i + j] * eij;
+            }
+        e.strain += w * model.volume0[t];
+      }
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      {
+        double elastic = 0;
+        if (model.joint_state[j] == FailureMode::intact)
+          elastic = 0.5 *
+                    (model.joint_normal_stress[j] * model.joint_opening[j] +
+                     model.joint_shear_stress[j] * model.joint_slip[j]) *
+                    model.joint_area0[j];
+        e.joint_elastic += elastic;
+        e.joint_dissipated += model.joint_work[j] - elastic;
+      }
+    e.boundary_work = boundary_work;
+    return e;
+  }
+
+  void
+  ExplicitSolver::check_stability() const
+  {
+    for (unsigned int i = 0; i < 3 * model.n_nodes; ++i)
+      {
+        const double u = model.x[i] - model.X0[i];
+        if (!std::isfinite(u) || !std::isfinite(model.v[i]) ||
+            std::abs(u) > 10 * domain_size)
+          {
+            std::ostringstream s;
+            s << "The run became unstable at step " << step << " (t = " << time
+              << " s): node " << i / 3
+              << (std::isfinite(u) ? " moved more than 10 domain sizes" : " has a NaN/inf state")
+              << ". Lower 'time/time step' or 'time/safety factor', or check "
+                 "the loads and boundary conditions.";
+            throw InstabilityError(s.str());
+          }
+      }
+  }
+} // namespace fdem

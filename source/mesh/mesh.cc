@@ -1,0 +1,280 @@
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_in.h>
+
+#include <fdem/mechanics/kernels.h>
+#include <fdem/mesh/mesh.h>
+
+#include <gmsh.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <unordered_map>
+
+namespace fdem
+{
+  namespace
+  {
+    /// RAII session of the gmsh API, quiet unless gmsh fails.
+    struct GmshSession
+    {
+      GmshSession()
+      {
+        gmsh::initialize();
+        gmsh::option::setNumber("General.Terminal", 0);
+        gmsh::option::setNumber("General.Verbosity", 1);
+      }
+      ~GmshSession() { gmsh::finalize(); }
+    };
+
+    std::string
+    element_name(const int type)
+    {
+      switch (type)
+        {
+          case 4:
+            return "linear tetrahedron";
+          case 5:
+            return "hexahedron";
+          case 6:
+            return "prism";
+          case 7:
+            return "pyramid";
+          case 11:
+            return "second-order tetrahedron";
+          default:
+            return "gmsh element type " + std::to_string(type);
+        }
+    }
+
+    /// Boundary ids of the box from the face centres (deal.II's colorize).
+    void
+    color_box(dealii::Triangulation<3> &tria,
+              const dealii::Point<3> &  lo,
+              const dealii::Point<3> &  hi)
+    {
+      const double tol = 1e-8 * (hi - lo).norm();
+      for (const auto &cell : tria.active_cell_iterators())
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary())
+            {
+              const auto c = cell->face(f)->center();
+              for (unsigned int d = 0; d < 3; ++d)
+                {
+                  if (std::abs(c[d] - lo[d]) < tol)
+                    cell->face(f)->set_boundary_id(2 * d);
+                  else if (std::abs(c[d] - hi[d]) < tol)
+                    cell->face(f)->set_boundary_id(2 * d + 1);
+                }
+            }
+    }
+
+    /// Boundary ids of the hollow cylinder: 0 inner, 1 outer, 2 bottom, 3 top.
+    void
+    color_cylinder(dealii::Triangulation<3> &tria,
+                   const Parameters::Mesh &  prm)
+    {
+      const double a = prm.cylinder_inner_radius, b = prm.cylinder_outer_radius;
+      const double tol = 1e-6 * b;
+      for (const auto &cell : tria.active_cell_iterators())
+        {
+          cell->set_material_id(0);
+          for (const unsigned int f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                const auto c = cell->face(f)->center();
+                if (std::abs(c[2]) < tol)
+                  cell->face(f)->set_boundary_id(2);
+                else if (std::abs(c[2] - prm.cylinder_height) < tol)
+                  cell->face(f)->set_boundary_id(3);
+                else
+                  {
+                    const double r = std::hypot(c[0], c[1]);
+                    cell->face(f)->set_boundary_id(r < 0.5 * (a + b) ? 0 : 1);
+                  }
+              }
+        }
+    }
+
+    void
+    read_msh(const std::string &file, dealii::Triangulation<3> &tria)
+    {
+      check_msh_file(file);
+      dealii::GridIn<3> grid_in;
+      grid_in.attach_triangulation(tria);
+      try
+        {
+          grid_in.read_msh(file);
+        }
+      catch (const std::exception &e)
+        {
+          throw InputError("deal.II cannot read the mesh file '" + file +
+                           "': " + e.what());
+        }
+    }
+
+    std::string
+    mesh_geo_with_gmsh(const std::string &geo,
+                       const double       mesh_size,
+                       const std::string &output_directory)
+    {
+      const std::string msh =
+        (std::filesystem::path(output_directory) /
+         (std::filesystem::path(geo).stem().string() + ".msh"))
+          .string();
+      GmshSession gmsh_session;
+      try
+        {
+          gmsh::open(geo);
+          if (mesh_size > 0)
+            gmsh::option::setNumber("Mesh.MeshSizeMax", mesh_size);
+          gmsh::model::mesh::generate(3);
+          gmsh::write(msh);
+        }
+      catch (const std::exception &e)
+        {
+          throw InputError("gmsh failed to mesh '" + geo + "': " + e.what());
+        }
+      catch (...)
+        {
+          throw InputError("gmsh failed to mesh '" + geo +
+                           "': check the .geo file with 'gmsh -3 " + geo + "'.");
+        }
+      return msh;
+    }
+
+    std::string
+    mesh_hollow_cylinder(const Parameters::Mesh &prm,
+                         const std::string &     output_directory)
+    {
+      const std::string msh =
+        (std::filesystem::path(output_directory) / "hollow_cylinder.msh").string();
+      GmshSession gmsh_session;
+      try
+        {
+          gmsh::model::add("hollow_cylinder");
+          const int outer = gmsh::model::occ::addCylinder(
+            0, 0, 0, 0, 0, prm.cylinder_height, prm.cylinder_outer_radius);
+          const int inner = gmsh::model::occ::addCylinder(
+            0, 0, 0, 0, 0, prm.cylinder_height, prm.cylinder_inner_radius);
+          std::vector<std::pair<int, int>>              out;
+          std::vector<std::vector<std::pair<int, int>>> map;
+          gmsh::model::occ::cut({{3, outer}}, {{3, inner}}, out, map);
+          gmsh::model::occ::synchronize();
+          std::vector<int> volumes;
+          for (const auto &e : out)
+            if (e.first == 3)
+              volumes.push_back(e.second);
+          gmsh::model::addPhysicalGroup(3, volumes, 1);
+          gmsh::option::setNumber("Mesh.MeshSizeMax", prm.cylinder_mesh_size);
+          gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * prm.cylinder_mesh_size);
+          gmsh::model::mesh::generate(3);
+          gmsh::write(msh);
+        }
+      catch (...)
+        {
+          throw InputError("gmsh failed to mesh the hollow cylinder: check "
+                           "the parameters in 'mesh/hollow cylinder'.");
+        }
+      return msh;
+    }
+  } // namespace
+
+  void
+  check_msh_file(const std::string &file)
+  {
+    if (!std::filesystem::exists(file))
+      throw InputError("Mesh file '" + file + "' does not exist.");
+    GmshSession gmsh_session;
+    try
+      {
+        gmsh::open(file);
+      }
+    catch (...)
+      {
+        throw InputError("gmsh cannot read the mesh file '" + file + "'.");
+      }
+    std::vector<std::size_t> node_tags;
+    std::vector<double>      coords, parametric;
+    gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, false, false);
+    std::unordered_map<std::size_t, std::size_t> index;
+    for (std::size_t i = 0; i < node_tags.size(); ++i)
+      index[node_tags[i]] = i;
+
+    std::vector<int>                      types;
+    std::vector<std::vector<std::size_t>> element_tags, element_nodes;
+    gmsh::model::mesh::getElements(types, element_tags, element_nodes, 3, -1);
+    std::size_t n_tets = 0;
+    for (unsigned int t = 0; t < types.size(); ++t)
+      {
+        if (types[t] != 4)
+          throw InputError("Mesh file '" + file + "' contains " +
+                           std::to_string(element_tags[t].size()) + " " +
+                           element_name(types[t]) +
+                           " element(s): FDEM-TM3D needs linear tetrahedra "
+                           "only (in gmsh: 'Mesh.ElementOrder = 1;' and no "
+                           "'Recombine').");
+        for (std::size_t e = 0; e < element_tags[t].size(); ++e)
+          {
+            double x[12];
+            for (unsigned int v = 0; v < 4; ++v)
+              for (unsigned int d = 0; d < 3; ++d)
+                x[3 * v + d] = coords[3 * index.at(element_nodes[t][4 * e + v]) + d];
+            const double vol = tet_volume(x);
+            double       h   = 0;
+            for (unsigned int v = 1; v < 4; ++v)
+              h = std::max(h, norm(sub(x + 3 * v, x)));
+            std::ostringstream where;
+            where << "tetrahedron " << element_tags[t][e] << " (first node at "
+                  << x[0] << ", " << x[1] << ", " << x[2] << ")";
+            if (std::abs(vol) < 1e-9 * h * h * h)
+              throw InputError("Mesh file '" + file + "': " + where.str() +
+                               " is degenerate (zero volume): fix or remesh.");
+            if (vol < 0)
+              throw InputError("Mesh file '" + file + "': " + where.str() +
+                               " is inverted (negative volume in gmsh's node "
+                               "order): remesh, or fix the node order.");
+          }
+        n_tets += element_tags[t].size();
+      }
+    if (n_tets == 0)
+      throw InputError("Mesh file '" + file +
+                       "' has no tetrahedra: mesh it in 3D (gmsh -3) and "
+                       "keep the volume elements (a physical volume).");
+  }
+
+  void
+  create_mesh(const Parameters::Mesh &  prm,
+              const std::string &       output_directory,
+              dealii::Triangulation<3> &tria)
+  {
+    if (prm.source == "box")
+      {
+        dealii::GridGenerator::subdivided_hyper_rectangle_with_simplices(
+          tria,
+          {prm.box_subdivisions[0], prm.box_subdivisions[1], prm.box_subdivisions[2]},
+          prm.box_lower,
+          prm.box_upper);
+        color_box(tria, prm.box_lower, prm.box_upper);
+      }
+    else if (prm.source == "hollow cylinder")
+      {
+        read_msh(mesh_hollow_cylinder(prm, output_directory), tria);
+        color_cylinder(tria, prm);
+      }
+    else
+      {
+        const auto ext = std::filesystem::path(prm.file).extension().string();
+        const std::string msh =
+          ext == ".geo" ?
+            mesh_geo_with_gmsh(prm.file, prm.gmsh_mesh_size, output_directory) :
+            prm.file;
+        read_msh(msh, tria);
+      }
+
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->reference_cell() != dealii::ReferenceCells::Tetrahedron)
+        throw InputError("The mesh has a cell that is not a tetrahedron.");
+  }
+} // namespace fdem
