@@ -1,1 +1,51 @@
+# Unit tests of the kernels: one ctest per named test.
+add_executable(test_kernels test_kernels.cc)
+target_link_libraries(test_kernels fdem)
+deal_ii_setup_target(test_kernels)
+foreach(t uniaxial_stress shear_modulus rotation_objectivity nodal_forces
+          viscous_stress mode_I_linear mode_I_munjiza mode_II_linear
+          mode_II_munjiza mohr_coulomb mixed_mode irreversible_damage
+          joint_geometry munjiza_curve)
+  add_test(NAME kernels.${t} COMMAND test_kernels ${t})
+endforeach()
 
+# Mesh-level verification of the mechanics: one ctest per named test.
+add_executable(test_mechanics test_mechanics.cc)
+target_link_libraries(test_mechanics fdem)
+deal_ii_setup_target(test_mechanics)
+foreach(t patch_uniaxial rigid_rotation p_wave p_wave_stiff_joints mode_I_pull_linear
+          mode_I_pull_munjiza mode_II_shear mohr_coulomb_shear mixed_mode_pull
+          momentum thread_determinism)
+  add_test(NAME mechanics.${t} COMMAND test_mechanics ${t}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+
+# Bad input: the program stops with the intended message and a non-zero exit.
+function(add_bad_input_test name regex)
+  add_test(NAME bad_input.${name}
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:fdem-tm3d>
+            -DPRM=${CMAKE_CURRENT_SOURCE_DIR}/bad_input/${name}.prm
+            -DREGEX=${regex}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+add_bad_input_test(unknown_parameter "No entry with name <young modulus>")
+add_bad_input_test(negative_modulus "material 0/young's modulus' must be positive")
+add_bad_input_test(poisson_half "poisson's ratio' = 0.5.* must lie in \\[0, 0.5\\)")
+add_bad_input_test(missing_mesh "Mesh file '.*does_not_exist.msh' does not exist")
+add_bad_input_test(inverted_tet "tetrahedron 2 .* is inverted")
+add_bad_input_test(hex_mesh "hexahedron element.*linear tetrahedra only")
+add_bad_input_test(time_step_too_large "time/time step' = 0.001 s is above the stable limit")
+add_bad_input_test(wrong_type "end time.*does not match the pattern|not of the type|Double")
+add_bad_input_test(unknown_boundary_id "boundary id' = 7: the mesh has no boundary face")
+add_bad_input_test(bad_function "function' = '0; 0; t\\*\\*': not a valid function")
+
+# The shipped cases run as shipped.
+add_test(NAME prm.uniaxial_tension
+  COMMAND fdem-tm3d ${CMAKE_SOURCE_DIR}/prm/uniaxial_tension.prm
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(prm.uniaxial_tension PROPERTIES
+  PASS_REGULAR_EXPRESSION "broken joints: [1-9][0-9]* mode I,")
+add_test(NAME prm.print_parameters COMMAND fdem-tm3d --print-parameters)
+set_tests_properties(prm.print_parameters PROPERTIES
+  PASS_REGULAR_EXPRESSION "Units: Pa")

@@ -1,0 +1,326 @@
+// Unit tests of the physics kernels against closed forms: the tet stress of
+// eq 9 and forces of eq 10, and the joint cohesive law of sec. 2.4.
+#include <fdem/mechanics/kernels.h>
+
+#include "check.h"
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <map>
+
+using namespace fdem;
+
+namespace
+{
+  // A general (not regular) tet.
+  const double X0[12] = {0.1, 0.0, 0.05, 1.2, 0.1, 0.0, 0.2, 0.9, 0.1, 0.3, 0.2, 1.1};
+
+  TetMaterial
+  material(double E, double nu, double mu = 0)
+  {
+    return {E / (1 + nu), E / (1 - 2 * nu), mu};
+  }
+
+  void
+  deform(const Mat3 &F, double *x)
+  {
+    for (unsigned int n = 0; n < 4; ++n)
+      for (unsigned int i = 0; i < 3; ++i)
+        x[3 * n + i] = F[3 * i] * X0[3 * n] + F[3 * i + 1] * X0[3 * n + 1] +
+                       F[3 * i + 2] * X0[3 * n + 2];
+  }
+
+  Mat3
+  rotation(double angle, Vec3 axis)
+  {
+    const double n = norm(axis);
+    for (auto &a : axis)
+      a /= n;
+    const double c = std::cos(angle), s = std::sin(angle), C = 1 - c;
+    const double x = axis[0], y = axis[1], z = axis[2];
+    return {{c + x * x * C, x * y * C - z * s, x * z * C + y * s,
+             y * x * C + z * s, c + y * y * C, y * z * C - x * s,
+             z * x * C - y * s, z * y * C + x * s, c + z * z * C}};
+  }
+
+  // Uniaxial stress state: eps_zz = e, eps_xx = eps_yy = -nu e, small strain.
+  void
+  uniaxial_stress()
+  {
+    const double E = 20e9, nu = 0.2, e = 1e-6;
+    double       x[12], v[12] = {0};
+    deform({{1 - nu * e, 0, 0, 0, 1 - nu * e, 0, 0, 0, 1 + e}}, x);
+    const Mat3 T = tet_stress(x, v, inverse(edge_matrix(X0)), material(E, nu));
+    CHECK_CLOSE(T[8], E * e, 1e-4 * E * e);
+    CHECK_CLOSE(T[0], 0., 1e-4 * E * e);
+    CHECK_CLOSE(T[4], 0., 1e-4 * E * e);
+    CHECK_CLOSE(T[1], 0., 1e-8 * E * e);
+  }
+
+  // Pure shear gives tau = G gamma with G = E / (2 (1 + nu)).
+  void
+  shear_modulus()
+  {
+    const double E = 20e9, nu = 0.25, g = 1e-6;
+    double       x[12], v[12] = {0};
+    deform({{1, 0, g, 0, 1, 0, 0, 0, 1}}, x);
+    const Mat3 T = tet_stress(x, v, inverse(edge_matrix(X0)), material(E, nu));
+    CHECK_CLOSE(T[2], E / (2 * (1 + nu)) * g, 1e-5 * E * g);
+  }
+
+  // Objectivity: a rigid rotation gives no stress; a rotated stretch gives
+  // the rotated stress R T R^T.
+  void
+  rotation_objectivity()
+  {
+    const double E = 20e9, nu = 0.3;
+    const Mat3   R = rotation(2.1, {{1, 2, 3}});
+    double       x[12], v[12] = {0};
+    deform(R, x);
+    const Mat3 Dinv = inverse(edge_matrix(X0));
+    const Mat3 T0   = tet_stress(x, v, Dinv, material(E, nu));
+    for (const double t : T0)
+      CHECK(std::abs(t) < 1e-6 * E * 1e-9 + 1e-3);
+
+    const Mat3 U = {{1.001, 0.0002, 0, 0.0002, 0.999, 0, 0, 0, 1.0005}};
+    deform(U, x);
+    const Mat3 TU = tet_stress(x, v, Dinv, material(E, nu));
+    deform(multiply(R, U), x);
+    const Mat3 TR = tet_stress(x, v, Dinv, material(E, nu));
+    Mat3 Rt;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        Rt[3 * i + j] = R[3 * j + i];
+    const Mat3 expected = multiply(multiply(R, TU), Rt);
+    for (unsigned int k = 0; k < 9; ++k)
+      CHECK_CLOSE(TR[k], expected[k], 1e-9 * E);
+  }
+
+  // Eq 10: the nodal forces sum to zero, have no moment, and equal
+  // -V T grad N_l (the finite element internal force).
+  void
+  nodal_forces()
+  {
+    const Mat3 T = {{3e6, 1e6, -2e6, 1e6, -4e6, 0.5e6, -2e6, 0.5e6, 1e6}};
+    double     f[12] = {0};
+    add_tet_forces(X0, T, f);
+    Vec3 sum = {{0, 0, 0}}, moment = {{0, 0, 0}};
+    for (unsigned int n = 0; n < 4; ++n)
+      {
+        const Vec3 fn = {{f[3 * n], f[3 * n + 1], f[3 * n + 2]}};
+        const Vec3 r  = {{X0[3 * n], X0[3 * n + 1], X0[3 * n + 2]}};
+        const Vec3 m  = cross(r, fn);
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            sum[d] += fn[d];
+            moment[d] += m[d];
+          }
+      }
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        CHECK(std::abs(sum[d]) < 1e-8 * 4e6);
+        CHECK(std::abs(moment[d]) < 1e-8 * 4e6);
+      }
+    // grad N_1 is the first row of the inverse edge matrix
+    const Mat3   Dinv = inverse(edge_matrix(X0));
+    const double V    = tet_volume(X0);
+    for (unsigned int i = 0; i < 3; ++i)
+      {
+        const double expected =
+          -V * (T[3 * i] * Dinv[0] + T[3 * i + 1] * Dinv[1] + T[3 * i + 2] * Dinv[2]);
+        CHECK_CLOSE(f[3 + i], expected, 1e-9 * 4e6);
+      }
+  }
+
+  // The viscous term of eq 9: a uniform stretching rate gives 2 mu D.
+  void
+  viscous_stress()
+  {
+    const double mu = 1e5, rate = 10;
+    double       v[12], x[12];
+    std::memcpy(x, X0, sizeof(x));
+    for (unsigned int n = 0; n < 4; ++n)
+      {
+        v[3 * n]     = 0;
+        v[3 * n + 1] = 0;
+        v[3 * n + 2] = rate * X0[3 * n + 2];
+      }
+    const Mat3 T = tet_stress(x, v, inverse(edge_matrix(X0)), material(1e9, 0.2, mu));
+    CHECK_CLOSE(T[8], 2 * mu * rate, 1e-9 * mu * rate);
+    CHECK_CLOSE(T[0], 0., 1e-9 * mu * rate);
+  }
+
+  JointLaw
+  joint_law(SofteningLaw law)
+  {
+    return {10e6, 20e6, std::tan(30 * M_PI / 180), 2.0, 10.0, 2000e9, law, softening_integral(law)};
+  }
+
+  // Drive a joint along a monotone path (opening o(l), slip s(l) for
+  // l in [0, 1] and beyond) and integrate the work sigma do + tau ds.
+  struct PathResult
+  {
+    double      peak_normal = 0, peak_shear = 0, work = 0;
+    FailureMode mode        = FailureMode::intact;
+    double      o_break = 0, s_break = 0;
+  };
+  PathResult
+  drive(const JointLaw &law, double h, double o_end, double s_end)
+  {
+    PathResult   pr;
+    const int    n = 400000;
+    double D = 0, sigma_prev = 0, o_prev = 0, s_prev = 0, sig_old = 0, tau_old = 0;
+    for (int i = 1; i <= 2 * n; ++i)
+      {
+        const double l = double(i) / n;
+        const double o = o_end * l, s = s_end * l;
+        JointResponse r = joint_cohesive_law(o, s, h, D, sigma_prev, law);
+        pr.work += 0.5 * (r.normal_stress + sig_old) * (o - o_prev) +
+                   0.5 * (r.shear_stress + tau_old) * (s - s_prev);
+        pr.peak_normal = std::max(pr.peak_normal, r.normal_stress);
+        pr.peak_shear  = std::max(pr.peak_shear, r.shear_stress);
+        D              = r.damage;
+        sigma_prev     = r.normal_stress;
+        sig_old        = r.normal_stress;
+        tau_old        = r.shear_stress;
+        o_prev         = o;
+        s_prev         = s;
+        if (r.broken != FailureMode::intact)
+          {
+            pr.mode    = r.broken;
+            pr.o_break = o;
+            pr.s_break = s;
+            return pr;
+          }
+      }
+    return pr;
+  }
+
+  void
+  mode_I(SofteningLaw sl)
+  {
+    const JointLaw law = joint_law(sl);
+    const double   h   = 0.008;
+    const auto     pr  = drive(law, h, 2e-6, 0);
+    CHECK(pr.mode == FailureMode::mode_I);
+    CHECK_CLOSE(pr.peak_normal, law.tensile_strength, 1e-3 * law.tensile_strength);
+    CHECK_CLOSE(pr.work, law.energy_mode_I, 2e-3 * law.energy_mode_I);
+  }
+
+  void
+  mode_II(SofteningLaw sl)
+  {
+    const JointLaw law = joint_law(sl);
+    const double   h   = 0.008;
+    const auto     pr  = drive(law, h, 0, 4e-6);
+    CHECK(pr.mode == FailureMode::mode_II);
+    CHECK_CLOSE(pr.peak_shear, law.cohesion, 1e-3 * law.cohesion);
+    CHECK_CLOSE(pr.work, law.energy_mode_II, 2e-3 * law.energy_mode_II);
+  }
+
+  // Under a normal compression sigma < 0 the shear strength is
+  // c - sigma tan(phi) (eq 12).
+  void
+  mohr_coulomb()
+  {
+    const JointLaw law = joint_law(SofteningLaw::linear);
+    const double   h = 0.008, k = law.penalty / h;
+    const double   sigma = -15e6, o = sigma / k;
+    double         D = 0, sigma_prev = sigma, peak = 0;
+    FailureMode    mode = FailureMode::intact;
+    for (int i = 1; i < 1000000 && mode == FailureMode::intact; ++i)
+      {
+        const JointResponse r = joint_cohesive_law(o, i * 1e-11, h, D, sigma_prev, law);
+        peak       = std::max(peak, r.shear_stress);
+        D          = r.damage;
+        sigma_prev = r.normal_stress;
+        mode       = r.broken;
+        CHECK_CLOSE(r.normal_stress, sigma, 1e-9 * 15e6);
+      }
+    CHECK(mode == FailureMode::mode_II);
+    const double f_s = law.cohesion - sigma * law.tan_friction;
+    CHECK_CLOSE(peak, f_s, 1e-3 * f_s);
+  }
+
+  // Opening and slip together past both peaks: the joint breaks by the
+  // elliptical criterion (mode I-II) before either o_r or s_r is reached.
+  void
+  mixed_mode()
+  {
+    const JointLaw law = joint_law(SofteningLaw::linear);
+    const double   h = 0.008, k = law.penalty / h;
+    const auto     pr = drive(law, h, 2e-6, 8e-6);
+    CHECK(pr.mode == FailureMode::mode_I_II);
+    const double o_p = law.tensile_strength / k;
+    const double o_r = o_p + (law.energy_mode_I - 0.5 * law.tensile_strength * o_p) /
+                               (law.tensile_strength * 0.5);
+    CHECK(pr.o_break < o_r);
+    CHECK(pr.o_break > o_p);
+    // the break lies on the ellipse (to the step of the path)
+    const double s_p = law.cohesion / k; // sigma >= 0 here: f_s <= c
+    CHECK(pr.s_break > s_p * 0.5);
+  }
+
+  // Damage is irreversible: after unloading the peak is lower.
+  void
+  irreversible_damage()
+  {
+    const JointLaw law = joint_law(SofteningLaw::linear);
+    const double   h = 0.008, k = law.penalty / h;
+    const double   o_p = law.tensile_strength / k;
+    JointResponse  r   = joint_cohesive_law(o_p * 3, 0, h, 0, 0, law);
+    CHECK(r.damage > 0 && r.damage < 1);
+    const double D = r.damage;
+    r = joint_cohesive_law(o_p * 0.5, 0, h, D, 0, law);
+    CHECK_CLOSE(r.damage, D, 1e-15);
+    CHECK_CLOSE(r.normal_stress, (1 - D) * 0.5 * law.tensile_strength, 1e-6 * law.tensile_strength);
+  }
+
+  void
+  joint_geometry()
+  {
+    // face a in the plane z = 0 (normal +z), b lifted by o and slid by s
+    const double a0[3] = {0, 0, 0}, a1[3] = {1, 0, 0}, a2[3] = {0, 1, 0};
+    const double o = 1e-3, s = 2e-3;
+    const double b0[3] = {s, 0, o}, b1[3] = {1 + s, 0, o}, b2[3] = {s, 1, o};
+    const double *xa[3] = {a0, a1, a2}, *xb[3] = {b0, b1, b2};
+    const auto    jk = joint_kinematics(xa, xb);
+    CHECK_CLOSE(jk.opening, o, 1e-14);
+    CHECK_CLOSE(jk.slip, s, 1e-14);
+    CHECK_CLOSE(jk.area, 0.5, 1e-12);
+    CHECK_CLOSE(jk.normal[2], 1.0, 1e-12);
+  }
+
+  void
+  munjiza_curve()
+  {
+    CHECK_CLOSE(munjiza_softening(0), 1.0, 1e-12);
+    CHECK_CLOSE(munjiza_softening(1), 0.0, 1e-12);
+    for (double D = 0; D < 1; D += 0.01)
+      CHECK(munjiza_softening(D + 0.01) <= munjiza_softening(D) + 1e-12);
+    CHECK(softening_integral(SofteningLaw::munjiza) > 0.1 &&
+          softening_integral(SofteningLaw::munjiza) < 0.5);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  const std::map<std::string, std::function<void()>> tests = {
+    {"uniaxial_stress", uniaxial_stress},
+    {"shear_modulus", shear_modulus},
+    {"rotation_objectivity", rotation_objectivity},
+    {"nodal_forces", nodal_forces},
+    {"viscous_stress", viscous_stress},
+    {"mode_I_linear", [] { mode_I(SofteningLaw::linear); }},
+    {"mode_I_munjiza", [] { mode_I(SofteningLaw::munjiza); }},
+    {"mode_II_linear", [] { mode_II(SofteningLaw::linear); }},
+    {"mode_II_munjiza", [] { mode_II(SofteningLaw::munjiza); }},
+    {"mohr_coulomb", mohr_coulomb},
+    {"mixed_mode", mixed_mode},
+    {"irreversible_damage", irreversible_damage},
+    {"joint_geometry", joint_geometry},
+    {"munjiza_curve", munjiza_curve}};
+  return run_tests(tests, argc, argv);
+}

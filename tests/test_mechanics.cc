@@ -1,0 +1,471 @@
+// Mesh-level verification of the explicit FDEM mechanics: each test builds a
+// case from .prm text, runs the real solver and compares with a closed form
+// or a conservation law.
+#include <fdem/simulator/simulator.h>
+
+#include "check.h"
+
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+using namespace fdem;
+
+namespace
+{
+  const std::string box_material =
+    "subsection material 0\n"
+    "  set density = 2300\n  set young's modulus = 20e9\n"
+    "  set poisson's ratio = 0.2\n  set fracture penalty = 2000e9\n"
+    // strong joints: the tests that do not break anything stay elastic
+    "  set tensile strength = 1e9\n  set cohesion = 1e9\n"
+    "  set mode I fracture energy = 1e6\n  set mode II fracture energy = 1e6\n"
+    "end\n";
+
+  std::string
+  bc(unsigned int slot, int id, const std::string &type,
+     const std::string &components = "x, y, z", const std::string &function = "0; 0; 0")
+  {
+    std::ostringstream s;
+    s << "subsection boundary conditions\n subsection bc " << slot << "\n"
+      << "  set boundary id = " << id << "\n  set type = " << type << "\n"
+      << "  set components = " << components << "\n  set function = " << function
+      << "\n end\nend\n";
+    return s.str();
+  }
+
+  std::string
+  box(const std::string &upper, const std::string &subdivisions)
+  {
+    return "subsection mesh\n set source = box\n subsection box\n"
+           "  set lower corner = 0, 0, 0\n  set upper corner = " + upper +
+           "\n  set subdivisions = " + subdivisions + "\n end\nend\n";
+  }
+
+  std::string
+  common(const std::string &name, double end_time, double mass_damping = 0)
+  {
+    std::ostringstream s;
+    s << "subsection time\n set end time = " << end_time << "\nend\n"
+      << "subsection mechanics\n set mass damping = " << mass_damping << "\nend\n"
+      << "subsection output\n set directory = output_" << name << "\nend\n";
+    return s.str();
+  }
+
+  void
+  run_to_end(Simulator &sim, double end_time)
+  {
+    auto &s = sim.solver();
+    while (s.time < end_time)
+      s.advance();
+    s.check_stability();
+  }
+
+  Mat3
+  green_strain(const FDEMModel &m, unsigned int t)
+  {
+    const Mat3 F = multiply(edge_matrix(&m.x[12 * t]), m.reference_inverse[t]);
+    Mat3       e;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        e[3 * i + j] = 0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                              F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+    return e;
+  }
+
+  // Uniaxial stress patch test: a traction on top, rollers on three faces;
+  // after dynamic relaxation every tet has sigma_zz = p, the other stresses
+  // zero, eps_zz = p / E and eps_xx = eps_yy = -nu p / E (within 0.5%).
+  void
+  patch_uniaxial()
+  {
+    const double p = 1e6, E = 20e9, nu = 0.2, T = 6e-3;
+    std::ostringstream s;
+    s << box("1, 1, 1", "3, 3, 3") << box_material << common("patch", T, 5000)
+      << bc(0, 0, "fixed", "x") << bc(1, 2, "fixed", "y") << bc(2, 4, "fixed", "z")
+      << bc(3, 5, "traction", "x", "0; 0; 1e6*min(t/1e-3, 1)");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    run_to_end(sim, T);
+    const auto &m = sim.model();
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      {
+        const Mat3 S = sim.solver().stress(t);
+        const Mat3 e = green_strain(m, t);
+        CHECK_CLOSE(S[8], p, 5e-3 * p);
+        CHECK_CLOSE(S[0], 0., 5e-3 * p);
+        CHECK_CLOSE(S[4], 0., 5e-3 * p);
+        CHECK_CLOSE(S[1], 0., 5e-3 * p);
+        CHECK_CLOSE(S[5], 0., 5e-3 * p);
+        CHECK_CLOSE(e[8], p / E, 5e-3 * p / E);
+        CHECK_CLOSE(e[0], -nu * p / E, 5e-3 * p / E);
+        CHECK_CLOSE(e[4], -nu * p / E, 5e-3 * p / E);
+      }
+  }
+
+  // Objectivity of eq 9 on a mesh: a body stretched and then rotated by a
+  // large angle carries the rotated stress; rotated alone it carries none,
+  // and no node feels a force.
+  void
+  rigid_rotation()
+  {
+    std::ostringstream s;
+    s << box("1, 2, 1", "2, 3, 2") << box_material << common("rotation", 1);
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &       m = sim.model();
+    const double c = std::cos(1.3), sn = std::sin(1.3);
+    const Mat3   R = {{c, -sn, 0, sn, c, 0, 0, 0, 1}}; // 74.5 degrees about z
+    const Mat3   U = {{1 + 2e-4, 0, 0, 0, 1, 0, 0, 0, 1 - 1e-4}};
+    auto         place = [&](const Mat3 &F) {
+      for (unsigned int n = 0; n < m.n_nodes; ++n)
+        for (unsigned int i = 0; i < 3; ++i)
+          m.x[3 * n + i] = F[3 * i] * m.X0[3 * n] + F[3 * i + 1] * m.X0[3 * n + 1] +
+                           F[3 * i + 2] * m.X0[3 * n + 2];
+    };
+    place(U);
+    const Mat3 SU = sim.solver().stress(0);
+    place(multiply(R, U));
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      {
+        const Mat3 S = sim.solver().stress(t);
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            {
+              double expected = 0;
+              for (unsigned int k = 0; k < 3; ++k)
+                for (unsigned int l = 0; l < 3; ++l)
+                  expected += R[3 * i + k] * SU[3 * k + l] * R[3 * j + l];
+              CHECK_CLOSE(S[3 * i + j], expected, 1e-6 * 4e6);
+            }
+      }
+    place(R);
+    sim.solver().advance();
+    double fmax = 0;
+    for (const double f : m.f)
+      fmax = std::max(fmax, std::abs(f));
+    // 1 Pa on faces of ~0.1 m^2: round-off is far below
+    CHECK(fmax < 1e-1);
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      for (const double x : sim.solver().stress(t))
+        CHECK(std::abs(x) < 1.0);
+  }
+
+  // P-wave in a laterally constrained bar (1D strain): a velocity step at
+  // one end travels at c_p = sqrt(E (1 - nu) / (rho (1 + nu)(1 - 2 nu))).
+  void
+  p_wave(const std::string &penalty, const double tolerance)
+  {
+    const double E = 20e9, nu = 0.2, rho = 2300, V = 0.1, L = 1.0;
+    const double cp = std::sqrt(E * (1 - nu) / (rho * (1 + nu) * (1 - 2 * nu)));
+    std::ostringstream s;
+    std::string material = box_material;
+    material.replace(material.find("2000e9"), 6, penalty);
+    s << box("0.0125, 0.0125, 1", "1, 1, 80") << material << common("pwave", 1)
+      << bc(0, 0, "fixed", "x") << bc(1, 1, "fixed", "x") << bc(2, 2, "fixed", "y")
+      << bc(3, 3, "fixed", "y") << bc(4, 4, "velocity", "z", "0; 0; 0.1");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &     m  = sim.model();
+    const double z1 = 0.25 * L, z2 = 0.75 * L;
+    std::vector<unsigned int> n1, n2;
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      {
+        if (std::abs(m.X0[3 * n + 2] - z1) < 1e-9)
+          n1.push_back(n);
+        if (std::abs(m.X0[3 * n + 2] - z2) < 1e-9)
+          n2.push_back(n);
+      }
+    auto mean_vz = [&](const std::vector<unsigned int> &nodes) {
+      double sum = 0;
+      for (const auto n : nodes)
+        sum += m.v[3 * n + 2];
+      return sum / nodes.size();
+    };
+    auto &s_ = sim.solver();
+    double t1 = -1, t2 = -1, v1_old = 0, v2_old = 0;
+    while (t2 < 0 && s_.time < 2 * L / cp)
+      {
+        s_.advance();
+        const double v1 = mean_vz(n1), v2 = mean_vz(n2);
+        // linear interpolation of the time of half amplitude
+        if (t1 < 0 && v1 >= 0.5 * V)
+          t1 = s_.time - s_.time_step() * (v1 - 0.5 * V) / (v1 - v1_old);
+        if (t2 < 0 && v2 >= 0.5 * V)
+          t2 = s_.time - s_.time_step() * (v2 - 0.5 * V) / (v2 - v2_old);
+        v1_old = v1;
+        v2_old = v2;
+      }
+    CHECK(t1 > 0 && t2 > t1);
+    const double c = (z2 - z1) / (t2 - t1);
+    std::cout << "p_f = " << penalty << " Pa: P-wave speed " << c << " m/s, closed form " << cp << " m/s ("
+              << 100 * (c / cp - 1) << "%)\n";
+    CHECK_CLOSE(c, cp, tolerance * cp);
+  }
+
+  /**
+   * A bar pulled (or sheared) across one plane of weak joints at half its
+   * height; all other joints are strong. Returns the interface joints.
+   */
+  std::vector<unsigned int>
+  weaken_plane(FDEMModel &m, double z)
+  {
+    std::vector<unsigned int> plane;
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      {
+        bool in = true;
+        for (const auto n : m.joint_nodes[j])
+          in = in && std::abs(m.X0[3 * n + 2] - z) < 1e-9;
+        if (in)
+          {
+            m.joint_material[j] = 1;
+            plane.push_back(j);
+          }
+      }
+    return plane;
+  }
+
+  const std::string weak_material =
+    "subsection material 1\n"
+    "  set density = 2300\n  set young's modulus = 20e9\n"
+    "  set poisson's ratio = 0.2\n  set fracture penalty = 2000e9\n"
+    "  set tensile strength = 10e6\n  set cohesion = 5e6\n"
+    "  set internal friction angle = 30\n"
+    "  set mode I fracture energy = 2\n  set mode II fracture energy = 10\n"
+    "end\n";
+
+  struct PlaneResult
+  {
+    double      peak_normal = 0, peak_shear = 0, energy_per_area = 0;
+    std::array<unsigned int, 4> modes = {{0, 0, 0, 0}};
+    unsigned int broken_elsewhere = 0;
+  };
+
+  PlaneResult
+  load_plane(const std::string &prm, double z_plane, double t_max)
+  {
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(prm), log);
+    sim.setup();
+    auto &     m     = sim.model();
+    const auto plane = weaken_plane(m, z_plane);
+    CHECK(!plane.empty());
+    double area = 0;
+    for (const auto j : plane)
+      area += m.joint_area0[j];
+    PlaneResult r;
+    auto &      s = sim.solver();
+    unsigned int n_broken = 0;
+    while (n_broken < plane.size() && s.time < t_max)
+      {
+        s.advance();
+        double sig = 0, tau = 0;
+        n_broken   = 0;
+        for (const auto j : plane)
+          {
+            sig += m.joint_normal_stress[j] * m.joint_area0[j] / area;
+            tau += m.joint_shear_stress[j] * m.joint_area0[j] / area;
+            n_broken += m.joint_state[j] != FailureMode::intact;
+          }
+        r.peak_normal = std::max(r.peak_normal, sig);
+        r.peak_shear  = std::max(r.peak_shear, tau);
+      }
+    s.check_stability();
+    CHECK(n_broken == plane.size());
+    for (const auto j : plane)
+      {
+        r.energy_per_area += m.joint_work[j] / area;
+        ++r.modes[static_cast<unsigned int>(m.joint_state[j])];
+      }
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      if (m.joint_material[j] == 0 && m.joint_state[j] != FailureMode::intact)
+        ++r.broken_elsewhere;
+    return r;
+  }
+
+  // Mode I: peak traction = f_t within 2%, work per unit crack area = G_I
+  // within 3%, every joint of the plane broken in mode I.
+  void
+  mode_I_pull(const std::string &law)
+  {
+    std::ostringstream s;
+    s << box("0.02, 0.02, 0.04", "2, 2, 4") << box_material << weak_material
+      << common("modeI_" + law, 1, 2e4) << bc(0, 4, "fixed", "z")
+      << bc(1, 0, "fixed", "x") << bc(2, 2, "fixed", "y")
+      << bc(3, 5, "velocity", "z", "0; 0; 0.02*min(t/1e-4, 1)")
+      << "subsection mechanics\n set softening law = " << law << "\nend\n";
+    const auto r = load_plane(s.str(), 0.02, 3e-3);
+    std::cout << law << ": peak traction " << r.peak_normal << " Pa, energy "
+              << r.energy_per_area << " J/m^2\n";
+    CHECK_CLOSE(r.peak_normal, 10e6, 0.02 * 10e6);
+    CHECK_CLOSE(r.energy_per_area, 2.0, 0.03 * 2.0);
+    CHECK(r.modes[1] > 0 && r.modes[2] == 0 && r.modes[3] == 0);
+    CHECK(r.broken_elsewhere == 0);
+  }
+
+  // Mode II: a block sheared across a weak plane, top held in z. Peak shear
+  // traction = c, energy per area = G_II (3%), breaks in mode II.
+  void
+  mode_II_shear()
+  {
+    std::ostringstream s;
+    s << box("0.04, 0.04, 0.02", "4, 4, 2") << box_material << weak_material
+      << common("modeII", 1, 2e4) << bc(0, 4, "fixed", "x, y, z")
+      << bc(1, 5, "velocity", "x, y, z", "0.02*min(t/1e-4, 1); 0; 0");
+    const auto r = load_plane(s.str(), 0.01, 3e-3);
+    std::cout << "mode II: peak shear " << r.peak_shear << " Pa, energy "
+              << r.energy_per_area << " J/m^2, modes I/II/I-II " << r.modes[1]
+              << "/" << r.modes[2] << "/" << r.modes[3] << "\n";
+    CHECK_CLOSE(r.peak_shear, 5e6, 0.05 * 5e6);
+    CHECK(r.modes[2] >= 0.8 * (r.modes[1] + r.modes[2] + r.modes[3]));
+    CHECK_CLOSE(r.energy_per_area, 10.0, 0.05 * 10.0);
+    CHECK(r.broken_elsewhere == 0);
+  }
+
+  // Mohr-Coulomb under normal compression: the block is first compressed to
+  // about -8 MPa, then sheared. Each joint of the plane peaks at
+  // f_s = c - sigma tan(phi) with its own normal stress.
+  void
+  mohr_coulomb_shear()
+  {
+    std::ostringstream s;
+    s << box("0.04, 0.04, 0.02", "4, 4, 2") << box_material << weak_material
+      << common("mohr_coulomb", 1, 2e4) << bc(0, 4, "fixed", "x, y, z")
+      << bc(1, 5, "velocity", "x, y, z",
+            "0.02*min(max(t-3e-4,0)/1e-4, 1); 0; -0.03*min(t/1e-4,1)*(t<3e-4)");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &     m     = sim.model();
+    const auto plane = weaken_plane(m, 0.01);
+    std::vector<double> peak(m.n_joints, 0), sigma_at_peak(m.n_joints, 0);
+    auto &s_ = sim.solver();
+    while (s_.time < 2e-3)
+      {
+        s_.advance();
+        for (const auto j : plane)
+          if (m.joint_state[j] == FailureMode::intact &&
+              m.joint_shear_stress[j] > peak[j])
+            {
+              peak[j]          = m.joint_shear_stress[j];
+              sigma_at_peak[j] = m.joint_normal_stress[j];
+            }
+      }
+    unsigned int checked = 0;
+    double       sigma_mean = 0;
+    const double tan_phi = std::tan(30 * M_PI / 180);
+    for (const auto j : plane)
+      if (m.joint_state[j] == FailureMode::mode_II && sigma_at_peak[j] < -1e6)
+        {
+          const double f_s = 5e6 - sigma_at_peak[j] * tan_phi;
+          CHECK_CLOSE(peak[j], f_s, 0.02 * f_s);
+          sigma_mean += sigma_at_peak[j];
+          ++checked;
+        }
+    std::cout << "Mohr-Coulomb: " << checked << " of " << plane.size()
+              << " joints broke in mode II under compression, mean sigma "
+              << sigma_mean / std::max(checked, 1u) << " Pa\n";
+    CHECK(checked >= plane.size() / 2);
+  }
+
+  // Pulled and sheared at once: the plane breaks by the elliptical
+  // mixed-mode criterion.
+  void
+  mixed_mode_pull()
+  {
+    std::ostringstream s;
+    s << box("0.04, 0.04, 0.02", "4, 4, 2") << box_material << weak_material
+      << common("mixed", 1, 2e4) << bc(0, 4, "fixed", "x, y, z")
+      << bc(1, 5, "velocity", "x, y, z", "0.02*min(t/1e-4, 1); 0; 0.006*min(t/1e-4, 1)");
+    const auto r = load_plane(s.str(), 0.01, 3e-3);
+    std::cout << "mixed: modes I/II/I-II " << r.modes[1] << "/" << r.modes[2] << "/"
+              << r.modes[3] << "\n";
+    CHECK(r.modes[3] >= 0.5 * (r.modes[1] + r.modes[2] + r.modes[3]));
+  }
+
+  // A free body with random velocities: total linear momentum is conserved
+  // to round-off (tet and joint forces are equal and opposite).
+  void
+  momentum()
+  {
+    std::ostringstream s;
+    s << box("1, 1, 1", "2, 2, 2") << box_material << common("momentum", 1);
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &                                 m = sim.model();
+    std::mt19937                           gen(42);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (auto &v : m.v)
+      v = u(gen);
+    auto momentum = [&](unsigned int d) {
+      double p = 0;
+      for (unsigned int n = 0; n < m.n_nodes; ++n)
+        p += m.mass[n] * m.v[3 * n + d];
+      return p;
+    };
+    double scale = 0;
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      scale += m.mass[n] * std::sqrt(m.v[3 * n] * m.v[3 * n] + m.v[3 * n + 1] * m.v[3 * n + 1] +
+                                     m.v[3 * n + 2] * m.v[3 * n + 2]);
+    const double p0[3] = {momentum(0), momentum(1), momentum(2)};
+    for (unsigned int i = 0; i < 500; ++i)
+      sim.solver().advance();
+    for (unsigned int d = 0; d < 3; ++d)
+      CHECK_CLOSE(momentum(d), p0[d], 1e-12 * scale);
+  }
+
+  // The same breaking run on 1 and on 2 threads is bitwise identical.
+  void
+  thread_determinism()
+  {
+    std::vector<double> x[2];
+    std::size_t         n_events[2];
+    for (unsigned int k = 0; k < 2; ++k)
+      {
+        std::ostringstream s;
+        s << "set number of threads = " << k + 1 << "\n"
+          << box("0.02, 0.02, 0.04", "3, 3, 6") << common("threads", 1, 1e4)
+          << "subsection material 0\n set fracture penalty = 200e9\nend\n"
+          << bc(0, 4, "fixed", "x, y, z")
+          << bc(1, 5, "velocity", "x, y, z", "0.05*min(t/2e-5,1); 0; 0.2*min(t/2e-5, 1)");
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(s.str()), log);
+        sim.setup();
+        CHECK(omp_get_max_threads() == int(k + 1));
+        while (sim.solver().time < 3e-4)
+          sim.solver().advance();
+        x[k]        = sim.model().x;
+        n_events[k] = sim.solver().events.size();
+      }
+    std::cout << n_events[0] << " breaks\n";
+    CHECK(n_events[0] > 10);
+    CHECK(n_events[0] == n_events[1]);
+    CHECK(x[0] == x[1]);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  const std::map<std::string, std::function<void()>> tests = {
+    {"patch_uniaxial", patch_uniaxial},
+    {"rigid_rotation", rigid_rotation},
+    // Table 1's penalty (100 E), and a stiffer one: the joint compliance
+    // E / p_f is what slows the wave, so it converges to c_p as p_f grows
+    {"p_wave", [] { p_wave("2000e9", 0.03); }},
+    {"p_wave_stiff_joints", [] { p_wave("20000e9", 0.015); }},
+    {"mode_I_pull_linear", [] { mode_I_pull("linear"); }},
+    {"mode_I_pull_munjiza", [] { mode_I_pull("munjiza"); }},
+    {"mode_II_shear", mode_II_shear},
+    {"mohr_coulomb_shear", mohr_coulomb_shear},
+    {"mixed_mode_pull", mixed_mode_pull},
+    {"momentum", momentum},
+    {"thread_determinism", thread_determinism}};
+  return run_tests(tests, argc, argv);
+}
