@@ -49,3 +49,8 @@ set_tests_properties(prm.uniaxial_tension PROPERTIES
 add_test(NAME prm.print_parameters COMMAND fdem-tm3d --print-parameters)
 set_tests_properties(prm.print_parameters PROPERTIES
   PASS_REGULAR_EXPRESSION "Units: Pa")
+set_tests_properties(prm.uniaxial_tension PROPERTIES FIXTURES_SETUP uniaxial_output)
+add_test(NAME scripts.plot_statistics
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/plot_statistics.py output/uniaxial_tension
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(scripts.plot_statistics PROPERTIES FIXTURES_REQUIRED uniaxial_output)

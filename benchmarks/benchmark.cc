@@ -1,0 +1,105 @@
+// Throughput of the explicit mechanical step: (tet + joint) updates per
+// second on box meshes, single-threaded and on all cores, and the memory
+// the time loop's arrays take per tet. Prints a Markdown table.
+//
+// usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]
+#include <deal.II/base/utilities.h>
+
+#include <fdem/simulator/simulator.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+#include <vector>
+
+using namespace fdem;
+
+namespace
+{
+  template <typename T>
+  double
+  bytes(const std::vector<T> &v)
+  {
+    return v.capacity() * sizeof(T);
+  }
+
+  double
+  model_bytes(const FDEMModel &m)
+  {
+    return bytes(m.X0) + bytes(m.x) + bytes(m.v) + bytes(m.f) + bytes(m.mass) +
+           bytes(m.dof) + bytes(m.reference_inverse) + bytes(m.volume0) +
+           bytes(m.material) + bytes(m.face_joint) + bytes(m.joint_nodes) +
+           bytes(m.joint_tets) + bytes(m.joint_size) + bytes(m.joint_area0) +
+           bytes(m.joint_material) + bytes(m.joint_damage) +
+           bytes(m.joint_normal_stress) + bytes(m.joint_shear_stress) +
+           bytes(m.joint_opening) + bytes(m.joint_slip) + bytes(m.joint_work) +
+           bytes(m.joint_traction) + bytes(m.joint_mean_delta) +
+           bytes(m.joint_state) + bytes(m.joint_force) + bytes(m.boundary_faces);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  std::vector<double> sizes = {1e4, 1e5, 1e6};
+  unsigned int        steps = 20, repeat = 3;
+  for (int i = 1; i + 1 < argc; i += 2)
+    {
+      const std::string a = argv[i];
+      if (a == "--tets")
+        sizes = dealii::Utilities::string_to_double(
+          dealii::Utilities::split_string_list(argv[i + 1], ','));
+      else if (a == "--steps")
+        steps = std::stoi(argv[i + 1]);
+      else if (a == "--repeat")
+        repeat = std::stoi(argv[i + 1]);
+    }
+  const int all_threads = omp_get_num_procs();
+
+  std::cout << "| tets | joints | bytes/tet | threads | updates/s (median of "
+            << repeat << ") | ms/step |\n|---:|---:|---:|---:|---:|---:|\n";
+  for (const double target : sizes)
+    {
+      // 5 tets per cube, cubes as close to a cube as the count allows
+      const unsigned int n = std::max(1., std::round(std::cbrt(target / 5.)));
+      std::ostringstream prm;
+      prm << "subsection mesh\n set source = box\n subsection box\n"
+          << "  set upper corner = 1, 1, 1\n  set subdivisions = " << n << ", " << n
+          << ", " << n << "\n end\nend\n"
+          << "subsection material 0\n set viscous damping = 1000\nend\n"
+          << "subsection boundary conditions\n subsection bc 0\n  set boundary id = 4\n"
+          << "  set type = fixed\n end\n subsection bc 1\n  set boundary id = 5\n"
+          << "  set type = velocity\n  set components = z\n  set function = 0; 0; 1\n"
+          << " end\nend\nsubsection output\n set directory = output_benchmark\nend\n";
+      std::ostringstream log;
+      Simulator          sim(Parameters::All::from_string(prm.str()), log);
+      sim.setup();
+      auto &       model   = sim.model();
+      const double updates = double(model.n_tets + model.n_joints) * steps;
+      for (const int threads : {1, all_threads})
+        {
+          omp_set_num_threads(threads);
+          sim.solver().advance(); // warm-up
+          std::vector<double> times;
+          for (unsigned int r = 0; r < repeat; ++r)
+            {
+              const auto t0 = std::chrono::steady_clock::now();
+              for (unsigned int s = 0; s < steps; ++s)
+                sim.solver().advance();
+              times.push_back(std::chrono::duration<double>(
+                                std::chrono::steady_clock::now() - t0)
+                                .count());
+            }
+          std::sort(times.begin(), times.end());
+          const double t = times[times.size() / 2];
+          std::cout << "| " << model.n_tets << " | " << model.n_joints << " | "
+                    << std::round(model_bytes(model) / model.n_tets) << " | "
+                    << threads << " | " << updates / t << " | "
+                    << 1e3 * t / steps << " |" << std::endl;
+        }
+    }
+}
