@@ -448,6 +448,59 @@ namespace
     CHECK(n_events[0] == n_events[1]);
     CHECK(x[0] == x[1]);
   }
+  // The mesh sources: a .geo meshed by gmsh on the fly keeps its physical
+  // tags; the built-in hollow cylinder has the right volume and boundary ids.
+  void
+  mesh_sources()
+  {
+    {
+      std::ostringstream s;
+      s << "subsection mesh\n set source = gmsh\n set file = "
+        << FDEM_TEST_SOURCE_DIR << "/meshes/two_blocks.geo\nend\n"
+        << common("geo", 1) << bc(0, 7, "fixed");
+      std::ostringstream log;
+      Simulator          sim(Parameters::All::from_string(s.str()), log);
+      sim.setup();
+      const auto & m = sim.model();
+      unsigned int n1 = 0, n2 = 0;
+      double       v1 = 0, v2 = 0;
+      for (unsigned int t = 0; t < m.n_tets; ++t)
+        {
+          (m.material[t] == 1 ? n1 : n2) += 1;
+          (m.material[t] == 1 ? v1 : v2) += m.volume0[t];
+          CHECK(m.material[t] == 1 || m.material[t] == 2);
+        }
+      CHECK(n1 > 0 && n2 > 0);
+      CHECK_CLOSE(v1, 1.0, 1e-10);
+      CHECK_CLOSE(v2, 1.0, 1e-10);
+      // every interior face is a joint: 4 faces per tet = 2 joints + boundary
+      CHECK(4 * m.n_tets == 2 * m.n_joints + m.boundary_faces.size());
+    }
+    {
+      const double a = 0.02, b = 0.15, H = 0.02;
+      std::ostringstream s;
+      s << "subsection mesh\n set source = hollow cylinder\n subsection hollow cylinder\n"
+        << "  set mesh size = 0.015\n end\nend\n" << common("cylinder", 1);
+      std::ostringstream log;
+      Simulator          sim(Parameters::All::from_string(s.str()), log);
+      sim.setup();
+      const auto &m = sim.model();
+      double      volume = 0;
+      for (const double v : m.volume0)
+        volume += v;
+      CHECK_CLOSE(volume, M_PI * (b * b - a * a) * H, 0.01 * M_PI * (b * b - a * a) * H);
+      std::array<double, 4> area = {{0, 0, 0, 0}};
+      for (const auto &f : m.boundary_faces)
+        {
+          CHECK(f.boundary_id < 4);
+          area[std::min(f.boundary_id, 3u)] += f.reference_area;
+        }
+      CHECK_CLOSE(area[0], 2 * M_PI * a * H, 0.02 * 2 * M_PI * a * H);
+      CHECK_CLOSE(area[1], 2 * M_PI * b * H, 0.01 * 2 * M_PI * b * H);
+      CHECK_CLOSE(area[2], M_PI * (b * b - a * a), 0.01 * M_PI * (b * b - a * a));
+      CHECK_CLOSE(area[3], area[2], 1e-9);
+    }
+  }
 } // namespace
 
 int
@@ -466,6 +519,7 @@ main(int argc, char **argv)
     {"mohr_coulomb_shear", mohr_coulomb_shear},
     {"mixed_mode_pull", mixed_mode_pull},
     {"momentum", momentum},
+    {"mesh_sources", mesh_sources},
     {"thread_determinism", thread_determinism}};
   return run_tests(tests, argc, argv);
 }

@@ -52,10 +52,12 @@ namespace fdem
           throw InputError(message);
       }
 
-      /// The useful part of a deal.II exception message.
-      std::string
-      clean_message(const std::string &what)
-      {
+    } // namespace
+
+    /// The useful part of a deal.II exception message.
+    std::string
+    clean_message(const std::string &what)
+    {
         const std::string key = "Additional information:";
         const auto        p   = what.find(key);
         std::string       m = p == std::string::npos ? what : what.substr(p + key.size());
@@ -65,8 +67,7 @@ namespace fdem
         const auto b = m.find_first_not_of(" \n\t");
         const auto e = m.find_last_not_of(" \n\t-");
         return b == std::string::npos ? m : m.substr(b, e - b + 1);
-      }
-    } // namespace
+    }
 
     // ---------------------------------------------------------------- mesh
     void
@@ -562,4 +563,10 @@ namespace fdem
         }
     }
   } // namespace Parameters
+
+  std::string
+  deal_ii_message(const std::exception &e)
+  {
+    return Parameters::clean_message(e.what());
+  }
 } // namespace fdem

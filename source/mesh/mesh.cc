@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <unordered_map>
 
@@ -103,14 +104,19 @@ namespace fdem
       check_msh_file(file);
       dealii::GridIn<3> grid_in;
       grid_in.attach_triangulation(tria);
+      // deal.II's stream reader (ASCII msh 2.2 and 4.1) maps the physical
+      // tags to material and boundary ids
+      std::ifstream in(file);
       try
         {
-          grid_in.read_msh(file);
+          grid_in.read_msh(in);
         }
       catch (const std::exception &e)
         {
           throw InputError("deal.II cannot read the mesh file '" + file +
-                           "': " + e.what());
+                           "': " + deal_ii_message(e) +
+                           " (Give physical surfaces to outer faces only, and "
+                           "write ASCII msh 2.2 or 4.1.)");
         }
     }
 
@@ -127,6 +133,7 @@ namespace fdem
       try
         {
           gmsh::open(geo);
+          gmsh::option::setNumber("Mesh.Binary", 0);
           if (mesh_size > 0)
             gmsh::option::setNumber("Mesh.MeshSizeMax", mesh_size);
           gmsh::model::mesh::generate(3);

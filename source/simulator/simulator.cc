@@ -29,8 +29,8 @@ namespace fdem
     : parameters(prm)
     , log(log_stream)
   {
-    if (parameters.n_threads > 0)
-      omp_set_num_threads(parameters.n_threads);
+    if (parameters.n_threads == 0)
+      parameters.n_threads = omp_get_max_threads(); // cores or OMP_NUM_THREADS
   }
 
   Simulator::~Simulator() = default;
@@ -41,6 +41,8 @@ namespace fdem
     std::filesystem::create_directories(parameters.output.directory);
     triangulation = std::make_unique<dealii::Triangulation<3>>();
     create_mesh(parameters.mesh, parameters.output.directory, *triangulation);
+    // set after meshing: the gmsh library resets the OpenMP thread count
+    omp_set_num_threads(parameters.n_threads);
 
     // Per-tet nodes: the DoFs of a discontinuous linear vector element.
     fe          = std::make_unique<dealii::FESystem<3, 3>>(dealii::FE_SimplexDGP<3>(1), 3);

@@ -30,8 +30,15 @@ namespace fdem
     using std::runtime_error::runtime_error;
   };
 
+  /// The part of a deal.II exception's message a user needs (no stack trace).
+  std::string
+  deal_ii_message(const std::exception &e);
+
   namespace Parameters
   {
+    std::string
+    clean_message(const std::string &what);
+
     /// Where the mesh comes from (subsection "mesh").
     struct Mesh
     {
