@@ -24,7 +24,7 @@ def main():
     t = [float(r["time"]) for r in rows]
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
     for key in ["kinetic_energy", "strain_energy", "joint_elastic_energy",
-                "joint_dissipated_energy", "boundary_work"]:
+                "joint_dissipated_energy", "damping_work", "boundary_work"]:
         ax1.plot(t, [float(r[key]) for r in rows], label=key.replace("_", " "))
     ax1.set_ylabel("energy (J)")
     ax1.legend(fontsize=8)

@@ -448,6 +448,36 @@ namespace
     CHECK(n_events[0] == n_events[1]);
     CHECK(x[0] == x[1]);
   }
+  // Energy balance of a damped pull to failure: the work of the boundary
+  // equals kinetic + strain + joint elastic + joint dissipated + damping.
+  void
+  energy_balance()
+  {
+    std::ostringstream s;
+    s << box("0.02, 0.02, 0.04", "3, 3, 6") << common("energy", 1, 2e4)
+      << "subsection material 0\n set fracture penalty = 200e9\n"
+      << " set viscous damping = 2000\nend\n"
+      << bc(0, 4, "fixed", "z") << bc(1, 0, "fixed", "x") << bc(2, 2, "fixed", "y")
+      << bc(3, 5, "velocity", "z", "0; 0; 0.1*min(t/2e-5, 1)");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &s_ = sim.solver();
+    for (const double t_check : {1e-4, 2e-4, 4e-4})
+      {
+        while (s_.time < t_check)
+          s_.advance();
+        const Energies e   = s_.energies();
+        const double   sum = e.kinetic + e.strain + e.joint_elastic +
+                           e.joint_dissipated + e.damping;
+        std::cout << "t = " << s_.time << ": boundary work " << e.boundary_work
+                  << " J, stored + dissipated " << sum << " J (damping "
+                  << e.damping << ", joints " << e.joint_dissipated << ")\n";
+        CHECK_CLOSE(sum, e.boundary_work, 0.01 * e.boundary_work);
+      }
+    CHECK(s_.events.size() > 10); // it did break
+  }
+
   // The mesh sources: a .geo meshed by gmsh on the fly keeps its physical
   // tags; the built-in hollow cylinder has the right volume and boundary ids.
   void
@@ -519,6 +549,7 @@ main(int argc, char **argv)
     {"mohr_coulomb_shear", mohr_coulomb_shear},
     {"mixed_mode_pull", mixed_mode_pull},
     {"momentum", momentum},
+    {"energy_balance", energy_balance},
     {"mesh_sources", mesh_sources},
     {"thread_determinism", thread_determinism}};
   return run_tests(tests, argc, argv);

@@ -24,7 +24,7 @@ namespace fdem
       throw InputError("Cannot write to the output folder '" + output_directory +
                        "' (parameter 'output/directory').");
     statistics << "time,step,kinetic_energy,strain_energy,joint_elastic_energy,"
-                  "joint_dissipated_energy,boundary_work,gravity_work,"
+                  "joint_dissipated_energy,damping_work,boundary_work,gravity_work,"
                   "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II\n";
     breaks << "step,time,joint,mode,x,y,z\n";
     statistics << std::setprecision(10);
@@ -38,7 +38,7 @@ namespace fdem
     const auto &   b = solver.broken_count;
     statistics << solver.time << ',' << solver.step << ',' << e.kinetic << ','
                << e.strain << ',' << e.joint_elastic << ',' << e.joint_dissipated
-               << ',' << e.boundary_work << ',' << e.gravity_work << ','
+               << ',' << e.damping << ',' << e.boundary_work << ',' << e.gravity_work << ','
                << b[1] + b[2] + b[3] << ',' << b[1] << ',' << b[2] << ',' << b[3]
                << '\n';
     statistics.flush();

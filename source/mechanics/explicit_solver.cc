@@ -204,20 +204,35 @@ namespace fdem
     const Vec3          g   = gravity;
 
     // 1. Tet forces (eq 9-10) and gravity: each tet writes its own 4 nodes.
+    //    The viscous power is summed in fixed blocks, so that its total does
+    //    not depend on the number of threads either.
+    const int n_tet_blocks = (nt + block_size - 1) / block_size;
+    tet_block_power.assign(n_tet_blocks, 0.);
 #pragma omp parallel for schedule(static)
-    for (int t = 0; t < nt; ++t)
+    for (int blk = 0; blk < n_tet_blocks; ++blk)
       {
-        const double *xt = x + 12 * t;
-        const Mat3    T  = tet_stress(xt,
-                                  v + 12 * t,
-                                  model.reference_inverse[t],
-                                  tet_materials[model.material[t]]);
-        double ft[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-        add_tet_forces(xt, T, ft);
-        for (unsigned int i = 0; i < 4; ++i)
-          for (unsigned int d = 0; d < 3; ++d)
-            f[12 * t + 3 * i + d] = ft[3 * i + d] + m[4 * t + i] * g[d];
+        double power = 0;
+        for (int t = blk * block_size; t < std::min(nt, (blk + 1) * block_size); ++t)
+          {
+            const double *xt = x + 12 * t;
+            double        p_visc;
+            const Mat3    T = tet_stress(xt,
+                                      v + 12 * t,
+                                      model.reference_inverse[t],
+                                      tet_materials[model.material[t]],
+                                      false,
+                                      &p_visc);
+            power += p_visc * tet_volume(xt);
+            double ft[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+            add_tet_forces(xt, T, ft);
+            for (unsigned int i = 0; i < 4; ++i)
+              for (unsigned int d = 0; d < 3; ++d)
+                f[12 * t + 3 * i + d] = ft[3 * i + d] + m[4 * t + i] * g[d];
+          }
+        tet_block_power[blk] = power;
       }
+    for (const double p : tet_block_power)
+      damping_work += p * dt;
 
     // 2. Joints (eq 11-12, Fig. 5): each joint writes its own force buffer.
     const int n_threads = omp_get_max_threads();
@@ -316,19 +331,32 @@ namespace fdem
     // 4. Tractions and pressures on boundary faces (few: serial).
     add_loads();
 
-    // 5. Central-difference update with mass damping (eq 1, 13).
+    // 5. Central-difference update with mass damping (eq 1, 13); the work
+    //    of the damping force eta m v (at the mid-step velocity) in blocks.
     const double a  = 0.5 * mass_damping * dt;
     const double c1 = (1 - a) / (1 + a), c2 = dt / (1 + a);
+    const int    n_node_blocks = (nn + block_size - 1) / block_size;
+    node_block_power.assign(n_node_blocks, 0.);
 #pragma omp parallel for schedule(static)
-    for (int n = 0; n < nn; ++n)
+    for (int blk = 0; blk < n_node_blocks; ++blk)
       {
-        const double im = c2 / m[n];
-        for (unsigned int d = 0; d < 3; ++d)
+        double power = 0;
+        for (int n = blk * block_size; n < std::min(nn, (blk + 1) * block_size); ++n)
           {
-            v[3 * n + d] = c1 * v[3 * n + d] + im * f[3 * n + d];
-            x[3 * n + d] += dt * v[3 * n + d];
+            const double im = c2 / m[n];
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                const double v_old = v[3 * n + d];
+                v[3 * n + d]       = c1 * v_old + im * f[3 * n + d];
+                const double v_mid = 0.5 * (v_old + v[3 * n + d]);
+                power += mass_damping * m[n] * v_mid * v_mid;
+                x[3 * n + d] += dt * v[3 * n + d];
+              }
           }
+        node_block_power[blk] = power;
       }
+    for (const double p : node_block_power)
+      damping_work += p * dt;
 
     apply_constraints();
     time += dt;
@@ -454,6 +482,7 @@ namespace fdem
         e.joint_dissipated += model.joint_work[j] - elastic;
       }
     e.boundary_work = boundary_work;
+    e.damping       = damping_work;
     return e;
   }
 

@@ -30,6 +30,7 @@ namespace fdem
     double joint_dissipated = 0; ///< work on joints minus their elastic energy
     double boundary_work    = 0; ///< work of prescribed motions and loads
     double gravity_work     = 0; ///< work of gravity, m g . (x - X0)
+    double damping          = 0; ///< work of the viscous and mass damping
   };
 
   /**
@@ -120,6 +121,9 @@ namespace fdem
     std::vector<Constraint>      constraints;
     std::vector<LoadedFace>      loaded_faces;
     double                       boundary_work = 0;
+    double                       damping_work  = 0;
+    static constexpr int         block_size    = 2048;
+    std::vector<double>          tet_block_power, node_block_power;
     std::vector<std::vector<BreakEvent>> thread_events;
   };
 } // namespace fdem

@@ -121,13 +121,16 @@ namespace fdem
    * @param v current node velocities (4 nodes x 3)
    * @param reference_inverse inverse of the initial edge matrix
    * @param elastic_only when true the viscous term is left out (energies)
+   * @param viscous_power if given, receives the power per unit current
+   *        volume dissipated by the viscous term, T_visc : D (W/m^3)
    */
   inline Mat3
   tet_stress(const double *     x,
              const double *     v,
              const Mat3 &       reference_inverse,
              const TetMaterial &mat,
-             const bool         elastic_only = false)
+             const bool         elastic_only  = false,
+             double *           viscous_power = nullptr)
   {
     const Mat3   F = multiply(edge_matrix(x), reference_inverse);
     const double J = determinant(F);
@@ -148,16 +151,25 @@ namespace fdem
     T[4] += diag;
     T[8] += diag;
 
+    const double scale = 1.0 / std::cbrt(J * J);
+    if (viscous_power)
+      *viscous_power = 0;
     if (!elastic_only && mat.viscosity > 0)
       {
         const Mat3 L =
           multiply(multiply(edge_matrix(v), reference_inverse), inverse(F));
+        double DD = 0; // 2 D : D
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int j = 0; j < 3; ++j)
-            T[3 * i + j] += mat.viscosity * (L[3 * i + j] + L[3 * j + i]);
+            {
+              const double d2 = L[3 * i + j] + L[3 * j + i]; // 2 D_ij
+              T[3 * i + j] += mat.viscosity * d2;
+              DD += 0.5 * d2 * d2;
+            }
+        if (viscous_power)
+          *viscous_power = scale * mat.viscosity * DD;
       }
 
-    const double scale = 1.0 / std::cbrt(J * J);
     for (auto &t : T)
       t *= scale;
     return T;
