@@ -7,14 +7,14 @@
 
 #include <fdem/simulator/simulator.h>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
 #include <sstream>
 #include <vector>
+
+#include <omp.h>
 
 using namespace fdem;
 
@@ -38,7 +38,8 @@ namespace
            bytes(m.joint_normal_stress) + bytes(m.joint_shear_stress) +
            bytes(m.joint_opening) + bytes(m.joint_slip) + bytes(m.joint_work) +
            bytes(m.joint_traction) + bytes(m.joint_mean_delta) +
-           bytes(m.joint_state) + bytes(m.joint_force) + bytes(m.boundary_faces);
+           bytes(m.joint_state) + bytes(m.joint_force) +
+           bytes(m.boundary_faces);
   }
 } // namespace
 
@@ -67,18 +68,22 @@ main(int argc, char **argv)
       // 5 tets per cube, cubes as close to a cube as the count allows
       const unsigned int n = std::max(1., std::round(std::cbrt(target / 5.)));
       std::ostringstream prm;
-      prm << "subsection mesh\n set source = box\n subsection box\n"
-          << "  set upper corner = 1, 1, 1\n  set subdivisions = " << n << ", " << n
-          << ", " << n << "\n end\nend\n"
-          << "subsection material 0\n set viscous damping = 1000\nend\n"
-          << "subsection boundary conditions\n subsection bc 0\n  set boundary id = 4\n"
-          << "  set type = fixed\n end\n subsection bc 1\n  set boundary id = 5\n"
-          << "  set type = velocity\n  set components = z\n  set function = 0; 0; 1\n"
-          << " end\nend\nsubsection output\n set directory = output_benchmark\nend\n";
+      prm
+        << "subsection mesh\n set source = box\n subsection box\n"
+        << "  set upper corner = 1, 1, 1\n  set subdivisions = " << n << ", "
+        << n << ", " << n << "\n end\nend\n"
+        << "subsection material 0\n set viscous damping = 1000\nend\n"
+        << "subsection boundary conditions\n subsection bc 0\n  set boundary "
+           "id = 4\n"
+        << "  set type = fixed\n end\n subsection bc 1\n  set boundary id = 5\n"
+        << "  set type = velocity\n  set components = z\n  set function = 0; "
+           "0; 1\n"
+        << " end\nend\nsubsection output\n set directory = "
+           "output_benchmark\nend\n";
       std::ostringstream log;
       Simulator          sim(Parameters::All::from_string(prm.str()), log);
       sim.setup();
-      auto &       model   = sim.model();
+      auto        &model   = sim.model();
       const double updates = double(model.n_tets + model.n_joints) * steps;
       for (const int threads : {1, all_threads})
         {

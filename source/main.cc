@@ -3,11 +3,11 @@
 #include <fdem/io/parameters.h>
 #include <fdem/simulator/simulator.h>
 
-#include <omp.h>
-
 #include <cstring>
 #include <iostream>
 #include <string>
+
+#include <omp.h>
 
 namespace
 {
@@ -15,7 +15,8 @@ namespace
   usage()
   {
     std::cout
-      << "FDEM-TM3D: thermal cracking of rock with the combined finite-discrete "
+      << "FDEM-TM3D: thermal cracking of rock with the combined "
+         "finite-discrete "
          "element method\n\n"
          "usage: fdem-tm3d FILE.prm [--threads N]\n"
          "       fdem-tm3d --print-parameters   all parameters, defaults and "

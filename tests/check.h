@@ -16,36 +16,36 @@ failure_count()
   return n;
 }
 
-#define CHECK(cond)                                                          \
-  do                                                                         \
-    {                                                                        \
-      if (!(cond))                                                           \
-        {                                                                    \
-          ++failure_count();                                                 \
-          std::cerr << __FILE__ << ":" << __LINE__ << ": CHECK(" #cond       \
-                    << ") failed\n";                                         \
-        }                                                                    \
-    }                                                                        \
+#define CHECK(cond)                                                    \
+  do                                                                   \
+    {                                                                  \
+      if (!(cond))                                                     \
+        {                                                              \
+          ++failure_count();                                           \
+          std::cerr << __FILE__ << ":" << __LINE__ << ": CHECK(" #cond \
+                    << ") failed\n";                                   \
+        }                                                              \
+    }                                                                  \
   while (false)
 
-#define CHECK_CLOSE(a, b, tol)                                               \
-  do                                                                         \
-    {                                                                        \
-      const double va_ = (a), vb_ = (b);                                     \
-      if (!(std::abs(va_ - vb_) <= (tol)))                                   \
-        {                                                                    \
-          ++failure_count();                                                 \
-          std::cerr << __FILE__ << ":" << __LINE__ << ": " #a " = " << va_   \
-                    << " differs from " #b " = " << vb_ << " by more than "  \
-                    << (tol) << "\n";                                        \
-        }                                                                    \
-    }                                                                        \
+#define CHECK_CLOSE(a, b, tol)                                              \
+  do                                                                        \
+    {                                                                       \
+      const double va_ = (a), vb_ = (b);                                    \
+      if (!(std::abs(va_ - vb_) <= (tol)))                                  \
+        {                                                                   \
+          ++failure_count();                                                \
+          std::cerr << __FILE__ << ":" << __LINE__ << ": " #a " = " << va_  \
+                    << " differs from " #b " = " << vb_ << " by more than " \
+                    << (tol) << "\n";                                       \
+        }                                                                   \
+    }                                                                       \
   while (false)
 
 inline int
 run_tests(const std::map<std::string, std::function<void()>> &tests,
-          int                                                  argc,
-          char **                                              argv)
+          int                                                 argc,
+          char                                              **argv)
 {
   int passed = 0, failed = 0;
   for (const auto &t : tests)

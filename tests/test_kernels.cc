@@ -14,7 +14,8 @@ using namespace fdem;
 namespace
 {
   // A general (not regular) tet.
-  const double X0[12] = {0.1, 0.0, 0.05, 1.2, 0.1, 0.0, 0.2, 0.9, 0.1, 0.3, 0.2, 1.1};
+  const double X0[12] =
+    {0.1, 0.0, 0.05, 1.2, 0.1, 0.0, 0.2, 0.9, 0.1, 0.3, 0.2, 1.1};
 
   TetMaterial
   material(double E, double nu, double mu = 0)
@@ -39,9 +40,15 @@ namespace
       a /= n;
     const double c = std::cos(angle), s = std::sin(angle), C = 1 - c;
     const double x = axis[0], y = axis[1], z = axis[2];
-    return {{c + x * x * C, x * y * C - z * s, x * z * C + y * s,
-             y * x * C + z * s, c + y * y * C, y * z * C - x * s,
-             z * x * C - y * s, z * y * C + x * s, c + z * z * C}};
+    return {{c + x * x * C,
+             x * y * C - z * s,
+             x * z * C + y * s,
+             y * x * C + z * s,
+             c + y * y * C,
+             y * z * C - x * s,
+             z * x * C - y * s,
+             z * y * C + x * s,
+             c + z * z * C}};
   }
 
   // Uniaxial stress state: eps_zz = e, eps_xx = eps_yy = -nu e, small strain.
@@ -88,7 +95,7 @@ namespace
     const Mat3 TU = tet_stress(x, v, Dinv, material(E, nu));
     deform(multiply(R, U), x);
     const Mat3 TR = tet_stress(x, v, Dinv, material(E, nu));
-    Mat3 Rt;
+    Mat3       Rt;
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int j = 0; j < 3; ++j)
         Rt[3 * i + j] = R[3 * j + i];
@@ -102,7 +109,7 @@ namespace
   void
   nodal_forces()
   {
-    const Mat3 T = {{3e6, 1e6, -2e6, 1e6, -4e6, 0.5e6, -2e6, 0.5e6, 1e6}};
+    const Mat3 T     = {{3e6, 1e6, -2e6, 1e6, -4e6, 0.5e6, -2e6, 0.5e6, 1e6}};
     double     f[12] = {0};
     add_tet_forces(X0, T, f);
     Vec3 sum = {{0, 0, 0}}, moment = {{0, 0, 0}};
@@ -128,7 +135,8 @@ namespace
     for (unsigned int i = 0; i < 3; ++i)
       {
         const double expected =
-          -V * (T[3 * i] * Dinv[0] + T[3 * i + 1] * Dinv[1] + T[3 * i + 2] * Dinv[2]);
+          -V * (T[3 * i] * Dinv[0] + T[3 * i + 1] * Dinv[1] +
+                T[3 * i + 2] * Dinv[2]);
         CHECK_CLOSE(f[3 + i], expected, 1e-9 * 4e6);
       }
   }
@@ -146,7 +154,8 @@ namespace
         v[3 * n + 1] = 0;
         v[3 * n + 2] = rate * X0[3 * n + 2];
       }
-    const Mat3 T = tet_stress(x, v, inverse(edge_matrix(X0)), material(1e9, 0.2, mu));
+    const Mat3 T =
+      tet_stress(x, v, inverse(edge_matrix(X0)), material(1e9, 0.2, mu));
     CHECK_CLOSE(T[8], 2 * mu * rate, 1e-9 * mu * rate);
     CHECK_CLOSE(T[0], 0., 1e-9 * mu * rate);
   }
@@ -154,7 +163,14 @@ namespace
   JointLaw
   joint_law(SofteningLaw law)
   {
-    return {10e6, 20e6, std::tan(30 * M_PI / 180), 2.0, 10.0, 2000e9, law, softening_integral(law)};
+    return {10e6,
+            20e6,
+            std::tan(30 * M_PI / 180),
+            2.0,
+            10.0,
+            2000e9,
+            law,
+            softening_integral(law)};
   }
 
   // Drive a joint along a monotone path (opening o(l), slip s(l) for
@@ -162,19 +178,20 @@ namespace
   struct PathResult
   {
     double      peak_normal = 0, peak_shear = 0, work = 0;
-    FailureMode mode        = FailureMode::intact;
+    FailureMode mode    = FailureMode::intact;
     double      o_break = 0, s_break = 0;
   };
   PathResult
   drive(const JointLaw &law, double h, double o_end, double s_end)
   {
-    PathResult   pr;
-    const int    n = 400000;
-    double D = 0, sigma_prev = 0, o_prev = 0, s_prev = 0, sig_old = 0, tau_old = 0;
+    PathResult pr;
+    const int  n = 400000;
+    double     D = 0, sigma_prev = 0, o_prev = 0, s_prev = 0, sig_old = 0,
+           tau_old = 0;
     for (int i = 1; i <= 2 * n; ++i)
       {
-        const double l = double(i) / n;
-        const double o = o_end * l, s = s_end * l;
+        const double  l = double(i) / n;
+        const double  o = o_end * l, s = s_end * l;
         JointResponse r = joint_cohesive_law(o, s, h, D, sigma_prev, law);
         pr.work += 0.5 * (r.normal_stress + sig_old) * (o - o_prev) +
                    0.5 * (r.shear_stress + tau_old) * (s - s_prev);
@@ -204,7 +221,9 @@ namespace
     const double   h   = 0.008;
     const auto     pr  = drive(law, h, 2e-6, 0);
     CHECK(pr.mode == FailureMode::mode_I);
-    CHECK_CLOSE(pr.peak_normal, law.tensile_strength, 1e-3 * law.tensile_strength);
+    CHECK_CLOSE(pr.peak_normal,
+                law.tensile_strength,
+                1e-3 * law.tensile_strength);
     CHECK_CLOSE(pr.work, law.energy_mode_I, 2e-3 * law.energy_mode_I);
   }
 
@@ -231,7 +250,8 @@ namespace
     FailureMode    mode = FailureMode::intact;
     for (int i = 1; i < 1000000 && mode == FailureMode::intact; ++i)
       {
-        const JointResponse r = joint_cohesive_law(o, i * 1e-11, h, D, sigma_prev, law);
+        const JointResponse r =
+          joint_cohesive_law(o, i * 1e-11, h, D, sigma_prev, law);
         peak       = std::max(peak, r.shear_stress);
         D          = r.damage;
         sigma_prev = r.normal_stress;
@@ -253,8 +273,9 @@ namespace
     const auto     pr = drive(law, h, 2e-6, 8e-6);
     CHECK(pr.mode == FailureMode::mode_I_II);
     const double o_p = law.tensile_strength / k;
-    const double o_r = o_p + (law.energy_mode_I - 0.5 * law.tensile_strength * o_p) /
-                               (law.tensile_strength * 0.5);
+    const double o_r =
+      o_p + (law.energy_mode_I - 0.5 * law.tensile_strength * o_p) /
+              (law.tensile_strength * 0.5);
     CHECK(pr.o_break < o_r);
     CHECK(pr.o_break > o_p);
     // the break lies on the ellipse (to the step of the path)
@@ -272,18 +293,20 @@ namespace
     JointResponse  r   = joint_cohesive_law(o_p * 3, 0, h, 0, 0, law);
     CHECK(r.damage > 0 && r.damage < 1);
     const double D = r.damage;
-    r = joint_cohesive_law(o_p * 0.5, 0, h, D, 0, law);
+    r              = joint_cohesive_law(o_p * 0.5, 0, h, D, 0, law);
     CHECK_CLOSE(r.damage, D, 1e-15);
-    CHECK_CLOSE(r.normal_stress, (1 - D) * 0.5 * law.tensile_strength, 1e-6 * law.tensile_strength);
+    CHECK_CLOSE(r.normal_stress,
+                (1 - D) * 0.5 * law.tensile_strength,
+                1e-6 * law.tensile_strength);
   }
 
   void
   joint_geometry()
   {
     // face a in the plane z = 0 (normal +z), b lifted by o and slid by s
-    const double a0[3] = {0, 0, 0}, a1[3] = {1, 0, 0}, a2[3] = {0, 1, 0};
-    const double o = 1e-3, s = 2e-3;
-    const double b0[3] = {s, 0, o}, b1[3] = {1 + s, 0, o}, b2[3] = {s, 1, o};
+    const double  a0[3] = {0, 0, 0}, a1[3] = {1, 0, 0}, a2[3] = {0, 1, 0};
+    const double  o = 1e-3, s = 2e-3;
+    const double  b0[3] = {s, 0, o}, b1[3] = {1 + s, 0, o}, b2[3] = {s, 1, o};
     const double *xa[3] = {a0, a1, a2}, *xb[3] = {b0, b1, b2};
     const auto    jk = joint_kinematics(xa, xb);
     CHECK_CLOSE(jk.opening, o, 1e-14);

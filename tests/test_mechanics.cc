@@ -5,11 +5,11 @@
 
 #include "check.h"
 
-#include <omp.h>
-
 #include <cmath>
 #include <random>
 #include <sstream>
+
+#include <omp.h>
 
 using namespace fdem;
 
@@ -25,14 +25,17 @@ namespace
     "end\n";
 
   std::string
-  bc(unsigned int slot, int id, const std::string &type,
-     const std::string &components = "x, y, z", const std::string &function = "0; 0; 0")
+  bc(unsigned int       slot,
+     int                id,
+     const std::string &type,
+     const std::string &components = "x, y, z",
+     const std::string &function   = "0; 0; 0")
   {
     std::ostringstream s;
     s << "subsection boundary conditions\n subsection bc " << slot << "\n"
       << "  set boundary id = " << id << "\n  set type = " << type << "\n"
-      << "  set components = " << components << "\n  set function = " << function
-      << "\n end\nend\n";
+      << "  set components = " << components
+      << "\n  set function = " << function << "\n end\nend\n";
     return s.str();
   }
 
@@ -40,8 +43,8 @@ namespace
   box(const std::string &upper, const std::string &subdivisions)
   {
     return "subsection mesh\n set source = box\n subsection box\n"
-           "  set lower corner = 0, 0, 0\n  set upper corner = " + upper +
-           "\n  set subdivisions = " + subdivisions + "\n end\nend\n";
+           "  set lower corner = 0, 0, 0\n  set upper corner = " +
+           upper + "\n  set subdivisions = " + subdivisions + "\n end\nend\n";
   }
 
   std::string
@@ -49,7 +52,8 @@ namespace
   {
     std::ostringstream s;
     s << "subsection time\n set end time = " << end_time << "\nend\n"
-      << "subsection mechanics\n set mass damping = " << mass_damping << "\nend\n"
+      << "subsection mechanics\n set mass damping = " << mass_damping
+      << "\nend\n"
       << "subsection output\n set directory = output_" << name << "\nend\n";
     return s.str();
   }
@@ -70,8 +74,9 @@ namespace
     Mat3       e;
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int j = 0; j < 3; ++j)
-        e[3 * i + j] = 0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
-                              F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+        e[3 * i + j] =
+          0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                 F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
     return e;
   }
 
@@ -81,10 +86,11 @@ namespace
   void
   patch_uniaxial()
   {
-    const double p = 1e6, E = 20e9, nu = 0.2, T = 6e-3;
+    const double       p = 1e6, E = 20e9, nu = 0.2, T = 6e-3;
     std::ostringstream s;
     s << box("1, 1, 1", "3, 3, 3") << box_material << common("patch", T, 5000)
-      << bc(0, 0, "fixed", "x") << bc(1, 2, "fixed", "y") << bc(2, 4, "fixed", "z")
+      << bc(0, 0, "fixed", "x") << bc(1, 2, "fixed", "y")
+      << bc(2, 4, "fixed", "z")
       << bc(3, 5, "traction", "x", "0; 0; 1e6*min(t/1e-3, 1)");
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(s.str()), log);
@@ -117,14 +123,15 @@ namespace
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(s.str()), log);
     sim.setup();
-    auto &       m = sim.model();
+    auto        &m = sim.model();
     const double c = std::cos(1.3), sn = std::sin(1.3);
     const Mat3   R = {{c, -sn, 0, sn, c, 0, 0, 0, 1}}; // 74.5 degrees about z
     const Mat3   U = {{1 + 2e-4, 0, 0, 0, 1, 0, 0, 0, 1 - 1e-4}};
     auto         place = [&](const Mat3 &F) {
       for (unsigned int n = 0; n < m.n_nodes; ++n)
         for (unsigned int i = 0; i < 3; ++i)
-          m.x[3 * n + i] = F[3 * i] * m.X0[3 * n] + F[3 * i + 1] * m.X0[3 * n + 1] +
+          m.x[3 * n + i] = F[3 * i] * m.X0[3 * n] +
+                           F[3 * i + 1] * m.X0[3 * n + 1] +
                            F[3 * i + 2] * m.X0[3 * n + 2];
     };
     place(U);
@@ -163,16 +170,17 @@ namespace
     const double E = 20e9, nu = 0.2, rho = 2300, V = 0.1, L = 1.0;
     const double cp = std::sqrt(E * (1 - nu) / (rho * (1 + nu) * (1 - 2 * nu)));
     std::ostringstream s;
-    std::string material = box_material;
+    std::string        material = box_material;
     material.replace(material.find("2000e9"), 6, penalty);
     s << box("0.0125, 0.0125, 1", "1, 1, 80") << material << common("pwave", 1)
-      << bc(0, 0, "fixed", "x") << bc(1, 1, "fixed", "x") << bc(2, 2, "fixed", "y")
-      << bc(3, 3, "fixed", "y") << bc(4, 4, "velocity", "z", "0; 0; 0.1");
+      << bc(0, 0, "fixed", "x") << bc(1, 1, "fixed", "x")
+      << bc(2, 2, "fixed", "y") << bc(3, 3, "fixed", "y")
+      << bc(4, 4, "velocity", "z", "0; 0; 0.1");
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(s.str()), log);
     sim.setup();
-    auto &     m  = sim.model();
-    const double z1 = 0.25 * L, z2 = 0.75 * L;
+    auto                     &m  = sim.model();
+    const double              z1 = 0.25 * L, z2 = 0.75 * L;
     std::vector<unsigned int> n1, n2;
     for (unsigned int n = 0; n < m.n_nodes; ++n)
       {
@@ -187,7 +195,7 @@ namespace
         sum += m.v[3 * n + 2];
       return sum / nodes.size();
     };
-    auto &s_ = sim.solver();
+    auto  &s_ = sim.solver();
     double t1 = -1, t2 = -1, v1_old = 0, v2_old = 0;
     while (t2 < 0 && s_.time < 2 * L / cp)
       {
@@ -203,8 +211,9 @@ namespace
       }
     CHECK(t1 > 0 && t2 > t1);
     const double c = (z2 - z1) / (t2 - t1);
-    std::cout << "p_f = " << penalty << " Pa: P-wave speed " << c << " m/s, closed form " << cp << " m/s ("
-              << 100 * (c / cp - 1) << "%)\n";
+    std::cout << "p_f = " << penalty << " Pa: P-wave speed " << c
+              << " m/s, closed form " << cp << " m/s (" << 100 * (c / cp - 1)
+              << "%)\n";
     CHECK_CLOSE(c, cp, tolerance * cp);
   }
 
@@ -241,9 +250,9 @@ namespace
 
   struct PlaneResult
   {
-    double      peak_normal = 0, peak_shear = 0, energy_per_area = 0;
-    std::array<unsigned int, 4> modes = {{0, 0, 0, 0}};
-    unsigned int broken_elsewhere = 0;
+    double peak_normal = 0, peak_shear = 0, energy_per_area = 0;
+    std::array<unsigned int, 4> modes            = {{0, 0, 0, 0}};
+    unsigned int                broken_elsewhere = 0;
   };
 
   PlaneResult
@@ -252,20 +261,20 @@ namespace
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(prm), log);
     sim.setup();
-    auto &     m     = sim.model();
+    auto      &m     = sim.model();
     const auto plane = weaken_plane(m, z_plane);
     CHECK(!plane.empty());
     double area = 0;
     for (const auto j : plane)
       area += m.joint_area0[j];
-    PlaneResult r;
-    auto &      s = sim.solver();
+    PlaneResult  r;
+    auto        &s        = sim.solver();
     unsigned int n_broken = 0;
     while (n_broken < plane.size() && s.time < t_max)
       {
         s.advance();
         double sig = 0, tau = 0;
-        n_broken   = 0;
+        n_broken = 0;
         for (const auto j : plane)
           {
             sig += m.joint_normal_stress[j] * m.joint_area0[j] / area;
@@ -336,15 +345,18 @@ namespace
     std::ostringstream s;
     s << box("0.04, 0.04, 0.02", "4, 4, 2") << box_material << weak_material
       << common("mohr_coulomb", 1, 2e4) << bc(0, 4, "fixed", "x, y, z")
-      << bc(1, 5, "velocity", "x, y, z",
+      << bc(1,
+            5,
+            "velocity",
+            "x, y, z",
             "0.02*min(max(t-3e-4,0)/1e-4, 1); 0; -0.03*min(t/1e-4,1)*(t<3e-4)");
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(s.str()), log);
     sim.setup();
-    auto &     m     = sim.model();
-    const auto plane = weaken_plane(m, 0.01);
+    auto               &m     = sim.model();
+    const auto          plane = weaken_plane(m, 0.01);
     std::vector<double> peak(m.n_joints, 0), sigma_at_peak(m.n_joints, 0);
-    auto &s_ = sim.solver();
+    auto               &s_ = sim.solver();
     while (s_.time < 2e-3)
       {
         s_.advance();
@@ -356,9 +368,9 @@ namespace
               sigma_at_peak[j] = m.joint_normal_stress[j];
             }
       }
-    unsigned int checked = 0;
+    unsigned int checked    = 0;
     double       sigma_mean = 0;
-    const double tan_phi = std::tan(30 * M_PI / 180);
+    const double tan_phi    = std::tan(30 * M_PI / 180);
     for (const auto j : plane)
       if (m.joint_state[j] == FailureMode::mode_II && sigma_at_peak[j] < -1e6)
         {
@@ -381,10 +393,14 @@ namespace
     std::ostringstream s;
     s << box("0.04, 0.04, 0.02", "4, 4, 2") << box_material << weak_material
       << common("mixed", 1, 2e4) << bc(0, 4, "fixed", "x, y, z")
-      << bc(1, 5, "velocity", "x, y, z", "0.02*min(t/1e-4, 1); 0; 0.006*min(t/1e-4, 1)");
+      << bc(1,
+            5,
+            "velocity",
+            "x, y, z",
+            "0.02*min(t/1e-4, 1); 0; 0.006*min(t/1e-4, 1)");
     const auto r = load_plane(s.str(), 0.01, 3e-3);
-    std::cout << "mixed: modes I/II/I-II " << r.modes[1] << "/" << r.modes[2] << "/"
-              << r.modes[3] << "\n";
+    std::cout << "mixed: modes I/II/I-II " << r.modes[1] << "/" << r.modes[2]
+              << "/" << r.modes[3] << "\n";
     CHECK(r.modes[3] >= 0.5 * (r.modes[1] + r.modes[2] + r.modes[3]));
   }
 
@@ -398,7 +414,7 @@ namespace
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(s.str()), log);
     sim.setup();
-    auto &                                 m = sim.model();
+    auto                                  &m = sim.model();
     std::mt19937                           gen(42);
     std::uniform_real_distribution<double> u(-1, 1);
     for (auto &v : m.v)
@@ -411,7 +427,8 @@ namespace
     };
     double scale = 0;
     for (unsigned int n = 0; n < m.n_nodes; ++n)
-      scale += m.mass[n] * std::sqrt(m.v[3 * n] * m.v[3 * n] + m.v[3 * n + 1] * m.v[3 * n + 1] +
+      scale += m.mass[n] * std::sqrt(m.v[3 * n] * m.v[3 * n] +
+                                     m.v[3 * n + 1] * m.v[3 * n + 1] +
                                      m.v[3 * n + 2] * m.v[3 * n + 2]);
     const double p0[3] = {momentum(0), momentum(1), momentum(2)};
     for (unsigned int i = 0; i < 500; ++i)
@@ -433,7 +450,11 @@ namespace
           << box("0.02, 0.02, 0.04", "3, 3, 6") << common("threads", 1, 1e4)
           << "subsection material 0\n set fracture penalty = 200e9\nend\n"
           << bc(0, 4, "fixed", "x, y, z")
-          << bc(1, 5, "velocity", "x, y, z", "0.05*min(t/2e-5,1); 0; 0.2*min(t/2e-5, 1)");
+          << bc(1,
+                5,
+                "velocity",
+                "x, y, z",
+                "0.05*min(t/2e-5,1); 0; 0.2*min(t/2e-5, 1)");
         std::ostringstream log;
         Simulator          sim(Parameters::All::from_string(s.str()), log);
         sim.setup();
@@ -457,7 +478,8 @@ namespace
     s << box("0.02, 0.02, 0.04", "3, 3, 6") << common("energy", 1, 2e4)
       << "subsection material 0\n set fracture penalty = 200e9\n"
       << " set viscous damping = 2000\nend\n"
-      << bc(0, 4, "fixed", "z") << bc(1, 0, "fixed", "x") << bc(2, 2, "fixed", "y")
+      << bc(0, 4, "fixed", "z") << bc(1, 0, "fixed", "x")
+      << bc(2, 2, "fixed", "y")
       << bc(3, 5, "velocity", "z", "0; 0; 0.1*min(t/2e-5, 1)");
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(s.str()), log);
@@ -491,7 +513,7 @@ namespace
       std::ostringstream log;
       Simulator          sim(Parameters::All::from_string(s.str()), log);
       sim.setup();
-      const auto & m = sim.model();
+      const auto  &m  = sim.model();
       unsigned int n1 = 0, n2 = 0;
       double       v1 = 0, v2 = 0;
       for (unsigned int t = 0; t < m.n_tets; ++t)
@@ -507,18 +529,22 @@ namespace
       CHECK(4 * m.n_tets == 2 * m.n_joints + m.boundary_faces.size());
     }
     {
-      const double a = 0.02, b = 0.15, H = 0.02;
+      const double       a = 0.02, b = 0.15, H = 0.02;
       std::ostringstream s;
-      s << "subsection mesh\n set source = hollow cylinder\n subsection hollow cylinder\n"
-        << "  set mesh size = 0.015\n end\nend\n" << common("cylinder", 1);
+      s << "subsection mesh\n set source = hollow cylinder\n subsection hollow "
+           "cylinder\n"
+        << "  set mesh size = 0.015\n end\nend\n"
+        << common("cylinder", 1);
       std::ostringstream log;
       Simulator          sim(Parameters::All::from_string(s.str()), log);
       sim.setup();
-      const auto &m = sim.model();
+      const auto &m      = sim.model();
       double      volume = 0;
       for (const double v : m.volume0)
         volume += v;
-      CHECK_CLOSE(volume, M_PI * (b * b - a * a) * H, 0.01 * M_PI * (b * b - a * a) * H);
+      CHECK_CLOSE(volume,
+                  M_PI * (b * b - a * a) * H,
+                  0.01 * M_PI * (b * b - a * a) * H);
       std::array<double, 4> area = {{0, 0, 0, 0}};
       for (const auto &f : m.boundary_faces)
         {
@@ -527,7 +553,9 @@ namespace
         }
       CHECK_CLOSE(area[0], 2 * M_PI * a * H, 0.02 * 2 * M_PI * a * H);
       CHECK_CLOSE(area[1], 2 * M_PI * b * H, 0.01 * 2 * M_PI * b * H);
-      CHECK_CLOSE(area[2], M_PI * (b * b - a * a), 0.01 * M_PI * (b * b - a * a));
+      CHECK_CLOSE(area[2],
+                  M_PI * (b * b - a * a),
+                  0.01 * M_PI * (b * b - a * a));
       CHECK_CLOSE(area[3], area[2], 1e-9);
     }
   }

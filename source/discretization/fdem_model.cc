@@ -12,7 +12,7 @@ namespace fdem
 {
   void
   FDEMModel::build(const dealii::Triangulation<3> &tria,
-                   const dealii::DoFHandler<3> &   dh)
+                   const dealii::DoFHandler<3>    &dh)
   {
     n_tets  = tria.n_active_cells();
     n_nodes = 4 * n_tets;
@@ -28,18 +28,17 @@ namespace fdem
     max_edge   = 0;
     min_height = std::numeric_limits<double>::max();
 
-    const auto &fe = dh.get_fe();
+    const auto                                  &fe = dh.get_fe();
     std::vector<dealii::types::global_dof_index> dofs(fe.n_dofs_per_cell());
 
     for (const auto &cell : dh.active_cell_iterators())
       {
         const unsigned int t = cell->active_cell_index();
         if (cell->material_id() >= Parameters::max_materials)
-          throw InputError("The mesh has material id " +
-                           std::to_string(cell->material_id()) +
-                           ": only ids 0 to " +
-                           std::to_string(Parameters::max_materials - 1) +
-                           " are supported (renumber the gmsh physical volumes).");
+          throw InputError(
+            "The mesh has material id " + std::to_string(cell->material_id()) +
+            ": only ids 0 to " + std::to_string(Parameters::max_materials - 1) +
+            " are supported (renumber the gmsh physical volumes).");
         material[t] = cell->material_id();
         for (unsigned int v = 0; v < 4; ++v)
           for (unsigned int d = 0; d < 3; ++d)
@@ -51,9 +50,9 @@ namespace fdem
             dof[3 * (4 * t + ci.second) + ci.first] = dofs[i];
           }
 
-        const double *xt  = &X0[12 * t];
-        const Mat3    dX  = edge_matrix(xt);
-        const double  vol = determinant(dX) / 6.0;
+        const double *xt   = &X0[12 * t];
+        const Mat3    dX   = edge_matrix(xt);
+        const double  vol  = determinant(dX) / 6.0;
         double        lmax = 0, lmin = std::numeric_limits<double>::max();
         for (unsigned int a = 0; a < 4; ++a)
           for (unsigned int b = a + 1; b < 4; ++b)
@@ -73,11 +72,14 @@ namespace fdem
         min_edge = std::min(min_edge, lmin);
         max_edge = std::max(max_edge, lmax);
         // smallest height: 3 V / largest face area
-        const Vec3 c1 = sub(xt + 3, xt), c2 = sub(xt + 6, xt), c3 = sub(xt + 9, xt);
-        const Vec3 c4 = sub(xt + 9, xt + 3), c5 = sub(xt + 6, xt + 3);
-        const double amax = 0.5 * std::max({norm(cross(c1, c2)), norm(cross(c1, c3)),
-                                            norm(cross(c2, c3)), norm(cross(c5, c4))});
-        min_height = std::min(min_height, 3 * vol / amax);
+        const Vec3 c1 = sub(xt + 3, xt), c2 = sub(xt + 6, xt),
+                   c3   = sub(xt + 9, xt);
+        const Vec3   c4 = sub(xt + 9, xt + 3), c5 = sub(xt + 6, xt + 3);
+        const double amax = 0.5 * std::max({norm(cross(c1, c2)),
+                                            norm(cross(c1, c3)),
+                                            norm(cross(c2, c3)),
+                                            norm(cross(c5, c4))});
+        min_height        = std::min(min_height, 3 * vol / amax);
 
         reference_inverse[t] = inverse(dX);
         volume0[t]           = vol;
@@ -108,9 +110,9 @@ namespace fdem
                 la[k] = local_vertex(cell, gv[k]);
               }
             // Order the face so that its normal points out of tet a.
-            const double *xa = &X0[12 * a];
+            const double *xa       = &X0[12 * a];
             unsigned int  opposite = 6 - la[0] - la[1] - la[2];
-            const Vec3 n = cross(sub(xa + 3 * la[1], xa + 3 * la[0]),
+            const Vec3    n        = cross(sub(xa + 3 * la[1], xa + 3 * la[0]),
                                  sub(xa + 3 * la[2], xa + 3 * la[0]));
             if (dot(n, sub(xa + 3 * la[0], xa + 3 * opposite)) < 0)
               {
@@ -134,8 +136,8 @@ namespace fdem
             const unsigned int b  = nb->active_cell_index();
             if (b < a)
               continue; // the joint was made from the other side
-            const unsigned int fb = cell->neighbor_of_neighbor(f);
-            const unsigned int j  = joint_nodes.size();
+            const unsigned int           fb = cell->neighbor_of_neighbor(f);
+            const unsigned int           j  = joint_nodes.size();
             std::array<std::uint32_t, 6> nodes;
             for (unsigned int k = 0; k < 3; ++k)
               {
@@ -153,7 +155,8 @@ namespace fdem
               h += norm(sub(xa + 3 * la[(k + 1) % 3], xa + 3 * la[k])) / 3.;
             joint_size.push_back(h);
             joint_area0.push_back(area);
-            joint_material.push_back(material[a]); // the solver picks the weaker
+            joint_material.push_back(
+              material[a]); // the solver picks the weaker
           }
       }
     n_joints = joint_nodes.size();
@@ -177,9 +180,9 @@ namespace fdem
   FDEMModel::summary() const
   {
     std::ostringstream s;
-    s << "Mesh: " << n_tets << " tetrahedra, " << n_joints << " joint elements, "
-      << boundary_faces.size() << " boundary faces, " << n_nodes
-      << " FDEM nodes\n"
+    s << "Mesh: " << n_tets << " tetrahedra, " << n_joints
+      << " joint elements, " << boundary_faces.size() << " boundary faces, "
+      << n_nodes << " FDEM nodes\n"
       << "      edge length " << min_edge << " .. " << max_edge
       << " m, smallest element height " << min_height << " m";
     return s.str();

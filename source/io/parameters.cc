@@ -58,15 +58,16 @@ namespace fdem
     std::string
     clean_message(const std::string &what)
     {
-        const std::string key = "Additional information:";
-        const auto        p   = what.find(key);
-        std::string       m = p == std::string::npos ? what : what.substr(p + key.size());
-        const auto        q = m.find("Stacktrace:");
-        if (q != std::string::npos)
-          m = m.substr(0, q);
-        const auto b = m.find_first_not_of(" \n\t");
-        const auto e = m.find_last_not_of(" \n\t-");
-        return b == std::string::npos ? m : m.substr(b, e - b + 1);
+      const std::string key = "Additional information:";
+      const auto        p   = what.find(key);
+      std::string       m =
+        p == std::string::npos ? what : what.substr(p + key.size());
+      const auto q = m.find("Stacktrace:");
+      if (q != std::string::npos)
+        m = m.substr(0, q);
+      const auto b = m.find_first_not_of(" \n\t");
+      const auto e = m.find_last_not_of(" \n\t-");
+      return b == std::string::npos ? m : m.substr(b, e - b + 1);
     }
 
     // ---------------------------------------------------------------- mesh
@@ -74,12 +75,13 @@ namespace fdem
     Mesh::declare_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("mesh");
-      prm.declare_entry("source",
-                        "box",
-                        Selection("box|hollow cylinder|gmsh"),
-                        "Where the tetrahedral mesh comes from: a built-in box, "
-                        "a built-in hollow cylinder (meshed with gmsh), or a "
-                        "gmsh file (see 'file').");
+      prm.declare_entry(
+        "source",
+        "box",
+        Selection("box|hollow cylinder|gmsh"),
+        "Where the tetrahedral mesh comes from: a built-in box, "
+        "a built-in hollow cylinder (meshed with gmsh), or a "
+        "gmsh file (see 'file').");
       prm.declare_entry("file",
                         "",
                         Anything(),
@@ -93,23 +95,37 @@ namespace fdem
                         "For a .geo file: the largest element size gmsh may "
                         "use; 0 keeps the sizes set in the file. Units: m.");
       prm.enter_subsection("box");
-      prm.declare_entry("lower corner", "0, 0, 0", Anything(),
+      prm.declare_entry("lower corner",
+                        "0, 0, 0",
+                        Anything(),
                         "Lower corner x, y, z. Units: m.");
-      prm.declare_entry("upper corner", "1, 1, 1", Anything(),
+      prm.declare_entry("upper corner",
+                        "1, 1, 1",
+                        Anything(),
                         "Upper corner x, y, z. Units: m.");
-      prm.declare_entry("subdivisions", "2, 2, 2", Anything(),
+      prm.declare_entry("subdivisions",
+                        "2, 2, 2",
+                        Anything(),
                         "Number of cubes along x, y, z; each cube is split "
                         "into 5 tetrahedra. Boundary ids: 0/1 at x min/max, "
                         "2/3 at y min/max, 4/5 at z min/max. Material id 0.");
       prm.leave_subsection();
       prm.enter_subsection("hollow cylinder");
-      prm.declare_entry("inner radius", "0.02", Double(0),
+      prm.declare_entry("inner radius",
+                        "0.02",
+                        Double(0),
                         "Inner radius a. Units: m.");
-      prm.declare_entry("outer radius", "0.15", Double(0),
+      prm.declare_entry("outer radius",
+                        "0.15",
+                        Double(0),
                         "Outer radius b. Units: m.");
-      prm.declare_entry("height", "0.02", Double(0),
+      prm.declare_entry("height",
+                        "0.02",
+                        Double(0),
                         "Height along z (from z = 0). Units: m.");
-      prm.declare_entry("mesh size", "0.008", Double(0),
+      prm.declare_entry("mesh size",
+                        "0.008",
+                        Double(0),
                         "Element size gmsh aims at. Units: m. Boundary ids: "
                         "0 inner surface, 1 outer surface, 2 bottom (z = 0), "
                         "3 top. Material id 0.");
@@ -118,7 +134,8 @@ namespace fdem
     }
 
     void
-    Mesh::parse_parameters(ParameterHandler &prm, const std::string &input_directory)
+    Mesh::parse_parameters(ParameterHandler  &prm,
+                           const std::string &input_directory)
     {
       prm.enter_subsection("mesh");
       source = prm.get("source");
@@ -127,9 +144,12 @@ namespace fdem
         file = (std::filesystem::path(input_directory) / file).string();
       gmsh_mesh_size = prm.get_double("gmsh mesh size");
       prm.enter_subsection("box");
-      const auto lo = parse_doubles(prm.get("lower corner"), 3, "mesh/box/lower corner");
-      const auto hi = parse_doubles(prm.get("upper corner"), 3, "mesh/box/upper corner");
-      const auto n  = parse_doubles(prm.get("subdivisions"), 3, "mesh/box/subdivisions");
+      const auto lo =
+        parse_doubles(prm.get("lower corner"), 3, "mesh/box/lower corner");
+      const auto hi =
+        parse_doubles(prm.get("upper corner"), 3, "mesh/box/upper corner");
+      const auto n =
+        parse_doubles(prm.get("subdivisions"), 3, "mesh/box/subdivisions");
       for (unsigned int d = 0; d < 3; ++d)
         {
           box_lower[d] = lo[d];
@@ -188,17 +208,25 @@ namespace fdem
     Time::declare_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("time");
-      prm.declare_entry("end time", "1e-3", Double(0),
+      prm.declare_entry("end time",
+                        "1e-3",
+                        Double(0),
                         "Simulated time at which the run stops. Units: s.");
-      prm.declare_entry("time step", "0", Double(0),
+      prm.declare_entry("time step",
+                        "0",
+                        Double(0),
                         "Mechanical time step; 0 chooses the stable step "
                         "(P-wave speed, smallest element height, joint "
                         "penalty) times the safety factor. A value above the "
                         "stable limit is refused. Units: s.");
-      prm.declare_entry("safety factor", "0.5", Double(0, 1),
+      prm.declare_entry("safety factor",
+                        "0.5",
+                        Double(0, 1),
                         "Fraction of the estimated stable step used by the "
                         "automatic time step. Units: none.");
-      prm.declare_entry("maximum number of steps", "0", Integer(0),
+      prm.declare_entry("maximum number of steps",
+                        "0",
+                        Integer(0),
                         "Stop after this many steps even before 'end time'; "
                         "0 means no limit.");
       prm.leave_subsection();
@@ -228,29 +256,59 @@ namespace fdem
     Material::declare_parameters(ParameterHandler &prm)
     {
       // Defaults: Table 1 of the paper (rock and joint parameters).
-      prm.declare_entry("density", "2300", Double(), "Bulk density rho. Units: kg/m^3.");
-      prm.declare_entry("young's modulus", "20e9", Double(), "Young's modulus E. Units: Pa.");
-      prm.declare_entry("poisson's ratio", "0.2", Double(), "Poisson's ratio nu, in [0, 0.5). Units: none.");
-      prm.declare_entry("viscous damping", "0", Double(),
+      prm.declare_entry("density",
+                        "2300",
+                        Double(),
+                        "Bulk density rho. Units: kg/m^3.");
+      prm.declare_entry("young's modulus",
+                        "20e9",
+                        Double(),
+                        "Young's modulus E. Units: Pa.");
+      prm.declare_entry("poisson's ratio",
+                        "0.2",
+                        Double(),
+                        "Poisson's ratio nu, in [0, 0.5). Units: none.");
+      prm.declare_entry("viscous damping",
+                        "0",
+                        Double(),
                         "Viscosity mu of the strain-rate term 2 mu D of eq 9 "
                         "(dynamic relaxation); 2 h sqrt(E rho) damps the "
                         "highest mode of an element of size h critically. "
                         "Units: Pa s.");
-      prm.declare_entry("tensile strength", "10e6", Double(), "Joint tensile strength f_t. Units: Pa.");
-      prm.declare_entry("cohesion", "20e6", Double(), "Joint cohesion c of eq 12. Units: Pa.");
-      prm.declare_entry("internal friction angle", "30", Double(),
-                        "Friction angle phi of intact material in eq 12. Units: degrees.");
-      prm.declare_entry("fracture friction angle", "30", Double(),
-                        "Friction angle of fractures (contact friction). Units: degrees.");
-      prm.declare_entry("mode I fracture energy", "2.0", Double(),
+      prm.declare_entry("tensile strength",
+                        "10e6",
+                        Double(),
+                        "Joint tensile strength f_t. Units: Pa.");
+      prm.declare_entry("cohesion",
+                        "20e6",
+                        Double(),
+                        "Joint cohesion c of eq 12. Units: Pa.");
+      prm.declare_entry(
+        "internal friction angle",
+        "30",
+        Double(),
+        "Friction angle phi of intact material in eq 12. Units: degrees.");
+      prm.declare_entry(
+        "fracture friction angle",
+        "30",
+        Double(),
+        "Friction angle of fractures (contact friction). Units: degrees.");
+      prm.declare_entry("mode I fracture energy",
+                        "2.0",
+                        Double(),
                         "Energy G_I dissipated per unit area by a mode I "
                         "break, elastic part included. Units: J/m^2.");
-      prm.declare_entry("mode II fracture energy", "10", Double(),
+      prm.declare_entry("mode II fracture energy",
+                        "10",
+                        Double(),
                         "Energy G_II dissipated per unit area by a mode II "
                         "break. Units: J/m^2.");
-      prm.declare_entry("fracture penalty", "2000e9", Double(),
-                        "Joint penalty p_f: the elastic joint stiffness per "
-                        "unit area is p_f / h (h: the joint's size). Units: Pa.");
+      prm.declare_entry(
+        "fracture penalty",
+        "2000e9",
+        Double(),
+        "Joint penalty p_f: the elastic joint stiffness per "
+        "unit area is p_f / h (h: the joint's size). Units: Pa.");
     }
 
     void
@@ -274,8 +332,9 @@ namespace fdem
     {
       const std::string p = "Parameter '" + s + "/";
       require(density > 0, p + "density' must be positive.");
-      require(youngs_modulus > 0, p + "young's modulus' must be positive (got " +
-                                    std::to_string(youngs_modulus) + ").");
+      require(youngs_modulus > 0,
+              p + "young's modulus' must be positive (got " +
+                std::to_string(youngs_modulus) + ").");
       require(poissons_ratio >= 0 && poissons_ratio < 0.5,
               p + "poisson's ratio' = " + std::to_string(poissons_ratio) +
                 " must lie in [0, 0.5): the volumetric factor E/(1-2nu) of "
@@ -325,12 +384,19 @@ namespace fdem
     Mechanics::declare_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("mechanics");
-      prm.declare_entry("gravity", "0, 0, 0", Anything(),
-                        "Gravitational acceleration g_x, g_y, g_z. Units: m/s^2.");
-      prm.declare_entry("mass damping", "0", Double(0),
+      prm.declare_entry(
+        "gravity",
+        "0, 0, 0",
+        Anything(),
+        "Gravitational acceleration g_x, g_y, g_z. Units: m/s^2.");
+      prm.declare_entry("mass damping",
+                        "0",
+                        Double(0),
                         "Mass-proportional viscous damping C = eta M of eq 1 "
                         "(dynamic relaxation). Units: 1/s.");
-      prm.declare_entry("softening law", "linear", Selection("linear|munjiza"),
+      prm.declare_entry("softening law",
+                        "linear",
+                        Selection("linear|munjiza"),
                         "Post-peak curve of the joints: a straight line, or "
                         "Munjiza's curve z(D) (Fig. 5).");
       prm.leave_subsection();
@@ -344,34 +410,44 @@ namespace fdem
       for (unsigned int d = 0; d < 3; ++d)
         gravity[d] = g[d];
       mass_damping  = prm.get_double("mass damping");
-      softening_law = prm.get("softening law") == "linear" ? SofteningLaw::linear :
-                                                             SofteningLaw::munjiza;
+      softening_law = prm.get("softening law") == "linear" ?
+                        SofteningLaw::linear :
+                        SofteningLaw::munjiza;
       prm.leave_subsection();
     }
 
     void
     Mechanics::check() const
-    {}
+    {
+    }
 
     // ------------------------------------------------------------ boundary
     void
     Boundary::declare_parameters(ParameterHandler &prm)
     {
-      prm.declare_entry("boundary id", "-1", Integer(-1, 254),
+      prm.declare_entry("boundary id",
+                        "-1",
+                        Integer(-1, 254),
                         "Boundary id (gmsh surface physical tag) this "
                         "condition applies to; -1 leaves the slot unused.");
-      prm.declare_entry("type", "none",
-                        Selection("none|fixed|velocity|displacement|traction|pressure"),
+      prm.declare_entry("type",
+                        "none",
+                        Selection(
+                          "none|fixed|velocity|displacement|traction|pressure"),
                         "fixed: the chosen components do not move; velocity / "
                         "displacement: the chosen components follow 'function' "
                         "(3 components, m/s or m); traction: a dead load "
                         "(3 components, Pa, per reference area); pressure: a "
                         "follower load normal to the current face, positive "
                         "pushing into the body (1 component, Pa).");
-      prm.declare_entry("components", "x, y, z", Anything(),
+      prm.declare_entry("components",
+                        "x, y, z",
+                        Anything(),
                         "For fixed, velocity and displacement: the "
                         "constrained components, a list of x, y, z.");
-      prm.declare_entry("function", "0; 0; 0", Anything(),
+      prm.declare_entry("function",
+                        "0; 0; 0",
+                        Anything(),
                         "muParser expressions of x, y, z (initial position, m) "
                         "and t (s), separated by ';'.");
     }
@@ -379,16 +455,17 @@ namespace fdem
     void
     Boundary::parse_parameters(ParameterHandler &prm)
     {
-      boundary_id   = prm.get_integer("boundary id");
-      const auto t  = prm.get("type");
-      type          = t == "none"         ? BoundaryType::none :
-                      t == "fixed"        ? BoundaryType::fixed :
-                      t == "velocity"     ? BoundaryType::velocity :
-                      t == "displacement" ? BoundaryType::displacement :
-                      t == "traction"     ? BoundaryType::traction :
-                                            BoundaryType::pressure;
-      components    = {{false, false, false}};
-      for (const auto &c : dealii::Utilities::split_string_list(prm.get("components"), ','))
+      boundary_id  = prm.get_integer("boundary id");
+      const auto t = prm.get("type");
+      type         = t == "none"         ? BoundaryType::none :
+                     t == "fixed"        ? BoundaryType::fixed :
+                     t == "velocity"     ? BoundaryType::velocity :
+                     t == "displacement" ? BoundaryType::displacement :
+                     t == "traction"     ? BoundaryType::traction :
+                                           BoundaryType::pressure;
+      components   = {{false, false, false}};
+      for (const auto &c :
+           dealii::Utilities::split_string_list(prm.get("components"), ','))
         {
           if (c == "x")
             components[0] = true;
@@ -397,7 +474,8 @@ namespace fdem
           else if (c == "z")
             components[2] = true;
           else
-            throw InputError("Parameter 'components' = '" + prm.get("components") +
+            throw InputError("Parameter 'components' = '" +
+                             prm.get("components") +
                              "': use a list of x, y and z.");
         }
       function = prm.get("function");
@@ -426,15 +504,23 @@ namespace fdem
     Output::declare_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("output");
-      prm.declare_entry("directory", "output", Anything(),
+      prm.declare_entry("directory",
+                        "output",
+                        Anything(),
                         "Folder for all output (created if missing); relative "
                         "to the current working directory.");
-      prm.declare_entry("vtu interval", "0", Double(0),
+      prm.declare_entry("vtu interval",
+                        "0",
+                        Double(0),
                         "Simulated time between VTU snapshots; 0 writes the "
                         "first and the last state only. Units: s.");
-      prm.declare_entry("statistics interval", "100", Integer(1),
+      prm.declare_entry("statistics interval",
+                        "100",
+                        Integer(1),
                         "Steps between rows of statistics.csv.");
-      prm.declare_entry("progress interval", "10", Double(0),
+      prm.declare_entry("progress interval",
+                        "10",
+                        Double(0),
                         "Wall-clock time between progress lines on the "
                         "screen. Units: s.");
       prm.leave_subsection();
@@ -461,7 +547,9 @@ namespace fdem
     void
     All::declare_parameters(ParameterHandler &prm)
     {
-      prm.declare_entry("number of threads", "0", Integer(0),
+      prm.declare_entry("number of threads",
+                        "0",
+                        Integer(0),
                         "Threads of the time loop; 0 uses all cores (or "
                         "OMP_NUM_THREADS). Results do not depend on it.");
       Mesh::declare_parameters(prm);
@@ -485,7 +573,8 @@ namespace fdem
     }
 
     void
-    All::parse_parameters(ParameterHandler &prm, const std::string &input_directory)
+    All::parse_parameters(ParameterHandler  &prm,
+                          const std::string &input_directory)
     {
       n_threads = prm.get_integer("number of threads");
       mesh.parse_parameters(prm, input_directory);
@@ -534,9 +623,10 @@ namespace fdem
         }
       catch (const dealii::ExceptionBase &e)
         {
-          throw InputError("Cannot read the parameters: " + clean_message(e.what()) +
-                           " Run 'fdem-tm3d --print-parameters' for the list "
-                           "of parameters, their types and ranges.");
+          throw InputError(
+            "Cannot read the parameters: " + clean_message(e.what()) +
+            " Run 'fdem-tm3d --print-parameters' for the list "
+            "of parameters, their types and ranges.");
         }
       All all;
       all.parse_parameters(prm, directory);

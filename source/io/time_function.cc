@@ -25,16 +25,18 @@ namespace fdem
       }
     catch (const std::exception &e)
       {
-        throw InputError("Parameter '" + parameter_name + "' = '" + expressions +
-                         "': not a valid function of x, y, z, t with " +
-                         std::to_string(n_components) +
-                         " component(s) separated by ';'.");
+        throw InputError(
+          "Parameter '" + parameter_name + "' = '" + expressions +
+          "': not a valid function of x, y, z, t with " +
+          std::to_string(n_components) + " component(s) separated by ';'.");
       }
     uniform = !std::regex_search(expressions, std::regex("\\b[xyz]\\b"));
   }
 
   double
-  TimeFunction::value(const double *p, const double time, const unsigned int c) const
+  TimeFunction::value(const double      *p,
+                      const double       time,
+                      const unsigned int c) const
   {
     parser->set_time(time);
     return parser->value(dealii::Point<3>(p[0], p[1], p[2]), c);

@@ -1,12 +1,12 @@
 #include <fdem/mechanics/explicit_solver.h>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <sstream>
+
+#include <omp.h>
 
 namespace fdem
 {
@@ -47,10 +47,12 @@ namespace fdem
     // A joint between two materials follows the weaker one's law.
     for (unsigned int j = 0; j < model.n_joints; ++j)
       {
-        const auto ma = model.material[model.joint_tets[2 * j]];
-        const auto mb = model.material[model.joint_tets[2 * j + 1]];
-        model.joint_material[j] =
-          prm.materials[mb].tensile_strength < prm.materials[ma].tensile_strength ? mb : ma;
+        const auto ma           = model.material[model.joint_tets[2 * j]];
+        const auto mb           = model.material[model.joint_tets[2 * j + 1]];
+        model.joint_material[j] = prm.materials[mb].tensile_strength <
+                                      prm.materials[ma].tensile_strength ?
+                                    mb :
+                                    ma;
       }
 
     // Boundary conditions.
@@ -62,7 +64,8 @@ namespace fdem
       {
         const auto &bc   = prm.boundaries[b];
         const auto  name = "boundary conditions/bc " + std::to_string(b);
-        bc_type.push_back(bc.boundary_id < 0 ? Parameters::BoundaryType::none : bc.type);
+        bc_type.push_back(bc.boundary_id < 0 ? Parameters::BoundaryType::none :
+                                               bc.type);
         bc_function.emplace_back();
         if (bc_type.back() == Parameters::BoundaryType::none)
           continue;
@@ -74,11 +77,14 @@ namespace fdem
             throw InputError("Parameter '" + name + "/boundary id' = " +
                              std::to_string(bc.boundary_id) +
                              ": the mesh has no boundary face with this id "
-                             "(ids in the mesh:" + ids.str() + ").");
+                             "(ids in the mesh:" +
+                             ids.str() + ").");
           }
         if (bc.type != Parameters::BoundaryType::fixed)
-          bc_function.back() = std::make_unique<TimeFunction>(
-            bc.function, bc.n_function_components(), name + "/function");
+          bc_function.back() =
+            std::make_unique<TimeFunction>(bc.function,
+                                           bc.n_function_components(),
+                                           name + "/function");
         for (unsigned int i = 0; i < model.boundary_faces.size(); ++i)
           {
             const auto &bf = model.boundary_faces[i];
@@ -95,9 +101,8 @@ namespace fdem
           }
       }
     for (const auto &c : constrained)
-      constraints.push_back({c.first.first,
-                             static_cast<std::uint8_t>(c.first.second),
-                             c.second});
+      constraints.push_back(
+        {c.first.first, static_cast<std::uint8_t>(c.first.second), c.second});
 
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (unsigned int n = 0; n < model.n_nodes; ++n)
@@ -111,8 +116,9 @@ namespace fdem
                             (hi[2] - lo[2]) * (hi[2] - lo[2]));
 
     compute_stable_time_step(prm);
-    set_time_step(prm.time.time_step > 0 ? prm.time.time_step :
-                                           prm.time.safety_factor * critical_step);
+    set_time_step(prm.time.time_step > 0 ?
+                    prm.time.time_step :
+                    prm.time.safety_factor * critical_step);
   }
 
   ExplicitSolver::~ExplicitSolver() = default;
@@ -128,8 +134,8 @@ namespace fdem
     std::vector<double> xi_rate(model.n_nodes, 0.); // mu / M per node
     for (unsigned int t = 0; t < model.n_tets; ++t)
       {
-        const auto & mat = prm.materials[model.material[t]];
-        const double *x  = &model.X0[12 * t];
+        const auto   &mat  = prm.materials[model.material[t]];
+        const double *x    = &model.X0[12 * t];
         double        amax = 0;
         for (unsigned int o = 0; o < 4; ++o)
           {
@@ -145,7 +151,7 @@ namespace fdem
         const double cp = std::sqrt(mat.p_wave_modulus() / mat.density);
         for (unsigned int i = 0; i < 4; ++i)
           {
-            omega2[4 * t + i] = 4 * cp * cp / (h * h);
+            omega2[4 * t + i]  = 4 * cp * cp / (h * h);
             xi_rate[4 * t + i] = mat.viscous_damping / mat.p_wave_modulus();
           }
       }
@@ -194,14 +200,14 @@ namespace fdem
   void
   ExplicitSolver::advance()
   {
-    double *const       x   = model.x.data();
-    double *const       v   = model.v.data();
-    double *const       f   = model.f.data();
-    const double *const m   = model.mass.data();
-    const int           nt  = model.n_tets;
-    const int           nj  = model.n_joints;
-    const int           nn  = model.n_nodes;
-    const Vec3          g   = gravity;
+    double *const       x  = model.x.data();
+    double *const       v  = model.v.data();
+    double *const       f  = model.f.data();
+    const double *const m  = model.mass.data();
+    const int           nt = model.n_tets;
+    const int           nj = model.n_joints;
+    const int           nn = model.n_nodes;
+    const Vec3          g  = gravity;
 
     // 1. Tet forces (eq 9-10) and gravity: each tet writes its own 4 nodes.
     //    The viscous power is summed in fixed blocks, so that its total does
@@ -212,7 +218,8 @@ namespace fdem
     for (int blk = 0; blk < n_tet_blocks; ++blk)
       {
         double power = 0;
-        for (int t = blk * block_size; t < std::min(nt, (blk + 1) * block_size); ++t)
+        for (int t = blk * block_size; t < std::min(nt, (blk + 1) * block_size);
+             ++t)
           {
             const double *xt = x + 12 * t;
             double        p_visc;
@@ -246,26 +253,27 @@ namespace fdem
         {
           if (model.joint_state[j] != FailureMode::intact)
             continue;
-          const auto &  jn = model.joint_nodes[j];
+          const auto   &jn    = model.joint_nodes[j];
           const double *xa[3] = {x + 3 * jn[0], x + 3 * jn[1], x + 3 * jn[2]};
           const double *xb[3] = {x + 3 * jn[3], x + 3 * jn[4], x + 3 * jn[5]};
           const JointKinematics jk  = joint_kinematics(xa, xb);
-          const JointLaw &      law = joint_laws[model.joint_material[j]];
+          const JointLaw       &law = joint_laws[model.joint_material[j]];
           const double          h   = model.joint_size[j];
-          const JointResponse   r   = joint_cohesive_law(jk.opening,
-                                                     jk.slip,
-                                                     h,
-                                                     model.joint_damage[j],
-                                                     model.joint_normal_stress[j],
-                                                     law);
+          const JointResponse   r =
+            joint_cohesive_law(jk.opening,
+                               jk.slip,
+                               h,
+                               model.joint_damage[j],
+                               model.joint_normal_stress[j],
+                               law);
           // traction at the integration point and the work done on the joint
-          const double k = law.penalty / h;
+          const double k    = law.penalty / h;
           double       work = 0;
           for (unsigned int d = 0; d < 3; ++d)
             {
               const double on = jk.opening * jk.normal[d];
-              const double tr =
-                k * (r.normal_secant * on + r.shear_secant * (jk.mean_delta[d] - on));
+              const double tr = k * (r.normal_secant * on +
+                                     r.shear_secant * (jk.mean_delta[d] - on));
               work += 0.5 * (tr + model.joint_traction[3 * j + d]) *
                       (jk.mean_delta[d] - model.joint_mean_delta[3 * j + d]);
               model.joint_traction[3 * j + d]   = tr;
@@ -277,15 +285,21 @@ namespace fdem
           model.joint_shear_stress[j]  = r.shear_stress;
           model.joint_opening[j]       = jk.opening;
           model.joint_slip[j]          = jk.slip;
-          double *fj = &model.joint_force[9 * j];
+          double *fj                   = &model.joint_force[9 * j];
           if (r.broken != FailureMode::intact)
             {
               model.joint_state[j] = r.broken;
               std::fill(fj, fj + 9, 0.);
               Vec3 c;
               for (unsigned int d = 0; d < 3; ++d)
-                c[d] = (xa[0][d] + xa[1][d] + xa[2][d] + xb[0][d] + xb[1][d] + xb[2][d]) / 6.;
-              my_events.push_back({step + 1, time + dt, static_cast<unsigned int>(j), r.broken, c});
+                c[d] = (xa[0][d] + xa[1][d] + xa[2][d] + xb[0][d] + xb[1][d] +
+                        xb[2][d]) /
+                       6.;
+              my_events.push_back({step + 1,
+                                   time + dt,
+                                   static_cast<unsigned int>(j),
+                                   r.broken,
+                                   c});
               continue;
             }
           for (unsigned int p = 0; p < 3; ++p)
@@ -306,7 +320,7 @@ namespace fdem
           ++broken_count[static_cast<unsigned int>(e.mode)];
         }
 
-    // 3. Each tet gathers the forces of the joints on its faces.
+        // 3. Each tet gathers the forces of the joints on its faces.
 #pragma omp parallel for schedule(static)
     for (int t = 0; t < nt; ++t)
       for (unsigned int fc = 0; fc < 4; ++fc)
@@ -322,7 +336,7 @@ namespace fdem
           for (unsigned int p = 0; p < 3; ++p)
             {
               const unsigned int n = model.joint_nodes[j][3 * side + p];
-              f[3 * n]     += sign * fj[3 * p];
+              f[3 * n] += sign * fj[3 * p];
               f[3 * n + 1] += sign * fj[3 * p + 1];
               f[3 * n + 2] += sign * fj[3 * p + 2];
             }
@@ -341,7 +355,8 @@ namespace fdem
     for (int blk = 0; blk < n_node_blocks; ++blk)
       {
         double power = 0;
-        for (int n = blk * block_size; n < std::min(nn, (blk + 1) * block_size); ++n)
+        for (int n = blk * block_size; n < std::min(nn, (blk + 1) * block_size);
+             ++n)
           {
             const double im = c2 / m[n];
             for (unsigned int d = 0; d < 3; ++d)
@@ -369,12 +384,14 @@ namespace fdem
     double *const f = model.f.data();
     for (const auto &lf : loaded_faces)
       {
-        const auto &        bf  = model.boundary_faces[lf.face];
+        const auto         &bf  = model.boundary_faces[lf.face];
         const TimeFunction &fun = *bc_function[lf.bc];
         double              c0[3];
         for (unsigned int d = 0; d < 3; ++d)
-          c0[d] = (model.X0[3 * bf.nodes[0] + d] + model.X0[3 * bf.nodes[1] + d] +
-                   model.X0[3 * bf.nodes[2] + d]) / 3.;
+          c0[d] =
+            (model.X0[3 * bf.nodes[0] + d] + model.X0[3 * bf.nodes[1] + d] +
+             model.X0[3 * bf.nodes[2] + d]) /
+            3.;
         Vec3 force;
         if (bc_type[lf.bc] == Parameters::BoundaryType::traction)
           for (unsigned int d = 0; d < 3; ++d)
@@ -382,10 +399,11 @@ namespace fdem
         else
           {
             // follower pressure on the current face: -p n A
-            const double *x  = model.x.data();
-            const Vec3    an = cross(sub(x + 3 * bf.nodes[1], x + 3 * bf.nodes[0]),
-                                  sub(x + 3 * bf.nodes[2], x + 3 * bf.nodes[0]));
-            const double  p  = fun.value(c0, time, 0);
+            const double *x = model.x.data();
+            const Vec3    an =
+              cross(sub(x + 3 * bf.nodes[1], x + 3 * bf.nodes[0]),
+                    sub(x + 3 * bf.nodes[2], x + 3 * bf.nodes[0]));
+            const double p = fun.value(c0, time, 0);
             for (unsigned int d = 0; d < 3; ++d)
               force[d] = -p * 0.5 * an[d] / 3.;
           }
@@ -427,13 +445,17 @@ namespace fdem
         if (type == Parameters::BoundaryType::velocity)
           v_new = bc_function[c.bc]->is_uniform() ?
                     uniform[c.bc][c.component] :
-                    bc_function[c.bc]->value(&model.X0[3 * c.node], time + 0.5 * dt, c.component);
+                    bc_function[c.bc]->value(&model.X0[3 * c.node],
+                                             time + 0.5 * dt,
+                                             c.component);
         else if (type == Parameters::BoundaryType::displacement)
           {
             const double u = bc_function[c.bc]->is_uniform() ?
                                uniform[c.bc][c.component] :
-                               bc_function[c.bc]->value(&model.X0[3 * c.node], time + dt, c.component);
-            v_new = (model.X0[i] + u - x_old) / dt;
+                               bc_function[c.bc]->value(&model.X0[3 * c.node],
+                                                        time + dt,
+                                                        c.component);
+            v_new          = (model.X0[i] + u - x_old) / dt;
           }
         v[i] = v_new;
         x[i] = x_old + dt * v_new;
@@ -450,22 +472,28 @@ namespace fdem
     for (unsigned int n = 0; n < model.n_nodes; ++n)
       {
         const double *v = &model.v[3 * n];
-        e.kinetic += 0.5 * model.mass[n] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        e.kinetic +=
+          0.5 * model.mass[n] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         for (unsigned int d = 0; d < 3; ++d)
-          e.gravity_work += model.mass[n] * gravity[d] * (model.x[3 * n + d] - model.X0[3 * n + d]);
+          e.gravity_work += model.mass[n] * gravity[d] *
+                            (model.x[3 * n + d] - model.X0[3 * n + d]);
       }
     for (unsigned int t = 0; t < model.n_tets; ++t)
       {
         const double *x = &model.x[12 * t];
-        const Mat3    T = tet_stress(x, &model.v[12 * t], model.reference_inverse[t],
-                                  tet_materials[model.material[t]], true);
+        const Mat3    T = tet_stress(x,
+                                  &model.v[12 * t],
+                                  model.reference_inverse[t],
+                                  tet_materials[model.material[t]],
+                                  true);
         const Mat3    F = multiply(edge_matrix(x), model.reference_inverse[t]);
         double        w = 0;
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int j = 0; j < 3; ++j)
             {
-              const double eij = 0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
-                                        F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+              const double eij =
+                0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                       F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
               w += 0.5 * T[3 * i + j] * eij;
             }
         e.strain += w * model.volume0[t];
@@ -498,7 +526,8 @@ namespace fdem
             std::ostringstream s;
             s << "The run became unstable at step " << step << " (t = " << time
               << " s): node " << i / 3
-              << (std::isfinite(u) ? " moved more than 10 domain sizes" : " has a NaN/inf state")
+              << (std::isfinite(u) ? " moved more than 10 domain sizes" :
+                                     " has a NaN/inf state")
               << ". Lower 'time/time step' or 'time/safety factor', or check "
                  "the loads and boundary conditions.";
             throw InstabilityError(s.str());

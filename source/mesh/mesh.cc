@@ -4,14 +4,14 @@
 #include <fdem/mechanics/kernels.h>
 #include <fdem/mesh/mesh.h>
 
-#include <gmsh.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <unordered_map>
+
+#include <gmsh.h>
 
 namespace fdem
 {
@@ -26,7 +26,10 @@ namespace fdem
         gmsh::option::setNumber("General.Terminal", 0);
         gmsh::option::setNumber("General.Verbosity", 1);
       }
-      ~GmshSession() { gmsh::finalize(); }
+      ~GmshSession()
+      {
+        gmsh::finalize();
+      }
     };
 
     std::string
@@ -52,8 +55,8 @@ namespace fdem
     /// Boundary ids of the box from the face centres (deal.II's colorize).
     void
     color_box(dealii::Triangulation<3> &tria,
-              const dealii::Point<3> &  lo,
-              const dealii::Point<3> &  hi)
+              const dealii::Point<3>   &lo,
+              const dealii::Point<3>   &hi)
     {
       const double tol = 1e-8 * (hi - lo).norm();
       for (const auto &cell : tria.active_cell_iterators())
@@ -73,8 +76,7 @@ namespace fdem
 
     /// Boundary ids of the hollow cylinder: 0 inner, 1 outer, 2 bottom, 3 top.
     void
-    color_cylinder(dealii::Triangulation<3> &tria,
-                   const Parameters::Mesh &  prm)
+    color_cylinder(dealii::Triangulation<3> &tria, const Parameters::Mesh &prm)
     {
       const double a = prm.cylinder_inner_radius, b = prm.cylinder_outer_radius;
       const double tol = 1e-6 * b;
@@ -146,17 +148,19 @@ namespace fdem
       catch (...)
         {
           throw InputError("gmsh failed to mesh '" + geo +
-                           "': check the .geo file with 'gmsh -3 " + geo + "'.");
+                           "': check the .geo file with 'gmsh -3 " + geo +
+                           "'.");
         }
       return msh;
     }
 
     std::string
     mesh_hollow_cylinder(const Parameters::Mesh &prm,
-                         const std::string &     output_directory)
+                         const std::string      &output_directory)
     {
       const std::string msh =
-        (std::filesystem::path(output_directory) / "hollow_cylinder.msh").string();
+        (std::filesystem::path(output_directory) / "hollow_cylinder.msh")
+          .string();
       GmshSession gmsh_session;
       try
         {
@@ -175,7 +179,8 @@ namespace fdem
               volumes.push_back(e.second);
           gmsh::model::addPhysicalGroup(3, volumes, 1);
           gmsh::option::setNumber("Mesh.MeshSizeMax", prm.cylinder_mesh_size);
-          gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * prm.cylinder_mesh_size);
+          gmsh::option::setNumber("Mesh.MeshSizeMin",
+                                  0.5 * prm.cylinder_mesh_size);
           gmsh::model::mesh::generate(3);
           gmsh::write(msh);
         }
@@ -204,7 +209,8 @@ namespace fdem
       }
     std::vector<std::size_t> node_tags;
     std::vector<double>      coords, parametric;
-    gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, false, false);
+    gmsh::model::mesh::getNodes(
+      node_tags, coords, parametric, -1, -1, false, false);
     std::unordered_map<std::size_t, std::size_t> index;
     for (std::size_t i = 0; i < node_tags.size(); ++i)
       index[node_tags[i]] = i;
@@ -227,7 +233,8 @@ namespace fdem
             double x[12];
             for (unsigned int v = 0; v < 4; ++v)
               for (unsigned int d = 0; d < 3; ++d)
-                x[3 * v + d] = coords[3 * index.at(element_nodes[t][4 * e + v]) + d];
+                x[3 * v + d] =
+                  coords[3 * index.at(element_nodes[t][4 * e + v]) + d];
             const double vol = tet_volume(x);
             double       h   = 0;
             for (unsigned int v = 1; v < 4; ++v)
@@ -252,15 +259,17 @@ namespace fdem
   }
 
   void
-  create_mesh(const Parameters::Mesh &  prm,
-              const std::string &       output_directory,
+  create_mesh(const Parameters::Mesh   &prm,
+              const std::string        &output_directory,
               dealii::Triangulation<3> &tria)
   {
     if (prm.source == "box")
       {
         dealii::GridGenerator::subdivided_hyper_rectangle_with_simplices(
           tria,
-          {prm.box_subdivisions[0], prm.box_subdivisions[1], prm.box_subdivisions[2]},
+          {prm.box_subdivisions[0],
+           prm.box_subdivisions[1],
+           prm.box_subdivisions[2]},
           prm.box_lower,
           prm.box_upper);
         color_box(tria, prm.box_lower, prm.box_upper);

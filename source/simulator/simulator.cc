@@ -5,12 +5,12 @@
 #include <fdem/mesh/mesh.h>
 #include <fdem/simulator/simulator.h>
 
-#include <omp.h>
-
 #include <chrono>
 #include <filesystem>
 #include <iomanip>
 #include <ostream>
+
+#include <omp.h>
 
 namespace fdem
 {
@@ -45,13 +45,14 @@ namespace fdem
     omp_set_num_threads(parameters.n_threads);
 
     // Per-tet nodes: the DoFs of a discontinuous linear vector element.
-    fe          = std::make_unique<dealii::FESystem<3, 3>>(dealii::FE_SimplexDGP<3>(1), 3);
+    fe =
+      std::make_unique<dealii::FESystem<3, 3>>(dealii::FE_SimplexDGP<3>(1), 3);
     dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
     dof_handler->distribute_dofs(*fe);
 
     fdem_model.build(*triangulation, *dof_handler);
     explicit_solver = std::make_unique<ExplicitSolver>(fdem_model, parameters);
-    output          = std::make_unique<OutputWriter>(parameters.output, *dof_handler);
+    output = std::make_unique<OutputWriter>(parameters.output, *dof_handler);
     print_summary();
   }
 
@@ -65,19 +66,23 @@ namespace fdem
     for (const auto &pm : per_material)
       {
         const auto &m = parameters.materials[pm.first];
-        log << "Material " << pm.first << " (" << pm.second << " tets): rho = " << m.density
-            << " kg/m^3, E = " << m.youngs_modulus << " Pa, nu = " << m.poissons_ratio
+        log << "Material " << pm.first << " (" << pm.second
+            << " tets): rho = " << m.density
+            << " kg/m^3, E = " << m.youngs_modulus
+            << " Pa, nu = " << m.poissons_ratio
             << ", f_t = " << m.tensile_strength << " Pa, c = " << m.cohesion
-            << " Pa, G_I = " << m.energy_mode_I << ", G_II = " << m.energy_mode_II
+            << " Pa, G_I = " << m.energy_mode_I
+            << ", G_II = " << m.energy_mode_II
             << " J/m^2, p_f = " << m.fracture_penalty << " Pa\n";
       }
-    const double n_steps = parameters.time.end_time / explicit_solver->time_step();
+    const double n_steps =
+      parameters.time.end_time / explicit_solver->time_step();
     log << "Time step " << explicit_solver->time_step() << " s (stable limit "
         << explicit_solver->stable_time_step() << " s), about "
-        << static_cast<unsigned long>(std::ceil(n_steps)) << " steps to t = "
-        << parameters.time.end_time << " s; " << omp_get_max_threads()
-        << " thread(s); output in '" << parameters.output.directory << "'"
-        << std::endl;
+        << static_cast<unsigned long>(std::ceil(n_steps))
+        << " steps to t = " << parameters.time.end_time << " s; "
+        << omp_get_max_threads() << " thread(s); output in '"
+        << parameters.output.directory << "'" << std::endl;
   }
 
   void
@@ -87,31 +92,34 @@ namespace fdem
     if (!force && now - last_progress < parameters.output.progress_interval)
       return;
     last_progress         = now;
-    const auto & s        = *explicit_solver;
+    const auto  &s        = *explicit_solver;
     const double fraction = s.time / parameters.time.end_time;
-    const double eta      = fraction > 0 ? (now - wall_start) * (1 - fraction) / fraction : 0;
-    log << "step " << s.step << ", t = " << std::setprecision(4) << s.time << " s ("
-        << std::fixed << std::setprecision(1) << 100 * fraction << "%), broken joints "
-        << s.broken_count[1] + s.broken_count[2] + s.broken_count[3] << ", wall "
-        << now - wall_start << " s, ETA " << eta << " s" << std::defaultfloat
-        << std::setprecision(6) << std::endl;
+    const double eta =
+      fraction > 0 ? (now - wall_start) * (1 - fraction) / fraction : 0;
+    log << "step " << s.step << ", t = " << std::setprecision(4) << s.time
+        << " s (" << std::fixed << std::setprecision(1) << 100 * fraction
+        << "%), broken joints "
+        << s.broken_count[1] + s.broken_count[2] + s.broken_count[3]
+        << ", wall " << now - wall_start << " s, ETA " << eta << " s"
+        << std::defaultfloat << std::setprecision(6) << std::endl;
   }
 
   void
   Simulator::run()
   {
     setup();
-    auto &       s          = *explicit_solver;
-    const double end_time   = parameters.time.end_time;
-    const auto   max_steps  = parameters.time.max_steps;
-    const double vtu_every  = parameters.output.vtu_interval;
+    auto        &s           = *explicit_solver;
+    const double end_time    = parameters.time.end_time;
+    const auto   max_steps   = parameters.time.max_steps;
+    const double vtu_every   = parameters.output.vtu_interval;
     const auto   stats_every = parameters.output.statistics_interval;
-    double       next_vtu   = vtu_every;
+    double       next_vtu    = vtu_every;
     wall_start = last_progress = wall_time();
 
     output->write_statistics(s);
     output->write_snapshot(fdem_model, s);
-    while (s.time < end_time * (1 - 1e-12) && (max_steps == 0 || s.step < max_steps))
+    while (s.time < end_time * (1 - 1e-12) &&
+           (max_steps == 0 || s.step < max_steps))
       {
         s.advance();
         if (s.step % stats_every == 0)
@@ -131,11 +139,13 @@ namespace fdem
     if (s.step % stats_every != 0)
       output->write_statistics(s);
     output->write_new_events(s);
-    if (!(vtu_every > 0 && std::abs(s.time - (next_vtu - vtu_every)) < 1e-12 * end_time))
+    if (!(vtu_every > 0 &&
+          std::abs(s.time - (next_vtu - vtu_every)) < 1e-12 * end_time))
       output->write_snapshot(fdem_model, s);
     report_progress(true);
     const auto &b = s.broken_count;
-    log << "Done: " << s.step << " steps, t = " << s.time << " s; broken joints: "
-        << b[1] << " mode I, " << b[2] << " mode II, " << b[3] << " mode I-II" << std::endl;
+    log << "Done: " << s.step << " steps, t = " << s.time
+        << " s; broken joints: " << b[1] << " mode I, " << b[2] << " mode II, "
+        << b[3] << " mode I-II" << std::endl;
   }
 } // namespace fdem

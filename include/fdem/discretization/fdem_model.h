@@ -35,35 +35,36 @@ namespace fdem
     unsigned int n_nodes = 0;
 
     // Nodes (3 doubles per node unless noted).
-    std::vector<double> X0;       ///< initial coordinates
-    std::vector<double> x;        ///< current coordinates
-    std::vector<double> v;        ///< velocities
-    std::vector<double> f;        ///< total nodal force of the step
-    std::vector<double> mass;     ///< lumped mass rho V / 4 (eq 13), 1 per node
+    std::vector<double> X0;   ///< initial coordinates
+    std::vector<double> x;    ///< current coordinates
+    std::vector<double> v;    ///< velocities
+    std::vector<double> f;    ///< total nodal force of the step
+    std::vector<double> mass; ///< lumped mass rho V / 4 (eq 13), 1 per node
     std::vector<unsigned int> dof; ///< node*3+c -> DoF of the DG system
 
     // Tets.
-    std::vector<Mat3>          reference_inverse; ///< inverse initial edge matrix
-    std::vector<double>        volume0;
-    std::vector<std::uint8_t>  material;
-    std::vector<std::int32_t>  face_joint; ///< 4 per tet: 2 j + side, or -1
+    std::vector<Mat3>   reference_inverse; ///< inverse initial edge matrix
+    std::vector<double> volume0;
+    std::vector<std::uint8_t> material;
+    std::vector<std::int32_t> face_joint; ///< 4 per tet: 2 j + side, or -1
 
     // Joints (one per interior face).
-    unsigned int                             n_joints = 0;
-    std::vector<std::array<std::uint32_t, 6>> joint_nodes; ///< a0 a1 a2 b0 b1 b2
-    std::vector<std::uint32_t>               joint_tets;  ///< 2 per joint: a, b
-    std::vector<double>                      joint_size;  ///< h
-    std::vector<double>                      joint_area0;
-    std::vector<std::uint8_t>                joint_material;
-    std::vector<double>      joint_damage;
-    std::vector<double>      joint_normal_stress; ///< sigma of the last step
-    std::vector<double>      joint_shear_stress;  ///< tau of the last step
-    std::vector<double>      joint_opening, joint_slip;
-    std::vector<double>      joint_work;        ///< work done on the joint (J)
-    std::vector<double>      joint_traction;    ///< 3 per joint, last step
-    std::vector<double>      joint_mean_delta;  ///< 3 per joint, last step
-    std::vector<FailureMode> joint_state;
-    std::vector<double>      joint_force;       ///< 9 per joint: pair forces on a
+    unsigned int n_joints = 0;
+    std::vector<std::array<std::uint32_t, 6>>
+                               joint_nodes; ///< a0 a1 a2 b0 b1 b2
+    std::vector<std::uint32_t> joint_tets;  ///< 2 per joint: a, b
+    std::vector<double>        joint_size;  ///< h
+    std::vector<double>        joint_area0;
+    std::vector<std::uint8_t>  joint_material;
+    std::vector<double>        joint_damage;
+    std::vector<double>        joint_normal_stress; ///< sigma of the last step
+    std::vector<double>        joint_shear_stress;  ///< tau of the last step
+    std::vector<double>        joint_opening, joint_slip;
+    std::vector<double>        joint_work;       ///< work done on the joint (J)
+    std::vector<double>        joint_traction;   ///< 3 per joint, last step
+    std::vector<double>        joint_mean_delta; ///< 3 per joint, last step
+    std::vector<FailureMode>   joint_state;
+    std::vector<double>        joint_force; ///< 9 per joint: pair forces on a
 
     std::vector<BoundaryFace> boundary_faces;
 
@@ -72,7 +73,8 @@ namespace fdem
 
     /// Build from a tet triangulation and the DG DoFHandler on it.
     void
-    build(const dealii::Triangulation<3> &tria, const dealii::DoFHandler<3> &dh);
+    build(const dealii::Triangulation<3> &tria,
+          const dealii::DoFHandler<3>    &dh);
 
     /// One-paragraph summary (tets, joints, boundary faces, sizes).
     std::string
@@ -80,7 +82,9 @@ namespace fdem
 
     /// Index of the joint's node pair k on side s.
     std::uint32_t
-    joint_node(const unsigned int j, const unsigned int side, const unsigned int k) const
+    joint_node(const unsigned int j,
+               const unsigned int side,
+               const unsigned int k) const
     {
       return joint_nodes[j][3 * side + k];
     }

@@ -27,7 +27,7 @@ namespace fdem
   class OutputWriter
   {
   public:
-    OutputWriter(const Parameters::Output &    prm,
+    OutputWriter(const Parameters::Output    &prm,
                  const dealii::DoFHandler<3> &dof_handler);
 
     void
@@ -48,15 +48,16 @@ namespace fdem
 
   private:
     void
-    write_cracks(const FDEMModel &model, const ExplicitSolver &solver,
-                 const std::string &name);
+    write_cracks(const FDEMModel      &model,
+                 const ExplicitSolver &solver,
+                 const std::string    &name);
 
-    std::string                                  output_directory;
-    const dealii::DoFHandler<3> &                dof_handler;
-    std::vector<std::pair<double, std::string>>  solution_records, crack_records;
-    std::ofstream                                statistics, breaks;
-    std::size_t                                  events_written = 0;
-    unsigned int                                 snapshot       = 0;
+    std::string                                 output_directory;
+    const dealii::DoFHandler<3>                &dof_handler;
+    std::vector<std::pair<double, std::string>> solution_records, crack_records;
+    std::ofstream                               statistics, breaks;
+    std::size_t                                 events_written = 0;
+    unsigned int                                snapshot       = 0;
   };
 } // namespace fdem
 

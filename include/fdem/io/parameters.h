@@ -46,16 +46,19 @@ namespace fdem
       std::string file;   ///< .msh or .geo file for source = gmsh
       double      gmsh_mesh_size;
       // box
-      dealii::Point<3>          box_lower, box_upper;
+      dealii::Point<3>            box_lower, box_upper;
       std::array<unsigned int, 3> box_subdivisions;
       // hollow cylinder
       double cylinder_inner_radius, cylinder_outer_radius, cylinder_height,
         cylinder_mesh_size;
 
-      static void declare_parameters(dealii::ParameterHandler &prm);
-      void        parse_parameters(dealii::ParameterHandler &prm,
-                                   const std::string &       input_directory);
-      void        check() const;
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm,
+                       const std::string        &input_directory);
+      void
+      check() const;
     };
 
     /// Mechanical time stepping (subsection "time").
@@ -66,9 +69,12 @@ namespace fdem
       double       safety_factor;
       unsigned int max_steps; ///< 0: no limit
 
-      static void declare_parameters(dealii::ParameterHandler &prm);
-      void        parse_parameters(dealii::ParameterHandler &prm);
-      void        check() const;
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check() const;
     };
 
     /// One rock material (subsection "material N").
@@ -79,13 +85,19 @@ namespace fdem
         fracture_friction_angle, energy_mode_I, energy_mode_II,
         fracture_penalty;
 
-      static void declare_parameters(dealii::ParameterHandler &prm);
-      void        parse_parameters(dealii::ParameterHandler &prm);
-      void        check(const std::string &section) const;
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check(const std::string &section) const;
 
-      TetMaterial tet_material() const;
-      JointLaw    joint_law(SofteningLaw law) const;
-      double      p_wave_modulus() const;
+      TetMaterial
+      tet_material() const;
+      JointLaw
+      joint_law(SofteningLaw law) const;
+      double
+      p_wave_modulus() const;
     };
 
     /// Global mechanical settings (subsection "mechanics").
@@ -95,9 +107,12 @@ namespace fdem
       double               mass_damping; ///< 1/s
       SofteningLaw         softening_law;
 
-      static void declare_parameters(dealii::ParameterHandler &prm);
-      void        parse_parameters(dealii::ParameterHandler &prm);
-      void        check() const;
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check() const;
     };
 
     /// What a boundary condition prescribes.
@@ -119,10 +134,14 @@ namespace fdem
       std::array<bool, 3> components;
       std::string         function; ///< muParser expressions in x,y,z,t
 
-      static void declare_parameters(dealii::ParameterHandler &prm);
-      void        parse_parameters(dealii::ParameterHandler &prm);
-      void        check(const std::string &section) const;
-      unsigned int n_function_components() const;
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check(const std::string &section) const;
+      unsigned int
+      n_function_components() const;
     };
 
     /// Output (subsection "output").
@@ -133,9 +152,12 @@ namespace fdem
       unsigned int statistics_interval; ///< steps
       double       progress_interval;   ///< wall-clock seconds
 
-      static void declare_parameters(dealii::ParameterHandler &prm);
-      void        parse_parameters(dealii::ParameterHandler &prm);
-      void        check() const;
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check() const;
     };
 
     constexpr unsigned int max_materials  = 8;
@@ -152,16 +174,20 @@ namespace fdem
       Output                output;
       unsigned int          n_threads;
 
-      static void declare_parameters(dealii::ParameterHandler &prm);
-      void        parse_parameters(dealii::ParameterHandler &prm,
-                                   const std::string &       input_directory);
-      void        check() const;
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm,
+                       const std::string        &input_directory);
+      void
+      check() const;
 
       /// Read, parse and check a .prm file (throws InputError).
-      static All from_file(const std::string &file_name);
+      static All
+      from_file(const std::string &file_name);
       /// Parse and check .prm text (tests; relative paths to @p directory).
-      static All from_string(const std::string &text,
-                             const std::string &directory = ".");
+      static All
+      from_string(const std::string &text, const std::string &directory = ".");
     };
   } // namespace Parameters
 } // namespace fdem

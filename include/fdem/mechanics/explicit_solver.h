@@ -108,22 +108,22 @@ namespace fdem
     void
     add_loads();
 
-    FDEMModel &                  model;
-    std::vector<TetMaterial>     tet_materials;
-    std::vector<JointLaw>        joint_laws;
-    Vec3                         gravity;
-    double                       mass_damping;
-    double                       dt            = 0;
-    double                       critical_step = 0;
-    double                       domain_size   = 0;
-    std::vector<Parameters::BoundaryType>       bc_type;
-    std::vector<std::unique_ptr<TimeFunction>>  bc_function;
-    std::vector<Constraint>      constraints;
-    std::vector<LoadedFace>      loaded_faces;
-    double                       boundary_work = 0;
-    double                       damping_work  = 0;
-    static constexpr int         block_size    = 2048;
-    std::vector<double>          tet_block_power, node_block_power;
+    FDEMModel                                 &model;
+    std::vector<TetMaterial>                   tet_materials;
+    std::vector<JointLaw>                      joint_laws;
+    Vec3                                       gravity;
+    double                                     mass_damping;
+    double                                     dt            = 0;
+    double                                     critical_step = 0;
+    double                                     domain_size   = 0;
+    std::vector<Parameters::BoundaryType>      bc_type;
+    std::vector<std::unique_ptr<TimeFunction>> bc_function;
+    std::vector<Constraint>                    constraints;
+    std::vector<LoadedFace>                    loaded_faces;
+    double                                     boundary_work = 0;
+    double                                     damping_work  = 0;
+    static constexpr int                       block_size    = 2048;
+    std::vector<double>                  tet_block_power, node_block_power;
     std::vector<std::vector<BreakEvent>> thread_events;
   };
 } // namespace fdem

@@ -76,8 +76,8 @@ namespace fdem
     Mat3 c;
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int j = 0; j < 3; ++j)
-        c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] +
-                       a[3 * i + 2] * b[6 + j];
+        c[3 * i + j] =
+          a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
     return c;
   }
 
@@ -125,12 +125,12 @@ namespace fdem
    *        volume dissipated by the viscous term, T_visc : D (W/m^3)
    */
   inline Mat3
-  tet_stress(const double *     x,
-             const double *     v,
-             const Mat3 &       reference_inverse,
+  tet_stress(const double      *x,
+             const double      *v,
+             const Mat3        &reference_inverse,
              const TetMaterial &mat,
              const bool         elastic_only  = false,
-             double *           viscous_power = nullptr)
+             double            *viscous_power = nullptr)
   {
     const Mat3   F = multiply(edge_matrix(x), reference_inverse);
     const double J = determinant(F);
@@ -139,8 +139,9 @@ namespace fdem
     Mat3 e;
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int j = 0; j < 3; ++j)
-        e[3 * i + j] = 0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
-                              F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+        e[3 * i + j] =
+          0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                 F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
     const double vol = (e[0] + e[4] + e[8]) / 3.0;
 
     Mat3 T;
@@ -235,12 +236,12 @@ namespace fdem
   /// Properties of a joint's cohesive law (sec. 2.4, eq 11-12, Fig. 5).
   struct JointLaw
   {
-    double       tensile_strength;  ///< f_t (Pa)
-    double       cohesion;          ///< c (Pa)
-    double       tan_friction;      ///< tan(phi) of intact material
-    double       energy_mode_I;     ///< G_I (J/m^2)
-    double       energy_mode_II;    ///< G_II (J/m^2)
-    double       penalty;           ///< fracture penalty p_f (Pa)
+    double       tensile_strength; ///< f_t (Pa)
+    double       cohesion;         ///< c (Pa)
+    double       tan_friction;     ///< tan(phi) of intact material
+    double       energy_mode_I;    ///< G_I (J/m^2)
+    double       energy_mode_II;   ///< G_II (J/m^2)
+    double       penalty;          ///< fracture penalty p_f (Pa)
     SofteningLaw law;
     double       softening_area; ///< softening_integral(law)
   };
@@ -248,21 +249,21 @@ namespace fdem
   /// Failure modes a broken joint is recorded with.
   enum class FailureMode : unsigned char
   {
-    intact   = 0,
-    mode_I   = 1,
-    mode_II  = 2,
+    intact    = 0,
+    mode_I    = 1,
+    mode_II   = 2,
     mode_I_II = 3
   };
 
   /// What the cohesive law returns for the current opening and slip.
   struct JointResponse
   {
-    double      normal_stress;   ///< sigma, tension positive (Pa)
-    double      shear_stress;    ///< tau >= 0, along the slip (Pa)
-    double      normal_secant;   ///< sigma / (p_f o / h), 1 while elastic
-    double      shear_secant;    ///< tau / (p_f s / h)
-    double      damage;          ///< D after this evaluation, in [0, 1]
-    FailureMode broken;          ///< intact unless the joint broke now
+    double      normal_stress; ///< sigma, tension positive (Pa)
+    double      shear_stress;  ///< tau >= 0, along the slip (Pa)
+    double      normal_secant; ///< sigma / (p_f o / h), 1 while elastic
+    double      shear_secant;  ///< tau / (p_f s / h)
+    double      damage;        ///< D after this evaluation, in [0, 1]
+    FailureMode broken;        ///< intact unless the joint broke now
   };
 
   /**
@@ -301,7 +302,7 @@ namespace fdem
     JointResponse r;
     const double  k = p.penalty / h; // elastic stiffness per unit area
     const double  sigma_trial = k * o;
-    const double  f_t = p.tensile_strength;
+    const double  f_t         = p.tensile_strength;
     const double  f_s =
       std::max(p.cohesion - normal_stress_before * p.tan_friction,
                1e-6 * p.cohesion);
@@ -321,9 +322,9 @@ namespace fdem
     r.broken = FailureMode::intact;
     if (d >= 1.0)
       {
-        r.broken = (d_n > 0 && d_s > 0) ? FailureMode::mode_I_II :
-                   (d_n > 0)            ? FailureMode::mode_I :
-                                          FailureMode::mode_II;
+        r.broken        = (d_n > 0 && d_s > 0) ? FailureMode::mode_I_II :
+                          (d_n > 0)            ? FailureMode::mode_I :
+                                                 FailureMode::mode_II;
         r.damage        = 1.0;
         r.normal_stress = o < 0 ? sigma_trial : 0.0;
         r.shear_stress  = 0.0;
@@ -396,8 +397,9 @@ namespace fdem
     jk.area         = 0.5 * nn;
     for (unsigned int i = 0; i < 3; ++i)
       {
-        jk.normal[i]     = n[i] / nn;
-        jk.mean_delta[i] = (jk.delta[0][i] + jk.delta[1][i] + jk.delta[2][i]) / 3.;
+        jk.normal[i] = n[i] / nn;
+        jk.mean_delta[i] =
+          (jk.delta[0][i] + jk.delta[1][i] + jk.delta[2][i]) / 3.;
       }
     jk.opening = dot(jk.mean_delta, jk.normal);
     Vec3 sv;
@@ -416,17 +418,17 @@ namespace fdem
    */
   inline Vec3
   joint_pair_force(const JointKinematics &jk,
-                   const JointResponse &  r,
+                   const JointResponse   &r,
                    const double           stiffness_per_area, // p_f / h
                    const unsigned int     k)
   {
-    const double dn   = dot(jk.delta[k], jk.normal);
-    const double fac  = stiffness_per_area * jk.area / 3.0;
+    const double dn  = dot(jk.delta[k], jk.normal);
+    const double fac = stiffness_per_area * jk.area / 3.0;
     Vec3         f;
     for (unsigned int i = 0; i < 3; ++i)
       {
         const double dn_i = dn * jk.normal[i];
-        f[i] = fac * (r.normal_secant * dn_i +
+        f[i]              = fac * (r.normal_secant * dn_i +
                       r.shear_secant * (jk.delta[k][i] - dn_i));
       }
     return f;

@@ -17,9 +17,9 @@ namespace fdem
    * elements, inverted and degenerate tetrahedra with an InputError.
    */
   void
-  create_mesh(const Parameters::Mesh &      prm,
-              const std::string &           output_directory,
-              dealii::Triangulation<3> &    tria);
+  create_mesh(const Parameters::Mesh   &prm,
+              const std::string        &output_directory,
+              dealii::Triangulation<3> &tria);
 
   /**
    * Check a .msh file with the gmsh API before deal.II reads it (deal.II's

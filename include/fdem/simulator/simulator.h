@@ -54,15 +54,15 @@ namespace fdem
     void
     report_progress(bool force);
 
-    Parameters::All                                parameters;
-    std::ostream &                                 log;
-    std::unique_ptr<dealii::Triangulation<3>>      triangulation;
-    std::unique_ptr<dealii::FESystem<3, 3>>        fe;
-    std::unique_ptr<dealii::DoFHandler<3>>         dof_handler;
-    FDEMModel                                      fdem_model;
-    std::unique_ptr<ExplicitSolver>                explicit_solver;
-    std::unique_ptr<OutputWriter>                  output;
-    double                                         wall_start = 0, last_progress = 0;
+    Parameters::All                           parameters;
+    std::ostream                             &log;
+    std::unique_ptr<dealii::Triangulation<3>> triangulation;
+    std::unique_ptr<dealii::FESystem<3, 3>>   fe;
+    std::unique_ptr<dealii::DoFHandler<3>>    dof_handler;
+    FDEMModel                                 fdem_model;
+    std::unique_ptr<ExplicitSolver>           explicit_solver;
+    std::unique_ptr<OutputWriter>             output;
+    double                                    wall_start = 0, last_progress = 0;
   };
 } // namespace fdem
 
