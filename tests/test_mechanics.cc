@@ -67,19 +67,6 @@ namespace
     s.check_stability();
   }
 
-  Mat3
-  green_strain(const FDEMModel &m, unsigned int t)
-  {
-    const Mat3 F = multiply(edge_matrix(&m.x[12 * t]), m.reference_inverse[t]);
-    Mat3       e;
-    for (unsigned int i = 0; i < 3; ++i)
-      for (unsigned int j = 0; j < 3; ++j)
-        e[3 * i + j] =
-          0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
-                 F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
-    return e;
-  }
-
   // Uniaxial stress patch test: a traction on top, rollers on three faces;
   // after dynamic relaxation every tet has sigma_zz = p, the other stresses
   // zero, eps_zz = p / E and eps_xx = eps_yy = -nu p / E (within 0.5%).
@@ -100,7 +87,7 @@ namespace
     for (unsigned int t = 0; t < m.n_tets; ++t)
       {
         const Mat3 S = sim.solver().stress(t);
-        const Mat3 e = green_strain(m, t);
+        const Mat3 e = tet_strain(&m.x[12 * t], m.reference_inverse[t]);
         CHECK_CLOSE(S[8], p, 5e-3 * p);
         CHECK_CLOSE(S[0], 0., 5e-3 * p);
         CHECK_CLOSE(S[4], 0., 5e-3 * p);

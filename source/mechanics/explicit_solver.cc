@@ -480,22 +480,16 @@ namespace fdem
       }
     for (unsigned int t = 0; t < model.n_tets; ++t)
       {
-        const double *x = &model.x[12 * t];
-        const Mat3    T = tet_stress(x,
+        const double *x   = &model.x[12 * t];
+        const Mat3    T   = tet_stress(x,
                                   &model.v[12 * t],
                                   model.reference_inverse[t],
                                   tet_materials[model.material[t]],
                                   true);
-        const Mat3    F = multiply(edge_matrix(x), model.reference_inverse[t]);
-        double        w = 0;
-        for (unsigned int i = 0; i < 3; ++i)
-          for (unsigned int j = 0; j < 3; ++j)
-            {
-              const double eij =
-                0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
-                       F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
-              w += 0.5 * T[3 * i + j] * eij;
-            }
+        const Mat3    eps = tet_strain(x, model.reference_inverse[t]);
+        double        w   = 0;
+        for (unsigned int k = 0; k < 9; ++k)
+          w += 0.5 * T[k] * eps[k];
         e.strain += w * model.volume0[t];
       }
     for (unsigned int j = 0; j < model.n_joints; ++j)

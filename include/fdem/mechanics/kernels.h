@@ -99,6 +99,23 @@ namespace fdem
     return determinant(edge_matrix(x)) / 6.0;
   }
 
+  /**
+   * Green-St. Venant strain of the current frame of a tet,
+   * E = (F F^T - I) / 2 with F = [x_k - x_0] [X_k - X_0]^{-1}.
+   */
+  inline Mat3
+  tet_strain(const double *x, const Mat3 &reference_inverse)
+  {
+    const Mat3 F = multiply(edge_matrix(x), reference_inverse);
+    Mat3       e;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        e[3 * i + j] =
+          0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                 F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+    return e;
+  }
+
   /// Elastic constants of a tet as eq 9 uses them.
   struct TetMaterial
   {
@@ -132,16 +149,9 @@ namespace fdem
              const bool         elastic_only  = false,
              double            *viscous_power = nullptr)
   {
-    const Mat3   F = multiply(edge_matrix(x), reference_inverse);
-    const double J = determinant(F);
-
-    // e = (F F^T - I) / 2
-    Mat3 e;
-    for (unsigned int i = 0; i < 3; ++i)
-      for (unsigned int j = 0; j < 3; ++j)
-        e[3 * i + j] =
-          0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
-                 F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+    const Mat3   F   = multiply(edge_matrix(x), reference_inverse);
+    const double J   = determinant(F);
+    const Mat3   e   = tet_strain(x, reference_inverse);
     const double vol = (e[0] + e[4] + e[8]) / 3.0;
 
     Mat3 T;
