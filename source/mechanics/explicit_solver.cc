@@ -423,7 +423,8 @@ namespace fdem
     double *const x = model.x.data();
     double *const v = model.v.data();
     // uniform functions are evaluated once per boundary condition
-    std::vector<std::array<double, 3>> uniform(bc_function.size());
+    auto &uniform = uniform_values;
+    uniform.resize(bc_function.size());
     for (unsigned int b = 0; b < bc_function.size(); ++b)
       if (bc_function[b] && bc_function[b]->is_uniform() &&
           bc_function[b]->n_components() == 3)

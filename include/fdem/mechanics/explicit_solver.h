@@ -123,7 +123,9 @@ namespace fdem
     double                                     boundary_work = 0;
     double                                     damping_work  = 0;
     static constexpr int                       block_size    = 2048;
-    std::vector<double>                  tet_block_power, node_block_power;
+    std::vector<double> tet_block_power, node_block_power;
+    /// values of the spatially uniform boundary functions in this step
+    std::vector<std::array<double, 3>>   uniform_values;
     std::vector<std::vector<BreakEvent>> thread_events;
   };
 } // namespace fdem
