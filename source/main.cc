@@ -1,3 +1,4 @@
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
 
 #include <fdem/io/parameters.h>
@@ -61,6 +62,8 @@ main(int argc, char **argv)
       return 1;
     }
 
+  // MPI (one process) for the Trilinos solvers; thread counts stay ours
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   try
     {
       auto prm = fdem::Parameters::All::from_file(prm_file);

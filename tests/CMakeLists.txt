@@ -55,3 +55,26 @@ add_test(NAME scripts.plot_statistics
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/plot_statistics.py output/uniaxial_tension
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(scripts.plot_statistics PROPERTIES FIXTURES_REQUIRED uniaxial_output)
+
+# Heat conduction against closed forms: one ctest per named test.
+add_executable(test_heat test_heat.cc)
+target_link_libraries(test_heat fdem)
+deal_ii_setup_target(test_heat)
+target_compile_definitions(test_heat PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+foreach(t strip_explicit strip_implicit cylinder_steady
+          cylinder_explicit_to_steady dirichlet_erfc convergence energy_balance
+          sub_stepping step_variable)
+  add_test(NAME heat.${t} COMMAND test_heat ${t}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+add_bad_input_test(negative_conductivity "thermal conductivity' must be positive")
+add_bad_input_test(negative_heat_capacity "specific heat' must be positive")
+add_bad_input_test(unknown_thermal_boundary_id "thermal boundary conditions/bc 0/boundary id' = 9: the mesh has no boundary face")
+add_bad_input_test(heat_step_too_large "heat/time step' = 1e.06 s is above the stable limit")
+add_bad_input_test(monitor_outside "Monitor point 'far' at 5 5 5 lies outside the mesh")
+
+add_test(NAME prm.heat_strip
+  COMMAND fdem-tm3d ${CMAKE_SOURCE_DIR}/prm/heat_strip.prm
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(prm.heat_strip PROPERTIES
+  PASS_REGULAR_EXPRESSION "Done: 300000 heat steps")

@@ -7,29 +7,102 @@
 
 #include <fdem/io/output.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
+#include <sstream>
 
 namespace fdem
 {
-  OutputWriter::OutputWriter(const Parameters::Output    &prm,
-                             const dealii::DoFHandler<3> &dh)
-    : output_directory(prm.directory)
-    , dof_handler(dh)
+  OutputWriter::OutputWriter(const Parameters::All          &all,
+                             const dealii::Triangulation<3> &tria,
+                             const dealii::DoFHandler<3>    *mech,
+                             const dealii::DoFHandler<3>    *thermal)
+    : output_directory(all.output.directory)
+    , mechanics_dofs(mech)
+    , thermal_dofs(thermal)
   {
     std::filesystem::create_directories(output_directory);
-    statistics.open(output_directory + "/statistics.csv");
-    breaks.open(output_directory + "/breaks.csv");
-    if (!statistics || !breaks)
-      throw InputError("Cannot write to the output folder '" +
-                       output_directory + "' (parameter 'output/directory').");
-    statistics
-      << "time,step,kinetic_energy,strain_energy,joint_elastic_energy,"
-         "joint_dissipated_energy,damping_work,boundary_work,gravity_work,"
-         "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II\n";
-    breaks << "step,time,joint,mode,x,y,z\n";
-    statistics << std::setprecision(10);
-    breaks << std::setprecision(10);
+    const std::string dir  = output_directory;
+    auto              open = [&](std::ofstream &f, const std::string &name) {
+      f.open(dir + "/" + name);
+      if (!f)
+        throw InputError("Cannot write to the output folder '" + dir +
+                         "' (parameter 'output/directory').");
+      f << std::setprecision(12);
+    };
+    if (mech)
+      {
+        open(statistics, "statistics.csv");
+        open(breaks, "breaks.csv");
+        statistics
+          << "time,step,kinetic_energy,strain_energy,joint_elastic_energy,"
+             "joint_dissipated_energy,damping_work,boundary_work,gravity_work,"
+             "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II\n";
+        breaks << "step,time,joint,mode,x,y,z\n";
+      }
+    if (thermal)
+      {
+        open(heat_statistics, "heat.csv");
+        heat_statistics << "time,step,min_temperature,max_temperature,"
+                           "stored_heat,boundary_heat\n";
+      }
+
+    // Monitor points: the tet that holds each, by barycentric coordinates.
+    const auto &mon = all.monitors;
+    if (mon.names.empty())
+      return;
+    open(monitors, "monitors.csv");
+    monitors << "time,step";
+    for (const auto &name : mon.names)
+      {
+        if (thermal)
+          monitors << ",T_" << name;
+        if (mech)
+          monitors << ",max_principal_stress_" << name;
+      }
+    monitors << "\n";
+    for (unsigned int i = 0; i < mon.points.size(); ++i)
+      {
+        double                best     = -1e300;
+        unsigned int          best_tet = 0;
+        std::array<double, 4> best_lambda{};
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            double x[12];
+            for (unsigned int v = 0; v < 4; ++v)
+              for (unsigned int d = 0; d < 3; ++d)
+                x[3 * v + d] = cell->vertex(v)[d];
+            const Mat3            Dinv = inverse(edge_matrix(x));
+            std::array<double, 4> l;
+            double                r[3];
+            for (unsigned int d = 0; d < 3; ++d)
+              r[d] = mon.points[i][d] - x[d];
+            l[0] = 1;
+            for (unsigned int k = 0; k < 3; ++k)
+              {
+                l[k + 1] = Dinv[3 * k] * r[0] + Dinv[3 * k + 1] * r[1] +
+                           Dinv[3 * k + 2] * r[2];
+                l[0] -= l[k + 1];
+              }
+            const double worst = *std::min_element(l.begin(), l.end());
+            if (worst > best)
+              {
+                best        = worst;
+                best_tet    = cell->active_cell_index();
+                best_lambda = l;
+              }
+          }
+        if (best < -1e-6)
+          {
+            std::ostringstream s;
+            s << "Monitor point '" << mon.names[i] << "' at " << mon.points[i]
+              << " lies outside the mesh (parameter 'monitors/points').";
+            throw InputError(s.str());
+          }
+        monitor_tet.push_back(best_tet);
+        monitor_lambda.push_back(best_lambda);
+      }
   }
 
   void
@@ -62,8 +135,51 @@ namespace fdem
   }
 
   void
-  OutputWriter::write_snapshot(const FDEMModel      &model,
-                               const ExplicitSolver &solver)
+  OutputWriter::write_heat_statistics(const HeatSolver &heat)
+  {
+    const auto mm =
+      std::minmax_element(heat.temperature.begin(), heat.temperature.end());
+    heat_statistics << heat.time << ',' << heat.step << ',' << *mm.first << ','
+                    << *mm.second << ',' << heat.stored_heat() << ','
+                    << heat.boundary_heat() << '\n';
+    heat_statistics.flush();
+  }
+
+  void
+  OutputWriter::write_monitors(const double          time,
+                               const unsigned long   step,
+                               const ExplicitSolver *solver,
+                               const HeatSolver     *heat)
+  {
+    if (!monitors.is_open())
+      return;
+    monitors << time << ',' << step;
+    for (unsigned int i = 0; i < monitor_tet.size(); ++i)
+      {
+        if (heat)
+          monitors << ','
+                   << heat->temperature_in_tet(monitor_tet[i],
+                                               monitor_lambda[i]);
+        if (solver)
+          {
+            const Mat3                    T = solver->stress(monitor_tet[i]);
+            dealii::SymmetricTensor<2, 3> st;
+            for (unsigned int a = 0; a < 3; ++a)
+              for (unsigned int b = a; b < 3; ++b)
+                st[a][b] = 0.5 * (T[3 * a + b] + T[3 * b + a]);
+            monitors << ',' << dealii::eigenvalues(st)[0];
+          }
+      }
+    monitors << '\n';
+    monitors.flush();
+  }
+
+  void
+  OutputWriter::write_snapshot(const double          time,
+                               const unsigned long   step,
+                               const FDEMModel      *model,
+                               const ExplicitSolver *solver,
+                               const HeatSolver     *heat)
   {
     const std::string suffix = [&] {
       std::ostringstream s;
@@ -71,84 +187,112 @@ namespace fdem
       return s.str();
     }();
 
-    // nodal fields through the DoFs of FESystem(FE_SimplexDGP(1), 3)
-    dealii::Vector<double> displacement(dof_handler.n_dofs()),
-      velocity(dof_handler.n_dofs());
-    for (unsigned int i = 0; i < 3 * model.n_nodes; ++i)
-      {
-        displacement[model.dof[i]] = model.x[i] - model.X0[i];
-        velocity[model.dof[i]]     = model.v[i];
-      }
-    const unsigned int                 n = model.n_tets;
-    std::vector<dealii::Vector<float>> cell(9, dealii::Vector<float>(n));
-    static const char                 *cell_names[9] = {"stress_xx",
-                                                        "stress_yy",
-                                                        "stress_zz",
-                                                        "stress_xy",
-                                                        "stress_yz",
-                                                        "stress_xz",
-                                                        "max_principal_stress",
-                                                        "material_id",
-                                                        "joint_damage"};
-    for (unsigned int t = 0; t < n; ++t)
-      {
-        const Mat3                    T = solver.stress(t);
-        dealii::SymmetricTensor<2, 3> s;
-        for (unsigned int i = 0; i < 3; ++i)
-          for (unsigned int j = i; j < 3; ++j)
-            s[i][j] = 0.5 * (T[3 * i + j] + T[3 * j + i]);
-        cell[0][t]  = s[0][0];
-        cell[1][t]  = s[1][1];
-        cell[2][t]  = s[2][2];
-        cell[3][t]  = s[0][1];
-        cell[4][t]  = s[1][2];
-        cell[5][t]  = s[0][2];
-        cell[6][t]  = dealii::eigenvalues(s)[0];
-        cell[7][t]  = model.material[t];
-        double dmax = 0;
-        for (unsigned int fc = 0; fc < 4; ++fc)
-          if (model.face_joint[4 * t + fc] >= 0)
-            dmax =
-              std::max(dmax,
-                       model.joint_damage[model.face_joint[4 * t + fc] >> 1]);
-        cell[8][t] = dmax;
-      }
-
     dealii::DataOut<3> data_out;
-    data_out.attach_dof_handler(dof_handler);
+    data_out.attach_dof_handler(mechanics_dofs ? *mechanics_dofs :
+                                                 *thermal_dofs);
     const std::vector<
       dealii::DataComponentInterpretation::DataComponentInterpretation>
       vector_field(
         3, dealii::DataComponentInterpretation::component_is_part_of_vector);
-    data_out.add_data_vector(displacement,
-                             std::vector<std::string>(3, "displacement"),
-                             dealii::DataOut<3>::type_dof_data,
-                             vector_field);
-    data_out.add_data_vector(velocity,
-                             std::vector<std::string>(3, "velocity"),
-                             dealii::DataOut<3>::type_dof_data,
-                             vector_field);
-    for (unsigned int k = 0; k < 9; ++k)
+    dealii::Vector<double>             displacement, velocity, temperature;
+    std::vector<dealii::Vector<float>> cell;
+    std::vector<std::string>           cell_names;
+    if (model && solver)
+      {
+        // nodal fields through the DoFs of FESystem(FE_SimplexDGP(1), 3)
+        displacement.reinit(mechanics_dofs->n_dofs());
+        velocity.reinit(mechanics_dofs->n_dofs());
+        for (unsigned int i = 0; i < 3 * model->n_nodes; ++i)
+          {
+            displacement[model->dof[i]] = model->x[i] - model->X0[i];
+            velocity[model->dof[i]]     = model->v[i];
+          }
+        data_out.add_data_vector(displacement,
+                                 std::vector<std::string>(3, "displacement"),
+                                 dealii::DataOut<3>::type_dof_data,
+                                 vector_field);
+        data_out.add_data_vector(velocity,
+                                 std::vector<std::string>(3, "velocity"),
+                                 dealii::DataOut<3>::type_dof_data,
+                                 vector_field);
+        const unsigned int n = model->n_tets;
+        cell_names           = {"stress_xx",
+                                "stress_yy",
+                                "stress_zz",
+                                "stress_xy",
+                                "stress_yz",
+                                "stress_xz",
+                                "max_principal_stress",
+                                "material_id",
+                                "joint_damage"};
+        cell.assign(9, dealii::Vector<float>(n));
+        for (unsigned int t = 0; t < n; ++t)
+          {
+            const Mat3                    T = solver->stress(t);
+            dealii::SymmetricTensor<2, 3> s;
+            for (unsigned int i = 0; i < 3; ++i)
+              for (unsigned int j = i; j < 3; ++j)
+                s[i][j] = 0.5 * (T[3 * i + j] + T[3 * j + i]);
+            cell[0][t]  = s[0][0];
+            cell[1][t]  = s[1][1];
+            cell[2][t]  = s[2][2];
+            cell[3][t]  = s[0][1];
+            cell[4][t]  = s[1][2];
+            cell[5][t]  = s[0][2];
+            cell[6][t]  = dealii::eigenvalues(s)[0];
+            cell[7][t]  = model->material[t];
+            double dmax = 0;
+            for (unsigned int fc = 0; fc < 4; ++fc)
+              if (model->face_joint[4 * t + fc] >= 0)
+                dmax = std::max(
+                  dmax,
+                  model->joint_damage[model->face_joint[4 * t + fc] >> 1]);
+            cell[8][t] = dmax;
+          }
+      }
+    if (heat)
+      {
+        temperature.reinit(thermal_dofs->n_dofs());
+        for (unsigned int i = 0; i < temperature.size(); ++i)
+          temperature[i] = heat->temperature[i];
+        if (mechanics_dofs)
+          data_out.add_data_vector(*thermal_dofs, temperature, "temperature");
+        else
+          data_out.add_data_vector(temperature, "temperature");
+        const unsigned int n = heat->tet_nodes.size() / 4;
+        for (const char *name : {"heat_flux_x", "heat_flux_y", "heat_flux_z"})
+          {
+            cell_names.push_back(name);
+            cell.emplace_back(n);
+          }
+        for (unsigned int t = 0; t < n; ++t)
+          {
+            const Vec3 q = heat->heat_flux(t);
+            for (unsigned int d = 0; d < 3; ++d)
+              cell[cell.size() - 3 + d][t] = q[d];
+          }
+      }
+    for (unsigned int k = 0; k < cell.size(); ++k)
       data_out.add_data_vector(cell[k],
                                cell_names[k],
                                dealii::DataOut<3>::type_cell_data);
     const dealii::MappingFE<3> mapping(dealii::FE_SimplexP<3>(1));
     data_out.build_patches(mapping, 1);
     dealii::DataOutBase::VtkFlags flags;
-    flags.time  = solver.time;
-    flags.cycle = solver.step;
+    flags.time  = time;
+    flags.cycle = step;
     data_out.set_flags(flags);
     const std::string name = "solution_" + suffix + ".vtu";
     std::ofstream     out(output_directory + "/" + name);
     data_out.write_vtu(out);
-    solution_records.emplace_back(solver.time, name);
+    solution_records.emplace_back(time, name);
     std::ofstream pvd(output_directory + "/solution.pvd");
     dealii::DataOutBase::write_pvd_record(pvd, solution_records);
 
-    if (solver.broken_count[1] + solver.broken_count[2] +
-          solver.broken_count[3] >
-        0)
-      write_cracks(model, solver, "cracks_" + suffix + ".vtu");
+    if (solver && solver->broken_count[1] + solver->broken_count[2] +
+                      solver->broken_count[3] >
+                    0)
+      write_cracks(*model, *solver, "cracks_" + suffix + ".vtu");
   }
 
   void

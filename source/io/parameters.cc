@@ -303,6 +303,26 @@ namespace fdem
                         Double(),
                         "Energy G_II dissipated per unit area by a mode II "
                         "break. Units: J/m^2.");
+      prm.declare_entry("thermal conductivity",
+                        "4.2",
+                        Double(),
+                        "Isotropic thermal conductivity k of eq 14. Units: "
+                        "W/(m K).");
+      prm.declare_entry("conductivity tensor",
+                        "",
+                        Anything(),
+                        "Anisotropic conductivity k_ij of eq 14 as kxx, kyy, "
+                        "kzz, kxy, kyz, kxz; empty uses the isotropic value. "
+                        "Units: W/(m K).");
+      prm.declare_entry("specific heat",
+                        "880",
+                        Double(),
+                        "Specific heat C_p of eq 15. Units: J/(kg K).");
+      prm.declare_entry("thermal expansion",
+                        "1e-5",
+                        Double(),
+                        "Linear thermal expansion coefficient alpha of eq 24. "
+                        "Units: 1/K.");
       prm.declare_entry(
         "fracture penalty",
         "2000e9",
@@ -325,6 +345,14 @@ namespace fdem
       energy_mode_I           = prm.get_double("mode I fracture energy");
       energy_mode_II          = prm.get_double("mode II fracture energy");
       fracture_penalty        = prm.get_double("fracture penalty");
+      thermal_conductivity    = prm.get_double("thermal conductivity");
+      specific_heat           = prm.get_double("specific heat");
+      thermal_expansion       = prm.get_double("thermal expansion");
+      conductivity_tensor.clear();
+      if (!prm.get("conductivity tensor").empty())
+        conductivity_tensor = parse_doubles(prm.get("conductivity tensor"),
+                                            6,
+                                            "conductivity tensor");
     }
 
     void
@@ -349,6 +377,24 @@ namespace fdem
       require(energy_mode_I > 0 && energy_mode_II > 0,
               p + "mode I/II fracture energy' must be positive.");
       require(fracture_penalty > 0, p + "fracture penalty' must be positive.");
+      require(thermal_conductivity > 0,
+              p + "thermal conductivity' must be positive (got " +
+                std::to_string(thermal_conductivity) + ").");
+      require(specific_heat > 0,
+              p + "specific heat' must be positive (got " +
+                std::to_string(specific_heat) + ").");
+      require(thermal_expansion >= 0, p + "thermal expansion' must be >= 0.");
+      if (!conductivity_tensor.empty())
+        {
+          const auto &k = conductivity_tensor;
+          // positive definite: Sylvester's criterion
+          const double m2 = k[0] * k[1] - k[3] * k[3];
+          const double m3 = k[0] * (k[1] * k[2] - k[4] * k[4]) -
+                            k[3] * (k[3] * k[2] - k[4] * k[5]) +
+                            k[5] * (k[3] * k[4] - k[1] * k[5]);
+          require(k[0] > 0 && m2 > 0 && m3 > 0,
+                  p + "conductivity tensor' must be positive definite.");
+        }
     }
 
     TetMaterial
@@ -499,6 +545,172 @@ namespace fdem
                 " expression(s) separated by ';' for this type.");
     }
 
+    // ---------------------------------------------------------------- heat
+    void
+    Heat::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("heat");
+      prm.declare_entry("solver",
+                        "explicit",
+                        Selection("explicit|implicit|steady"),
+                        "explicit: the nodal scheme of the paper (eq 16-22); "
+                        "implicit: theta scheme solved with Trilinos CG + AMG; "
+                        "steady: the steady state in one solve.");
+      prm.declare_entry("end time", "1", Double(0), "Units: s.");
+      prm.declare_entry("time step",
+                        "0",
+                        Double(0),
+                        "Thermal time step; 0 (explicit only) uses the safety "
+                        "factor times the stable limit. Units: s.");
+      prm.declare_entry("safety factor",
+                        "0.5",
+                        Double(0, 1),
+                        "Fraction of the stable explicit step used by the "
+                        "automatic step and by sub-steps. Units: none.");
+      prm.declare_entry("sub-stepping",
+                        "false",
+                        Bool(),
+                        "Explicit solver: split a time step above the stable "
+                        "limit into stable sub-steps instead of refusing it.");
+      prm.declare_entry("theta",
+                        "1",
+                        Double(0.5, 1),
+                        "Implicit solver: 1 is backward Euler, 0.5 "
+                        "Crank-Nicolson. Units: none.");
+      prm.declare_entry("initial temperature",
+                        "0",
+                        Anything(),
+                        "Initial temperature as a muParser function of x, y, "
+                        "z. Units: degC (or K, consistently).");
+      prm.declare_entry("solver tolerance",
+                        "1e-10",
+                        Double(0),
+                        "Relative residual of the CG solves. Units: none.");
+      prm.declare_entry("output interval",
+                        "0",
+                        Integer(0),
+                        "Thermal steps between VTU snapshots; 0 writes the "
+                        "first and the last state.");
+      prm.declare_entry("statistics interval",
+                        "100",
+                        Integer(1),
+                        "Thermal steps between rows of heat.csv.");
+      prm.leave_subsection();
+    }
+
+    void
+    Heat::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("heat");
+      solver              = prm.get("solver");
+      end_time            = prm.get_double("end time");
+      time_step           = prm.get_double("time step");
+      safety_factor       = prm.get_double("safety factor");
+      sub_stepping        = prm.get_bool("sub-stepping");
+      theta               = prm.get_double("theta");
+      initial_temperature = prm.get("initial temperature");
+      solver_tolerance    = prm.get_double("solver tolerance");
+      output_interval     = prm.get_integer("output interval");
+      statistics_interval = prm.get_integer("statistics interval");
+      prm.leave_subsection();
+    }
+
+    void
+    Heat::check() const
+    {
+      require(end_time > 0 || solver == "steady",
+              "Parameter 'heat/end time' must be positive.");
+      require(solver != "implicit" || time_step > 0,
+              "Parameter 'heat/time step' must be set (> 0) for the implicit "
+              "solver.");
+    }
+
+    void
+    ThermalBoundary::declare_parameters(ParameterHandler &prm)
+    {
+      prm.declare_entry("boundary id",
+                        "-1",
+                        Integer(-1, 254),
+                        "Boundary id this condition applies to; -1 leaves "
+                        "the slot unused.");
+      prm.declare_entry("type",
+                        "none",
+                        Selection("none|temperature|convection|flux"),
+                        "temperature: fixed T = function (degC); convection: "
+                        "eq 21 with function = 'h; T_ambient' (W/(m^2 K); "
+                        "degC); flux: heat flux into the body = function "
+                        "(W/m^2).");
+      prm.declare_entry("function",
+                        "0",
+                        Anything(),
+                        "muParser expressions of x, y, z, t and step (the "
+                        "thermal step number, t / time step), separated by "
+                        "';'.");
+    }
+
+    void
+    ThermalBoundary::parse_parameters(ParameterHandler &prm)
+    {
+      boundary_id  = prm.get_integer("boundary id");
+      const auto t = prm.get("type");
+      type         = t == "none"        ? ThermalBoundaryType::none :
+                     t == "temperature" ? ThermalBoundaryType::temperature :
+                     t == "convection"  ? ThermalBoundaryType::convection :
+                                          ThermalBoundaryType::flux;
+      function     = prm.get("function");
+    }
+
+    void
+    ThermalBoundary::check(const std::string &s) const
+    {
+      if (boundary_id < 0 || type == ThermalBoundaryType::none)
+        return;
+      const auto parts = dealii::Utilities::split_string_list(function, ';');
+      require(parts.size() == n_function_components(),
+              "Parameter '" + s + "/function' = '" + function + "' must have " +
+                std::to_string(n_function_components()) +
+                " expression(s) separated by ';' for this type.");
+    }
+
+    void
+    Monitors::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("monitors");
+      prm.declare_entry("points",
+                        "",
+                        Anything(),
+                        "Named points 'name: x, y, z; name2: x, y, z' (m) "
+                        "where the fields are recorded in monitors.csv.");
+      prm.declare_entry("interval",
+                        "100",
+                        Integer(1),
+                        "Steps between rows of monitors.csv.");
+      prm.leave_subsection();
+    }
+
+    void
+    Monitors::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("monitors");
+      names.clear();
+      points.clear();
+      for (const auto &entry :
+           dealii::Utilities::split_string_list(prm.get("points"), ';'))
+        {
+          const auto colon = entry.find(':');
+          require(colon != std::string::npos,
+                  "Parameter 'monitors/points': entry '" + entry +
+                    "' must read 'name: x, y, z'.");
+          const auto c = parse_doubles(entry.substr(colon + 1),
+                                       3,
+                                       "monitors/points (" + entry + ")");
+          names.push_back(dealii::Utilities::trim(entry.substr(0, colon)));
+          points.emplace_back(c[0], c[1], c[2]);
+        }
+      interval = prm.get_integer("interval");
+      prm.leave_subsection();
+    }
+
     // -------------------------------------------------------------- output
     void
     Output::declare_parameters(ParameterHandler &prm)
@@ -570,6 +782,21 @@ namespace fdem
         }
       prm.leave_subsection();
       Output::declare_parameters(prm);
+      prm.declare_entry("physics",
+                        "mechanical",
+                        Selection("mechanical|thermal"),
+                        "What the run solves: the FDEM mechanics, or heat "
+                        "conduction alone.");
+      Heat::declare_parameters(prm);
+      prm.enter_subsection("thermal boundary conditions");
+      for (unsigned int b = 0; b < max_boundaries; ++b)
+        {
+          prm.enter_subsection("bc " + std::to_string(b));
+          ThermalBoundary::declare_parameters(prm);
+          prm.leave_subsection();
+        }
+      prm.leave_subsection();
+      Monitors::declare_parameters(prm);
     }
 
     void
@@ -597,6 +824,18 @@ namespace fdem
         }
       prm.leave_subsection();
       output.parse_parameters(prm);
+      physics = prm.get("physics");
+      heat.parse_parameters(prm);
+      thermal_boundaries.resize(max_boundaries);
+      prm.enter_subsection("thermal boundary conditions");
+      for (unsigned int b = 0; b < max_boundaries; ++b)
+        {
+          prm.enter_subsection("bc " + std::to_string(b));
+          thermal_boundaries[b].parse_parameters(prm);
+          prm.leave_subsection();
+        }
+      prm.leave_subsection();
+      monitors.parse_parameters(prm);
     }
 
     void
@@ -610,6 +849,10 @@ namespace fdem
       for (unsigned int b = 0; b < boundaries.size(); ++b)
         boundaries[b].check("boundary conditions/bc " + std::to_string(b));
       output.check();
+      heat.check();
+      for (unsigned int b = 0; b < thermal_boundaries.size(); ++b)
+        thermal_boundaries[b].check("thermal boundary conditions/bc " +
+                                    std::to_string(b));
     }
 
     All

@@ -3,19 +3,34 @@
 #include <fdem/io/parameters.h>
 #include <fdem/io/time_function.h>
 
+#include <iomanip>
 #include <regex>
+#include <sstream>
 
 namespace fdem
 {
   TimeFunction::TimeFunction(const std::string &expressions,
                              const unsigned int n_components,
-                             const std::string &parameter_name)
+                             const std::string &parameter_name,
+                             const double       step_length)
     : parser(std::make_unique<dealii::FunctionParser<3>>(n_components))
   {
+    std::string text = expressions;
+    if (std::regex_search(text, std::regex("\\bstep\\b")))
+      {
+        if (!(step_length > 0))
+          throw InputError("Parameter '" + parameter_name + "' = '" +
+                           expressions +
+                           "': 'step' is only defined for thermal boundary "
+                           "conditions.");
+        std::ostringstream s;
+        s << std::setprecision(17) << "(t/" << step_length << ")";
+        text = std::regex_replace(text, std::regex("\\bstep\\b"), s.str());
+      }
     try
       {
         parser->initialize("x,y,z,t",
-                           expressions,
+                           text,
                            {{"pi", M_PI}},
                            /*time_dependent=*/true);
         // evaluate once so that syntax errors surface now, not in the loop
@@ -30,7 +45,7 @@ namespace fdem
           "': not a valid function of x, y, z, t with " +
           std::to_string(n_components) + " component(s) separated by ';'.");
       }
-    uniform = !std::regex_search(expressions, std::regex("\\b[xyz]\\b"));
+    uniform = !std::regex_search(text, std::regex("\\b[xyz]\\b"));
   }
 
   double

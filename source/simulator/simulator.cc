@@ -6,6 +6,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <ostream>
@@ -44,16 +45,102 @@ namespace fdem
     // set after meshing: the gmsh library resets the OpenMP thread count
     omp_set_num_threads(parameters.n_threads);
 
-    // Per-tet nodes: the DoFs of a discontinuous linear vector element.
-    fe =
-      std::make_unique<dealii::FESystem<3, 3>>(dealii::FE_SimplexDGP<3>(1), 3);
-    dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
-    dof_handler->distribute_dofs(*fe);
+    if (parameters.physics == "mechanical")
+      {
+        // Per-tet nodes: the DoFs of a discontinuous linear vector element.
+        fe =
+          std::make_unique<dealii::FESystem<3, 3>>(dealii::FE_SimplexDGP<3>(1),
+                                                   3);
+        dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
+        dof_handler->distribute_dofs(*fe);
+        fdem_model.build(*triangulation, *dof_handler);
+        explicit_solver =
+          std::make_unique<ExplicitSolver>(fdem_model, parameters);
+        print_summary();
+      }
+    else
+      {
+        // Temperatures on the mesh vertices: the DoFs of FE_SimplexP(1).
+        thermal_fe = std::make_unique<dealii::FE_SimplexP<3>>(1);
+        thermal_dof_handler =
+          std::make_unique<dealii::DoFHandler<3>>(*triangulation);
+        thermal_dof_handler->distribute_dofs(*thermal_fe);
+        heat_solver = std::make_unique<HeatSolver>(*triangulation,
+                                                   *thermal_dof_handler,
+                                                   parameters);
+        print_thermal_summary();
+      }
+    output = std::make_unique<OutputWriter>(parameters,
+                                            *triangulation,
+                                            dof_handler.get(),
+                                            thermal_dof_handler.get());
+  }
 
-    fdem_model.build(*triangulation, *dof_handler);
-    explicit_solver = std::make_unique<ExplicitSolver>(fdem_model, parameters);
-    output = std::make_unique<OutputWriter>(parameters.output, *dof_handler);
-    print_summary();
+  void
+  Simulator::print_thermal_summary() const
+  {
+    const auto &h = *heat_solver;
+    log << "Mesh: " << triangulation->n_active_cells() << " tetrahedra, "
+        << thermal_dof_handler->n_dofs() << " temperature nodes\n";
+    if (parameters.heat.solver == "explicit")
+      log << "Heat: explicit, step " << h.time_step() << " s in "
+          << h.sub_steps() << " sub-step(s); stable limit "
+          << h.stable_time_step()
+          << " s (eq 23 with m = 1: " << h.paper_critical_time_step() << " s)";
+    else
+      log << "Heat: " << parameters.heat.solver << " (Trilinos CG + AMG)"
+          << (parameters.heat.solver == "implicit" ?
+                ", step " + std::to_string(h.time_step()) + " s, theta " +
+                  std::to_string(parameters.heat.theta) :
+                std::string());
+    log << "; output in '" << parameters.output.directory << "'" << std::endl;
+  }
+
+  void
+  Simulator::run_thermal()
+  {
+    auto       &h = *heat_solver;
+    const auto &p = parameters.heat;
+    wall_start = last_progress = wall_time();
+    output->write_heat_statistics(h);
+    output->write_monitors(h.time, h.step, nullptr, &h);
+    if (p.solver == "steady")
+      {
+        const unsigned int it = h.solve_steady();
+        output->write_heat_statistics(h);
+        output->write_monitors(h.time, h.step, nullptr, &h);
+        output->write_snapshot(h.time, h.step, nullptr, nullptr, &h);
+        log << "Steady state: " << it << " CG iterations" << std::endl;
+        return;
+      }
+    output->write_snapshot(h.time, h.step, nullptr, nullptr, &h);
+    while (h.time < p.end_time * (1 - 1e-12))
+      {
+        h.advance();
+        for (const double T : {h.temperature.front(), h.temperature.back()})
+          if (!std::isfinite(T))
+            throw InstabilityError("The temperature became NaN/inf at step " +
+                                   std::to_string(h.step) + ".");
+        if (h.step % p.statistics_interval == 0)
+          output->write_heat_statistics(h);
+        if (h.step % parameters.monitors.interval == 0)
+          output->write_monitors(h.time, h.step, nullptr, &h);
+        if (p.output_interval > 0 && h.step % p.output_interval == 0)
+          output->write_snapshot(h.time, h.step, nullptr, nullptr, &h);
+        const double now = wall_time();
+        if (now - last_progress > parameters.output.progress_interval)
+          {
+            last_progress = now;
+            log << "heat step " << h.step << ", t = " << h.time << " s ("
+                << 100 * h.time / p.end_time << "%)" << std::endl;
+          }
+      }
+    if (h.step % p.statistics_interval != 0)
+      output->write_heat_statistics(h);
+    if (p.output_interval == 0 || h.step % p.output_interval != 0)
+      output->write_snapshot(h.time, h.step, nullptr, nullptr, &h);
+    log << "Done: " << h.step << " heat steps, t = " << h.time
+        << " s; stored heat " << h.stored_heat() << " J" << std::endl;
   }
 
   void
@@ -108,6 +195,11 @@ namespace fdem
   Simulator::run()
   {
     setup();
+    if (heat_solver)
+      {
+        run_thermal();
+        return;
+      }
     auto        &s           = *explicit_solver;
     const double end_time    = parameters.time.end_time;
     const auto   max_steps   = parameters.time.max_steps;
@@ -117,7 +209,8 @@ namespace fdem
     wall_start = last_progress = wall_time();
 
     output->write_statistics(s);
-    output->write_snapshot(fdem_model, s);
+    output->write_monitors(s.time, s.step, &s, nullptr);
+    output->write_snapshot(s.time, s.step, &fdem_model, &s, nullptr);
     while (s.time < end_time * (1 - 1e-12) &&
            (max_steps == 0 || s.step < max_steps))
       {
@@ -128,9 +221,11 @@ namespace fdem
             output->write_statistics(s);
             output->write_new_events(s);
           }
+        if (s.step % parameters.monitors.interval == 0)
+          output->write_monitors(s.time, s.step, &s, nullptr);
         if (vtu_every > 0 && s.time >= next_vtu * (1 - 1e-12))
           {
-            output->write_snapshot(fdem_model, s);
+            output->write_snapshot(s.time, s.step, &fdem_model, &s, nullptr);
             next_vtu += vtu_every;
           }
         report_progress(false);
@@ -141,7 +236,7 @@ namespace fdem
     output->write_new_events(s);
     if (!(vtu_every > 0 &&
           std::abs(s.time - (next_vtu - vtu_every)) < 1e-12 * end_time))
-      output->write_snapshot(fdem_model, s);
+      output->write_snapshot(s.time, s.step, &fdem_model, &s, nullptr);
     report_progress(true);
     const auto &b = s.broken_count;
     log << "Done: " << s.step << " steps, t = " << s.time

@@ -2,11 +2,14 @@
 #define fdem_io_output_h
 
 #include <deal.II/dofs/dof_handler.h>
+#include <deal.II/grid/tria.h>
 
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/io/parameters.h>
 #include <fdem/mechanics/explicit_solver.h>
+#include <fdem/thermal/heat_solver.h>
 
+#include <array>
 #include <fstream>
 #include <string>
 #include <utility>
@@ -19,22 +22,43 @@ namespace fdem
    * - solution_NNNNN.vtu + solution.pvd: displacement and velocity of the
    *   per-tet nodes (discontinuous across broken joints), stress tensor,
    *   max principal stress (tension positive), material id, joint damage;
+   *   temperature and heat flux when heat conduction runs;
    * - cracks_NNNNN.vtu + cracks.pvd: the broken joints as triangles with
    *   their mode (1: I, 2: II, 3: I-II) and break time;
    * - statistics.csv: energies and broken joints per mode over time;
-   * - breaks.csv: every break (step, time, joint, mode, position).
+   * - breaks.csv: every break (step, time, joint, mode, position);
+   * - heat.csv: temperature range, stored heat and the heat that entered
+   *   through the boundaries;
+   * - monitors.csv: the fields at the named monitor points.
+   * The mechanical parts are written when a mechanical solver is given, the
+   * thermal ones when a heat solver is.
    */
   class OutputWriter
   {
   public:
-    OutputWriter(const Parameters::Output    &prm,
-                 const dealii::DoFHandler<3> &dof_handler);
+    OutputWriter(const Parameters::All          &prm,
+                 const dealii::Triangulation<3> &tria,
+                 const dealii::DoFHandler<3>    *mechanics_dofs,
+                 const dealii::DoFHandler<3>    *thermal_dofs);
 
     void
-    write_snapshot(const FDEMModel &model, const ExplicitSolver &solver);
+    write_snapshot(double                time,
+                   unsigned long         step,
+                   const FDEMModel      *model,
+                   const ExplicitSolver *solver,
+                   const HeatSolver     *heat);
 
     void
     write_statistics(const ExplicitSolver &solver);
+
+    void
+    write_heat_statistics(const HeatSolver &heat);
+
+    void
+    write_monitors(double                time,
+                   unsigned long         step,
+                   const ExplicitSolver *solver,
+                   const HeatSolver     *heat);
 
     /// Append the breaks that happened since the last call.
     void
@@ -53,11 +77,15 @@ namespace fdem
                  const std::string    &name);
 
     std::string                                 output_directory;
-    const dealii::DoFHandler<3>                &dof_handler;
+    const dealii::DoFHandler<3>                *mechanics_dofs;
+    const dealii::DoFHandler<3>                *thermal_dofs;
     std::vector<std::pair<double, std::string>> solution_records, crack_records;
-    std::ofstream                               statistics, breaks;
-    std::size_t                                 events_written = 0;
-    unsigned int                                snapshot       = 0;
+    std::ofstream statistics, breaks, heat_statistics, monitors;
+    /// per monitor point: its tet and barycentric coordinates
+    std::vector<unsigned int>          monitor_tet;
+    std::vector<std::array<double, 4>> monitor_lambda;
+    std::size_t                        events_written = 0;
+    unsigned int                       snapshot       = 0;
   };
 } // namespace fdem
 

@@ -84,6 +84,10 @@ namespace fdem
       double tensile_strength, cohesion, internal_friction_angle,
         fracture_friction_angle, energy_mode_I, energy_mode_II,
         fracture_penalty;
+      double thermal_conductivity, specific_heat, thermal_expansion;
+      /// full conductivity tensor kxx, kyy, kzz, kxy, kyz, kxz (empty:
+      /// isotropic)
+      std::vector<double> conductivity_tensor;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -144,6 +148,70 @@ namespace fdem
       n_function_components() const;
     };
 
+    /// Heat conduction (subsection "heat").
+    struct Heat
+    {
+      std::string  solver; ///< "explicit", "implicit" or "steady"
+      double       end_time;
+      double       time_step; ///< 0: automatic (explicit only)
+      double       safety_factor;
+      bool         sub_stepping;
+      double       theta;
+      std::string  initial_temperature; ///< function of x, y, z
+      double       solver_tolerance;
+      unsigned int output_interval; ///< steps between VTU snapshots (0: ends)
+      unsigned int statistics_interval;
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check() const;
+    };
+
+    enum class ThermalBoundaryType
+    {
+      none,
+      temperature,
+      convection,
+      flux
+    };
+
+    /// One thermal boundary condition (subsection "thermal boundary
+    /// conditions/bc N").
+    struct ThermalBoundary
+    {
+      int                 boundary_id;
+      ThermalBoundaryType type;
+      std::string         function;
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check(const std::string &section) const;
+      unsigned int
+      n_function_components() const
+      {
+        return type == ThermalBoundaryType::convection ? 2 : 1;
+      }
+    };
+
+    /// Named points where fields are recorded (subsection "monitors").
+    struct Monitors
+    {
+      std::vector<std::string>      names;
+      std::vector<dealii::Point<3>> points;
+      unsigned int                  interval;
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+    };
+
     /// Output (subsection "output").
     struct Output
     {
@@ -166,13 +234,17 @@ namespace fdem
     /// All parameters of a run.
     struct All
     {
-      Mesh                  mesh;
-      Time                  time;
-      Mechanics             mechanics;
-      std::vector<Material> materials; ///< indexed by material id
-      std::vector<Boundary> boundaries;
-      Output                output;
-      unsigned int          n_threads;
+      Mesh                         mesh;
+      Time                         time;
+      Mechanics                    mechanics;
+      std::vector<Material>        materials; ///< indexed by material id
+      std::vector<Boundary>        boundaries;
+      Output                       output;
+      unsigned int                 n_threads;
+      std::string                  physics; ///< "mechanical" or "thermal"
+      Heat                         heat;
+      std::vector<ThermalBoundary> thermal_boundaries;
+      Monitors                     monitors;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);

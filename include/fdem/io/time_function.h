@@ -18,9 +18,14 @@ namespace fdem
   class TimeFunction
   {
   public:
+    /**
+     * @param step_length if positive, the expressions may use 'step', the
+     *        number of steps of this length so far (step = t / step_length)
+     */
     TimeFunction(const std::string &expressions,
                  unsigned int       n_components,
-                 const std::string &parameter_name);
+                 const std::string &parameter_name,
+                 double             step_length = 0);
 
     double
     value(const double *point, double time, unsigned int component) const;

@@ -4,6 +4,7 @@
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/io/parameters.h>
 #include <fdem/mechanics/explicit_solver.h>
+#include <fdem/thermal/heat_solver.h>
 
 #include <iosfwd>
 #include <memory>
@@ -12,7 +13,9 @@ namespace dealii
 {
   template <int dim, int spacedim>
   class FESystem;
-}
+  template <int dim, int spacedim>
+  class FiniteElement;
+} // namespace dealii
 
 namespace fdem
 {
@@ -47,22 +50,34 @@ namespace fdem
     {
       return *explicit_solver;
     }
+    HeatSolver &
+    heat()
+    {
+      return *heat_solver;
+    }
 
   private:
     void
     print_summary() const;
     void
+    print_thermal_summary() const;
+    void
+    run_thermal();
+    void
     report_progress(bool force);
 
-    Parameters::All                           parameters;
-    std::ostream                             &log;
-    std::unique_ptr<dealii::Triangulation<3>> triangulation;
-    std::unique_ptr<dealii::FESystem<3, 3>>   fe;
-    std::unique_ptr<dealii::DoFHandler<3>>    dof_handler;
-    FDEMModel                                 fdem_model;
-    std::unique_ptr<ExplicitSolver>           explicit_solver;
-    std::unique_ptr<OutputWriter>             output;
-    double                                    wall_start = 0, last_progress = 0;
+    Parameters::All                              parameters;
+    std::ostream                                &log;
+    std::unique_ptr<dealii::Triangulation<3>>    triangulation;
+    std::unique_ptr<dealii::FESystem<3, 3>>      fe;
+    std::unique_ptr<dealii::DoFHandler<3>>       dof_handler;
+    FDEMModel                                    fdem_model;
+    std::unique_ptr<ExplicitSolver>              explicit_solver;
+    std::unique_ptr<OutputWriter>                output;
+    std::unique_ptr<dealii::FiniteElement<3, 3>> thermal_fe;
+    std::unique_ptr<dealii::DoFHandler<3>>       thermal_dof_handler;
+    std::unique_ptr<HeatSolver>                  heat_solver;
+    double wall_start = 0, last_progress = 0;
   };
 } // namespace fdem
 

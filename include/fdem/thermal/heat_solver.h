@@ -1,0 +1,160 @@
+#ifndef fdem_thermal_heat_solver_h
+#define fdem_thermal_heat_solver_h
+
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/grid/tria.h>
+
+#include <fdem/io/parameters.h>
+#include <fdem/io/time_function.h>
+#include <fdem/mechanics/kernels.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace fdem
+{
+  /**
+   * Heat conduction on the mesh vertices (paper sec. 3.2-3.3): one
+   * temperature per vertex, the DoFs of FE_SimplexP(1), continuous across
+   * intact joints (Fig. 6). The heat capacity rho C_p V / 4 is lumped to the
+   * nodes. Three solvers share the same operator and boundary conditions:
+   * - explicit, the paper's scheme: per-tet constant gradient (eq 16-17),
+   *   nodal heat flow (eq 18-19), forward update (eq 20, 22) with
+   *   convection (eq 21), prescribed flux and fixed temperatures;
+   * - implicit: the theta scheme, Trilinos CG preconditioned by AMG;
+   * - steady: the steady state in one solve.
+   */
+  class HeatSolver
+  {
+  public:
+    HeatSolver(const dealii::Triangulation<3> &tria,
+               const dealii::DoFHandler<3>    &dof_handler,
+               const Parameters::All          &prm);
+    ~HeatSolver();
+
+    /// Advance by one thermal step (explicit: in stable sub-steps if asked).
+    void
+    advance();
+
+    /// Solve for the steady state with the boundary values at the current
+    /// time; returns the number of CG iterations.
+    unsigned int
+    solve_steady();
+
+    /// Gershgorin bound of the stable explicit step of this scheme.
+    double
+    stable_time_step() const
+    {
+      return critical_step;
+    }
+
+    /// The paper's eq 23 with m = 1, for comparison.
+    double
+    paper_critical_time_step() const
+    {
+      return paper_critical_step;
+    }
+
+    double
+    time_step() const
+    {
+      return dt;
+    }
+
+    unsigned int
+    sub_steps() const
+    {
+      return n_sub_steps;
+    }
+
+    /// Heat stored since the start, sum C_n (T_n - T_n(0)) (J).
+    double
+    stored_heat() const;
+
+    /// Heat that entered through the boundaries since the start (J):
+    /// convection, flux and the heat fixed temperatures put in (explicit).
+    double
+    boundary_heat() const
+    {
+      return heat_in;
+    }
+
+    /// Heat flux -k grad T of tet t (W/m^2), eq 14 and 17.
+    Vec3
+    heat_flux(unsigned int t) const;
+
+    /// Temperature at barycentric coordinates @p lambda of tet t.
+    double
+    temperature_in_tet(unsigned int                 t,
+                       const std::array<double, 4> &lambda) const;
+
+    /// CG iterations of the last implicit or steady solve.
+    unsigned int
+    last_iterations() const
+    {
+      return iterations;
+    }
+
+    double        time = 0;
+    unsigned long step = 0;
+    /// Nodal temperatures, indexed by the DoFs of FE_SimplexP(1).
+    std::vector<double> temperature;
+    /// DoF of vertex v of tet t: tet_nodes[4 t + v].
+    std::vector<std::uint32_t> tet_nodes;
+    /// Node positions (3 per node).
+    std::vector<double> node_position;
+
+  private:
+    struct Face
+    {
+      std::array<std::uint32_t, 3> nodes; ///< DoFs
+      std::array<std::uint8_t, 3>  local; ///< vertex numbers in the tet
+      std::uint32_t                tet;
+      double                       area;
+      double                       centre[3];
+      std::uint8_t                 bc;
+    };
+
+    void
+    explicit_step(double h);
+    void
+    implicit_step();
+    void
+    apply_fixed_temperatures(double t, bool count_heat);
+    void
+    assemble_and_solve(double theta, double step_length, bool steady);
+
+    const dealii::DoFHandler<3> &dof_handler;
+    const Parameters::Heat       prm;
+    unsigned int                 n_nodes = 0, n_tets = 0;
+    /// per tet: the 10 distinct entries of the 4x4 conductance matrix
+    std::vector<std::array<double, 10>> conductance;
+    std::vector<double>                 volume;
+    std::vector<double>                 capacity;     ///< per node
+    std::vector<double>                 tet_capacity; ///< rho C_p V / 4
+    std::vector<double>                 initial_temperature;
+    /// per tet: k_ij and grad N_l (for fluxes)
+    std::vector<Mat3>                            conductivity;
+    std::vector<std::array<double, 12>>          gradients;
+    std::vector<Parameters::ThermalBoundaryType> bc_type;
+    std::vector<std::unique_ptr<TimeFunction>>   bc_function;
+    std::vector<Face>                            faces; ///< sorted by tet
+    std::vector<std::uint32_t> face_start;              ///< CSR tet -> faces
+    std::vector<std::uint32_t> fixed_nodes;
+    std::vector<std::uint8_t>  fixed_bc;
+    // CSR node -> entries of the per-tet heat buffer, for the gather
+    std::vector<std::uint32_t> node_entry_start, node_entries;
+    std::vector<double>        tet_heat, node_heat;
+    double       dt = 0, critical_step = 0, paper_critical_step = 0;
+    unsigned int n_sub_steps = 1;
+    double       heat_in     = 0;
+    unsigned int iterations  = 0;
+
+    struct Implicit;
+    std::unique_ptr<Implicit> implicit;
+  };
+} // namespace fdem
+
+#endif

@@ -1,0 +1,568 @@
+#include <deal.II/base/index_set.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <fdem/thermal/heat_solver.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace fdem
+{
+  namespace
+  {
+    /// Index of entry (l, m) of a symmetric 4x4 matrix stored as 10 values.
+    inline unsigned int
+    sym4(const unsigned int l, const unsigned int m)
+    {
+      static const unsigned int idx[4][4] = {{0, 1, 2, 3},
+                                             {1, 4, 5, 6},
+                                             {2, 5, 7, 8},
+                                             {3, 6, 8, 9}};
+      return idx[l][m];
+    }
+  } // namespace
+
+  /// The objects of the implicit and steady solvers (Trilinos).
+  struct HeatSolver::Implicit
+  {
+    dealii::SparsityPattern                                    sparsity;
+    dealii::TrilinosWrappers::SparseMatrix                     matrix;
+    dealii::TrilinosWrappers::MPI::Vector                      rhs, solution;
+    dealii::AffineConstraints<double>                          constraints;
+    std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> amg;
+    bool                matrix_steady = false;
+    double              matrix_step   = -1;
+    std::vector<double> matrix_h;
+  };
+
+  HeatSolver::HeatSolver(const dealii::Triangulation<3> &tria,
+                         const dealii::DoFHandler<3>    &dh,
+                         const Parameters::All          &all)
+    : dof_handler(dh)
+    , prm(all.heat)
+  {
+    n_nodes = dh.n_dofs();
+    n_tets  = tria.n_active_cells();
+    tet_nodes.resize(4 * n_tets);
+    node_position.assign(3 * n_nodes, 0.);
+    conductance.resize(n_tets);
+    conductivity.resize(n_tets);
+    gradients.resize(n_tets);
+    volume.resize(n_tets);
+    capacity.assign(n_nodes, 0.);
+    tet_capacity.resize(n_tets);
+
+    std::vector<dealii::types::global_dof_index> dofs(4);
+    std::vector<double> tet_area(n_tets, 0.); // surface area, for eq 23
+    for (const auto &cell : dh.active_cell_iterators())
+      {
+        const unsigned int t = cell->active_cell_index();
+        cell->get_dof_indices(dofs);
+        double x[12];
+        for (unsigned int v = 0; v < 4; ++v)
+          {
+            tet_nodes[4 * t + v] = dofs[v];
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                x[3 * v + d]                   = cell->vertex(v)[d];
+                node_position[3 * dofs[v] + d] = cell->vertex(v)[d];
+              }
+          }
+        const auto &mat = all.materials[cell->material_id()];
+        Mat3        k   = {{0, 0, 0, 0, 0, 0, 0, 0, 0}};
+        if (mat.conductivity_tensor.empty())
+          k[0] = k[4] = k[8] = mat.thermal_conductivity;
+        else
+          {
+            const auto &c = mat.conductivity_tensor; // xx yy zz xy yz xz
+            k = {{c[0], c[3], c[5], c[3], c[1], c[4], c[5], c[4], c[2]}};
+          }
+        conductivity[t] = k;
+        const double V  = tet_volume(x);
+        volume[t]       = V;
+        // grad N_l: rows of the inverse edge matrix, grad N_0 = -sum
+        const Mat3 Dinv = inverse(edge_matrix(x));
+        auto      &g    = gradients[t];
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            g[3 + d] = Dinv[d];
+            g[6 + d] = Dinv[3 + d];
+            g[9 + d] = Dinv[6 + d];
+            g[d]     = -(Dinv[d] + Dinv[3 + d] + Dinv[6 + d]);
+          }
+        // K_lm = V grad N_l . k grad N_m; eq 17-18 written as a matrix
+        for (unsigned int l = 0; l < 4; ++l)
+          for (unsigned int m = l; m < 4; ++m)
+            {
+              double s = 0;
+              for (unsigned int i = 0; i < 3; ++i)
+                for (unsigned int j = 0; j < 3; ++j)
+                  s += g[3 * l + i] * k[3 * i + j] * g[3 * m + j];
+              conductance[t][sym4(l, m)] = V * s;
+            }
+        tet_capacity[t] = mat.density * mat.specific_heat * V / 4.;
+        for (unsigned int v = 0; v < 4; ++v)
+          capacity[dofs[v]] += tet_capacity[t];
+        for (unsigned int f = 0; f < 4; ++f)
+          tet_area[t] += cell->face(f)->measure();
+      }
+
+    // Boundary conditions.
+    std::map<unsigned int, bool> ids_in_mesh;
+    for (const auto &cell : tria.active_cell_iterators())
+      for (unsigned int f = 0; f < 4; ++f)
+        if (cell->at_boundary(f))
+          ids_in_mesh[cell->face(f)->boundary_id()] = true;
+    const double     step_length = prm.time_step > 0 ? prm.time_step : 0;
+    std::vector<int> node_fixed(n_nodes, -1);
+    for (unsigned int b = 0; b < all.thermal_boundaries.size(); ++b)
+      {
+        const auto &bc  = all.thermal_boundaries[b];
+        const auto name = "thermal boundary conditions/bc " + std::to_string(b);
+        bc_type.push_back(
+          bc.boundary_id < 0 ? Parameters::ThermalBoundaryType::none : bc.type);
+        bc_function.emplace_back();
+        if (bc_type.back() == Parameters::ThermalBoundaryType::none)
+          continue;
+        if (ids_in_mesh.count(bc.boundary_id) == 0)
+          {
+            std::ostringstream ids;
+            for (const auto &i : ids_in_mesh)
+              ids << " " << i.first;
+            throw InputError("Parameter '" + name + "/boundary id' = " +
+                             std::to_string(bc.boundary_id) +
+                             ": the mesh has no boundary face with this id "
+                             "(ids in the mesh:" +
+                             ids.str() + ").");
+          }
+        bc_function.back() =
+          std::make_unique<TimeFunction>(bc.function,
+                                         bc.n_function_components(),
+                                         name + "/function",
+                                         step_length);
+        for (const auto &cell : dh.active_cell_iterators())
+          for (unsigned int f = 0; f < 4; ++f)
+            if (cell->at_boundary(f) &&
+                cell->face(f)->boundary_id() ==
+                  static_cast<unsigned int>(bc.boundary_id))
+              {
+                cell->get_dof_indices(dofs);
+                Face face;
+                face.tet  = cell->active_cell_index();
+                face.area = cell->face(f)->measure();
+                face.bc   = b;
+                for (unsigned int k = 0; k < 3; ++k)
+                  {
+                    const auto gv = cell->face(f)->vertex_index(k);
+                    for (unsigned int v = 0; v < 4; ++v)
+                      if (cell->vertex_index(v) == gv)
+                        {
+                          face.local[k] = v;
+                          face.nodes[k] = dofs[v];
+                        }
+                  }
+                const auto c = cell->face(f)->center();
+                for (unsigned int d = 0; d < 3; ++d)
+                  face.centre[d] = c[d];
+                if (bc.type == Parameters::ThermalBoundaryType::temperature)
+                  for (const auto n : face.nodes)
+                    node_fixed[n] = b; // a later slot wins
+                else
+                  faces.push_back(face);
+              }
+      }
+    std::stable_sort(faces.begin(),
+                     faces.end(),
+                     [](const Face &a, const Face &b) {
+                       return a.tet < b.tet;
+                     });
+    face_start.assign(n_tets + 1, 0);
+    for (const auto &face : faces)
+      ++face_start[face.tet + 1];
+    for (unsigned int t = 0; t < n_tets; ++t)
+      face_start[t + 1] += face_start[t];
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      if (node_fixed[n] >= 0)
+        {
+          fixed_nodes.push_back(n);
+          fixed_bc.push_back(node_fixed[n]);
+        }
+
+    // CSR of node -> per-tet heat entries (in tet order: deterministic).
+    node_entry_start.assign(n_nodes + 1, 0);
+    for (const auto n : tet_nodes)
+      ++node_entry_start[n + 1];
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      node_entry_start[n + 1] += node_entry_start[n];
+    node_entries.resize(4 * n_tets);
+    std::vector<std::uint32_t> fill(node_entry_start.begin(),
+                                    node_entry_start.end() - 1);
+    for (unsigned int e = 0; e < 4 * n_tets; ++e)
+      node_entries[fill[tet_nodes[e]]++] = e;
+    tet_heat.assign(4 * n_tets, 0.);
+    node_heat.assign(n_nodes, 0.);
+
+    // Stable explicit step: Gershgorin bound of C^{-1} (K + H).
+    std::vector<double> row(n_nodes, 0.);
+    for (unsigned int t = 0; t < n_tets; ++t)
+      for (unsigned int l = 0; l < 4; ++l)
+        for (unsigned int m = 0; m < 4; ++m)
+          row[tet_nodes[4 * t + l]] += std::abs(conductance[t][sym4(l, m)]);
+    std::vector<double> h_tet(n_tets, 0.);
+    for (const auto &face : faces)
+      if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
+        {
+          const double h = bc_function[face.bc]->value(face.centre, 0, 0);
+          if (h < 0)
+            throw InputError("Thermal boundary condition bc " +
+                             std::to_string(face.bc) +
+                             ": the heat transfer coefficient h must be >= 0.");
+          for (const auto n : face.nodes)
+            row[n] += h * face.area / 3.;
+          h_tet[face.tet] = std::max(h_tet[face.tet], h);
+        }
+    double lambda = 0;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      lambda = std::max(lambda, row[n] / capacity[n]);
+    critical_step = 2. / lambda;
+
+    // eq 23 with m = 1: [kappa / L_c^2 + h / (rho C_p L_c)]^{-1}, L_c = V/S
+    paper_critical_step = std::numeric_limits<double>::max();
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        const unsigned int t    = cell->active_cell_index();
+        const auto        &mat  = all.materials[cell->material_id()];
+        const double       rc   = mat.density * mat.specific_heat;
+        const double       kmax = std::max(
+          {conductivity[t][0], conductivity[t][4], conductivity[t][8]});
+        const double L = volume[t] / tet_area[t];
+        paper_critical_step =
+          std::min(paper_critical_step,
+                   1. / (kmax / rc / (L * L) + h_tet[t] / (rc * L)));
+      }
+
+    // Initial temperature.
+    const TimeFunction initial(prm.initial_temperature,
+                               1,
+                               "heat/initial temperature");
+    temperature.resize(n_nodes);
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      temperature[n] = initial.value(&node_position[3 * n], 0, 0);
+    initial_temperature = temperature;
+
+    if (prm.solver == "explicit")
+      {
+        dt =
+          prm.time_step > 0 ? prm.time_step : prm.safety_factor * critical_step;
+        if (dt > critical_step)
+          {
+            if (!prm.sub_stepping)
+              {
+                std::ostringstream s;
+                s << "Parameter 'heat/time step' = " << dt
+                  << " s is above the stable limit " << critical_step
+                  << " s of the explicit heat solver (eq 23 gives "
+                  << paper_critical_step
+                  << " s): lower it, set 'heat/sub-stepping = true', or use "
+                     "'heat/solver = implicit'.";
+                throw InputError(s.str());
+              }
+            n_sub_steps = static_cast<unsigned int>(
+              std::ceil(dt / (prm.safety_factor * critical_step)));
+          }
+      }
+    else
+      {
+        dt       = prm.time_step;
+        implicit = std::make_unique<Implicit>();
+        dealii::DynamicSparsityPattern dsp(n_nodes);
+        dealii::DoFTools::make_sparsity_pattern(dh, dsp);
+        implicit->sparsity.copy_from(dsp);
+        implicit->matrix.reinit(implicit->sparsity);
+        const dealii::IndexSet all_dofs = dealii::complete_index_set(n_nodes);
+        implicit->rhs.reinit(all_dofs, MPI_COMM_SELF);
+        implicit->solution.reinit(all_dofs, MPI_COMM_SELF);
+      }
+    // the boundary values hold from the start
+    apply_fixed_temperatures(0, false);
+    initial_temperature = temperature;
+  }
+
+  HeatSolver::~HeatSolver() = default;
+
+  void
+  HeatSolver::apply_fixed_temperatures(const double t, const bool count_heat)
+  {
+    for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
+      {
+        const unsigned int n = fixed_nodes[i];
+        const double       T =
+          bc_function[fixed_bc[i]]->value(&node_position[3 * n], t, 0);
+        if (count_heat)
+          heat_in += capacity[n] * (T - temperature[n]);
+        temperature[n] = T;
+      }
+  }
+
+  void
+  HeatSolver::advance()
+  {
+    if (prm.solver == "explicit")
+      for (unsigned int s = 0; s < n_sub_steps; ++s)
+        explicit_step(dt / n_sub_steps);
+    else
+      assemble_and_solve(prm.theta, dt, false);
+    ++step;
+  }
+
+  void
+  HeatSolver::explicit_step(const double h)
+  {
+    const int     nt = n_tets, nn = n_nodes;
+    double *const T = temperature.data();
+
+    // eq 16-18: heat flowing into each node of each tet
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < nt; ++t)
+      {
+        const std::uint32_t *nd    = &tet_nodes[4 * t];
+        const double         Tl[4] = {T[nd[0]], T[nd[1]], T[nd[2]], T[nd[3]]};
+        const auto          &K     = conductance[t];
+        for (unsigned int l = 0; l < 4; ++l)
+          tet_heat[4 * t + l] =
+            -(K[sym4(l, 0)] * Tl[0] + K[sym4(l, 1)] * Tl[1] +
+              K[sym4(l, 2)] * Tl[2] + K[sym4(l, 3)] * Tl[3]);
+      }
+      // eq 19: the sum over the tets around each node, in a fixed order
+#pragma omp parallel for schedule(static)
+    for (int n = 0; n < nn; ++n)
+      {
+        double q = 0;
+        for (unsigned int e = node_entry_start[n]; e < node_entry_start[n + 1];
+             ++e)
+          q += tet_heat[node_entries[e]];
+        node_heat[n] = q;
+      }
+    // eq 21-22: convection, and prescribed flux (few faces: serial)
+    for (const auto &face : faces)
+      {
+        const TimeFunction &fun = *bc_function[face.bc];
+        for (const auto n : face.nodes)
+          {
+            double q;
+            if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
+              q = fun.value(face.centre, time, 0) *
+                  (fun.value(face.centre, time, 1) - T[n]) * face.area / 3.;
+            else
+              q = fun.value(face.centre, time, 0) * face.area / 3.;
+            node_heat[n] += q;
+            heat_in += q * h;
+          }
+      }
+      // eq 20
+#pragma omp parallel for schedule(static)
+    for (int n = 0; n < nn; ++n)
+      T[n] += h * node_heat[n] / capacity[n];
+    time += h;
+    apply_fixed_temperatures(time, true);
+  }
+
+  void
+  HeatSolver::assemble_and_solve(const double theta,
+                                 const double k_step,
+                                 const bool   steady)
+  {
+    auto        &im    = *implicit;
+    const double t_new = steady ? time : time + k_step;
+
+    im.constraints.clear();
+    for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
+      {
+        const unsigned int n = fixed_nodes[i];
+        im.constraints.add_line(n);
+        im.constraints.set_inhomogeneity(
+          n, bc_function[fixed_bc[i]]->value(&node_position[3 * n], t_new, 0));
+      }
+    im.constraints.close();
+
+    // The matrix (and its AMG hierarchy) is rebuilt only when it changes:
+    // another kind of solve, another step, or a convection coefficient
+    // that depends on time. Otherwise only the right-hand side is assembled.
+    std::vector<double> h_now;
+    for (const auto &face : faces)
+      if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
+        h_now.push_back(bc_function[face.bc]->value(face.centre, t_new, 0));
+    const bool rebuild = !im.amg || im.matrix_steady != steady ||
+                         im.matrix_step != k_step || im.matrix_h != h_now;
+    if (rebuild)
+      {
+        im.matrix        = 0;
+        im.matrix_steady = steady;
+        im.matrix_step   = k_step;
+        im.matrix_h      = h_now;
+      }
+    im.rhs = 0;
+    dealii::FullMatrix<double>                   A(4, 4);
+    dealii::Vector<double>                       b(4);
+    std::vector<dealii::types::global_dof_index> dofs(4);
+
+    for (unsigned int t = 0; t < n_tets; ++t)
+      {
+        A = 0;
+        b = 0;
+        double Tl[4];
+        for (unsigned int l = 0; l < 4; ++l)
+          {
+            dofs[l] = tet_nodes[4 * t + l];
+            Tl[l]   = temperature[dofs[l]];
+          }
+        for (unsigned int l = 0; l < 4; ++l)
+          for (unsigned int m = 0; m < 4; ++m)
+            {
+              const double K = conductance[t][sym4(l, m)];
+              A(l, m)        = steady ? K : theta * K;
+              if (!steady)
+                b(l) -= (1 - theta) * K * Tl[m];
+            }
+        for (unsigned int i = face_start[t]; i < face_start[t + 1]; ++i)
+          {
+            const Face         &face = faces[i];
+            const TimeFunction &fun  = *bc_function[face.bc];
+            const bool          conv =
+              bc_type[face.bc] == Parameters::ThermalBoundaryType::convection;
+            for (unsigned int k = 0; k < 3; ++k)
+              {
+                const unsigned int l  = face.local[k];
+                const double       a3 = face.area / 3.;
+                if (conv)
+                  {
+                    const double h1 = fun.value(face.centre, t_new, 0);
+                    const double T1 = fun.value(face.centre, t_new, 1);
+                    if (steady)
+                      {
+                        A(l, l) += h1 * a3;
+                        b(l) += h1 * T1 * a3;
+                      }
+                    else
+                      {
+                        const double h0 = fun.value(face.centre, time, 0);
+                        const double T0 = fun.value(face.centre, time, 1);
+                        A(l, l) += theta * h1 * a3;
+                        b(l) += theta * h1 * T1 * a3 +
+                                (1 - theta) * h0 * (T0 - Tl[l]) * a3;
+                      }
+                  }
+                else
+                  b(l) +=
+                    (steady ? fun.value(face.centre, t_new, 0) :
+                              theta * fun.value(face.centre, t_new, 0) +
+                                (1 - theta) * fun.value(face.centre, time, 0)) *
+                    a3;
+              }
+          }
+        if (!steady)
+          for (unsigned int l = 0; l < 4; ++l)
+            {
+              // the tet's own share rho C_p V / 4 of the lumped capacity
+              const double c = tet_capacity[t];
+              A(l, l) += c / k_step;
+              b(l) += c / k_step * Tl[l];
+            }
+        if (rebuild)
+          im.constraints.distribute_local_to_global(
+            A, b, dofs, im.matrix, im.rhs);
+        else // A is needed for the inhomogeneities of fixed temperatures
+          im.constraints.distribute_local_to_global(b, dofs, im.rhs, A);
+      }
+    im.rhs.compress(dealii::VectorOperation::add);
+    if (rebuild)
+      {
+        im.matrix.compress(dealii::VectorOperation::add);
+        dealii::TrilinosWrappers::PreconditionAMG::AdditionalData data;
+        data.elliptic              = true;
+        data.higher_order_elements = false;
+        data.smoother_sweeps       = 2;
+        data.aggregation_threshold = 0.02;
+        im.amg = std::make_unique<dealii::TrilinosWrappers::PreconditionAMG>();
+        im.amg->initialize(im.matrix, data);
+      }
+
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      im.solution[n] = temperature[n];
+    dealii::SolverControl                                   control(10000,
+                                  prm.solver_tolerance * im.rhs.l2_norm() +
+                                    1e-300);
+    dealii::SolverCG<dealii::TrilinosWrappers::MPI::Vector> cg(control);
+    try
+      {
+        cg.solve(im.matrix, im.solution, im.rhs, *im.amg);
+      }
+    catch (const std::exception &e)
+      {
+        throw InstabilityError("The heat solve did not converge: " +
+                               deal_ii_message(e));
+      }
+    im.constraints.distribute(im.solution);
+    iterations = control.last_step();
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      temperature[n] = im.solution[n];
+    if (!steady)
+      time += k_step;
+  }
+
+  unsigned int
+  HeatSolver::solve_steady()
+  {
+    if (!implicit)
+      throw InputError("The steady solve needs 'heat/solver = steady'.");
+    assemble_and_solve(1, 0, true);
+    return iterations;
+  }
+
+  double
+  HeatSolver::stored_heat() const
+  {
+    double q = 0;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      q += capacity[n] * (temperature[n] - initial_temperature[n]);
+    return q;
+  }
+
+  Vec3
+  HeatSolver::heat_flux(const unsigned int t) const
+  {
+    Vec3 grad = {{0, 0, 0}};
+    for (unsigned int l = 0; l < 4; ++l)
+      for (unsigned int d = 0; d < 3; ++d)
+        grad[d] += temperature[tet_nodes[4 * t + l]] * gradients[t][3 * l + d];
+    Vec3 q;
+    for (unsigned int i = 0; i < 3; ++i)
+      q[i] = -(conductivity[t][3 * i] * grad[0] +
+               conductivity[t][3 * i + 1] * grad[1] +
+               conductivity[t][3 * i + 2] * grad[2]);
+    return q;
+  }
+
+  double
+  HeatSolver::temperature_in_tet(const unsigned int           t,
+                                 const std::array<double, 4> &lambda) const
+  {
+    double T = 0;
+    for (unsigned int l = 0; l < 4; ++l)
+      T += lambda[l] * temperature[tet_nodes[4 * t + l]];
+    return T;
+  }
+} // namespace fdem

@@ -1,0 +1,359 @@
+// Verification of heat conduction against closed forms (paper sec. 4.1-4.2,
+// eq 27-28), a conservation law and the order of convergence.
+#include <deal.II/base/mpi.h>
+
+#include <fdem/simulator/simulator.h>
+
+#include "check.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+using namespace fdem;
+
+namespace
+{
+  std::string
+  read(const std::string &file)
+  {
+    std::ifstream     in(file);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  std::string
+  output(const std::string &name)
+  {
+    return "subsection output\n set directory = output_heat_" + name +
+           "\n set progress interval = 1000\nend\n";
+  }
+
+  // eq 27: semi-infinite solid, convection h to an ambient T_a at x = 0.
+  double
+  strip_solution(double x, double t)
+  {
+    const double k = 4.2, h = 1.0, kappa = 4.2 / (2500 * 880), Ta = 200;
+    const double s = std::sqrt(kappa * t);
+    return Ta * (std::erfc(x / (2 * s)) -
+                 std::exp(h * x / k + h * h * kappa * t / (k * k)) *
+                   std::erfc(x / (2 * s) + h * s / k));
+  }
+
+  double
+  strip_error(const std::string &overrides)
+  {
+    const std::string  dir = FDEM_SOURCE_DIR "/prm";
+    std::ostringstream log;
+    Simulator sim(Parameters::All::from_string(read(dir + "/heat_strip.prm") +
+                                                 overrides + output("strip"),
+                                               dir),
+                  log);
+    sim.setup();
+    auto  &h     = sim.heat();
+    double error = 0;
+    for (const double t_check : {1e6, 2e6, 3e6})
+      {
+        while (h.time < t_check * (1 - 1e-12))
+          h.advance();
+        for (unsigned int n = 0; n < h.temperature.size(); ++n)
+          error =
+            std::max(error,
+                     std::abs(h.temperature[n] -
+                              strip_solution(h.node_position[3 * n], h.time)));
+      }
+    return error;
+  }
+
+  // Sec. 4.1 as shipped: explicit, 10 s steps; max nodal error < 1% of 200.
+  void
+  strip_explicit()
+  {
+    const double e = strip_error("");
+    std::cout << "strip, explicit 10 s: max error " << e << " degC\n";
+    CHECK(e < 2.0);
+  }
+
+  // The same with the implicit solver at a 10x larger step.
+  void
+  strip_implicit()
+  {
+    for (const std::string theta : {"1", "0.5"})
+      {
+        const double e = strip_error("subsection heat\n set solver = implicit\n"
+                                     " set time step = 100\n set theta = " +
+                                     theta + "\nend\n");
+        std::cout << "strip, implicit 100 s, theta " << theta << ": max error "
+                  << e << " degC\n";
+        CHECK(e < 2.0);
+      }
+  }
+
+  // eq 28: steady hollow cylinder, T_a = 100 inside, T_b = 25 outside.
+  std::string
+  cylinder(const std::string &solver, const std::string &mesh_size)
+  {
+    return "set physics = thermal\n"
+           "subsection mesh\n set source = hollow cylinder\n"
+           " subsection hollow cylinder\n  set mesh size = " +
+           mesh_size +
+           "\n end\nend\n"
+           "subsection material 0\n set density = 2500\n"
+           " set thermal conductivity = 4.2\n set specific heat = 880\nend\n"
+           "subsection heat\n set solver = " +
+           solver +
+           "\n set initial temperature = 25\n set end time = 12000\nend\n"
+           "subsection thermal boundary conditions\n"
+           " subsection bc 0\n  set boundary id = 0\n  set type = temperature\n"
+           "  set function = 100\n end\n"
+           " subsection bc 1\n  set boundary id = 1\n  set type = temperature\n"
+           "  set function = 25\n end\nend\n";
+  }
+
+  double
+  cylinder_error(const HeatSolver &h)
+  {
+    const double a = 0.02, b = 0.15, Ta = 100, Tb = 25;
+    double       error = 0;
+    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+      {
+        const double r =
+          std::hypot(h.node_position[3 * n], h.node_position[3 * n + 1]);
+        const double T = std::log(b / r) / std::log(b / a) * Ta +
+                         std::log(a / r) / std::log(a / b) * Tb;
+        error = std::max(error, std::abs(h.temperature[n] - T));
+      }
+    return error;
+  }
+
+  void
+  cylinder_steady()
+  {
+    std::ostringstream log;
+    Simulator sim(Parameters::All::from_string(cylinder("steady", "0.008") +
+                                               output("cylinder_steady")),
+                  log);
+    sim.setup();
+    const unsigned int it = sim.heat().solve_steady();
+    const double       e  = cylinder_error(sim.heat());
+    std::cout << "cylinder, steady solve: " << sim.heat().temperature.size()
+              << " nodes, " << it << " CG iterations, max error " << e
+              << " degC\n";
+    CHECK(e < 0.01 * 75);
+  }
+
+  void
+  cylinder_explicit_to_steady()
+  {
+    std::ostringstream log;
+    Simulator sim(Parameters::All::from_string(cylinder("explicit", "0.008") +
+                                               output("cylinder_explicit")),
+                  log);
+    sim.setup();
+    auto &h = sim.heat();
+    while (h.time < 12000)
+      h.advance();
+    const double e = cylinder_error(h);
+    std::cout << "cylinder, explicit to t = 12000 s (" << h.step
+              << " steps): max error " << e << " degC\n";
+    CHECK(e < 0.01 * 75);
+  }
+
+  // Fixed temperature T_a at x = 0 of a long bar: T = T_a erfc(x / 2 sqrt(kappa
+  // t)).
+  void
+  dirichlet_erfc()
+  {
+    std::ostringstream s;
+    s << "set physics = thermal\nsubsection mesh\n set source = box\n"
+      << " subsection box\n  set upper corner = 1, 0.05, 0.05\n"
+      << "  set subdivisions = 80, 1, 1\n end\nend\n"
+      << "subsection material 0\n set density = 1\n set thermal conductivity = "
+         "1\n"
+      << " set specific heat = 1\nend\n"
+      << "subsection heat\n set end time = 0.01\nend\n"
+      << "subsection thermal boundary conditions\n subsection bc 0\n"
+      << "  set boundary id = 0\n  set type = temperature\n  set function = "
+         "100\n"
+      << " end\nend\n"
+      << output("erfc");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &h = sim.heat();
+    while (h.time < 0.01)
+      h.advance();
+    double error = 0;
+    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+      error = std::max(error,
+                       std::abs(h.temperature[n] -
+                                100 * std::erfc(h.node_position[3 * n] /
+                                                (2 * std::sqrt(h.time)))));
+    std::cout << "erfc: max error " << error << " (T_a = 100)\n";
+    CHECK(error < 1.0);
+  }
+
+  // A decaying sinusoidal mode in the unit cube, T = 0 on the boundary:
+  // the nodal error falls at second order under refinement.
+  void
+  convergence()
+  {
+    std::vector<double> errors;
+    for (const unsigned int n : {4u, 8u, 16u, 32u})
+      {
+        std::ostringstream s;
+        s << "set physics = thermal\nsubsection mesh\n set source = box\n"
+          << " subsection box\n  set subdivisions = " << n << ", " << n << ", "
+          << n << "\n end\nend\n"
+          << "subsection material 0\n set density = 1\n set thermal "
+             "conductivity = 1\n"
+          << " set specific heat = 1\nend\n"
+          << "subsection heat\n set safety factor = 0.25\n"
+          << " set initial temperature = sin(pi*x)*sin(pi*y)*sin(pi*z)\nend\n"
+          << "subsection thermal boundary conditions\n";
+        for (unsigned int b = 0; b < 6; ++b)
+          s << " subsection bc " << b << "\n  set boundary id = " << b
+            << "\n  set type = temperature\n  set function = 0\n end\n";
+        s << "end\n" << output("convergence");
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(s.str()), log);
+        sim.setup();
+        auto        &h     = sim.heat();
+        const double t_end = 1. / (3 * M_PI * M_PI);
+        while (h.time < t_end * (1 - 1e-12))
+          h.advance();
+        double error = 0;
+        for (unsigned int i = 0; i < h.temperature.size(); ++i)
+          {
+            const double *p = &h.node_position[3 * i];
+            const double  T = std::sin(M_PI * p[0]) * std::sin(M_PI * p[1]) *
+                             std::sin(M_PI * p[2]) *
+                             std::exp(-3 * M_PI * M_PI * h.time);
+            error = std::max(error, std::abs(h.temperature[i] - T));
+          }
+        errors.push_back(error);
+      }
+    for (unsigned int i = 1; i < errors.size(); ++i)
+      {
+        const double rate = std::log2(errors[i - 1] / errors[i]);
+        std::cout << "max error " << errors[i - 1] << " -> " << errors[i]
+                  << ": rate " << rate << "\n";
+        // the coarsest pair is still pre-asymptotic
+        CHECK(rate > (i == 1 ? 1.6 : 1.85));
+      }
+  }
+
+  // Explicit solver with convection and flux boundaries: the heat stored
+  // equals the heat that entered through the boundaries, to round-off.
+  void
+  energy_balance()
+  {
+    std::ostringstream s;
+    s << "set physics = thermal\nsubsection mesh\n set source = box\n"
+      << " subsection box\n  set subdivisions = 4, 3, 2\n end\nend\n"
+      << "subsection heat\n set end time = 2e5\n"
+      << " set initial temperature = 10 + x\nend\n"
+      << "subsection thermal boundary conditions\n"
+      << " subsection bc 0\n  set boundary id = 0\n  set type = convection\n"
+      << "  set function = 50; 300\n end\n"
+      << " subsection bc 1\n  set boundary id = 3\n  set type = flux\n"
+      << "  set function = 1000*sin(t/1e4)\n end\n"
+      << " subsection bc 2\n  set boundary id = 5\n  set type = convection\n"
+      << "  set function = 5 + 1e-4*t; -20 + 10*y\n end\nend\n"
+      << output("balance");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &h = sim.heat();
+    while (h.time < 2e5)
+      h.advance();
+    std::cout << "stored " << h.stored_heat() << " J, entered "
+              << h.boundary_heat() << " J\n";
+    CHECK(std::abs(h.stored_heat()) > 1e6);
+    CHECK_CLOSE(h.stored_heat(),
+                h.boundary_heat(),
+                1e-10 * std::abs(h.boundary_heat()));
+  }
+
+  // A step 10x above the stable limit with sub-stepping gives the same
+  // answer as the stable step.
+  void
+  sub_stepping()
+  {
+    std::vector<double> T[2];
+    for (unsigned int k = 0; k < 2; ++k)
+      {
+        std::ostringstream s;
+        s << "set physics = thermal\nsubsection mesh\n set source = box\n"
+          << " subsection box\n  set subdivisions = 4, 2, 2\n end\nend\n"
+          << "subsection heat\n set time step = " << (k == 0 ? "2000" : "20000")
+          << "\n set sub-stepping = true\n set safety factor = 0.5\nend\n"
+          << "subsection thermal boundary conditions\n"
+          << " subsection bc 0\n  set boundary id = 0\n  set type = "
+             "temperature\n"
+          << "  set function = min(1e-4*t, 500)\n end\nend\n"
+          << output("substep");
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(s.str()), log);
+        sim.setup();
+        auto &h = sim.heat();
+        if (k == 1)
+          CHECK(h.sub_steps() > 1);
+        while (h.time < 2e5 * (1 - 1e-12))
+          h.advance();
+        T[k] = h.temperature;
+      }
+    double diff = 0, peak = 0;
+    for (unsigned int i = 0; i < T[0].size(); ++i)
+      {
+        diff = std::max(diff, std::abs(T[0][i] - T[1][i]));
+        peak = std::max(peak, std::abs(T[0][i]));
+      }
+    std::cout << "sub-stepping: max difference " << diff << " of " << peak
+              << "\n";
+    CHECK(peak > 0.05);
+    CHECK(diff < 0.01 * peak);
+  }
+  // 'step' in a boundary function counts thermal steps: the paper's ramp of
+  // 0.01 degC per step reaches 1 degC after 100 steps.
+  void
+  step_variable()
+  {
+    std::ostringstream s;
+    s << "set physics = thermal\nsubsection mesh\n set source = box\nend\n"
+      << "subsection heat\n set time step = 10\n set initial temperature = "
+         "25\nend\n"
+      << "subsection thermal boundary conditions\n"
+      << " subsection bc 0\n  set boundary id = 1\n  set type = temperature\n"
+      << "  set function = min(25 + 0.01*step, 500)\n end\nend\n"
+      << output("step");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &h = sim.heat();
+    for (unsigned int i = 0; i < 100; ++i)
+      h.advance();
+    double T_max = 0;
+    for (const double T : h.temperature)
+      T_max = std::max(T_max, T);
+    CHECK_CLOSE(T_max, 26.0, 1e-9);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize           mpi(argc, argv, 1);
+  const std::map<std::string, std::function<void()>> tests = {
+    {"strip_explicit", strip_explicit},
+    {"strip_implicit", strip_implicit},
+    {"cylinder_steady", cylinder_steady},
+    {"cylinder_explicit_to_steady", cylinder_explicit_to_steady},
+    {"dirichlet_erfc", dirichlet_erfc},
+    {"convergence", convergence},
+    {"energy_balance", energy_balance},
+    {"sub_stepping", sub_stepping},
+    {"step_variable", step_variable}};
+  return run_tests(tests, argc, argv);
+}
