@@ -2,7 +2,13 @@
 // second on box meshes, single-threaded and on all cores, and the memory
 // the time loop's arrays take per tet. Prints a Markdown table.
 //
+// A second table times the heat solvers: explicit node updates per second,
+// one implicit (backward Euler) step and the steady solve, with their CG
+// iterations.
+//
 // usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]
+//                  [--heat-tets N1,N2,...]
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
 #include <fdem/simulator/simulator.h>
@@ -43,11 +49,111 @@ namespace
   }
 } // namespace
 
+namespace
+{
+  std::string
+  box_prm(const double target)
+  {
+    // 5 tets per cube, cubes as close to a cube as the count allows
+    const unsigned int n = std::max(1., std::round(std::cbrt(target / 5.)));
+    std::ostringstream prm;
+    prm << "subsection mesh\n set source = box\n subsection box\n"
+        << "  set upper corner = 1, 1, 1\n  set subdivisions = " << n << ", "
+        << n << ", " << n << "\n end\nend\n"
+        << "subsection output\n set directory = output_benchmark\nend\n";
+    return prm.str();
+  }
+
+  double
+  seconds_since(const std::chrono::steady_clock::time_point &t0)
+  {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+      .count();
+  }
+
+  void
+  heat_benchmark(const std::vector<double> &sizes,
+                 const unsigned int         steps,
+                 const unsigned int         repeat)
+  {
+    const std::string bcs =
+      "set physics = thermal\n"
+      "subsection thermal boundary conditions\n subsection bc 0\n"
+      "  set boundary id = 0\n  set type = temperature\n  set function = 100\n"
+      " end\n subsection bc 1\n  set boundary id = 1\n  set type = convection\n"
+      "  set function = 10; 20\n end\nend\n";
+    std::cout << "\n| tets | nodes | explicit node updates/s, 1 thread | "
+                 "2 threads | implicit step (s) | CG its | steady solve (s) | "
+                 "CG its |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const double target : sizes)
+      {
+        std::ostringstream log;
+        double             rate[2];
+        unsigned int       n_nodes = 0, n_tets = 0;
+        {
+          Simulator sim(Parameters::All::from_string(box_prm(target) + bcs),
+                        log);
+          sim.setup();
+          auto &h = sim.heat();
+          n_nodes = h.temperature.size();
+          n_tets  = h.tet_nodes.size() / 4;
+          for (const int threads : {1, omp_get_num_procs()})
+            {
+              omp_set_num_threads(threads);
+              std::vector<double> times;
+              for (unsigned int r = 0; r < repeat; ++r)
+                {
+                  const auto t0 = std::chrono::steady_clock::now();
+                  for (unsigned int s = 0; s < steps; ++s)
+                    h.advance();
+                  times.push_back(seconds_since(t0));
+                }
+              std::sort(times.begin(), times.end());
+              rate[threads == 1 ? 0 : 1] = double(n_nodes) * steps *
+                                           h.sub_steps() /
+                                           times[times.size() / 2];
+            }
+        }
+        double       t_implicit, t_steady;
+        unsigned int it_implicit, it_steady;
+        {
+          Simulator sim(Parameters::All::from_string(
+                          box_prm(target) + bcs +
+                          "subsection heat\n set solver = implicit\n"
+                          " set time step = 1e5\nend\n"),
+                        log);
+          sim.setup();
+          auto      &h  = sim.heat();
+          const auto t0 = std::chrono::steady_clock::now();
+          h.advance();
+          t_implicit  = seconds_since(t0);
+          it_implicit = h.last_iterations();
+        }
+        {
+          Simulator sim(Parameters::All::from_string(
+                          box_prm(target) + bcs +
+                          "subsection heat\n set solver = steady\nend\n"),
+                        log);
+          sim.setup();
+          const auto t0 = std::chrono::steady_clock::now();
+          it_steady     = sim.heat().solve_steady();
+          t_steady      = seconds_since(t0);
+        }
+        std::cout << "| " << n_tets << " | " << n_nodes << " | " << rate[0]
+                  << " | " << rate[1] << " | " << t_implicit << " | "
+                  << it_implicit << " | " << t_steady << " | " << it_steady
+                  << " |" << std::endl;
+      }
+  }
+} // namespace
+
 int
 main(int argc, char **argv)
 {
-  std::vector<double> sizes = {1e4, 1e5, 1e6};
-  unsigned int        steps = 20, repeat = 3;
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  std::vector<double>                      sizes      = {1e4, 1e5, 1e6};
+  std::vector<double>                      heat_sizes = {1e5, 1e6};
+  unsigned int                             steps = 20, repeat = 3;
   for (int i = 1; i + 1 < argc; i += 2)
     {
       const std::string a = argv[i];
@@ -58,6 +164,9 @@ main(int argc, char **argv)
         steps = std::stoi(argv[i + 1]);
       else if (a == "--repeat")
         repeat = std::stoi(argv[i + 1]);
+      else if (a == "--heat-tets")
+        heat_sizes = dealii::Utilities::string_to_double(
+          dealii::Utilities::split_string_list(argv[i + 1], ','));
     }
   const int all_threads = omp_get_num_procs();
 
@@ -107,4 +216,5 @@ main(int argc, char **argv)
                     << 1e3 * t / steps << " |" << std::endl;
         }
     }
+  heat_benchmark(heat_sizes, steps, repeat);
 }

@@ -331,11 +331,13 @@ namespace fdem
   void
   HeatSolver::explicit_step(const double h)
   {
+    // below this size a step is too short to pay for a parallel region
+    constexpr int parallel_threshold = 20000;
     const int     nt = n_tets, nn = n_nodes;
     double *const T = temperature.data();
 
     // eq 16-18: heat flowing into each node of each tet
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nt > parallel_threshold)
     for (int t = 0; t < nt; ++t)
       {
         const std::uint32_t *nd    = &tet_nodes[4 * t];
@@ -347,7 +349,7 @@ namespace fdem
               K[sym4(l, 2)] * Tl[2] + K[sym4(l, 3)] * Tl[3]);
       }
       // eq 19: the sum over the tets around each node, in a fixed order
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nt > parallel_threshold)
     for (int n = 0; n < nn; ++n)
       {
         double q = 0;
@@ -359,21 +361,22 @@ namespace fdem
     // eq 21-22: convection, and prescribed flux (few faces: serial)
     for (const auto &face : faces)
       {
-        const TimeFunction &fun = *bc_function[face.bc];
+        const TimeFunction &fun  = *bc_function[face.bc];
+        const bool          conv =
+          bc_type[face.bc] == Parameters::ThermalBoundaryType::convection;
+        // h and T_ambient (or the flux) at the face centre, once per face
+        const double v0 = fun.value(face.centre, time, 0);
+        const double v1 = conv ? fun.value(face.centre, time, 1) : 0;
         for (const auto n : face.nodes)
           {
-            double q;
-            if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
-              q = fun.value(face.centre, time, 0) *
-                  (fun.value(face.centre, time, 1) - T[n]) * face.area / 3.;
-            else
-              q = fun.value(face.centre, time, 0) * face.area / 3.;
+            const double q =
+              (conv ? v0 * (v1 - T[n]) : v0) * face.area / 3.;
             node_heat[n] += q;
             heat_in += q * h;
           }
       }
       // eq 20
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nt > parallel_threshold)
     for (int n = 0; n < nn; ++n)
       T[n] += h * node_heat[n] / capacity[n];
     time += h;
