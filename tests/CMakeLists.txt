@@ -63,7 +63,7 @@ deal_ii_setup_target(test_heat)
 target_compile_definitions(test_heat PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 foreach(t strip_explicit strip_implicit cylinder_steady
           cylinder_explicit_to_steady dirichlet_erfc convergence energy_balance
-          sub_stepping step_variable)
+          sub_stepping step_variable anisotropic_conductivity)
   add_test(NAME heat.${t} COMMAND test_heat ${t}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
@@ -78,3 +78,8 @@ add_test(NAME prm.heat_strip
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(prm.heat_strip PROPERTIES
   PASS_REGULAR_EXPRESSION "Done: 300000 heat steps")
+add_test(NAME prm.cylinder_steady_heat
+  COMMAND fdem-tm3d ${CMAKE_SOURCE_DIR}/prm/cylinder_steady_heat.prm
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(prm.cylinder_steady_heat PROPERTIES
+  PASS_REGULAR_EXPRESSION "Steady state: [0-9]+ CG iterations")

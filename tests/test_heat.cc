@@ -90,25 +90,13 @@ namespace
       }
   }
 
-  // eq 28: steady hollow cylinder, T_a = 100 inside, T_b = 25 outside.
+  // eq 28: steady hollow cylinder, T_a = 100 inside, T_b = 25 outside, as
+  // shipped in prm/cylinder_steady_heat.prm.
   std::string
-  cylinder(const std::string &solver, const std::string &mesh_size)
+  cylinder(const std::string &solver)
   {
-    return "set physics = thermal\n"
-           "subsection mesh\n set source = hollow cylinder\n"
-           " subsection hollow cylinder\n  set mesh size = " +
-           mesh_size +
-           "\n end\nend\n"
-           "subsection material 0\n set density = 2500\n"
-           " set thermal conductivity = 4.2\n set specific heat = 880\nend\n"
-           "subsection heat\n set solver = " +
-           solver +
-           "\n set initial temperature = 25\n set end time = 12000\nend\n"
-           "subsection thermal boundary conditions\n"
-           " subsection bc 0\n  set boundary id = 0\n  set type = temperature\n"
-           "  set function = 100\n end\n"
-           " subsection bc 1\n  set boundary id = 1\n  set type = temperature\n"
-           "  set function = 25\n end\nend\n";
+    return read(FDEM_SOURCE_DIR "/prm/cylinder_steady_heat.prm") +
+           "subsection heat\n set solver = " + solver + "\nend\n";
   }
 
   double
@@ -131,7 +119,7 @@ namespace
   cylinder_steady()
   {
     std::ostringstream log;
-    Simulator sim(Parameters::All::from_string(cylinder("steady", "0.008") +
+    Simulator          sim(Parameters::All::from_string(cylinder("steady") +
                                                output("cylinder_steady")),
                   log);
     sim.setup();
@@ -147,7 +135,7 @@ namespace
   cylinder_explicit_to_steady()
   {
     std::ostringstream log;
-    Simulator sim(Parameters::All::from_string(cylinder("explicit", "0.008") +
+    Simulator          sim(Parameters::All::from_string(cylinder("explicit") +
                                                output("cylinder_explicit")),
                   log);
     sim.setup();
@@ -315,6 +303,39 @@ namespace
     CHECK(peak > 0.05);
     CHECK(diff < 0.01 * peak);
   }
+  // A full conductivity tensor (eq 14): with T = x on the whole boundary the
+  // steady solution is T = x, and every tet carries the flux q = -k e_x.
+  void
+  anisotropic_conductivity()
+  {
+    std::ostringstream s;
+    s << "set physics = thermal\nsubsection mesh\n set source = box\n"
+      << " subsection box\n  set subdivisions = 3, 3, 3\n end\nend\n"
+      << "subsection material 0\n set conductivity tensor = 2, 3, 1, 1, 0.5, "
+         "-0.4\nend\n"
+      << "subsection heat\n set solver = steady\nend\n"
+      << "subsection thermal boundary conditions\n";
+    for (unsigned int b = 0; b < 6; ++b)
+      s << " subsection bc " << b << "\n  set boundary id = " << b
+        << "\n  set type = temperature\n  set function = x\n end\n";
+    s << "end\n" << output("anisotropic");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &h = sim.heat();
+    h.solve_steady();
+    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+      CHECK_CLOSE(h.temperature[n], h.node_position[3 * n], 1e-8);
+    // k = [[2, 1, -0.4], [1, 3, 0.5], [-0.4, 0.5, 1]] (xx yy zz xy yz xz)
+    for (unsigned int t = 0; t < h.tet_nodes.size() / 4; ++t)
+      {
+        const Vec3 q = h.heat_flux(t);
+        CHECK_CLOSE(q[0], -2.0, 1e-7);
+        CHECK_CLOSE(q[1], -1.0, 1e-7);
+        CHECK_CLOSE(q[2], 0.4, 1e-7);
+      }
+  }
+
   // 'step' in a boundary function counts thermal steps: the paper's ramp of
   // 0.01 degC per step reaches 1 degC after 100 steps.
   void
@@ -354,6 +375,7 @@ main(int argc, char **argv)
     {"convergence", convergence},
     {"energy_balance", energy_balance},
     {"sub_stepping", sub_stepping},
-    {"step_variable", step_variable}};
+    {"step_variable", step_variable},
+    {"anisotropic_conductivity", anisotropic_conductivity}};
   return run_tests(tests, argc, argv);
 }
