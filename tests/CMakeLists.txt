@@ -83,3 +83,14 @@ add_test(NAME prm.cylinder_steady_heat
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(prm.cylinder_steady_heat PROPERTIES
   PASS_REGULAR_EXPRESSION "Steady state: [0-9]+ CG iterations")
+
+# Thermo-mechanical coupling against closed forms.
+add_executable(test_coupling test_coupling.cc)
+target_link_libraries(test_coupling fdem)
+deal_ii_setup_target(test_coupling)
+target_compile_definitions(test_coupling PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+foreach(t free_expansion constrained_bar cylinder_plane_strain)
+  add_test(NAME coupling.${t} COMMAND test_coupling ${t}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+set_tests_properties(coupling.cylinder_plane_strain PROPERTIES TIMEOUT 900)

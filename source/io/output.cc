@@ -1,5 +1,6 @@
 #include <deal.II/base/data_out_base.h>
 #include <deal.II/base/symmetric_tensor.h>
+#include <deal.II/base/tensor.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/mapping_fe.h>
 #include <deal.II/lac/vector.h>
@@ -60,6 +61,9 @@ namespace fdem
           monitors << ",T_" << name;
         if (mech)
           monitors << ",max_principal_stress_" << name;
+        if (mech && mon.cylindrical)
+          monitors << ",radial_stress_" << name << ",tangential_stress_"
+                   << name;
       }
     monitors << "\n";
     for (unsigned int i = 0; i < mon.points.size(); ++i)
@@ -102,6 +106,22 @@ namespace fdem
           }
         monitor_tet.push_back(best_tet);
         monitor_lambda.push_back(best_lambda);
+        if (mon.cylindrical)
+          {
+            // e_r: from the axis to the point; e_theta = axis x e_r
+            const dealii::Tensor<1, 3> rel = mon.points[i] - mon.axis_point;
+            dealii::Tensor<1, 3>       er =
+              rel - (rel * mon.axis_direction) * mon.axis_direction;
+            if (er.norm() == 0)
+              throw InputError("Monitor point '" + mon.names[i] +
+                               "' lies on the cylinder axis: its radial "
+                               "direction is undefined.");
+            er /= er.norm();
+            const dealii::Tensor<1, 3> et =
+              cross_product_3d(mon.axis_direction, er);
+            monitor_frame.push_back(
+              {{er[0], er[1], er[2], et[0], et[1], et[2]}});
+          }
       }
   }
 
@@ -168,6 +188,18 @@ namespace fdem
               for (unsigned int b = a; b < 3; ++b)
                 st[a][b] = 0.5 * (T[3 * a + b] + T[3 * b + a]);
             monitors << ',' << dealii::eigenvalues(st)[0];
+            if (!monitor_frame.empty())
+              {
+                const auto &fr = monitor_frame[i];
+                for (const unsigned int o : {0u, 3u})
+                  {
+                    double s = 0;
+                    for (unsigned int a = 0; a < 3; ++a)
+                      for (unsigned int b = 0; b < 3; ++b)
+                        s += fr[o + a] * T[3 * a + b] * fr[o + b];
+                    monitors << ',' << s;
+                  }
+              }
           }
       }
     monitors << '\n';

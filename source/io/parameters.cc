@@ -123,6 +123,12 @@ namespace fdem
                         "0.02",
                         Double(0),
                         "Height along z (from z = 0). Units: m.");
+      prm.declare_entry("inner mesh size",
+                        "0",
+                        Double(0),
+                        "Element size at the inner surface, graded to 'mesh "
+                        "size' over a third of the wall; 0 uses 'mesh size' "
+                        "everywhere. Units: m.");
       prm.declare_entry("mesh size",
                         "0.008",
                         Double(0),
@@ -161,10 +167,11 @@ namespace fdem
         }
       prm.leave_subsection();
       prm.enter_subsection("hollow cylinder");
-      cylinder_inner_radius = prm.get_double("inner radius");
-      cylinder_outer_radius = prm.get_double("outer radius");
-      cylinder_height       = prm.get_double("height");
-      cylinder_mesh_size    = prm.get_double("mesh size");
+      cylinder_inner_radius    = prm.get_double("inner radius");
+      cylinder_outer_radius    = prm.get_double("outer radius");
+      cylinder_height          = prm.get_double("height");
+      cylinder_mesh_size       = prm.get_double("mesh size");
+      cylinder_inner_mesh_size = prm.get_double("inner mesh size");
       prm.leave_subsection();
       prm.leave_subsection();
     }
@@ -673,6 +680,58 @@ namespace fdem
     }
 
     void
+    Coupling::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("coupling");
+      prm.declare_entry("reference temperature",
+                        "initial",
+                        Anything(),
+                        "Temperature at which a tet is free of thermal stress: "
+                        "'initial' (each tet's initial mean temperature) or a "
+                        "number. Units: degC.");
+      prm.declare_entry("mechanical steps per coupled step",
+                        "100",
+                        Integer(1),
+                        "Mechanical (dynamic relaxation) steps after each "
+                        "thermal step (Fig. 8); with a kinetic energy "
+                        "tolerance, the most that are run.");
+      prm.declare_entry("kinetic energy tolerance",
+                        "0",
+                        Double(0),
+                        "Quasi-static control: stop the mechanical steps of a "
+                        "coupled step once kinetic / (strain + joint elastic) "
+                        "energy falls below this; 0 always runs them all. "
+                        "Units: none.");
+      prm.declare_entry("check interval",
+                        "10",
+                        Integer(1),
+                        "Mechanical steps between checks of the tolerance.");
+      prm.declare_entry("output interval",
+                        "0",
+                        Integer(0),
+                        "Coupled steps between VTU snapshots; 0 writes the "
+                        "first and the last state.");
+      prm.leave_subsection();
+    }
+
+    void
+    Coupling::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("coupling");
+      const std::string ref = prm.get("reference temperature");
+      reference_is_initial  = ref == "initial";
+      reference_temperature = 0;
+      if (!reference_is_initial)
+        reference_temperature =
+          parse_doubles(ref, 1, "coupling/reference temperature")[0];
+      mechanical_steps  = prm.get_integer("mechanical steps per coupled step");
+      kinetic_tolerance = prm.get_double("kinetic energy tolerance");
+      check_interval    = prm.get_integer("check interval");
+      output_interval   = prm.get_integer("output interval");
+      prm.leave_subsection();
+    }
+
+    void
     Monitors::declare_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("monitors");
@@ -684,7 +743,14 @@ namespace fdem
       prm.declare_entry("interval",
                         "100",
                         Integer(1),
-                        "Steps between rows of monitors.csv.");
+                        "Steps between rows of monitors.csv (coupled steps in "
+                        "thermo-mechanical runs).");
+      prm.declare_entry("cylinder axis",
+                        "",
+                        Anything(),
+                        "A point on and the direction of an axis, 'x, y, z, "
+                        "dx, dy, dz' (m): the stress is also written as radial "
+                        "and tangential components about it. Empty: none.");
       prm.leave_subsection();
     }
 
@@ -707,7 +773,19 @@ namespace fdem
           names.push_back(dealii::Utilities::trim(entry.substr(0, colon)));
           points.emplace_back(c[0], c[1], c[2]);
         }
-      interval = prm.get_integer("interval");
+      interval    = prm.get_integer("interval");
+      cylindrical = !prm.get("cylinder axis").empty();
+      if (cylindrical)
+        {
+          const auto a   = parse_doubles(prm.get("cylinder axis"),
+                                       6,
+                                       "monitors/cylinder axis");
+          axis_point     = dealii::Point<3>(a[0], a[1], a[2]);
+          axis_direction = dealii::Tensor<1, 3>({a[3], a[4], a[5]});
+          require(axis_direction.norm() > 0,
+                  "Parameter 'monitors/cylinder axis': the direction is zero.");
+          axis_direction /= axis_direction.norm();
+        }
       prm.leave_subsection();
     }
 
@@ -784,9 +862,11 @@ namespace fdem
       Output::declare_parameters(prm);
       prm.declare_entry("physics",
                         "mechanical",
-                        Selection("mechanical|thermal"),
-                        "What the run solves: the FDEM mechanics, or heat "
-                        "conduction alone.");
+                        Selection("mechanical|thermal|thermo-mechanical"),
+                        "What the run solves: the FDEM mechanics, heat "
+                        "conduction alone, or both coupled by the thermal "
+                        "stress (Fig. 8).");
+      Coupling::declare_parameters(prm);
       Heat::declare_parameters(prm);
       prm.enter_subsection("thermal boundary conditions");
       for (unsigned int b = 0; b < max_boundaries; ++b)
@@ -825,6 +905,7 @@ namespace fdem
       prm.leave_subsection();
       output.parse_parameters(prm);
       physics = prm.get("physics");
+      coupling.parse_parameters(prm);
       heat.parse_parameters(prm);
       thermal_boundaries.resize(max_boundaries);
       prm.enter_subsection("thermal boundary conditions");

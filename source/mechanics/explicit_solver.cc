@@ -35,6 +35,8 @@ namespace fdem
         tet_materials.push_back(mat.tet_material());
         joint_laws.push_back(mat.joint_law(prm.mechanics.softening_law));
       }
+    for (const auto &mat : prm.materials)
+      thermal_factor.push_back(mat.thermal_expansion);
     for (unsigned int d = 0; d < 3; ++d)
       gravity[d] = prm.mechanics.gravity[d];
 
@@ -191,10 +193,18 @@ namespace fdem
   Mat3
   ExplicitSolver::stress(const unsigned int t) const
   {
-    return tet_stress(&model.x[12 * t],
-                      &model.v[12 * t],
-                      model.reference_inverse[t],
-                      tet_materials[model.material[t]]);
+    Mat3 T = tet_stress(&model.x[12 * t],
+                        &model.v[12 * t],
+                        model.reference_inverse[t],
+                        tet_materials[model.material[t]]);
+    add_thermal_stress(t, T);
+    return T;
+  }
+
+  void
+  ExplicitSolver::set_temperature_change(const std::vector<double> &dT)
+  {
+    temperature_change = dT;
   }
 
   void
@@ -223,12 +233,13 @@ namespace fdem
           {
             const double *xt = x + 12 * t;
             double        p_visc;
-            const Mat3    T = tet_stress(xt,
-                                      v + 12 * t,
-                                      model.reference_inverse[t],
-                                      tet_materials[model.material[t]],
-                                      false,
-                                      &p_visc);
+            Mat3          T = tet_stress(xt,
+                                v + 12 * t,
+                                model.reference_inverse[t],
+                                tet_materials[model.material[t]],
+                                false,
+                                &p_visc);
+            add_thermal_stress(t, T);
             power += p_visc * tet_volume(xt);
             double ft[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
             add_tet_forces(xt, T, ft);

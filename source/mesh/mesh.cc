@@ -178,9 +178,47 @@ namespace fdem
             if (e.first == 3)
               volumes.push_back(e.second);
           gmsh::model::addPhysicalGroup(3, volumes, 1);
-          gmsh::option::setNumber("Mesh.MeshSizeMax", prm.cylinder_mesh_size);
-          gmsh::option::setNumber("Mesh.MeshSizeMin",
-                                  0.5 * prm.cylinder_mesh_size);
+          const double h = prm.cylinder_mesh_size;
+          const double h_in =
+            prm.cylinder_inner_mesh_size > 0 ? prm.cylinder_inner_mesh_size : h;
+          gmsh::option::setNumber("Mesh.MeshSizeMax", h);
+          gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * std::min(h, h_in));
+          if (h_in < h)
+            {
+              // grade from h_in on the inner surface to h at a distance of
+              // (b - a) / 3 from it
+              std::vector<int>                 inner;
+              std::vector<std::pair<int, int>> surfaces;
+              gmsh::model::getEntities(surfaces, 2);
+              for (const auto &sf : surfaces)
+                {
+                  double x0, y0, z0, x1, y1, z1;
+                  gmsh::model::getBoundingBox(
+                    2, sf.second, x0, y0, z0, x1, y1, z1);
+                  if (x1 < 0.5 * (prm.cylinder_inner_radius +
+                                  prm.cylinder_outer_radius) &&
+                      z1 - z0 > 0.5 * prm.cylinder_height)
+                    inner.push_back(sf.second);
+                }
+              const int dist = gmsh::model::mesh::field::add("Distance");
+              gmsh::model::mesh::field::setNumbers(
+                dist,
+                "FacesList",
+                std::vector<double>(inner.begin(), inner.end()));
+              const int thr = gmsh::model::mesh::field::add("Threshold");
+              gmsh::model::mesh::field::setNumber(thr, "IField", dist);
+              gmsh::model::mesh::field::setNumber(thr, "LcMin", h_in);
+              gmsh::model::mesh::field::setNumber(thr, "LcMax", h);
+              gmsh::model::mesh::field::setNumber(thr, "DistMin", 0);
+              gmsh::model::mesh::field::setNumber(
+                thr,
+                "DistMax",
+                (prm.cylinder_outer_radius - prm.cylinder_inner_radius) / 3);
+              gmsh::model::mesh::field::setAsBackgroundMesh(thr);
+              gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+              gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+              gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+            }
           gmsh::model::mesh::generate(3);
           gmsh::write(msh);
         }

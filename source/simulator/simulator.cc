@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <ostream>
 
@@ -45,7 +46,7 @@ namespace fdem
     // set after meshing: the gmsh library resets the OpenMP thread count
     omp_set_num_threads(parameters.n_threads);
 
-    if (parameters.physics == "mechanical")
+    if (parameters.physics != "thermal")
       {
         // Per-tet nodes: the DoFs of a discontinuous linear vector element.
         fe =
@@ -58,7 +59,7 @@ namespace fdem
           std::make_unique<ExplicitSolver>(fdem_model, parameters);
         print_summary();
       }
-    else
+    if (parameters.physics != "mechanical")
       {
         // Temperatures on the mesh vertices: the DoFs of FE_SimplexP(1).
         thermal_fe = std::make_unique<dealii::FE_SimplexP<3>>(1);
@@ -70,6 +71,8 @@ namespace fdem
                                                    parameters);
         print_thermal_summary();
       }
+    if (heat_solver && explicit_solver)
+      reference_temperature = tet_temperatures(heat_solver->initial_condition);
     output = std::make_unique<OutputWriter>(parameters,
                                             *triangulation,
                                             dof_handler.get(),
@@ -94,6 +97,133 @@ namespace fdem
                   std::to_string(parameters.heat.theta) :
                 std::string());
     log << "; output in '" << parameters.output.directory << "'" << std::endl;
+  }
+
+  std::vector<double>
+  Simulator::tet_temperatures(const std::vector<double> &nodal) const
+  {
+    const auto         &h = *heat_solver;
+    std::vector<double> T(h.tet_nodes.size() / 4);
+    for (unsigned int t = 0; t < T.size(); ++t)
+      T[t] =
+        0.25 * (nodal[h.tet_nodes[4 * t]] + nodal[h.tet_nodes[4 * t + 1]] +
+                nodal[h.tet_nodes[4 * t + 2]] + nodal[h.tet_nodes[4 * t + 3]]);
+    return T;
+  }
+
+  void
+  Simulator::update_thermal_load()
+  {
+    // Delta T of each tet: mean of its 4 nodal temperatures minus the
+    // reference (eq 24-26)
+    std::vector<double> dT = tet_temperatures(heat_solver->temperature);
+    for (unsigned int t = 0; t < dT.size(); ++t)
+      dT[t] -= parameters.coupling.reference_is_initial ?
+                 reference_temperature[t] :
+                 parameters.coupling.reference_temperature;
+    explicit_solver->set_temperature_change(dT);
+  }
+
+  unsigned int
+  Simulator::relax_mechanics()
+  {
+    const auto  &c = parameters.coupling;
+    auto        &s = *explicit_solver;
+    unsigned int n = 0;
+    while (n < c.mechanical_steps)
+      {
+        s.advance();
+        ++n;
+        if (c.kinetic_tolerance > 0 && n % c.check_interval == 0)
+          {
+            const Energies e = s.energies();
+            last_kinetic_ratio =
+              e.kinetic / std::max(e.strain + e.joint_elastic, 1e-300);
+            if (last_kinetic_ratio < c.kinetic_tolerance)
+              break;
+          }
+      }
+    return n;
+  }
+
+  void
+  Simulator::run_coupled()
+  {
+    auto       &h = *heat_solver;
+    auto       &s = *explicit_solver;
+    const auto &p = parameters.heat;
+    const auto &c = parameters.coupling;
+    wall_start = last_progress = wall_time();
+    std::ofstream coupled(parameters.output.directory + "/coupled.csv");
+    coupled << "coupled_step,time,mechanical_steps,kinetic_energy_ratio,"
+               "broken_joints\n"
+            << std::setprecision(10);
+    auto record = [&](const unsigned int n_mech) {
+      coupled << h.step << ',' << h.time << ',' << n_mech << ','
+              << last_kinetic_ratio << ','
+              << s.broken_count[1] + s.broken_count[2] + s.broken_count[3]
+              << '\n';
+    };
+    output->write_snapshot(h.time, h.step, &fdem_model, &s, &h);
+    output->write_monitors(h.time, h.step, &s, &h);
+    output->write_heat_statistics(h);
+    output->write_statistics(s);
+    unsigned long n_mech_total = 0;
+    auto          coupled_step = [&](const bool steady) {
+      // Fig. 8: heat conduction, thermal load, N mechanical steps
+      if (steady)
+        h.solve_steady();
+      else
+        h.advance();
+      update_thermal_load();
+      const unsigned int n = relax_mechanics();
+      n_mech_total += n;
+      s.check_stability();
+      output->write_new_events(s);
+      return n;
+    };
+    if (p.solver == "steady")
+      {
+        const unsigned int n = coupled_step(true);
+        record(n);
+      }
+    else
+      while (h.time < p.end_time * (1 - 1e-12))
+        {
+          const unsigned int n = coupled_step(false);
+          if (h.step % p.statistics_interval == 0)
+            {
+              record(n);
+              output->write_heat_statistics(h);
+              output->write_statistics(s);
+            }
+          if (h.step % parameters.monitors.interval == 0)
+            output->write_monitors(h.time, h.step, &s, &h);
+          if (c.output_interval > 0 && h.step % c.output_interval == 0)
+            output->write_snapshot(h.time, h.step, &fdem_model, &s, &h);
+          const double now = wall_time();
+          if (now - last_progress > parameters.output.progress_interval)
+            {
+              last_progress    = now;
+              const double f   = h.time / p.end_time;
+              const double eta = (now - wall_start) * (1 - f) / f;
+              log << "coupled step " << h.step << ", t = " << h.time << " s ("
+                  << std::fixed << std::setprecision(1) << 100 * f
+                  << "%), broken joints "
+                  << s.broken_count[1] + s.broken_count[2] + s.broken_count[3]
+                  << ", ETA " << eta << " s" << std::defaultfloat
+                  << std::setprecision(6) << std::endl;
+            }
+        }
+    output->write_heat_statistics(h);
+    output->write_statistics(s);
+    output->write_monitors(h.time, h.step, &s, &h);
+    output->write_snapshot(h.time, h.step, &fdem_model, &s, &h);
+    const auto &b = s.broken_count;
+    log << "Done: " << h.step << " coupled steps, " << n_mech_total
+        << " mechanical steps, t = " << h.time << " s; broken joints: " << b[1]
+        << " mode I, " << b[2] << " mode II, " << b[3] << " mode I-II"
+        << std::endl;
   }
 
   void
@@ -195,6 +325,11 @@ namespace fdem
   Simulator::run()
   {
     setup();
+    if (heat_solver && explicit_solver)
+      {
+        run_coupled();
+        return;
+      }
     if (heat_solver)
       {
         run_thermal();

@@ -261,7 +261,7 @@ namespace fdem
     temperature.resize(n_nodes);
     for (unsigned int n = 0; n < n_nodes; ++n)
       temperature[n] = initial.value(&node_position[3 * n], 0, 0);
-    initial_temperature = temperature;
+    initial_condition = temperature;
 
     if (prm.solver == "explicit")
       {
@@ -361,7 +361,7 @@ namespace fdem
     // eq 21-22: convection, and prescribed flux (few faces: serial)
     for (const auto &face : faces)
       {
-        const TimeFunction &fun  = *bc_function[face.bc];
+        const TimeFunction &fun = *bc_function[face.bc];
         const bool          conv =
           bc_type[face.bc] == Parameters::ThermalBoundaryType::convection;
         // h and T_ambient (or the flux) at the face centre, once per face
@@ -369,8 +369,7 @@ namespace fdem
         const double v1 = conv ? fun.value(face.centre, time, 1) : 0;
         for (const auto n : face.nodes)
           {
-            const double q =
-              (conv ? v0 * (v1 - T[n]) : v0) * face.area / 3.;
+            const double q = (conv ? v0 * (v1 - T[n]) : v0) * face.area / 3.;
             node_heat[n] += q;
             heat_in += q * h;
           }

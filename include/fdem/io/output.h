@@ -84,6 +84,8 @@ namespace fdem
     /// per monitor point: its tet and barycentric coordinates
     std::vector<unsigned int>          monitor_tet;
     std::vector<std::array<double, 4>> monitor_lambda;
+    /// per monitor point, for a cylindrical frame: e_r and e_theta
+    std::vector<std::array<double, 6>> monitor_frame;
     std::size_t                        events_written = 0;
     unsigned int                       snapshot       = 0;
   };

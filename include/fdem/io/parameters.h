@@ -50,7 +50,7 @@ namespace fdem
       std::array<unsigned int, 3> box_subdivisions;
       // hollow cylinder
       double cylinder_inner_radius, cylinder_outer_radius, cylinder_height,
-        cylinder_mesh_size;
+        cylinder_mesh_size, cylinder_inner_mesh_size;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -199,12 +199,31 @@ namespace fdem
       }
     };
 
+    /// The thermo-mechanical coupled step of Fig. 8 (subsection "coupling").
+    struct Coupling
+    {
+      bool         reference_is_initial; ///< Delta T from the initial field
+      double       reference_temperature;
+      unsigned int mechanical_steps;  ///< per coupled step (at most)
+      double       kinetic_tolerance; ///< 0: always run all the steps
+      unsigned int check_interval;
+      unsigned int output_interval; ///< coupled steps between VTU snapshots
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+    };
+
     /// Named points where fields are recorded (subsection "monitors").
     struct Monitors
     {
       std::vector<std::string>      names;
       std::vector<dealii::Point<3>> points;
       unsigned int                  interval;
+      bool                          cylindrical = false;
+      dealii::Point<3>              axis_point;
+      dealii::Tensor<1, 3>          axis_direction;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -242,6 +261,7 @@ namespace fdem
       Output                       output;
       unsigned int                 n_threads;
       std::string                  physics; ///< "mechanical" or "thermal"
+      Coupling                     coupling;
       Heat                         heat;
       std::vector<ThermalBoundary> thermal_boundaries;
       Monitors                     monitors;

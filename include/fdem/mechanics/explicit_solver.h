@@ -84,11 +84,31 @@ namespace fdem
     /// Broken joints per mode (index: FailureMode).
     std::array<unsigned int, 4> broken_count = {{0, 0, 0, 0}};
 
-    /// Cauchy stress of tet t now (tension positive).
+    /// Total Cauchy stress of tet t now (tension positive), thermal part
+    /// included.
     Mat3
     stress(unsigned int t) const;
 
+    /// Mean temperature of each tet minus its reference (eq 24-26); the
+    /// thermal stress of eq 25 is applied from the next step on.
+    void
+    set_temperature_change(const std::vector<double> &dT);
+
   private:
+    void
+    add_thermal_stress(const unsigned int t, Mat3 &T) const
+    {
+      if (temperature_change.empty())
+        return;
+      const auto   m = model.material[t];
+      const double s = thermal_stress(tet_materials[m],
+                                      thermal_factor[m],
+                                      temperature_change[t]);
+      T[0] += s;
+      T[4] += s;
+      T[8] += s;
+    }
+
     struct Constraint
     {
       std::uint32_t node;
@@ -108,14 +128,16 @@ namespace fdem
     void
     add_loads();
 
-    FDEMModel                                 &model;
-    std::vector<TetMaterial>                   tet_materials;
-    std::vector<JointLaw>                      joint_laws;
-    Vec3                                       gravity;
-    double                                     mass_damping;
-    double                                     dt            = 0;
-    double                                     critical_step = 0;
-    double                                     domain_size   = 0;
+    FDEMModel               &model;
+    std::vector<TetMaterial> tet_materials;
+    std::vector<double>      thermal_factor;     ///< alpha per material
+    std::vector<double>      temperature_change; ///< per tet, or empty
+    std::vector<JointLaw>    joint_laws;
+    Vec3                     gravity;
+    double                   mass_damping;
+    double                   dt            = 0;
+    double                   critical_step = 0;
+    double                   domain_size   = 0;
     std::vector<Parameters::BoundaryType>      bc_type;
     std::vector<std::unique_ptr<TimeFunction>> bc_function;
     std::vector<Constraint>                    constraints;

@@ -187,6 +187,18 @@ namespace fdem
   }
 
   /**
+   * Thermal stress of eq 25, Delta sigma_ij = -delta_ij E/(1-2nu) alpha
+   * Delta T: the diagonal value added to the stress of a tet whose mean
+   * temperature is Delta T above the reference. Applied through eq 10, this
+   * gives the nodal forces of eq 26.
+   */
+  inline double
+  thermal_stress(const TetMaterial &mat, const double alpha, const double dT)
+  {
+    return -mat.three_kappa * alpha * dT;
+  }
+
+  /**
    * Nodal forces of a constant-strain tet under the Cauchy stress T, eq 10:
    * f^(l) = T n^(l) S^(l) / 3, n^(l) S^(l) being the outward area vector of
    * the face opposite node l in the current configuration. With the edge

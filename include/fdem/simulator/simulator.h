@@ -64,6 +64,24 @@ namespace fdem
     void
     run_thermal();
     void
+    run_coupled();
+
+  public:
+    /// Mean over each tet of a nodal temperature field.
+    std::vector<double>
+    tet_temperatures(const std::vector<double> &nodal) const;
+    /// Set the thermal load of the mechanics from the temperatures now.
+    void
+    update_thermal_load();
+    /// The mechanical steps of one coupled step; returns how many ran.
+    unsigned int
+    relax_mechanics();
+    /// Reference temperature of each tet: the mean of the initial field.
+    std::vector<double> reference_temperature;
+
+  private:
+    double last_kinetic_ratio = 0;
+    void
     report_progress(bool force);
 
     Parameters::All                              parameters;

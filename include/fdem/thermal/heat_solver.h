@@ -101,6 +101,8 @@ namespace fdem
     unsigned long step = 0;
     /// Nodal temperatures, indexed by the DoFs of FE_SimplexP(1).
     std::vector<double> temperature;
+    /// The initial temperature field, before boundary values were imposed.
+    std::vector<double> initial_condition;
     /// DoF of vertex v of tet t: tet_nodes[4 t + v].
     std::vector<std::uint32_t> tet_nodes;
     /// Node positions (3 per node).
