@@ -978,6 +978,23 @@ namespace fdem
     }
   } // namespace Parameters
 
+  void
+  require_boundary_id_in_mesh(const std::map<unsigned int, bool> &ids_in_mesh,
+                              const int                           id,
+                              const std::string                  &section)
+  {
+    if (ids_in_mesh.count(id) > 0)
+      return;
+    std::ostringstream ids;
+    for (const auto &i : ids_in_mesh)
+      ids << " " << i.first;
+    throw InputError("Parameter '" + section +
+                     "/boundary id' = " + std::to_string(id) +
+                     ": the mesh has no boundary face with this id (ids in "
+                     "the mesh:" +
+                     ids.str() + ").");
+  }
+
   std::string
   deal_ii_message(const std::exception &e)
   {

@@ -71,17 +71,7 @@ namespace fdem
         bc_function.emplace_back();
         if (bc_type.back() == Parameters::BoundaryType::none)
           continue;
-        if (ids_in_mesh.count(bc.boundary_id) == 0)
-          {
-            std::ostringstream ids;
-            for (const auto &i : ids_in_mesh)
-              ids << " " << i.first;
-            throw InputError("Parameter '" + name + "/boundary id' = " +
-                             std::to_string(bc.boundary_id) +
-                             ": the mesh has no boundary face with this id "
-                             "(ids in the mesh:" +
-                             ids.str() + ").");
-          }
+        require_boundary_id_in_mesh(ids_in_mesh, bc.boundary_id, name);
         if (bc.type != Parameters::BoundaryType::fixed)
           bc_function.back() =
             std::make_unique<TimeFunction>(bc.function,

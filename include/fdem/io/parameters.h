@@ -7,6 +7,7 @@
 #include <fdem/mechanics/kernels.h>
 
 #include <array>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -33,6 +34,13 @@ namespace fdem
   /// The part of a deal.II exception's message a user needs (no stack trace).
   std::string
   deal_ii_message(const std::exception &e);
+
+  /// Refuse a boundary condition whose boundary id the mesh does not have;
+  /// the message lists the ids the mesh has.
+  void
+  require_boundary_id_in_mesh(const std::map<unsigned int, bool> &ids_in_mesh,
+                              int                                 id,
+                              const std::string                  &section);
 
   namespace Parameters
   {
