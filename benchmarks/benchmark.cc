@@ -7,7 +7,7 @@
 // iterations.
 //
 // usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]
-//                  [--heat-tets N1,N2,...]
+//                  [--heat-tets N1,N2,...] [--coupled on|off]
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <vector>
@@ -145,6 +146,69 @@ namespace
                   << " |" << std::endl;
       }
   }
+  std::string
+  read_file(const std::string &name)
+  {
+    std::ifstream     in(name);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  /// The coupled step of Fig. 8 on the sec. 4.2 cylinder, split into its
+  /// parts, and the wall time of the whole shipped case.
+  void
+  coupled_benchmark(const unsigned int repeat)
+  {
+    const std::string prm =
+      read_file(FDEM_SOURCE_DIR "/prm/cylinder_thermal_stress.prm") +
+      "subsection output\n set directory = output_benchmark\nend\n";
+    const unsigned int n_mech = 100;
+    double             t_heat = 0, t_load = 0, t_mech = 0;
+    unsigned int       n_tets = 0;
+    {
+      std::ostringstream log;
+      Simulator          sim(Parameters::All::from_string(
+                      prm + "subsection heat\n set solver = explicit\nend\n"),
+                    log);
+      sim.setup();
+      n_tets = sim.model().n_tets;
+      std::vector<double> th, tl, tm;
+      for (unsigned int r = 0; r < repeat; ++r)
+        {
+          auto t0 = std::chrono::steady_clock::now();
+          sim.heat().advance();
+          th.push_back(seconds_since(t0));
+          t0 = std::chrono::steady_clock::now();
+          sim.update_thermal_load();
+          tl.push_back(seconds_since(t0));
+          t0 = std::chrono::steady_clock::now();
+          for (unsigned int i = 0; i < n_mech; ++i)
+            sim.solver().advance();
+          tm.push_back(seconds_since(t0));
+        }
+      for (auto *v : {&th, &tl, &tm})
+        std::sort(v->begin(), v->end());
+      t_heat = th[repeat / 2];
+      t_load = tl[repeat / 2];
+      t_mech = tm[repeat / 2];
+    }
+    std::cout << "\nCoupled step on the sec. 4.2 cylinder (" << n_tets
+              << " tets), explicit heat, " << n_mech
+              << " mechanical steps per coupled step, median of " << repeat
+              << ":\n\n| part | ms per coupled step |\n|---|---:|\n"
+              << "| heat step | " << 1e3 * t_heat << " |\n"
+              << "| thermal load | " << 1e3 * t_load << " |\n"
+              << "| mechanics (" << n_mech << " steps) | " << 1e3 * t_mech
+              << " |\n";
+    std::ostringstream log;
+    const auto         t0 = std::chrono::steady_clock::now();
+    Simulator          sim(Parameters::All::from_string(prm), log);
+    sim.run();
+    std::cout << "\nWhole prm/cylinder_thermal_stress.prm (steady heat, "
+                 "relaxation to a kinetic energy ratio of 1e-10): "
+              << seconds_since(t0) << " s wall\n";
+  }
 } // namespace
 
 int
@@ -153,6 +217,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   std::vector<double>                      sizes      = {1e4, 1e5, 1e6};
   std::vector<double>                      heat_sizes = {1e5, 1e6};
+  bool coupled = true;
   unsigned int                             steps = 20, repeat = 3;
   for (int i = 1; i + 1 < argc; i += 2)
     {
@@ -164,6 +229,8 @@ main(int argc, char **argv)
         steps = std::stoi(argv[i + 1]);
       else if (a == "--repeat")
         repeat = std::stoi(argv[i + 1]);
+      else if (a == "--coupled")
+        coupled = std::string(argv[i + 1]) == "on";
       else if (a == "--heat-tets")
         heat_sizes = dealii::Utilities::string_to_double(
           dealii::Utilities::split_string_list(argv[i + 1], ','));
@@ -217,4 +284,6 @@ main(int argc, char **argv)
         }
     }
   heat_benchmark(heat_sizes, steps, repeat);
+  if (coupled)
+    coupled_benchmark(repeat);
 }
