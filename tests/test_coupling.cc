@@ -212,6 +212,35 @@ namespace
     // joints (p_f = 100 E softens a held bar by 2.6%). The 3% target of the
     // paper's comparison is not met yet: this guards what is reached.
     CHECK(err_bulk < 0.04 * peak_s);
+
+    // monitors.csv: the last row holds, per point, T, the max principal
+    // stress and the radial and tangential stress about the axis; check the
+    // point at r = 80 mm (the fifth to eighth columns after time and step of
+    // the fourth point)
+    std::ifstream csv("output_coupling_cylinder/monitors.csv");
+    std::string   line, last;
+    std::getline(csv, line);
+    CHECK(line.find("radial_stress_r80,tangential_stress_r80") !=
+          std::string::npos);
+    while (std::getline(csv, line))
+      if (!line.empty())
+        last = line;
+    std::vector<double> row;
+    std::stringstream   ss(last);
+    for (std::string cell; std::getline(ss, cell, ',');)
+      row.push_back(std::stod(cell));
+    CHECK(row.size() == 2 + 6 * 4);
+    if (row.size() == 2 + 6 * 4)
+      {
+        const unsigned int k = 2 + 3 * 4; // r80 is the fourth point
+        CHECK_CLOSE(row[k], temperature(0.08), 0.01 * (Ta - Tb));
+        CHECK_CLOSE(row[k + 2], sigma_r(0.08), 0.04 * peak_s);
+        CHECK_CLOSE(row[k + 3], sigma_t(0.08), 0.04 * peak_s);
+        std::cout << "monitor r80: T " << row[k] << " (" << temperature(0.08)
+                  << "), sigma_r " << row[k + 2] << " (" << sigma_r(0.08)
+                  << "), sigma_theta " << row[k + 3] << " (" << sigma_t(0.08)
+                  << ")\n";
+      }
     CHECK(err_u < 0.04 * u_peak);
     CHECK(err_T < 0.01 * (Ta - Tb));
     CHECK(broken == 0);
