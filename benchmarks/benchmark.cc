@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <vector>
@@ -146,22 +145,13 @@ namespace
                   << " |" << std::endl;
       }
   }
-  std::string
-  read_file(const std::string &name)
-  {
-    std::ifstream     in(name);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
   /// The coupled step of Fig. 8 on the sec. 4.2 cylinder, split into its
   /// parts, and the wall time of the whole shipped case.
   void
   coupled_benchmark(const unsigned int repeat)
   {
     const std::string prm =
-      read_file(FDEM_SOURCE_DIR "/prm/cylinder_thermal_stress.prm") +
+      read_text_file(FDEM_SOURCE_DIR "/prm/cylinder_thermal_stress.prm") +
       "subsection output\n set directory = output_benchmark\nend\n";
     const unsigned int n_mech = 100;
     double             t_heat = 0, t_load = 0, t_mech = 0;
@@ -217,7 +207,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   std::vector<double>                      sizes      = {1e4, 1e5, 1e6};
   std::vector<double>                      heat_sizes = {1e5, 1e6};
-  bool coupled = true;
+  bool                                     coupled    = true;
   unsigned int                             steps = 20, repeat = 3;
   for (int i = 1; i + 1 < argc; i += 2)
     {

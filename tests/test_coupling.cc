@@ -122,13 +122,11 @@ namespace
   cylinder_plane_strain()
   {
     const double      a = 0.02, b = 0.15, Ta = 100, Tb = 25;
-    std::ifstream     in(FDEM_SOURCE_DIR "/prm/cylinder_thermal_stress.prm");
-    std::stringstream prm;
-    prm
-      << in.rdbuf()
-      << "subsection output\n set directory = output_coupling_cylinder\nend\n";
+    const std::string prm =
+      read_text_file(FDEM_SOURCE_DIR "/prm/cylinder_thermal_stress.prm") +
+      "subsection output\n set directory = output_coupling_cylinder\nend\n";
     std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(prm.str()), log);
+    Simulator          sim(Parameters::All::from_string(prm), log);
     sim.run();
     const auto &m = sim.model();
     const auto &h = sim.heat();

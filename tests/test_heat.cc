@@ -7,22 +7,12 @@
 #include "check.h"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 using namespace fdem;
 
 namespace
 {
-  std::string
-  read(const std::string &file)
-  {
-    std::ifstream     in(file);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
   std::string
   output(const std::string &name)
   {
@@ -46,7 +36,8 @@ namespace
   {
     const std::string  dir = FDEM_SOURCE_DIR "/prm";
     std::ostringstream log;
-    Simulator sim(Parameters::All::from_string(read(dir + "/heat_strip.prm") +
+    Simulator          sim(Parameters::All::from_string(read_text_file(
+                                                 dir + "/heat_strip.prm") +
                                                  overrides + output("strip"),
                                                dir),
                   log);
@@ -95,7 +86,7 @@ namespace
   std::string
   cylinder(const std::string &solver)
   {
-    return read(FDEM_SOURCE_DIR "/prm/cylinder_steady_heat.prm") +
+    return read_text_file(FDEM_SOURCE_DIR "/prm/cylinder_steady_heat.prm") +
            "subsection heat\n set solver = " + solver + "\nend\n";
   }
 

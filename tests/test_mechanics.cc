@@ -545,6 +545,43 @@ namespace
                   0.01 * M_PI * (b * b - a * a));
       CHECK_CLOSE(area[3], area[2], 1e-9);
     }
+    {
+      // 'inner mesh size' grades the elements towards the inner surface
+      std::ostringstream s;
+      s << "subsection mesh\n set source = hollow cylinder\n"
+        << " subsection hollow cylinder\n  set mesh size = 0.015\n"
+        << "  set inner mesh size = 0.005\n end\nend\n"
+        << common("graded", 1);
+      std::ostringstream log;
+      Simulator          sim(Parameters::All::from_string(s.str()), log);
+      sim.setup();
+      const auto  &m     = sim.model();
+      double       inner = 0, outer = 0;
+      unsigned int n_inner = 0, n_outer = 0;
+      for (unsigned int t = 0; t < m.n_tets; ++t)
+        {
+          const double *x    = &m.X0[12 * t];
+          const double  r    = std::hypot(0.25 * (x[0] + x[3] + x[6] + x[9]),
+                                      0.25 * (x[1] + x[4] + x[7] + x[10]));
+          const double  edge = norm(sub(x + 3, x));
+          if (r < 0.025)
+            {
+              inner += edge;
+              ++n_inner;
+            }
+          else if (r > 0.1)
+            {
+              outer += edge;
+              ++n_outer;
+            }
+        }
+      inner /= n_inner;
+      outer /= n_outer;
+      std::cout << "graded cylinder: mean edge " << inner << " m at the hole, "
+                << outer << " m at the outside\n";
+      CHECK(inner < 0.008);
+      CHECK(outer > 0.01);
+    }
   }
 } // namespace
 

@@ -52,6 +52,61 @@ namespace fdem
           throw InputError(message);
       }
 
+      /// The expressions of a boundary function: as many as the type needs.
+      void
+      require_function_components(const std::string &section,
+                                  const std::string &function,
+                                  const unsigned int n)
+      {
+        const auto parts = dealii::Utilities::split_string_list(function, ';');
+        require(parts.size() == n,
+                "Parameter '" + section + "/function' = '" + function +
+                  "' must have " + std::to_string(n) +
+                  " expression(s) separated by ';' for this type.");
+      }
+
+      /// Declare numbered slots 'prefix 0', 'prefix 1', ... of one block,
+      /// inside the subsection @p outer (none if empty).
+      template <typename Block>
+      void
+      declare_slots(ParameterHandler  &prm,
+                    const std::string &outer,
+                    const std::string &prefix,
+                    const unsigned int n)
+      {
+        if (!outer.empty())
+          prm.enter_subsection(outer);
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            prm.enter_subsection(prefix + " " + std::to_string(i));
+            Block::declare_parameters(prm);
+            prm.leave_subsection();
+          }
+        if (!outer.empty())
+          prm.leave_subsection();
+      }
+
+      template <typename Block>
+      void
+      parse_slots(ParameterHandler   &prm,
+                  const std::string  &outer,
+                  const std::string  &prefix,
+                  std::vector<Block> &blocks,
+                  const unsigned int  n)
+      {
+        blocks.resize(n);
+        if (!outer.empty())
+          prm.enter_subsection(outer);
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            prm.enter_subsection(prefix + " " + std::to_string(i));
+            blocks[i].parse_parameters(prm);
+            prm.leave_subsection();
+          }
+        if (!outer.empty())
+          prm.leave_subsection();
+      }
+
     } // namespace
 
     /// The useful part of a deal.II exception message.
@@ -543,13 +598,8 @@ namespace fdem
     void
     Boundary::check(const std::string &s) const
     {
-      if (boundary_id < 0 || type == BoundaryType::none)
-        return;
-      const auto parts = dealii::Utilities::split_string_list(function, ';');
-      require(parts.size() == n_function_components(),
-              "Parameter '" + s + "/function' = '" + function + "' must have " +
-                std::to_string(n_function_components()) +
-                " expression(s) separated by ';' for this type.");
+      if (boundary_id >= 0 && type != BoundaryType::none)
+        require_function_components(s, function, n_function_components());
     }
 
     // ---------------------------------------------------------------- heat
@@ -598,10 +648,12 @@ namespace fdem
                         Integer(0),
                         "Thermal steps between VTU snapshots; 0 writes the "
                         "first and the last state.");
-      prm.declare_entry("statistics interval",
-                        "100",
-                        Integer(1),
-                        "Thermal steps between rows of heat.csv.");
+      prm.declare_entry(
+        "statistics interval",
+        "100",
+        Integer(1),
+        "Thermal (or coupled) steps between rows of heat.csv, "
+        "and of statistics.csv and coupled.csv in coupled runs.");
       prm.leave_subsection();
     }
 
@@ -670,13 +722,8 @@ namespace fdem
     void
     ThermalBoundary::check(const std::string &s) const
     {
-      if (boundary_id < 0 || type == ThermalBoundaryType::none)
-        return;
-      const auto parts = dealii::Utilities::split_string_list(function, ';');
-      require(parts.size() == n_function_components(),
-              "Parameter '" + s + "/function' = '" + function + "' must have " +
-                std::to_string(n_function_components()) +
-                " expression(s) separated by ';' for this type.");
+      if (boundary_id >= 0 && type != ThermalBoundaryType::none)
+        require_function_components(s, function, n_function_components());
     }
 
     void
@@ -845,20 +892,8 @@ namespace fdem
       Mesh::declare_parameters(prm);
       Time::declare_parameters(prm);
       Mechanics::declare_parameters(prm);
-      for (unsigned int m = 0; m < max_materials; ++m)
-        {
-          prm.enter_subsection("material " + std::to_string(m));
-          Material::declare_parameters(prm);
-          prm.leave_subsection();
-        }
-      prm.enter_subsection("boundary conditions");
-      for (unsigned int b = 0; b < max_boundaries; ++b)
-        {
-          prm.enter_subsection("bc " + std::to_string(b));
-          Boundary::declare_parameters(prm);
-          prm.leave_subsection();
-        }
-      prm.leave_subsection();
+      declare_slots<Material>(prm, "", "material", max_materials);
+      declare_slots<Boundary>(prm, "boundary conditions", "bc", max_boundaries);
       Output::declare_parameters(prm);
       prm.declare_entry("physics",
                         "mechanical",
@@ -868,14 +903,10 @@ namespace fdem
                         "stress (Fig. 8).");
       Coupling::declare_parameters(prm);
       Heat::declare_parameters(prm);
-      prm.enter_subsection("thermal boundary conditions");
-      for (unsigned int b = 0; b < max_boundaries; ++b)
-        {
-          prm.enter_subsection("bc " + std::to_string(b));
-          ThermalBoundary::declare_parameters(prm);
-          prm.leave_subsection();
-        }
-      prm.leave_subsection();
+      declare_slots<ThermalBoundary>(prm,
+                                     "thermal boundary conditions",
+                                     "bc",
+                                     max_boundaries);
       Monitors::declare_parameters(prm);
     }
 
@@ -887,35 +918,17 @@ namespace fdem
       mesh.parse_parameters(prm, input_directory);
       time.parse_parameters(prm);
       mechanics.parse_parameters(prm);
-      materials.resize(max_materials);
-      for (unsigned int m = 0; m < max_materials; ++m)
-        {
-          prm.enter_subsection("material " + std::to_string(m));
-          materials[m].parse_parameters(prm);
-          prm.leave_subsection();
-        }
-      boundaries.resize(max_boundaries);
-      prm.enter_subsection("boundary conditions");
-      for (unsigned int b = 0; b < max_boundaries; ++b)
-        {
-          prm.enter_subsection("bc " + std::to_string(b));
-          boundaries[b].parse_parameters(prm);
-          prm.leave_subsection();
-        }
-      prm.leave_subsection();
+      parse_slots(prm, "", "material", materials, max_materials);
+      parse_slots(prm, "boundary conditions", "bc", boundaries, max_boundaries);
       output.parse_parameters(prm);
       physics = prm.get("physics");
       coupling.parse_parameters(prm);
       heat.parse_parameters(prm);
-      thermal_boundaries.resize(max_boundaries);
-      prm.enter_subsection("thermal boundary conditions");
-      for (unsigned int b = 0; b < max_boundaries; ++b)
-        {
-          prm.enter_subsection("bc " + std::to_string(b));
-          thermal_boundaries[b].parse_parameters(prm);
-          prm.leave_subsection();
-        }
-      prm.leave_subsection();
+      parse_slots(prm,
+                  "thermal boundary conditions",
+                  "bc",
+                  thermal_boundaries,
+                  max_boundaries);
       monitors.parse_parameters(prm);
     }
 
@@ -961,15 +974,11 @@ namespace fdem
     All
     All::from_file(const std::string &file_name)
     {
-      std::ifstream in(file_name);
-      if (!in)
-        throw InputError("Cannot open the parameter file '" + file_name + "'.");
-      std::stringstream ss;
-      ss << in.rdbuf();
+      const std::string text = read_text_file(file_name);
       const auto dir = std::filesystem::path(file_name).parent_path().string();
       try
         {
-          return from_string(ss.str(), dir.empty() ? "." : dir);
+          return from_string(text, dir.empty() ? "." : dir);
         }
       catch (const InputError &e)
         {
@@ -977,6 +986,17 @@ namespace fdem
         }
     }
   } // namespace Parameters
+
+  std::string
+  read_text_file(const std::string &file_name)
+  {
+    std::ifstream in(file_name);
+    if (!in)
+      throw InputError("Cannot open the file '" + file_name + "'.");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
 
   void
   require_boundary_id_in_mesh(const std::map<unsigned int, bool> &ids_in_mesh,

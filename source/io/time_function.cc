@@ -21,8 +21,9 @@ namespace fdem
         if (!(step_length > 0))
           throw InputError("Parameter '" + parameter_name + "' = '" +
                            expressions +
-                           "': 'step' is only defined for thermal boundary "
-                           "conditions.");
+                           "': 'step' counts thermal steps, so it needs a "
+                           "thermal boundary condition and a fixed 'heat/time "
+                           "step' (> 0).");
         std::ostringstream s;
         s << std::setprecision(17) << "(t/" << step_length << ")";
         text = std::regex_replace(text, std::regex("\\bstep\\b"), s.str());

@@ -64,12 +64,6 @@ namespace fdem
     void
     write_new_events(const ExplicitSolver &solver);
 
-    const std::string &
-    directory() const
-    {
-      return output_directory;
-    }
-
   private:
     void
     write_cracks(const FDEMModel      &model,

@@ -35,6 +35,10 @@ namespace fdem
   std::string
   deal_ii_message(const std::exception &e);
 
+  /// The whole text of a file (InputError if it cannot be read).
+  std::string
+  read_text_file(const std::string &file_name);
+
   /// Refuse a boundary condition whose boundary id the mesh does not have;
   /// the message lists the ids the mesh has.
   void

@@ -122,8 +122,6 @@ namespace fdem
     void
     explicit_step(double h);
     void
-    implicit_step();
-    void
     apply_fixed_temperatures(double t, bool count_heat);
     void
     assemble_and_solve(double theta, double step_length, bool steady);
