@@ -7,7 +7,12 @@
 // iterations.
 //
 // usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]
-//                  [--heat-tets N1,N2,...] [--coupled on|off]
+//                  [--heat-tets N1,N2,...] [--contact-tets N1,N2,...]
+//                  [--coupled on|off]
+//
+// A contact table times the broad phase per tet and the contact forces per
+// active pair on fragmented boxes, and the step of an intact body with
+// contact off and on (--contact-tets 0 skips it).
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
@@ -43,7 +48,7 @@ namespace
            bytes(m.joint_material) + bytes(m.joint_damage) +
            bytes(m.joint_normal_stress) + bytes(m.joint_shear_stress) +
            bytes(m.joint_opening) + bytes(m.joint_slip) + bytes(m.joint_work) +
-           bytes(m.joint_traction) + bytes(m.joint_mean_delta) +
+           bytes(m.joint_delta) +
            bytes(m.joint_state) + bytes(m.joint_force) +
            bytes(m.boundary_faces);
   }
@@ -199,6 +204,101 @@ namespace
                  "relaxation to a kinetic energy ratio of 1e-10): "
               << seconds_since(t0) << " s wall\n";
   }
+
+  /// Contact: broad-phase time per tet on fully fragmented boxes (every
+  /// joint broken, every tet grown by 1% about its centroid so that each
+  /// face pair overlaps), the force cost per active pair, and the cost of
+  /// contact on an intact body.
+  void
+  contact_benchmark(const std::vector<double> &sizes,
+                    const unsigned int         steps,
+                    const unsigned int         repeat)
+  {
+    const std::string on = "subsection contact\n set enable = true\nend\n";
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    std::cout << "\nContact on fragmented boxes (all joints broken), "
+              << omp_get_max_threads() << " threads, median of " << repeat
+              << ":\n\n| tets | candidate pairs | active pairs | detection "
+                 "(s) | detection per tet (us) | forces per active pair (us) "
+                 "|\n|---:|---:|---:|---:|---:|---:|\n";
+    for (const double target : sizes)
+      {
+        std::ostringstream log;
+        Simulator sim(Parameters::All::from_string(box_prm(target) + on), log);
+        sim.setup();
+        auto &m = sim.model();
+        for (auto &state : m.joint_state)
+          state = FailureMode::mode_I;
+        for (unsigned int t = 0; t < m.n_tets; ++t)
+          {
+            double c[3] = {0, 0, 0};
+            for (unsigned int v = 0; v < 4; ++v)
+              for (unsigned int d = 0; d < 3; ++d)
+                c[d] += m.x[12 * t + 3 * v + d] / 4;
+            for (unsigned int v = 0; v < 4; ++v)
+              for (unsigned int d = 0; d < 3; ++d)
+                m.x[12 * t + 3 * v + d] =
+                  c[d] + 1.01 * (m.x[12 * t + 3 * v + d] - c[d]);
+          }
+        auto               &contact = *sim.solver().contact();
+        std::vector<double> td, tf;
+        for (unsigned int r = 0; r < repeat; ++r)
+          {
+            const auto t0 = std::chrono::steady_clock::now();
+            contact.detect(m);
+            td.push_back(seconds_since(t0));
+          }
+        const double dt = sim.solver().time_step();
+        contact.add_forces(m, dt, false); // warm-up
+        for (unsigned int r = 0; r < repeat; ++r)
+          {
+            const auto t0 = std::chrono::steady_clock::now();
+            for (unsigned int s = 0; s < steps; ++s)
+              contact.add_forces(m, dt, false);
+            tf.push_back(seconds_since(t0) / steps);
+          }
+        const auto cs = contact.statistics_now();
+        std::cout << "| " << m.n_tets << " | " << cs.candidate_pairs << " | "
+                  << cs.active_pairs << " | " << median(td) << " | "
+                  << 1e6 * median(td) / m.n_tets << " | "
+                  << 1e6 * median(tf) / std::max(1u, cs.active_pairs) << " |"
+                  << std::endl;
+      }
+
+    // An intact body: the step with contact off and on.
+    const double target = sizes.size() > 1 ? sizes[1] : sizes[0];
+    double       t_step[2];
+    unsigned int n_tets = 0, pairs = 0;
+    for (const bool enabled : {false, true})
+      {
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(
+                        box_prm(target) + (enabled ? on : std::string())),
+                      log);
+        sim.setup();
+        n_tets = sim.model().n_tets;
+        sim.solver().advance();
+        std::vector<double> times;
+        for (unsigned int r = 0; r < repeat; ++r)
+          {
+            const auto t0 = std::chrono::steady_clock::now();
+            for (unsigned int s = 0; s < steps; ++s)
+              sim.solver().advance();
+            times.push_back(seconds_since(t0) / steps);
+          }
+        t_step[enabled] = median(times);
+        if (enabled)
+          pairs = sim.solver().contact()->statistics_now().candidate_pairs;
+      }
+    std::cout << "\nIntact box of " << n_tets << " tets: " << 1e3 * t_step[0]
+              << " ms per step without contact, " << 1e3 * t_step[1]
+              << " ms with contact on (" << pairs
+              << " candidate pairs): ratio " << t_step[1] / t_step[0]
+              << std::endl;
+  }
 } // namespace
 
 int
@@ -207,6 +307,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   std::vector<double>                      sizes      = {1e4, 1e5, 1e6};
   std::vector<double>                      heat_sizes = {1e5, 1e6};
+  std::vector<double>                      contact_sizes = {1e4, 1e5, 1e6};
   bool                                     coupled    = true;
   unsigned int                             steps = 20, repeat = 3;
   for (int i = 1; i + 1 < argc; i += 2)
@@ -221,6 +322,9 @@ main(int argc, char **argv)
         repeat = std::stoi(argv[i + 1]);
       else if (a == "--coupled")
         coupled = std::string(argv[i + 1]) == "on";
+      else if (a == "--contact-tets")
+        contact_sizes = dealii::Utilities::string_to_double(
+          dealii::Utilities::split_string_list(argv[i + 1], ','));
       else if (a == "--heat-tets")
         heat_sizes = dealii::Utilities::string_to_double(
           dealii::Utilities::split_string_list(argv[i + 1], ','));
@@ -274,6 +378,8 @@ main(int argc, char **argv)
         }
     }
   heat_benchmark(heat_sizes, steps, repeat);
+  if (!contact_sizes.empty() && contact_sizes[0] > 0)
+    contact_benchmark(contact_sizes, steps, repeat);
   if (coupled)
     coupled_benchmark(repeat);
 }

@@ -95,3 +95,14 @@ foreach(t free_expansion constrained_bar cylinder_plane_strain)
 endforeach()
 set_tests_properties(coupling.cylinder_plane_strain PROPERTIES TIMEOUT 900)
 add_bad_input_test(step_without_time_step "'step' counts thermal steps, so it needs a")
+
+# Contact between broken-apart tets: one ctest per named test.
+add_executable(test_contact test_contact.cc)
+target_link_libraries(test_contact fdem)
+deal_ii_setup_target(test_contact)
+target_compile_definitions(test_contact PRIVATE FDEM_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+foreach(t potential_volume_integral detection_brute_force block_at_rest
+          elastic_bounce inclined_plane momentum_collision closed_crack)
+  add_test(NAME contact.${t} COMMAND test_contact ${t}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()

@@ -23,6 +23,7 @@ namespace fdem
     volume0.resize(n_tets);
     material.resize(n_tets);
     face_joint.assign(4 * n_tets, -1);
+    tet_vertex.assign(4 * n_tets, 0);
 
     min_edge   = std::numeric_limits<double>::max();
     max_edge   = 0;
@@ -41,8 +42,11 @@ namespace fdem
             " are supported (renumber the gmsh physical volumes).");
         material[t] = cell->material_id();
         for (unsigned int v = 0; v < 4; ++v)
-          for (unsigned int d = 0; d < 3; ++d)
-            X0[3 * (4 * t + v) + d] = cell->vertex(v)[d];
+          {
+            tet_vertex[4 * t + v] = cell->vertex_index(v);
+            for (unsigned int d = 0; d < 3; ++d)
+              X0[3 * (4 * t + v) + d] = cell->vertex(v)[d];
+          }
         cell->get_dof_indices(dofs);
         for (unsigned int i = 0; i < dofs.size(); ++i)
           {
@@ -166,8 +170,7 @@ namespace fdem
     joint_opening.assign(n_joints, 0.);
     joint_slip.assign(n_joints, 0.);
     joint_work.assign(n_joints, 0.);
-    joint_traction.assign(3 * n_joints, 0.);
-    joint_mean_delta.assign(3 * n_joints, 0.);
+    joint_delta.assign(9 * n_joints, 0.);
     joint_state.assign(n_joints, FailureMode::intact);
     joint_force.assign(9 * n_joints, 0.);
 

@@ -39,7 +39,9 @@ namespace fdem
         statistics
           << "time,step,kinetic_energy,strain_energy,joint_elastic_energy,"
              "joint_dissipated_energy,damping_work,boundary_work,gravity_work,"
-             "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II\n";
+             "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II,"
+             "contact_energy,friction_dissipation,contact_candidates,"
+             "contact_pairs,contact_normal_force,contact_detections\n";
         breaks << "step,time,joint,mode,x,y,z\n";
       }
     if (thermal)
@@ -135,7 +137,15 @@ namespace fdem
                << e.joint_dissipated << ',' << e.damping << ','
                << e.boundary_work << ',' << e.gravity_work << ','
                << b[1] + b[2] + b[3] << ',' << b[1] << ',' << b[2] << ','
-               << b[3] << '\n';
+               << b[3] << ',' << e.contact << ',' << e.friction;
+    if (const auto *c = solver.contact())
+      {
+        const ContactStatistics cs = c->statistics_now();
+        statistics << ',' << cs.candidate_pairs << ',' << cs.active_pairs << ','
+                   << cs.total_normal_force << ',' << cs.detections << '\n';
+      }
+    else
+      statistics << ",0,0,0,0\n";
     statistics.flush();
   }
 

@@ -56,11 +56,12 @@ namespace fdem
       void
       require_function_components(const std::string &section,
                                   const std::string &function,
-                                  const unsigned int n)
+                                  const unsigned int n,
+                                  const std::string &name = "function")
       {
         const auto parts = dealii::Utilities::split_string_list(function, ';');
         require(parts.size() == n,
-                "Parameter '" + section + "/function' = '" + function +
+                "Parameter '" + section + "/" + name + "' = '" + function +
                   "' must have " + std::to_string(n) +
                   " expression(s) separated by ';' for this type.");
       }
@@ -391,6 +392,31 @@ namespace fdem
         Double(),
         "Joint penalty p_f: the elastic joint stiffness per "
         "unit area is p_f / h (h: the joint's size). Units: Pa.");
+      prm.declare_entry("normal contact penalty",
+                        "2000e9",
+                        Double(),
+                        "Normal penalty p of the potential contact force eq "
+                        "2-5; between two materials the smaller is used. "
+                        "Units: Pa.");
+      prm.declare_entry("tangential contact penalty",
+                        "2000e9",
+                        Double(),
+                        "Tangential penalty p_t of eq 6: the friction spring "
+                        "of a contact is p_t S_B (S_B: the contact area). "
+                        "Units: Pa/m.");
+      prm.declare_entry("motion",
+                        "free",
+                        Selection("free|fixed|velocity"),
+                        "'free': the material moves by the equations of "
+                        "motion; 'fixed': every node of its tets is held; "
+                        "'velocity': every node moves with 'velocity' (a "
+                        "rigid loading platen).");
+      prm.declare_entry("velocity",
+                        "0; 0; 0",
+                        Anything(),
+                        "Velocity of a material with motion = velocity: "
+                        "three expressions in x, y, z, t separated by ';' "
+                        "(x, y, z: initial position). Units: m/s.");
     }
 
     void
@@ -407,6 +433,11 @@ namespace fdem
       energy_mode_I           = prm.get_double("mode I fracture energy");
       energy_mode_II          = prm.get_double("mode II fracture energy");
       fracture_penalty        = prm.get_double("fracture penalty");
+      normal_contact_penalty  = prm.get_double("normal contact penalty");
+      tangential_contact_penalty =
+        prm.get_double("tangential contact penalty");
+      motion   = prm.get("motion");
+      velocity = prm.get("velocity");
       thermal_conductivity    = prm.get_double("thermal conductivity");
       specific_heat           = prm.get_double("specific heat");
       thermal_expansion       = prm.get_double("thermal expansion");
@@ -439,6 +470,13 @@ namespace fdem
       require(energy_mode_I > 0 && energy_mode_II > 0,
               p + "mode I/II fracture energy' must be positive.");
       require(fracture_penalty > 0, p + "fracture penalty' must be positive.");
+      require(normal_contact_penalty > 0,
+              p + "normal contact penalty' must be positive.");
+      require(tangential_contact_penalty >= 0,
+              p + "tangential contact penalty' must be >= 0 (0: no "
+                  "friction spring, no friction).");
+      if (motion == "velocity")
+        require_function_components(s, velocity, 3, "velocity");
       require(thermal_conductivity > 0,
               p + "thermal conductivity' must be positive (got " +
                 std::to_string(thermal_conductivity) + ").");
@@ -507,6 +545,13 @@ namespace fdem
                         Selection("linear|munjiza"),
                         "Post-peak curve of the joints: a straight line, or "
                         "Munjiza's curve z(D) (Fig. 5).");
+      prm.declare_entry("broken material interfaces",
+                        "false",
+                        Bool(),
+                        "Joints between tets of different materials start "
+                        "broken: pre-existing fractures, or bodies meshed "
+                        "in contact with shared nodes. Contact acts across "
+                        "them.");
       prm.leave_subsection();
     }
 
@@ -521,11 +566,49 @@ namespace fdem
       softening_law = prm.get("softening law") == "linear" ?
                         SofteningLaw::linear :
                         SofteningLaw::munjiza;
+      broken_material_interfaces = prm.get_bool("broken material interfaces");
       prm.leave_subsection();
     }
 
     void
     Mechanics::check() const
+    {
+    }
+
+    // ------------------------------------------------------------- contact
+    void
+    Contact::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("contact");
+      prm.declare_entry("enable",
+                        "false",
+                        Bool(),
+                        "Contact between tets with a free face (boundary or "
+                        "broken joint) that are not bonded by intact joints: "
+                        "potential normal force (eq 2-5) and Coulomb "
+                        "friction (eq 6-8) with each material's penalties "
+                        "and fracture friction angle.");
+      prm.declare_entry("search buffer",
+                        "0",
+                        Double(0),
+                        "Distance d_b added to the bounding boxes of the "
+                        "broad phase; detection runs again when a node has "
+                        "moved more than d_b / 2 since the last one. 0: a "
+                        "fifth of the mean edge length. Units: m.");
+      prm.leave_subsection();
+    }
+
+    void
+    Contact::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("contact");
+      enabled       = prm.get_bool("enable");
+      search_buffer = prm.get_double("search buffer");
+      prm.leave_subsection();
+    }
+
+    void
+    Contact::check() const
     {
     }
 
@@ -892,6 +975,7 @@ namespace fdem
       Mesh::declare_parameters(prm);
       Time::declare_parameters(prm);
       Mechanics::declare_parameters(prm);
+      Contact::declare_parameters(prm);
       declare_slots<Material>(prm, "", "material", max_materials);
       declare_slots<Boundary>(prm, "boundary conditions", "bc", max_boundaries);
       Output::declare_parameters(prm);
@@ -918,6 +1002,7 @@ namespace fdem
       mesh.parse_parameters(prm, input_directory);
       time.parse_parameters(prm);
       mechanics.parse_parameters(prm);
+      contact.parse_parameters(prm);
       parse_slots(prm, "", "material", materials, max_materials);
       parse_slots(prm, "boundary conditions", "bc", boundaries, max_boundaries);
       output.parse_parameters(prm);
@@ -938,6 +1023,7 @@ namespace fdem
       mesh.check();
       time.check();
       mechanics.check();
+      contact.check();
       for (unsigned int m = 0; m < materials.size(); ++m)
         materials[m].check("material " + std::to_string(m));
       for (unsigned int b = 0; b < boundaries.size(); ++b)

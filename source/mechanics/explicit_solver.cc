@@ -57,6 +57,17 @@ namespace fdem
                                     ma;
       }
 
+    // Pre-existing fractures: joints between materials start broken.
+    if (prm.mechanics.broken_material_interfaces)
+      for (unsigned int j = 0; j < model.n_joints; ++j)
+        if (model.material[model.joint_tets[2 * j]] !=
+            model.material[model.joint_tets[2 * j + 1]])
+          {
+            model.joint_state[j]  = FailureMode::pre_existing;
+            model.joint_damage[j] = 1;
+            ++broken_count[static_cast<unsigned int>(FailureMode::pre_existing)];
+          }
+
     // Boundary conditions.
     std::map<unsigned int, bool> ids_in_mesh;
     for (const auto &bf : model.boundary_faces)
@@ -92,6 +103,27 @@ namespace fdem
                     constrained[{n, c}] = b; // a later slot wins
           }
       }
+    // Fixed and rigidly moved materials (platens): every node is held, by
+    // a condition slot of its own after the boundary slots.
+    for (unsigned int m = 0; m < prm.materials.size(); ++m)
+      {
+        const auto &mat = prm.materials[m];
+        if (mat.motion == "free")
+          continue;
+        const unsigned int slot = bc_type.size();
+        bc_type.push_back(mat.motion == "fixed" ?
+                            Parameters::BoundaryType::fixed :
+                            Parameters::BoundaryType::velocity);
+        bc_function.emplace_back();
+        if (mat.motion == "velocity")
+          bc_function.back() = std::make_unique<TimeFunction>(
+            mat.velocity, 3, "material " + std::to_string(m) + "/velocity");
+        for (unsigned int t = 0; t < model.n_tets; ++t)
+          if (model.material[t] == m)
+            for (unsigned int i = 0; i < 4; ++i)
+              for (unsigned int c = 0; c < 3; ++c)
+                constrained[{4 * t + i, c}] = slot;
+      }
     for (const auto &c : constrained)
       constraints.push_back(
         {c.first.first, static_cast<std::uint8_t>(c.first.second), c.second});
@@ -107,6 +139,8 @@ namespace fdem
                             (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                             (hi[2] - lo[2]) * (hi[2] - lo[2]));
 
+    if (prm.contact.enabled)
+      contact_solver = std::make_unique<ContactSolver>(model, prm);
     compute_stable_time_step(prm);
     set_time_step(prm.time.time_step > 0 ?
                     prm.time.time_step :
@@ -153,6 +187,34 @@ namespace fdem
                          model.joint_size[j] * model.joint_area0[j] / 3.;
         for (unsigned int n : model.joint_nodes[j])
           omega2[n] += 2 * k / model.mass[n];
+      }
+    if (contact_solver)
+      {
+        // Contact on a face of area A: a penetration d puts the face at
+        // potential 4 d / H in the other tet and that tet's face at 4 d / H
+        // in this one (H = 3 V / A: the height over the face), so the
+        // normal stiffness is about 8 p A / H, a third on each face node,
+        // counted twice for the motion of the other tet. Any face may come
+        // into contact once its joint breaks.
+        for (unsigned int t = 0; t < model.n_tets; ++t)
+          {
+            const double  p = prm.materials[model.material[t]].normal_contact_penalty;
+            const double *x = &model.X0[12 * t];
+            for (unsigned int o = 0; o < 4; ++o)
+              {
+                unsigned int q[3], k = 0;
+                for (unsigned int i = 0; i < 4; ++i)
+                  if (i != o)
+                    q[k++] = i;
+                const double A =
+                  0.5 * norm(cross(sub(x + 3 * q[1], x + 3 * q[0]),
+                                   sub(x + 3 * q[2], x + 3 * q[0])));
+                const double H  = 3 * model.volume0[t] / A;
+                const double kc = 8 * p * A / H / 3.;
+                for (const unsigned int i : q)
+                  omega2[4 * t + i] += 2 * kc / model.mass[4 * t + i];
+              }
+          }
       }
     critical_step = std::numeric_limits<double>::max();
     for (unsigned int n = 0; n < model.n_nodes; ++n)
@@ -267,30 +329,34 @@ namespace fdem
                                model.joint_damage[j],
                                model.joint_normal_stress[j],
                                law);
-          // traction at the integration point and the work done on the joint
+          // pair forces of the secant law and the work done on the joint:
+          // trapezoidal, per node pair, from the last step's state
           const double k    = law.penalty / h;
+          double      *fj   = &model.joint_force[9 * j];
+          double      *dj   = &model.joint_delta[9 * j];
+          const bool   gone = r.broken != FailureMode::intact;
           double       work = 0;
-          for (unsigned int d = 0; d < 3; ++d)
+          for (unsigned int p = 0; p < 3; ++p)
             {
-              const double on = jk.opening * jk.normal[d];
-              const double tr = k * (r.normal_secant * on +
-                                     r.shear_secant * (jk.mean_delta[d] - on));
-              work += 0.5 * (tr + model.joint_traction[3 * j + d]) *
-                      (jk.mean_delta[d] - model.joint_mean_delta[3 * j + d]);
-              model.joint_traction[3 * j + d]   = tr;
-              model.joint_mean_delta[3 * j + d] = jk.mean_delta[d];
+              const Vec3 fp =
+                gone ? Vec3{{0, 0, 0}} : joint_pair_force(jk, r, k, p);
+              for (unsigned int d = 0; d < 3; ++d)
+                {
+                  work += 0.5 * (fp[d] + fj[3 * p + d]) *
+                          (jk.delta[p][d] - dj[3 * p + d]);
+                  fj[3 * p + d] = fp[d];
+                  dj[3 * p + d] = jk.delta[p][d];
+                }
             }
-          model.joint_work[j] += work * jk.area;
+          model.joint_work[j] += work;
           model.joint_damage[j]        = r.damage;
           model.joint_normal_stress[j] = r.normal_stress;
           model.joint_shear_stress[j]  = r.shear_stress;
           model.joint_opening[j]       = jk.opening;
           model.joint_slip[j]          = jk.slip;
-          double *fj                   = &model.joint_force[9 * j];
-          if (r.broken != FailureMode::intact)
+          if (gone)
             {
               model.joint_state[j] = r.broken;
-              std::fill(fj, fj + 9, 0.);
               Vec3 c;
               for (unsigned int d = 0; d < 3; ++d)
                 c[d] = (xa[0][d] + xa[1][d] + xa[2][d] + xb[0][d] + xb[1][d] +
@@ -301,24 +367,18 @@ namespace fdem
                                    static_cast<unsigned int>(j),
                                    r.broken,
                                    c});
-              continue;
-            }
-          for (unsigned int p = 0; p < 3; ++p)
-            {
-              const Vec3 fp = joint_pair_force(jk, r, k, p);
-              fj[3 * p]     = fp[0];
-              fj[3 * p + 1] = fp[1];
-              fj[3 * p + 2] = fp[2];
             }
         }
     }
     // static schedule: thread i holds the i-th block of joints, so the
     // concatenation is in joint order whatever the number of threads
+    bool broke = false;
     for (auto &te : thread_events)
       for (const auto &e : te)
         {
           events.push_back(e);
           ++broken_count[static_cast<unsigned int>(e.mode)];
+          broke = true;
         }
 
         // 3. Each tet gathers the forces of the joints on its faces.
@@ -343,10 +403,14 @@ namespace fdem
             }
         }
 
-    // 4. Tractions and pressures on boundary faces (few: serial).
+    // 4. Contact between tets that broke apart (eq 2-8).
+    if (contact_solver)
+      contact_solver->add_forces(model, dt, broke);
+
+    // 5. Tractions and pressures on boundary faces (few: serial).
     add_loads();
 
-    // 5. Central-difference update with mass damping (eq 1, 13); the work
+    // 6. Central-difference update with mass damping (eq 1, 13); the work
     //    of the damping force eta m v (at the mid-step velocity) in blocks.
     const double a  = 0.5 * mass_damping * dt;
     const double c1 = (1 - a) / (1 + a), c2 = dt / (1 + a);
@@ -375,6 +439,8 @@ namespace fdem
       damping_work += p * dt;
 
     apply_constraints();
+    if (contact_solver)
+      contact_solver->finish_step(model, dt);
     time += dt;
     ++step;
   }
@@ -496,17 +562,22 @@ namespace fdem
       }
     for (unsigned int j = 0; j < model.n_joints; ++j)
       {
+        // recoverable energy of the secant pair springs: 1/2 f . delta
         double elastic = 0;
         if (model.joint_state[j] == FailureMode::intact)
-          elastic = 0.5 *
-                    (model.joint_normal_stress[j] * model.joint_opening[j] +
-                     model.joint_shear_stress[j] * model.joint_slip[j]) *
-                    model.joint_area0[j];
+          for (unsigned int k = 0; k < 9; ++k)
+            elastic +=
+              0.5 * model.joint_force[9 * j + k] * model.joint_delta[9 * j + k];
         e.joint_elastic += elastic;
         e.joint_dissipated += model.joint_work[j] - elastic;
       }
     e.boundary_work = boundary_work;
     e.damping       = damping_work;
+    if (contact_solver)
+      {
+        e.contact  = contact_solver->normal_energy();
+        e.friction = contact_solver->friction_dissipation();
+      }
     return e;
   }
 

@@ -47,6 +47,7 @@ namespace fdem
     std::vector<double> volume0;
     std::vector<std::uint8_t> material;
     std::vector<std::int32_t> face_joint; ///< 4 per tet: 2 j + side, or -1
+    std::vector<std::uint32_t> tet_vertex; ///< 4 per tet: mesh vertex index
 
     // Joints (one per interior face).
     unsigned int n_joints = 0;
@@ -61,8 +62,7 @@ namespace fdem
     std::vector<double>        joint_shear_stress;  ///< tau of the last step
     std::vector<double>        joint_opening, joint_slip;
     std::vector<double>        joint_work;       ///< work done on the joint (J)
-    std::vector<double>        joint_traction;   ///< 3 per joint, last step
-    std::vector<double>        joint_mean_delta; ///< 3 per joint, last step
+    std::vector<double>        joint_delta; ///< 9 per joint: pair deltas, last step
     std::vector<FailureMode>   joint_state;
     std::vector<double>        joint_force; ///< 9 per joint: pair forces on a
 

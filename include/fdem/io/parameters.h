@@ -96,6 +96,10 @@ namespace fdem
       double tensile_strength, cohesion, internal_friction_angle,
         fracture_friction_angle, energy_mode_I, energy_mode_II,
         fracture_penalty;
+      double normal_contact_penalty, tangential_contact_penalty;
+      /// "free", "fixed" or "velocity": a fixed or rigidly moved body
+      std::string motion;
+      std::string velocity; ///< 3 expressions in x,y,z,t for "velocity"
       double thermal_conductivity, specific_heat, thermal_expansion;
       /// full conductivity tensor kxx, kyy, kzz, kxy, kyz, kxz (empty:
       /// isotropic)
@@ -122,6 +126,22 @@ namespace fdem
       dealii::Tensor<1, 3> gravity;
       double               mass_damping; ///< 1/s
       SofteningLaw         softening_law;
+      /// joints between tets of different materials start broken
+      bool broken_material_interfaces;
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check() const;
+    };
+
+    /// Contact between tets that broke apart (subsection "contact").
+    struct Contact
+    {
+      bool   enabled;
+      double search_buffer; ///< m; 0: automatic
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -268,6 +288,7 @@ namespace fdem
       Mesh                         mesh;
       Time                         time;
       Mechanics                    mechanics;
+      Contact                      contact;
       std::vector<Material>        materials; ///< indexed by material id
       std::vector<Boundary>        boundaries;
       Output                       output;

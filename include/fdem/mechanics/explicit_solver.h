@@ -1,6 +1,7 @@
 #ifndef fdem_mechanics_explicit_solver_h
 #define fdem_mechanics_explicit_solver_h
 
+#include <fdem/contact/contact_solver.h>
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/io/parameters.h>
 #include <fdem/io/time_function.h>
@@ -31,6 +32,8 @@ namespace fdem
     double boundary_work    = 0; ///< work of prescribed motions and loads
     double gravity_work     = 0; ///< work of gravity, m g . (x - X0)
     double damping          = 0; ///< work of the viscous and mass damping
+    double contact          = 0; ///< stored in the normal contact penalty
+    double friction         = 0; ///< dissipated by contact friction
   };
 
   /**
@@ -82,12 +85,37 @@ namespace fdem
     /// Every break so far, in the order of steps and joint numbers.
     std::vector<BreakEvent> events;
     /// Broken joints per mode (index: FailureMode).
-    std::array<unsigned int, 4> broken_count = {{0, 0, 0, 0}};
+    std::array<unsigned int, 5> broken_count = {{0, 0, 0, 0, 0}};
+
+    /// The contact phase, or nullptr if contact is off.
+    ContactSolver *
+    contact()
+    {
+      return contact_solver.get();
+    }
+    const ContactSolver *
+    contact() const
+    {
+      return contact_solver.get();
+    }
 
     /// Total Cauchy stress of tet t now (tension positive), thermal part
     /// included.
     Mat3
     stress(unsigned int t) const;
+
+    /// Change the loading between stages of a run: gravity (m/s^2) and the
+    /// mass damping (1/s; it does not change the stable step).
+    void
+    set_gravity(const Vec3 &g)
+    {
+      gravity = g;
+    }
+    void
+    set_mass_damping(const double eta)
+    {
+      mass_damping = eta;
+    }
 
     /// Mean temperature of each tet minus its reference (eq 24-26); the
     /// thermal stress of eq 25 is applied from the next step on.
@@ -149,6 +177,7 @@ namespace fdem
     /// values of the spatially uniform boundary functions in this step
     std::vector<std::array<double, 3>>   uniform_values;
     std::vector<std::vector<BreakEvent>> thread_events;
+    std::unique_ptr<ContactSolver>       contact_solver;
   };
 } // namespace fdem
 

@@ -274,7 +274,8 @@ namespace fdem
     intact    = 0,
     mode_I    = 1,
     mode_II   = 2,
-    mode_I_II = 3
+    mode_I_II = 3,
+    pre_existing = 4 ///< broken from the start (a given fracture)
   };
 
   /// What the cohesive law returns for the current opening and slip.

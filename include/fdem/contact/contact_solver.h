@@ -1,0 +1,162 @@
+#ifndef fdem_contact_contact_solver_h
+#define fdem_contact_contact_solver_h
+
+#include <fdem/discretization/fdem_model.h>
+#include <fdem/io/parameters.h>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace fdem
+{
+  /**
+   * The normal contact force of Munjiza's potential method (eq 2-5) between
+   * two tets a and b, computed exactly for the piecewise-linear potential
+   * phi = 4 min(lambda_k): each face of one tet is clipped against the four
+   * sub-tets of the other (where phi is linear), so that eq 3 integrates as
+   * area times the value at the clipped polygon's centroid. Every piece of
+   * force acts at its phi-weighted centroid and is spread to both tets'
+   * nodes by their barycentric coordinates there: the pair's forces are
+   * equal and opposite and have no net moment.
+   */
+  struct PotentialContact
+  {
+    bool   touching = false; ///< the tets overlap
+    double fa[12];           ///< normal nodal forces on a (on b: fb)
+    double fb[12];
+    Vec3   force;    ///< total normal force on a
+    Vec3   point;    ///< point of action (phi-weighted centroid)
+    double area;     ///< S_B: mean area of the two tets' faces in overlap
+    double la[4];    ///< barycentric coordinates of the point in a
+    double lb[4];    ///< ... and in b
+    double integral; ///< sum of the potential integrals (m^2)
+  };
+
+  /// Eq 2-5 for the tets with node coordinates @p xa[12], @p xb[12] and
+  /// normal penalty @p penalty (Pa): force on a = p (int_{dB in A} phi_a n_B
+  /// - int_{dA in B} phi_b n_A).
+  PotentialContact
+  potential_contact(const double *xa, const double *xb, double penalty);
+
+  /// Counters of the contact phase (the statistics' columns).
+  struct ContactStatistics
+  {
+    unsigned int  candidate_pairs = 0; ///< pairs of the last detection
+    unsigned int  active_pairs    = 0; ///< pairs that overlap now
+    unsigned long detections      = 0;
+    double        total_normal_force = 0; ///< sum of |f| over active pairs
+  };
+
+  /**
+   * Contact between tets that broke apart (sec. 2.2): a broad phase that is
+   * linear in the number of tets (a uniform-cell sort of the bounding boxes,
+   * inflated by a search buffer, equivalent to NBS), the potential normal
+   * force, and Coulomb friction with a tangential history per pair
+   * (eq 6-8).
+   *
+   * Only tets with a free face (boundary or broken joint) take part, and a
+   * pair is skipped when the two tets are bonded at every mesh vertex they
+   * share: their nodes there are tied by a chain of intact joints (tets of
+   * one intact body that touch at an edge or a corner). Detection runs again
+   * when some node has moved more than half the buffer since the last one,
+   * or when a joint broke.
+   *
+   * Forces go to per-pair buffers that each tet gathers through a CSR map,
+   * so the result is bitwise the same for any number of threads.
+   */
+  class ContactSolver
+  {
+  public:
+    ContactSolver(const FDEMModel &model, const Parameters::All &prm);
+
+    /// Detect if needed, compute the pair forces with the velocities of the
+    /// last half step and add them to model.f; @p broke: a joint broke in
+    /// this step.
+    void
+    add_forces(FDEMModel &model, double dt, bool broke);
+
+    /// The work of the contact forces of this step with the updated
+    /// velocities (call after the position update).
+    void
+    finish_step(const FDEMModel &model, double dt);
+
+    /// Re-run the broad phase now (and rebuild the tet map).
+    void
+    detect(const FDEMModel &model);
+
+    /// Candidate pairs (a < b), sorted, of the last detection.
+    const std::vector<std::array<std::uint32_t, 2>> &
+    candidates() const
+    {
+      return pairs;
+    }
+
+    /// The same candidates by testing all pairs (O(n^2), for tests).
+    std::vector<std::array<std::uint32_t, 2>>
+    brute_force_candidates(const FDEMModel &model) const;
+
+    /// Energy stored in the normal penalty: minus the work of the normal
+    /// forces (J).
+    double
+    normal_energy() const
+    {
+      return -normal_work;
+    }
+    /// Energy dissipated by friction: minus the work of the tangential
+    /// forces less what their springs store (J).
+    double
+    friction_dissipation() const;
+
+    double
+    buffer() const
+    {
+      return search_buffer;
+    }
+
+    /// The counters, with the pairs in contact and their normal force now.
+    ContactStatistics
+    statistics_now() const;
+
+    ContactStatistics statistics;
+
+  private:
+    void
+    update_bonds(const FDEMModel &model);
+    bool
+    takes_part(const FDEMModel &model, unsigned int t) const;
+    bool
+    bonded(const FDEMModel &model, unsigned int a, unsigned int b) const;
+    bool
+    boxes_overlap(unsigned int a, unsigned int b) const;
+    void
+    compute_boxes(const FDEMModel &model, const std::vector<std::uint32_t> &);
+
+    double                     search_buffer;
+    std::vector<double>        normal_penalty; ///< per material pair (8 x 8)
+    std::vector<double>        tangential_penalty;
+    std::vector<double>        friction; ///< tan of the fracture friction angle
+    std::vector<std::uint32_t> bond_root; ///< per node: union-find root
+    unsigned int               bonds_broken = ~0u; ///< broken joints seen
+    std::vector<std::uint32_t> active_tets; ///< tets with a free face
+    std::vector<double>        box;         ///< 6 per tet (min, max)
+    std::vector<double>        x_detect;    ///< node positions at detection
+
+    // Pairs of the last detection and their state.
+    std::vector<std::array<std::uint32_t, 2>> pairs;
+    std::vector<double>       history;   ///< 3 per pair: tangential force
+    std::vector<double>       spring;    ///< per pair: p_t S_B of the step
+    std::vector<double>       pair_force; ///< 24 per pair: normal, a then b
+    std::vector<double>       pair_friction; ///< 3 per pair: on a
+    std::vector<double>       pair_weights;  ///< 8 per pair: la, lb
+    std::vector<std::uint8_t> pair_active;
+    // CSR map tet -> (pair, side) for the gather
+    std::vector<std::uint32_t> tet_offset, tet_entries;
+
+    double normal_work = 0, friction_work = 0;
+    static constexpr int block_size = 1024;
+    std::vector<double>  block_sum_buffer; ///< deterministic sums per block
+  };
+} // namespace fdem
+
+#endif

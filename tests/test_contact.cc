@@ -1,0 +1,545 @@
+// Verification of the contact between tets that broke apart (sec. 2.2,
+// eq 2-8): the potential force against a volume integral of eq 2, the broad
+// phase against all pairs, and whole runs against conservation laws and the
+// closed forms of resting, bouncing and sliding blocks.
+#include <fdem/contact/contact_solver.h>
+#include <fdem/simulator/simulator.h>
+
+#include "check.h"
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+using namespace fdem;
+
+namespace
+{
+  const std::string mesh_dir = FDEM_TEST_SOURCE_DIR "/meshes/";
+
+  std::string
+  material(unsigned int       id,
+           const std::string &motion  = "free",
+           const std::string &extra   = "",
+           double             penalty = 200e9)
+  {
+    std::ostringstream s;
+    s << "subsection material " << id << "\n"
+      << "  set density = 2300\n  set young's modulus = 20e9\n"
+      << "  set poisson's ratio = 0.2\n  set fracture penalty = 200e9\n"
+      << "  set tensile strength = 1e9\n  set cohesion = 1e9\n"
+      << "  set mode I fracture energy = 1e6\n"
+      << "  set mode II fracture energy = 1e6\n"
+      << "  set normal contact penalty = " << penalty << "\n"
+      << "  set motion = " << motion << "\n"
+      << extra << "end\n";
+    return s.str();
+  }
+
+  std::string
+  contact_case(const std::string &name,
+               const std::string &geo,
+               const std::string &gravity,
+               double             mass_damping,
+               double             end_time)
+  {
+    std::ostringstream s;
+    s << "subsection mesh\n set source = gmsh\n set file = " << mesh_dir << geo
+      << "\nend\n"
+      << "subsection time\n set end time = " << end_time << "\nend\n"
+      << "subsection mechanics\n set gravity = " << gravity
+      << "\n set mass damping = " << mass_damping
+      << "\n set broken material interfaces = true\nend\n"
+      << "subsection contact\n set enable = true\nend\n"
+      << "subsection output\n set directory = output_contact_" << name
+      << "\nend\n";
+    return s.str();
+  }
+
+  double
+  body_mass(const FDEMModel &m, unsigned int mat)
+  {
+    double s = 0;
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      if (m.material[n / 4] == mat)
+        s += m.mass[n];
+    return s;
+  }
+
+  /// Mean of component d of the nodal field y (x or v) over a material.
+  double
+  body_mean(const FDEMModel           &m,
+            const std::vector<double> &y,
+            unsigned int               mat,
+            unsigned int               d)
+  {
+    double s = 0, w = 0;
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      if (m.material[n / 4] == mat)
+        {
+          s += m.mass[n] * y[3 * n + d];
+          w += m.mass[n];
+        }
+    return s / w;
+  }
+
+  // ------------------------------------------------------------------
+  // Eq 3 (surface integral, exact by clipping) against eq 2 (volume
+  // integral of p (grad phi_c - grad phi_t) over the overlap, by a fine
+  // midpoint rule), with Newton's third law and no net moment.
+  void
+  potential_volume_integral()
+  {
+    const double xa[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-0.1, 0.1);
+    for (unsigned int trial = 0; trial < 4; ++trial)
+      {
+        // b: a distorted tet pushed into a's slanted face, or (last) a
+        // deep overlap that crosses all four faces and sub-tets of a
+        double xb[12] = {0.3, 0.3, 0.2, 1.0, 0.4, 0.5, 0.4, 1.0, 0.5, 0.5, 0.5, 1.0};
+        const double deep[12] = {0.5, 0.5, 0.5, -0.3, 0.45, 0.5,
+                                 0.5, -0.3, 0.55, 0.45, 0.5, -0.3};
+        for (unsigned int i = 0; i < 12; ++i)
+          xb[i] = trial == 3 ? deep[i] : xb[i] + u(rng);
+        const double p = 1e9;
+        const auto   c = potential_contact(xa, xb, p);
+        CHECK(c.touching);
+        // reference: eq 2 on a grid of the unit cube
+        const Mat3 ia = inverse(edge_matrix(xa)), ib = inverse(edge_matrix(xb));
+        auto grad_phi = [](const double *x, const Mat3 &inv, const double *q,
+                           Vec3 &g) {
+          double l[4];
+          for (unsigned int k = 0; k < 3; ++k)
+            {
+              l[k + 1] = 0;
+              for (unsigned int i = 0; i < 3; ++i)
+                l[k + 1] += inv[3 * k + i] * (q[i] - x[i]);
+            }
+          l[0] = 1 - l[1] - l[2] - l[3];
+          unsigned int kmin = 0;
+          for (unsigned int k = 1; k < 4; ++k)
+            if (l[k] < l[kmin])
+              kmin = k;
+          if (l[kmin] < 0)
+            return false;
+          for (unsigned int i = 0; i < 3; ++i)
+            {
+              double gk = 0;
+              if (kmin == 0)
+                for (unsigned int k = 0; k < 3; ++k)
+                  gk -= inv[3 * k + i];
+              else
+                gk = inv[3 * (kmin - 1) + i];
+              g[i] = 4 * gk;
+            }
+          return true;
+        };
+        const unsigned int n = 240;
+        const double       h = 1.0 / n;
+        Vec3               ref{{0, 0, 0}};
+        for (unsigned int i = 0; i < n; ++i)
+          for (unsigned int j = 0; j < n; ++j)
+            for (unsigned int k = 0; k < n; ++k)
+              {
+                const double q[3] = {(i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h};
+                Vec3         ga, gb;
+                if (grad_phi(xa, ia, q, ga) && grad_phi(xb, ib, q, gb))
+                  for (unsigned int d = 0; d < 3; ++d)
+                    ref[d] += p * (ga[d] - gb[d]) * h * h * h;
+              }
+        std::cout << "trial " << trial << ": eq 3 " << c.force[0] << ' '
+                  << c.force[1] << ' ' << c.force[2] << ", eq 2 " << ref[0]
+                  << ' ' << ref[1] << ' ' << ref[2] << std::endl;
+        for (unsigned int d = 0; d < 3; ++d)
+          CHECK_CLOSE(c.force[d], ref[d], 0.02 * norm(ref));
+        // the force pushes a away from b: the centroids separate
+        Vec3 ca{{0, 0, 0}}, cb{{0, 0, 0}};
+        for (unsigned int v = 0; v < 4; ++v)
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              ca[d] += xa[3 * v + d] / 4;
+              cb[d] += xb[3 * v + d] / 4;
+            }
+        CHECK(dot(c.force, sub(ca.data(), cb.data())) > 0);
+        // equal and opposite, no net moment
+        Vec3 fsum{{0, 0, 0}}, msum{{0, 0, 0}}, fa{{0, 0, 0}};
+        for (unsigned int v = 0; v < 4; ++v)
+          {
+            const Vec3 ra{{xa[3 * v], xa[3 * v + 1], xa[3 * v + 2]}};
+            const Vec3 rb{{xb[3 * v], xb[3 * v + 1], xb[3 * v + 2]}};
+            const Vec3 f1{{c.fa[3 * v], c.fa[3 * v + 1], c.fa[3 * v + 2]}};
+            const Vec3 f2{{c.fb[3 * v], c.fb[3 * v + 1], c.fb[3 * v + 2]}};
+            const Vec3 m1 = cross(ra, f1), m2 = cross(rb, f2);
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                fsum[d] += f1[d] + f2[d];
+                fa[d] += f1[d];
+                msum[d] += m1[d] + m2[d];
+              }
+          }
+        CHECK(norm(fsum) < 1e-12 * norm(c.force));
+        CHECK(norm(msum) < 1e-12 * norm(c.force));
+        for (unsigned int d = 0; d < 3; ++d)
+          CHECK_CLOSE(fa[d], c.force[d], 1e-12 * norm(c.force));
+        // the same pair with the roles swapped: the opposite force
+        const auto s = potential_contact(xb, xa, p);
+        for (unsigned int d = 0; d < 3; ++d)
+          CHECK_CLOSE(s.force[d], -c.force[d], 1e-12 * norm(c.force));
+      }
+    // apart: no force
+    const double far[12] = {2, 0, 0, 3, 0, 0, 2, 1, 0, 2, 0, 1};
+    CHECK(!potential_contact(xa, far, 1e9).touching);
+  }
+
+  // ------------------------------------------------------------------
+  // The broad phase finds exactly the pairs of an all-pairs check, on a
+  // box whose joints are broken at random and whose nodes are shaken.
+  void
+  detection_brute_force()
+  {
+    std::ostringstream s;
+    s << "subsection mesh\n set source = box\n subsection box\n"
+         "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
+         "  set subdivisions = 5, 5, 5\n end\nend\n"
+      << "subsection contact\n set enable = true\nend\n"
+      << "subsection output\n set directory = output_contact_detection\nend\n";
+    std::mt19937 rng(3);
+    for (const double fraction : {0.3, 1.0})
+      {
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(s.str()), log);
+        sim.setup();
+        auto                                  &m = sim.model();
+        std::uniform_real_distribution<double> u(0, 1), shake(-0.06, 0.06);
+        for (unsigned int j = 0; j < m.n_joints; ++j)
+          if (u(rng) < fraction)
+            m.joint_state[j] = FailureMode::mode_I;
+        for (auto &c : m.x)
+          c += shake(rng);
+        auto &contact = *sim.solver().contact();
+        contact.detect(m);
+        const auto brute = contact.brute_force_candidates(m);
+        std::cout << "broken fraction " << fraction << ": "
+                  << contact.candidates().size() << " candidates, brute force "
+                  << brute.size() << std::endl;
+        CHECK(contact.candidates() == brute);
+        CHECK(brute.size() > 100);
+      }
+  }
+
+  // ------------------------------------------------------------------
+  // A block on a fixed base under gravity comes to rest: the contact
+  // carries its weight and the penetration is of the order p_n predicts,
+  // d = q / (4 p (1/H_a + 1/H_b)) (q: the weight per area, H: the heights
+  // of the two tets over their touching faces).
+  void
+  block_at_rest()
+  {
+    const double       p = 20e9, g = 1000;
+    std::ostringstream s;
+    s << contact_case("rest", "block_on_plane.geo", "0, 0, -1000", 1e4, 0.01)
+      << material(1, "fixed", "", p) << material(2, "free", "", p);
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &m      = sim.model();
+    auto &solver = sim.solver();
+    while (solver.time < 0.01)
+      solver.advance();
+    solver.check_stability();
+    const double weight = body_mass(m, 2) * g;
+    const auto   cs     = solver.contact()->statistics_now();
+    // mean penetration over the node pairs of the interface, and the
+    // prediction from the tets' heights
+    double depth = 0, predicted = 0;
+    unsigned int n = 0;
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      if (m.joint_state[j] == FailureMode::pre_existing)
+        {
+          const unsigned int ta = m.joint_tets[2 * j], tb = m.joint_tets[2 * j + 1];
+          const double       A  = m.joint_area0[j];
+          const double Ha = 3 * m.volume0[ta] / A, Hb = 3 * m.volume0[tb] / A;
+          predicted += weight / 0.25 / (4 * p * (1 / Ha + 1 / Hb));
+          for (unsigned int k = 0; k < 3; ++k)
+            {
+              const auto na = m.joint_node(j, 0, k), nb = m.joint_node(j, 1, k);
+              const double up = m.material[na / 4] == 2 ? 1. : -1.;
+              depth += up * (m.x[3 * nb + 2] - m.x[3 * na + 2]) / 3.;
+            }
+          ++n;
+        }
+    depth /= n;
+    predicted /= n;
+    std::cout << "weight " << weight << " N, contact force "
+              << cs.total_normal_force << " N in " << cs.active_pairs
+              << " pairs; penetration " << depth << " m, predicted "
+              << predicted << " m; vertical velocity "
+              << body_mean(m, m.v, 2, 2) << " m/s" << std::endl;
+    CHECK_CLOSE(cs.total_normal_force, weight, 0.002 * weight);
+    CHECK(depth > 0.5 * predicted && depth < 2 * predicted);
+    CHECK(std::abs(body_mean(m, m.v, 2, 2)) < 1e-4);
+  }
+
+  // ------------------------------------------------------------------
+  // An undamped elastic cube falls onto a fixed base and bounces: no energy
+  // gain (kinetic energy after at most 1% above before) and the energy
+  // balance closes with the contact energy back to zero.
+  void
+  elastic_bounce()
+  {
+    std::ostringstream s;
+    s << contact_case("bounce", "two_bodies.geo", "0, 0, 0", 0, 1)
+      << material(1, "fixed") << material(2, "free");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto        &m      = sim.model();
+    auto        &solver = sim.solver();
+    const double v0     = -5.0;
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      if (m.material[n / 4] == 2)
+        m.v[3 * n + 2] = v0;
+    const double ke0 = solver.energies().kinetic;
+    double       max_pairs = 0;
+    // falls 5 mm in 1 ms, bounces, and flies off
+    unsigned int free_steps = 0;
+    while (free_steps < 200 && solver.time < 0.01)
+      {
+        solver.advance();
+        const double n = solver.contact()->statistics_now().active_pairs;
+        max_pairs      = std::max(max_pairs, n);
+        free_steps     = (max_pairs > 0 && n == 0) ? free_steps + 1 : 0;
+      }
+    solver.check_stability();
+    const auto e = solver.energies();
+    std::cout << "kinetic before " << ke0 << " J, after " << e.kinetic
+              << " J, strain " << e.strain << " J, joints " << e.joint_elastic
+              << " J, contact " << e.contact << " J, friction " << e.friction << " J, up velocity "
+              << body_mean(m, m.v, 2, 2) << " m/s, up to " << max_pairs
+              << " pairs, t = " << solver.time << ", joint dissipated "
+              << e.joint_dissipated << " J, damping " << e.damping
+              << " J, steps " << solver.step << ", dt " << solver.time_step()
+              << ", detections " << solver.contact()->statistics.detections
+              << std::endl;
+    CHECK(max_pairs > 0);
+    CHECK(body_mean(m, m.v, 2, 2) > 0.5 * std::abs(v0)); // it bounced
+    CHECK(e.kinetic <= 1.01 * ke0);
+    const double total =
+      e.kinetic + e.strain + e.joint_elastic + e.contact + e.friction;
+    CHECK_CLOSE(total, ke0, 0.01 * ke0);
+    CHECK(std::abs(e.contact) < 1e-3 * ke0);
+  }
+
+  // ------------------------------------------------------------------
+  // A block on an inclined plane (gravity tilted by theta): it sticks for
+  // tan(theta) < mu and slides with a = g (sin theta - mu cos theta) for
+  // tan(theta) > mu (mu = tan 30 deg).
+  void
+  inclined_plane()
+  {
+    const double mu = std::tan(30 * M_PI / 180), g = 9.81;
+    for (const double theta_deg : {20., 40.})
+      {
+        const double       th = theta_deg * M_PI / 180;
+        std::ostringstream grav, s;
+        grav << "0, 0, " << -g * std::cos(th);
+        s << contact_case("incline_" + std::to_string(int(theta_deg)),
+                          "block_on_plane.geo",
+                          grav.str(),
+                          1e4,
+                          1)
+          << material(1, "fixed") << material(2, "free");
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(s.str()), log);
+        sim.setup();
+        auto &m      = sim.model();
+        auto &solver = sim.solver();
+        // settle under the normal part of gravity with damping, then tilt
+        // gravity smoothly over 1 ms (a sudden tilt rings the block) and let
+        // the block go undamped
+        while (solver.time < 0.003)
+          solver.advance();
+        solver.set_mass_damping(0);
+        const double t0 = solver.time, ramp = 0.001;
+        while (solver.time < t0 + ramp)
+          {
+            const double r = 0.5 * (1 - std::cos(M_PI * (solver.time - t0) / ramp));
+            solver.set_gravity({{r * g * std::sin(th), 0, -g * std::cos(th)}});
+            solver.advance();
+          }
+        solver.set_gravity({{g * std::sin(th), 0, -g * std::cos(th)}});
+        // least-squares slope of the block's mean velocity over the window:
+        // the vibrations the start excites average out
+        const double x1 = body_mean(m, m.x, 2, 0);
+        double       st = 0, sv = 0, stt = 0, stv = 0, ns = 0;
+        while (solver.time < t0 + ramp + 0.012)
+          {
+            solver.advance();
+            const double t = solver.time - t0, vx = body_mean(m, m.v, 2, 0);
+            st += t;
+            sv += vx;
+            stt += t * t;
+            stv += t * vx;
+            ++ns;
+          }
+        solver.check_stability();
+        const double x2 = body_mean(m, m.x, 2, 0);
+        const double a  = (ns * stv - st * sv) / (ns * stt - st * st);
+        const double expected = g * (std::sin(th) - mu * std::cos(th));
+        std::cout << "theta " << theta_deg << ": a = " << a
+                  << " m/s^2 (Coulomb: " << std::max(0., expected)
+                  << "), slid " << x2 - x1 << " m, friction dissipation "
+                  << solver.energies().friction << " J" << std::endl;
+        if (expected < 0)
+          {
+            CHECK(std::abs(x2 - x1) < 1e-6);
+            CHECK(std::abs(a) < 0.01 * g);
+          }
+        else
+          {
+            CHECK_CLOSE(a, expected, 0.02 * expected);
+            // the work of friction is the dissipation, mu N times the slip
+            const double N = body_mass(m, 2) * g * std::cos(th);
+            CHECK(solver.energies().friction > 0.9 * mu * N * (x2 - x1));
+          }
+      }
+  }
+
+  // ------------------------------------------------------------------
+  // Two free bodies collide obliquely (friction active): linear and angular
+  // momentum are conserved to round-off.
+  void
+  momentum_collision()
+  {
+    std::ostringstream s;
+    s << contact_case("momentum", "two_bodies.geo", "0, 0, 0", 0, 1)
+      << material(1) << material(2);
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &m      = sim.model();
+    auto &solver = sim.solver();
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      if (m.material[n / 4] == 2)
+        {
+          m.v[3 * n]     = 1.5;
+          m.v[3 * n + 2] = -3.0;
+        }
+    auto momenta = [&]() {
+      std::array<double, 6> p{{0, 0, 0, 0, 0, 0}};
+      for (unsigned int n = 0; n < m.n_nodes; ++n)
+        {
+          const double *x = &m.x[3 * n], *v = &m.v[3 * n];
+          for (unsigned int d = 0; d < 3; ++d)
+            p[d] += m.mass[n] * v[d];
+          p[3] += m.mass[n] * (x[1] * v[2] - x[2] * v[1]);
+          p[4] += m.mass[n] * (x[2] * v[0] - x[0] * v[2]);
+          p[5] += m.mass[n] * (x[0] * v[1] - x[1] * v[0]);
+        }
+      return p;
+    };
+    const auto   p0     = momenta();
+    unsigned int active = 0;
+    while (solver.time < 0.004)
+      {
+        solver.advance();
+        active = std::max(active, solver.contact()->statistics_now().active_pairs);
+      }
+    const auto p1 = momenta();
+    const double scale = std::abs(p0[2]);
+    std::cout << "momentum before " << p0[0] << ' ' << p0[1] << ' ' << p0[2]
+              << ", after " << p1[0] << ' ' << p1[1] << ' ' << p1[2]
+              << "; up to " << active << " pairs; friction dissipation "
+              << solver.energies().friction << " J" << std::endl;
+    CHECK(active > 0);
+    for (unsigned int d = 0; d < 6; ++d)
+      CHECK_CLOSE(p1[d], p0[d], 1e-10 * scale);
+    CHECK(solver.energies().friction >= 0);
+  }
+
+  // ------------------------------------------------------------------
+  // A cube cut in two by broken joints and compressed: the crack closes and
+  // carries the load through contact; the stress on both sides and in the
+  // tets at the crack equals the applied pressure within 5%.
+  void
+  closed_crack()
+  {
+    const double       q = 10e6;
+    std::ostringstream s;
+    s << contact_case("crack", "split_cube.geo", "0, 0, 0", 8000, 0.005)
+      << material(1) << material(2)
+      << "subsection boundary conditions\n"
+         " subsection bc 0\n  set boundary id = 1\n  set type = fixed\n"
+         "  set components = z\n end\n"
+         " subsection bc 1\n  set boundary id = 3\n  set type = fixed\n"
+         "  set components = y\n end\n"
+         " subsection bc 2\n  set boundary id = 4\n  set type = fixed\n"
+         "  set components = x\n end\n"
+         " subsection bc 3\n  set boundary id = 2\n  set type = traction\n"
+         "  set function = 0; 0; -"
+      << q << "*min(1, t/0.002)\n end\nend\n";
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &m      = sim.model();
+    auto &solver = sim.solver();
+    while (solver.time < 0.005)
+      solver.advance();
+    solver.check_stability();
+    double       worst = 0, worst_away = 0, mean_crack = 0;
+    double       side_mean[2] = {0, 0};
+    unsigned int side_count[2] = {0, 0};
+    unsigned int n_crack = 0;
+    std::vector<bool> at_crack(m.n_tets, false);
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      if (m.joint_state[j] == FailureMode::pre_existing)
+        at_crack[m.joint_tets[2 * j]] = at_crack[m.joint_tets[2 * j + 1]] = true;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      {
+        const double szz = solver.stress(t)[8];
+        (at_crack[t] ? worst : worst_away) =
+          std::max(at_crack[t] ? worst : worst_away, std::abs(szz + q));
+        side_mean[m.material[t] - 1] += at_crack[t] ? szz : 0;
+        side_count[m.material[t] - 1] += at_crack[t];
+        if (at_crack[t])
+          {
+            mean_crack += szz;
+            ++n_crack;
+          }
+      }
+    mean_crack /= n_crack;
+    const auto cs = solver.contact()->statistics_now();
+    std::cout << "sigma_zz at the crack " << mean_crack << " (applied " << -q
+              << "), sides " << side_mean[0] / side_count[0] << " "
+              << side_mean[1] / side_count[1] << ", worst tet error at the crack "
+              << worst / q * 100 << "%, away " << worst_away / q * 100
+              << "%, contact force "
+              << cs.total_normal_force << " N in " << cs.active_pairs
+              << " pairs, " << n_crack << " tets at the crack" << std::endl;
+    CHECK(n_crack > 20);
+    // the two faces of the crack carry the load alike, and the crack adds
+    // no stress concentration beyond the discretisation's scatter
+    CHECK_CLOSE(side_mean[0] / side_count[0], -q, 0.05 * q);
+    CHECK_CLOSE(side_mean[1] / side_count[1], -q, 0.05 * q);
+    CHECK_CLOSE(side_mean[0] / side_count[0],
+                side_mean[1] / side_count[1],
+                0.05 * q);
+    CHECK(worst < worst_away + 0.05 * q);
+    CHECK_CLOSE(cs.total_normal_force, q * 1.0, 0.01 * q);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  const std::map<std::string, std::function<void()>> tests = {
+    {"potential_volume_integral", potential_volume_integral},
+    {"detection_brute_force", detection_brute_force},
+    {"block_at_rest", block_at_rest},
+    {"elastic_bounce", elastic_bounce},
+    {"inclined_plane", inclined_plane},
+    {"momentum_collision", momentum_collision},
+    {"closed_crack", closed_crack}};
+  return run_tests(tests, argc, argv);
+}
