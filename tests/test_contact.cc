@@ -369,11 +369,21 @@ namespace
             solver.advance();
           }
         solver.set_gravity({{g * std::sin(th), 0, -g * std::cos(th)}});
+        // A block that starts sliding from rest creeps at mm/s, slower than
+        // the vibrations of its base face, so the direction of slip (and of
+        // friction) flickers; kinetic friction is measured on a block sent
+        // off at 0.2 m/s.
+        if (std::tan(th) > mu)
+          for (unsigned int n = 0; n < m.n_nodes; ++n)
+            if (m.material[n / 4] == 2)
+              m.v[3 * n] += 0.2;
+        while (solver.time < t0 + ramp + 0.0005)
+          solver.advance();
         // least-squares slope of the block's mean velocity over the window:
         // the vibrations the start excites average out
         const double x1 = body_mean(m, m.x, 2, 0);
-        double       st = 0, sv = 0, stt = 0, stv = 0, ns = 0;
-        while (solver.time < t0 + ramp + 0.012)
+        double       st = 0, sv = 0, stt = 0, stv = 0, ns = 0, sN = 0, sT = 0;
+        while (solver.time < t0 + ramp + 0.0065)
           {
             solver.advance();
             const double t = solver.time - t0, vx = body_mean(m, m.v, 2, 0);
@@ -382,6 +392,9 @@ namespace
             stt += t * t;
             stv += t * vx;
             ++ns;
+            const auto cs = solver.contact()->statistics_now();
+            sN += cs.total_normal_force;
+            sT += cs.total_friction_force;
           }
         solver.check_stability();
         const double x2 = body_mean(m, m.x, 2, 0);
@@ -389,7 +402,9 @@ namespace
         const double expected = g * (std::sin(th) - mu * std::cos(th));
         std::cout << "theta " << theta_deg << ": a = " << a
                   << " m/s^2 (Coulomb: " << std::max(0., expected)
-                  << "), slid " << x2 - x1 << " m, friction dissipation "
+                  << "), slid " << x2 - x1 << " m, mean normal force " << sN / ns
+                  << " N (m g cos theta " << body_mass(m, 2) * g * std::cos(th)
+                  << "), friction / normal " << sT / sN << ", friction dissipation "
                   << solver.energies().friction << " J" << std::endl;
         if (expected < 0)
           {
@@ -402,6 +417,7 @@ namespace
             // the work of friction is the dissipation, mu N times the slip
             const double N = body_mass(m, 2) * g * std::cos(th);
             CHECK(solver.energies().friction > 0.9 * mu * N * (x2 - x1));
+            CHECK_CLOSE(sT / sN, mu, 0.01 * mu);
           }
       }
   }

@@ -792,7 +792,7 @@ namespace fdem
   ContactSolver::statistics_now() const
   {
     unsigned int active = 0;
-    double       sum    = 0;
+    double       sum = 0, friction_sum = 0;
     for (std::size_t p = 0; p < pairs.size(); ++p)
       if (pair_active[p])
         {
@@ -802,10 +802,13 @@ namespace fdem
             for (unsigned int d = 0; d < 3; ++d)
               fa[d] += pair_force[24 * p + 3 * i + d];
           sum += norm(fa);
+          const double *ft = &pair_friction[3 * p];
+          friction_sum += std::sqrt(ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2]);
         }
     ContactStatistics s   = statistics;
     s.active_pairs        = active;
     s.total_normal_force  = sum;
+    s.total_friction_force = friction_sum;
     return s;
   }
 } // namespace fdem

@@ -46,6 +46,7 @@ namespace fdem
     unsigned int  active_pairs    = 0; ///< pairs that overlap now
     unsigned long detections      = 0;
     double        total_normal_force = 0; ///< sum of |f| over active pairs
+    double        total_friction_force = 0; ///< sum of |f_t| over them
   };
 
   /**
