@@ -106,3 +106,4 @@ foreach(t potential_volume_integral detection_brute_force block_at_rest
   add_test(NAME contact.${t} COMMAND test_contact ${t}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+add_bad_input_test(platen_velocity "material 0/velocity. = .0; -0.1. must have 3 expression")
