@@ -89,7 +89,8 @@ add_executable(test_coupling test_coupling.cc)
 target_link_libraries(test_coupling fdem)
 deal_ii_setup_target(test_coupling)
 target_compile_definitions(test_coupling PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-foreach(t free_expansion constrained_bar cylinder_plane_strain)
+foreach(t free_expansion constrained_bar cylinder_plane_strain
+          cracking_outer_heating cracking_inner_heating)
   add_test(NAME coupling.${t} COMMAND test_coupling ${t}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()

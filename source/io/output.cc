@@ -42,7 +42,7 @@ namespace fdem
              "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II,"
              "contact_energy,friction_dissipation,contact_candidates,"
              "contact_pairs,contact_normal_force,contact_detections\n";
-        breaks << "step,time,joint,mode,x,y,z\n";
+        breaks << "step,coupled_step,time,joint,mode,x,y,z\n";
       }
     if (thermal)
       {
@@ -156,7 +156,8 @@ namespace fdem
     for (; events_written < solver.events.size(); ++events_written)
       {
         const auto &e = solver.events[events_written];
-        breaks << e.step << ',' << e.time << ',' << e.joint << ','
+        breaks << e.step << ',' << e.coupled_step << ',' << e.time << ','
+               << e.joint << ','
                << names[static_cast<unsigned int>(e.mode)] << ','
                << e.position[0] << ',' << e.position[1] << ',' << e.position[2]
                << '\n';

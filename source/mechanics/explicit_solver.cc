@@ -363,6 +363,7 @@ namespace fdem
                         xb[2][d]) /
                        6.;
               my_events.push_back({step + 1,
+                                   coupled_step,
                                    time + dt,
                                    static_cast<unsigned int>(j),
                                    r.broken,

@@ -175,6 +175,7 @@ namespace fdem
         h.solve_steady();
       else
         h.advance();
+      s.coupled_step = h.step;
       update_thermal_load();
       const unsigned int n = relax_mechanics();
       n_mech_total += n;

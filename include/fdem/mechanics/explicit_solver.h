@@ -15,7 +15,8 @@ namespace fdem
   /// A joint that broke: the numerical counterpart of an acoustic emission.
   struct BreakEvent
   {
-    unsigned long step;
+    unsigned long step;         ///< mechanical step
+    unsigned long coupled_step; ///< coupled step of Fig. 8 (0: none)
     double        time;
     unsigned int  joint;
     FailureMode   mode;
@@ -81,6 +82,8 @@ namespace fdem
 
     double        time = 0;
     unsigned long step = 0;
+    /// The coupled step (Fig. 8) being run, recorded with each break.
+    unsigned long coupled_step = 0;
 
     /// Every break so far, in the order of steps and joint numbers.
     std::vector<BreakEvent> events;
