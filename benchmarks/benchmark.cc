@@ -48,8 +48,7 @@ namespace
            bytes(m.joint_material) + bytes(m.joint_damage) +
            bytes(m.joint_normal_stress) + bytes(m.joint_shear_stress) +
            bytes(m.joint_opening) + bytes(m.joint_slip) + bytes(m.joint_work) +
-           bytes(m.joint_delta) +
-           bytes(m.joint_state) + bytes(m.joint_force) +
+           bytes(m.joint_delta) + bytes(m.joint_state) + bytes(m.joint_force) +
            bytes(m.boundary_faces);
   }
 } // namespace
@@ -214,8 +213,8 @@ namespace
                     const unsigned int         steps,
                     const unsigned int         repeat)
   {
-    const std::string on = "subsection contact\n set enable = true\nend\n";
-    auto median = [](std::vector<double> v) {
+    const std::string on     = "subsection contact\n set enable = true\nend\n";
+    auto              median = [](std::vector<double> v) {
       std::sort(v.begin(), v.end());
       return v[v.size() / 2];
     };
@@ -295,9 +294,8 @@ namespace
       }
     std::cout << "\nIntact box of " << n_tets << " tets: " << 1e3 * t_step[0]
               << " ms per step without contact, " << 1e3 * t_step[1]
-              << " ms with contact on (" << pairs
-              << " candidate pairs): ratio " << t_step[1] / t_step[0]
-              << std::endl;
+              << " ms with contact on (" << pairs << " candidate pairs): ratio "
+              << t_step[1] / t_step[0] << std::endl;
   }
 } // namespace
 
@@ -305,10 +303,10 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  std::vector<double>                      sizes      = {1e4, 1e5, 1e6};
-  std::vector<double>                      heat_sizes = {1e5, 1e6};
+  std::vector<double>                      sizes         = {1e4, 1e5, 1e6};
+  std::vector<double>                      heat_sizes    = {1e5, 1e6};
   std::vector<double>                      contact_sizes = {1e4, 1e5, 1e6};
-  bool                                     coupled    = true;
+  bool                                     coupled       = true;
   unsigned int                             steps = 20, repeat = 3;
   for (int i = 1; i + 1 < argc; i += 2)
     {

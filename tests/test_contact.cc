@@ -97,9 +97,10 @@ namespace
       {
         // b: a distorted tet pushed into a's slanted face, or (last) a
         // deep overlap that crosses all four faces and sub-tets of a
-        double xb[12] = {0.3, 0.3, 0.2, 1.0, 0.4, 0.5, 0.4, 1.0, 0.5, 0.5, 0.5, 1.0};
-        const double deep[12] = {0.5, 0.5, 0.5, -0.3, 0.45, 0.5,
-                                 0.5, -0.3, 0.55, 0.45, 0.5, -0.3};
+        double xb[12] = {
+          0.3, 0.3, 0.2, 1.0, 0.4, 0.5, 0.4, 1.0, 0.5, 0.5, 0.5, 1.0};
+        const double deep[12] = {
+          0.5, 0.5, 0.5, -0.3, 0.45, 0.5, 0.5, -0.3, 0.55, 0.45, 0.5, -0.3};
         for (unsigned int i = 0; i < 12; ++i)
           xb[i] = trial == 3 ? deep[i] : xb[i] + u(rng);
         const double p = 1e9;
@@ -107,34 +108,34 @@ namespace
         CHECK(c.touching);
         // reference: eq 2 on a grid of the unit cube
         const Mat3 ia = inverse(edge_matrix(xa)), ib = inverse(edge_matrix(xb));
-        auto grad_phi = [](const double *x, const Mat3 &inv, const double *q,
-                           Vec3 &g) {
-          double l[4];
-          for (unsigned int k = 0; k < 3; ++k)
-            {
-              l[k + 1] = 0;
-              for (unsigned int i = 0; i < 3; ++i)
-                l[k + 1] += inv[3 * k + i] * (q[i] - x[i]);
-            }
-          l[0] = 1 - l[1] - l[2] - l[3];
-          unsigned int kmin = 0;
-          for (unsigned int k = 1; k < 4; ++k)
-            if (l[k] < l[kmin])
-              kmin = k;
-          if (l[kmin] < 0)
-            return false;
-          for (unsigned int i = 0; i < 3; ++i)
-            {
-              double gk = 0;
-              if (kmin == 0)
-                for (unsigned int k = 0; k < 3; ++k)
-                  gk -= inv[3 * k + i];
-              else
-                gk = inv[3 * (kmin - 1) + i];
-              g[i] = 4 * gk;
-            }
-          return true;
-        };
+        auto       grad_phi =
+          [](const double *x, const Mat3 &inv, const double *q, Vec3 &g) {
+            double l[4];
+            for (unsigned int k = 0; k < 3; ++k)
+              {
+                l[k + 1] = 0;
+                for (unsigned int i = 0; i < 3; ++i)
+                  l[k + 1] += inv[3 * k + i] * (q[i] - x[i]);
+              }
+            l[0]              = 1 - l[1] - l[2] - l[3];
+            unsigned int kmin = 0;
+            for (unsigned int k = 1; k < 4; ++k)
+              if (l[k] < l[kmin])
+                kmin = k;
+            if (l[kmin] < 0)
+              return false;
+            for (unsigned int i = 0; i < 3; ++i)
+              {
+                double gk = 0;
+                if (kmin == 0)
+                  for (unsigned int k = 0; k < 3; ++k)
+                    gk -= inv[3 * k + i];
+                else
+                  gk = inv[3 * (kmin - 1) + i];
+                g[i] = 4 * gk;
+              }
+            return true;
+          };
         const unsigned int n = 240;
         const double       h = 1.0 / n;
         Vec3               ref{{0, 0, 0}};
@@ -142,7 +143,9 @@ namespace
           for (unsigned int j = 0; j < n; ++j)
             for (unsigned int k = 0; k < n; ++k)
               {
-                const double q[3] = {(i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h};
+                const double q[3] = {(i + 0.5) * h,
+                                     (j + 0.5) * h,
+                                     (k + 0.5) * h};
                 Vec3         ga, gb;
                 if (grad_phi(xa, ia, q, ga) && grad_phi(xb, ib, q, gb))
                   for (unsigned int d = 0; d < 3; ++d)
@@ -252,13 +255,14 @@ namespace
     const auto   cs     = solver.contact()->statistics_now();
     // mean penetration over the node pairs of the interface, and the
     // prediction from the tets' heights
-    double depth = 0, predicted = 0;
+    double       depth = 0, predicted = 0;
     unsigned int n = 0;
     for (unsigned int j = 0; j < m.n_joints; ++j)
       if (m.joint_state[j] == FailureMode::pre_existing)
         {
-          const unsigned int ta = m.joint_tets[2 * j], tb = m.joint_tets[2 * j + 1];
-          const double       A  = m.joint_area0[j];
+          const unsigned int ta = m.joint_tets[2 * j],
+                             tb = m.joint_tets[2 * j + 1];
+          const double A        = m.joint_area0[j];
           const double Ha = 3 * m.volume0[ta] / A, Hb = 3 * m.volume0[tb] / A;
           predicted += weight / 0.25 / (4 * p * (1 / Ha + 1 / Hb));
           for (unsigned int k = 0; k < 3; ++k)
@@ -300,7 +304,7 @@ namespace
     for (unsigned int n = 0; n < m.n_nodes; ++n)
       if (m.material[n / 4] == 2)
         m.v[3 * n + 2] = v0;
-    const double ke0 = solver.energies().kinetic;
+    const double ke0       = solver.energies().kinetic;
     double       max_pairs = 0;
     // falls 5 mm in 1 ms, bounces, and flies off
     unsigned int free_steps = 0;
@@ -315,13 +319,13 @@ namespace
     const auto e = solver.energies();
     std::cout << "kinetic before " << ke0 << " J, after " << e.kinetic
               << " J, strain " << e.strain << " J, joints " << e.joint_elastic
-              << " J, contact " << e.contact << " J, friction " << e.friction << " J, up velocity "
-              << body_mean(m, m.v, 2, 2) << " m/s, up to " << max_pairs
-              << " pairs, t = " << solver.time << ", joint dissipated "
-              << e.joint_dissipated << " J, damping " << e.damping
-              << " J, steps " << solver.step << ", dt " << solver.time_step()
-              << ", detections " << solver.contact()->statistics.detections
-              << std::endl;
+              << " J, contact " << e.contact << " J, friction " << e.friction
+              << " J, up velocity " << body_mean(m, m.v, 2, 2) << " m/s, up to "
+              << max_pairs << " pairs, t = " << solver.time
+              << ", joint dissipated " << e.joint_dissipated << " J, damping "
+              << e.damping << " J, steps " << solver.step << ", dt "
+              << solver.time_step() << ", detections "
+              << solver.contact()->statistics.detections << std::endl;
     CHECK(max_pairs > 0);
     CHECK(body_mean(m, m.v, 2, 2) > 0.5 * std::abs(v0)); // it bounced
     CHECK(e.kinetic <= 1.01 * ke0);
@@ -364,7 +368,8 @@ namespace
         const double t0 = solver.time, ramp = 0.001;
         while (solver.time < t0 + ramp)
           {
-            const double r = 0.5 * (1 - std::cos(M_PI * (solver.time - t0) / ramp));
+            const double r =
+              0.5 * (1 - std::cos(M_PI * (solver.time - t0) / ramp));
             solver.set_gravity({{r * g * std::sin(th), 0, -g * std::cos(th)}});
             solver.advance();
           }
@@ -397,15 +402,16 @@ namespace
             sT += cs.total_friction_force;
           }
         solver.check_stability();
-        const double x2 = body_mean(m, m.x, 2, 0);
-        const double a  = (ns * stv - st * sv) / (ns * stt - st * st);
+        const double x2       = body_mean(m, m.x, 2, 0);
+        const double a        = (ns * stv - st * sv) / (ns * stt - st * st);
         const double expected = g * (std::sin(th) - mu * std::cos(th));
         std::cout << "theta " << theta_deg << ": a = " << a
-                  << " m/s^2 (Coulomb: " << std::max(0., expected)
-                  << "), slid " << x2 - x1 << " m, mean normal force " << sN / ns
+                  << " m/s^2 (Coulomb: " << std::max(0., expected) << "), slid "
+                  << x2 - x1 << " m, mean normal force " << sN / ns
                   << " N (m g cos theta " << body_mass(m, 2) * g * std::cos(th)
-                  << "), friction / normal " << sT / sN << ", friction dissipation "
-                  << solver.energies().friction << " J" << std::endl;
+                  << "), friction / normal " << sT / sN
+                  << ", friction dissipation " << solver.energies().friction
+                  << " J" << std::endl;
         if (expected < 0)
           {
             CHECK(std::abs(x2 - x1) < 1e-6);
@@ -460,9 +466,10 @@ namespace
     while (solver.time < 0.004)
       {
         solver.advance();
-        active = std::max(active, solver.contact()->statistics_now().active_pairs);
+        active =
+          std::max(active, solver.contact()->statistics_now().active_pairs);
       }
-    const auto p1 = momenta();
+    const auto   p1    = momenta();
     const double scale = std::abs(p0[2]);
     std::cout << "momentum before " << p0[0] << ' ' << p0[1] << ' ' << p0[2]
               << ", after " << p1[0] << ' ' << p1[1] << ' ' << p1[2]
@@ -503,14 +510,15 @@ namespace
     while (solver.time < 0.005)
       solver.advance();
     solver.check_stability();
-    double       worst = 0, worst_away = 0, mean_crack = 0;
-    double       side_mean[2] = {0, 0};
-    unsigned int side_count[2] = {0, 0};
-    unsigned int n_crack = 0;
+    double            worst = 0, worst_away = 0, mean_crack = 0;
+    double            side_mean[2]  = {0, 0};
+    unsigned int      side_count[2] = {0, 0};
+    unsigned int      n_crack       = 0;
     std::vector<bool> at_crack(m.n_tets, false);
     for (unsigned int j = 0; j < m.n_joints; ++j)
       if (m.joint_state[j] == FailureMode::pre_existing)
-        at_crack[m.joint_tets[2 * j]] = at_crack[m.joint_tets[2 * j + 1]] = true;
+        at_crack[m.joint_tets[2 * j]] = at_crack[m.joint_tets[2 * j + 1]] =
+          true;
     for (unsigned int t = 0; t < m.n_tets; ++t)
       {
         const double szz = solver.stress(t)[8];
@@ -528,9 +536,9 @@ namespace
     const auto cs = solver.contact()->statistics_now();
     std::cout << "sigma_zz at the crack " << mean_crack << " (applied " << -q
               << "), sides " << side_mean[0] / side_count[0] << " "
-              << side_mean[1] / side_count[1] << ", worst tet error at the crack "
-              << worst / q * 100 << "%, away " << worst_away / q * 100
-              << "%, contact force "
+              << side_mean[1] / side_count[1]
+              << ", worst tet error at the crack " << worst / q * 100
+              << "%, away " << worst_away / q * 100 << "%, contact force "
               << cs.total_normal_force << " N in " << cs.active_pairs
               << " pairs, " << n_crack << " tets at the crack" << std::endl;
     CHECK(n_crack > 20);

@@ -1,7 +1,6 @@
 // Verification of the thermo-mechanical coupling (paper sec. 3.4, 4.2):
 // thermal stress as a volume load (eq 24-26) against closed forms.
 #include <deal.II/base/mpi.h>
-
 #include <deal.II/base/symmetric_tensor.h>
 
 #include <fdem/simulator/simulator.h>
@@ -286,8 +285,8 @@ namespace
       unsigned int n[2]   = {0, 0};
       for (unsigned int t = 0; t < m.n_tets; ++t)
         {
-          const Mat3                         T = s.stress(t);
-          dealii::SymmetricTensor<2, 3>      st;
+          const Mat3                    T = s.stress(t);
+          dealii::SymmetricTensor<2, 3> st;
           for (unsigned int i = 0; i < 3; ++i)
             for (unsigned int j = i; j < 3; ++j)
               st[i][j] = T[3 * i + j];
@@ -326,23 +325,23 @@ namespace
     CHECK(!s.events.empty());
     if (s.events.empty())
       return;
-    const auto        first = s.events.front();
-    const double      r1    = std::hypot(first.position[0], first.position[1]);
-    const unsigned    ta    = m.joint_tets[2 * first.joint],
+    const auto     first = s.events.front();
+    const double   r1    = std::hypot(first.position[0], first.position[1]);
+    const unsigned ta    = m.joint_tets[2 * first.joint],
                    tb    = m.joint_tets[2 * first.joint + 1];
-    const double      s_at  = std::max(s_max[ta], s_max[tb]);
+    const double s_at    = std::max(s_max[ta], s_max[tb]);
     {
       // the broken face's normal and the two tets' normal stress on it now
-      const auto  &jn = m.joint_nodes[first.joint];
+      const auto   &jn = m.joint_nodes[first.joint];
       const double *p0 = &m.X0[3 * jn[0]], *p1 = &m.X0[3 * jn[1]],
                    *p2 = &m.X0[3 * jn[2]];
-      Vec3 n = cross(sub(p1, p0), sub(p2, p0));
-      const double ln = norm(n);
+      Vec3         n   = cross(sub(p1, p0), sub(p2, p0));
+      const double ln  = norm(n);
       for (auto &c : n)
         c /= ln;
       for (const unsigned int t : {ta, tb})
         {
-          const Mat3 T = s.stress(t);
+          const Mat3 T   = s.stress(t);
           double     snn = 0;
           for (unsigned int i = 0; i < 3; ++i)
             for (unsigned int j = 0; j < 3; ++j)
@@ -352,8 +351,7 @@ namespace
                     << ", z = " << c[2] << ": s_max before " << s_max[t]
                     << ", normal stress on the face now " << snn << "\n";
         }
-      std::cout << "face normal " << n[0] << " " << n[1] << " " << n[2]
-                << "\n";
+      std::cout << "face normal " << n[0] << " " << n[1] << " " << n[2] << "\n";
     }
     const unsigned long step1 = first.coupled_step;
     // run on to see where the cracking goes
@@ -365,17 +363,21 @@ namespace
         sim.relax_mechanics();
       }
     double r_last = 0;
-    for (unsigned int i = 1; i < std::min<std::size_t>(12, s.events.size()); ++i)
+    for (unsigned int i = 1; i < std::min<std::size_t>(12, s.events.size());
+         ++i)
       {
-        const double r = std::hypot(s.events[i].position[0], s.events[i].position[1]);
-        r_last = inner_heated ? std::min(r_last > 0 ? r_last : 1., r) : std::max(r_last, r);
+        const double r =
+          std::hypot(s.events[i].position[0], s.events[i].position[1]);
+        r_last = inner_heated ? std::min(r_last > 0 ? r_last : 1., r) :
+                                std::max(r_last, r);
       }
     std::cout << name << " heating: first break at coupled step " << step1
               << ", r = " << r1 << " m, mode " << int(first.mode)
-              << "; before the first softening: hoop stress inner " << hoop[0] << ", outer "
-              << hoop[1] << " Pa; max principal stress of its tets "
-              << s_at << " Pa; " << s.events.size() << " breaks by step "
-              << h.step << ", reaching r = " << r_last << " m" << std::endl;
+              << "; before the first softening: hoop stress inner " << hoop[0]
+              << ", outer " << hoop[1]
+              << " Pa; max principal stress of its tets " << s_at << " Pa; "
+              << s.events.size() << " breaks by step " << h.step
+              << ", reaching r = " << r_last << " m" << std::endl;
     const double sign = inner_heated ? -1. : 1.;
     CHECK(sign * hoop[0] > 0); // eq 31-32: the cooler side in tension
     CHECK(sign * hoop[1] < 0);

@@ -64,7 +64,10 @@ namespace fdem
     /// l_j >= 0). Returns the polygon to use: @p in itself when no vertex is
     /// cut off, else @p out.
     const Polygon &
-    clip(const Polygon &in, const unsigned int j, const unsigned int k, Polygon &out)
+    clip(const Polygon     &in,
+         const unsigned int j,
+         const unsigned int k,
+         Polygon           &out)
     {
       double g[max_vertices];
       bool   all_in = true;
@@ -154,7 +157,7 @@ namespace fdem
               for (unsigned int i = 0; i < 4; ++i)
                 if (i != o)
                   q[k++] = i;
-              Vec3 n = cross(sub(x + 3 * q[1], x + 3 * q[0]),
+              Vec3         n = cross(sub(x + 3 * q[1], x + 3 * q[0]),
                              sub(x + 3 * q[2], x + 3 * q[0]));
               const double l = norm(n);
               if (dot(n, sub(x + 3 * q[0], x + 3 * o)) < 0)
@@ -206,10 +209,10 @@ namespace fdem
     PotentialContact r;
     std::fill(r.fa, r.fa + 12, 0.);
     std::fill(r.fb, r.fb + 12, 0.);
-    r.force    = {{0, 0, 0}};
-    r.point    = {{0, 0, 0}};
-    r.area     = 0;
-    r.integral = 0;
+    r.force         = {{0, 0, 0}};
+    r.point         = {{0, 0, 0}};
+    r.area          = 0;
+    r.integral      = 0;
     const Affine La = barycentric_map(xa), Lb = barycentric_map(xb);
     if (separated_by_face(La, xb) || separated_by_face(Lb, xa))
       return r;
@@ -330,7 +333,8 @@ namespace fdem
     return r;
   }
 
-  ContactSolver::ContactSolver(const FDEMModel &model, const Parameters::All &prm)
+  ContactSolver::ContactSolver(const FDEMModel       &model,
+                               const Parameters::All &prm)
   {
     const unsigned int nm = prm.materials.size();
     normal_penalty.resize(nm * nm);
@@ -342,12 +346,12 @@ namespace fdem
           const auto &ma = prm.materials[a], &mb = prm.materials[b];
           normal_penalty[a * nm + b] =
             std::min(ma.normal_contact_penalty, mb.normal_contact_penalty);
-          tangential_penalty[a * nm + b] = std::min(
-            ma.tangential_contact_penalty, mb.tangential_contact_penalty);
-          friction[a * nm + b] =
-            std::tan(std::min(ma.fracture_friction_angle,
-                              mb.fracture_friction_angle) *
-                     M_PI / 180.);
+          tangential_penalty[a * nm + b] =
+            std::min(ma.tangential_contact_penalty,
+                     mb.tangential_contact_penalty);
+          friction[a * nm + b] = std::tan(
+            std::min(ma.fracture_friction_angle, mb.fracture_friction_angle) *
+            M_PI / 180.);
         }
     search_buffer = prm.contact.search_buffer;
     if (!(search_buffer > 0))
@@ -511,7 +515,7 @@ namespace fdem
               const std::int64_t c[3] = {cells[3 * i] + dx,
                                          cells[3 * i + 1] + dy,
                                          cells[3 * i + 2] + dz};
-              const auto         b = cell_hash(c[0], c[1], c[2]) & (n_buckets - 1);
+              const auto b = cell_hash(c[0], c[1], c[2]) & (n_buckets - 1);
               for (auto e = bucket_start[b]; e < bucket_start[b + 1]; ++e)
                 {
                   const int j = bucket_entries[e];
@@ -546,7 +550,8 @@ namespace fdem
         visit(i, [&](int j) {
           new_pairs[pos++] = {{active_tets[i], active_tets[j]}};
         });
-        std::sort(new_pairs.begin() + count[i], new_pairs.begin() + count[i + 1]);
+        std::sort(new_pairs.begin() + count[i],
+                  new_pairs.begin() + count[i + 1]);
       }
 
     // Carry the friction history of pairs that stay candidates.
@@ -559,7 +564,9 @@ namespace fdem
           ++p;
         else
           {
-            std::copy(&history[3 * q], &history[3 * q] + 3, &new_history[3 * p]);
+            std::copy(&history[3 * q],
+                      &history[3 * q] + 3,
+                      &new_history[3 * p]);
             ++p;
             ++q;
           }
@@ -591,7 +598,7 @@ namespace fdem
           tet_entries[fill[pairs[p][1]]++] = 2 * p + 1;
         }
     }
-    x_detect = model.x;
+    x_detect                   = model.x;
     statistics.candidate_pairs = np;
     ++statistics.detections;
   }
@@ -603,13 +610,14 @@ namespace fdem
     for (unsigned int t = 0; t < model.n_tets; ++t)
       if (takes_part(model, t))
         tets.push_back(t);
-    const double half = 0.5 * search_buffer;
+    const double                              half = 0.5 * search_buffer;
     std::vector<std::array<std::uint32_t, 2>> result;
     for (std::size_t i = 0; i < tets.size(); ++i)
       for (std::size_t j = i + 1; j < tets.size(); ++j)
         {
-          const double *xa = &model.x[12 * tets[i]], *xb = &model.x[12 * tets[j]];
-          bool          overlap = true;
+          const double *xa = &model.x[12 * tets[i]],
+                       *xb = &model.x[12 * tets[j]];
+          bool overlap     = true;
           for (unsigned int d = 0; d < 3 && overlap; ++d)
             {
               const double amin =
@@ -649,7 +657,7 @@ namespace fdem
                 const double d0 = x[3 * k] - y[3 * k],
                              d1 = x[3 * k + 1] - y[3 * k + 1],
                              d2 = x[3 * k + 2] - y[3 * k + 2];
-                worst = std::max(worst, d0 * d0 + d1 * d1 + d2 * d2);
+                worst           = std::max(worst, d0 * d0 + d1 * d1 + d2 * d2);
               }
           }
         redo = worst > limit;
@@ -664,9 +672,8 @@ namespace fdem
 #pragma omp parallel for schedule(dynamic, 64)
     for (int p = 0; p < np; ++p)
       {
-        const auto a = pairs[p][0], b = pairs[p][1];
-        const auto mp =
-          model.material[a] * nm + model.material[b];
+        const auto             a = pairs[p][0], b = pairs[p][1];
+        const auto             mp = model.material[a] * nm + model.material[b];
         const PotentialContact c =
           potential_contact(x + 12 * a, x + 12 * b, normal_penalty[mp]);
         double *h = &history[3 * p];
@@ -692,8 +699,8 @@ namespace fdem
         Vec3 vrel = {{0, 0, 0}};
         for (unsigned int i = 0; i < 4; ++i)
           for (unsigned int d = 0; d < 3; ++d)
-            vrel[d] += c.la[i] * v[12 * a + 3 * i + d] -
-                       c.lb[i] * v[12 * b + 3 * i + d];
+            vrel[d] +=
+              c.la[i] * v[12 * a + 3 * i + d] - c.lb[i] * v[12 * b + 3 * i + d];
         const double vn = dot(vrel, n);
         const double hn = h[0] * n[0] + h[1] * n[1] + h[2] * n[2];
         const double k  = tangential_penalty[mp] * c.area;
@@ -747,16 +754,17 @@ namespace fdem
     // trapezoidal work of the contact forces over the step, dt/2 each.
     const int     np = pairs.size();
     const double *v  = model.v.data();
-    normal_work += 0.5 * dt * block_sum(np, block_size, block_sum_buffer, [&](int p) {
-                     if (!pair_active[p])
-                       return 0.;
-                     const auto a = pairs[p][0], b = pairs[p][1];
-                     double     w = 0;
-                     for (unsigned int i = 0; i < 12; ++i)
-                       w += pair_force[24 * p + i] * v[12 * a + i] +
-                            pair_force[24 * p + 12 + i] * v[12 * b + i];
-                     return w;
-                   });
+    normal_work +=
+      0.5 * dt * block_sum(np, block_size, block_sum_buffer, [&](int p) {
+        if (!pair_active[p])
+          return 0.;
+        const auto a = pairs[p][0], b = pairs[p][1];
+        double     w = 0;
+        for (unsigned int i = 0; i < 12; ++i)
+          w += pair_force[24 * p + i] * v[12 * a + i] +
+               pair_force[24 * p + 12 + i] * v[12 * b + i];
+        return w;
+      });
     friction_work +=
       0.5 * dt * block_sum(np, block_size, block_sum_buffer, [&](int p) {
         if (!pair_active[p])
@@ -768,7 +776,8 @@ namespace fdem
           {
             double vr = 0;
             for (unsigned int i = 0; i < 4; ++i)
-              vr += w[i] * v[12 * a + 3 * i + d] - w[4 + i] * v[12 * b + 3 * i + d];
+              vr +=
+                w[i] * v[12 * a + 3 * i + d] - w[4 + i] * v[12 * b + 3 * i + d];
             s += pair_friction[3 * p + d] * vr;
           }
         return s;
@@ -803,11 +812,12 @@ namespace fdem
               fa[d] += pair_force[24 * p + 3 * i + d];
           sum += norm(fa);
           const double *ft = &pair_friction[3 * p];
-          friction_sum += std::sqrt(ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2]);
+          friction_sum +=
+            std::sqrt(ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2]);
         }
-    ContactStatistics s   = statistics;
-    s.active_pairs        = active;
-    s.total_normal_force  = sum;
+    ContactStatistics s    = statistics;
+    s.active_pairs         = active;
+    s.total_normal_force   = sum;
     s.total_friction_force = friction_sum;
     return s;
   }

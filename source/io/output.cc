@@ -157,10 +157,9 @@ namespace fdem
       {
         const auto &e = solver.events[events_written];
         breaks << e.step << ',' << e.coupled_step << ',' << e.time << ','
-               << e.joint << ','
-               << names[static_cast<unsigned int>(e.mode)] << ','
-               << e.position[0] << ',' << e.position[1] << ',' << e.position[2]
-               << '\n';
+               << e.joint << ',' << names[static_cast<unsigned int>(e.mode)]
+               << ',' << e.position[0] << ',' << e.position[1] << ','
+               << e.position[2] << '\n';
       }
     breaks.flush();
   }

@@ -422,25 +422,24 @@ namespace fdem
     void
     Material::parse_parameters(ParameterHandler &prm)
     {
-      density                 = prm.get_double("density");
-      youngs_modulus          = prm.get_double("young's modulus");
-      poissons_ratio          = prm.get_double("poisson's ratio");
-      viscous_damping         = prm.get_double("viscous damping");
-      tensile_strength        = prm.get_double("tensile strength");
-      cohesion                = prm.get_double("cohesion");
-      internal_friction_angle = prm.get_double("internal friction angle");
-      fracture_friction_angle = prm.get_double("fracture friction angle");
-      energy_mode_I           = prm.get_double("mode I fracture energy");
-      energy_mode_II          = prm.get_double("mode II fracture energy");
-      fracture_penalty        = prm.get_double("fracture penalty");
-      normal_contact_penalty  = prm.get_double("normal contact penalty");
-      tangential_contact_penalty =
-        prm.get_double("tangential contact penalty");
-      motion   = prm.get("motion");
-      velocity = prm.get("velocity");
-      thermal_conductivity    = prm.get_double("thermal conductivity");
-      specific_heat           = prm.get_double("specific heat");
-      thermal_expansion       = prm.get_double("thermal expansion");
+      density                    = prm.get_double("density");
+      youngs_modulus             = prm.get_double("young's modulus");
+      poissons_ratio             = prm.get_double("poisson's ratio");
+      viscous_damping            = prm.get_double("viscous damping");
+      tensile_strength           = prm.get_double("tensile strength");
+      cohesion                   = prm.get_double("cohesion");
+      internal_friction_angle    = prm.get_double("internal friction angle");
+      fracture_friction_angle    = prm.get_double("fracture friction angle");
+      energy_mode_I              = prm.get_double("mode I fracture energy");
+      energy_mode_II             = prm.get_double("mode II fracture energy");
+      fracture_penalty           = prm.get_double("fracture penalty");
+      normal_contact_penalty     = prm.get_double("normal contact penalty");
+      tangential_contact_penalty = prm.get_double("tangential contact penalty");
+      motion                     = prm.get("motion");
+      velocity                   = prm.get("velocity");
+      thermal_conductivity       = prm.get_double("thermal conductivity");
+      specific_heat              = prm.get_double("specific heat");
+      thermal_expansion          = prm.get_double("thermal expansion");
       conductivity_tensor.clear();
       if (!prm.get("conductivity tensor").empty())
         conductivity_tensor = parse_doubles(prm.get("conductivity tensor"),
@@ -562,10 +561,10 @@ namespace fdem
       const auto g = parse_doubles(prm.get("gravity"), 3, "mechanics/gravity");
       for (unsigned int d = 0; d < 3; ++d)
         gravity[d] = g[d];
-      mass_damping  = prm.get_double("mass damping");
-      softening_law = prm.get("softening law") == "linear" ?
-                        SofteningLaw::linear :
-                        SofteningLaw::munjiza;
+      mass_damping               = prm.get_double("mass damping");
+      softening_law              = prm.get("softening law") == "linear" ?
+                                     SofteningLaw::linear :
+                                     SofteningLaw::munjiza;
       broken_material_interfaces = prm.get_bool("broken material interfaces");
       prm.leave_subsection();
     }

@@ -65,7 +65,8 @@ namespace fdem
           {
             model.joint_state[j]  = FailureMode::pre_existing;
             model.joint_damage[j] = 1;
-            ++broken_count[static_cast<unsigned int>(FailureMode::pre_existing)];
+            ++broken_count[static_cast<unsigned int>(
+              FailureMode::pre_existing)];
           }
 
     // Boundary conditions.
@@ -198,7 +199,8 @@ namespace fdem
         // into contact once its joint breaks.
         for (unsigned int t = 0; t < model.n_tets; ++t)
           {
-            const double  p = prm.materials[model.material[t]].normal_contact_penalty;
+            const double p =
+              prm.materials[model.material[t]].normal_contact_penalty;
             const double *x = &model.X0[12 * t];
             for (unsigned int o = 0; o < 4; ++o)
               {

@@ -42,10 +42,10 @@ namespace fdem
   /// Counters of the contact phase (the statistics' columns).
   struct ContactStatistics
   {
-    unsigned int  candidate_pairs = 0; ///< pairs of the last detection
-    unsigned int  active_pairs    = 0; ///< pairs that overlap now
-    unsigned long detections      = 0;
-    double        total_normal_force = 0; ///< sum of |f| over active pairs
+    unsigned int  candidate_pairs      = 0; ///< pairs of the last detection
+    unsigned int  active_pairs         = 0; ///< pairs that overlap now
+    unsigned long detections           = 0;
+    double        total_normal_force   = 0; ///< sum of |f| over active pairs
     double        total_friction_force = 0; ///< sum of |f_t| over them
   };
 
@@ -139,22 +139,22 @@ namespace fdem
     std::vector<double>        friction; ///< tan of the fracture friction angle
     std::vector<std::uint32_t> bond_root; ///< per node: union-find root
     unsigned int               bonds_broken = ~0u; ///< broken joints seen
-    std::vector<std::uint32_t> active_tets; ///< tets with a free face
-    std::vector<double>        box;         ///< 6 per tet (min, max)
-    std::vector<double>        x_detect;    ///< node positions at detection
+    std::vector<std::uint32_t> active_tets;        ///< tets with a free face
+    std::vector<double>        box;                ///< 6 per tet (min, max)
+    std::vector<double>        x_detect; ///< node positions at detection
 
     // Pairs of the last detection and their state.
     std::vector<std::array<std::uint32_t, 2>> pairs;
-    std::vector<double>       history;   ///< 3 per pair: tangential force
-    std::vector<double>       spring;    ///< per pair: p_t S_B of the step
-    std::vector<double>       pair_force; ///< 24 per pair: normal, a then b
+    std::vector<double>       history;       ///< 3 per pair: tangential force
+    std::vector<double>       spring;        ///< per pair: p_t S_B of the step
+    std::vector<double>       pair_force;    ///< 24 per pair: normal, a then b
     std::vector<double>       pair_friction; ///< 3 per pair: on a
     std::vector<double>       pair_weights;  ///< 8 per pair: la, lb
     std::vector<std::uint8_t> pair_active;
     // CSR map tet -> (pair, side) for the gather
     std::vector<std::uint32_t> tet_offset, tet_entries;
 
-    double normal_work = 0, friction_work = 0;
+    double               normal_work = 0, friction_work = 0;
     static constexpr int block_size = 1024;
     std::vector<double>  block_sum_buffer; ///< deterministic sums per block
   };

@@ -45,8 +45,8 @@ namespace fdem
     // Tets.
     std::vector<Mat3>   reference_inverse; ///< inverse initial edge matrix
     std::vector<double> volume0;
-    std::vector<std::uint8_t> material;
-    std::vector<std::int32_t> face_joint; ///< 4 per tet: 2 j + side, or -1
+    std::vector<std::uint8_t>  material;
+    std::vector<std::int32_t>  face_joint; ///< 4 per tet: 2 j + side, or -1
     std::vector<std::uint32_t> tet_vertex; ///< 4 per tet: mesh vertex index
 
     // Joints (one per interior face).
@@ -61,10 +61,10 @@ namespace fdem
     std::vector<double>        joint_normal_stress; ///< sigma of the last step
     std::vector<double>        joint_shear_stress;  ///< tau of the last step
     std::vector<double>        joint_opening, joint_slip;
-    std::vector<double>        joint_work;       ///< work done on the joint (J)
-    std::vector<double>        joint_delta; ///< 9 per joint: pair deltas, last step
-    std::vector<FailureMode>   joint_state;
-    std::vector<double>        joint_force; ///< 9 per joint: pair forces on a
+    std::vector<double>        joint_work; ///< work done on the joint (J)
+    std::vector<double> joint_delta; ///< 9 per joint: pair deltas, last step
+    std::vector<FailureMode> joint_state;
+    std::vector<double>      joint_force; ///< 9 per joint: pair forces on a
 
     std::vector<BoundaryFace> boundary_faces;
 

@@ -100,7 +100,7 @@ namespace fdem
       /// "free", "fixed" or "velocity": a fixed or rigidly moved body
       std::string motion;
       std::string velocity; ///< 3 expressions in x,y,z,t for "velocity"
-      double thermal_conductivity, specific_heat, thermal_expansion;
+      double      thermal_conductivity, specific_heat, thermal_expansion;
       /// full conductivity tensor kxx, kyy, kzz, kxy, kyz, kxz (empty:
       /// isotropic)
       std::vector<double> conductivity_tensor;

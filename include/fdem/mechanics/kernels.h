@@ -271,10 +271,10 @@ namespace fdem
   /// Failure modes a broken joint is recorded with.
   enum class FailureMode : unsigned char
   {
-    intact    = 0,
-    mode_I    = 1,
-    mode_II   = 2,
-    mode_I_II = 3,
+    intact       = 0,
+    mode_I       = 1,
+    mode_II      = 2,
+    mode_I_II    = 3,
     pre_existing = 4 ///< broken from the start (a given fracture)
   };
 
