@@ -108,3 +108,17 @@ foreach(t potential_volume_integral detection_brute_force block_at_rest
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
 add_bad_input_test(platen_velocity "material 0/velocity. = .0; -0.1. must have 3 expression")
+
+# The sec. 4.3 cracking cases as shipped (mesh, materials, contact, boundary
+# and monitor set-up), shortened to 20 coupled steps; their physics to the
+# first breaks is tested by coupling.cracking_* on the small variants.
+foreach(case cylinder_cracking_outer_heating cylinder_cracking_outer_heating_small
+             cylinder_cracking_inner_heating cylinder_cracking_inner_heating_small)
+  add_test(NAME prm.${case}
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:fdem-tm3d>
+            -DPRM=${CMAKE_SOURCE_DIR}/prm/${case}.prm
+            "-DEXTRA=subsection heat| set end time = 20|end"
+            "-DREGEX=Done: 20 coupled steps"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/run_shortened.cmake
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
