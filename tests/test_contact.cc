@@ -552,6 +552,47 @@ namespace
     CHECK(worst < worst_away + 0.05 * q);
     CHECK_CLOSE(cs.total_normal_force, q * 1.0, 0.01 * q);
   }
+
+  // A material with motion = velocity is a rigid platen: its nodes follow the
+  // prescribed velocity exactly, and it pushes a free block ahead of it
+  // through contact without passing through it.
+  void
+  platen_velocity()
+  {
+    const double       v = 0.5, t_end = 0.002;
+    std::ostringstream s;
+    s << contact_case("platen", "block_on_plane.geo", "0, 0, 0", 0, t_end)
+      << material(1, "velocity", "  set velocity = 0; 0; 0.5\n") << material(2);
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &m      = sim.model();
+    auto &solver = sim.solver();
+    while (solver.time < t_end)
+      solver.advance();
+    solver.check_stability();
+    double platen_error = 0, lowest_block = 1e300;
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      if (m.material[n / 4] == 1)
+        {
+          platen_error = std::max(platen_error,
+                                  std::abs(m.x[3 * n + 2] - m.X0[3 * n + 2] -
+                                           v * solver.time));
+          platen_error =
+            std::max(platen_error, std::abs(m.x[3 * n] - m.X0[3 * n]));
+        }
+      else
+        lowest_block = std::min(lowest_block, m.x[3 * n + 2]);
+    const double platen_top = 0.25 + v * solver.time;
+    std::cout << "platen moved " << v * solver.time << " m (node error "
+              << platen_error << " m); block mean velocity "
+              << body_mean(m, m.v, 2, 2) << " m/s; block bottom "
+              << lowest_block - platen_top << " m from the platen top"
+              << std::endl;
+    CHECK(platen_error < 1e-12);
+    CHECK(body_mean(m, m.v, 2, 2) > 0.5 * v);
+    CHECK(lowest_block > platen_top - 1e-5);
+  }
 } // namespace
 
 int
@@ -564,6 +605,7 @@ main(int argc, char **argv)
     {"elastic_bounce", elastic_bounce},
     {"inclined_plane", inclined_plane},
     {"momentum_collision", momentum_collision},
-    {"closed_crack", closed_crack}};
+    {"closed_crack", closed_crack},
+    {"platen_velocity", platen_velocity}};
   return run_tests(tests, argc, argv);
 }

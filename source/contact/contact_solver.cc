@@ -153,17 +153,10 @@ namespace fdem
           const double *x = pass == 0 ? xa : xb, *y = pass == 0 ? xb : xa;
           for (unsigned int o = 0; o < 4; ++o)
             {
-              unsigned int q[3], k = 0;
-              for (unsigned int i = 0; i < 4; ++i)
-                if (i != o)
-                  q[k++] = i;
-              Vec3         n = cross(sub(x + 3 * q[1], x + 3 * q[0]),
-                             sub(x + 3 * q[2], x + 3 * q[0]));
-              const double l = norm(n);
-              if (dot(n, sub(x + 3 * q[0], x + 3 * o)) < 0)
-                for (auto &c : n)
-                  c = -c;
-              double dmin = std::numeric_limits<double>::max();
+              const unsigned int *q    = tet_face[o];
+              const Vec3          n    = outward_face_normal(x, o);
+              const double        l    = norm(n);
+              double              dmin = std::numeric_limits<double>::max();
               for (unsigned int v = 0; v < 4; ++v)
                 dmin = std::min(dmin, dot(n, sub(y + 3 * v, x + 3 * q[0])) / l);
               gap = std::max(gap, dmin);
@@ -227,16 +220,15 @@ namespace fdem
         const double  sign = pass == 0 ? 1. : -1.;
         for (unsigned int o = 0; o < 4; ++o)
           {
-            Polygon      poly;
-            unsigned int k = 0;
-            for (unsigned int i = 0; i < 4; ++i)
-              if (i != o)
-                {
-                  Vertex &w = poly.v[k++];
-                  std::copy(src + 3 * i, src + 3 * i + 3, w.x);
-                  for (unsigned int j = 0; j < 4; ++j)
-                    w.l[j] = L(j, w.x);
-                }
+            Polygon poly;
+            for (unsigned int k = 0; k < 3; ++k)
+              {
+                Vertex            &w = poly.v[k];
+                const unsigned int i = tet_face[o][k];
+                std::copy(src + 3 * i, src + 3 * i + 3, w.x);
+                for (unsigned int j = 0; j < 4; ++j)
+                  w.l[j] = L(j, w.x);
+              }
             poly.n = 3;
             // the face lies outside a face plane of the other tet
             bool outside = false;
@@ -245,11 +237,7 @@ namespace fdem
                         poly.v[2].l[j] <= 0;
             if (outside)
               continue;
-            Vec3 n = cross(sub(poly.v[1].x, poly.v[0].x),
-                           sub(poly.v[2].x, poly.v[0].x));
-            if (dot(n, sub(poly.v[0].x, src + 3 * o)) < 0)
-              for (auto &c : n)
-                c = -c;
+            Vec3         n  = outward_face_normal(src, o);
             const double ln = norm(n);
             for (auto &c : n)
               c /= ln;
@@ -337,6 +325,7 @@ namespace fdem
                                const Parameters::All &prm)
   {
     const unsigned int nm = prm.materials.size();
+    n_materials           = nm;
     normal_penalty.resize(nm * nm);
     tangential_penalty.resize(nm * nm);
     friction.resize(nm * nm);
@@ -666,7 +655,7 @@ namespace fdem
       detect(model);
 
     const int          np = pairs.size();
-    const unsigned int nm = std::sqrt(double(normal_penalty.size())) + 0.5;
+    const unsigned int nm = n_materials;
     const double      *x  = model.x.data();
     const double      *v  = model.v.data();
 #pragma omp parallel for schedule(dynamic, 64)

@@ -76,14 +76,10 @@ namespace fdem
         min_edge = std::min(min_edge, lmin);
         max_edge = std::max(max_edge, lmax);
         // smallest height: 3 V / largest face area
-        const Vec3 c1 = sub(xt + 3, xt), c2 = sub(xt + 6, xt),
-                   c3   = sub(xt + 9, xt);
-        const Vec3   c4 = sub(xt + 9, xt + 3), c5 = sub(xt + 6, xt + 3);
-        const double amax = 0.5 * std::max({norm(cross(c1, c2)),
-                                            norm(cross(c1, c3)),
-                                            norm(cross(c2, c3)),
-                                            norm(cross(c5, c4))});
-        min_height        = std::min(min_height, 3 * vol / amax);
+        double amax = 0;
+        for (unsigned int o = 0; o < 4; ++o)
+          amax = std::max(amax, 0.5 * norm(outward_face_normal(xt, o)));
+        min_height = std::min(min_height, 3 * vol / amax);
 
         reference_inverse[t] = inverse(dX);
         volume0[t]           = vol;

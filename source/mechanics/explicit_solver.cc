@@ -165,15 +165,7 @@ namespace fdem
         const double *x    = &model.X0[12 * t];
         double        amax = 0;
         for (unsigned int o = 0; o < 4; ++o)
-          {
-            unsigned int q[3], k = 0;
-            for (unsigned int i = 0; i < 4; ++i)
-              if (i != o)
-                q[k++] = i;
-            amax = std::max(amax,
-                            0.5 * norm(cross(sub(x + 3 * q[1], x + 3 * q[0]),
-                                             sub(x + 3 * q[2], x + 3 * q[0]))));
-          }
+          amax = std::max(amax, 0.5 * norm(outward_face_normal(x, o)));
         const double h  = 3 * model.volume0[t] / amax;
         const double cp = std::sqrt(mat.p_wave_modulus() / mat.density);
         for (unsigned int i = 0; i < 4; ++i)
@@ -204,16 +196,10 @@ namespace fdem
             const double *x = &model.X0[12 * t];
             for (unsigned int o = 0; o < 4; ++o)
               {
-                unsigned int q[3], k = 0;
-                for (unsigned int i = 0; i < 4; ++i)
-                  if (i != o)
-                    q[k++] = i;
-                const double A =
-                  0.5 * norm(cross(sub(x + 3 * q[1], x + 3 * q[0]),
-                                   sub(x + 3 * q[2], x + 3 * q[0])));
+                const double A  = 0.5 * norm(outward_face_normal(x, o));
                 const double H  = 3 * model.volume0[t] / A;
                 const double kc = 8 * p * A / H / 3.;
-                for (const unsigned int i : q)
+                for (const unsigned int i : tet_face[o])
                   omega2[4 * t + i] += 2 * kc / model.mass[4 * t + i];
               }
           }

@@ -134,6 +134,7 @@ namespace fdem
     compute_boxes(const FDEMModel &model, const std::vector<std::uint32_t> &);
 
     double                     search_buffer;
+    unsigned int               n_materials;
     std::vector<double>        normal_penalty; ///< per material pair (8 x 8)
     std::vector<double>        tangential_penalty;
     std::vector<double>        friction; ///< tan of the fracture friction angle

@@ -92,6 +92,26 @@ namespace fdem
     return m;
   }
 
+  /// Local vertices of the face of a tet opposite vertex o.
+  constexpr unsigned int tet_face[4][3] = {{1, 2, 3},
+                                           {0, 2, 3},
+                                           {0, 1, 3},
+                                           {0, 1, 2}};
+
+  /// Normal of the face opposite vertex @p o of the tet x[12], pointing out
+  /// of the tet, with length twice the face's area.
+  inline Vec3
+  outward_face_normal(const double *x, const unsigned int o)
+  {
+    const unsigned int *q = tet_face[o];
+    Vec3                n =
+      cross(sub(x + 3 * q[1], x + 3 * q[0]), sub(x + 3 * q[2], x + 3 * q[0]));
+    if (dot(n, sub(x + 3 * q[0], x + 3 * o)) < 0)
+      for (auto &c : n)
+        c = -c;
+    return n;
+  }
+
   /// Signed volume of a tet with node coordinates x[12].
   inline double
   tet_volume(const double *x)
