@@ -156,11 +156,12 @@ namespace fdem
     wall_start = last_progress = wall_time();
     std::ofstream coupled(parameters.output.directory + "/coupled.csv");
     coupled << "coupled_step,time,mechanical_steps,kinetic_energy_ratio,"
-               "broken_joints\n"
+               "mechanical_time_step,mechanical_time,broken_joints\n"
             << std::setprecision(10);
     auto record = [&](const unsigned int n_mech) {
       coupled << h.step << ',' << h.time << ',' << n_mech << ','
-              << last_kinetic_ratio << ','
+              << last_kinetic_ratio << ',' << s.time_step() << ',' << s.time
+              << ','
               << s.broken_count[1] + s.broken_count[2] + s.broken_count[3]
               << '\n';
     };
@@ -295,9 +296,17 @@ namespace fdem
       }
     const double n_steps =
       parameters.time.end_time / explicit_solver->time_step();
-    log << "Time step " << explicit_solver->time_step() << " s (stable limit "
-        << explicit_solver->stable_time_step() << " s), about "
-        << static_cast<unsigned long>(std::ceil(n_steps))
+    const auto &es = *explicit_solver;
+    log << "Time step " << es.time_step() << " s (stable limit "
+        << es.current_stable_time_step() << " s";
+    if (parameters.contact.enabled && !(parameters.time.time_step > 0))
+      log << "; the step follows the contact candidates, between "
+          << parameters.time.safety_factor * es.stable_time_step()
+          << " s (contact on every face) and "
+          << parameters.time.safety_factor *
+               es.stable_time_step_without_contact()
+          << " s (none)";
+    log << "), about " << static_cast<unsigned long>(std::ceil(n_steps))
         << " steps to t = " << parameters.time.end_time << " s; "
         << omp_get_max_threads() << " thread(s); output in '"
         << parameters.output.directory << "'" << std::endl;
