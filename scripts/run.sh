@@ -3,6 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
-prm=${1:-prm/uniaxial_tension.prm}
+prm=${1:-prm/cylinder_cracking_outer_heating_small.prm}
 shift || true
 ./build/fdem-tm3d "$prm" "$@"

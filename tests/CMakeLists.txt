@@ -55,6 +55,10 @@ add_test(NAME scripts.plot_statistics
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/plot_statistics.py output/uniaxial_tension
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(scripts.plot_statistics PROPERTIES FIXTURES_REQUIRED uniaxial_output)
+# The closed forms the verification report compares with (eq 29-32 and the
+# plane-strain stress of a transient radial temperature field).
+add_test(NAME scripts.verification_closed_forms
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/verification.py --self-test)
 
 # Heat conduction against closed forms: one ctest per named test.
 add_executable(test_heat test_heat.cc)
