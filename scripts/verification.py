@@ -178,9 +178,10 @@ def cylinder_steady(r, ta, tb):
 
 class RadialModel:
     """Transient radial heat conduction in the annulus (finite differences,
-    explicit sub-steps) with the paper's boundary ramp, and the plane-strain
-    thermal stress of the resulting T(r) (free inner and outer surfaces,
-    eps_z = 0): sigma_theta(a or b) = E alpha / (1 - nu) (T_mean - T there).
+    explicit sub-steps) with the paper's boundary ramp, and the thermal
+    stress of the resulting T(r) with free inner and outer surfaces, in plane
+    strain (eps_z = 0) or plane stress (a thin disc with free faces):
+    sigma_theta(a or b) = E' alpha (T_mean - T there), E' = E / (1 - nu) or E.
     """
 
     def __init__(self, heated, kappa, thermal_step, nr=131):
@@ -216,21 +217,23 @@ class RadialModel:
             return None
         return np.array(steps), np.array(profiles)
 
-    def stresses(self, T):
+    def stresses(self, T, plane="strain"):
         """sigma_r, sigma_theta (Pa) of a rise T(r) over the initial state."""
         r = self.r
         integral = np.concatenate(
             [[0], np.cumsum(0.5 * (T[1:] * r[1:] + T[:-1] * r[:-1]) *
                             np.diff(r))])
         total = integral[-1]
-        f = E * ALPHA / ((1 - NU) * r**2)
+        f = E * ALPHA / ((1 - NU if plane == "strain" else 1) * r**2)
         sr = f * ((r**2 - A**2) / (B**2 - A**2) * total - integral)
         st = f * ((r**2 + A**2) / (B**2 - A**2) * total + integral - T * r**2)
         return sr, st
 
 
 KAPPA_CRACK = 4.2 / (2300 * 880)
-DT_CRITICAL = F_T * (1 - NU) / (E * ALPHA)  # mean rise that cracks: 40 degC
+# The cracking cases are discs with free faces (plane stress): the boundary
+# held at 25 degC reaches f_t when T_mean has risen by f_t / (E alpha).
+DT_CRITICAL = F_T / (E * ALPHA)  # 50 degC
 
 
 # ------------------------------------------------------------------ report
@@ -400,8 +403,8 @@ def cracking_case(lines, name, heated, title):
     model = RadialModel(heated, KAPPA_CRACK, 1.0)
     m_steps, m_T = model.run(n_end, record_every=100)
     # closed-form hoop stress at the inner and outer boundary over time
-    s_in = np.array([model.stresses(T)[1][0] for T in m_T])
-    s_out = np.array([model.stresses(T)[1][-1] for T in m_T])
+    s_in = np.array([model.stresses(T, "stress")[1][0] for T in m_T])
+    s_out = np.array([model.stresses(T, "stress")[1][-1] for T in m_T])
     fig, axes = plt.subplots(2, 2, figsize=(12, 8))
     ax = axes[0][0]
     for n in ["in0", "in45", "in90", "in180"]:
@@ -473,7 +476,7 @@ def cracking_case(lines, name, heated, title):
         r = np.array([float(n[1:]) / 1000 for n in names])
         st = np.array([mon["tangential_stress_" + n][i] for n in names])
         j = int(np.argmin(np.abs(m_steps - steps[i])))
-        _, stm = model.stresses(m_T[j])
+        _, stm = model.stresses(m_T[j], "stress")
         fig, ax = plt.subplots(figsize=(5.5, 4))
         ax.plot(model.r * 1000, stm / 1e6, "k-",
                 label="closed form (radial heat model)")
@@ -507,11 +510,12 @@ def cracking_section(lines, results, predicted, table):
         "the radius at 0 degrees.",
         "",
         "**Closed form for the first break.** For any radial temperature "
-        "rise T(r, t) the plane-strain hollow cylinder with free surfaces has "
-        "sigma_theta = E alpha / (1 - nu) (T_mean - T) at both r = a and "
-        "r = b, T_mean being the area mean over the annulus. The boundary "
-        "held at 25 degC therefore reaches f_t when T_mean has risen by "
-        f"f_t (1 - nu) / (E alpha) = {DT_CRITICAL:.0f} degC, in both cases. "
+        "rise T(r, t), a disc with free faces (plane stress, the 20 mm disc "
+        "here: bottom on rollers, top free) has sigma_theta = E alpha "
+        "(T_mean - T) at both r = a and r = b, T_mean being the area mean over "
+        "the annulus. The boundary held at 25 degC therefore reaches f_t when "
+        "T_mean has risen by f_t / (E alpha) = "
+        f"{DT_CRITICAL:.0f} degC, in both cases. "
         "A radial finite-difference model of the heat conduction "
         "(scripts/verification.py) gives the coupled step at which that "
         "happens; it is the prediction in the table below, and its "
@@ -548,7 +552,7 @@ def cracking_section(lines, results, predicted, table):
         "cases by T_mean alone, and heat enters case 2 through the 20 mm "
         "hole, 7.5 times less perimeter than case 1's outer boundary, so "
         "case 2 always breaks later and by a factor of at least 3 for any "
-        "thermal step (radial heat model, plane strain, f_t = 10 MPa):",
+        "thermal step (radial heat model, plane stress, f_t = 10 MPa):",
         "",
         "| thermal step (s) | case 1 first break | case 2 first break | "
         "ratio |",
@@ -560,8 +564,8 @@ def cracking_section(lines, results, predicted, table):
     lines += [
         "",
         "The paper's pair (60,000 and 70,000, a ratio of 1.17) is not reached "
-        "by any thermal step: a step that puts case 1 at 60,000 (about "
-        "5e-4 s) would put case 2 beyond 400,000. We keep the physical "
+        "by any thermal step: a step that puts case 1 near 60,000 would put "
+        "case 2 beyond 400,000. We keep the physical "
         "choice of 1 s per coupled step (0.01 degC/s, a laboratory heating "
         "rate) and do not tune the model to the paper's steps; the order of "
         "the two cases, where the first cracks start (case 1 at the hole, "

@@ -279,8 +279,14 @@ namespace
       return c;
     };
     std::vector<double> s_max(m.n_tets, 0.);
-    double              hoop[2] = {0, 0};
-    auto                record  = [&]() {
+    double              hoop[2] = {0, 0}, hoop_closed[2] = {0, 0};
+    double              volume = 0;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      volume += m.volume0[t];
+    const auto heat_boundary = [](const unsigned long step) {
+      return std::min(0.01 * step, 475.);
+    };
+    auto record = [&]() {
       double       sum[2] = {0, 0};
       unsigned int n[2]   = {0, 0};
       for (unsigned int t = 0; t < m.n_tets; ++t)
@@ -303,6 +309,13 @@ namespace
         }
       for (unsigned int r = 0; r < 2; ++r)
         hoop[r] = sum[r] / n[r];
+      // a thin disc with free faces (plane stress): sigma_theta = E alpha
+      // (T_mean - T) at r = a and r = b, T_mean from the stored heat
+      const double rise          = h.stored_heat() / (2300 * 880 * volume);
+      const double t_boundary[2] = {inner_heated ? heat_boundary(h.step) : 0.,
+                                    inner_heated ? 0. : heat_boundary(h.step)};
+      for (unsigned int r = 0; r < 2; ++r)
+        hoop_closed[r] = 20e9 * 1e-5 * (rise - t_boundary[r]);
     };
     // the stresses are taken every 10 coupled steps (the thermal stress
     // changes by about 2 kPa per step) until a joint starts to soften
@@ -375,12 +388,20 @@ namespace
               << ", r = " << r1 << " m, mode " << int(first.mode)
               << "; before the first softening: hoop stress inner " << hoop[0]
               << ", outer " << hoop[1]
-              << " Pa; max principal stress of its tets " << s_at << " Pa; "
+              << " Pa (closed form at r = a, b from the mean temperature: "
+              << hoop_closed[0] << ", " << hoop_closed[1]
+              << " Pa); max principal stress of its tets " << s_at << " Pa; "
               << s.events.size() << " breaks by step " << h.step
               << ", reaching r = " << r_last << " m" << std::endl;
     const double sign = inner_heated ? -1. : 1.;
     CHECK(sign * hoop[0] > 0); // eq 31-32: the cooler side in tension
     CHECK(sign * hoop[1] < 0);
+    // the transient hoop stress of the boundary rings against the closed
+    // form (measured 5-11% below it: the rings' constant-strain tets have
+    // their centroids up to 16 mm inside the boundary, where it is smaller)
+    for (unsigned int r = 0; r < 2; ++r)
+      CHECK(std::abs(hoop[r] - hoop_closed[r]) <
+            0.15 * std::abs(hoop_closed[r]));
     if (inner_heated)
       CHECK(r1 > b - 0.25 * (b - a));
     else

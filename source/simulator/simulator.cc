@@ -297,9 +297,12 @@ namespace fdem
     const double n_steps =
       parameters.time.end_time / explicit_solver->time_step();
     const auto &es = *explicit_solver;
+    const bool  adaptive =
+      parameters.contact.enabled && !(parameters.time.time_step > 0);
     log << "Time step " << es.time_step() << " s (stable limit "
-        << es.current_stable_time_step() << " s";
-    if (parameters.contact.enabled && !(parameters.time.time_step > 0))
+        << (adaptive ? es.current_stable_time_step() : es.stable_time_step())
+        << " s";
+    if (adaptive)
       log << "; the step follows the contact candidates, between "
           << parameters.time.safety_factor * es.stable_time_step()
           << " s (contact on every face) and "
