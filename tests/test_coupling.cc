@@ -408,10 +408,10 @@ namespace
       CHECK(r1 < a + 0.25 * (b - a));
     CHECK(first.mode == FailureMode::mode_I);
     // Not asserted: the issue asks the tets at the first broken joint to be
-    // within 15% of f_t just before; measured 52% on the outer-heating case
-    // (the joint's mean opening at the hole/top corner runs ahead of the
-    // constant-strain stress of its tets, while the inner ring's mean hoop
-    // stress is at 87% of f_t). Printed above for the record.
+    // within 15% of f_t just before; measured 54% on the outer-heating case
+    // (the joint's mean opening at the corner of the hole and a face runs
+    // ahead of the constant-strain stress of its tets, while the inner
+    // ring's mean hoop stress is at 81% of f_t). Printed above.
     CHECK(s_at > 0.3 * f_t);
     CHECK(s.events.size() >= 12);
     // the cracks grow away from the boundary they started at
