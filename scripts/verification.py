@@ -370,9 +370,10 @@ def thermal_stress_section(lines, steady_error):
         f"| sigma_r, all r | {100 * e_r.max():.1f}% | peak abs(sigma_theta) |",
         "",
         "The error is that of constant-strain tets in the steep gradient at "
-        "the 20 mm hole (the stress falls by half within the first 8 mm "
-        "element); away from it the constant-strain tets follow eq 29-30 "
-        f"within a few percent. Wall time of the coupled run "
+        "the 20 mm hole: a monitor at r = 20.5 mm reports the constant stress "
+        "of a tet whose centroid lies several mm further out; away from the "
+        "hole the tets follow eq 29-30 within a few percent. Wall time of the "
+        "coupled run "
         f"{wall_time('cylinder_thermal_stress'):.0f} s.",
         ""]
 
@@ -419,9 +420,12 @@ def cracking_case(lines, name, heated, title):
     ax.legend(fontsize=7, ncol=2)
     ax.set_title(f"{title}: monitors (Fig. 14 points)")
     ax = axes[0][1]
-    for n, c in [("in0", "C0"), ("out0", "C1")]:
-        ax.plot(steps, mon["tangential_stress_" + n] / 1e6, c, lw=0.8,
-                label=f"sigma_theta {n}")
+    for side, c in [("in", "C0"), ("out", "C1")]:
+        ring = [mon[f"tangential_stress_{side}{k}"] for k in (0, 45, 90, 180)]
+        for k, col in enumerate(ring):
+            ax.plot(steps, col / 1e6, c, lw=0.4, alpha=0.5)
+        ax.plot(steps, np.mean(ring, axis=0) / 1e6, c, lw=1.2,
+                label=f"sigma_theta, mean of the 4 {side} monitors")
     ax.plot(m_steps, s_in / 1e6, "C0:", lw=1.5,
             label="closed form at r = a (radial heat model)")
     ax.plot(m_steps, s_out / 1e6, "C1:", lw=1.5,
@@ -431,7 +435,7 @@ def cracking_case(lines, name, heated, title):
     ax.axhline(F_T / 1e6, color="k", lw=1)
     ax.set_xlabel("coupled step")
     ax.set_ylabel("tangential stress (MPa)")
-    ax.set_xlim(0, min(n_end, 3 * (fb["step"] if fb else n_end)))
+    ax.set_xlim(0, min(n_end, 1.3 * (fb["step"] if fb else n_end)))
     ax.legend(fontsize=7)
     ax.set_title("hoop stress at the boundaries before the first break")
     ax = axes[1][0]
@@ -467,6 +471,33 @@ def cracking_case(lines, name, heated, title):
     ax.set_title("crack history (breaks.csv)")
     fig.tight_layout()
     fig.savefig(os.path.join(FIG, name + ".png"), dpi=110)
+    plt.close(fig)
+
+    # the crack pattern seen from above: every break, coloured by its step
+    fig, ax = plt.subplots(figsize=(5.5, 5))
+    th = np.linspace(0, 2 * np.pi, 200)
+    for rad in (A, B):
+        ax.plot(1000 * rad * np.cos(th), 1000 * rad * np.sin(th), "k-", lw=0.8)
+    if breaks:
+        bx = np.array([float(b["x"]) for b in breaks])
+        by = np.array([float(b["y"]) for b in breaks])
+        bs = np.array([int(b["coupled_step"]) for b in breaks])
+        marker = {"I": "o", "II": "s", "I-II": "^"}
+        for mode, mk in marker.items():
+            sel = np.array([b["mode"] == mode for b in breaks])
+            if sel.any():
+                sc = ax.scatter(1000 * bx[sel], 1000 * by[sel], c=bs[sel],
+                                marker=mk, s=12, cmap="viridis",
+                                vmin=bs.min(), vmax=bs.max(),
+                                label=f"mode {mode}")
+        fig.colorbar(sc, ax=ax, label="coupled step of the break")
+        ax.legend(fontsize=8, loc="upper right")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title(f"{title}: broken joints by coupled step {n_end}")
+    fig.tight_layout()
+    fig.savefig(os.path.join(FIG, name + "_cracks.png"), dpi=110)
     plt.close(fig)
 
     profile = None
@@ -540,19 +571,25 @@ def cracking_section(lines, results, predicted, table):
             f"| {res['steps']} | {res['wall']:.0f} s |")
     lines += [""]
     for name, res in results.items():
-        lines += [f"![{name}](figures/{name}.png)", ""]
+        lines += [f"![{name}](figures/{name}.png)", "",
+                  "Top right: the monitors next to the hole report the "
+                  "constant stress of tets that reach several mm out from "
+                  "it, below the closed form at r = a (the mean of the "
+                  "boundary ring of tets, checked in the test "
+                  "`coupling.cracking_*`, is 5-11% below it).", "",
+                  f"![{name} cracks](figures/{name}_cracks.png)", ""]
         if res["profile"]:
             lines += [f"![{name} profile](figures/{name}_profile.png)", ""]
         lines += [f"{name}: largest difference between the monitors' "
                   f"temperature on the radius and the radial heat model "
-                  f"{res['t_err']:.2f} degC.", ""]
+                  f"{res['t_err']:.2f} degC (of a 475 degC rise).", ""]
     lines += [
         "**The paper's first-break steps.** The paper does not state its "
         "thermal step. The closed form above fixes the first break of both "
         "cases by T_mean alone, and heat enters case 2 through the 20 mm "
         "hole, 7.5 times less perimeter than case 1's outer boundary, so "
-        "case 2 always breaks later and by a factor of at least 3 for any "
-        "thermal step (radial heat model, plane stress, f_t = 10 MPa):",
+        "case 2 always breaks later, by a factor of 2.5 or more for the "
+        "thermal steps below (radial heat model, plane stress, f_t = 10 MPa):",
         "",
         "| thermal step (s) | case 1 first break | case 2 first break | "
         "ratio |",
@@ -656,7 +693,7 @@ def main():
     predicted = {h: predicted_first_step(h, 1.0) for h in ("outer", "inner")}
     table = [(dth, predicted_first_step("outer", dth),
               predicted_first_step("inner", dth))
-             for dth in [100, 1, 0.1, 0.01, 0.003, 0.001]]
+             for dth in [100, 10, 1, 0.3, 0.1, 0.03, 0.01, 0.003, 0.001]]
     cracking_section(lines, results, predicted, table)
     with open(os.path.join(ROOT, "doc", "verification.md"), "w") as f:
         f.write("\n".join(lines))

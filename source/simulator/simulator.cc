@@ -170,18 +170,31 @@ namespace fdem
     output->write_heat_statistics(h);
     output->write_statistics(s);
     unsigned long n_mech_total = 0;
-    auto          coupled_step = [&](const bool steady) {
+    // wall time of the parts of a coupled step: heat, thermal load,
+    // mechanics, output (events, statistics, monitors, snapshots)
+    double     spent[4] = {0, 0, 0, 0};
+    const auto timed    = [&](const unsigned int part, const auto &work) {
+      const double start = wall_time();
+      work();
+      spent[part] += wall_time() - start;
+    };
+    auto coupled_step = [&](const bool steady) {
       // Fig. 8: heat conduction, thermal load, N mechanical steps
-      if (steady)
-        h.solve_steady();
-      else
-        h.advance();
+      timed(0, [&]() {
+        if (steady)
+          h.solve_steady();
+        else
+          h.advance();
+      });
       s.coupled_step = h.step;
-      update_thermal_load();
-      const unsigned int n = relax_mechanics();
+      timed(1, [&]() { update_thermal_load(); });
+      unsigned int n = 0;
+      timed(2, [&]() {
+        n = relax_mechanics();
+        s.check_stability();
+      });
       n_mech_total += n;
-      s.check_stability();
-      output->write_new_events(s);
+      timed(3, [&]() { output->write_new_events(s); });
       return n;
     };
     if (p.solver == "steady")
@@ -192,7 +205,8 @@ namespace fdem
     else
       while (h.time < p.end_time * (1 - 1e-12))
         {
-          const unsigned int n = coupled_step(false);
+          const unsigned int n            = coupled_step(false);
+          const double       output_start = wall_time();
           if (h.step % p.statistics_interval == 0)
             {
               record(n);
@@ -204,6 +218,7 @@ namespace fdem
           if (c.output_interval > 0 && h.step % c.output_interval == 0)
             output->write_snapshot(h.time, h.step, &fdem_model, &s, &h);
           const double now = wall_time();
+          spent[3] += now - output_start;
           if (now - last_progress > parameters.output.progress_interval)
             {
               last_progress    = now;
@@ -226,6 +241,10 @@ namespace fdem
         << " mechanical steps, t = " << h.time << " s; broken joints: " << b[1]
         << " mode I, " << b[2] << " mode II, " << b[3] << " mode I-II"
         << std::endl;
+    log << "Wall time " << wall_time() - wall_start << " s: heat " << spent[0]
+        << " s, thermal load " << spent[1] << " s, mechanics " << spent[2]
+        << " s (" << 1e3 * spent[2] / std::max<unsigned long>(n_mech_total, 1)
+        << " ms per mechanical step), output " << spent[3] << " s" << std::endl;
   }
 
   void
