@@ -281,10 +281,8 @@ namespace fdem
                         "Mechanical time step; 0 chooses the stable step "
                         "(P-wave speed, smallest element height, joint "
                         "penalty; with contact on, the contact stiffness of "
-                        "the tets that are contact candidates, updated at "
-                        "each detection) times the safety factor. A value "
-                        "above the stable limit (contact on every face) is "
-                        "refused. Units: s.");
+                        "every face) times the safety factor. A value above "
+                        "the stable limit is refused. Units: s.");
       prm.declare_entry("safety factor",
                         "0.5",
                         Double(0, 1),

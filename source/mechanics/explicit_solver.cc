@@ -146,33 +146,6 @@ namespace fdem
     set_time_step(prm.time.time_step > 0 ?
                     prm.time.time_step :
                     prm.time.safety_factor * critical_step);
-    // The automatic step with contact counts the contact stiffness only on
-    // the tets of the current candidate pairs (updated at each detection).
-    safety_factor = prm.time.safety_factor;
-    adaptive_step = contact_solver && !(prm.time.time_step > 0);
-    if (adaptive_step)
-      {
-        contact_solver->detect(model);
-        update_adaptive_step();
-      }
-  }
-
-  double
-  ExplicitSolver::current_stable_time_step() const
-  {
-    if (!contact_solver)
-      return critical_step;
-    double limit = step_without_contact;
-    for (const auto &p : contact_solver->candidates())
-      limit = std::min({limit, tet_contact_step[p[0]], tet_contact_step[p[1]]});
-    return limit;
-  }
-
-  void
-  ExplicitSolver::update_adaptive_step()
-  {
-    seen_detections = contact_solver->statistics.detections;
-    dt              = safety_factor * current_stable_time_step();
   }
 
   ExplicitSolver::~ExplicitSolver() = default;
@@ -208,7 +181,6 @@ namespace fdem
         for (unsigned int n : model.joint_nodes[j])
           omega2[n] += 2 * k / model.mass[n];
       }
-    const std::vector<double> omega2_bulk = omega2;
     if (contact_solver)
       {
         // Contact on a face of area A: a penetration d puts the face at
@@ -232,27 +204,14 @@ namespace fdem
               }
           }
       }
-    const auto node_step = [&](const unsigned int n, const double w2) {
-      const double w  = std::sqrt(w2);
-      const double xi = w * xi_rate[n];
-      return 2. / w * (std::sqrt(1 + xi * xi) - xi);
-    };
-    critical_step        = std::numeric_limits<double>::max();
-    step_without_contact = critical_step;
-    if (contact_solver)
-      tet_contact_step.assign(model.n_tets, critical_step);
+    critical_step = std::numeric_limits<double>::max();
     for (unsigned int n = 0; n < model.n_nodes; ++n)
       {
-        const double s = node_step(n, omega2[n]);
-        critical_step  = std::min(critical_step, s);
-        if (!contact_solver)
-          continue;
-        const double s0         = node_step(n, omega2_bulk[n]);
-        step_without_contact    = std::min(step_without_contact, s0);
-        tet_contact_step[n / 4] = std::min(tet_contact_step[n / 4], s);
+        const double w  = std::sqrt(omega2[n]);
+        const double xi = w * xi_rate[n];
+        critical_step =
+          std::min(critical_step, 2. / w * (std::sqrt(1 + xi * xi) - xi));
       }
-    if (!contact_solver)
-      step_without_contact = critical_step;
   }
 
   void
@@ -268,8 +227,7 @@ namespace fdem
              "step or a value below the limit.";
         throw InputError(s.str());
       }
-    dt            = new_dt;
-    adaptive_step = false;
+    dt = new_dt;
   }
 
   Mat3
@@ -436,12 +394,7 @@ namespace fdem
 
     // 4. Contact between tets that broke apart (eq 2-8).
     if (contact_solver)
-      {
-        contact_solver->add_forces(model, dt, broke);
-        if (adaptive_step &&
-            contact_solver->statistics.detections != seen_detections)
-          update_adaptive_step();
-      }
+      contact_solver->add_forces(model, dt, broke);
 
     // 5. Tractions and pressures on boundary faces (few: serial).
     add_loads();

@@ -316,18 +316,8 @@ namespace fdem
     const double n_steps =
       parameters.time.end_time / explicit_solver->time_step();
     const auto &es = *explicit_solver;
-    const bool  adaptive =
-      parameters.contact.enabled && !(parameters.time.time_step > 0);
     log << "Time step " << es.time_step() << " s (stable limit "
-        << (adaptive ? es.current_stable_time_step() : es.stable_time_step())
-        << " s";
-    if (adaptive)
-      log << "; the step follows the contact candidates, between "
-          << parameters.time.safety_factor * es.stable_time_step()
-          << " s (contact on every face) and "
-          << parameters.time.safety_factor *
-               es.stable_time_step_without_contact()
-          << " s (none)";
+        << es.stable_time_step() << " s";
     log << "), about " << static_cast<unsigned long>(std::ceil(n_steps))
         << " steps to t = " << parameters.time.end_time << " s; "
         << omp_get_max_threads() << " thread(s); output in '"

@@ -51,27 +51,11 @@ namespace fdem
     ExplicitSolver(FDEMModel &model, const Parameters::All &prm);
     ~ExplicitSolver();
 
-    /// The largest stable step: P-wave speed, element heights, joint penalty
-    /// and, with contact on, the contact stiffness on every face.
+    /// The largest stable step: P-wave speed, element heights, joint penalty.
     double
     stable_time_step() const
     {
       return critical_step;
-    }
-
-    /// The largest stable step now: with contact on, the contact stiffness
-    /// counts only on the tets of the current candidate pairs (a tet that is
-    /// no candidate feels no contact force). The automatic step follows it,
-    /// updated at each contact detection; without contact it is
-    /// stable_time_step().
-    double
-    current_stable_time_step() const;
-
-    /// The stable step with no contact anywhere.
-    double
-    stable_time_step_without_contact() const
-    {
-      return step_without_contact;
     }
 
     /// Set the step; refuses one above the stable limit (InputError).
@@ -171,8 +155,6 @@ namespace fdem
     void
     compute_stable_time_step(const Parameters::All &prm);
     void
-    update_adaptive_step();
-    void
     apply_constraints();
     void
     add_loads();
@@ -184,14 +166,9 @@ namespace fdem
     std::vector<JointLaw>    joint_laws;
     Vec3                     gravity;
     double                   mass_damping;
-    double                   dt                   = 0;
-    double                   critical_step        = 0;
-    double                   step_without_contact = 0;
-    std::vector<double>      tet_contact_step; ///< per tet, with contact
-    double                   safety_factor   = 1;
-    bool                     adaptive_step   = false;
-    unsigned long            seen_detections = 0;
-    double                   domain_size     = 0;
+    double                   dt            = 0;
+    double                   critical_step = 0;
+    double                   domain_size   = 0;
     std::vector<Parameters::BoundaryType>      bc_type;
     std::vector<std::unique_ptr<TimeFunction>> bc_function;
     std::vector<Constraint>                    constraints;
