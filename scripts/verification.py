@@ -80,13 +80,11 @@ for case in ["outer", "inner"]:
 FULL = ["cylinder_cracking_outer_heating", "cylinder_cracking_inner_heating"]
 
 
-FULL_END = [0]  # coupled steps of the full-size runs; 0: as shipped
-
-
-def run_case(build, name, threads):
+def run_case(build, name, threads, full_end=0):
+    """Start one case; full_end > 0 stops a full-size run at that step."""
     prm, extra = CASES[name]
-    if name in FULL and FULL_END[0] > 0:
-        extra += f"subsection heat\n set end time = {FULL_END[0]}\nend\n"
+    if name in FULL and full_end > 0:
+        extra += f"subsection heat\n set end time = {full_end}\nend\n"
     os.makedirs(OUT, exist_ok=True)
     folder = os.path.join(OUT, name)
     with open(os.path.join(ROOT, "prm", prm)) as f:
@@ -104,12 +102,12 @@ def run_case(build, name, threads):
     return proc, start, name
 
 
-def run_all(build, names, parallel):
+def run_all(build, names, parallel, full_end=0):
     """Run the cases, `parallel` at a time with one thread each."""
     pending, running, walls = list(names), [], {}
     while pending or running:
         while pending and len(running) < parallel:
-            running.append(run_case(build, pending.pop(0), 1))
+            running.append(run_case(build, pending.pop(0), 1, full_end))
             print(f"running {running[-1][2]}", flush=True)
         time.sleep(1)
         for job in list(running):
@@ -396,7 +394,6 @@ def predicted_first_step(heated, thermal_step):
 def cracking_case(lines, name, heated, title):
     folder = os.path.join(OUT, name)
     mon = read_csv(os.path.join(folder, "monitors.csv"))
-    cpl = read_csv(os.path.join(folder, "coupled.csv"))
     breaks = read_breaks(os.path.join(folder, "breaks.csv"))
     fb = first_break(name)
     steps = mon["step"]
@@ -523,10 +520,8 @@ def cracking_case(lines, name, heated, title):
         profile = (int(steps[i]), stm)
     modes = {m: sum(1 for b in breaks if b["mode"] == m)
              for m in ("I", "II", "I-II")}
-    n_mech = int(np.sum(cpl["mechanical_steps"])) if len(cpl) else 0
     return dict(fb=fb, modes=modes, steps=n_end, t_err=t_err,
-                wall=wall_time(name), profile=profile,
-                dt=cpl["mechanical_time_step"] if len(cpl) else None)
+                wall=wall_time(name), profile=profile)
 
 
 def cracking_section(lines, results, predicted, table):
@@ -655,7 +650,6 @@ def main():
     args = ap.parse_args()
     if args.self_test:
         self_test()
-    FULL_END[0] = args.full_end
     os.makedirs(FIG, exist_ok=True)
     names = [n for n in CASES if n not in FULL]
     if args.full:
@@ -665,7 +659,8 @@ def main():
             sys.exit(f"{args.build}/fdem-tm3d not found: build first "
                      "(./scripts/run.sh builds it)")
         run_all(args.build, [n for n in names if not args.only or
-                             n in args.only.split(",")], args.parallel)
+                             n in args.only.split(",")], args.parallel,
+                args.full_end)
     for n in names:
         if n not in FULL and not have(n):
             sys.exit(f"{OUT}/{n}/monitors.csv is missing: run without "

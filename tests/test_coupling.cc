@@ -260,12 +260,14 @@ namespace
       "subsection output\n set directory = output_coupling_cracking_" + name +
       "\nend\n";
     std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(prm), log);
+    const auto         parameters = Parameters::All::from_string(prm);
+    const auto        &rock       = parameters.materials[0];
+    Simulator          sim(parameters, log);
     sim.setup();
     auto             &h = sim.heat();
     auto             &s = sim.solver();
     auto             &m = sim.model();
-    const double      a = 0.02, b = 0.15, f_t = 10e6;
+    const double      a = 0.02, b = 0.15, f_t = rock.tensile_strength;
     std::vector<bool> ring[2] = {std::vector<bool>(m.n_tets, false),
                                  std::vector<bool>(m.n_tets, false)};
     for (const auto &bf : m.boundary_faces)
@@ -311,11 +313,13 @@ namespace
         hoop[r] = sum[r] / n[r];
       // a thin disc with free faces (plane stress): sigma_theta = E alpha
       // (T_mean - T) at r = a and r = b, T_mean from the stored heat
-      const double rise          = h.stored_heat() / (2300 * 880 * volume);
+      const double rise =
+        h.stored_heat() / (rock.density * rock.specific_heat * volume);
       const double t_boundary[2] = {inner_heated ? heat_boundary(h.step) : 0.,
                                     inner_heated ? 0. : heat_boundary(h.step)};
       for (unsigned int r = 0; r < 2; ++r)
-        hoop_closed[r] = 20e9 * 1e-5 * (rise - t_boundary[r]);
+        hoop_closed[r] =
+          rock.youngs_modulus * rock.thermal_expansion * (rise - t_boundary[r]);
     };
     // the stresses are taken every 10 coupled steps (the thermal stress
     // changes by about 2 kPa per step) until a joint starts to soften
