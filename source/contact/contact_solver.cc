@@ -202,10 +202,21 @@ namespace fdem
     PotentialContact r;
     std::fill(r.fa, r.fa + 12, 0.);
     std::fill(r.fb, r.fb + 12, 0.);
-    r.force         = {{0, 0, 0}};
-    r.point         = {{0, 0, 0}};
-    r.area          = 0;
-    r.integral      = 0;
+    r.force    = {{0, 0, 0}};
+    r.point    = {{0, 0, 0}};
+    r.area     = 0;
+    r.integral = 0;
+    // Disjoint bounding boxes: no overlap (the cheap reject of most
+    // candidate pairs of an intact body, before the barycentric maps).
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        const double a_lo = std::min({xa[d], xa[3 + d], xa[6 + d], xa[9 + d]});
+        const double a_hi = std::max({xa[d], xa[3 + d], xa[6 + d], xa[9 + d]});
+        const double b_lo = std::min({xb[d], xb[3 + d], xb[6 + d], xb[9 + d]});
+        const double b_hi = std::max({xb[d], xb[3 + d], xb[6 + d], xb[9 + d]});
+        if (a_hi <= b_lo || b_hi <= a_lo)
+          return r;
+      }
     const Affine La = barycentric_map(xa), Lb = barycentric_map(xb);
     if (separated_by_face(La, xb) || separated_by_face(Lb, xa))
       return r;
