@@ -386,6 +386,16 @@ def first_break(name):
                 mode=b["mode"], count=len(breaks))
 
 
+def first_softening(name):
+    """The first coupled step with a joint past the cohesive law's peak
+    (coupled.csv rows every 100 steps); None where not recorded."""
+    c = read_csv(os.path.join(OUT, name, "coupled.csv"))
+    if "softening_joints" not in c:
+        return None
+    hit = np.nonzero(c["softening_joints"] + c["broken_joints"] > 0)[0]
+    return int(c["coupled_step"][hit[0]]) if len(hit) else None
+
+
 def predicted_first_step(heated, thermal_step):
     model = RadialModel(heated, KAPPA_CRACK, thermal_step)
     return model.run(400000, stop_mean=DT_CRITICAL)
@@ -520,7 +530,8 @@ def cracking_case(lines, name, heated, title):
         profile = (int(steps[i]), stm)
     modes = {m: sum(1 for b in breaks if b["mode"] == m)
              for m in ("I", "II", "I-II")}
-    return dict(fb=fb, modes=modes, steps=n_end, t_err=t_err,
+    return dict(fb=fb, soft=first_softening(name), modes=modes,
+                steps=n_end, t_err=t_err,
                 wall=wall_time(name), profile=profile)
 
 
@@ -547,22 +558,31 @@ def cracking_section(lines, results, predicted, table):
         "happens; it is the prediction in the table below, and its "
         "temperatures and stresses are the dotted lines in the figures.",
         "",
-        "| run | first break (coupled step) | predicted | paper | radius of "
+        "The closed form gives the step at which f_t is reached, i.e. "
+        "where the first joint starts to soften; the joint then softens "
+        "over its fracture energy before it breaks (`breaks.csv`). "
+        "`coupled.csv` counts the softening joints every 100 steps (runs "
+        "made before that column existed show a dash).",
+        "",
+        "| run | first softening | predicted f_t | first break (coupled step) "
+        "| paper | radius of "
         "first break | mode | breaks at end (I / II / I-II) | coupled steps |"
         " wall time |",
-        "|---|---:|---:|---:|---:|---|---|---:|---:|"]
+        "|---|---:|---:|---:|---:|---:|---|---|---:|---:|"]
     paper = {"outer": "~60,000", "inner": "~70,000"}
     for name, res in results.items():
         heated = "outer" if "outer" in name else "inner"
         fb = res["fb"]
         m = res["modes"]
+        soft = res["soft"] if res["soft"] is not None else "-"
         lines.append(
-            f"| {name} | {fb['step'] if fb else 'none'} | "
-            f"{predicted[heated]} | {paper[heated]} | "
+            f"| {name} | {soft} | {predicted[heated]} | "
+            f"{fb['step'] if fb else 'none'} | {paper[heated]} | "
             f"{1000 * fb['r']:.1f} mm | {fb['mode']} | "
             f"{m['I']} / {m['II']} / {m['I-II']} | {res['steps']} | "
             f"{res['wall']:.0f} s |" if fb else
-            f"| {name} | none | {predicted[heated]} | {paper[heated]} | | | "
+            f"| {name} | {soft} | {predicted[heated]} | none | "
+            f"{paper[heated]} | | | "
             f"| {res['steps']} | {res['wall']:.0f} s |")
     lines += [""]
     for name, res in results.items():

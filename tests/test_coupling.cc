@@ -288,27 +288,40 @@ namespace
     const auto heat_boundary = [](const unsigned long step) {
       return std::min(0.01 * step, 475.);
     };
-    auto record = [&]() {
+    // a tet's max principal stress is kept until one of its own joints
+    // starts to soften ("just before" its joint leaves the elastic range)
+    std::vector<bool> softened(m.n_tets, false);
+    auto              record = [&](const bool rings) {
+      for (unsigned int j = 0; j < m.n_joints; ++j)
+        if (m.joint_damage[j] > 0)
+          softened[m.joint_tets[2 * j]] = softened[m.joint_tets[2 * j + 1]] =
+            true;
       double       sum[2] = {0, 0};
       unsigned int n[2]   = {0, 0};
       for (unsigned int t = 0; t < m.n_tets; ++t)
         {
+          if (softened[t])
+            continue;
           const Mat3                    T = s.stress(t);
           dealii::SymmetricTensor<2, 3> st;
           for (unsigned int i = 0; i < 3; ++i)
             for (unsigned int j = i; j < 3; ++j)
               st[i][j] = T[3 * i + j];
           s_max[t] = dealii::eigenvalues(st)[0];
-          for (unsigned int r = 0; r < 2; ++r)
-            if (ring[r][t])
-              {
-                const auto   c  = centroid(t);
-                const double th = std::atan2(c[1], c[0]);
-                const double sn = std::sin(th), cs = std::cos(th);
-                sum[r] += T[0] * sn * sn - 2 * T[1] * sn * cs + T[4] * cs * cs;
-                ++n[r];
-              }
+          if (rings)
+            for (unsigned int r = 0; r < 2; ++r)
+              if (ring[r][t])
+                {
+                  const auto   c  = centroid(t);
+                  const double th = std::atan2(c[1], c[0]);
+                  const double sn = std::sin(th), cs = std::cos(th);
+                  sum[r] +=
+                    T[0] * sn * sn - 2 * T[1] * sn * cs + T[4] * cs * cs;
+                  ++n[r];
+                }
         }
+      if (!rings)
+        return;
       for (unsigned int r = 0; r < 2; ++r)
         hoop[r] = sum[r] / n[r];
       // a thin disc with free faces (plane stress): sigma_theta = E alpha
@@ -322,21 +335,34 @@ namespace
           rock.youngs_modulus * rock.thermal_expansion * (rise - t_boundary[r]);
     };
     // the stresses are taken every 10 coupled steps (the thermal stress
-    // changes by about 2 kPa per step) until a joint starts to soften
-    bool softening = false;
+    // changes by about 2 kPa per step); the rings' hoop stress until the
+    // first joint anywhere starts to soften
+    bool                softening = false;
+    std::vector<double> peak_sigma(m.n_joints, 0.); // every coupled step
     while (s.events.empty() && h.step < 40000)
       {
-        if (h.step % 10 == 0 && !softening)
+        if (h.step % 10 == 0)
           {
-            softening = *std::max_element(m.joint_damage.begin(),
-                                          m.joint_damage.end()) > 0;
-            if (!softening)
-              record();
+            const auto worst =
+              std::max_element(m.joint_damage.begin(), m.joint_damage.end());
+            if (!softening && *worst > 0)
+              {
+                const unsigned int j  = worst - m.joint_damage.begin();
+                const auto         ca = centroid(m.joint_tets[2 * j]);
+                std::cout << "first softening at coupled step " << h.step
+                          << ": joint " << j
+                          << " next to r = " << std::hypot(ca[0], ca[1])
+                          << ", z = " << ca[2] << std::endl;
+              }
+            softening = softening || *worst > 0;
+            record(!softening);
           }
         h.advance();
         s.coupled_step = h.step;
         sim.update_thermal_load();
         sim.relax_mechanics();
+        for (unsigned int j = 0; j < m.n_joints; ++j)
+          peak_sigma[j] = std::max(peak_sigma[j], m.joint_normal_stress[j]);
       }
     s.check_stability();
     CHECK(!s.events.empty());
@@ -411,12 +437,17 @@ namespace
     else
       CHECK(r1 < a + 0.25 * (b - a));
     CHECK(first.mode == FailureMode::mode_I);
-    // Not asserted: the issue asks the tets at the first broken joint to be
-    // within 15% of f_t just before; measured 54% on the outer-heating case
-    // (the joint's mean opening at the corner of the hole and a face runs
-    // ahead of the constant-strain stress of its tets, while the inner
-    // ring's mean hoop stress is at 81% of f_t). Printed above.
-    CHECK(s_at > 0.3 * f_t);
+    // the tets at the first broken joint carried f_t just before its joint
+    // left the elastic range (measured 109% / 96% of f_t on the shipped
+    // meshes, 8 mm at the hole; 53% on a uniform 16 mm mesh, where the
+    // joint's mean opening at the hole ran ahead of its tets' stress)
+    CHECK(std::abs(s_at - f_t) < 0.15 * f_t);
+    // and the joint itself broke where its traction reached f_t (sampled at
+    // the ends of the coupled steps)
+    std::cout << "peak normal traction of the first broken joint "
+              << peak_sigma[first.joint] << " Pa" << std::endl;
+    CHECK(peak_sigma[first.joint] > 0.97 * f_t);
+    CHECK(peak_sigma[first.joint] < f_t * (1 + 1e-9));
     CHECK(s.events.size() >= 12);
     // the cracks grow away from the boundary they started at
     if (inner_heated)

@@ -156,14 +156,20 @@ namespace fdem
     wall_start = last_progress = wall_time();
     std::ofstream coupled(parameters.output.directory + "/coupled.csv");
     coupled << "coupled_step,time,mechanical_steps,kinetic_energy_ratio,"
-               "mechanical_time_step,mechanical_time,broken_joints\n"
+               "mechanical_time_step,mechanical_time,broken_joints,"
+               "softening_joints\n"
             << std::setprecision(10);
     auto record = [&](const unsigned int n_mech) {
+      // softening: past the peak of the cohesive law, not yet broken
+      unsigned int softening = 0;
+      for (unsigned int j = 0; j < fdem_model.n_joints; ++j)
+        softening += fdem_model.joint_damage[j] > 0 &&
+                     fdem_model.joint_state[j] == FailureMode::intact;
       coupled << h.step << ',' << h.time << ',' << n_mech << ','
               << last_kinetic_ratio << ',' << s.time_step() << ',' << s.time
               << ','
               << s.broken_count[1] + s.broken_count[2] + s.broken_count[3]
-              << '\n';
+              << ',' << softening << '\n';
     };
     output->write_snapshot(h.time, h.step, &fdem_model, &s, &h);
     output->write_monitors(h.time, h.step, &s, &h);
