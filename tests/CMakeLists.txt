@@ -106,7 +106,8 @@ add_executable(test_contact test_contact.cc)
 target_link_libraries(test_contact fdem)
 deal_ii_setup_target(test_contact)
 target_compile_definitions(test_contact PRIVATE FDEM_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-foreach(t potential_volume_integral detection_brute_force block_at_rest
+foreach(t potential_volume_integral detection_brute_force
+          broken_face_inside_a_body block_at_rest
           elastic_bounce inclined_plane momentum_collision closed_crack
           platen_velocity)
   add_test(NAME contact.${t} COMMAND test_contact ${t}

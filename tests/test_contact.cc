@@ -232,6 +232,81 @@ namespace
   }
 
   // ------------------------------------------------------------------
+  // One broken joint inside an intact box: its two tets stay tied at the
+  // face's edges through the joints around them, yet they are a contact
+  // pair, and pressing one into the other gives a force that pushes them
+  // apart (a broken face carries no joint force: without contact it would
+  // close through itself under compression).
+  void
+  broken_face_inside_a_body()
+  {
+    std::ostringstream s;
+    s << "subsection mesh\n set source = box\n subsection box\n"
+         "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
+         "  set subdivisions = 3, 3, 3\n end\nend\n"
+      << "subsection contact\n set enable = true\nend\n"
+      << "subsection output\n set directory = output_contact_broken_face\n"
+         "end\n";
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto &m = sim.model();
+    // the joint nearest the centre of the box
+    unsigned int j      = 0;
+    double       best   = 1e300;
+    auto         centre = [&](const unsigned int t) {
+      Vec3 c = {{0, 0, 0}};
+      for (unsigned int v = 0; v < 4; ++v)
+        for (unsigned int d = 0; d < 3; ++d)
+          c[d] += m.x[12 * t + 3 * v + d] / 4;
+      return c;
+    };
+    for (unsigned int i = 0; i < m.n_joints; ++i)
+      {
+        const Vec3 ca = centre(m.joint_tets[2 * i]),
+                   cb = centre(m.joint_tets[2 * i + 1]);
+        double r2     = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          r2 += std::pow(0.5 * (ca[d] + cb[d]) - 0.5, 2);
+        if (r2 < best)
+          {
+            best = r2;
+            j    = i;
+          }
+      }
+    const unsigned int a = m.joint_tets[2 * j], b = m.joint_tets[2 * j + 1];
+    m.joint_state[j] = FailureMode::mode_II;
+    // press b into a by 1% of the box along the line of their centres
+    const Vec3   ca = centre(a), cb = centre(b);
+    Vec3         u  = sub(cb.data(), ca.data());
+    const double lu = norm(u);
+    for (auto &c : u)
+      c /= lu;
+    for (unsigned int v = 0; v < 4; ++v)
+      for (unsigned int d = 0; d < 3; ++d)
+        m.x[12 * b + 3 * v + d] -= 0.01 * u[d];
+    auto &contact = *sim.solver().contact();
+    contact.detect(m);
+    const std::array<std::uint32_t, 2> pair = {
+      {std::min(a, b), std::max(a, b)}};
+    const auto &c     = contact.candidates();
+    const bool  found = std::find(c.begin(), c.end(), pair) != c.end();
+    std::fill(m.f.begin(), m.f.end(), 0.);
+    contact.add_forces(m, 1e-9, false);
+    double push = 0; // force on b along u
+    for (unsigned int v = 0; v < 4; ++v)
+      for (unsigned int d = 0; d < 3; ++d)
+        push += m.f[12 * b + 3 * v + d] * u[d];
+    std::cout << "joint " << j << " between tets " << a << " and " << b
+              << ": a contact pair " << found << ", force on b along the "
+              << "line of centres " << push << " N, " << c.size()
+              << " candidates" << std::endl;
+    CHECK(found);
+    CHECK(push > 0);
+    CHECK(contact.brute_force_candidates(m) == c);
+  }
+
+  // ------------------------------------------------------------------
   // A block on a fixed base under gravity comes to rest: the contact
   // carries its weight and the penetration is of the order p_n predicts,
   // d = q / (4 p (1/H_a + 1/H_b)) (q: the weight per area, H: the heights
@@ -601,6 +676,7 @@ main(int argc, char **argv)
   const std::map<std::string, std::function<void()>> tests = {
     {"potential_volume_integral", potential_volume_integral},
     {"detection_brute_force", detection_brute_force},
+    {"broken_face_inside_a_body", broken_face_inside_a_body},
     {"block_at_rest", block_at_rest},
     {"elastic_bounce", elastic_bounce},
     {"inclined_plane", inclined_plane},

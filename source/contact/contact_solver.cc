@@ -419,6 +419,16 @@ namespace fdem
                         const unsigned int a,
                         const unsigned int b) const
   {
+    // Two tets across a broken joint always meet in contact: the broken
+    // face carries no force, so without contact it would close through
+    // itself under compression while the tets stay tied around its edges.
+    for (unsigned int f = 0; f < 4; ++f)
+      {
+        const int code = model.face_joint[4 * a + f];
+        if (code >= 0 &&
+            model.joint_tets[2 * (code >> 1) + 1 - (code & 1)] == b)
+          return model.joint_state[code >> 1] == FailureMode::intact;
+      }
     unsigned int shared = 0, tied = 0;
     for (unsigned int k = 0; k < 4; ++k)
       for (unsigned int l = 0; l < 4; ++l)

@@ -56,10 +56,12 @@ namespace fdem
    * force, and Coulomb friction with a tangential history per pair
    * (eq 6-8).
    *
-   * Only tets with a free face (boundary or broken joint) take part, and a
-   * pair is skipped when the two tets are bonded at every mesh vertex they
-   * share: their nodes there are tied by a chain of intact joints (tets of
-   * one intact body that touch at an edge or a corner). Detection runs again
+   * Only tets with a free face (boundary or broken joint) take part. Two
+   * tets across a broken joint are always a pair (the broken face carries no
+   * force, contact keeps it from closing through itself); other pairs are
+   * skipped when the two tets are bonded at every mesh vertex they share:
+   * their nodes there are tied by a chain of intact joints (tets of one
+   * intact body that touch at an edge or a corner). Detection runs again
    * when some node has moved more than half the buffer since the last one,
    * or when a joint broke.
    *
