@@ -396,6 +396,36 @@ def first_softening(name):
     return int(c["coupled_step"][hit[0]]) if len(hit) else None
 
 
+def energy_summary(name):
+    """The last row of statistics.csv as a sentence: where the work went,
+    and what the balance misses (thermal work: runs made before that column
+    existed leave it out)."""
+    st = read_csv(os.path.join(OUT, name, "statistics.csv"))
+    if not st:
+        return ""
+    last = {k: v[-1] for k, v in st.items()}
+    stored = sum(last[k] for k in [
+        "kinetic_energy", "strain_energy", "joint_elastic_energy",
+        "joint_dissipated_energy", "damping_work", "contact_energy",
+        "friction_dissipation"])
+    work = last["boundary_work"] + last["gravity_work"]
+    text = (f"energies at the end (J): strain {last['strain_energy']:.3g}, "
+            f"kinetic {last['kinetic_energy']:.3g}, joint elastic "
+            f"{last['joint_elastic_energy']:.3g}, joint dissipated "
+            f"{last['joint_dissipated_energy']:.3g}, damping "
+            f"{last['damping_work']:.3g}, contact "
+            f"{last['contact_energy']:.3g}, friction "
+            f"{last['friction_dissipation']:.3g}")
+    if "thermal_work" in last:
+        work += last["thermal_work"]
+        text += (f"; thermal work {last['thermal_work']:.3g}, balance "
+                 f"residual {stored - work:.3g} "
+                 f"({100 * (stored - work) / max(abs(work), 1e-30):.2f}%)")
+    else:
+        text += " (run made before thermal_work was recorded)"
+    return text + "."
+
+
 def predicted_first_step(heated, thermal_step):
     model = RadialModel(heated, KAPPA_CRACK, thermal_step)
     return model.run(400000, stop_mean=DT_CRITICAL)
@@ -531,6 +561,7 @@ def cracking_case(lines, name, heated, title):
     modes = {m: sum(1 for b in breaks if b["mode"] == m)
              for m in ("I", "II", "I-II")}
     return dict(fb=fb, soft=first_softening(name), modes=modes,
+                energy=energy_summary(name),
                 steps=n_end, t_err=t_err,
                 wall=wall_time(name), profile=profile)
 
@@ -597,7 +628,8 @@ def cracking_section(lines, results, predicted, table):
             lines += [f"![{name} profile](figures/{name}_profile.png)", ""]
         lines += [f"{name}: largest difference between the monitors' "
                   f"temperature on the radius and the radial heat model "
-                  f"{res['t_err']:.2f} degC (of a 475 degC rise).", ""]
+                  f"{res['t_err']:.2f} degC (of a 475 degC rise); "
+                  f"{res['energy']}", ""]
     lines += [
         "**The paper's first-break steps.** The paper does not state its "
         "thermal step. The closed form above fixes the first break of both "

@@ -81,6 +81,27 @@ namespace
     std::cout << "free expansion: largest stress " << smax
               << " Pa (E alpha dT = " << s0 << " Pa)\n";
     CHECK(smax < 1e-3 * s0);
+    // energy: the thermal load does the work 3 kappa alpha dT Delta V =
+    // 9 kappa e0^2 V; half is stored as the strain energy of the total
+    // strain, half damped (a suddenly applied load), and the balance closes
+    const Energies en     = sim.solver().energies();
+    const double   kappa  = E / (3 * (1 - 2 * nu));
+    double         volume = 0;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      volume += m.volume0[t];
+    const double w_closed = 9 * kappa * e0 * e0 * volume;
+    const double stored   = en.kinetic + en.strain + en.joint_elastic +
+                          en.joint_dissipated + en.damping + en.contact +
+                          en.friction;
+    std::cout << "thermal work " << en.thermal_work << " J (closed form "
+              << w_closed << "), strain " << en.strain << ", damping "
+              << en.damping << ", balance " << stored - en.thermal_work
+              << " J\n";
+    CHECK_CLOSE(en.thermal_work, w_closed, 0.01 * w_closed);
+    CHECK_CLOSE(en.strain, 0.5 * w_closed, 0.01 * w_closed);
+    CHECK_CLOSE(stored,
+                en.thermal_work + en.boundary_work + en.gravity_work,
+                0.005 * w_closed);
   }
 
   // A bar held at both ends and free laterally: sigma_zz = -E alpha Delta T.

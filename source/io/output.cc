@@ -41,7 +41,8 @@ namespace fdem
              "joint_dissipated_energy,damping_work,boundary_work,gravity_work,"
              "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II,"
              "contact_energy,friction_dissipation,contact_candidates,"
-             "contact_pairs,contact_normal_force,contact_detections\n";
+             "contact_pairs,contact_normal_force,contact_detections,"
+             "thermal_work\n";
         breaks << "step,coupled_step,time,joint,mode,x,y,z\n";
       }
     if (thermal)
@@ -142,10 +143,11 @@ namespace fdem
       {
         const ContactStatistics cs = c->statistics_now();
         statistics << ',' << cs.candidate_pairs << ',' << cs.active_pairs << ','
-                   << cs.total_normal_force << ',' << cs.detections << '\n';
+                   << cs.total_normal_force << ',' << cs.detections;
       }
     else
-      statistics << ",0,0,0,0\n";
+      statistics << ",0,0,0,0";
+    statistics << ',' << e.thermal_work << '\n';
     statistics.flush();
   }
 

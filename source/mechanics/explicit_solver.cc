@@ -244,7 +244,28 @@ namespace fdem
   void
   ExplicitSolver::set_temperature_change(const std::vector<double> &dT)
   {
+    thermal_work += thermal_work_since_load();
     temperature_change = dT;
+    volume_at_load.resize(model.n_tets);
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      volume_at_load[t] = std::abs(tet_volume(&model.x[12 * t]));
+  }
+
+  double
+  ExplicitSolver::thermal_work_since_load() const
+  {
+    if (temperature_change.empty())
+      return 0;
+    double w = 0;
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      {
+        const auto m = model.material[t];
+        w -= thermal_stress(tet_materials[m],
+                            thermal_factor[m],
+                            temperature_change[t]) *
+             (std::abs(tet_volume(&model.x[12 * t])) - volume_at_load[t]);
+      }
+    return w;
   }
 
   void
@@ -562,6 +583,7 @@ namespace fdem
       }
     e.boundary_work = boundary_work;
     e.damping       = damping_work;
+    e.thermal_work  = thermal_work + thermal_work_since_load();
     if (contact_solver)
       {
         e.contact  = contact_solver->normal_energy();

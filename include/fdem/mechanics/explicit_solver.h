@@ -35,6 +35,7 @@ namespace fdem
     double damping          = 0; ///< work of the viscous and mass damping
     double contact          = 0; ///< stored in the normal contact penalty
     double friction         = 0; ///< dissipated by contact friction
+    double thermal_work     = 0; ///< work of the thermal load (eq 26)
   };
 
   /**
@@ -163,12 +164,20 @@ namespace fdem
     std::vector<TetMaterial> tet_materials;
     std::vector<double>      thermal_factor;     ///< alpha per material
     std::vector<double>      temperature_change; ///< per tet, or empty
-    std::vector<JointLaw>    joint_laws;
-    Vec3                     gravity;
-    double                   mass_damping;
-    double                   dt            = 0;
-    double                   critical_step = 0;
-    double                   domain_size   = 0;
+    /// Work of the thermal load: each tet's thermal forces are those of the
+    /// isotropic stress s (eq 26), whose power is -s dV/dt; s is constant
+    /// between two calls of set_temperature_change, so the work over that
+    /// span is -s (V - V at the call), exactly.
+    double              thermal_work = 0;
+    std::vector<double> volume_at_load;
+    double
+                                               thermal_work_since_load() const;
+    std::vector<JointLaw>                      joint_laws;
+    Vec3                                       gravity;
+    double                                     mass_damping;
+    double                                     dt            = 0;
+    double                                     critical_step = 0;
+    double                                     domain_size   = 0;
     std::vector<Parameters::BoundaryType>      bc_type;
     std::vector<std::unique_ptr<TimeFunction>> bc_function;
     std::vector<Constraint>                    constraints;
