@@ -107,7 +107,7 @@ target_link_libraries(test_contact fdem)
 deal_ii_setup_target(test_contact)
 target_compile_definitions(test_contact PRIVATE FDEM_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 foreach(t potential_volume_integral detection_brute_force
-          broken_face_inside_a_body block_at_rest
+          broken_face_inside_a_body closed_loop_work block_at_rest
           elastic_bounce inclined_plane momentum_collision closed_crack
           platen_velocity)
   add_test(NAME contact.${t} COMMAND test_contact ${t}

@@ -232,6 +232,87 @@ namespace
   }
 
   // ------------------------------------------------------------------
+  // The work of the potential contact force round closed paths of two
+  // overlapping tets: zero for rigid motions of one tet (translation in a
+  // plane, out of it, with a rotation), as for a conservative force; for a
+  // tet that deforms in contact a small remainder, reported and bounded.
+  void
+  closed_loop_work()
+  {
+    const double xa0[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const double xb0[12] = {
+      0.3, 0.3, 0.25, 1.2, 0.35, 0.3, 0.35, 1.1, 0.2, 0.3, 0.3, -0.7};
+    Vec3 cb = {{0, 0, 0}};
+    for (unsigned int k = 0; k < 4; ++k)
+      for (unsigned int d = 0; d < 3; ++d)
+        cb[d] += xb0[3 * k + d] / 4;
+    // the positions of both tets at s in [0, 1] of loop `mode`
+    auto place = [&](const int mode, const double s, double *xa, double *xb) {
+      const double th = 2 * M_PI * s;
+      std::copy(xa0, xa0 + 12, xa);
+      std::copy(xb0, xb0 + 12, xb);
+      if (mode < 3) // rigid motion of b
+        {
+          const double dx = 0.15 * std::cos(th) - 0.15,
+                       dy = 0.15 * std::sin(th),
+                       dz = mode == 1 ? 0.05 * std::sin(2 * th) : 0,
+                       q  = mode == 2 ? 0.3 * std::sin(th) : 0;
+          for (unsigned int k = 0; k < 4; ++k)
+            {
+              const double x = xb0[3 * k] - cb[0], y = xb0[3 * k + 1] - cb[1];
+              xb[3 * k]     = cb[0] + std::cos(q) * x - std::sin(q) * y + dx;
+              xb[3 * k + 1] = cb[1] + std::sin(q) * x + std::cos(q) * y + dy;
+              xb[3 * k + 2] = xb0[3 * k + 2] + dz;
+            }
+          return;
+        }
+      if (mode != 4) // one node of b goes round a loop
+        {
+          xb[0] += 0.1 * std::cos(th) - 0.1;
+          xb[1] += 0.1 * std::sin(th);
+          xb[2] += 0.05 * std::sin(th);
+        }
+      if (mode != 3) // one node of a
+        {
+          xa[3] += 0.1 * std::cos(th) - 0.1;
+          xa[5] += 0.1 * std::sin(th);
+          xa[4] += 0.05 * std::sin(2 * th);
+        }
+    };
+    for (int mode = 0; mode < 6; ++mode)
+      {
+        const int n    = 100000;
+        double    work = 0, path = 0, xa[12], xb[12], ya[12], yb[12];
+        place(mode, 0, xa, xb);
+        PotentialContact c = potential_contact(xa, xb, 1.0);
+        CHECK(c.touching);
+        for (int step = 1; step <= n; ++step)
+          {
+            place(mode, double(step) / n, ya, yb);
+            const PotentialContact e = potential_contact(ya, yb, 1.0);
+            for (unsigned int i = 0; i < 12; ++i)
+              {
+                // trapezoidal work of the nodal forces on both tets
+                const double dw = 0.5 * (c.fa[i] + e.fa[i]) * (ya[i] - xa[i]) +
+                                  0.5 * (c.fb[i] + e.fb[i]) * (yb[i] - xb[i]);
+                work += dw;
+                path += std::abs(dw);
+              }
+            std::copy(ya, ya + 12, xa);
+            std::copy(yb, yb + 12, xb);
+            c = e;
+          }
+        std::cout << (mode < 3 ? "rigid" : "deforming") << " loop " << mode
+                  << ": net work " << work << ", work on the way " << path
+                  << ", ratio " << work / path << std::endl;
+        if (mode < 3)
+          CHECK(std::abs(work) < 1e-9 * path);
+        else
+          CHECK(std::abs(work) < 0.02 * path);
+      }
+  }
+
+  // ------------------------------------------------------------------
   // One broken joint inside an intact box: its two tets stay tied at the
   // face's edges through the joints around them, yet they are a contact
   // pair, and pressing one into the other gives a force that pushes them
@@ -304,6 +385,41 @@ namespace
     CHECK(found);
     CHECK(push > 0);
     CHECK(contact.brute_force_candidates(m) == c);
+
+    // A small uniform closure d along the face normal: the contact across
+    // the broken face is as stiff as the joint was, p_f A d / h, so a joint
+    // that breaks in compression hands its force over without a jump.
+    for (unsigned int v = 0; v < 4; ++v)
+      for (unsigned int d = 0; d < 3; ++d)
+        m.x[12 * b + 3 * v + d] = m.X0[12 * b + 3 * v + d];
+    const auto  &jn = m.joint_nodes[j];
+    Vec3         n  = cross(sub(&m.X0[3 * jn[1]], &m.X0[3 * jn[0]]),
+                   sub(&m.X0[3 * jn[2]], &m.X0[3 * jn[0]]));
+    const double ln = norm(n);
+    for (auto &c : n)
+      c /= ln;
+    if (dot(n, u) < 0)
+      for (auto &c : n)
+        c = -c;
+    const double closure = 1e-7;
+    for (unsigned int v = 0; v < 4; ++v)
+      for (unsigned int d = 0; d < 3; ++d)
+        m.x[12 * b + 3 * v + d] -= closure * n[d];
+    contact.detect(m);
+    std::fill(m.f.begin(), m.f.end(), 0.);
+    contact.add_forces(m, 1e-9, false);
+    double fn = 0;
+    for (unsigned int v = 0; v < 4; ++v)
+      for (unsigned int d = 0; d < 3; ++d)
+        fn += m.f[12 * b + 3 * v + d] * n[d];
+    const double p_f =
+      Parameters::All::from_string(s.str()).materials[0].fracture_penalty;
+    const double joint_force =
+      p_f * m.joint_area0[j] * closure / m.joint_size[j];
+    std::cout << "closure " << closure << " m: contact force " << fn
+              << " N, the joint's p_f A d / h " << joint_force << " N"
+              << std::endl;
+    CHECK_CLOSE(fn, joint_force, 0.05 * joint_force);
   }
 
   // ------------------------------------------------------------------
@@ -677,6 +793,7 @@ main(int argc, char **argv)
     {"potential_volume_integral", potential_volume_integral},
     {"detection_brute_force", detection_brute_force},
     {"broken_face_inside_a_body", broken_face_inside_a_body},
+    {"closed_loop_work", closed_loop_work},
     {"block_at_rest", block_at_rest},
     {"elastic_bounce", elastic_bounce},
     {"inclined_plane", inclined_plane},

@@ -340,6 +340,8 @@ namespace fdem
     normal_penalty.resize(nm * nm);
     tangential_penalty.resize(nm * nm);
     friction.resize(nm * nm);
+    for (const auto &mat : prm.materials)
+      fracture_penalty.push_back(mat.fracture_penalty);
     for (unsigned int a = 0; a < nm; ++a)
       for (unsigned int b = 0; b < nm; ++b)
         {
@@ -414,6 +416,21 @@ namespace fdem
       bond_root[i] = find(i);
   }
 
+  int
+  ContactSolver::shared_joint(const FDEMModel   &model,
+                              const unsigned int a,
+                              const unsigned int b) const
+  {
+    for (unsigned int f = 0; f < 4; ++f)
+      {
+        const int code = model.face_joint[4 * a + f];
+        if (code >= 0 &&
+            model.joint_tets[2 * (code >> 1) + 1 - (code & 1)] == b)
+          return code >> 1;
+      }
+    return -1;
+  }
+
   bool
   ContactSolver::bonded(const FDEMModel   &model,
                         const unsigned int a,
@@ -422,13 +439,9 @@ namespace fdem
     // Two tets across a broken joint always meet in contact: the broken
     // face carries no force, so without contact it would close through
     // itself under compression while the tets stay tied around its edges.
-    for (unsigned int f = 0; f < 4; ++f)
-      {
-        const int code = model.face_joint[4 * a + f];
-        if (code >= 0 &&
-            model.joint_tets[2 * (code >> 1) + 1 - (code & 1)] == b)
-          return model.joint_state[code >> 1] == FailureMode::intact;
-      }
+    const int j = shared_joint(model, a, b);
+    if (j >= 0)
+      return model.joint_state[j] == FailureMode::intact;
     unsigned int shared = 0, tied = 0;
     for (unsigned int k = 0; k < 4; ++k)
       for (unsigned int l = 0; l < 4; ++l)
@@ -589,6 +602,29 @@ namespace fdem
     pair_weights.assign(8 * np, 0.);
     pair_active.assign(np, 0);
     spring.assign(np, 0.);
+    // Across a broken joint the contact takes the joint's normal stiffness:
+    // a uniform closure d of the face gives 4 p A d (1/H_a + 1/H_b) by the
+    // potential (H: the tets' heights over the face) and p_f A d / h by the
+    // joint, so a joint that breaks in compression hands its force over
+    // without a jump (a stiffer contact would release the energy of the
+    // difference at every such break).
+    penalty_scale.assign(np, 1.);
+    for (std::size_t p = 0; p < np; ++p)
+      {
+        const auto a = pairs[p][0], b = pairs[p][1];
+        const int  j = shared_joint(model, a, b);
+        if (j < 0)
+          continue;
+        const double area = model.joint_area0[j];
+        const double inv_heights =
+          area / (3 * model.volume0[a]) + area / (3 * model.volume0[b]);
+        const double pn =
+          normal_penalty[model.material[a] * n_materials + model.material[b]];
+        penalty_scale[p] =
+          std::min(1.,
+                   fracture_penalty[model.joint_material[j]] /
+                     (4 * pn * model.joint_size[j] * inv_heights));
+      }
 
     // CSR map tet -> pair entries (2 p + side), in pair order.
     tet_offset.assign(model.n_tets + 1, 0);
@@ -685,7 +721,9 @@ namespace fdem
         const auto             a = pairs[p][0], b = pairs[p][1];
         const auto             mp = model.material[a] * nm + model.material[b];
         const PotentialContact c =
-          potential_contact(x + 12 * a, x + 12 * b, normal_penalty[mp]);
+          potential_contact(x + 12 * a,
+                            x + 12 * b,
+                            normal_penalty[mp] * penalty_scale[p]);
         double *h = &history[3 * p];
         if (!c.touching)
           {

@@ -58,7 +58,8 @@ namespace fdem
    *
    * Only tets with a free face (boundary or broken joint) take part. Two
    * tets across a broken joint are always a pair (the broken face carries no
-   * force, contact keeps it from closing through itself); other pairs are
+   * force, contact keeps it from closing through itself), with the normal
+   * penalty lowered to the joint's normal stiffness; other pairs are
    * skipped when the two tets are bonded at every mesh vertex they share:
    * their nodes there are tied by a chain of intact joints (tets of one
    * intact body that touch at an edge or a corner). Detection runs again
@@ -130,16 +131,21 @@ namespace fdem
     takes_part(const FDEMModel &model, unsigned int t) const;
     bool
     bonded(const FDEMModel &model, unsigned int a, unsigned int b) const;
+    /// The joint between the faces of tets a and b, or -1.
+    int
+    shared_joint(const FDEMModel &model, unsigned int a, unsigned int b) const;
     bool
     boxes_overlap(unsigned int a, unsigned int b) const;
     void
     compute_boxes(const FDEMModel &model, const std::vector<std::uint32_t> &);
 
-    double                     search_buffer;
-    unsigned int               n_materials;
-    std::vector<double>        normal_penalty; ///< per material pair (8 x 8)
-    std::vector<double>        tangential_penalty;
-    std::vector<double>        friction; ///< tan of the fracture friction angle
+    double              search_buffer;
+    unsigned int        n_materials;
+    std::vector<double> normal_penalty;   ///< per material pair (8 x 8)
+    std::vector<double> fracture_penalty; ///< p_f per material
+    std::vector<double> penalty_scale; ///< per pair: < 1 across a broken joint
+    std::vector<double> tangential_penalty;
+    std::vector<double> friction; ///< tan of the fracture friction angle
     std::vector<std::uint32_t> bond_root; ///< per node: union-find root
     unsigned int               bonds_broken = ~0u; ///< broken joints seen
     std::vector<std::uint32_t> active_tets;        ///< tets with a free face
