@@ -615,6 +615,10 @@ def cracking_section(lines, results, predicted, table):
             f"| {name} | {soft} | {predicted[heated]} | none | "
             f"{paper[heated]} | | | "
             f"| {res['steps']} | {res['wall']:.0f} s |")
+    if not any(n in results for n in FULL):
+        lines += ["", "The full-size (8 mm) cases are not in this run of the "
+                  "report (`--full` adds them; each takes one to two hours "
+                  "on one core, see doc/benchmark.md)."]
     lines += [""]
     for name, res in results.items():
         lines += [f"![{name}](figures/{name}.png)", "",
