@@ -423,6 +423,11 @@ def energy_summary(name):
                  f"({100 * (stored - work) / max(abs(work), 1e-30):.2f}%)")
     else:
         text += " (run made before thermal_work was recorded)"
+    if min(last["joint_dissipated_energy"], last["contact_energy"]) < \
+            -1e-3 * max(abs(work), 1e-30):
+        text += (". Negative joint dissipation or contact energy: the joints "
+                 "and contact created energy (the open energy source of "
+                 "shear failure under compression, doc/theory.md)")
     return text + "."
 
 
@@ -626,7 +631,7 @@ def cracking_section(lines, results, predicted, table):
                   "constant stress of tets that reach several mm out from "
                   "it, below the closed form at r = a (the mean of the "
                   "boundary ring of tets, checked in the test "
-                  "`coupling.cracking_*`, is 5-11% below it).", "",
+                  "`coupling.cracking_*`, is 4-9% below it).", "",
                   f"![{name} cracks](figures/{name}_cracks.png)", ""]
         if res["profile"]:
             lines += [f"![{name} profile](figures/{name}_profile.png)", ""]

@@ -448,7 +448,7 @@ namespace
     CHECK(sign * hoop[0] > 0); // eq 31-32: the cooler side in tension
     CHECK(sign * hoop[1] < 0);
     // the transient hoop stress of the boundary rings against the closed
-    // form (measured 5-11% below it: the rings' constant-strain tets have
+    // form (measured 4-9% below it: the rings' constant-strain tets have
     // their centroids up to 16 mm inside the boundary, where it is smaller)
     for (unsigned int r = 0; r < 2; ++r)
       CHECK(std::abs(hoop[r] - hoop_closed[r]) <
