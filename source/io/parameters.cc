@@ -398,6 +398,8 @@ namespace fdem
                         Double(),
                         "Normal penalty p of the potential contact force eq "
                         "2-5; between two materials the smaller is used. "
+                        "Across a broken joint it is lowered so that the "
+                        "contact is as stiff as the joint was (p_f / h). "
                         "Units: Pa.");
       prm.declare_entry("tangential contact penalty",
                         "2000e9",
