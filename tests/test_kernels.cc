@@ -7,7 +7,10 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <iostream>
 #include <map>
+#include <random>
+#include <vector>
 
 using namespace fdem;
 
@@ -186,18 +189,19 @@ namespace
   {
     PathResult pr;
     const int  n = 400000;
-    double     D = 0, sigma_prev = 0, o_prev = 0, s_prev = 0, sig_old = 0,
-           tau_old = 0;
+    JointState st;
+    double     sigma_prev = 0, o_prev = 0, s_prev = 0, sig_old = 0, tau_old = 0;
     for (int i = 1; i <= 2 * n; ++i)
       {
         const double  l = double(i) / n;
         const double  o = o_end * l, s = s_end * l;
-        JointResponse r = joint_cohesive_law(o, s, h, D, sigma_prev, law);
+        const double  sv[2] = {s, 0};
+        JointResponse r     = joint_cohesive_law(o, sv, h, st, sigma_prev, law);
         pr.work += 0.5 * (r.normal_stress + sig_old) * (o - o_prev) +
                    0.5 * (r.shear_stress + tau_old) * (s - s_prev);
         pr.peak_normal = std::max(pr.peak_normal, r.normal_stress);
         pr.peak_shear  = std::max(pr.peak_shear, r.shear_stress);
-        D              = r.damage;
+        st             = r.state;
         sigma_prev     = r.normal_stress;
         sig_old        = r.normal_stress;
         tau_old        = r.shear_stress;
@@ -246,14 +250,16 @@ namespace
     const JointLaw law = joint_law(SofteningLaw::linear);
     const double   h = 0.008, k = law.penalty / h;
     const double   sigma = -15e6, o = sigma / k;
-    double         D = 0, sigma_prev = sigma, peak = 0;
+    JointState     st;
+    double         sigma_prev = sigma, peak = 0;
     FailureMode    mode = FailureMode::intact;
     for (int i = 1; i < 1000000 && mode == FailureMode::intact; ++i)
       {
+        const double        sv[2] = {0, i * 1e-11};
         const JointResponse r =
-          joint_cohesive_law(o, i * 1e-11, h, D, sigma_prev, law);
+          joint_cohesive_law(o, sv, h, st, sigma_prev, law);
         peak       = std::max(peak, r.shear_stress);
-        D          = r.damage;
+        st         = r.state;
         sigma_prev = r.normal_stress;
         mode       = r.broken;
         CHECK_CLOSE(r.normal_stress, sigma, 1e-9 * 15e6);
@@ -289,15 +295,151 @@ namespace
   {
     const JointLaw law = joint_law(SofteningLaw::linear);
     const double   h = 0.008, k = law.penalty / h;
-    const double   o_p = law.tensile_strength / k;
-    JointResponse  r   = joint_cohesive_law(o_p * 3, 0, h, 0, 0, law);
-    CHECK(r.damage > 0 && r.damage < 1);
-    const double D = r.damage;
-    r              = joint_cohesive_law(o_p * 0.5, 0, h, D, 0, law);
-    CHECK_CLOSE(r.damage, D, 1e-15);
+    const double   o_p     = law.tensile_strength / k;
+    const double   zero[2] = {0, 0};
+    JointResponse  r =
+      joint_cohesive_law(o_p * 3, zero, h, JointState(), 0, law);
+    CHECK(r.state.damage > 0 && r.state.damage < 1);
+    const double D = r.state.damage;
+    r              = joint_cohesive_law(o_p * 0.5, zero, h, r.state, 0, law);
+    CHECK_CLOSE(r.state.damage, D, 1e-15);
     CHECK_CLOSE(r.normal_stress,
                 (1 - D) * 0.5 * law.tensile_strength,
                 1e-6 * law.tensile_strength);
+  }
+
+  // Energy the joint can give back at its state: normal part elastic at a
+  // fixed D (undamaged in compression), shear part z k |s - s_pl|^2 / 2.
+  double
+  joint_stored_energy(const JointLaw   &law,
+                      double            h,
+                      double            o,
+                      const double      s[2],
+                      const JointState &st)
+  {
+    const double k = law.penalty / h, o_p = law.tensile_strength / k;
+    const double z  = softening(law.law, st.damage);
+    const double e0 = s[0] - st.plastic_slip[0], e1 = s[1] - st.plastic_slip[1];
+    double       w = 0.5 * z * k * (e0 * e0 + e1 * e1);
+    if (o < 0)
+      w += 0.5 * k * o * o;
+    else if (o <= o_p)
+      w += 0.5 * z * k * o * o;
+    else
+      w += z * law.tensile_strength * (o - 0.5 * o_p);
+    return w;
+  }
+
+  // Work done on the joint along a path of (o, s1, s2) points, trapezoidal
+  // in the tractions; returns the lowest of (work - stored energy) seen.
+  struct CycleResult
+  {
+    double     work = 0, min_dissipation = 0, max_traction = 0;
+    JointState state;
+  };
+  CycleResult
+  walk(const JointLaw &law, double h, const std::vector<Vec3> &path)
+  {
+    CycleResult cr;
+    double      sigma_prev = 0, t_old[3] = {0, 0, 0};
+    Vec3        prev{{0, 0, 0}};
+    for (const Vec3 &q : path)
+      {
+        const double        sv[2] = {q[1], q[2]};
+        const JointResponse r =
+          joint_cohesive_law(q[0], sv, h, cr.state, sigma_prev, law);
+        const double t[3] = {r.normal_stress,
+                             r.shear_traction[0],
+                             r.shear_traction[1]};
+        for (unsigned int i = 0; i < 3; ++i)
+          {
+            cr.work += 0.5 * (t[i] + t_old[i]) * (q[i] - prev[i]);
+            t_old[i] = t[i];
+          }
+        cr.max_traction = std::max(cr.max_traction, r.shear_stress);
+        cr.state        = r.state;
+        sigma_prev      = r.normal_stress;
+        prev            = q;
+        cr.min_dissipation =
+          std::min(cr.min_dissipation,
+                   cr.work - joint_stored_energy(law, h, q[0], sv, cr.state));
+        if (r.broken != FailureMode::intact)
+          break;
+      }
+    return cr;
+  }
+
+  void
+  add_segment(std::vector<Vec3> &path, const Vec3 &to, int n = 2000)
+  {
+    const Vec3 from = path.empty() ? Vec3{{0, 0, 0}} : path.back();
+    for (int i = 1; i <= n; ++i)
+      {
+        const double l = double(i) / n;
+        path.push_back({{from[0] + l * (to[0] - from[0]),
+                         from[1] + l * (to[1] - from[1]),
+                         from[2] + l * (to[2] - from[2])}});
+      }
+  }
+
+  // Slip past the Mohr-Coulomb peak at a low compression, compress harder,
+  // slide back, release: the joint must not give back more work than it
+  // took (a law without plastic slip returns z k s^2 / 2 > z f_s s here).
+  void
+  shear_cycle_dissipates()
+  {
+    const JointLaw law = joint_law(SofteningLaw::linear);
+    const double   h = 0.008, k = law.penalty / h;
+    const double   o1 = -2e6 / k, o2 = -60e6 / k;
+    const double   s_p1 = (law.cohesion + 2e6 * law.tan_friction) / k;
+    for (int cycles = 1; cycles <= 3; ++cycles)
+      {
+        std::vector<Vec3> path;
+        add_segment(path, {{o1, 0, 0}});
+        for (int c = 0; c < cycles; ++c)
+          {
+            add_segment(path, {{o1, 1.5 * s_p1, 0}});
+            add_segment(path, {{o2, 1.5 * s_p1, 0}});
+            add_segment(path, {{o2, 0, 0}});
+            add_segment(path, {{o1, 0, 0}});
+          }
+        add_segment(path, {{0, 0, 0}});
+        const CycleResult cr = walk(law, h, path);
+        // at rest again with a plastic slip: what is left is dissipated
+        CHECK(cr.state.plastic_length > 0.4 * s_p1);
+        CHECK(cr.work > 0);
+        CHECK(cr.min_dissipation > -1e-9 * law.energy_mode_II);
+        // the traction never exceeded the strength at the highest compression
+        CHECK(cr.max_traction <= law.cohesion + 60e6 * law.tan_friction);
+      }
+  }
+
+  // Random walks in (o, s1, s2) around the peaks: work done on the joint
+  // minus the energy it could give back never goes negative (the
+  // dissipation inequality), and a rigid rotation of the slip frame is
+  // seen only through s (the law is isotropic in the joint's plane).
+  void
+  random_paths_dissipate()
+  {
+    const JointLaw law = joint_law(SofteningLaw::munjiza);
+    const double   h = 0.008, k = law.penalty / h;
+    const double   o_p = law.tensile_strength / k, s_p = law.cohesion / k;
+    std::mt19937   gen(42);
+    std::uniform_real_distribution<double> u(-1, 1);
+    double                                 worst = 0;
+    for (int trial = 0; trial < 40; ++trial)
+      {
+        std::vector<Vec3> path;
+        for (int leg = 0; leg < 30; ++leg)
+          add_segment(
+            path,
+            {{o_p * (1.5 * u(gen) - 0.3), 2 * s_p * u(gen), 2 * s_p * u(gen)}},
+            200);
+        const CycleResult cr = walk(law, h, path);
+        worst                = std::min(worst, cr.min_dissipation);
+      }
+    std::cout << "lowest work - stored energy: " << worst << " J/m^2\n";
+    CHECK(worst > -1e-6 * law.energy_mode_I);
   }
 
   void
@@ -313,6 +455,11 @@ namespace
     CHECK_CLOSE(jk.slip, s, 1e-14);
     CHECK_CLOSE(jk.area, 0.5, 1e-12);
     CHECK_CLOSE(jk.normal[2], 1.0, 1e-12);
+    // the slip in the joint's frame: e1 along the first mid-surface edge
+    CHECK_CLOSE(jk.tangent[0][0], 1.0, 1e-12);
+    CHECK_CLOSE(jk.tangent[1][1], 1.0, 1e-12);
+    CHECK_CLOSE(jk.slip_local[0], s, 1e-14);
+    CHECK_CLOSE(jk.slip_local[1], 0.0, 1e-14);
   }
 
   void
@@ -343,6 +490,8 @@ main(int argc, char **argv)
     {"mohr_coulomb", mohr_coulomb},
     {"mixed_mode", mixed_mode},
     {"irreversible_damage", irreversible_damage},
+    {"shear_cycle_dissipates", shear_cycle_dissipates},
+    {"random_paths_dissipate", random_paths_dissipate},
     {"joint_geometry", joint_geometry},
     {"munjiza_curve", munjiza_curve}};
   return run_tests(tests, argc, argv);

@@ -161,6 +161,8 @@ namespace fdem
       }
     n_joints = joint_nodes.size();
     joint_damage.assign(n_joints, 0.);
+    joint_plastic_slip.assign(2 * n_joints, 0.);
+    joint_plastic_length.assign(n_joints, 0.);
     joint_normal_stress.assign(n_joints, 0.);
     joint_shear_stress.assign(n_joints, 0.);
     joint_opening.assign(n_joints, 0.);

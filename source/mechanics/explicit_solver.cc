@@ -331,13 +331,19 @@ namespace fdem
           const JointKinematics jk  = joint_kinematics(xa, xb);
           const JointLaw       &law = joint_laws[model.joint_material[j]];
           const double          h   = model.joint_size[j];
-          const JointResponse   r =
+          JointState            before;
+          before.damage          = model.joint_damage[j];
+          before.plastic_slip[0] = model.joint_plastic_slip[2 * j];
+          before.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
+          before.plastic_length  = model.joint_plastic_length[j];
+          const JointResponse r =
             joint_cohesive_law(jk.opening,
-                               jk.slip,
+                               jk.slip_local,
                                h,
-                               model.joint_damage[j],
+                               before,
                                model.joint_normal_stress[j],
                                law);
+          const Vec3 sp = plastic_slip_vector(jk, r.state);
           // pair forces of the secant law and the work done on the joint:
           // trapezoidal, per node pair, from the last step's state
           const double k    = law.penalty / h;
@@ -348,7 +354,7 @@ namespace fdem
           for (unsigned int p = 0; p < 3; ++p)
             {
               const Vec3 fp =
-                gone ? Vec3{{0, 0, 0}} : joint_pair_force(jk, r, k, p);
+                gone ? Vec3{{0, 0, 0}} : joint_pair_force(jk, r, sp, k, p);
               for (unsigned int d = 0; d < 3; ++d)
                 {
                   work += 0.5 * (fp[d] + fj[3 * p + d]) *
@@ -358,11 +364,14 @@ namespace fdem
                 }
             }
           model.joint_work[j] += work;
-          model.joint_damage[j]        = r.damage;
-          model.joint_normal_stress[j] = r.normal_stress;
-          model.joint_shear_stress[j]  = r.shear_stress;
-          model.joint_opening[j]       = jk.opening;
-          model.joint_slip[j]          = jk.slip;
+          model.joint_damage[j]               = r.state.damage;
+          model.joint_plastic_slip[2 * j]     = r.state.plastic_slip[0];
+          model.joint_plastic_slip[2 * j + 1] = r.state.plastic_slip[1];
+          model.joint_plastic_length[j]       = r.state.plastic_length;
+          model.joint_normal_stress[j]        = r.normal_stress;
+          model.joint_shear_stress[j]         = r.shear_stress;
+          model.joint_opening[j]              = jk.opening;
+          model.joint_slip[j]                 = jk.slip;
           if (gone)
             {
               model.joint_state[j] = r.broken;
@@ -572,12 +581,32 @@ namespace fdem
       }
     for (unsigned int j = 0; j < model.n_joints; ++j)
       {
-        // recoverable energy of the secant pair springs: 1/2 f . delta
+        // recoverable energy of the secant pair springs:
+        // 1/2 f . (delta - s_pl), the plastic slip being in the joint's plane
         double elastic = 0;
         if (model.joint_state[j] == FailureMode::intact)
-          for (unsigned int k = 0; k < 9; ++k)
-            elastic +=
-              0.5 * model.joint_force[9 * j + k] * model.joint_delta[9 * j + k];
+          {
+            Vec3 sp{{0, 0, 0}};
+            if (model.joint_plastic_length[j] > 0)
+              {
+                const auto   &jn    = model.joint_nodes[j];
+                const double *x     = model.x.data();
+                const double *xa[3] = {x + 3 * jn[0],
+                                       x + 3 * jn[1],
+                                       x + 3 * jn[2]};
+                const double *xb[3] = {x + 3 * jn[3],
+                                       x + 3 * jn[4],
+                                       x + 3 * jn[5]};
+                JointState    st;
+                st.plastic_slip[0] = model.joint_plastic_slip[2 * j];
+                st.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
+                sp = plastic_slip_vector(joint_kinematics(xa, xb), st);
+              }
+            for (unsigned int p = 0; p < 3; ++p)
+              for (unsigned int d = 0; d < 3; ++d)
+                elastic += 0.5 * model.joint_force[9 * j + 3 * p + d] *
+                           (model.joint_delta[9 * j + 3 * p + d] - sp[d]);
+          }
         e.joint_elastic += elastic;
         e.joint_dissipated += model.joint_work[j] - elastic;
       }

@@ -58,10 +58,12 @@ namespace fdem
     std::vector<double>        joint_area0;
     std::vector<std::uint8_t>  joint_material;
     std::vector<double>        joint_damage;
-    std::vector<double>        joint_normal_stress; ///< sigma of the last step
-    std::vector<double>        joint_shear_stress;  ///< tau of the last step
-    std::vector<double>        joint_opening, joint_slip;
-    std::vector<double>        joint_work; ///< work done on the joint (J)
+    std::vector<double>        joint_plastic_slip; ///< 2 per joint, own frame
+    std::vector<double> joint_plastic_length;      ///< accumulated plastic slip
+    std::vector<double> joint_normal_stress;       ///< sigma of the last step
+    std::vector<double> joint_shear_stress;        ///< tau of the last step
+    std::vector<double> joint_opening, joint_slip;
+    std::vector<double> joint_work;  ///< work done on the joint (J)
     std::vector<double> joint_delta; ///< 9 per joint: pair deltas, last step
     std::vector<FailureMode> joint_state;
     std::vector<double>      joint_force; ///< 9 per joint: pair forces on a

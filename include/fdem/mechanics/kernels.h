@@ -298,55 +298,79 @@ namespace fdem
     pre_existing = 4 ///< broken from the start (a given fracture)
   };
 
+  /// History of a joint's integration point that the cohesive law updates.
+  struct JointState
+  {
+    double damage          = 0;      ///< D in [0, 1], never decreases
+    double plastic_slip[2] = {0, 0}; ///< s_pl in the joint's own frame (m)
+    double plastic_length  = 0;      ///< kappa = accumulated |d s_pl| (m)
+  };
+
   /// What the cohesive law returns for the current opening and slip.
   struct JointResponse
   {
-    double      normal_stress; ///< sigma, tension positive (Pa)
-    double      shear_stress;  ///< tau >= 0, along the slip (Pa)
-    double      normal_secant; ///< sigma / (p_f o / h), 1 while elastic
-    double      shear_secant;  ///< tau / (p_f s / h)
-    double      damage;        ///< D after this evaluation, in [0, 1]
-    FailureMode broken;        ///< intact unless the joint broke now
+    double      normal_stress;     ///< sigma, tension positive (Pa)
+    double      shear_stress;      ///< |tau| (Pa)
+    double      shear_traction[2]; ///< tau in the joint's frame (Pa)
+    double      normal_secant;     ///< sigma / (p_f o / h), 1 while elastic
+    double      shear_factor;      ///< z: tau = z (p_f / h) (s - s_pl)
+    JointState  state;             ///< history after this evaluation
+    FailureMode broken;            ///< intact unless the joint broke now
   };
 
   /**
    * The cohesive law of a joint element at its integration point (sec. 2.4).
    *
-   * Elastic bonding: sigma = p_f o / h and tau = p_f s / h, h being the
-   * joint's characteristic size. The peaks o_p = f_t h / p_f and
+   * Elastic bonding: sigma = p_f o / h and tau = p_f (s - s_pl) / h, h being
+   * the joint's characteristic size, s the slip vector in the joint's plane
+   * and s_pl its plastic part. The peaks o_p = f_t h / p_f and
    * s_p = f_s h / p_f, with the Mohr-Coulomb shear strength
-   * f_s = c - sigma tan(phi) (eq 12, compression negative). Past the peak
-   * the stress follows f z(D), with the normalised excess openings
-   * d_n = (o - o_p)/(o_r - o_p), d_s = (s - s_p)/(s_r - s_p) and the damage
-   * D = max over history of sqrt(d_n^2 + d_s^2) (irreversible). o_r and s_r
-   * are chosen so that the work done on the joint until it breaks under pure
-   * mode I (II) is exactly G_I (G_II) per unit area, elastic part included:
-   * f_t o_p / 2 + f_t (o_r - o_p) int_0^1 z = G_I.
+   * f_s = c - sigma tan(phi) (eq 12, compression negative).
    *
-   * The joint breaks when D reaches 1: mode I if only d_n > 0 (o >= o_r),
-   * mode II if only d_s > 0 (s >= s_r), mode I-II if both are past the peak
-   * and the elliptical criterion d_n^2 + d_s^2 >= 1 holds (Fig. 5c). Under
-   * compression (o < 0) the normal stress is the undamaged penalty stress.
+   * Normal direction: past o_p the stress follows f_t z(D) with
+   * d_n = (o - o_p)/(o_r - o_p); under compression (o < 0) it is the
+   * undamaged penalty stress. At a fixed D the normal response is elastic.
+   *
+   * Shear direction: the elastic slip s - s_pl is limited to s_p (a return
+   * map onto the Mohr-Coulomb surface |tau| <= z f_s); what goes past it is
+   * plastic slip, kappa is its accumulated length and d_s = kappa/(s_r - s_p).
+   * Under a monotone slip at a constant sigma, kappa = s - s_p and
+   * tau = f_s z(D): the curve of Fig. 5b. The plastic slip keeps the law
+   * dissipative on any path: a joint that slips at a low compression and
+   * slides back at a higher one cannot give back more work than it took
+   * (without it, tau = z min(k s, f_s(sigma)) is a non-symmetric elastic law
+   * that pumps energy into the mesh on such cycles).
+   *
+   * The damage D is the maximum over history of sqrt(d_n^2 + d_s^2). o_r and
+   * s_r are chosen so that the work done on the joint until it breaks under
+   * pure mode I (II) is exactly G_I (G_II) per unit area, elastic part
+   * included: f_t o_p / 2 + f_t (o_r - o_p) int_0^1 z = G_I.
+   *
+   * The joint breaks when D reaches 1 (the elliptical criterion
+   * d_n^2 + d_s^2 >= 1, Fig. 5c): mode I-II if both d_n and d_s are at least
+   * 0.01 (each mode has gone 1% of its way to its own break), else mode I
+   * or II after the larger one (o >= o_r or kappa >= s_r - s_p alone).
    *
    * @param o normal opening (m), eq 11
-   * @param s tangential slip magnitude (m), eq 11
+   * @param s tangential slip (m) in the joint's frame, eq 11
    * @param h characteristic size of the joint (m)
-   * @param damage_before D of the previous evaluation
+   * @param before history of the previous evaluation
    * @param normal_stress_before sigma of the previous step (used in eq 12)
    */
   inline JointResponse
-  joint_cohesive_law(const double    o,
-                     const double    s,
-                     const double    h,
-                     const double    damage_before,
-                     const double    normal_stress_before,
-                     const JointLaw &p)
+  joint_cohesive_law(const double      o,
+                     const double      s[2],
+                     const double      h,
+                     const JointState &before,
+                     const double      normal_stress_before,
+                     const JointLaw   &p)
   {
     JointResponse r;
-    const double  k = p.penalty / h; // elastic stiffness per unit area
-    const double  sigma_trial = k * o;
-    const double  f_t         = p.tensile_strength;
-    const double  f_s =
+    r.state                  = before;
+    const double k           = p.penalty / h; // elastic stiffness per area
+    const double sigma_trial = k * o;
+    const double f_t         = p.tensile_strength;
+    const double f_s =
       std::max(p.cohesion - normal_stress_before * p.tan_friction,
                1e-6 * p.cohesion);
 
@@ -357,26 +381,46 @@ namespace fdem
     const double s_r =
       s_p + (p.energy_mode_II - 0.5 * f_s * s_p) / (f_s * p.softening_area);
 
+    // elastic predictor about the plastic slip, return onto |s_e| <= s_p
+    double       se[2] = {s[0] - before.plastic_slip[0],
+                          s[1] - before.plastic_slip[1]};
+    const double se_n  = std::sqrt(se[0] * se[0] + se[1] * se[1]);
+    if (se_n > s_p)
+      {
+        const double dp = se_n - s_p, scale = s_p / se_n;
+        for (unsigned int i = 0; i < 2; ++i)
+          {
+            r.state.plastic_slip[i] += dp * se[i] / se_n;
+            se[i] *= scale;
+          }
+        r.state.plastic_length += dp;
+      }
+
     const double d_n = o > o_p ? (o - o_p) / (o_r - o_p) : 0.0;
-    const double d_s = s > s_p ? (s - s_p) / (s_r - s_p) : 0.0;
+    const double d_s = r.state.plastic_length / (s_r - s_p);
     const double d   = std::sqrt(d_n * d_n + d_s * d_s);
 
-    r.damage = std::max(damage_before, std::min(d, 1.0));
-    r.broken = FailureMode::intact;
+    r.state.damage = std::max(before.damage, std::min(d, 1.0));
+    r.broken       = FailureMode::intact;
     if (d >= 1.0)
       {
-        r.broken        = (d_n > 0 && d_s > 0) ? FailureMode::mode_I_II :
-                          (d_n > 0)            ? FailureMode::mode_I :
-                                                 FailureMode::mode_II;
-        r.damage        = 1.0;
-        r.normal_stress = o < 0 ? sigma_trial : 0.0;
-        r.shear_stress  = 0.0;
-        r.normal_secant = o < 0 ? 1.0 : 0.0;
-        r.shear_secant  = 0.0;
+        // a mode counts once it has gone 1% of its way to its own break:
+        // under tension f_s can fall to ~0, and round-off slips of 1e-15 m
+        // would otherwise make every mode I break a mode I-II one
+        constexpr double counts = 0.01;
+        r.broken = (d_n >= counts && d_s >= counts) ? FailureMode::mode_I_II :
+                   (d_n >= d_s)                     ? FailureMode::mode_I :
+                                                      FailureMode::mode_II;
+        r.state.damage      = 1.0;
+        r.normal_stress     = o < 0 ? sigma_trial : 0.0;
+        r.shear_stress      = 0.0;
+        r.shear_traction[0] = r.shear_traction[1] = 0.0;
+        r.normal_secant                           = o < 0 ? 1.0 : 0.0;
+        r.shear_factor                            = 0.0;
         return r;
       }
 
-    const double z = softening(p.law, r.damage);
+    const double z = softening(p.law, r.state.damage);
     if (o < 0)
       {
         r.normal_stress = sigma_trial;
@@ -393,35 +437,33 @@ namespace fdem
         r.normal_secant = z * f_t / sigma_trial;
       }
 
-    const double tau_trial = k * s;
-    if (tau_trial <= f_s)
-      {
-        r.shear_stress = z * tau_trial;
-        r.shear_secant = z;
-      }
-    else
-      {
-        r.shear_stress = z * f_s;
-        r.shear_secant = z * f_s / tau_trial;
-      }
+    r.shear_factor      = z;
+    r.shear_traction[0] = z * k * se[0];
+    r.shear_traction[1] = z * k * se[1];
+    r.shear_stress      = z * k * std::min(se_n, s_p);
     return r;
   }
 
   /// Kinematics of a joint element at its integration point (eq 11).
   struct JointKinematics
   {
-    Vec3   normal;     ///< unit normal of the mid-surface, from side a to b
-    Vec3   mean_delta; ///< mean relative displacement of the node pairs
-    Vec3   delta[3];   ///< relative displacement x(P'_k) - x(P_k)
-    double opening;    ///< o = mean_delta . n
-    double slip;       ///< s = |mean_delta - o n|
-    double area;       ///< area of the mid-surface
+    Vec3   normal;        ///< unit normal of the mid-surface, from side a to b
+    Vec3   tangent[2];    ///< the joint's frame in its plane: e1 along edge 01
+    Vec3   mean_delta;    ///< mean relative displacement of the node pairs
+    Vec3   delta[3];      ///< relative displacement x(P'_k) - x(P_k)
+    double opening;       ///< o = mean_delta . n
+    double slip_local[2]; ///< the slip vector in (e1, e2)
+    double slip;          ///< s = |mean_delta - o n|
+    double area;          ///< area of the mid-surface
   };
 
   /**
    * Opening and slip of a 6-node joint (eq 11): the mid-surface has the
    * midpoints of the node pairs as vertices; its unit normal n points from
-   * face a to face b (a's node order is set up so that it does).
+   * face a to face b (a's node order is set up so that it does). The slip is
+   * given in a frame that turns with the mid-surface (e1 along its first
+   * edge, e2 = n x e1), so that a plastic slip kept in it does not see rigid
+   * rotations.
    * @param xa the 3 nodes of face a (9 doubles each given by pointer)
    */
   inline JointKinematics
@@ -435,33 +477,50 @@ namespace fdem
           m[k][i]        = 0.5 * (xa[k][i] + xb[k][i]);
           jk.delta[k][i] = xb[k][i] - xa[k][i];
         }
-    const Vec3   n  = cross(sub(m[1], m[0]), sub(m[2], m[0]));
-    const double nn = norm(n);
-    jk.area         = 0.5 * nn;
+    const Vec3   e1 = sub(m[1], m[0]);
+    const Vec3   n  = cross(e1, sub(m[2], m[0]));
+    const double nn = norm(n), le = norm(e1);
+    jk.area = 0.5 * nn;
     for (unsigned int i = 0; i < 3; ++i)
       {
-        jk.normal[i] = n[i] / nn;
+        jk.normal[i]     = n[i] / nn;
+        jk.tangent[0][i] = e1[i] / le;
         jk.mean_delta[i] =
           (jk.delta[0][i] + jk.delta[1][i] + jk.delta[2][i]) / 3.;
       }
-    jk.opening = dot(jk.mean_delta, jk.normal);
-    Vec3 sv;
-    for (unsigned int i = 0; i < 3; ++i)
-      sv[i] = jk.mean_delta[i] - jk.opening * jk.normal[i];
-    jk.slip = norm(sv);
+    jk.tangent[1]    = cross(jk.normal, jk.tangent[0]);
+    jk.opening       = dot(jk.mean_delta, jk.normal);
+    jk.slip_local[0] = dot(jk.mean_delta, jk.tangent[0]);
+    jk.slip_local[1] = dot(jk.mean_delta, jk.tangent[1]);
+    jk.slip          = std::sqrt(jk.slip_local[0] * jk.slip_local[0] +
+                        jk.slip_local[1] * jk.slip_local[1]);
     return jk;
+  }
+
+  /// The plastic slip of a joint state as a vector in space.
+  inline Vec3
+  plastic_slip_vector(const JointKinematics &jk, const JointState &st)
+  {
+    Vec3 v;
+    for (unsigned int i = 0; i < 3; ++i)
+      v[i] = st.plastic_slip[0] * jk.tangent[0][i] +
+             st.plastic_slip[1] * jk.tangent[1][i];
+    return v;
   }
 
   /**
    * Force on node pair k of a joint, acting on face a (face b gets minus it).
    * The cohesive law is evaluated once, at the integration point; each pair
-   * is loaded by the same secant stiffness applied to its own relative
-   * displacement, so that the mean traction is exactly (sigma n + tau t)
+   * is loaded by the normal secant stiffness applied to its own normal
+   * relative displacement and by z k applied to its own tangential one less
+   * the plastic slip, so that the mean traction is exactly (sigma n + tau)
    * and a relative rotation of the two faces is resisted as well.
+   * @param plastic_slip the joint's plastic slip as a vector in space
    */
   inline Vec3
   joint_pair_force(const JointKinematics &jk,
                    const JointResponse   &r,
+                   const Vec3            &plastic_slip,
                    const double           stiffness_per_area, // p_f / h
                    const unsigned int     k)
   {
@@ -471,8 +530,9 @@ namespace fdem
     for (unsigned int i = 0; i < 3; ++i)
       {
         const double dn_i = dn * jk.normal[i];
-        f[i]              = fac * (r.normal_secant * dn_i +
-                      r.shear_secant * (jk.delta[k][i] - dn_i));
+        f[i] =
+          fac * (r.normal_secant * dn_i +
+                 r.shear_factor * (jk.delta[k][i] - dn_i - plastic_slip[i]));
       }
     return f;
   }
