@@ -343,10 +343,27 @@ namespace
     auto               &m     = sim.model();
     const auto          plane = weaken_plane(m, 0.01);
     std::vector<double> peak(m.n_joints, 0), sigma_at_peak(m.n_joints, 0);
-    auto               &s_ = sim.solver();
+    auto               &s_      = sim.solver();
+    double              t_check = 2.5e-4;
     while (s_.time < 2e-3)
       {
         s_.advance();
+        if (s_.time >= t_check)
+          {
+            // shear under compression: the joints only take energy (their
+            // plastic slip kept), and the balance closes
+            const Energies e   = s_.energies();
+            const double   sum = e.kinetic + e.strain + e.joint_elastic +
+                               e.joint_dissipated + e.damping + e.contact +
+                               e.friction;
+            std::cout << "t = " << s_.time << ": boundary work "
+                      << e.boundary_work << " J, stored + dissipated " << sum
+                      << " J (joints dissipated " << e.joint_dissipated
+                      << ")\n";
+            CHECK(e.joint_dissipated >= -1e-9 * std::abs(e.boundary_work));
+            CHECK_CLOSE(sum, e.boundary_work, 0.02 * std::abs(e.boundary_work));
+            t_check *= 2;
+          }
         for (const auto j : plane)
           if (m.joint_state[j] == FailureMode::intact &&
               m.joint_shear_stress[j] > peak[j])
