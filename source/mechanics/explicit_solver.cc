@@ -351,6 +351,14 @@ namespace fdem
           double      *dj   = &model.joint_delta[9 * j];
           const bool   gone = r.broken != FailureMode::intact;
           double       work = 0;
+          // a joint that breaks in compression hands its elastic energy to
+          // the contact across it (whose penalty there equals the joint's
+          // stiffness): that part is not dissipated
+          double handed = 0;
+          if (gone && jk.opening < 0 && contact_solver)
+            for (unsigned int p = 0; p < 3; ++p)
+              for (unsigned int d = 0; d < 3; ++d)
+                handed += 0.5 * fj[3 * p + d] * (dj[3 * p + d] - sp[d]);
           for (unsigned int p = 0; p < 3; ++p)
             {
               const Vec3 fp =
@@ -363,7 +371,7 @@ namespace fdem
                   dj[3 * p + d] = jk.delta[p][d];
                 }
             }
-          model.joint_work[j] += work;
+          model.joint_work[j] += work - handed;
           model.joint_damage[j]               = r.state.damage;
           model.joint_plastic_slip[2 * j]     = r.state.plastic_slip[0];
           model.joint_plastic_slip[2 * j + 1] = r.state.plastic_slip[1];
@@ -385,7 +393,8 @@ namespace fdem
                                    time + dt,
                                    static_cast<unsigned int>(j),
                                    r.broken,
-                                   c});
+                                   c,
+                                   handed});
             }
         }
     }
@@ -396,6 +405,7 @@ namespace fdem
       for (const auto &e : te)
         {
           events.push_back(e);
+          handed_to_contact += e.handed_to_contact;
           ++broken_count[static_cast<unsigned int>(e.mode)];
           broke = true;
         }
@@ -606,6 +616,17 @@ namespace fdem
               for (unsigned int d = 0; d < 3; ++d)
                 elastic += 0.5 * model.joint_force[9 * j + 3 * p + d] *
                            (model.joint_delta[9 * j + 3 * p + d] - sp[d]);
+            // past the tensile peak the normal stress holds z f_t down to
+            // o_p at a fixed D: the recoverable energy is
+            // z (f_t o_p / 2 + f_t (o - o_p)), not the secant z f_t o / 2
+            const JointLaw &law = joint_laws[model.joint_material[j]];
+            const double    o   = model.joint_opening[j];
+            const double    o_p =
+              law.tensile_strength * model.joint_size[j] / law.penalty;
+            if (o > o_p)
+              elastic += 0.5 * softening(law.law, model.joint_damage[j]) *
+                         law.tensile_strength * (o - o_p) *
+                         model.joint_area0[j];
           }
         e.joint_elastic += elastic;
         e.joint_dissipated += model.joint_work[j] - elastic;
@@ -615,7 +636,7 @@ namespace fdem
     e.thermal_work  = thermal_work + thermal_work_since_load();
     if (contact_solver)
       {
-        e.contact  = contact_solver->normal_energy();
+        e.contact  = contact_solver->normal_energy() + handed_to_contact;
         e.friction = contact_solver->friction_dissipation();
       }
     return e;

@@ -21,6 +21,9 @@ namespace fdem
     unsigned int  joint;
     FailureMode   mode;
     Vec3          position; ///< centre of the joint's face
+    /// elastic energy of a joint broken in compression, which the contact
+    /// across it takes over (J); 0 for a break in tension
+    double handed_to_contact = 0;
   };
 
   /// Energies of the mechanical system (J).
@@ -33,9 +36,11 @@ namespace fdem
     double boundary_work    = 0; ///< work of prescribed motions and loads
     double gravity_work     = 0; ///< work of gravity, m g . (x - X0)
     double damping          = 0; ///< work of the viscous and mass damping
-    double contact          = 0; ///< stored in the normal contact penalty
-    double friction         = 0; ///< dissipated by contact friction
-    double thermal_work     = 0; ///< work of the thermal load (eq 26)
+    /// work done against the normal contact forces, plus the elastic
+    /// energy of joints broken in compression handed over to contact
+    double contact      = 0;
+    double friction     = 0; ///< dissipated by contact friction
+    double thermal_work = 0; ///< work of the thermal load (eq 26)
   };
 
   /**
@@ -184,8 +189,9 @@ namespace fdem
     std::vector<LoadedFace>                    loaded_faces;
     double                                     boundary_work = 0;
     double                                     damping_work  = 0;
-    static constexpr int                       block_size    = 2048;
-    std::vector<double> tet_block_power, node_block_power;
+    double handed_to_contact = 0; ///< sum of BreakEvent::handed_to_contact
+    static constexpr int block_size = 2048;
+    std::vector<double>  tet_block_power, node_block_power;
     /// values of the spatially uniform boundary functions in this step
     std::vector<std::array<double, 3>>   uniform_values;
     std::vector<std::vector<BreakEvent>> thread_events;
