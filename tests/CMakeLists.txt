@@ -5,7 +5,8 @@ deal_ii_setup_target(test_kernels)
 foreach(t uniaxial_stress shear_modulus rotation_objectivity nodal_forces
           viscous_stress mode_I_linear mode_I_munjiza mode_II_linear
           mode_II_munjiza mohr_coulomb mixed_mode irreversible_damage
-          shear_cycle_dissipates random_paths_dissipate joint_geometry munjiza_curve)
+          shear_cycle_dissipates random_paths_dissipate brittle_at_peak
+          joint_geometry munjiza_curve)
   add_test(NAME kernels.${t} COMMAND test_kernels ${t})
 endforeach()
 
@@ -107,7 +108,7 @@ target_link_libraries(test_contact fdem)
 deal_ii_setup_target(test_contact)
 target_compile_definitions(test_contact PRIVATE FDEM_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 foreach(t potential_volume_integral detection_brute_force
-          broken_face_inside_a_body closed_loop_work block_at_rest
+          broken_face_inside_a_body compressive_break_hand_over closed_loop_work block_at_rest
           elastic_bounce inclined_plane momentum_collision closed_crack
           platen_velocity)
   add_test(NAME contact.${t} COMMAND test_contact ${t}

@@ -318,6 +318,108 @@ namespace
   // pair, and pressing one into the other gives a force that pushes them
   // apart (a broken face carries no joint force: without contact it would
   // close through itself under compression).
+  Vec3
+  tet_centre(const FDEMModel &m, const unsigned int t)
+  {
+    Vec3 c = {{0, 0, 0}};
+    for (unsigned int v = 0; v < 4; ++v)
+      for (unsigned int d = 0; d < 3; ++d)
+        c[d] += m.x[12 * t + 3 * v + d] / 4;
+    return c;
+  }
+
+  // The joint nearest the centre of the unit box.
+  unsigned int
+  central_joint(const FDEMModel &m)
+  {
+    unsigned int j    = 0;
+    double       best = 1e300;
+    for (unsigned int i = 0; i < m.n_joints; ++i)
+      {
+        const Vec3 ca = tet_centre(m, m.joint_tets[2 * i]),
+                   cb = tet_centre(m, m.joint_tets[2 * i + 1]);
+        double r2     = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          r2 += std::pow(0.5 * (ca[d] + cb[d]) - 0.5, 2);
+        if (r2 < best)
+          {
+            best = r2;
+            j    = i;
+          }
+      }
+    return j;
+  }
+
+  // Everything the mechanics stores or has dissipated (J).
+  double
+  energy_sum(const Energies &e)
+  {
+    return e.kinetic + e.strain + e.joint_elastic + e.joint_dissipated +
+           e.damping + e.contact + e.friction;
+  }
+
+  // A joint that breaks while compressed hands its elastic energy to the
+  // contact across it: an undamped free body keeps its energy, the broken
+  // joint dissipated nothing and the contact energy starts at the joint's.
+  void
+  compressive_break_hand_over()
+  {
+    std::ostringstream s;
+    s << "subsection mesh\n set source = box\n subsection box\n"
+         "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
+         "  set subdivisions = 3, 3, 3\n end\nend\n"
+      << "subsection contact\n set enable = true\nend\n"
+      << "subsection output\n set directory = output_contact_hand_over\n"
+         "end\n"
+      // a small step: the central-difference energy error of the fastest
+      // (penalty) modes stays well below the 1% checked
+      << "subsection time\n set safety factor = 0.05\nend\n";
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto              &m = sim.model();
+    const unsigned int j = central_joint(m);
+    const unsigned int a = m.joint_tets[2 * j], b = m.joint_tets[2 * j + 1];
+    const auto        &jn = m.joint_nodes[j];
+    Vec3               n  = cross(sub(&m.X0[3 * jn[1]], &m.X0[3 * jn[0]]),
+                   sub(&m.X0[3 * jn[2]], &m.X0[3 * jn[0]]));
+    const Vec3   ab = sub(tet_centre(m, b).data(), tet_centre(m, a).data());
+    const double ln = norm(n) * (dot(n, ab) < 0 ? -1 : 1);
+    for (auto &c : n)
+      c /= ln;
+    // close the joint by a fifth of its tensile peak opening
+    const auto   prm = Parameters::All::from_string(s.str());
+    const double p_f = prm.materials[0].fracture_penalty;
+    const double h = m.joint_size[j], A = m.joint_area0[j];
+    const double closure = 0.2 * prm.materials[0].tensile_strength * h / p_f;
+    for (unsigned int v = 0; v < 4; ++v)
+      for (unsigned int d = 0; d < 3; ++d)
+        m.x[12 * b + 3 * v + d] -= closure * n[d];
+    auto &solver = sim.solver();
+    solver.advance();
+    const double E_j = 0.5 * p_f * A * closure * closure / h;
+    const double E0  = energy_sum(solver.energies());
+    // past its shear break length: it breaks (mode II) at the next step
+    m.joint_plastic_length[j] = 1e3;
+    solver.advance();
+    CHECK(m.joint_state[j] == FailureMode::mode_II);
+    CHECK(!solver.events.empty() && solver.events.back().joint == j);
+    const double handed = solver.events.back().handed_to_contact;
+    std::cout << "closure " << closure << " m: joint energy p_f A d^2 / 2h "
+              << E_j << " J, handed to contact " << handed << " J\n";
+    CHECK_CLOSE(handed, E_j, 0.05 * E_j);
+    for (int i = 0; i < 4000; ++i)
+      solver.advance();
+    const Energies e = solver.energies();
+    std::cout << "after 4000 steps: energy " << energy_sum(e) << " J (start "
+              << E0 << "), contact " << e.contact << " J, joints dissipated "
+              << e.joint_dissipated << " J, kinetic " << e.kinetic << " J\n";
+    CHECK_CLOSE(energy_sum(e), E0, 0.01 * E0);
+    CHECK(std::abs(e.joint_dissipated) < 0.02 * E_j);
+    CHECK(e.contact > 0);
+    CHECK(e.kinetic > 0.1 * E0); // it did move
+  }
+
   void
   broken_face_inside_a_body()
   {
@@ -331,34 +433,12 @@ namespace
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(s.str()), log);
     sim.setup();
-    auto &m = sim.model();
-    // the joint nearest the centre of the box
-    unsigned int j      = 0;
-    double       best   = 1e300;
-    auto         centre = [&](const unsigned int t) {
-      Vec3 c = {{0, 0, 0}};
-      for (unsigned int v = 0; v < 4; ++v)
-        for (unsigned int d = 0; d < 3; ++d)
-          c[d] += m.x[12 * t + 3 * v + d] / 4;
-      return c;
-    };
-    for (unsigned int i = 0; i < m.n_joints; ++i)
-      {
-        const Vec3 ca = centre(m.joint_tets[2 * i]),
-                   cb = centre(m.joint_tets[2 * i + 1]);
-        double r2     = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-          r2 += std::pow(0.5 * (ca[d] + cb[d]) - 0.5, 2);
-        if (r2 < best)
-          {
-            best = r2;
-            j    = i;
-          }
-      }
+    auto              &m = sim.model();
+    const unsigned int j = central_joint(m);
     const unsigned int a = m.joint_tets[2 * j], b = m.joint_tets[2 * j + 1];
     m.joint_state[j] = FailureMode::mode_II;
     // press b into a by 1% of the box along the line of their centres
-    const Vec3   ca = centre(a), cb = centre(b);
+    const Vec3   ca = tet_centre(m, a), cb = tet_centre(m, b);
     Vec3         u  = sub(cb.data(), ca.data());
     const double lu = norm(u);
     for (auto &c : u)
@@ -793,6 +873,7 @@ main(int argc, char **argv)
     {"potential_volume_integral", potential_volume_integral},
     {"detection_brute_force", detection_brute_force},
     {"broken_face_inside_a_body", broken_face_inside_a_body},
+    {"compressive_break_hand_over", compressive_break_hand_over},
     {"closed_loop_work", closed_loop_work},
     {"block_at_rest", block_at_rest},
     {"elastic_bounce", elastic_bounce},

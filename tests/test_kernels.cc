@@ -442,6 +442,50 @@ namespace
     CHECK(worst > -1e-6 * law.energy_mode_I);
   }
 
+  // Where the elastic energy at the peak exceeds G (here: G_II = 0.1 J/m^2
+  // under 30 MPa compression, G_I = 0.1 J/m^2) the joint breaks at the peak,
+  // with the right mode, instead of following a negative softening length.
+  void
+  brittle_at_peak()
+  {
+    JointLaw     law = joint_law(SofteningLaw::linear);
+    const double h = 0.008, k = law.penalty / h;
+    law.energy_mode_I = law.energy_mode_II = 0.1;
+    {
+      const double sigma = -30e6, o = sigma / k;
+      const double f_s = law.cohesion - sigma * law.tan_friction;
+      JointState   st;
+      double       s_break = 0;
+      FailureMode  mode    = FailureMode::intact;
+      for (int i = 1; i < 100000 && mode == FailureMode::intact; ++i)
+        {
+          const double        sv[2] = {i * 1e-11, 0};
+          const JointResponse r = joint_cohesive_law(o, sv, h, st, sigma, law);
+          st                    = r.state;
+          mode                  = r.broken;
+          s_break               = sv[0];
+        }
+      CHECK(mode == FailureMode::mode_II);
+      CHECK_CLOSE(s_break, f_s / k, 2e-11);
+    }
+    {
+      JointState  st;
+      double      o_break = 0;
+      FailureMode mode    = FailureMode::intact;
+      for (int i = 1; i < 100000 && mode == FailureMode::intact; ++i)
+        {
+          const double        zero[2] = {0, 0};
+          const JointResponse r =
+            joint_cohesive_law(i * 1e-11, zero, h, st, 0, law);
+          st      = r.state;
+          mode    = r.broken;
+          o_break = i * 1e-11;
+        }
+      CHECK(mode == FailureMode::mode_I);
+      CHECK_CLOSE(o_break, law.tensile_strength / k, 2e-11);
+    }
+  }
+
   void
   joint_geometry()
   {
@@ -492,6 +536,7 @@ main(int argc, char **argv)
     {"irreversible_damage", irreversible_damage},
     {"shear_cycle_dissipates", shear_cycle_dissipates},
     {"random_paths_dissipate", random_paths_dissipate},
+    {"brittle_at_peak", brittle_at_peak},
     {"joint_geometry", joint_geometry},
     {"munjiza_curve", munjiza_curve}};
   return run_tests(tests, argc, argv);

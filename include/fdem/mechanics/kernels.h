@@ -344,7 +344,10 @@ namespace fdem
    * The damage D is the maximum over history of sqrt(d_n^2 + d_s^2). o_r and
    * s_r are chosen so that the work done on the joint until it breaks under
    * pure mode I (II) is exactly G_I (G_II) per unit area, elastic part
-   * included: f_t o_p / 2 + f_t (o_r - o_p) int_0^1 z = G_I.
+   * included: f_t o_p / 2 + f_t (o_r - o_p) int_0^1 z = G_I. Where the
+   * elastic energy at the peak is already above G (o_r < o_p: a joint too
+   * large for its strength, or f_s raised by a high compression) the joint
+   * breaks at the peak, releasing more than G.
    *
    * The joint breaks when D reaches 1 (the elliptical criterion
    * d_n^2 + d_s^2 >= 1, Fig. 5c): mode I-II if both d_n and d_s are at least
@@ -375,11 +378,18 @@ namespace fdem
                1e-6 * p.cohesion);
 
     const double o_p = f_t / k;
-    const double o_r =
-      o_p + (p.energy_mode_I - 0.5 * f_t * o_p) / (f_t * p.softening_area);
+    // softening lengths; where the elastic energy at the peak already
+    // exceeds G (a joint too large for its strength, or f_s raised by a
+    // high compression) there is no softening branch: the joint breaks at
+    // the peak (a tiny length instead of a negative one)
+    constexpr double tiny = 1e-300;
+    const double     o_span =
+      std::max((p.energy_mode_I - 0.5 * f_t * o_p) / (f_t * p.softening_area),
+               tiny);
     const double s_p = f_s / k;
-    const double s_r =
-      s_p + (p.energy_mode_II - 0.5 * f_s * s_p) / (f_s * p.softening_area);
+    const double s_span =
+      std::max((p.energy_mode_II - 0.5 * f_s * s_p) / (f_s * p.softening_area),
+               tiny);
 
     // elastic predictor about the plastic slip, return onto |s_e| <= s_p
     double       se[2] = {s[0] - before.plastic_slip[0],
@@ -396,8 +406,8 @@ namespace fdem
         r.state.plastic_length += dp;
       }
 
-    const double d_n = o > o_p ? (o - o_p) / (o_r - o_p) : 0.0;
-    const double d_s = r.state.plastic_length / (s_r - s_p);
+    const double d_n = o > o_p ? std::min((o - o_p) / o_span, 1e150) : 0.0;
+    const double d_s = std::min(r.state.plastic_length / s_span, 1e150);
     const double d   = std::sqrt(d_n * d_n + d_s * d_s);
 
     r.state.damage = std::max(before.damage, std::min(d, 1.0));
