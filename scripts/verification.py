@@ -144,6 +144,16 @@ def have(name, file="monitors.csv"):
     return os.path.exists(os.path.join(OUT, name, file))
 
 
+def finished(name):
+    """True when the case's run got to its end (a run still going or
+    stopped part-way is left out of the report)."""
+    try:
+        with open(os.path.join(OUT, name + ".log")) as f:
+            return any(line.startswith("Done:") for line in f)
+    except OSError:
+        return False
+
+
 def wall_time(name):
     try:
         with open(os.path.join(OUT, name, "wall_time.txt")) as f:
@@ -622,8 +632,9 @@ def cracking_section(lines, results, predicted, table):
             f"| {res['steps']} | {res['wall']:.0f} s |")
     if not any(n in results for n in FULL):
         lines += ["", "The full-size (8 mm) cases are not in this run of the "
-                  "report (`--full` adds them; each takes one to two hours "
-                  "on one core, see doc/benchmark.md)."]
+                  "report (`--full` adds them once their runs got to the "
+                  "end; each takes two hours or more on one core, see "
+                  "doc/benchmark.md)."]
     lines += [""]
     for name, res in results.items():
         lines += [f"![{name}](figures/{name}.png)", "",
@@ -741,7 +752,7 @@ def main():
     results = {}
     for n in ["cylinder_cracking_outer_heating_small",
               "cylinder_cracking_inner_heating_small"] + FULL:
-        if have(n, "breaks.csv"):
+        if have(n, "breaks.csv") and finished(n):
             heated = "outer" if "outer" in n else "inner"
             results[n] = cracking_case(lines, n, heated,
                                        "case 1" if heated == "outer" else
