@@ -486,6 +486,66 @@ namespace
     }
   }
 
+  // A damaged joint rocking about closure: its faces open and close
+  // (o = +-o_p / 2) while they tilt against each other, on a closed loop of
+  // (o, tilt). The pair springs must do no net work on such a loop (at a
+  // fixed D the joint is elastic); rotation springs whose stiffness
+  // followed the opening (1 in compression, z in tension) pumped energy.
+  void
+  rocking_joint_is_elastic()
+  {
+    const JointLaw law = joint_law(SofteningLaw::linear);
+    const double   h = 0.008, k = law.penalty / h;
+    const double   o_p   = law.tensile_strength / k;
+    const double   ya[3] = {0, 0, 0.01}, xa_[3] = {0, 0.01, 0};
+    double         a[3][3], b[3][3];
+    for (unsigned int n = 0; n < 3; ++n)
+      {
+        a[n][0] = xa_[n];
+        a[n][1] = ya[n];
+        a[n][2] = 0;
+      }
+    const double *pa[3] = {a[0], a[1], a[2]}, *pb[3] = {b[0], b[1], b[2]};
+    JointState    st;
+    st.damage        = 0.6;
+    const Vec3 zero3 = {{0, 0, 0}};
+    double     work = 0, scale = 0, f_old[3][3] = {}, d_old[3][3] = {};
+    const int  n_steps = 20000;
+    for (int i = 0; i <= n_steps; ++i)
+      {
+        const double phi = 2 * M_PI * i / n_steps;
+        const double o   = 0.5 * o_p * std::cos(phi);
+        // tilted most where it closes, least where it opens again
+        const double tilt = 0.25 * o_p / 0.01 * (1 + std::sin(phi)); // rad
+        for (unsigned int n = 0; n < 3; ++n)
+          {
+            b[n][0] = a[n][0];
+            b[n][1] = a[n][1];
+            b[n][2] = o + tilt * (a[n][1] - 0.01 / 3);
+          }
+        const JointKinematics jk = joint_kinematics(pa, pb);
+        const JointResponse   r =
+          joint_cohesive_law(jk.opening, jk.slip_local, h, st, 0, law);
+        for (unsigned int p = 0; p < 3; ++p)
+          {
+            const Vec3 f = joint_pair_force(jk, r, zero3, k, p);
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                if (i > 0)
+                  work +=
+                    0.5 * (f[d] + f_old[p][d]) * (jk.delta[p][d] - d_old[p][d]);
+                scale       = std::max(scale, std::abs(f[d] * jk.delta[p][d]));
+                f_old[p][d] = f[d];
+                d_old[p][d] = jk.delta[p][d];
+              }
+          }
+        CHECK_CLOSE(r.state.damage, 0.6, 1e-12);
+      }
+    std::cout << "net work of a rocking loop " << work << " J (pair energy "
+              << scale << " J)\n";
+    CHECK(std::abs(work) < 1e-6 * scale);
+  }
+
   void
   joint_geometry()
   {
@@ -537,6 +597,7 @@ main(int argc, char **argv)
     {"shear_cycle_dissipates", shear_cycle_dissipates},
     {"random_paths_dissipate", random_paths_dissipate},
     {"brittle_at_peak", brittle_at_peak},
+    {"rocking_joint_is_elastic", rocking_joint_is_elastic},
     {"joint_geometry", joint_geometry},
     {"munjiza_curve", munjiza_curve}};
   return run_tests(tests, argc, argv);

@@ -309,13 +309,16 @@ namespace fdem
   /// What the cohesive law returns for the current opening and slip.
   struct JointResponse
   {
-    double      normal_stress;     ///< sigma, tension positive (Pa)
-    double      shear_stress;      ///< |tau| (Pa)
-    double      shear_traction[2]; ///< tau in the joint's frame (Pa)
-    double      normal_secant;     ///< sigma / (p_f o / h), 1 while elastic
-    double      shear_factor;      ///< z: tau = z (p_f / h) (s - s_pl)
-    JointState  state;             ///< history after this evaluation
-    FailureMode broken;            ///< intact unless the joint broke now
+    double normal_stress;     ///< sigma, tension positive (Pa)
+    double shear_stress;      ///< |tau| (Pa)
+    double shear_traction[2]; ///< tau in the joint's frame (Pa)
+    double normal_secant;     ///< sigma / (p_f o / h), 1 while elastic
+    double shear_factor;      ///< z: tau = z (p_f / h) (s - s_pl)
+    /// stiffness factor of the springs that resist a relative tilt of the
+    /// faces: z o_p / (o_p + D (o_r - o_p)), a function of D alone
+    double      rotation_factor;
+    JointState  state;  ///< history after this evaluation
+    FailureMode broken; ///< intact unless the joint broke now
   };
 
   /**
@@ -427,6 +430,7 @@ namespace fdem
         r.shear_traction[0] = r.shear_traction[1] = 0.0;
         r.normal_secant                           = o < 0 ? 1.0 : 0.0;
         r.shear_factor                            = 0.0;
+        r.rotation_factor                         = 0.0;
         return r;
       }
 
@@ -448,6 +452,7 @@ namespace fdem
       }
 
     r.shear_factor      = z;
+    r.rotation_factor   = z * o_p / (o_p + r.state.damage * o_span);
     r.shear_traction[0] = z * k * se[0];
     r.shear_traction[1] = z * k * se[1];
     r.shear_stress      = z * k * std::min(se_n, s_p);
@@ -521,10 +526,16 @@ namespace fdem
   /**
    * Force on node pair k of a joint, acting on face a (face b gets minus it).
    * The cohesive law is evaluated once, at the integration point; each pair
-   * is loaded by the normal secant stiffness applied to its own normal
-   * relative displacement and by z k applied to its own tangential one less
-   * the plastic slip, so that the mean traction is exactly (sigma n + tau)
-   * and a relative rotation of the two faces is resisted as well.
+   * carries the mean normal stress sigma(o) plus r k times its own normal
+   * relative displacement less the mean one (r = rotation_factor), and z k
+   * times its own
+   * tangential one less the plastic slip, so that the mean traction is
+   * exactly (sigma n + tau) and a relative rotation of the two faces is
+   * resisted as well. The tilt springs' stiffness depends on D alone (it is
+   * the normal secant at the largest opening of a pure mode I history): with
+   * a stiffness that followed the current opening (1 in compression, the
+   * secant in tension) a damaged joint rocking about o = 0 would give back
+   * more work than it took.
    * @param plastic_slip the joint's plastic slip as a vector in space
    */
   inline Vec3
@@ -536,14 +547,13 @@ namespace fdem
   {
     const double dn  = dot(jk.delta[k], jk.normal);
     const double fac = stiffness_per_area * jk.area / 3.0;
-    Vec3         f;
+    const double fn  = jk.area / 3.0 * r.normal_stress +
+                      fac * r.rotation_factor * (dn - jk.opening);
+    Vec3 f;
     for (unsigned int i = 0; i < 3; ++i)
-      {
-        const double dn_i = dn * jk.normal[i];
-        f[i] =
-          fac * (r.normal_secant * dn_i +
-                 r.shear_factor * (jk.delta[k][i] - dn_i - plastic_slip[i]));
-      }
+      f[i] = fn * jk.normal[i] +
+             fac * r.shear_factor *
+               (jk.delta[k][i] - dn * jk.normal[i] - plastic_slip[i]);
     return f;
   }
 } // namespace fdem
