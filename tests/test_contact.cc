@@ -350,6 +350,33 @@ namespace
     return j;
   }
 
+  // The unit box of 3 x 3 x 3 cubes with contact on.
+  std::string
+  contact_box(const std::string &output)
+  {
+    return "subsection mesh\n set source = box\n subsection box\n"
+           "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
+           "  set subdivisions = 3, 3, 3\n end\nend\n"
+           "subsection contact\n set enable = true\nend\n"
+           "subsection output\n set directory = " +
+           output + "\nend\n";
+  }
+
+  // Unit normal of joint j's face a, pointing from its tet a to tet b.
+  Vec3
+  joint_normal(const FDEMModel &m, const unsigned int j)
+  {
+    const auto  &jn = m.joint_nodes[j];
+    Vec3         n  = cross(sub(&m.X0[3 * jn[1]], &m.X0[3 * jn[0]]),
+                   sub(&m.X0[3 * jn[2]], &m.X0[3 * jn[0]]));
+    const Vec3   ab = sub(tet_centre(m, m.joint_tets[2 * j + 1]).data(),
+                        tet_centre(m, m.joint_tets[2 * j]).data());
+    const double ln = norm(n) * (dot(n, ab) < 0 ? -1 : 1);
+    for (auto &c : n)
+      c /= ln;
+    return n;
+  }
+
   // Everything the mechanics stores or has dissipated (J).
   double
   energy_sum(const Energies &e)
@@ -365,12 +392,7 @@ namespace
   compressive_break_hand_over()
   {
     std::ostringstream s;
-    s << "subsection mesh\n set source = box\n subsection box\n"
-         "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
-         "  set subdivisions = 3, 3, 3\n end\nend\n"
-      << "subsection contact\n set enable = true\nend\n"
-      << "subsection output\n set directory = output_contact_hand_over\n"
-         "end\n"
+    s << contact_box("output_contact_hand_over")
       // a small step: the central-difference energy error of the fastest
       // (penalty) modes stays well below the 1% checked
       << "subsection time\n set safety factor = 0.05\nend\n";
@@ -379,14 +401,8 @@ namespace
     sim.setup();
     auto              &m = sim.model();
     const unsigned int j = central_joint(m);
-    const unsigned int a = m.joint_tets[2 * j], b = m.joint_tets[2 * j + 1];
-    const auto        &jn = m.joint_nodes[j];
-    Vec3               n  = cross(sub(&m.X0[3 * jn[1]], &m.X0[3 * jn[0]]),
-                   sub(&m.X0[3 * jn[2]], &m.X0[3 * jn[0]]));
-    const Vec3   ab = sub(tet_centre(m, b).data(), tet_centre(m, a).data());
-    const double ln = norm(n) * (dot(n, ab) < 0 ? -1 : 1);
-    for (auto &c : n)
-      c /= ln;
+    const unsigned int b = m.joint_tets[2 * j + 1];
+    const Vec3         n = joint_normal(m, j);
     // close the joint by a fifth of its tensile peak opening
     const auto   prm = Parameters::All::from_string(s.str());
     const double p_f = prm.materials[0].fracture_penalty;
@@ -424,12 +440,7 @@ namespace
   broken_face_inside_a_body()
   {
     std::ostringstream s;
-    s << "subsection mesh\n set source = box\n subsection box\n"
-         "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
-         "  set subdivisions = 3, 3, 3\n end\nend\n"
-      << "subsection contact\n set enable = true\nend\n"
-      << "subsection output\n set directory = output_contact_broken_face\n"
-         "end\n";
+    s << contact_box("output_contact_broken_face");
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(s.str()), log);
     sim.setup();
@@ -472,15 +483,7 @@ namespace
     for (unsigned int v = 0; v < 4; ++v)
       for (unsigned int d = 0; d < 3; ++d)
         m.x[12 * b + 3 * v + d] = m.X0[12 * b + 3 * v + d];
-    const auto  &jn = m.joint_nodes[j];
-    Vec3         n  = cross(sub(&m.X0[3 * jn[1]], &m.X0[3 * jn[0]]),
-                   sub(&m.X0[3 * jn[2]], &m.X0[3 * jn[0]]));
-    const double ln = norm(n);
-    for (auto &c : n)
-      c /= ln;
-    if (dot(n, u) < 0)
-      for (auto &c : n)
-        c = -c;
+    const Vec3   n       = joint_normal(m, j);
     const double closure = 1e-7;
     for (unsigned int v = 0; v < 4; ++v)
       for (unsigned int d = 0; d < 3; ++d)

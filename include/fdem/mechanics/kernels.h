@@ -312,7 +312,6 @@ namespace fdem
     double normal_stress;     ///< sigma, tension positive (Pa)
     double shear_stress;      ///< |tau| (Pa)
     double shear_traction[2]; ///< tau in the joint's frame (Pa)
-    double normal_secant;     ///< sigma / (p_f o / h), 1 while elastic
     double shear_factor;      ///< z: tau = z (p_f / h) (s - s_pl)
     /// stiffness factor of the springs that resist a relative tilt of the
     /// faces: z o_p / (o_p + D (o_r - o_p)), a function of D alone
@@ -428,28 +427,13 @@ namespace fdem
         r.normal_stress     = o < 0 ? sigma_trial : 0.0;
         r.shear_stress      = 0.0;
         r.shear_traction[0] = r.shear_traction[1] = 0.0;
-        r.normal_secant                           = o < 0 ? 1.0 : 0.0;
         r.shear_factor                            = 0.0;
         r.rotation_factor                         = 0.0;
         return r;
       }
 
-    const double z = softening(p.law, r.state.damage);
-    if (o < 0)
-      {
-        r.normal_stress = sigma_trial;
-        r.normal_secant = 1.0;
-      }
-    else if (sigma_trial <= f_t)
-      {
-        r.normal_stress = z * sigma_trial;
-        r.normal_secant = z;
-      }
-    else
-      {
-        r.normal_stress = z * f_t;
-        r.normal_secant = z * f_t / sigma_trial;
-      }
+    const double z  = softening(p.law, r.state.damage);
+    r.normal_stress = o < 0 ? sigma_trial : z * std::min(sigma_trial, f_t);
 
     r.shear_factor      = z;
     r.rotation_factor   = z * o_p / (o_p + r.state.damage * o_span);
