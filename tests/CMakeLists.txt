@@ -16,7 +16,7 @@ target_link_libraries(test_mechanics fdem)
 deal_ii_setup_target(test_mechanics)
 target_compile_definitions(test_mechanics PRIVATE FDEM_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 foreach(t patch_uniaxial rigid_rotation p_wave p_wave_stiff_joints mode_I_pull_linear
-          mode_I_pull_munjiza mode_II_shear mohr_coulomb_shear mixed_mode_pull
+          mode_I_pull_munjiza mode_I_unload mode_II_shear mohr_coulomb_shear mixed_mode_pull
           momentum thread_determinism mesh_sources energy_balance)
   add_test(NAME mechanics.${t} COMMAND test_mechanics ${t}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -304,6 +304,64 @@ namespace
     CHECK(r.broken_elsewhere == 0);
   }
 
+  // Mode I softening, then an elastic unload: the plane is pulled to about
+  // half-way down its softening branch (a weak plane, f_t = 1 MPa, so that
+  // the bar is stiffer than the softening and the pull stays stable), held,
+  // then brought back to its start. At a fixed damage the joint gives back
+  // z (f_t o_p / 2 + f_t (o - o_p)) per area (not the secant z f_t o / 2),
+  // so the dissipated energy reported at the turn must not change during
+  // the unload, and nothing stays stored at the end.
+  void
+  mode_I_unload()
+  {
+    std::string plane_material = weak_material;
+    plane_material.replace(plane_material.find("10e6"), 4, "1e6");
+    plane_material.replace(plane_material.find("5e6"), 3, "1e9");
+    std::ostringstream s;
+    s << box("0.02, 0.02, 0.04", "2, 2, 4") << box_material << plane_material
+      << common("modeI_unload", 1, 2e4) << bc(0, 4, "fixed", "z")
+      << bc(1, 0, "fixed", "x") << bc(2, 2, "fixed", "y")
+      << bc(3,
+            5,
+            "velocity",
+            "z",
+            "0; 0; 0.005*(t<6e-4) - 0.005*(t>=8e-4)*(t<1.4e-3)");
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(s.str()), log);
+    sim.setup();
+    auto      &m     = sim.model();
+    const auto plane = weaken_plane(m, 0.02);
+    CHECK(!plane.empty());
+    auto &s_ = sim.solver();
+    run_to_end(sim, 8e-4);
+    const Energies      turn = s_.energies();
+    std::vector<double> damage;
+    double              d_min = 1, d_max = 0;
+    for (const auto j : plane)
+      {
+        CHECK(m.joint_state[j] == FailureMode::intact);
+        damage.push_back(m.joint_damage[j]);
+        d_min = std::min(d_min, m.joint_damage[j]);
+        d_max = std::max(d_max, m.joint_damage[j]);
+      }
+    run_to_end(sim, 1.6e-3);
+    const Energies end = s_.energies();
+    std::cout << "damage at the turn " << d_min << " to " << d_max
+              << "; joints dissipated " << turn.joint_dissipated
+              << " J, stored " << turn.joint_elastic
+              << " J; after the unload dissipated " << end.joint_dissipated
+              << " J, stored " << end.joint_elastic << " J\n";
+    // half-way down the softening branch
+    CHECK(d_min > 0.3 && d_max < 0.7);
+    for (unsigned int i = 0; i < plane.size(); ++i)
+      CHECK_CLOSE(m.joint_damage[plane[i]], damage[i], 1e-3);
+    CHECK(turn.joint_dissipated > 0);
+    CHECK_CLOSE(end.joint_dissipated,
+                turn.joint_dissipated,
+                0.03 * turn.joint_dissipated);
+    CHECK(std::abs(end.joint_elastic) < 0.03 * turn.joint_elastic);
+  }
+
   // Mode II: a block sheared across a weak plane, top held in z. Peak shear
   // traction = c, energy per area = G_II (3%), breaks in mode II.
   void
@@ -614,6 +672,7 @@ main(int argc, char **argv)
     {"p_wave_stiff_joints", [] { p_wave("20000e9", 0.015); }},
     {"mode_I_pull_linear", [] { mode_I_pull("linear"); }},
     {"mode_I_pull_munjiza", [] { mode_I_pull("munjiza"); }},
+    {"mode_I_unload", mode_I_unload},
     {"mode_II_shear", mode_II_shear},
     {"mohr_coulomb_shear", mohr_coulomb_shear},
     {"mixed_mode_pull", mixed_mode_pull},
