@@ -78,6 +78,7 @@ for case in ["outer", "inner"]:
                        "subsection monitors\n set points = " + CRACK_MONITORS +
                        "; " + radial_points("r", PROFILE_RADII) + "\nend\n")
 FULL = ["cylinder_cracking_outer_heating", "cylinder_cracking_inner_heating"]
+FULL_END = 140000  # the shipped end time of the full-size cases
 
 
 def run_case(build, name, threads, full_end=0):
@@ -441,6 +442,25 @@ def energy_summary(name):
     return text + "."
 
 
+def end_state(name, breaks, n_end):
+    """How settled the run is at its end: the step of its last break and
+    the change of the stored heat over its last tenth (heat.csv)."""
+    h = read_csv(os.path.join(OUT, name, "heat.csv"))
+    text = (f"last break at coupled step "
+            f"{max(int(b['coupled_step']) for b in breaks)}" if breaks else
+            "no break")
+    if h and len(h["step"]) > 10:
+        i = int(np.searchsorted(h["step"], 0.9 * n_end))
+        q0, q1 = h["stored_heat"][i], h["stored_heat"][-1]
+        change = abs(q1 - q0) / max(abs(q1), 1e-30)
+        text += (f"; stored heat {q1:.6g} J at the end, " +
+                 (f"changed by {change:.1e} of it" if change > 0 else
+                  "unchanged in the digits of heat.csv") +
+                 f" over the last {int(h['step'][-1] - h['step'][i])} "
+                 "coupled steps")
+    return text
+
+
 def predicted_first_step(heated, thermal_step):
     model = RadialModel(heated, KAPPA_CRACK, thermal_step)
     return model.run(400000, stop_mean=DT_CRITICAL)
@@ -577,6 +597,7 @@ def cracking_case(lines, name, heated, title):
              for m in ("I", "II", "I-II")}
     return dict(fb=fb, soft=first_softening(name), modes=modes,
                 energy=energy_summary(name),
+                settled=end_state(name, breaks, n_end),
                 steps=n_end, t_err=t_err,
                 wall=wall_time(name), profile=profile)
 
@@ -630,6 +651,12 @@ def cracking_section(lines, results, predicted, table):
             f"| {name} | {soft} | {predicted[heated]} | none | "
             f"{paper[heated]} | | | "
             f"| {res['steps']} | {res['wall']:.0f} s |")
+    short = [n for n in FULL if n in results and
+             results[n]["steps"] < FULL_END]
+    if short:
+        lines += ["", f"{', '.join(short)}: stopped before the shipped "
+                  f"{FULL_END:,} coupled steps (`--full-end`); see the end "
+                  "state of each run below."]
     if not any(n in results for n in FULL):
         lines += ["", "The full-size (8 mm) cases are not in this run of the "
                   "report (`--full` adds them once their runs got to the "
@@ -649,7 +676,7 @@ def cracking_section(lines, results, predicted, table):
         lines += [f"{name}: largest difference between the monitors' "
                   f"temperature on the radius and the radial heat model "
                   f"{res['t_err']:.2f} degC (of a 475 degC rise); "
-                  f"{res['energy']}", ""]
+                  f"{res['energy']} At the end: {res['settled']}.", ""]
     lines += [
         "**The paper's first-break steps.** The paper does not state its "
         "thermal step. The closed form above fixes the first break of both "
