@@ -343,7 +343,9 @@ namespace fdem
                                before,
                                model.joint_normal_stress[j],
                                law);
-          const Vec3 sp = plastic_slip_vector(jk, r.state);
+          const Vec3 sp = r.state.plastic_length > 0 ?
+                            plastic_slip_vector(jk, r.state) :
+                            Vec3{{0, 0, 0}};
           // pair forces of the secant law and the work done on the joint:
           // trapezoidal, per node pair, from the last step's state
           const double k    = law.penalty / h;

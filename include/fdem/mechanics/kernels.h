@@ -379,7 +379,27 @@ namespace fdem
       std::max(p.cohesion - normal_stress_before * p.tan_friction,
                1e-6 * p.cohesion);
 
-    const double o_p = f_t / k;
+    const double o_p   = f_t / k;
+    const double s_p   = f_s / k;
+    double       se[2] = {s[0] - before.plastic_slip[0],
+                          s[1] - before.plastic_slip[1]};
+    const double se_n  = std::sqrt(se[0] * se[0] + se[1] * se[1]);
+    if (before.damage == 0 && before.plastic_length == 0 && o <= o_p &&
+        se_n <= s_p)
+      {
+        // intact and inside the elastic range (most joints, most steps):
+        // D = 0, no return map, no softening lengths; the same numbers as
+        // the general path below gives
+        const double z  = softening(p.law, 0.0);
+        r.normal_stress = o < 0 ? sigma_trial : z * std::min(sigma_trial, f_t);
+        r.broken        = FailureMode::intact;
+        r.shear_factor  = z;
+        r.rotation_factor   = z * o_p / o_p;
+        r.shear_traction[0] = z * k * se[0];
+        r.shear_traction[1] = z * k * se[1];
+        r.shear_stress      = z * k * std::min(se_n, s_p);
+        return r;
+      }
     // softening lengths; where the elastic energy at the peak already
     // exceeds G (a joint too large for its strength, or f_s raised by a
     // high compression) there is no softening branch: the joint breaks at
@@ -388,15 +408,11 @@ namespace fdem
     const double     o_span =
       std::max((p.energy_mode_I - 0.5 * f_t * o_p) / (f_t * p.softening_area),
                tiny);
-    const double s_p = f_s / k;
     const double s_span =
       std::max((p.energy_mode_II - 0.5 * f_s * s_p) / (f_s * p.softening_area),
                tiny);
 
     // elastic predictor about the plastic slip, return onto |s_e| <= s_p
-    double       se[2] = {s[0] - before.plastic_slip[0],
-                          s[1] - before.plastic_slip[1]};
-    const double se_n  = std::sqrt(se[0] * se[0] + se[1] * se[1]);
     if (se_n > s_p)
       {
         const double dp = se_n - s_p, scale = s_p / se_n;
