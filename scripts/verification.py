@@ -78,7 +78,21 @@ for case in ["outer", "inner"]:
                        "subsection monitors\n set points = " + CRACK_MONITORS +
                        "; " + radial_points("r", PROFILE_RADII) + "\nend\n")
 FULL = ["cylinder_cracking_outer_heating", "cylinder_cracking_inner_heating"]
-FULL_END = 140000  # the shipped end time of the full-size cases
+
+
+def shipped_end(name):
+    """The end time (coupled steps, 1 s each) of a case's shipped .prm."""
+    with open(os.path.join(ROOT, "prm", CASES[name][0])) as f:
+        lines = [ln.split("#")[0].strip() for ln in f]
+    path = []
+    for ln in lines:
+        if ln.startswith("subsection"):
+            path.append(ln.split(None, 1)[1])
+        elif ln == "end" and path:
+            path.pop()
+        elif ln.startswith("set end time") and path == ["heat"]:
+            return int(float(ln.split("=")[1]))
+    return None
 
 
 def run_case(build, name, threads, full_end=0):
@@ -651,12 +665,12 @@ def cracking_section(lines, results, predicted, table):
             f"| {name} | {soft} | {predicted[heated]} | none | "
             f"{paper[heated]} | | | "
             f"| {res['steps']} | {res['wall']:.0f} s |")
-    short = [n for n in FULL if n in results and
-             results[n]["steps"] < FULL_END]
-    if short:
-        lines += ["", f"{', '.join(short)}: stopped before the shipped "
-                  f"{FULL_END:,} coupled steps (`--full-end`); see the end "
-                  "state of each run below."]
+    for n in FULL:
+        if n in results and results[n]["steps"] < (shipped_end(n) or 0):
+            lines += ["", f"{n}: stopped at coupled step "
+                      f"{results[n]['steps']:,} of the shipped "
+                      f"{shipped_end(n):,} (`--full-end`); see the end "
+                      "state of the run below."]
     if not any(n in results for n in FULL):
         lines += ["", "The full-size (8 mm) cases are not in this run of the "
                   "report (`--full` adds them once their runs got to the "

@@ -5,7 +5,7 @@ deal_ii_setup_target(test_kernels)
 foreach(t uniaxial_stress shear_modulus rotation_objectivity nodal_forces
           viscous_stress mode_I_linear mode_I_munjiza mode_II_linear
           mode_II_munjiza mohr_coulomb mixed_mode irreversible_damage
-          shear_cycle_dissipates random_paths_dissipate brittle_at_peak
+          shear_cycle_dissipates random_paths_dissipate elastic_fast_path brittle_at_peak
           rocking_joint_is_elastic joint_geometry munjiza_curve)
   add_test(NAME kernels.${t} COMMAND test_kernels ${t})
 endforeach()

@@ -445,6 +445,54 @@ namespace
   // Where the elastic energy at the peak exceeds G (here: G_II = 0.1 J/m^2
   // under 30 MPa compression, G_I = 0.1 J/m^2) the joint breaks at the peak,
   // with the right mode, instead of following a negative softening length.
+  // The elastic fast path of the law (D = 0, no plastic slip, inside the
+  // peaks) gives what the general path gives: a damage of 1e-300 sends the
+  // same state through the general path (z and the tilt factor are 1 to
+  // round-off there), over random points inside both peaks, in tension and
+  // compression, for both softening curves.
+  void
+  elastic_fast_path()
+  {
+    std::mt19937                           gen(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (const SofteningLaw sl : {SofteningLaw::linear, SofteningLaw::munjiza})
+      {
+        const JointLaw law = joint_law(sl);
+        const double   h = 0.008, k = law.penalty / h;
+        const double   o_p = law.tensile_strength / k;
+        for (unsigned int i = 0; i < 200; ++i)
+          {
+            const double sigma_before = 5e6 * u(gen);
+            const double f_s =
+              std::max(law.cohesion - sigma_before * law.tan_friction,
+                       1e-6 * law.cohesion);
+            const double s_p = f_s / k;
+            const double o   = o_p * (0.5 * u(gen) - 0.4); // up to 0.9 o_p
+            const double a = M_PI * u(gen), m = 0.95 * s_p * std::abs(u(gen));
+            const double s[2] = {m * std::cos(a), m * std::sin(a)};
+            JointState   fresh, general;
+            general.damage = 1e-300;
+            const JointResponse f =
+              joint_cohesive_law(o, s, h, fresh, sigma_before, law);
+            const JointResponse g =
+              joint_cohesive_law(o, s, h, general, sigma_before, law);
+            CHECK(f.broken == FailureMode::intact && f.state.damage == 0);
+            CHECK(f.state.plastic_length == 0);
+            CHECK(g.state.plastic_length == 0);
+            const double scale = std::max(law.tensile_strength, f_s);
+            CHECK(std::abs(f.normal_stress - g.normal_stress) < 1e-12 * scale);
+            CHECK(std::abs(f.shear_stress - g.shear_stress) < 1e-12 * scale);
+            for (unsigned int c = 0; c < 2; ++c)
+              CHECK(std::abs(f.shear_traction[c] - g.shear_traction[c]) <
+                    1e-12 * scale);
+            CHECK(std::abs(f.shear_factor - g.shear_factor) < 1e-12);
+            CHECK(std::abs(f.rotation_factor - g.rotation_factor) < 1e-12);
+            // and it is the elastic law itself
+            CHECK(std::abs(f.normal_stress - k * o) < 1e-12 * scale);
+          }
+      }
+  }
+
   void
   brittle_at_peak()
   {
@@ -596,6 +644,7 @@ main(int argc, char **argv)
     {"irreversible_damage", irreversible_damage},
     {"shear_cycle_dissipates", shear_cycle_dissipates},
     {"random_paths_dissipate", random_paths_dissipate},
+    {"elastic_fast_path", elastic_fast_path},
     {"brittle_at_peak", brittle_at_peak},
     {"rocking_joint_is_elastic", rocking_joint_is_elastic},
     {"joint_geometry", joint_geometry},

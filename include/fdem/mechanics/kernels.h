@@ -384,75 +384,73 @@ namespace fdem
     double       se[2] = {s[0] - before.plastic_slip[0],
                           s[1] - before.plastic_slip[1]};
     const double se_n  = std::sqrt(se[0] * se[0] + se[1] * se[1]);
+    r.broken           = FailureMode::intact;
+    double z, rotation;
     if (before.damage == 0 && before.plastic_length == 0 && o <= o_p &&
         se_n <= s_p)
       {
         // intact and inside the elastic range (most joints, most steps):
         // D = 0, no return map, no softening lengths; the same numbers as
-        // the general path below gives
-        const double z  = softening(p.law, 0.0);
-        r.normal_stress = o < 0 ? sigma_trial : z * std::min(sigma_trial, f_t);
-        r.broken        = FailureMode::intact;
-        r.shear_factor  = z;
-        r.rotation_factor   = z * o_p / o_p;
-        r.shear_traction[0] = z * k * se[0];
-        r.shear_traction[1] = z * k * se[1];
-        r.shear_stress      = z * k * std::min(se_n, s_p);
-        return r;
+        // the general path gives
+        z        = softening(p.law, 0.0);
+        rotation = z * o_p / o_p;
       }
-    // softening lengths; where the elastic energy at the peak already
-    // exceeds G (a joint too large for its strength, or f_s raised by a
-    // high compression) there is no softening branch: the joint breaks at
-    // the peak (a tiny length instead of a negative one)
-    constexpr double tiny = 1e-300;
-    const double     o_span =
-      std::max((p.energy_mode_I - 0.5 * f_t * o_p) / (f_t * p.softening_area),
-               tiny);
-    const double s_span =
-      std::max((p.energy_mode_II - 0.5 * f_s * s_p) / (f_s * p.softening_area),
-               tiny);
-
-    // elastic predictor about the plastic slip, return onto |s_e| <= s_p
-    if (se_n > s_p)
+    else
       {
-        const double dp = se_n - s_p, scale = s_p / se_n;
-        for (unsigned int i = 0; i < 2; ++i)
+        // softening lengths; where the elastic energy at the peak already
+        // exceeds G (a joint too large for its strength, or f_s raised by a
+        // high compression) there is no softening branch: the joint breaks
+        // at the peak (a tiny length instead of a negative one)
+        constexpr double tiny   = 1e-300;
+        const double     o_span = std::max((p.energy_mode_I - 0.5 * f_t * o_p) /
+                                         (f_t * p.softening_area),
+                                       tiny);
+        const double s_span = std::max((p.energy_mode_II - 0.5 * f_s * s_p) /
+                                         (f_s * p.softening_area),
+                                       tiny);
+
+        // elastic predictor about the plastic slip, return onto |s_e| <= s_p
+        if (se_n > s_p)
           {
-            r.state.plastic_slip[i] += dp * se[i] / se_n;
-            se[i] *= scale;
+            const double dp = se_n - s_p, scale = s_p / se_n;
+            for (unsigned int i = 0; i < 2; ++i)
+              {
+                r.state.plastic_slip[i] += dp * se[i] / se_n;
+                se[i] *= scale;
+              }
+            r.state.plastic_length += dp;
           }
-        r.state.plastic_length += dp;
+
+        const double d_n = o > o_p ? std::min((o - o_p) / o_span, 1e150) : 0.0;
+        const double d_s = std::min(r.state.plastic_length / s_span, 1e150);
+        const double d   = std::sqrt(d_n * d_n + d_s * d_s);
+
+        r.state.damage = std::max(before.damage, std::min(d, 1.0));
+        if (d >= 1.0)
+          {
+            // a mode counts once it has gone 1% of its way to its own
+            // break: under tension f_s can fall to ~0, and round-off slips
+            // of 1e-15 m would otherwise make every mode I break I-II
+            constexpr double counts = 0.01;
+            r.broken                = (d_n >= counts && d_s >= counts) ?
+                                        FailureMode::mode_I_II :
+                                      (d_n >= d_s) ? FailureMode::mode_I :
+                                                     FailureMode::mode_II;
+            r.state.damage          = 1.0;
+            r.normal_stress         = o < 0 ? sigma_trial : 0.0;
+            r.shear_stress          = 0.0;
+            r.shear_traction[0] = r.shear_traction[1] = 0.0;
+            r.shear_factor                            = 0.0;
+            r.rotation_factor                         = 0.0;
+            return r;
+          }
+        z        = softening(p.law, r.state.damage);
+        rotation = z * o_p / (o_p + r.state.damage * o_span);
       }
-
-    const double d_n = o > o_p ? std::min((o - o_p) / o_span, 1e150) : 0.0;
-    const double d_s = std::min(r.state.plastic_length / s_span, 1e150);
-    const double d   = std::sqrt(d_n * d_n + d_s * d_s);
-
-    r.state.damage = std::max(before.damage, std::min(d, 1.0));
-    r.broken       = FailureMode::intact;
-    if (d >= 1.0)
-      {
-        // a mode counts once it has gone 1% of its way to its own break:
-        // under tension f_s can fall to ~0, and round-off slips of 1e-15 m
-        // would otherwise make every mode I break a mode I-II one
-        constexpr double counts = 0.01;
-        r.broken = (d_n >= counts && d_s >= counts) ? FailureMode::mode_I_II :
-                   (d_n >= d_s)                     ? FailureMode::mode_I :
-                                                      FailureMode::mode_II;
-        r.state.damage      = 1.0;
-        r.normal_stress     = o < 0 ? sigma_trial : 0.0;
-        r.shear_stress      = 0.0;
-        r.shear_traction[0] = r.shear_traction[1] = 0.0;
-        r.shear_factor                            = 0.0;
-        r.rotation_factor                         = 0.0;
-        return r;
-      }
-
-    const double z  = softening(p.law, r.state.damage);
     r.normal_stress = o < 0 ? sigma_trial : z * std::min(sigma_trial, f_t);
 
     r.shear_factor      = z;
-    r.rotation_factor   = z * o_p / (o_p + r.state.damage * o_span);
+    r.rotation_factor   = rotation;
     r.shear_traction[0] = z * k * se[0];
     r.shear_traction[1] = z * k * se[1];
     r.shear_stress      = z * k * std::min(se_n, s_p);
