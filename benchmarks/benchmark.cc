@@ -16,6 +16,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
+#include <fdem/base/parameter_tools.h>
 #include <fdem/simulator/simulator.h>
 
 #include <algorithm>

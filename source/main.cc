@@ -1,12 +1,14 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
 
-#include <fdem/io/parameters.h>
+#include <fdem/base/exceptions.h>
+#include <fdem/simulator/parameters.h>
 #include <fdem/simulator/simulator.h>
 
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <omp.h>
 
@@ -19,17 +21,26 @@ namespace
       << "FDEM-TM3D: thermal cracking of rock with the combined "
          "finite-discrete "
          "element method\n\n"
-         "usage: fdem-tm3d FILE.prm [--threads N]\n"
+         "usage: fdem-tm3d FILE.prm [--threads N] [--set "
+         "\"path/entry=value\"]...\n"
          "       fdem-tm3d --print-parameters   all parameters, defaults and "
-         "descriptions\n";
+         "descriptions\n\n"
+         "  --threads N   threads of the time loop (overrides 'number of "
+         "threads')\n"
+         "  --set A=V     set entry A (its subsections and name, separated by "
+         "'/',\n"
+         "                e.g. \"material 0/tensile strength=8e6\") to V "
+         "after reading\n"
+         "                the file; checked like the file, may be repeated\n";
   }
 } // namespace
 
 int
 main(int argc, char **argv)
 {
-  std::string  prm_file;
-  unsigned int threads = 0;
+  std::string              prm_file;
+  unsigned int             threads = 0;
+  std::vector<std::string> overrides;
   for (int i = 1; i < argc; ++i)
     {
       const std::string a = argv[i];
@@ -45,6 +56,8 @@ main(int argc, char **argv)
           usage();
           return 0;
         }
+      else if (a == "--set" && i + 1 < argc)
+        overrides.emplace_back(argv[++i]);
       else if (a == "--threads" && i + 1 < argc)
         threads = std::stoi(argv[++i]);
       else if (!a.empty() && a[0] != '-' && prm_file.empty())
@@ -66,7 +79,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   try
     {
-      auto prm = fdem::Parameters::All::from_file(prm_file);
+      auto prm = fdem::Parameters::All::from_file(prm_file, overrides);
       if (threads > 0)
         prm.n_threads = threads;
       fdem::Simulator simulator(prm, std::cout);

@@ -1,26 +1,34 @@
-# Unit tests of the kernels: one ctest per named test.
-add_executable(test_kernels test_kernels.cc)
-target_link_libraries(test_kernels fdem)
-deal_ii_setup_target(test_kernels)
-foreach(t uniaxial_stress shear_modulus rotation_objectivity nodal_forces
-          viscous_stress mode_I_linear mode_I_munjiza mode_II_linear
-          mode_II_munjiza mohr_coulomb mixed_mode irreversible_damage
-          shear_cycle_dissipates random_paths_dissipate elastic_fast_path brittle_at_peak
-          rocking_joint_is_elastic joint_geometry munjiza_curve)
-  add_test(NAME kernels.${t} COMMAND test_kernels ${t})
-endforeach()
+# The ctest suite. Each test program holds its tests in one map from name to
+# function (the one list of them); fdem_test_program() registers every name
+# of that map as the ctest '<prefix>.<name>', read from the source, so a new
+# test is added in its .cc file only.
+function(fdem_test_program program prefix)
+  add_executable(${program} ${program}.cc)
+  target_link_libraries(${program} fdem)
+  deal_ii_setup_target(${program})
+  target_compile_definitions(${program} PRIVATE
+    FDEM_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+               ${CMAKE_CURRENT_SOURCE_DIR}/${program}.cc)
+  file(STRINGS ${program}.cc entries REGEX "^    {\"[A-Za-z0-9_]+\",")
+  foreach(entry ${entries})
+    if(entry MATCHES "^    {\"([A-Za-z0-9_]+)\",")
+      add_test(NAME ${prefix}.${CMAKE_MATCH_1}
+               COMMAND ${program} ${CMAKE_MATCH_1}
+               WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    endif()
+  endforeach()
+endfunction()
 
-# Mesh-level verification of the mechanics: one ctest per named test.
-add_executable(test_mechanics test_mechanics.cc)
-target_link_libraries(test_mechanics fdem)
-deal_ii_setup_target(test_mechanics)
-target_compile_definitions(test_mechanics PRIVATE FDEM_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-foreach(t patch_uniaxial rigid_rotation p_wave p_wave_stiff_joints mode_I_pull_linear
-          mode_I_pull_munjiza mode_I_unload mode_II_shear mohr_coulomb_shear mixed_mode_pull
-          momentum thread_determinism mesh_sources energy_balance)
-  add_test(NAME mechanics.${t} COMMAND test_mechanics ${t}
-           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-endforeach()
+# Unit tests of the kernels (eq 9-12), mesh-level verification of the
+# mechanics, heat conduction, coupling and contact against closed forms.
+fdem_test_program(test_kernels kernels)
+fdem_test_program(test_mechanics mechanics)
+fdem_test_program(test_heat heat)
+fdem_test_program(test_coupling coupling)
+set_tests_properties(coupling.cylinder_plane_strain PROPERTIES TIMEOUT 900)
+fdem_test_program(test_contact contact)
 
 # Bad input: the program stops with the intended message and a non-zero exit.
 function(add_bad_input_test name regex)
@@ -61,17 +69,6 @@ set_tests_properties(scripts.plot_statistics PROPERTIES FIXTURES_REQUIRED uniaxi
 add_test(NAME scripts.verification_closed_forms
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/verification.py --self-test)
 
-# Heat conduction against closed forms: one ctest per named test.
-add_executable(test_heat test_heat.cc)
-target_link_libraries(test_heat fdem)
-deal_ii_setup_target(test_heat)
-target_compile_definitions(test_heat PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-foreach(t strip_explicit strip_implicit cylinder_steady
-          cylinder_explicit_to_steady dirichlet_erfc convergence energy_balance
-          sub_stepping step_variable anisotropic_conductivity)
-  add_test(NAME heat.${t} COMMAND test_heat ${t}
-           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-endforeach()
 add_bad_input_test(negative_conductivity "thermal conductivity' must be positive")
 add_bad_input_test(negative_heat_capacity "specific heat' must be positive")
 add_bad_input_test(unknown_thermal_boundary_id "thermal boundary conditions/bc 0/boundary id' = 9: the mesh has no boundary face")
@@ -89,31 +86,8 @@ add_test(NAME prm.cylinder_steady_heat
 set_tests_properties(prm.cylinder_steady_heat PROPERTIES
   PASS_REGULAR_EXPRESSION "Steady state: [0-9]+ CG iterations")
 
-# Thermo-mechanical coupling against closed forms.
-add_executable(test_coupling test_coupling.cc)
-target_link_libraries(test_coupling fdem)
-deal_ii_setup_target(test_coupling)
-target_compile_definitions(test_coupling PRIVATE FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-foreach(t free_expansion constrained_bar cylinder_plane_strain
-          cracking_outer_heating cracking_inner_heating)
-  add_test(NAME coupling.${t} COMMAND test_coupling ${t}
-           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-endforeach()
-set_tests_properties(coupling.cylinder_plane_strain PROPERTIES TIMEOUT 900)
 add_bad_input_test(step_without_time_step "'step' counts thermal steps, so it needs a")
 
-# Contact between broken-apart tets: one ctest per named test.
-add_executable(test_contact test_contact.cc)
-target_link_libraries(test_contact fdem)
-deal_ii_setup_target(test_contact)
-target_compile_definitions(test_contact PRIVATE FDEM_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-foreach(t potential_volume_integral detection_brute_force
-          broken_face_inside_a_body compressive_break_hand_over closed_loop_work block_at_rest
-          elastic_bounce inclined_plane momentum_collision closed_crack
-          platen_velocity)
-  add_test(NAME contact.${t} COMMAND test_contact ${t}
-           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-endforeach()
 add_bad_input_test(platen_velocity "material 0/velocity. = .0; -0.1. must have 3 expression")
 
 # The sec. 4.3 cracking cases as shipped (mesh, materials, contact, boundary
@@ -129,3 +103,61 @@ foreach(case cylinder_cracking_outer_heating cylinder_cracking_outer_heating_sma
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_shortened.cmake
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+
+# Entries set on the command line (--set): applied after the file, checked
+# like it, echoed, and written with every other value to parameters.prm.
+function(add_program_test name regex)
+  cmake_parse_arguments(T "EXPECT_FAILURE" "FILE;FILE_REGEX" "ARGS" ${ARGN})
+  string(REPLACE ";" "|" args "${T_ARGS}")
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:fdem-tm3d>
+            "-DARGS=${args}" "-DREGEX=${regex}"
+            -DEXPECT_FAILURE=${T_EXPECT_FAILURE}
+            -DFILE=${T_FILE} "-DFILE_REGEX=${T_FILE_REGEX}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/run_program.cmake
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+set(uniaxial ${CMAKE_SOURCE_DIR}/prm/uniaxial_tension.prm)
+# as shipped the bar breaks from t = 2.6e-4 s on; 100 times stronger it holds
+add_program_test(set.overrides_the_file
+  "--set material 0/tensile strength=1e9.*Done: [0-9]+ steps, t = 0.00035 s; broken joints: 0 mode I, 0 mode II, 0 mode I-II"
+  ARGS ${uniaxial} --set "time/end time=3.5e-4"
+       --set "material 0/tensile strength=1e9"
+       --set "output/directory=output/set_overrides"
+  FILE output/set_overrides/parameters.prm
+  FILE_REGEX "subsection material 0[^e]*set tensile strength *= 1e9")
+# a block the file does not have is created by --set
+add_program_test(set.new_numbered_block "Done: [0-9]+ steps"
+  ARGS ${uniaxial} --set "time/end time=1e-6"
+       --set "boundary conditions/bc 5/boundary id=2"
+       --set "boundary conditions/bc 5/type=fixed"
+       --set "output/directory=output/set_new_block"
+  FILE output/set_new_block/parameters.prm
+  FILE_REGEX "subsection bc 5[^e]*set boundary id = 2")
+add_program_test(set.unknown_entry
+  "Input error: .*Option --set 'mechanics/mass dampin=2e4': .*No entry with name <mass dampin>"
+  EXPECT_FAILURE ARGS ${uniaxial} --set "mechanics/mass dampin=2e4")
+add_program_test(set.wrong_value
+  "Input error: .*Option --set 'time/end time=soon'.*does not match"
+  EXPECT_FAILURE ARGS ${uniaxial} --set "time/end time=soon")
+add_program_test(set.unknown_subsection
+  "Input error: .*Option --set 'mechanic/mass damping=2e4'"
+  EXPECT_FAILURE ARGS ${uniaxial} --set "mechanic/mass damping=2e4")
+add_program_test(set.malformed
+  "Input error: .*Option --set 'mass damping': write 'path/entry=value'"
+  EXPECT_FAILURE ARGS ${uniaxial} --set "mass damping")
+add_program_test(set.checked_like_the_file
+  "material 0/young's modulus' must be positive"
+  EXPECT_FAILURE ARGS ${uniaxial} --set "material 0/young's modulus=-1")
+
+# Method comparisons: two variants of the bar; the weaker breaks first.
+add_test(NAME scripts.compare
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_compare.py
+          ${CMAKE_SOURCE_DIR}/scripts/compare.py ${uniaxial}
+          $<TARGET_FILE:fdem-tm3d>
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME scripts.compare_outputs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_compare_outputs.py
+          ${CMAKE_SOURCE_DIR}/scripts/compare_outputs.py output/uniaxial_tension
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(scripts.compare_outputs PROPERTIES FIXTURES_REQUIRED uniaxial_output)

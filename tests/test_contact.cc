@@ -6,6 +6,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "test_case.h"
 
 #include <cmath>
 #include <random>
@@ -210,9 +211,7 @@ namespace
     std::mt19937 rng(3);
     for (const double fraction : {0.3, 1.0})
       {
-        std::ostringstream log;
-        Simulator          sim(Parameters::All::from_string(s.str()), log);
-        sim.setup();
+        TestCase                               sim(s.str());
         auto                                  &m = sim.model();
         std::uniform_real_distribution<double> u(0, 1), shake(-0.06, 0.06);
         for (unsigned int j = 0; j < m.n_joints; ++j)
@@ -396,18 +395,17 @@ namespace
       // a small step: the central-difference energy error of the fastest
       // (penalty) modes stays well below the 1% checked
       << "subsection time\n set safety factor = 0.05\nend\n";
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase           sim(s.str());
     auto              &m = sim.model();
     const unsigned int j = central_joint(m);
     const unsigned int b = m.joint_tets[2 * j + 1];
     const Vec3         n = joint_normal(m, j);
     // close the joint by a fifth of its tensile peak opening
     const auto   prm = Parameters::All::from_string(s.str());
-    const double p_f = prm.materials[0].fracture_penalty;
+    const double p_f = prm.materials[0].mechanics.fracture_penalty;
     const double h = m.joint_size[j], A = m.joint_area0[j];
-    const double closure = 0.2 * prm.materials[0].tensile_strength * h / p_f;
+    const double closure =
+      0.2 * prm.materials[0].mechanics.tensile_strength * h / p_f;
     for (unsigned int v = 0; v < 4; ++v)
       for (unsigned int d = 0; d < 3; ++d)
         m.x[12 * b + 3 * v + d] -= closure * n[d];
@@ -441,9 +439,7 @@ namespace
   {
     std::ostringstream s;
     s << contact_box("output_contact_broken_face");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase           sim(s.str());
     auto              &m = sim.model();
     const unsigned int j = central_joint(m);
     const unsigned int a = m.joint_tets[2 * j], b = m.joint_tets[2 * j + 1];
@@ -495,8 +491,9 @@ namespace
     for (unsigned int v = 0; v < 4; ++v)
       for (unsigned int d = 0; d < 3; ++d)
         fn += m.f[12 * b + 3 * v + d] * n[d];
-    const double p_f =
-      Parameters::All::from_string(s.str()).materials[0].fracture_penalty;
+    const double p_f = Parameters::All::from_string(s.str())
+                         .materials[0]
+                         .mechanics.fracture_penalty;
     const double joint_force =
       p_f * m.joint_area0[j] * closure / m.joint_size[j];
     std::cout << "closure " << closure << " m: contact force " << fn
@@ -517,11 +514,9 @@ namespace
     std::ostringstream s;
     s << contact_case("rest", "block_on_plane.geo", "0, 0, -1000", 1e4, 0.01)
       << material(1, "fixed", "", p) << material(2, "free", "", p);
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &m      = sim.model();
-    auto &solver = sim.solver();
+    TestCase sim(s.str());
+    auto    &m      = sim.model();
+    auto    &solver = sim.solver();
     while (solver.time < 0.01)
       solver.advance();
     solver.check_stability();
@@ -569,9 +564,7 @@ namespace
     std::ostringstream s;
     s << contact_case("bounce", "two_bodies.geo", "0, 0, 0", 0, 1)
       << material(1, "fixed") << material(2, "free");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase     sim(s.str());
     auto        &m      = sim.model();
     auto        &solver = sim.solver();
     const double v0     = -5.0;
@@ -628,11 +621,9 @@ namespace
                           1e4,
                           1)
           << material(1, "fixed") << material(2, "free");
-        std::ostringstream log;
-        Simulator          sim(Parameters::All::from_string(s.str()), log);
-        sim.setup();
-        auto &m      = sim.model();
-        auto &solver = sim.solver();
+        TestCase sim(s.str());
+        auto    &m      = sim.model();
+        auto    &solver = sim.solver();
         // settle under the normal part of gravity with damping, then tilt
         // gravity smoothly over 1 ms (a sudden tilt rings the block) and let
         // the block go undamped
@@ -711,11 +702,9 @@ namespace
     std::ostringstream s;
     s << contact_case("momentum", "two_bodies.geo", "0, 0, 0", 0, 1)
       << material(1) << material(2);
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &m      = sim.model();
-    auto &solver = sim.solver();
+    TestCase sim(s.str());
+    auto    &m      = sim.model();
+    auto    &solver = sim.solver();
     for (unsigned int n = 0; n < m.n_nodes; ++n)
       if (m.material[n / 4] == 2)
         {
@@ -776,11 +765,9 @@ namespace
          " subsection bc 3\n  set boundary id = 2\n  set type = traction\n"
          "  set function = 0; 0; -"
       << q << "*min(1, t/0.002)\n end\nend\n";
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &m      = sim.model();
-    auto &solver = sim.solver();
+    TestCase sim(s.str());
+    auto    &m      = sim.model();
+    auto    &solver = sim.solver();
     while (solver.time < 0.005)
       solver.advance();
     solver.check_stability();
@@ -837,11 +824,9 @@ namespace
     std::ostringstream s;
     s << contact_case("platen", "block_on_plane.geo", "0, 0, 0", 0, t_end)
       << material(1, "velocity", "  set velocity = 0; 0; 0.5\n") << material(2);
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &m      = sim.model();
-    auto &solver = sim.solver();
+    TestCase sim(s.str());
+    auto    &m      = sim.model();
+    auto    &solver = sim.solver();
     while (solver.time < t_end)
       solver.advance();
     solver.check_stability();

@@ -3,9 +3,11 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/symmetric_tensor.h>
 
+#include <fdem/base/parameter_tools.h>
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "test_case.h"
 
 #include <algorithm>
 #include <cmath>
@@ -62,9 +64,7 @@ namespace
     s << uniform_heating("free") << "subsection mesh\n set source = box\n"
       << " subsection box\n  set subdivisions = 2, 2, 2\n end\nend\n"
       << "subsection mechanics\n set mass damping = 5000\nend\n";
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase sim(s.str());
     relax(sim, 8e-3);
     const auto  &m  = sim.model();
     const double e0 = alpha * 100, s0 = E * alpha * 100;
@@ -122,9 +122,7 @@ namespace
       << "  set components = x\n end\n"
       << " subsection bc 3\n  set boundary id = 2\n  set type = fixed\n"
       << "  set components = y\n end\nend\n";
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase sim(s.str());
     relax(sim, 8e-3);
     const double s0 = -E * alpha * 100;
     for (unsigned int t = 0; t < sim.model().n_tets; ++t)
@@ -288,7 +286,7 @@ namespace
     auto             &h = sim.heat();
     auto             &s = sim.solver();
     auto             &m = sim.model();
-    const double      a = 0.02, b = 0.15, f_t = rock.tensile_strength;
+    const double      a = 0.02, b = 0.15, f_t = rock.mechanics.tensile_strength;
     std::vector<bool> ring[2] = {std::vector<bool>(m.n_tets, false),
                                  std::vector<bool>(m.n_tets, false)};
     for (const auto &bf : m.boundary_faces)
@@ -348,12 +346,14 @@ namespace
       // a thin disc with free faces (plane stress): sigma_theta = E alpha
       // (T_mean - T) at r = a and r = b, T_mean from the stored heat
       const double rise =
-        h.stored_heat() / (rock.density * rock.specific_heat * volume);
+        h.stored_heat() /
+        (rock.body.density * rock.thermal.specific_heat * volume);
       const double t_boundary[2] = {inner_heated ? heat_boundary(h.step) : 0.,
                                     inner_heated ? 0. : heat_boundary(h.step)};
       for (unsigned int r = 0; r < 2; ++r)
-        hoop_closed[r] =
-          rock.youngs_modulus * rock.thermal_expansion * (rise - t_boundary[r]);
+        hoop_closed[r] = rock.mechanics.youngs_modulus *
+                         rock.expansion.thermal_expansion *
+                         (rise - t_boundary[r]);
     };
     // the stresses are taken every 10 coupled steps (the thermal stress
     // changes by about 2 kPa per step); the rings' hoop stress until the

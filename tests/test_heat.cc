@@ -2,9 +2,11 @@
 // eq 27-28), a conservation law and the order of convergence.
 #include <deal.II/base/mpi.h>
 
+#include <fdem/base/parameter_tools.h>
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "test_case.h"
 
 #include <cmath>
 #include <sstream>
@@ -34,16 +36,12 @@ namespace
   double
   strip_error(const std::string &overrides)
   {
-    const std::string  dir = FDEM_SOURCE_DIR "/prm";
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(read_text_file(
-                                                 dir + "/heat_strip.prm") +
-                                                 overrides + output("strip"),
-                                               dir),
-                  log);
-    sim.setup();
-    auto  &h     = sim.heat();
-    double error = 0;
+    const std::string dir = FDEM_SOURCE_DIR "/prm";
+    TestCase          sim(read_text_file(dir + "/heat_strip.prm") + overrides +
+                   output("strip"),
+                 dir);
+    auto             &h     = sim.heat();
+    double            error = 0;
     for (const double t_check : {1e6, 2e6, 3e6})
       {
         while (h.time < t_check * (1 - 1e-12))
@@ -109,11 +107,7 @@ namespace
   void
   cylinder_steady()
   {
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(cylinder("steady") +
-                                               output("cylinder_steady")),
-                  log);
-    sim.setup();
+    TestCase           sim(cylinder("steady") + output("cylinder_steady"));
     const unsigned int it = sim.heat().solve_steady();
     const double       e  = cylinder_error(sim.heat());
     std::cout << "cylinder, steady solve: " << sim.heat().temperature.size()
@@ -125,12 +119,8 @@ namespace
   void
   cylinder_explicit_to_steady()
   {
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(cylinder("explicit") +
-                                               output("cylinder_explicit")),
-                  log);
-    sim.setup();
-    auto &h = sim.heat();
+    TestCase sim(cylinder("explicit") + output("cylinder_explicit"));
+    auto    &h = sim.heat();
     while (h.time < 12000)
       h.advance();
     const double e = cylinder_error(h);
@@ -157,10 +147,8 @@ namespace
          "100\n"
       << " end\nend\n"
       << output("erfc");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &h = sim.heat();
+    TestCase sim(s.str());
+    auto    &h = sim.heat();
     while (h.time < 0.01)
       h.advance();
     double error = 0;
@@ -195,9 +183,7 @@ namespace
           s << " subsection bc " << b << "\n  set boundary id = " << b
             << "\n  set type = temperature\n  set function = 0\n end\n";
         s << "end\n" << output("convergence");
-        std::ostringstream log;
-        Simulator          sim(Parameters::All::from_string(s.str()), log);
-        sim.setup();
+        TestCase     sim(s.str());
         auto        &h     = sim.heat();
         const double t_end = 1. / (3 * M_PI * M_PI);
         while (h.time < t_end * (1 - 1e-12))
@@ -241,10 +227,8 @@ namespace
       << " subsection bc 2\n  set boundary id = 5\n  set type = convection\n"
       << "  set function = 5 + 1e-4*t; -20 + 10*y\n end\nend\n"
       << output("balance");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &h = sim.heat();
+    TestCase sim(s.str());
+    auto    &h = sim.heat();
     while (h.time < 2e5)
       h.advance();
     std::cout << "stored " << h.stored_heat() << " J, entered "
@@ -273,10 +257,8 @@ namespace
              "temperature\n"
           << "  set function = min(1e-4*t, 500)\n end\nend\n"
           << output("substep");
-        std::ostringstream log;
-        Simulator          sim(Parameters::All::from_string(s.str()), log);
-        sim.setup();
-        auto &h = sim.heat();
+        TestCase sim(s.str());
+        auto    &h = sim.heat();
         if (k == 1)
           CHECK(h.sub_steps() > 1);
         while (h.time < 2e5 * (1 - 1e-12))
@@ -310,10 +292,8 @@ namespace
       s << " subsection bc " << b << "\n  set boundary id = " << b
         << "\n  set type = temperature\n  set function = x\n end\n";
     s << "end\n" << output("anisotropic");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &h = sim.heat();
+    TestCase sim(s.str());
+    auto    &h = sim.heat();
     h.solve_steady();
     for (unsigned int n = 0; n < h.temperature.size(); ++n)
       CHECK_CLOSE(h.temperature[n], h.node_position[3 * n], 1e-8);
@@ -340,10 +320,8 @@ namespace
       << " subsection bc 0\n  set boundary id = 1\n  set type = temperature\n"
       << "  set function = min(25 + 0.01*step, 500)\n end\nend\n"
       << output("step");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &h = sim.heat();
+    TestCase sim(s.str());
+    auto    &h = sim.heat();
     for (unsigned int i = 0; i < 100; ++i)
       h.advance();
     double T_max = 0;

@@ -1,6 +1,7 @@
 // Unit tests of the physics kernels against closed forms: the tet stress of
 // eq 9 and forces of eq 10, and the joint cohesive law of sec. 2.4.
-#include <fdem/mechanics/kernels.h>
+#include <fdem/mechanics/cohesive_law.h>
+#include <fdem/mechanics/tet_kernels.h>
 
 #include "check.h"
 

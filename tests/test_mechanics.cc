@@ -4,6 +4,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "test_case.h"
 
 #include <cmath>
 #include <random>
@@ -79,9 +80,7 @@ namespace
       << bc(0, 0, "fixed", "x") << bc(1, 2, "fixed", "y")
       << bc(2, 4, "fixed", "z")
       << bc(3, 5, "traction", "x", "0; 0; 1e6*min(t/1e-3, 1)");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase sim(s.str());
     run_to_end(sim, T);
     const auto &m = sim.model();
     for (unsigned int t = 0; t < m.n_tets; ++t)
@@ -107,9 +106,7 @@ namespace
   {
     std::ostringstream s;
     s << box("1, 2, 1", "2, 3, 2") << box_material << common("rotation", 1);
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase     sim(s.str());
     auto        &m = sim.model();
     const double c = std::cos(1.3), sn = std::sin(1.3);
     const Mat3   R = {{c, -sn, 0, sn, c, 0, 0, 0, 1}}; // 74.5 degrees about z
@@ -163,9 +160,7 @@ namespace
       << bc(0, 0, "fixed", "x") << bc(1, 1, "fixed", "x")
       << bc(2, 2, "fixed", "y") << bc(3, 3, "fixed", "y")
       << bc(4, 4, "velocity", "z", "0; 0; 0.1");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase                  sim(s.str());
     auto                     &m  = sim.model();
     const double              z1 = 0.25 * L, z2 = 0.75 * L;
     std::vector<unsigned int> n1, n2;
@@ -245,9 +240,7 @@ namespace
   PlaneResult
   load_plane(const std::string &prm, double z_plane, double t_max)
   {
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(prm), log);
-    sim.setup();
+    TestCase   sim(prm);
     auto      &m     = sim.model();
     const auto plane = weaken_plane(m, z_plane);
     CHECK(!plane.empty());
@@ -326,9 +319,7 @@ namespace
             "velocity",
             "z",
             "0; 0; 0.005*(t<6e-4) - 0.005*(t>=8e-4)*(t<1.4e-3)");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase   sim(s.str());
     auto      &m     = sim.model();
     const auto plane = weaken_plane(m, 0.02);
     CHECK(!plane.empty());
@@ -395,9 +386,7 @@ namespace
             "velocity",
             "x, y, z",
             "0.02*min(max(t-3e-4,0)/1e-4, 1); 0; -0.03*min(t/1e-4,1)*(t<3e-4)");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase            sim(s.str());
     auto               &m     = sim.model();
     const auto          plane = weaken_plane(m, 0.01);
     std::vector<double> peak(m.n_joints, 0), sigma_at_peak(m.n_joints, 0);
@@ -473,9 +462,7 @@ namespace
   {
     std::ostringstream s;
     s << box("1, 1, 1", "2, 2, 2") << box_material << common("momentum", 1);
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
+    TestCase                               sim(s.str());
     auto                                  &m = sim.model();
     std::mt19937                           gen(42);
     std::uniform_real_distribution<double> u(-1, 1);
@@ -517,9 +504,7 @@ namespace
                 "velocity",
                 "x, y, z",
                 "0.05*min(t/2e-5,1); 0; 0.2*min(t/2e-5, 1)");
-        std::ostringstream log;
-        Simulator          sim(Parameters::All::from_string(s.str()), log);
-        sim.setup();
+        TestCase sim(s.str());
         CHECK(omp_get_max_threads() == int(k + 1));
         while (sim.solver().time < 3e-4)
           sim.solver().advance();
@@ -543,10 +528,8 @@ namespace
       << bc(0, 4, "fixed", "z") << bc(1, 0, "fixed", "x")
       << bc(2, 2, "fixed", "y")
       << bc(3, 5, "velocity", "z", "0; 0; 0.1*min(t/2e-5, 1)");
-    std::ostringstream log;
-    Simulator          sim(Parameters::All::from_string(s.str()), log);
-    sim.setup();
-    auto &s_ = sim.solver();
+    TestCase sim(s.str());
+    auto    &s_ = sim.solver();
     for (const double t_check : {1e-4, 2e-4, 4e-4})
       {
         while (s_.time < t_check)
@@ -572,9 +555,7 @@ namespace
       s << "subsection mesh\n set source = gmsh\n set file = "
         << FDEM_TEST_SOURCE_DIR << "/meshes/two_blocks.geo\nend\n"
         << common("geo", 1) << bc(0, 7, "fixed");
-      std::ostringstream log;
-      Simulator          sim(Parameters::All::from_string(s.str()), log);
-      sim.setup();
+      TestCase     sim(s.str());
       const auto  &m  = sim.model();
       unsigned int n1 = 0, n2 = 0;
       double       v1 = 0, v2 = 0;
@@ -597,9 +578,7 @@ namespace
            "cylinder\n"
         << "  set mesh size = 0.015\n end\nend\n"
         << common("cylinder", 1);
-      std::ostringstream log;
-      Simulator          sim(Parameters::All::from_string(s.str()), log);
-      sim.setup();
+      TestCase    sim(s.str());
       const auto &m      = sim.model();
       double      volume = 0;
       for (const double v : m.volume0)
@@ -627,9 +606,7 @@ namespace
         << " subsection hollow cylinder\n  set mesh size = 0.015\n"
         << "  set inner mesh size = 0.005\n end\nend\n"
         << common("graded", 1);
-      std::ostringstream log;
-      Simulator          sim(Parameters::All::from_string(s.str()), log);
-      sim.setup();
+      TestCase     sim(s.str());
       const auto  &m     = sim.model();
       double       inner = 0, outer = 0;
       unsigned int n_inner = 0, n_outer = 0;

@@ -1,7 +1,7 @@
 #include <deal.II/fe/fe.h>
 
+#include <fdem/base/exceptions.h>
 #include <fdem/discretization/fdem_model.h>
-#include <fdem/io/parameters.h>
 
 #include <algorithm>
 #include <cmath>
@@ -35,11 +35,11 @@ namespace fdem
     for (const auto &cell : dh.active_cell_iterators())
       {
         const unsigned int t = cell->active_cell_index();
-        if (cell->material_id() >= Parameters::max_materials)
+        if (cell->material_id() > 255)
           throw InputError(
             "The mesh has material id " + std::to_string(cell->material_id()) +
-            ": only ids 0 to " + std::to_string(Parameters::max_materials - 1) +
-            " are supported (renumber the gmsh physical volumes).");
+            ": only ids 0 to 255 are supported (renumber the gmsh physical "
+            "volumes).");
         material[t] = cell->material_id();
         for (unsigned int v = 0; v < 4; ++v)
           {
@@ -187,5 +187,42 @@ namespace fdem
       << "      edge length " << min_edge << " .. " << max_edge
       << " m, smallest element height " << min_height << " m";
     return s.str();
+  }
+  unsigned int
+  FDEMModel::n_material_ids() const
+  {
+    unsigned int n = 0;
+    for (const auto m : material)
+      n = std::max<unsigned int>(n, m + 1);
+    return n;
+  }
+
+  void
+  FDEMModel::assign_materials(const std::vector<double> &density,
+                              const std::vector<double> &tensile_strength,
+                              const bool broken_material_interfaces)
+  {
+    // Lumped nodal masses, eq 13: a quarter of the tet's mass.
+    for (unsigned int t = 0; t < n_tets; ++t)
+      for (unsigned int i = 0; i < 4; ++i)
+        mass[4 * t + i] = density[material[t]] * volume0[t] / 4.;
+
+    // A joint between two materials follows the weaker one's law.
+    for (unsigned int j = 0; j < n_joints; ++j)
+      {
+        const auto ma = material[joint_tets[2 * j]];
+        const auto mb = material[joint_tets[2 * j + 1]];
+        joint_material[j] =
+          tensile_strength[mb] < tensile_strength[ma] ? mb : ma;
+      }
+
+    // Pre-existing fractures: joints between materials start broken.
+    if (broken_material_interfaces)
+      for (unsigned int j = 0; j < n_joints; ++j)
+        if (material[joint_tets[2 * j]] != material[joint_tets[2 * j + 1]])
+          {
+            joint_state[j]  = FailureMode::pre_existing;
+            joint_damage[j] = 1;
+          }
   }
 } // namespace fdem

@@ -1,3 +1,4 @@
+#include <fdem/base/exceptions.h>
 #include <fdem/mechanics/explicit_solver.h>
 
 #include <algorithm>
@@ -10,124 +11,31 @@
 
 namespace fdem
 {
-  double
-  softening_integral(const SofteningLaw law)
-  {
-    if (law == SofteningLaw::linear)
-      return 0.5;
-    // composite Simpson rule; z is smooth on [0, 1]
-    static const double munjiza = [] {
-      const unsigned int n = 20000;
-      double             s = munjiza_softening(0) + munjiza_softening(1);
-      for (unsigned int i = 1; i < n; ++i)
-        s += (i % 2 ? 4. : 2.) * munjiza_softening(double(i) / n);
-      return s / (3. * n);
-    }();
-    return munjiza;
-  }
-
-  ExplicitSolver::ExplicitSolver(FDEMModel &m, const Parameters::All &prm)
+  ExplicitSolver::ExplicitSolver(
+    FDEMModel                                         &m,
+    const Parameters::Time                            &time_stepping,
+    const Parameters::Mechanics                       &mechanics,
+    const std::vector<Parameters::MechanicalMaterial> &materials,
+    const std::vector<double>                         &density,
+    const std::vector<Parameters::Boundary>           &boundaries,
+    std::unique_ptr<ContactSolver>                     contact)
     : model(m)
-    , mass_damping(prm.mechanics.mass_damping)
+    , mass_damping(mechanics.mass_damping)
+    , contact_solver(std::move(contact))
   {
-    for (const auto &mat : prm.materials)
+    for (const auto &mat : materials)
       {
         tet_materials.push_back(mat.tet_material());
-        joint_laws.push_back(mat.joint_law(prm.mechanics.softening_law));
+        joint_laws.push_back(mat.joint_law(mechanics.softening_law));
       }
-    for (const auto &mat : prm.materials)
-      thermal_factor.push_back(mat.thermal_expansion);
     for (unsigned int d = 0; d < 3; ++d)
-      gravity[d] = prm.mechanics.gravity[d];
-
-    // Lumped nodal masses, eq 13: a quarter of the tet's mass.
-    for (unsigned int t = 0; t < model.n_tets; ++t)
-      for (unsigned int i = 0; i < 4; ++i)
-        model.mass[4 * t + i] =
-          prm.materials[model.material[t]].density * model.volume0[t] / 4.;
-
-    // A joint between two materials follows the weaker one's law.
+      gravity[d] = mechanics.gravity[d];
+    // joints broken from the start (FDEMModel::assign_materials)
     for (unsigned int j = 0; j < model.n_joints; ++j)
-      {
-        const auto ma           = model.material[model.joint_tets[2 * j]];
-        const auto mb           = model.material[model.joint_tets[2 * j + 1]];
-        model.joint_material[j] = prm.materials[mb].tensile_strength <
-                                      prm.materials[ma].tensile_strength ?
-                                    mb :
-                                    ma;
-      }
+      if (model.joint_state[j] == FailureMode::pre_existing)
+        ++broken_count[static_cast<unsigned int>(FailureMode::pre_existing)];
 
-    // Pre-existing fractures: joints between materials start broken.
-    if (prm.mechanics.broken_material_interfaces)
-      for (unsigned int j = 0; j < model.n_joints; ++j)
-        if (model.material[model.joint_tets[2 * j]] !=
-            model.material[model.joint_tets[2 * j + 1]])
-          {
-            model.joint_state[j]  = FailureMode::pre_existing;
-            model.joint_damage[j] = 1;
-            ++broken_count[static_cast<unsigned int>(
-              FailureMode::pre_existing)];
-          }
-
-    // Boundary conditions.
-    std::map<unsigned int, bool> ids_in_mesh;
-    for (const auto &bf : model.boundary_faces)
-      ids_in_mesh[bf.boundary_id] = true;
-    std::map<std::pair<std::uint32_t, unsigned int>, std::uint8_t> constrained;
-    for (unsigned int b = 0; b < prm.boundaries.size(); ++b)
-      {
-        const auto &bc   = prm.boundaries[b];
-        const auto  name = "boundary conditions/bc " + std::to_string(b);
-        bc_type.push_back(bc.boundary_id < 0 ? Parameters::BoundaryType::none :
-                                               bc.type);
-        bc_function.emplace_back();
-        if (bc_type.back() == Parameters::BoundaryType::none)
-          continue;
-        require_boundary_id_in_mesh(ids_in_mesh, bc.boundary_id, name);
-        if (bc.type != Parameters::BoundaryType::fixed)
-          bc_function.back() =
-            std::make_unique<TimeFunction>(bc.function,
-                                           bc.n_function_components(),
-                                           name + "/function");
-        for (unsigned int i = 0; i < model.boundary_faces.size(); ++i)
-          {
-            const auto &bf = model.boundary_faces[i];
-            if (bf.boundary_id != static_cast<unsigned int>(bc.boundary_id))
-              continue;
-            if (bc.type == Parameters::BoundaryType::traction ||
-                bc.type == Parameters::BoundaryType::pressure)
-              loaded_faces.push_back({i, static_cast<std::uint8_t>(b)});
-            else
-              for (const auto n : bf.nodes)
-                for (unsigned int c = 0; c < 3; ++c)
-                  if (bc.components[c])
-                    constrained[{n, c}] = b; // a later slot wins
-          }
-      }
-    // Fixed and rigidly moved materials (platens): every node is held, by
-    // a condition slot of its own after the boundary slots.
-    for (unsigned int m = 0; m < prm.materials.size(); ++m)
-      {
-        const auto &mat = prm.materials[m];
-        if (mat.motion == "free")
-          continue;
-        const unsigned int slot = bc_type.size();
-        bc_type.push_back(mat.motion == "fixed" ?
-                            Parameters::BoundaryType::fixed :
-                            Parameters::BoundaryType::velocity);
-        bc_function.emplace_back();
-        if (mat.motion == "velocity")
-          bc_function.back() = std::make_unique<TimeFunction>(
-            mat.velocity, 3, "material " + std::to_string(m) + "/velocity");
-        for (unsigned int t = 0; t < model.n_tets; ++t)
-          if (model.material[t] == m)
-            for (unsigned int i = 0; i < 4; ++i)
-              for (unsigned int c = 0; c < 3; ++c)
-                constrained[{4 * t + i, c}] = slot;
-      }
-    for (const auto &c : constrained)
-      constraints.push_back(
-        {c.first.first, static_cast<std::uint8_t>(c.first.second), c.second});
+    bcs = std::make_unique<BoundaryConditions>(model, boundaries, materials);
 
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (unsigned int n = 0; n < model.n_nodes; ++n)
@@ -140,18 +48,18 @@ namespace fdem
                             (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                             (hi[2] - lo[2]) * (hi[2] - lo[2]));
 
-    if (prm.contact.enabled)
-      contact_solver = std::make_unique<ContactSolver>(model, prm);
-    compute_stable_time_step(prm);
-    set_time_step(prm.time.time_step > 0 ?
-                    prm.time.time_step :
-                    prm.time.safety_factor * critical_step);
+    compute_stable_time_step(materials, density);
+    set_time_step(time_stepping.time_step > 0 ?
+                    time_stepping.time_step :
+                    time_stepping.safety_factor * critical_step);
   }
 
   ExplicitSolver::~ExplicitSolver() = default;
 
   void
-  ExplicitSolver::compute_stable_time_step(const Parameters::All &prm)
+  ExplicitSolver::compute_stable_time_step(
+    const std::vector<Parameters::MechanicalMaterial> &materials,
+    const std::vector<double>                         &density)
   {
     // Gershgorin-type bound of the highest frequency at each node: the tet's
     // own highest mode (2 c_p / h_min) plus 2 k / m for each joint spring
@@ -161,13 +69,14 @@ namespace fdem
     std::vector<double> xi_rate(model.n_nodes, 0.); // mu / M per node
     for (unsigned int t = 0; t < model.n_tets; ++t)
       {
-        const auto   &mat  = prm.materials[model.material[t]];
+        const auto   &mat  = materials[model.material[t]];
+        const double  rho  = density[model.material[t]];
         const double *x    = &model.X0[12 * t];
         double        amax = 0;
         for (unsigned int o = 0; o < 4; ++o)
           amax = std::max(amax, 0.5 * norm(outward_face_normal(x, o)));
         const double h  = 3 * model.volume0[t] / amax;
-        const double cp = std::sqrt(mat.p_wave_modulus() / mat.density);
+        const double cp = std::sqrt(mat.p_wave_modulus() / rho);
         for (unsigned int i = 0; i < 4; ++i)
           {
             omega2[4 * t + i]  = 4 * cp * cp / (h * h);
@@ -182,28 +91,7 @@ namespace fdem
           omega2[n] += 2 * k / model.mass[n];
       }
     if (contact_solver)
-      {
-        // Contact on a face of area A: a penetration d puts the face at
-        // potential 4 d / H in the other tet and that tet's face at 4 d / H
-        // in this one (H = 3 V / A: the height over the face), so the
-        // normal stiffness is about 8 p A / H, a third on each face node,
-        // counted twice for the motion of the other tet. Any face may come
-        // into contact once its joint breaks.
-        for (unsigned int t = 0; t < model.n_tets; ++t)
-          {
-            const double p =
-              prm.materials[model.material[t]].normal_contact_penalty;
-            const double *x = &model.X0[12 * t];
-            for (unsigned int o = 0; o < 4; ++o)
-              {
-                const double A  = 0.5 * norm(outward_face_normal(x, o));
-                const double H  = 3 * model.volume0[t] / A;
-                const double kc = 8 * p * A / H / 3.;
-                for (const unsigned int i : tet_face[o])
-                  omega2[4 * t + i] += 2 * kc / model.mass[4 * t + i];
-              }
-          }
-      }
+      contact_solver->add_stiffness(model, omega2);
     critical_step = std::numeric_limits<double>::max();
     for (unsigned int n = 0; n < model.n_nodes; ++n)
       {
@@ -242,10 +130,10 @@ namespace fdem
   }
 
   void
-  ExplicitSolver::set_temperature_change(const std::vector<double> &dT)
+  ExplicitSolver::set_thermal_stress(const std::vector<double> &s)
   {
     thermal_work += thermal_work_since_load();
-    temperature_change = dT;
+    thermal_stress_of_tet = s;
     volume_at_load.resize(model.n_tets);
     for (unsigned int t = 0; t < model.n_tets; ++t)
       volume_at_load[t] = std::abs(tet_volume(&model.x[12 * t]));
@@ -254,17 +142,12 @@ namespace fdem
   double
   ExplicitSolver::thermal_work_since_load() const
   {
-    if (temperature_change.empty())
+    if (thermal_stress_of_tet.empty())
       return 0;
     double w = 0;
     for (unsigned int t = 0; t < model.n_tets; ++t)
-      {
-        const auto m = model.material[t];
-        w -= thermal_stress(tet_materials[m],
-                            thermal_factor[m],
-                            temperature_change[t]) *
-             (std::abs(tet_volume(&model.x[12 * t])) - volume_at_load[t]);
-      }
+      w -= thermal_stress_of_tet[t] *
+           (std::abs(tet_volume(&model.x[12 * t])) - volume_at_load[t]);
     return w;
   }
 
@@ -439,7 +322,7 @@ namespace fdem
       contact_solver->add_forces(model, dt, broke);
 
     // 5. Tractions and pressures on boundary faces (few: serial).
-    add_loads();
+    bcs->add_loads(model, time, dt);
 
     // 6. Central-difference update with mass damping (eq 1, 13); the work
     //    of the damping force eta m v (at the mid-step velocity) in blocks.
@@ -469,99 +352,11 @@ namespace fdem
     for (const double p : node_block_power)
       damping_work += p * dt;
 
-    apply_constraints();
+    bcs->apply_constraints(model, time, dt);
     if (contact_solver)
       contact_solver->finish_step(model, dt);
     time += dt;
     ++step;
-  }
-
-  void
-  ExplicitSolver::add_loads()
-  {
-    double *const f = model.f.data();
-    for (const auto &lf : loaded_faces)
-      {
-        const auto         &bf  = model.boundary_faces[lf.face];
-        const TimeFunction &fun = *bc_function[lf.bc];
-        double              c0[3];
-        for (unsigned int d = 0; d < 3; ++d)
-          c0[d] =
-            (model.X0[3 * bf.nodes[0] + d] + model.X0[3 * bf.nodes[1] + d] +
-             model.X0[3 * bf.nodes[2] + d]) /
-            3.;
-        Vec3 force;
-        if (bc_type[lf.bc] == Parameters::BoundaryType::traction)
-          for (unsigned int d = 0; d < 3; ++d)
-            force[d] = fun.value(c0, time, d) * bf.reference_area / 3.;
-        else
-          {
-            // follower pressure on the current face: -p n A
-            const double *x = model.x.data();
-            const Vec3    an =
-              cross(sub(x + 3 * bf.nodes[1], x + 3 * bf.nodes[0]),
-                    sub(x + 3 * bf.nodes[2], x + 3 * bf.nodes[0]));
-            const double p = fun.value(c0, time, 0);
-            for (unsigned int d = 0; d < 3; ++d)
-              force[d] = -p * 0.5 * an[d] / 3.;
-          }
-        // work with the velocity of the previous half step (first order)
-        for (const auto n : bf.nodes)
-          for (unsigned int d = 0; d < 3; ++d)
-            {
-              f[3 * n + d] += force[d];
-              boundary_work += force[d] * model.v[3 * n + d] * dt;
-            }
-      }
-  }
-
-  void
-  ExplicitSolver::apply_constraints()
-  {
-    double *const x = model.x.data();
-    double *const v = model.v.data();
-    // uniform functions are evaluated once per boundary condition
-    auto &uniform = uniform_values;
-    uniform.resize(bc_function.size());
-    for (unsigned int b = 0; b < bc_function.size(); ++b)
-      if (bc_function[b] && bc_function[b]->is_uniform() &&
-          bc_function[b]->n_components() == 3)
-        {
-          const double origin[3] = {0, 0, 0};
-          const double tb = bc_type[b] == Parameters::BoundaryType::velocity ?
-                              time + 0.5 * dt :
-                              time + dt;
-          for (unsigned int c = 0; c < 3; ++c)
-            uniform[b][c] = bc_function[b]->value(origin, tb, c);
-        }
-    for (const auto &c : constraints)
-      {
-        const unsigned int i      = 3 * c.node + c.component;
-        const double       x_old  = x[i] - dt * v[i];
-        const double       v_free = v[i];
-        const auto         type   = bc_type[c.bc];
-        double             v_new  = 0;
-        if (type == Parameters::BoundaryType::velocity)
-          v_new = bc_function[c.bc]->is_uniform() ?
-                    uniform[c.bc][c.component] :
-                    bc_function[c.bc]->value(&model.X0[3 * c.node],
-                                             time + 0.5 * dt,
-                                             c.component);
-        else if (type == Parameters::BoundaryType::displacement)
-          {
-            const double u = bc_function[c.bc]->is_uniform() ?
-                               uniform[c.bc][c.component] :
-                               bc_function[c.bc]->value(&model.X0[3 * c.node],
-                                                        time + dt,
-                                                        c.component);
-            v_new          = (model.X0[i] + u - x_old) / dt;
-          }
-        v[i] = v_new;
-        x[i] = x_old + dt * v_new;
-        // reaction force that enforces the constraint, and its work
-        const double reaction = model.mass[c.node] * (v_new - v_free) / dt;
-        boundary_work += reaction * v_new * dt;
-      }
   }
 
   Energies
@@ -633,7 +428,7 @@ namespace fdem
         e.joint_elastic += elastic;
         e.joint_dissipated += model.joint_work[j] - elastic;
       }
-    e.boundary_work = boundary_work;
+    e.boundary_work = bcs->work();
     e.damping       = damping_work;
     e.thermal_work  = thermal_work + thermal_work_since_load();
     if (contact_solver)

@@ -1,7 +1,8 @@
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
 
-#include <fdem/mechanics/kernels.h>
+#include <fdem/base/exceptions.h>
+#include <fdem/base/geometry.h>
 #include <fdem/mesh/mesh.h>
 
 #include <algorithm>
@@ -301,7 +302,7 @@ namespace fdem
               const std::string        &output_directory,
               dealii::Triangulation<3> &tria)
   {
-    if (prm.source == "box")
+    if (prm.source == Parameters::MeshSource::box)
       {
         dealii::GridGenerator::subdivided_hyper_rectangle_with_simplices(
           tria,
@@ -312,7 +313,7 @@ namespace fdem
           prm.box_upper);
         color_box(tria, prm.box_lower, prm.box_upper);
       }
-    else if (prm.source == "hollow cylinder")
+    else if (prm.source == Parameters::MeshSource::hollow_cylinder)
       {
         read_msh(mesh_hollow_cylinder(prm, output_directory), tria);
         color_cylinder(tria, prm);

@@ -1,16 +1,22 @@
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 
-#include <fdem/io/output.h>
+#include <fdem/base/exceptions.h>
 #include <fdem/mesh/mesh.h>
+#include <fdem/output/output_writer.h>
 #include <fdem/simulator/simulator.h>
 
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
+#include <map>
 #include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <omp.h>
 
@@ -25,7 +31,63 @@ namespace fdem
                std::chrono::steady_clock::now().time_since_epoch())
         .count();
     }
+
+    /// When snapshots fall due: every @p time_interval of simulated time
+    /// (s) and/or every @p step_interval steps; 0 switches either off.
+    class SnapshotSchedule
+    {
+    public:
+      SnapshotSchedule(const double time_interval, const unsigned int steps)
+        : time_interval(time_interval)
+        , step_interval(steps)
+        , next_time(time_interval)
+      {
+      }
+
+      bool
+      due(const double time, const unsigned long step)
+      {
+        bool due = step_interval > 0 && step % step_interval == 0;
+        if (time_interval > 0 && time >= next_time * (1 - 1e-12))
+          {
+            next_time += time_interval;
+            due = true;
+          }
+        return due;
+      }
+
+    private:
+      double       time_interval;
+      unsigned int step_interval;
+      double       next_time;
+    };
   } // namespace
+
+  /**
+   * What the shared loop needs of a physics: how to take a step, when it is
+   * done, what its statistics, monitors and snapshots are, and what its
+   * progress line and summary say.
+   */
+  struct Simulator::Stepping
+  {
+    std::string                    step_name; ///< "step", "heat step", ...
+    std::function<void()>          advance;
+    std::function<bool()>          finished;
+    std::function<double()>        time;
+    std::function<unsigned long()> step;
+    double                         end_time;
+    unsigned int                   statistics_interval;
+    unsigned int                   monitor_interval;
+    SnapshotSchedule               snapshots;
+    std::function<void()>          write_statistics;
+    std::function<void()>          write_monitors;
+    std::function<void()>          write_snapshot;
+    /// broken joints, for the progress line (empty: none)
+    std::function<unsigned int()> broken;
+    std::function<void()>         summary;
+    /// wall time of the parts of a step, for the closing summary
+    std::vector<std::pair<std::string, double>> parts;
+  };
 
   Simulator::Simulator(const Parameters::All &prm, std::ostream &log_stream)
     : parameters(prm)
@@ -40,13 +102,32 @@ namespace fdem
   void
   Simulator::setup()
   {
-    std::filesystem::create_directories(parameters.output.directory);
+    const auto &dir = parameters.output.directory;
+    std::filesystem::create_directories(dir);
+    for (const auto &o : parameters.overrides)
+      log << "--set " << o << "\n";
+    if (!parameters.parameters_in_effect.empty())
+      {
+        std::ofstream in_effect(dir + "/parameters.prm");
+        in_effect << parameters.parameters_in_effect;
+      }
+
     triangulation = std::make_unique<dealii::Triangulation<3>>();
-    create_mesh(parameters.mesh, parameters.output.directory, *triangulation);
+    create_mesh(parameters.mesh, dir, *triangulation);
     // set after meshing: the gmsh library resets the OpenMP thread count
     omp_set_num_threads(parameters.n_threads);
+    // material ids that no block sets take the defaults
+    unsigned int n_ids = 1;
+    for (const auto &cell : triangulation->active_cell_iterators())
+      n_ids = std::max<unsigned int>(n_ids, cell->material_id() + 1);
+    parameters.cover_material_ids(n_ids);
+    const auto density = parameters.material_parts(&Parameters::Material::body);
+    std::vector<double> rho;
+    for (const auto &b : density)
+      rho.push_back(b.density);
 
-    if (parameters.physics != "thermal")
+    using Parameters::Physics;
+    if (parameters.physics != Physics::thermal)
       {
         // Per-tet nodes: the DoFs of a discontinuous linear vector element.
         fe =
@@ -55,28 +136,96 @@ namespace fdem
         dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
         dof_handler->distribute_dofs(*fe);
         fdem_model.build(*triangulation, *dof_handler);
+        const auto mechanics =
+          parameters.material_parts(&Parameters::Material::mechanics);
+        std::vector<double> strength, penalty;
+        for (const auto &m : mechanics)
+          {
+            strength.push_back(m.tensile_strength);
+            penalty.push_back(m.fracture_penalty);
+          }
+        fdem_model.assign_materials(
+          rho, strength, parameters.mechanics.broken_material_interfaces);
+        std::unique_ptr<ContactSolver> contact;
+        if (parameters.contact.enabled)
+          contact =
+            std::make_unique<ContactSolver>(fdem_model,
+                                            parameters.contact,
+                                            parameters.material_parts(
+                                              &Parameters::Material::contact),
+                                            penalty);
         explicit_solver =
-          std::make_unique<ExplicitSolver>(fdem_model, parameters);
+          std::make_unique<ExplicitSolver>(fdem_model,
+                                           parameters.time,
+                                           parameters.mechanics,
+                                           mechanics,
+                                           rho,
+                                           parameters.boundaries,
+                                           std::move(contact));
         print_summary();
       }
-    if (parameters.physics != "mechanical")
+    if (parameters.physics != Physics::mechanical)
       {
         // Temperatures on the mesh vertices: the DoFs of FE_SimplexP(1).
         thermal_fe = std::make_unique<dealii::FE_SimplexP<3>>(1);
         thermal_dof_handler =
           std::make_unique<dealii::DoFHandler<3>>(*triangulation);
         thermal_dof_handler->distribute_dofs(*thermal_fe);
-        heat_solver = std::make_unique<HeatSolver>(*triangulation,
-                                                   *thermal_dof_handler,
-                                                   parameters);
+        heat_solver =
+          std::make_unique<HeatSolver>(*triangulation,
+                                       *thermal_dof_handler,
+                                       parameters.heat,
+                                       parameters.thermal_boundaries,
+                                       parameters.material_parts(
+                                         &Parameters::Material::thermal),
+                                       rho);
         print_thermal_summary();
       }
     if (heat_solver && explicit_solver)
-      reference_temperature = tet_temperatures(heat_solver->initial_condition);
-    output = std::make_unique<OutputWriter>(parameters,
+      thermal_load = std::make_unique<ThermalLoad>(
+        fdem_model,
+        *heat_solver,
+        parameters.coupling,
+        parameters.material_parts(&Parameters::Material::mechanics),
+        parameters.material_parts(&Parameters::Material::expansion));
+    output = std::make_unique<OutputWriter>(parameters.output,
+                                            parameters.monitors,
                                             *triangulation,
                                             dof_handler.get(),
-                                            thermal_dof_handler.get());
+                                            thermal_dof_handler.get(),
+                                            thermal_load != nullptr);
+  }
+
+  void
+  Simulator::print_summary() const
+  {
+    log << fdem_model.summary() << "\n";
+    std::map<unsigned int, unsigned int> per_material;
+    for (const auto m : fdem_model.material)
+      ++per_material[m];
+    for (const auto &pm : per_material)
+      {
+        const auto &mat = parameters.materials[pm.first];
+        const auto &m   = mat.mechanics;
+        log << "Material " << pm.first << " (" << pm.second
+            << " tets): rho = " << mat.body.density
+            << " kg/m^3, E = " << m.youngs_modulus
+            << " Pa, nu = " << m.poissons_ratio
+            << ", f_t = " << m.tensile_strength << " Pa, c = " << m.cohesion
+            << " Pa, G_I = " << m.energy_mode_I
+            << ", G_II = " << m.energy_mode_II
+            << " J/m^2, p_f = " << m.fracture_penalty << " Pa\n";
+      }
+    const auto &es = *explicit_solver;
+    log << "Time step " << es.time_step() << " s (stable limit "
+        << es.stable_time_step() << " s)";
+    if (parameters.physics == Parameters::Physics::mechanical)
+      log << ", about "
+          << static_cast<unsigned long>(
+               std::ceil(parameters.time.end_time / es.time_step()))
+          << " steps to t = " << parameters.time.end_time << " s";
+    log << "; " << omp_get_max_threads() << " thread(s); output in '"
+        << parameters.output.directory << "'" << std::endl;
   }
 
   void
@@ -85,43 +234,25 @@ namespace fdem
     const auto &h = *heat_solver;
     log << "Mesh: " << triangulation->n_active_cells() << " tetrahedra, "
         << thermal_dof_handler->n_dofs() << " temperature nodes\n";
-    if (parameters.heat.solver == "explicit")
+    using Parameters::HeatSolverType;
+    const auto solver = parameters.heat.solver;
+    if (solver == HeatSolverType::explicit_nodal)
       log << "Heat: explicit, step " << h.time_step() << " s in "
           << h.sub_steps() << " sub-step(s); stable limit "
           << h.stable_time_step()
           << " s (eq 23 with m = 1: " << h.paper_critical_time_step() << " s)";
+    else if (solver == HeatSolverType::implicit)
+      log << "Heat: implicit (Trilinos CG + AMG), step " << h.time_step()
+          << " s, theta " << parameters.heat.theta;
     else
-      log << "Heat: " << parameters.heat.solver << " (Trilinos CG + AMG)"
-          << (parameters.heat.solver == "implicit" ?
-                ", step " + std::to_string(h.time_step()) + " s, theta " +
-                  std::to_string(parameters.heat.theta) :
-                std::string());
+      log << "Heat: steady (Trilinos CG + AMG)";
     log << "; output in '" << parameters.output.directory << "'" << std::endl;
-  }
-
-  std::vector<double>
-  Simulator::tet_temperatures(const std::vector<double> &nodal) const
-  {
-    const auto         &h = *heat_solver;
-    std::vector<double> T(h.tet_nodes.size() / 4);
-    for (unsigned int t = 0; t < T.size(); ++t)
-      T[t] =
-        0.25 * (nodal[h.tet_nodes[4 * t]] + nodal[h.tet_nodes[4 * t + 1]] +
-                nodal[h.tet_nodes[4 * t + 2]] + nodal[h.tet_nodes[4 * t + 3]]);
-    return T;
   }
 
   void
   Simulator::update_thermal_load()
   {
-    // Delta T of each tet: mean of its 4 nodal temperatures minus the
-    // reference (eq 24-26)
-    std::vector<double> dT = tet_temperatures(heat_solver->temperature);
-    for (unsigned int t = 0; t < dT.size(); ++t)
-      dT[t] -= parameters.coupling.reference_is_initial ?
-                 reference_temperature[t] :
-                 parameters.coupling.reference_temperature;
-    explicit_solver->set_temperature_change(dT);
+    thermal_load->apply(*explicit_solver);
   }
 
   unsigned int
@@ -147,263 +278,241 @@ namespace fdem
   }
 
   void
-  Simulator::run_coupled()
+  Simulator::run_loop(Stepping &p)
   {
-    auto       &h = *heat_solver;
-    auto       &s = *explicit_solver;
-    const auto &p = parameters.heat;
-    const auto &c = parameters.coupling;
-    wall_start = last_progress = wall_time();
-    std::ofstream coupled(parameters.output.directory + "/coupled.csv");
-    coupled << "coupled_step,time,mechanical_steps,kinetic_energy_ratio,"
-               "mechanical_time_step,mechanical_time,broken_joints,"
-               "softening_joints\n"
-            << std::setprecision(10);
-    auto record = [&](const unsigned int n_mech) {
-      // softening: past the peak of the cohesive law, not yet broken
-      unsigned int softening = 0;
-      for (unsigned int j = 0; j < fdem_model.n_joints; ++j)
-        softening += fdem_model.joint_damage[j] > 0 &&
-                     fdem_model.joint_state[j] == FailureMode::intact;
-      coupled << h.step << ',' << h.time << ',' << n_mech << ','
-              << last_kinetic_ratio << ',' << s.time_step() << ',' << s.time
-              << ','
-              << s.broken_count[1] + s.broken_count[2] + s.broken_count[3]
-              << ',' << softening << '\n';
+    const double start         = wall_time();
+    double       last_progress = start;
+    auto         progress      = [&]() {
+      const double now      = wall_time();
+      last_progress         = now;
+      const double fraction = p.time() / p.end_time;
+      const double eta =
+        fraction > 0 ? (now - start) * (1 - fraction) / fraction : 0;
+      log << p.step_name << " " << p.step() << ", t = " << std::setprecision(4)
+          << p.time() << " s (" << std::fixed << std::setprecision(1)
+          << 100 * fraction << "%)";
+      if (p.broken)
+        log << ", broken joints " << p.broken();
+      log << ", wall " << now - start << " s, ETA " << eta << " s"
+          << std::defaultfloat << std::setprecision(6) << std::endl;
     };
-    output->write_snapshot(h.time, h.step, &fdem_model, &s, &h);
-    output->write_monitors(h.time, h.step, &s, &h);
-    output->write_heat_statistics(h);
-    output->write_statistics(s);
-    unsigned long n_mech_total = 0;
-    // wall time of the parts of a coupled step: heat, thermal load,
-    // mechanics, output (events, statistics, monitors, snapshots)
-    double     spent[4] = {0, 0, 0, 0};
-    const auto timed    = [&](const unsigned int part, const auto &work) {
-      const double start = wall_time();
-      work();
-      spent[part] += wall_time() - start;
+    // the wall time of the output, added to the part "output" of the step
+    double     output_time = 0;
+    const auto write       = [&output_time](const std::function<void()> &w) {
+      const double t0 = wall_time();
+      w();
+      output_time += wall_time() - t0;
     };
-    auto coupled_step = [&](const bool steady) {
-      // Fig. 8: heat conduction, thermal load, N mechanical steps
-      timed(0, [&]() {
-        if (steady)
-          h.solve_steady();
-        else
-          h.advance();
-      });
-      s.coupled_step = h.step;
-      timed(1, [&]() { update_thermal_load(); });
-      unsigned int n = 0;
-      timed(2, [&]() {
-        n = relax_mechanics();
-        s.check_stability();
-      });
-      n_mech_total += n;
-      timed(3, [&]() { output->write_new_events(s); });
-      return n;
-    };
-    if (p.solver == "steady")
+    // what was written after the last step: nothing is written twice
+    unsigned long n_steps = 0, statistics_at = 0, monitors_at = 0,
+                  snapshot_at = 0;
+    write(p.write_statistics);
+    write(p.write_monitors);
+    write(p.write_snapshot);
+    while (!p.finished())
       {
-        const unsigned int n = coupled_step(true);
-        record(n);
-      }
-    else
-      while (h.time < p.end_time * (1 - 1e-12))
-        {
-          const unsigned int n            = coupled_step(false);
-          const double       output_start = wall_time();
-          if (h.step % p.statistics_interval == 0)
-            {
-              record(n);
-              output->write_heat_statistics(h);
-              output->write_statistics(s);
-            }
-          if (h.step % parameters.monitors.interval == 0)
-            output->write_monitors(h.time, h.step, &s, &h);
-          if (c.output_interval > 0 && h.step % c.output_interval == 0)
-            output->write_snapshot(h.time, h.step, &fdem_model, &s, &h);
-          const double now = wall_time();
-          spent[3] += now - output_start;
-          if (now - last_progress > parameters.output.progress_interval)
-            {
-              last_progress    = now;
-              const double f   = h.time / p.end_time;
-              const double eta = (now - wall_start) * (1 - f) / f;
-              log << "coupled step " << h.step << ", t = " << h.time << " s ("
-                  << std::fixed << std::setprecision(1) << 100 * f
-                  << "%), broken joints "
-                  << s.broken_count[1] + s.broken_count[2] + s.broken_count[3]
-                  << ", ETA " << eta << " s" << std::defaultfloat
-                  << std::setprecision(6) << std::endl;
-            }
-        }
-    output->write_heat_statistics(h);
-    output->write_statistics(s);
-    output->write_monitors(h.time, h.step, &s, &h);
-    output->write_snapshot(h.time, h.step, &fdem_model, &s, &h);
-    const auto &b = s.broken_count;
-    log << "Done: " << h.step << " coupled steps, " << n_mech_total
-        << " mechanical steps, t = " << h.time << " s; broken joints: " << b[1]
-        << " mode I, " << b[2] << " mode II, " << b[3] << " mode I-II"
-        << std::endl;
-    log << "Wall time " << wall_time() - wall_start << " s: heat " << spent[0]
-        << " s, thermal load " << spent[1] << " s, mechanics " << spent[2]
-        << " s (" << 1e3 * spent[2] / std::max<unsigned long>(n_mech_total, 1)
-        << " ms per mechanical step), output " << spent[3] << " s" << std::endl;
-  }
-
-  void
-  Simulator::run_thermal()
-  {
-    auto       &h = *heat_solver;
-    const auto &p = parameters.heat;
-    wall_start = last_progress = wall_time();
-    output->write_heat_statistics(h);
-    output->write_monitors(h.time, h.step, nullptr, &h);
-    if (p.solver == "steady")
-      {
-        const unsigned int it = h.solve_steady();
-        output->write_heat_statistics(h);
-        output->write_monitors(h.time, h.step, nullptr, &h);
-        output->write_snapshot(h.time, h.step, nullptr, nullptr, &h);
-        log << "Steady state: " << it << " CG iterations" << std::endl;
-        return;
-      }
-    output->write_snapshot(h.time, h.step, nullptr, nullptr, &h);
-    while (h.time < p.end_time * (1 - 1e-12))
-      {
-        h.advance();
-        for (const double T : {h.temperature.front(), h.temperature.back()})
-          if (!std::isfinite(T))
-            throw InstabilityError("The temperature became NaN/inf at step " +
-                                   std::to_string(h.step) + ".");
-        if (h.step % p.statistics_interval == 0)
-          output->write_heat_statistics(h);
-        if (h.step % parameters.monitors.interval == 0)
-          output->write_monitors(h.time, h.step, nullptr, &h);
-        if (p.output_interval > 0 && h.step % p.output_interval == 0)
-          output->write_snapshot(h.time, h.step, nullptr, nullptr, &h);
-        const double now = wall_time();
-        if (now - last_progress > parameters.output.progress_interval)
+        p.advance();
+        ++n_steps;
+        const unsigned long step = p.step();
+        if (step % p.statistics_interval == 0)
           {
-            last_progress = now;
-            log << "heat step " << h.step << ", t = " << h.time << " s ("
-                << 100 * h.time / p.end_time << "%)" << std::endl;
+            write(p.write_statistics);
+            statistics_at = n_steps;
           }
+        if (step % p.monitor_interval == 0)
+          {
+            write(p.write_monitors);
+            monitors_at = n_steps;
+          }
+        if (p.snapshots.due(p.time(), step))
+          {
+            write(p.write_snapshot);
+            snapshot_at = n_steps;
+          }
+        if (wall_time() - last_progress > parameters.output.progress_interval)
+          progress();
       }
-    if (h.step % p.statistics_interval != 0)
-      output->write_heat_statistics(h);
-    if (p.output_interval == 0 || h.step % p.output_interval != 0)
-      output->write_snapshot(h.time, h.step, nullptr, nullptr, &h);
-    log << "Done: " << h.step << " heat steps, t = " << h.time
-        << " s; stored heat " << h.stored_heat() << " J" << std::endl;
-  }
-
-  void
-  Simulator::print_summary() const
-  {
-    log << fdem_model.summary() << "\n";
-    std::map<unsigned int, unsigned int> per_material;
-    for (const auto m : fdem_model.material)
-      ++per_material[m];
-    for (const auto &pm : per_material)
-      {
-        const auto &m = parameters.materials[pm.first];
-        log << "Material " << pm.first << " (" << pm.second
-            << " tets): rho = " << m.density
-            << " kg/m^3, E = " << m.youngs_modulus
-            << " Pa, nu = " << m.poissons_ratio
-            << ", f_t = " << m.tensile_strength << " Pa, c = " << m.cohesion
-            << " Pa, G_I = " << m.energy_mode_I
-            << ", G_II = " << m.energy_mode_II
-            << " J/m^2, p_f = " << m.fracture_penalty << " Pa\n";
-      }
-    const double n_steps =
-      parameters.time.end_time / explicit_solver->time_step();
-    const auto &es = *explicit_solver;
-    log << "Time step " << es.time_step() << " s (stable limit "
-        << es.stable_time_step() << " s";
-    log << "), about " << static_cast<unsigned long>(std::ceil(n_steps))
-        << " steps to t = " << parameters.time.end_time << " s; "
-        << omp_get_max_threads() << " thread(s); output in '"
-        << parameters.output.directory << "'" << std::endl;
-  }
-
-  void
-  Simulator::report_progress(const bool force)
-  {
-    const double now = wall_time();
-    if (!force && now - last_progress < parameters.output.progress_interval)
-      return;
-    last_progress         = now;
-    const auto  &s        = *explicit_solver;
-    const double fraction = s.time / parameters.time.end_time;
-    const double eta =
-      fraction > 0 ? (now - wall_start) * (1 - fraction) / fraction : 0;
-    log << "step " << s.step << ", t = " << std::setprecision(4) << s.time
-        << " s (" << std::fixed << std::setprecision(1) << 100 * fraction
-        << "%), broken joints "
-        << s.broken_count[1] + s.broken_count[2] + s.broken_count[3]
-        << ", wall " << now - wall_start << " s, ETA " << eta << " s"
-        << std::defaultfloat << std::setprecision(6) << std::endl;
+    // the last state, once
+    if (statistics_at != n_steps)
+      write(p.write_statistics);
+    if (monitors_at != n_steps)
+      write(p.write_monitors);
+    if (snapshot_at != n_steps)
+      write(p.write_snapshot);
+    progress();
+    if (p.parts.empty() || p.parts.back().first != "output")
+      p.parts.emplace_back("output", 0.);
+    p.parts.back().second += output_time;
+    p.summary();
+    log << "Wall time " << wall_time() - start << " s";
+    for (unsigned int i = 0; i < p.parts.size(); ++i)
+      log << (i == 0 ? ": " : ", ") << p.parts[i].first << " "
+          << p.parts[i].second << " s";
+    log << std::endl;
   }
 
   void
   Simulator::run()
   {
     setup();
-    if (heat_solver && explicit_solver)
-      {
-        run_coupled();
-        return;
-      }
-    if (heat_solver)
-      {
-        run_thermal();
-        return;
-      }
-    auto        &s           = *explicit_solver;
-    const double end_time    = parameters.time.end_time;
-    const auto   max_steps   = parameters.time.max_steps;
-    const double vtu_every   = parameters.output.vtu_interval;
-    const auto   stats_every = parameters.output.statistics_interval;
-    double       next_vtu    = vtu_every;
-    wall_start = last_progress = wall_time();
+    using Parameters::HeatSolverType;
+    auto      *s = explicit_solver.get();
+    auto      *h = heat_solver.get();
+    const auto b = [s]() {
+      return s->broken_count[1] + s->broken_count[2] + s->broken_count[3];
+    };
+    const auto broken_text = [s]() {
+      const auto &b = s->broken_count;
+      return "broken joints: " + std::to_string(b[1]) + " mode I, " +
+             std::to_string(b[2]) + " mode II, " + std::to_string(b[3]) +
+             " mode I-II";
+    };
+    const bool steady = h && parameters.heat.solver == HeatSolverType::steady;
 
-    output->write_statistics(s);
-    output->write_monitors(s.time, s.step, &s, nullptr);
-    output->write_snapshot(s.time, s.step, &fdem_model, &s, nullptr);
-    while (s.time < end_time * (1 - 1e-12) &&
-           (max_steps == 0 || s.step < max_steps))
+    if (s && !h) // the FDEM mechanics alone
       {
-        s.advance();
-        if (s.step % stats_every == 0)
-          {
-            s.check_stability();
-            output->write_statistics(s);
-            output->write_new_events(s);
-          }
-        if (s.step % parameters.monitors.interval == 0)
-          output->write_monitors(s.time, s.step, &s, nullptr);
-        if (vtu_every > 0 && s.time >= next_vtu * (1 - 1e-12))
-          {
-            output->write_snapshot(s.time, s.step, &fdem_model, &s, nullptr);
-            next_vtu += vtu_every;
-          }
-        report_progress(false);
+        const auto &t = parameters.time;
+        Stepping    p{
+          "step",
+          [s]() { s->advance(); },
+          [s, &t]() {
+            return s->time >= t.end_time * (1 - 1e-12) ||
+                   (t.max_steps > 0 && s->step >= t.max_steps);
+          },
+          [s]() { return s->time; },
+          [s]() { return s->step; },
+          t.end_time,
+          parameters.output.statistics_interval,
+          parameters.monitors.interval,
+          SnapshotSchedule(parameters.output.vtu_interval, 0),
+          [this, s]() {
+            s->check_stability();
+            output->write_statistics(*s);
+            output->write_new_events(*s);
+          },
+          [this, s]() { output->write_monitors(s->time, s->step, s, nullptr); },
+          [this, s]() {
+            output->write_snapshot(s->time, s->step, &fdem_model, s, nullptr);
+          },
+          b,
+          [this, s, broken_text]() {
+            s->check_stability();
+            log << "Done: " << s->step << " steps, t = " << s->time << " s; "
+                << broken_text() << std::endl;
+          },
+          {}};
+        run_loop(p);
+        return;
       }
-    s.check_stability();
-    if (s.step % stats_every != 0)
-      output->write_statistics(s);
-    output->write_new_events(s);
-    if (!(vtu_every > 0 &&
-          std::abs(s.time - (next_vtu - vtu_every)) < 1e-12 * end_time))
-      output->write_snapshot(s.time, s.step, &fdem_model, &s, nullptr);
-    report_progress(true);
-    const auto &b = s.broken_count;
-    log << "Done: " << s.step << " steps, t = " << s.time
-        << " s; broken joints: " << b[1] << " mode I, " << b[2] << " mode II, "
-        << b[3] << " mode I-II" << std::endl;
+
+    if (h && !s && steady) // the steady temperature in one solve
+      {
+        output->write_heat_statistics(*h);
+        output->write_monitors(h->time, h->step, nullptr, h);
+        const unsigned int it = h->solve_steady();
+        output->write_heat_statistics(*h);
+        output->write_monitors(h->time, h->step, nullptr, h);
+        output->write_snapshot(h->time, h->step, nullptr, nullptr, h);
+        log << "Steady state: " << it << " CG iterations" << std::endl;
+        return;
+      }
+
+    const auto &heat = parameters.heat;
+    if (h && !s) // heat conduction alone
+      {
+        Stepping p{
+          "heat step",
+          [h]() {
+            h->advance();
+            for (const double T :
+                 {h->temperature.front(), h->temperature.back()})
+              if (!std::isfinite(T))
+                throw InstabilityError(
+                  "The temperature became NaN/inf at step " +
+                  std::to_string(h->step) + ".");
+          },
+          [h, &heat]() { return h->time >= heat.end_time * (1 - 1e-12); },
+          [h]() { return h->time; },
+          [h]() { return h->step; },
+          heat.end_time,
+          heat.statistics_interval,
+          parameters.monitors.interval,
+          SnapshotSchedule(0, heat.output_interval),
+          [this, h]() { output->write_heat_statistics(*h); },
+          [this, h]() { output->write_monitors(h->time, h->step, nullptr, h); },
+          [this, h]() {
+            output->write_snapshot(h->time, h->step, nullptr, nullptr, h);
+          },
+          nullptr,
+          [this, h]() {
+            log << "Done: " << h->step << " heat steps, t = " << h->time
+                << " s; stored heat " << h->stored_heat() << " J" << std::endl;
+          },
+          {}};
+        run_loop(p);
+        return;
+      }
+
+    // The coupled step of Fig. 8: heat conduction, thermal load, N
+    // mechanical steps; the wall time of each part is kept.
+    unsigned long n_mech_total = 0;
+    unsigned int  n_mech_last  = 0;
+    unsigned int  n_coupled    = 0;
+    Stepping      p{
+      "coupled step",
+      nullptr,
+      [&]() {
+        return steady ? n_coupled >= 1 : h->time >= heat.end_time * (1 - 1e-12);
+      },
+      [h]() { return h->time; },
+      [h]() { return h->step; },
+      heat.end_time,
+      heat.statistics_interval,
+      parameters.monitors.interval,
+      SnapshotSchedule(0, parameters.coupling.output_interval),
+      [&]() {
+        if (n_coupled > 0)
+          output->write_coupled_step(
+            h->step, h->time, n_mech_last, last_kinetic_ratio, fdem_model, *s);
+        output->write_heat_statistics(*h);
+        output->write_statistics(*s);
+      },
+      [this, h, s]() { output->write_monitors(h->time, h->step, s, h); },
+      [this, h, s]() {
+        output->write_snapshot(h->time, h->step, &fdem_model, s, h);
+      },
+      b,
+      [&]() {
+        log << "Done: " << h->step << " coupled steps, " << n_mech_total
+            << " mechanical steps, t = " << h->time << " s; " << broken_text()
+            << std::endl;
+      },
+      {{"heat", 0.}, {"thermal load", 0.}, {"mechanics", 0.}, {"output", 0.}}};
+    const auto timed = [&p](const unsigned int part, const auto &work) {
+      const double start = wall_time();
+      work();
+      p.parts[part].second += wall_time() - start;
+    };
+    p.advance = [&]() {
+      timed(0, [&]() {
+        if (steady)
+          h->solve_steady();
+        else
+          h->advance();
+      });
+      s->coupled_step = h->step;
+      timed(1, [&]() { update_thermal_load(); });
+      timed(2, [&]() {
+        n_mech_last = relax_mechanics();
+        s->check_stability();
+      });
+      n_mech_total += n_mech_last;
+      ++n_coupled;
+      timed(3, [&]() { output->write_new_events(*s); });
+    };
+    run_loop(p);
+    log << "Mechanics: " << n_mech_total << " steps, "
+        << 1e3 * p.parts[2].second / std::max<unsigned long>(n_mech_total, 1)
+        << " ms per mechanical step" << std::endl;
   }
 } // namespace fdem

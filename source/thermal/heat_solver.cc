@@ -11,6 +11,7 @@
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 
+#include <fdem/base/parameter_tools.h>
 #include <fdem/thermal/heat_solver.h>
 
 #include <algorithm>
@@ -48,11 +49,15 @@ namespace fdem
     std::vector<double> matrix_h;
   };
 
-  HeatSolver::HeatSolver(const dealii::Triangulation<3> &tria,
-                         const dealii::DoFHandler<3>    &dh,
-                         const Parameters::All          &all)
+  HeatSolver::HeatSolver(
+    const dealii::Triangulation<3>                 &tria,
+    const dealii::DoFHandler<3>                    &dh,
+    const Parameters::Heat                         &heat,
+    const std::vector<Parameters::ThermalBoundary> &boundaries,
+    const std::vector<Parameters::ThermalMaterial> &materials,
+    const std::vector<double>                      &density)
     : dof_handler(dh)
-    , prm(all.heat)
+    , prm(heat)
   {
     n_nodes = dh.n_dofs();
     n_tets  = tria.n_active_cells();
@@ -81,7 +86,7 @@ namespace fdem
                 node_position[3 * dofs[v] + d] = cell->vertex(v)[d];
               }
           }
-        const auto &mat = all.materials[cell->material_id()];
+        const auto &mat = materials[cell->material_id()];
         Mat3        k   = {{0, 0, 0, 0, 0, 0, 0, 0, 0}};
         if (mat.conductivity_tensor.empty())
           k[0] = k[4] = k[8] = mat.thermal_conductivity;
@@ -113,7 +118,8 @@ namespace fdem
                   s += g[3 * l + i] * k[3 * i + j] * g[3 * m + j];
               conductance[t][sym4(l, m)] = V * s;
             }
-        tet_capacity[t] = mat.density * mat.specific_heat * V / 4.;
+        tet_capacity[t] =
+          density[cell->material_id()] * mat.specific_heat * V / 4.;
         for (unsigned int v = 0; v < 4; ++v)
           capacity[dofs[v]] += tet_capacity[t];
         for (unsigned int f = 0; f < 4; ++f)
@@ -128,9 +134,9 @@ namespace fdem
           ids_in_mesh[cell->face(f)->boundary_id()] = true;
     const double     step_length = prm.time_step > 0 ? prm.time_step : 0;
     std::vector<int> node_fixed(n_nodes, -1);
-    for (unsigned int b = 0; b < all.thermal_boundaries.size(); ++b)
+    for (unsigned int b = 0; b < boundaries.size(); ++b)
       {
-        const auto &bc  = all.thermal_boundaries[b];
+        const auto &bc  = boundaries[b];
         const auto name = "thermal boundary conditions/bc " + std::to_string(b);
         bc_type.push_back(
           bc.boundary_id < 0 ? Parameters::ThermalBoundaryType::none : bc.type);
@@ -233,10 +239,10 @@ namespace fdem
     paper_critical_step = std::numeric_limits<double>::max();
     for (const auto &cell : tria.active_cell_iterators())
       {
-        const unsigned int t    = cell->active_cell_index();
-        const auto        &mat  = all.materials[cell->material_id()];
-        const double       rc   = mat.density * mat.specific_heat;
-        const double       kmax = std::max(
+        const unsigned int t   = cell->active_cell_index();
+        const auto        &mat = materials[cell->material_id()];
+        const double rc   = density[cell->material_id()] * mat.specific_heat;
+        const double kmax = std::max(
           {conductivity[t][0], conductivity[t][4], conductivity[t][8]});
         const double L = volume[t] / tet_area[t];
         paper_critical_step =
@@ -253,7 +259,7 @@ namespace fdem
       temperature[n] = initial.value(&node_position[3 * n], 0, 0);
     initial_condition = temperature;
 
-    if (prm.solver == "explicit")
+    if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
       {
         dt =
           prm.time_step > 0 ? prm.time_step : prm.safety_factor * critical_step;
@@ -310,7 +316,7 @@ namespace fdem
   void
   HeatSolver::advance()
   {
-    if (prm.solver == "explicit")
+    if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
       for (unsigned int s = 0; s < n_sub_steps; ++s)
         explicit_step(dt / n_sub_steps);
     else

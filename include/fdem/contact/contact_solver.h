@@ -1,8 +1,9 @@
 #ifndef fdem_contact_contact_solver_h
 #define fdem_contact_contact_solver_h
 
+#include <fdem/contact/parameters.h>
+#include <fdem/contact/potential.h>
 #include <fdem/discretization/fdem_model.h>
-#include <fdem/io/parameters.h>
 
 #include <array>
 #include <cstdint>
@@ -10,35 +11,6 @@
 
 namespace fdem
 {
-  /**
-   * The normal contact force of Munjiza's potential method (eq 2-5) between
-   * two tets a and b, computed exactly for the piecewise-linear potential
-   * phi = 4 min(lambda_k): each face of one tet is clipped against the four
-   * sub-tets of the other (where phi is linear), so that eq 3 integrates as
-   * area times the value at the clipped polygon's centroid. Every piece of
-   * force acts at its phi-weighted centroid and is spread to both tets'
-   * nodes by their barycentric coordinates there: the pair's forces are
-   * equal and opposite and have no net moment.
-   */
-  struct PotentialContact
-  {
-    bool   touching = false; ///< the tets overlap
-    double fa[12];           ///< normal nodal forces on a (on b: fb)
-    double fb[12];
-    Vec3   force;    ///< total normal force on a
-    Vec3   point;    ///< point of action (phi-weighted centroid)
-    double area;     ///< S_B: mean area of the two tets' faces in overlap
-    double la[4];    ///< barycentric coordinates of the point in a
-    double lb[4];    ///< ... and in b
-    double integral; ///< sum of the potential integrals (m^2)
-  };
-
-  /// Eq 2-5 for the tets with node coordinates @p xa[12], @p xb[12] and
-  /// normal penalty @p penalty (Pa): force on a = p (int_{dB in A} phi_a n_B
-  /// - int_{dA in B} phi_b n_A).
-  PotentialContact
-  potential_contact(const double *xa, const double *xb, double penalty);
-
   /// Counters of the contact phase (the statistics' columns).
   struct ContactStatistics
   {
@@ -72,7 +44,18 @@ namespace fdem
   class ContactSolver
   {
   public:
-    ContactSolver(const FDEMModel &model, const Parameters::All &prm);
+    /// @p joint_penalty: the fracture penalty p_f of each material, which
+    /// sets the contact's normal penalty across a broken joint.
+    ContactSolver(const FDEMModel                                &model,
+                  const Parameters::Contact                      &prm,
+                  const std::vector<Parameters::ContactMaterial> &materials,
+                  const std::vector<double> &joint_penalty);
+
+    /// Add the contact's normal stiffness to the squared highest frequency
+    /// @p omega2 of each node (the stable step): any face may touch once its
+    /// joint breaks.
+    void
+    add_stiffness(const FDEMModel &model, std::vector<double> &omega2) const;
 
     /// Detect if needed, compute the pair forces with the velocities of the
     /// last half step and add them to model.f; @p broke: a joint broke in
@@ -141,7 +124,7 @@ namespace fdem
 
     double              search_buffer;
     unsigned int        n_materials;
-    std::vector<double> normal_penalty;   ///< per material pair (8 x 8)
+    std::vector<double> normal_penalty;   ///< per material pair
     std::vector<double> fracture_penalty; ///< p_f per material
     std::vector<double> penalty_scale; ///< per pair: < 1 across a broken joint
     std::vector<double> tangential_penalty;

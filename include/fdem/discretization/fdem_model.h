@@ -4,7 +4,8 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
-#include <fdem/mechanics/kernels.h>
+#include <fdem/base/geometry.h>
+#include <fdem/discretization/failure_mode.h>
 
 #include <array>
 #include <cstdint>
@@ -77,6 +78,21 @@ namespace fdem
     void
     build(const dealii::Triangulation<3> &tria,
           const dealii::DoFHandler<3>    &dh);
+
+    /// One more than the largest material id of the tets.
+    unsigned int
+    n_material_ids() const;
+
+    /**
+     * What the materials make of the model: the lumped masses rho V / 4 of
+     * eq 13, each joint's material (the weaker of its two tets' by tensile
+     * strength) and, if asked, the joints between different materials
+     * broken from the start (pre-existing fractures). Indexed by material id.
+     */
+    void
+    assign_materials(const std::vector<double> &density,
+                     const std::vector<double> &tensile_strength,
+                     bool                       broken_material_interfaces);
 
     /// One-paragraph summary (tets, joints, boundary faces, sizes).
     std::string

@@ -3,8 +3,10 @@
 
 #include <fdem/contact/contact_solver.h>
 #include <fdem/discretization/fdem_model.h>
-#include <fdem/io/parameters.h>
-#include <fdem/io/time_function.h>
+#include <fdem/mechanics/boundary_conditions.h>
+#include <fdem/mechanics/cohesive_law.h>
+#include <fdem/mechanics/parameters.h>
+#include <fdem/mechanics/tet_kernels.h>
 
 #include <cstdint>
 #include <memory>
@@ -54,7 +56,19 @@ namespace fdem
   class ExplicitSolver
   {
   public:
-    ExplicitSolver(FDEMModel &model, const Parameters::All &prm);
+    /**
+     * The solver of @p model (whose masses and joint materials are set,
+     * FDEMModel::assign_materials) with the materials' mechanical entries,
+     * their densities and the boundary conditions, indexed by material id
+     * and slot; @p contact is the contact phase, or nullptr without contact.
+     */
+    ExplicitSolver(FDEMModel                                         &model,
+                   const Parameters::Time                            &time,
+                   const Parameters::Mechanics                       &mechanics,
+                   const std::vector<Parameters::MechanicalMaterial> &materials,
+                   const std::vector<double>                         &density,
+                   const std::vector<Parameters::Boundary> &boundaries,
+                   std::unique_ptr<ContactSolver>           contact);
     ~ExplicitSolver();
 
     /// The largest stable step: P-wave speed, element heights, joint penalty.
@@ -126,74 +140,50 @@ namespace fdem
       mass_damping = eta;
     }
 
-    /// Mean temperature of each tet minus its reference (eq 24-26); the
-    /// thermal stress of eq 25 is applied from the next step on.
+    /// The isotropic thermal stress of each tet (eq 25, Pa; the coupling's
+    /// ThermalLoad computes it), applied from the next step on.
     void
-    set_temperature_change(const std::vector<double> &dT);
+    set_thermal_stress(const std::vector<double> &s);
 
   private:
     void
     add_thermal_stress(const unsigned int t, Mat3 &T) const
     {
-      if (temperature_change.empty())
+      if (thermal_stress_of_tet.empty())
         return;
-      const auto   m = model.material[t];
-      const double s = thermal_stress(tet_materials[m],
-                                      thermal_factor[m],
-                                      temperature_change[t]);
+      const double s = thermal_stress_of_tet[t];
       T[0] += s;
       T[4] += s;
       T[8] += s;
     }
 
-    struct Constraint
-    {
-      std::uint32_t node;
-      std::uint8_t  component;
-      std::uint8_t  bc;
-    };
-    struct LoadedFace
-    {
-      std::uint32_t face; ///< index into model.boundary_faces
-      std::uint8_t  bc;
-    };
-
     void
-    compute_stable_time_step(const Parameters::All &prm);
-    void
-    apply_constraints();
-    void
-    add_loads();
+    compute_stable_time_step(
+      const std::vector<Parameters::MechanicalMaterial> &materials,
+      const std::vector<double>                         &density);
 
     FDEMModel               &model;
     std::vector<TetMaterial> tet_materials;
-    std::vector<double>      thermal_factor;     ///< alpha per material
-    std::vector<double>      temperature_change; ///< per tet, or empty
+    std::vector<double>      thermal_stress_of_tet; ///< per tet, or empty
     /// Work of the thermal load: each tet's thermal forces are those of the
     /// isotropic stress s (eq 26), whose power is -s dV/dt; s is constant
-    /// between two calls of set_temperature_change, so the work over that
-    /// span is -s (V - V at the call), exactly.
+    /// between two calls of set_thermal_stress, so the work over that span
+    /// is -s (V - V at the call), exactly.
     double              thermal_work = 0;
     std::vector<double> volume_at_load;
     double
-                                               thermal_work_since_load() const;
-    std::vector<JointLaw>                      joint_laws;
-    Vec3                                       gravity;
-    double                                     mass_damping;
-    double                                     dt            = 0;
-    double                                     critical_step = 0;
-    double                                     domain_size   = 0;
-    std::vector<Parameters::BoundaryType>      bc_type;
-    std::vector<std::unique_ptr<TimeFunction>> bc_function;
-    std::vector<Constraint>                    constraints;
-    std::vector<LoadedFace>                    loaded_faces;
-    double                                     boundary_work = 0;
-    double                                     damping_work  = 0;
+                                        thermal_work_since_load() const;
+    std::vector<JointLaw>               joint_laws;
+    Vec3                                gravity;
+    double                              mass_damping;
+    double                              dt            = 0;
+    double                              critical_step = 0;
+    double                              domain_size   = 0;
+    std::unique_ptr<BoundaryConditions> bcs;
+    double                              damping_work = 0;
     double handed_to_contact = 0; ///< sum of BreakEvent::handed_to_contact
-    static constexpr int block_size = 2048;
-    std::vector<double>  tet_block_power, node_block_power;
-    /// values of the spatially uniform boundary functions in this step
-    std::vector<std::array<double, 3>>   uniform_values;
+    static constexpr int                 block_size = 2048;
+    std::vector<double>                  tet_block_power, node_block_power;
     std::vector<std::vector<BreakEvent>> thread_events;
     std::unique_ptr<ContactSolver>       contact_solver;
   };

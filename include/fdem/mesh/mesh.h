@@ -3,7 +3,7 @@
 
 #include <deal.II/grid/tria.h>
 
-#include <fdem/io/parameters.h>
+#include <fdem/mesh/parameters.h>
 
 #include <string>
 

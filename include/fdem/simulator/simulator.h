@@ -1,9 +1,13 @@
 #ifndef fdem_simulator_simulator_h
 #define fdem_simulator_simulator_h
 
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/grid/tria.h>
+
+#include <fdem/coupling/thermal_load.h>
 #include <fdem/discretization/fdem_model.h>
-#include <fdem/io/parameters.h>
 #include <fdem/mechanics/explicit_solver.h>
+#include <fdem/simulator/parameters.h>
 #include <fdem/thermal/heat_solver.h>
 
 #include <iosfwd>
@@ -22,9 +26,12 @@ namespace fdem
   class OutputWriter;
 
   /**
-   * The top-level program: builds the mesh and the FDEM discretisation,
-   * then runs the explicit time loop and writes the output.
-   * run() reads like the algorithm; tests call setup() and the solver.
+   * The top-level program: builds the mesh and the modules the physics
+   * needs, then runs the time loop and writes the output. run() reads like
+   * the algorithm; the three physics (mechanical, thermal, coupled) share
+   * one loop: a step, the output that falls due, a progress line, and at
+   * the end the last state and a summary. Tests call setup() and then drive
+   * the modules or the pieces of the coupled step themselves.
    */
   class Simulator
   {
@@ -32,11 +39,11 @@ namespace fdem
     explicit Simulator(const Parameters::All &prm, std::ostream &log);
     ~Simulator();
 
-    /// Mesh, DoFs, FDEM topology, solver, output; prints the summary.
+    /// Mesh, DoFs, FDEM topology, solvers, output; prints the summary.
     void
     setup();
 
-    /// setup() and the time loop to the end time.
+    /// setup() and the time loop to the end.
     void
     run();
 
@@ -56,33 +63,23 @@ namespace fdem
       return *heat_solver;
     }
 
+    /// The coupled step of Fig. 8 in its pieces: the thermal load from the
+    /// temperatures now, then the mechanical steps (returns how many ran).
+    void
+    update_thermal_load();
+    unsigned int
+    relax_mechanics();
+
   private:
+    /// The stepping of one physics, as the shared loop drives it.
+    struct Stepping;
+
     void
     print_summary() const;
     void
     print_thermal_summary() const;
     void
-    run_thermal();
-    void
-    run_coupled();
-
-  public:
-    /// Mean over each tet of a nodal temperature field.
-    std::vector<double>
-    tet_temperatures(const std::vector<double> &nodal) const;
-    /// Set the thermal load of the mechanics from the temperatures now.
-    void
-    update_thermal_load();
-    /// The mechanical steps of one coupled step; returns how many ran.
-    unsigned int
-    relax_mechanics();
-    /// Reference temperature of each tet: the mean of the initial field.
-    std::vector<double> reference_temperature;
-
-  private:
-    double last_kinetic_ratio = 0;
-    void
-    report_progress(bool force);
+    run_loop(Stepping &stepping);
 
     Parameters::All                              parameters;
     std::ostream                                &log;
@@ -95,7 +92,8 @@ namespace fdem
     std::unique_ptr<dealii::FiniteElement<3, 3>> thermal_fe;
     std::unique_ptr<dealii::DoFHandler<3>>       thermal_dof_handler;
     std::unique_ptr<HeatSolver>                  heat_solver;
-    double wall_start = 0, last_progress = 0;
+    std::unique_ptr<ThermalLoad>                 thermal_load;
+    double                                       last_kinetic_ratio = 0;
   };
 } // namespace fdem
 

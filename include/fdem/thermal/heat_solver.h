@@ -4,9 +4,9 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
-#include <fdem/io/parameters.h>
-#include <fdem/io/time_function.h>
-#include <fdem/mechanics/kernels.h>
+#include <fdem/base/geometry.h>
+#include <fdem/base/time_function.h>
+#include <fdem/thermal/parameters.h>
 
 #include <array>
 #include <cstdint>
@@ -29,9 +29,12 @@ namespace fdem
   class HeatSolver
   {
   public:
-    HeatSolver(const dealii::Triangulation<3> &tria,
-               const dealii::DoFHandler<3>    &dof_handler,
-               const Parameters::All          &prm);
+    HeatSolver(const dealii::Triangulation<3>                 &tria,
+               const dealii::DoFHandler<3>                    &dof_handler,
+               const Parameters::Heat                         &heat,
+               const std::vector<Parameters::ThermalBoundary> &boundaries,
+               const std::vector<Parameters::ThermalMaterial> &materials,
+               const std::vector<double>                      &density);
     ~HeatSolver();
 
     /// Advance by one thermal step (explicit: in stable sub-steps if asked).

@@ -1,5 +1,5 @@
-#ifndef fdem_io_time_function_h
-#define fdem_io_time_function_h
+#ifndef fdem_base_time_function_h
+#define fdem_base_time_function_h
 
 #include <deal.II/base/function_parser.h>
 

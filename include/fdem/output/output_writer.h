@@ -1,16 +1,18 @@
-#ifndef fdem_io_output_h
-#define fdem_io_output_h
+#ifndef fdem_output_output_writer_h
+#define fdem_output_output_writer_h
 
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
 #include <fdem/discretization/fdem_model.h>
-#include <fdem/io/parameters.h>
 #include <fdem/mechanics/explicit_solver.h>
+#include <fdem/output/monitors.h>
+#include <fdem/output/parameters.h>
 #include <fdem/thermal/heat_solver.h>
 
 #include <array>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,17 +31,23 @@ namespace fdem
    * - breaks.csv: every break (step, time, joint, mode, position);
    * - heat.csv: temperature range, stored heat and the heat that entered
    *   through the boundaries;
-   * - monitors.csv: the fields at the named monitor points.
+   * - monitors.csv: the fields at the named monitor points (MonitorWriter);
+   * - coupled.csv: per coupled step, the mechanical steps it ran, the
+   *   kinetic energy ratio, broken and softening joints.
    * The mechanical parts are written when a mechanical solver is given, the
    * thermal ones when a heat solver is.
    */
   class OutputWriter
   {
   public:
-    OutputWriter(const Parameters::All          &prm,
+    /// @p coupled: a thermo-mechanical run (coupled.csv).
+    OutputWriter(const Parameters::Output       &output,
+                 const Parameters::Monitors     &monitors,
                  const dealii::Triangulation<3> &tria,
                  const dealii::DoFHandler<3>    *mechanics_dofs,
-                 const dealii::DoFHandler<3>    *thermal_dofs);
+                 const dealii::DoFHandler<3>    *thermal_dofs,
+                 bool                            coupled);
+    ~OutputWriter();
 
     void
     write_snapshot(double                time,
@@ -60,6 +68,15 @@ namespace fdem
                    const ExplicitSolver *solver,
                    const HeatSolver     *heat);
 
+    /// A row of coupled.csv.
+    void
+    write_coupled_step(unsigned long         coupled_step,
+                       double                time,
+                       unsigned int          mechanical_steps,
+                       double                kinetic_ratio,
+                       const FDEMModel      &model,
+                       const ExplicitSolver &solver);
+
     /// Append the breaks that happened since the last call.
     void
     write_new_events(const ExplicitSolver &solver);
@@ -74,14 +91,10 @@ namespace fdem
     const dealii::DoFHandler<3>                *mechanics_dofs;
     const dealii::DoFHandler<3>                *thermal_dofs;
     std::vector<std::pair<double, std::string>> solution_records, crack_records;
-    std::ofstream statistics, breaks, heat_statistics, monitors;
-    /// per monitor point: its tet and barycentric coordinates
-    std::vector<unsigned int>          monitor_tet;
-    std::vector<std::array<double, 4>> monitor_lambda;
-    /// per monitor point, for a cylindrical frame: e_r and e_theta
-    std::vector<std::array<double, 6>> monitor_frame;
-    std::size_t                        events_written = 0;
-    unsigned int                       snapshot       = 0;
+    std::ofstream statistics, breaks, heat_statistics, coupled_statistics;
+    std::unique_ptr<MonitorWriter> monitor_writer;
+    std::size_t                    events_written = 0;
+    unsigned int                   snapshot       = 0;
   };
 } // namespace fdem
 

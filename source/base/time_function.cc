@@ -1,7 +1,7 @@
 #include <deal.II/base/point.h>
 
-#include <fdem/io/parameters.h>
-#include <fdem/io/time_function.h>
+#include <fdem/base/exceptions.h>
+#include <fdem/base/time_function.h>
 
 #include <iomanip>
 #include <regex>

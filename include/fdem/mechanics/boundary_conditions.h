@@ -1,0 +1,70 @@
+#ifndef fdem_mechanics_boundary_conditions_h
+#define fdem_mechanics_boundary_conditions_h
+
+#include <fdem/base/time_function.h>
+#include <fdem/discretization/fdem_model.h>
+#include <fdem/mechanics/parameters.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace fdem
+{
+  /**
+   * The mechanical boundary conditions compiled for the time loop: the
+   * constrained node components (fixed, velocity, displacement, and every
+   * node of a fixed or rigidly moved material) and the loaded boundary
+   * faces (dead tractions, follower pressures), with the work they do.
+   */
+  class BoundaryConditions
+  {
+  public:
+    /// Refuses a condition on a boundary id the mesh does not have.
+    BoundaryConditions(
+      const FDEMModel                                   &model,
+      const std::vector<Parameters::Boundary>           &boundaries,
+      const std::vector<Parameters::MechanicalMaterial> &materials);
+    ~BoundaryConditions();
+
+    /// Add the tractions and pressures at @p time to model.f.
+    void
+    add_loads(FDEMModel &model, double time, double dt);
+
+    /// Impose the constrained components on the step from @p time to
+    /// @p time + dt, after the free update of model.x and model.v.
+    void
+    apply_constraints(FDEMModel &model, double time, double dt);
+
+    /// Work of the prescribed motions and loads so far (J).
+    double
+    work() const
+    {
+      return boundary_work;
+    }
+
+  private:
+    struct Constraint
+    {
+      std::uint32_t node;
+      std::uint8_t  component;
+      std::uint8_t  bc;
+    };
+    struct LoadedFace
+    {
+      std::uint32_t face; ///< index into model.boundary_faces
+      std::uint8_t  bc;
+    };
+
+    std::vector<Parameters::BoundaryType>      bc_type;
+    std::vector<std::unique_ptr<TimeFunction>> bc_function;
+    std::vector<Constraint>                    constraints;
+    std::vector<LoadedFace>                    loaded_faces;
+    double                                     boundary_work = 0;
+    /// values of the spatially uniform boundary functions in this step
+    std::vector<std::array<double, 3>> uniform_values;
+  };
+} // namespace fdem
+
+#endif

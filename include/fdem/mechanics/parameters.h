@@ -1,0 +1,112 @@
+#ifndef fdem_mechanics_parameters_h
+#define fdem_mechanics_parameters_h
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/tensor.h>
+
+#include <fdem/mechanics/cohesive_law.h>
+#include <fdem/mechanics/tet_kernels.h>
+
+#include <array>
+#include <string>
+
+namespace fdem
+{
+  namespace Parameters
+  {
+    /// Mechanical time stepping (subsection "time").
+    struct Time
+    {
+      double       end_time;
+      double       time_step; ///< 0: automatic
+      double       safety_factor;
+      unsigned int max_steps; ///< 0: no limit
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check() const;
+    };
+
+    /// Global mechanical settings (subsection "mechanics").
+    struct Mechanics
+    {
+      dealii::Tensor<1, 3> gravity;
+      double               mass_damping; ///< 1/s
+      SofteningLaw         softening_law;
+      /// joints between tets of different materials start broken
+      bool broken_material_interfaces;
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    /// How the tets of a material move.
+    enum class Motion
+    {
+      free,     ///< by the equations of motion
+      fixed,    ///< every node held
+      velocity, ///< every node moved with a prescribed velocity (a platen)
+    };
+
+    /// The mechanics' entries of a material block (subsection "material N"):
+    /// the elastic tet, the joints' cohesive law and the motion.
+    struct MechanicalMaterial
+    {
+      double youngs_modulus, poissons_ratio, viscous_damping;
+      double tensile_strength, cohesion, internal_friction_angle, energy_mode_I,
+        energy_mode_II, fracture_penalty;
+      Motion      motion;
+      std::string velocity; ///< 3 expressions in x,y,z,t for Motion::velocity
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check(const std::string &section) const;
+
+      TetMaterial
+      tet_material() const;
+      JointLaw
+      joint_law(SofteningLaw law) const;
+      double
+      p_wave_modulus() const;
+    };
+
+    /// What a boundary condition prescribes.
+    enum class BoundaryType
+    {
+      none,
+      fixed,
+      velocity,
+      displacement,
+      traction,
+      pressure
+    };
+
+    /// One boundary condition (subsection "boundary conditions/bc N").
+    struct Boundary
+    {
+      int                 boundary_id; ///< -1: slot unused
+      BoundaryType        type;
+      std::array<bool, 3> components;
+      std::string         function; ///< muParser expressions in x,y,z,t
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check(const std::string &section) const;
+      unsigned int
+      n_function_components() const;
+    };
+  } // namespace Parameters
+} // namespace fdem
+
+#endif

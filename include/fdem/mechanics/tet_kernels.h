@@ -1,0 +1,145 @@
+#ifndef fdem_mechanics_tet_kernels_h
+#define fdem_mechanics_tet_kernels_h
+
+/**
+ * @file
+ * The kernels of a constant-strain tetrahedron: strain and stress (eq 9),
+ * thermal stress (eq 25), nodal forces (eq 10); inline functions that the
+ * time loop calls over flat arrays and the unit tests call directly.
+ * Equation numbers refer to the paper the code implements (Yan et al.,
+ * "A 3D thermal cracking model for rock based on the combined
+ * finite-discrete element method").
+ */
+
+#include <fdem/base/geometry.h>
+
+#include <cmath>
+
+namespace fdem
+{
+  /**
+   * Green-St. Venant strain of the current frame of a tet,
+   * E = (F F^T - I) / 2 with F = [x_k - x_0] [X_k - X_0]^{-1}.
+   */
+  inline Mat3
+  tet_strain(const double *x, const Mat3 &reference_inverse)
+  {
+    const Mat3 F = multiply(edge_matrix(x), reference_inverse);
+    Mat3       e;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        e[3 * i + j] =
+          0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                 F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+    return e;
+  }
+
+  /// Elastic constants of a tet as eq 9 uses them.
+  struct TetMaterial
+  {
+    double two_mu_lame; ///< E/(1+nu): factor of the deviatoric strain
+    double three_kappa; ///< E/(1-2nu): factor of the volumetric strain
+    double viscosity;   ///< mu of eq 9 (Pa s)
+  };
+
+  /**
+   * Cauchy stress of a constant-strain tet, eq 9 of the paper:
+   * T = |det F|^{-2/3} [E/(1+nu) E_d + E/(1-2nu) E_s + 2 mu D].
+   *
+   * The strain is the Green-St. Venant strain of the current frame,
+   * E = (F F^T - I)/2, split into its deviatoric (E_d) and volumetric (E_s)
+   * parts; in the small-strain limit T is the stress of linear elasticity,
+   * and a rigid rotation leaves E = 0, so the stress is objective. D is the
+   * symmetric part of the velocity gradient L = dF/dt F^{-1}.
+   *
+   * @param x current node coordinates (4 nodes x 3)
+   * @param v current node velocities (4 nodes x 3)
+   * @param reference_inverse inverse of the initial edge matrix
+   * @param elastic_only when true the viscous term is left out (energies)
+   * @param viscous_power if given, receives the power per unit current
+   *        volume dissipated by the viscous term, T_visc : D (W/m^3)
+   */
+  inline Mat3
+  tet_stress(const double      *x,
+             const double      *v,
+             const Mat3        &reference_inverse,
+             const TetMaterial &mat,
+             const bool         elastic_only  = false,
+             double            *viscous_power = nullptr)
+  {
+    const Mat3   F   = multiply(edge_matrix(x), reference_inverse);
+    const double J   = determinant(F);
+    const Mat3   e   = tet_strain(x, reference_inverse);
+    const double vol = (e[0] + e[4] + e[8]) / 3.0;
+
+    Mat3 T;
+    for (unsigned int k = 0; k < 9; ++k)
+      T[k] = mat.two_mu_lame * e[k];
+    const double diag = (mat.three_kappa - mat.two_mu_lame) * vol;
+    T[0] += diag;
+    T[4] += diag;
+    T[8] += diag;
+
+    const double scale = 1.0 / std::cbrt(J * J);
+    if (viscous_power)
+      *viscous_power = 0;
+    if (!elastic_only && mat.viscosity > 0)
+      {
+        const Mat3 L =
+          multiply(multiply(edge_matrix(v), reference_inverse), inverse(F));
+        double DD = 0; // 2 D : D
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            {
+              const double d2 = L[3 * i + j] + L[3 * j + i]; // 2 D_ij
+              T[3 * i + j] += mat.viscosity * d2;
+              DD += 0.5 * d2 * d2;
+            }
+        if (viscous_power)
+          *viscous_power = scale * mat.viscosity * DD;
+      }
+
+    for (auto &t : T)
+      t *= scale;
+    return T;
+  }
+
+  /**
+   * Thermal stress of eq 25, Delta sigma_ij = -delta_ij E/(1-2nu) alpha
+   * Delta T: the diagonal value added to the stress of a tet whose mean
+   * temperature is Delta T above the reference. Applied through eq 10, this
+   * gives the nodal forces of eq 26.
+   */
+  inline double
+  thermal_stress(const TetMaterial &mat, const double alpha, const double dT)
+  {
+    return -mat.three_kappa * alpha * dT;
+  }
+
+  /**
+   * Nodal forces of a constant-strain tet under the Cauchy stress T, eq 10:
+   * f^(l) = T n^(l) S^(l) / 3, n^(l) S^(l) being the outward area vector of
+   * the face opposite node l in the current configuration. With the edge
+   * vectors c_k = x_k - x_0, the face opposite node 1 has the area vector
+   * -(c_2 x c_3)/2, and so on cyclically; node 0 takes minus the sum.
+   * The forces are added to f[12].
+   */
+  inline void
+  add_tet_forces(const double *x, const Mat3 &T, double *f)
+  {
+    const Vec3 c1 = sub(x + 3, x), c2 = sub(x + 6, x), c3 = sub(x + 9, x);
+    const Vec3 a[3] = {cross(c2, c3), cross(c3, c1), cross(c1, c2)};
+    for (unsigned int k = 0; k < 3; ++k)
+      for (unsigned int i = 0; i < 3; ++i)
+        {
+          const double fi = -(T[3 * i] * a[k][0] + T[3 * i + 1] * a[k][1] +
+                              T[3 * i + 2] * a[k][2]) /
+                            6.0;
+          f[3 * (k + 1) + i] += fi;
+          f[i] -= fi;
+        }
+  }
+
+} // namespace fdem
+
+#endif

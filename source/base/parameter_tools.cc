@@ -1,0 +1,149 @@
+#include <deal.II/base/utilities.h>
+
+#include <fdem/base/exceptions.h>
+#include <fdem/base/parameter_tools.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace fdem
+{
+  std::string
+  clean_message(const std::string &what)
+  {
+    const std::string key = "Additional information:";
+    const auto        p   = what.find(key);
+    std::string m = p == std::string::npos ? what : what.substr(p + key.size());
+    const auto  q = m.find("Stacktrace:");
+    if (q != std::string::npos)
+      m = m.substr(0, q);
+    const auto b = m.find_first_not_of(" \n\t");
+    const auto e = m.find_last_not_of(" \n\t-");
+    return b == std::string::npos ? m : m.substr(b, e - b + 1);
+  }
+
+  std::string
+  deal_ii_message(const std::exception &e)
+  {
+    return clean_message(e.what());
+  }
+
+  namespace Parameters
+  {
+    void
+    require(const bool condition, const std::string &message)
+    {
+      if (!condition)
+        throw InputError(message);
+    }
+
+    std::vector<double>
+    parse_doubles(const std::string &text,
+                  const unsigned int n,
+                  const std::string &name)
+    {
+      std::vector<double> v;
+      try
+        {
+          v = dealii::Utilities::string_to_double(
+            dealii::Utilities::split_string_list(text, ','));
+        }
+      catch (...)
+        {
+          v.clear();
+        }
+      if (v.size() != n)
+        throw InputError("Parameter '" + name + "' = '" + text +
+                         "': expected " + std::to_string(n) +
+                         " comma-separated numbers.");
+      return v;
+    }
+
+    void
+    require_function_components(const std::string &section,
+                                const std::string &function,
+                                const unsigned int n,
+                                const std::string &name)
+    {
+      const auto parts = dealii::Utilities::split_string_list(function, ';');
+      require(parts.size() == n,
+              "Parameter '" + section + "/" + name + "' = '" + function +
+                "' must have " + std::to_string(n) +
+                " expression(s) separated by ';' for this type.");
+    }
+
+    unsigned int
+    count_numbered_subsections(const std::string &text,
+                               const std::string &outer,
+                               const std::string &prefix)
+    {
+      const std::vector<std::string> target =
+        outer.empty() ? std::vector<std::string>() :
+                        dealii::Utilities::split_string_list(outer, '/');
+      std::vector<std::string> path;
+      unsigned int             count = 0;
+      std::istringstream       in(text);
+      std::string              line, joined;
+      while (std::getline(in, line))
+        {
+          const auto hash = line.find('#');
+          if (hash != std::string::npos)
+            line.erase(hash);
+          line = dealii::Utilities::trim(line);
+          if (!line.empty() && line.back() == '\\')
+            {
+              joined += line.substr(0, line.size() - 1) + " ";
+              continue;
+            }
+          line = dealii::Utilities::trim(joined + line);
+          joined.clear();
+          if (line.rfind("subsection ", 0) == 0)
+            {
+              const std::string name = dealii::Utilities::trim(line.substr(11));
+              if (path == target && name.rfind(prefix + " ", 0) == 0)
+                {
+                  const std::string digits = name.substr(prefix.size() + 1);
+                  if (!digits.empty() && digits.size() < 9 &&
+                      digits.find_first_not_of("0123456789") ==
+                        std::string::npos &&
+                      std::to_string(std::stoul(digits)) == digits)
+                    count =
+                      std::max<unsigned int>(count, std::stoul(digits) + 1);
+                }
+              path.push_back(name);
+            }
+          else if (line == "end" && !path.empty())
+            path.pop_back();
+        }
+      return count;
+    }
+  } // namespace Parameters
+
+  std::string
+  read_text_file(const std::string &file_name)
+  {
+    std::ifstream in(file_name);
+    if (!in)
+      throw InputError("Cannot open the file '" + file_name + "'.");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  void
+  require_boundary_id_in_mesh(const std::map<unsigned int, bool> &ids_in_mesh,
+                              const int                           id,
+                              const std::string                  &section)
+  {
+    if (ids_in_mesh.count(id) > 0)
+      return;
+    std::ostringstream ids;
+    for (const auto &i : ids_in_mesh)
+      ids << " " << i.first;
+    throw InputError("Parameter '" + section +
+                     "/boundary id' = " + std::to_string(id) +
+                     ": the mesh has no boundary face with this id (ids in "
+                     "the mesh:" +
+                     ids.str() + ").");
+  }
+} // namespace fdem

@@ -1,0 +1,361 @@
+// The broad phase of the contact (sec. 2.2): which tets take part, the
+// bonds of intact joints (a union-find over the nodes), the uniform-cell
+// sort of the bounding boxes and the candidate pairs.
+#include <fdem/contact/contact_solver.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <omp.h>
+
+namespace fdem
+{
+  namespace
+  {
+    /// Largest gap of a separating face plane between the tets (negative if
+    /// no face plane separates them).
+    double
+    face_gap(const double *xa, const double *xb)
+    {
+      double gap = -std::numeric_limits<double>::max();
+      for (unsigned int pass = 0; pass < 2; ++pass)
+        {
+          const double *x = pass == 0 ? xa : xb, *y = pass == 0 ? xb : xa;
+          for (unsigned int o = 0; o < 4; ++o)
+            {
+              const unsigned int *q    = tet_face[o];
+              const Vec3          n    = outward_face_normal(x, o);
+              const double        l    = norm(n);
+              double              dmin = std::numeric_limits<double>::max();
+              for (unsigned int v = 0; v < 4; ++v)
+                dmin = std::min(dmin, dot(n, sub(y + 3 * v, x + 3 * q[0])) / l);
+              gap = std::max(gap, dmin);
+            }
+        }
+      return gap;
+    }
+
+
+    std::uint64_t
+    cell_hash(const std::int64_t i, const std::int64_t j, const std::int64_t k)
+    {
+      return (static_cast<std::uint64_t>(i) * 73856093ull) ^
+             (static_cast<std::uint64_t>(j) * 19349663ull) ^
+             (static_cast<std::uint64_t>(k) * 83492791ull);
+    }
+  } // namespace
+
+  bool
+  ContactSolver::takes_part(const FDEMModel &model, const unsigned int t) const
+  {
+    for (unsigned int f = 0; f < 4; ++f)
+      {
+        const int code = model.face_joint[4 * t + f];
+        if (code < 0 || model.joint_state[code >> 1] != FailureMode::intact)
+          return true;
+      }
+    return false;
+  }
+
+  void
+  ContactSolver::update_bonds(const FDEMModel &model)
+  {
+    unsigned int broken = 0;
+    for (const auto s : model.joint_state)
+      broken += s != FailureMode::intact;
+    if (broken == bonds_broken && bond_root.size() == model.n_nodes)
+      return;
+    bonds_broken = broken;
+    // union-find of the nodes tied by intact joints
+    bond_root.resize(model.n_nodes);
+    std::iota(bond_root.begin(), bond_root.end(), 0u);
+    auto find = [&](std::uint32_t i) {
+      while (bond_root[i] != i)
+        {
+          bond_root[i] = bond_root[bond_root[i]];
+          i            = bond_root[i];
+        }
+      return i;
+    };
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      if (model.joint_state[j] == FailureMode::intact)
+        for (unsigned int k = 0; k < 3; ++k)
+          {
+            const auto ra = find(model.joint_nodes[j][k]);
+            const auto rb = find(model.joint_nodes[j][3 + k]);
+            if (ra != rb)
+              bond_root[std::max(ra, rb)] = std::min(ra, rb);
+          }
+    for (unsigned int i = 0; i < model.n_nodes; ++i)
+      bond_root[i] = find(i);
+  }
+
+  int
+  ContactSolver::shared_joint(const FDEMModel   &model,
+                              const unsigned int a,
+                              const unsigned int b) const
+  {
+    for (unsigned int f = 0; f < 4; ++f)
+      {
+        const int code = model.face_joint[4 * a + f];
+        if (code >= 0 &&
+            model.joint_tets[2 * (code >> 1) + 1 - (code & 1)] == b)
+          return code >> 1;
+      }
+    return -1;
+  }
+
+  bool
+  ContactSolver::bonded(const FDEMModel   &model,
+                        const unsigned int a,
+                        const unsigned int b) const
+  {
+    // Two tets across a broken joint always meet in contact: the broken
+    // face carries no force, so without contact it would close through
+    // itself under compression while the tets stay tied around its edges.
+    const int j = shared_joint(model, a, b);
+    if (j >= 0)
+      return model.joint_state[j] == FailureMode::intact;
+    unsigned int shared = 0, tied = 0;
+    for (unsigned int k = 0; k < 4; ++k)
+      for (unsigned int l = 0; l < 4; ++l)
+        if (model.tet_vertex[4 * a + k] == model.tet_vertex[4 * b + l])
+          {
+            ++shared;
+            tied += bond_root[4 * a + k] == bond_root[4 * b + l];
+          }
+    return shared > 0 && tied == shared;
+  }
+
+  bool
+  ContactSolver::boxes_overlap(const unsigned int i, const unsigned int j) const
+  {
+    const double *p = &box[6 * i], *q = &box[6 * j];
+    return p[0] <= q[3] && q[0] <= p[3] && p[1] <= q[4] && q[1] <= p[4] &&
+           p[2] <= q[5] && q[2] <= p[5];
+  }
+
+  void
+  ContactSolver::compute_boxes(const FDEMModel                  &model,
+                               const std::vector<std::uint32_t> &tets)
+  {
+    const int    n    = tets.size();
+    const double half = 0.5 * search_buffer;
+    box.resize(6 * n);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i)
+      {
+        const double *x = &model.x[12 * tets[i]];
+        double       *b = &box[6 * i];
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            b[d]     = std::min({x[d], x[3 + d], x[6 + d], x[9 + d]}) - half;
+            b[3 + d] = std::max({x[d], x[3 + d], x[6 + d], x[9 + d]}) + half;
+          }
+      }
+  }
+
+  void
+  ContactSolver::detect(const FDEMModel &model)
+  {
+    update_bonds(model);
+    active_tets.clear();
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      if (takes_part(model, t))
+        active_tets.push_back(t);
+    const int n = active_tets.size();
+    compute_boxes(model, active_tets);
+
+    // Uniform cells as large as the largest box: a box overlaps only boxes
+    // whose centres lie in the 27 cells around its own.
+    double cell = 0, lo[3] = {std::numeric_limits<double>::max(),
+                              std::numeric_limits<double>::max(),
+                              std::numeric_limits<double>::max()};
+    for (int i = 0; i < n; ++i)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          cell  = std::max(cell, box[6 * i + 3 + d] - box[6 * i + d]);
+          lo[d] = std::min(lo[d], box[6 * i + d]);
+        }
+    std::vector<std::int64_t> cells(3 * n);
+    std::uint64_t             n_buckets = 1;
+    while (n_buckets < 2 * static_cast<std::uint64_t>(n))
+      n_buckets *= 2;
+    std::vector<std::uint32_t> bucket_of(n), bucket_start(n_buckets + 1, 0),
+      bucket_entries(n);
+    for (int i = 0; i < n; ++i)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          cells[3 * i + d] = static_cast<std::int64_t>(std::floor(
+            (0.5 * (box[6 * i + d] + box[6 * i + 3 + d]) - lo[d]) / cell));
+        bucket_of[i] =
+          cell_hash(cells[3 * i], cells[3 * i + 1], cells[3 * i + 2]) &
+          (n_buckets - 1);
+        ++bucket_start[bucket_of[i] + 1];
+      }
+    for (std::uint64_t b = 0; b < n_buckets; ++b)
+      bucket_start[b + 1] += bucket_start[b];
+    {
+      std::vector<std::uint32_t> fill(bucket_start.begin(),
+                                      bucket_start.end() - 1);
+      for (int i = 0; i < n; ++i)
+        bucket_entries[fill[bucket_of[i]]++] = i;
+    }
+
+    // Pairs (i < j) in two passes: count, then fill, both in parallel.
+    const double gap_limit = search_buffer;
+    auto         visit     = [&](const int i, auto &&emit) {
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz)
+            {
+              const std::int64_t c[3] = {cells[3 * i] + dx,
+                                         cells[3 * i + 1] + dy,
+                                         cells[3 * i + 2] + dz};
+              const auto b = cell_hash(c[0], c[1], c[2]) & (n_buckets - 1);
+              for (auto e = bucket_start[b]; e < bucket_start[b + 1]; ++e)
+                {
+                  const int j = bucket_entries[e];
+                  if (j <= i || cells[3 * j] != c[0] ||
+                      cells[3 * j + 1] != c[1] || cells[3 * j + 2] != c[2] ||
+                      !boxes_overlap(i, j))
+                    continue;
+                  const auto ta = active_tets[i], tb = active_tets[j];
+                  if (bonded(model, ta, tb) ||
+                      face_gap(&model.x[12 * ta], &model.x[12 * tb]) >
+                        gap_limit)
+                    continue;
+                  emit(j);
+                }
+            }
+    };
+    std::vector<std::uint32_t> count(n + 1, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+    for (int i = 0; i < n; ++i)
+      {
+        unsigned int c = 0;
+        visit(i, [&](int) { ++c; });
+        count[i + 1] = c;
+      }
+    for (int i = 0; i < n; ++i)
+      count[i + 1] += count[i];
+    std::vector<std::array<std::uint32_t, 2>> new_pairs(count[n]);
+#pragma omp parallel for schedule(dynamic, 256)
+    for (int i = 0; i < n; ++i)
+      {
+        auto pos = count[i];
+        visit(i, [&](int j) {
+          new_pairs[pos++] = {{active_tets[i], active_tets[j]}};
+        });
+        std::sort(new_pairs.begin() + count[i],
+                  new_pairs.begin() + count[i + 1]);
+      }
+
+    // Carry the friction history of pairs that stay candidates.
+    std::vector<double> new_history(3 * new_pairs.size(), 0.);
+    for (std::size_t p = 0, q = 0; p < new_pairs.size() && q < pairs.size();)
+      {
+        if (pairs[q] < new_pairs[p])
+          ++q;
+        else if (new_pairs[p] < pairs[q])
+          ++p;
+        else
+          {
+            std::copy(&history[3 * q],
+                      &history[3 * q] + 3,
+                      &new_history[3 * p]);
+            ++p;
+            ++q;
+          }
+      }
+    pairs.swap(new_pairs);
+    history.swap(new_history);
+    const std::size_t np = pairs.size();
+    pair_force.assign(24 * np, 0.);
+    pair_friction.assign(3 * np, 0.);
+    pair_weights.assign(8 * np, 0.);
+    pair_active.assign(np, 0);
+    spring.assign(np, 0.);
+    // Across a broken joint the contact takes the joint's normal stiffness:
+    // a uniform closure d of the face gives 4 p A d (1/H_a + 1/H_b) by the
+    // potential (H: the tets' heights over the face) and p_f A d / h by the
+    // joint, so a joint that breaks in compression hands its force over
+    // without a jump (a stiffer contact would release the energy of the
+    // difference at every such break).
+    penalty_scale.assign(np, 1.);
+    for (std::size_t p = 0; p < np; ++p)
+      {
+        const auto a = pairs[p][0], b = pairs[p][1];
+        const int  j = shared_joint(model, a, b);
+        if (j < 0)
+          continue;
+        const double area = model.joint_area0[j];
+        const double inv_heights =
+          area / (3 * model.volume0[a]) + area / (3 * model.volume0[b]);
+        const double pn =
+          normal_penalty[model.material[a] * n_materials + model.material[b]];
+        penalty_scale[p] =
+          std::min(1.,
+                   fracture_penalty[model.joint_material[j]] /
+                     (4 * pn * model.joint_size[j] * inv_heights));
+      }
+
+    // CSR map tet -> pair entries (2 p + side), in pair order.
+    tet_offset.assign(model.n_tets + 1, 0);
+    for (const auto &p : pairs)
+      {
+        ++tet_offset[p[0] + 1];
+        ++tet_offset[p[1] + 1];
+      }
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      tet_offset[t + 1] += tet_offset[t];
+    tet_entries.resize(2 * np);
+    {
+      std::vector<std::uint32_t> fill(tet_offset.begin(), tet_offset.end() - 1);
+      for (std::size_t p = 0; p < np; ++p)
+        {
+          tet_entries[fill[pairs[p][0]]++] = 2 * p;
+          tet_entries[fill[pairs[p][1]]++] = 2 * p + 1;
+        }
+    }
+    x_detect                   = model.x;
+    statistics.candidate_pairs = np;
+    ++statistics.detections;
+  }
+
+  std::vector<std::array<std::uint32_t, 2>>
+  ContactSolver::brute_force_candidates(const FDEMModel &model) const
+  {
+    std::vector<std::uint32_t> tets;
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      if (takes_part(model, t))
+        tets.push_back(t);
+    const double                              half = 0.5 * search_buffer;
+    std::vector<std::array<std::uint32_t, 2>> result;
+    for (std::size_t i = 0; i < tets.size(); ++i)
+      for (std::size_t j = i + 1; j < tets.size(); ++j)
+        {
+          const double *xa = &model.x[12 * tets[i]],
+                       *xb = &model.x[12 * tets[j]];
+          bool overlap     = true;
+          for (unsigned int d = 0; d < 3 && overlap; ++d)
+            {
+              const double amin =
+                std::min({xa[d], xa[3 + d], xa[6 + d], xa[9 + d]}) - half;
+              const double amax =
+                std::max({xa[d], xa[3 + d], xa[6 + d], xa[9 + d]}) + half;
+              const double bmin =
+                std::min({xb[d], xb[3 + d], xb[6 + d], xb[9 + d]}) - half;
+              const double bmax =
+                std::max({xb[d], xb[3 + d], xb[6 + d], xb[9 + d]}) + half;
+              overlap = amin <= bmax && bmin <= amax;
+            }
+          if (overlap && !bonded(model, tets[i], tets[j]) &&
+              face_gap(xa, xb) <= search_buffer)
+            result.push_back({{tets[i], tets[j]}});
+        }
+    return result;
+  }
+} // namespace fdem

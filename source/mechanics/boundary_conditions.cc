@@ -1,0 +1,168 @@
+#include <fdem/base/parameter_tools.h>
+#include <fdem/mechanics/boundary_conditions.h>
+
+#include <map>
+
+namespace fdem
+{
+  BoundaryConditions::BoundaryConditions(
+    const FDEMModel                                   &model,
+    const std::vector<Parameters::Boundary>           &boundaries,
+    const std::vector<Parameters::MechanicalMaterial> &materials)
+  {
+    // Boundary conditions.
+    std::map<unsigned int, bool> ids_in_mesh;
+    for (const auto &bf : model.boundary_faces)
+      ids_in_mesh[bf.boundary_id] = true;
+    std::map<std::pair<std::uint32_t, unsigned int>, std::uint8_t> constrained;
+    for (unsigned int b = 0; b < boundaries.size(); ++b)
+      {
+        const auto &bc   = boundaries[b];
+        const auto  name = "boundary conditions/bc " + std::to_string(b);
+        bc_type.push_back(bc.boundary_id < 0 ? Parameters::BoundaryType::none :
+                                               bc.type);
+        bc_function.emplace_back();
+        if (bc_type.back() == Parameters::BoundaryType::none)
+          continue;
+        require_boundary_id_in_mesh(ids_in_mesh, bc.boundary_id, name);
+        if (bc.type != Parameters::BoundaryType::fixed)
+          bc_function.back() =
+            std::make_unique<TimeFunction>(bc.function,
+                                           bc.n_function_components(),
+                                           name + "/function");
+        for (unsigned int i = 0; i < model.boundary_faces.size(); ++i)
+          {
+            const auto &bf = model.boundary_faces[i];
+            if (bf.boundary_id != static_cast<unsigned int>(bc.boundary_id))
+              continue;
+            if (bc.type == Parameters::BoundaryType::traction ||
+                bc.type == Parameters::BoundaryType::pressure)
+              loaded_faces.push_back({i, static_cast<std::uint8_t>(b)});
+            else
+              for (const auto n : bf.nodes)
+                for (unsigned int c = 0; c < 3; ++c)
+                  if (bc.components[c])
+                    constrained[{n, c}] = b; // a later slot wins
+          }
+      }
+    // Fixed and rigidly moved materials (platens): every node is held, by
+    // a condition slot of its own after the boundary slots.
+    for (unsigned int m = 0; m < materials.size(); ++m)
+      {
+        const auto &mat = materials[m];
+        if (mat.motion == Parameters::Motion::free)
+          continue;
+        const unsigned int slot = bc_type.size();
+        bc_type.push_back(mat.motion == Parameters::Motion::fixed ?
+                            Parameters::BoundaryType::fixed :
+                            Parameters::BoundaryType::velocity);
+        bc_function.emplace_back();
+        if (mat.motion == Parameters::Motion::velocity)
+          bc_function.back() = std::make_unique<TimeFunction>(
+            mat.velocity, 3, "material " + std::to_string(m) + "/velocity");
+        for (unsigned int t = 0; t < model.n_tets; ++t)
+          if (model.material[t] == m)
+            for (unsigned int i = 0; i < 4; ++i)
+              for (unsigned int c = 0; c < 3; ++c)
+                constrained[{4 * t + i, c}] = slot;
+      }
+    for (const auto &c : constrained)
+      constraints.push_back(
+        {c.first.first, static_cast<std::uint8_t>(c.first.second), c.second});
+  }
+
+  BoundaryConditions::~BoundaryConditions() = default;
+
+  void
+  BoundaryConditions::add_loads(FDEMModel   &model,
+                                const double time,
+                                const double dt)
+  {
+    double *const f = model.f.data();
+    for (const auto &lf : loaded_faces)
+      {
+        const auto         &bf  = model.boundary_faces[lf.face];
+        const TimeFunction &fun = *bc_function[lf.bc];
+        double              c0[3];
+        for (unsigned int d = 0; d < 3; ++d)
+          c0[d] =
+            (model.X0[3 * bf.nodes[0] + d] + model.X0[3 * bf.nodes[1] + d] +
+             model.X0[3 * bf.nodes[2] + d]) /
+            3.;
+        Vec3 force;
+        if (bc_type[lf.bc] == Parameters::BoundaryType::traction)
+          for (unsigned int d = 0; d < 3; ++d)
+            force[d] = fun.value(c0, time, d) * bf.reference_area / 3.;
+        else
+          {
+            // follower pressure on the current face: -p n A
+            const double *x = model.x.data();
+            const Vec3    an =
+              cross(sub(x + 3 * bf.nodes[1], x + 3 * bf.nodes[0]),
+                    sub(x + 3 * bf.nodes[2], x + 3 * bf.nodes[0]));
+            const double p = fun.value(c0, time, 0);
+            for (unsigned int d = 0; d < 3; ++d)
+              force[d] = -p * 0.5 * an[d] / 3.;
+          }
+        // work with the velocity of the previous half step (first order)
+        for (const auto n : bf.nodes)
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              f[3 * n + d] += force[d];
+              boundary_work += force[d] * model.v[3 * n + d] * dt;
+            }
+      }
+  }
+
+  void
+  BoundaryConditions::apply_constraints(FDEMModel   &model,
+                                        const double time,
+                                        const double dt)
+  {
+    double *const x = model.x.data();
+    double *const v = model.v.data();
+    // uniform functions are evaluated once per boundary condition
+    auto &uniform = uniform_values;
+    uniform.resize(bc_function.size());
+    for (unsigned int b = 0; b < bc_function.size(); ++b)
+      if (bc_function[b] && bc_function[b]->is_uniform() &&
+          bc_function[b]->n_components() == 3)
+        {
+          const double origin[3] = {0, 0, 0};
+          const double tb = bc_type[b] == Parameters::BoundaryType::velocity ?
+                              time + 0.5 * dt :
+                              time + dt;
+          for (unsigned int c = 0; c < 3; ++c)
+            uniform[b][c] = bc_function[b]->value(origin, tb, c);
+        }
+    for (const auto &c : constraints)
+      {
+        const unsigned int i      = 3 * c.node + c.component;
+        const double       x_old  = x[i] - dt * v[i];
+        const double       v_free = v[i];
+        const auto         type   = bc_type[c.bc];
+        double             v_new  = 0;
+        if (type == Parameters::BoundaryType::velocity)
+          v_new = bc_function[c.bc]->is_uniform() ?
+                    uniform[c.bc][c.component] :
+                    bc_function[c.bc]->value(&model.X0[3 * c.node],
+                                             time + 0.5 * dt,
+                                             c.component);
+        else if (type == Parameters::BoundaryType::displacement)
+          {
+            const double u = bc_function[c.bc]->is_uniform() ?
+                               uniform[c.bc][c.component] :
+                               bc_function[c.bc]->value(&model.X0[3 * c.node],
+                                                        time + dt,
+                                                        c.component);
+            v_new          = (model.X0[i] + u - x_old) / dt;
+          }
+        v[i] = v_new;
+        x[i] = x_old + dt * v_new;
+        // reaction force that enforces the constraint, and its work
+        const double reaction = model.mass[c.node] * (v_new - v_free) / dt;
+        boundary_work += reaction * v_new * dt;
+      }
+  }
+
+} // namespace fdem

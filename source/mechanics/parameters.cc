@@ -1,0 +1,319 @@
+#include <fdem/base/parameter_tools.h>
+#include <fdem/mechanics/parameters.h>
+
+#include <cmath>
+
+namespace fdem
+{
+  namespace Parameters
+  {
+    using dealii::ParameterHandler;
+    using dealii::Patterns::Anything;
+    using dealii::Patterns::Bool;
+    using dealii::Patterns::Double;
+    using dealii::Patterns::Integer;
+    using dealii::Patterns::Selection;
+
+    namespace
+    {
+      // The names of the selections, in the order of their enums.
+      constexpr std::array<const char *, 2> softening_laws = {
+        {"linear", "munjiza"}};
+      constexpr std::array<const char *, 3> motions = {
+        {"free", "fixed", "velocity"}};
+      constexpr std::array<const char *, 6> boundary_types = {
+        {"none", "fixed", "velocity", "displacement", "traction", "pressure"}};
+    } // namespace
+
+    // ---------------------------------------------------------------- time
+    void
+    Time::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("time");
+      prm.declare_entry("end time",
+                        "1e-3",
+                        Double(0),
+                        "Simulated time at which the run stops. Units: s.");
+      prm.declare_entry("time step",
+                        "0",
+                        Double(0),
+                        "Mechanical time step; 0 chooses the stable step "
+                        "(P-wave speed, smallest element height, joint "
+                        "penalty; with contact on, the contact stiffness of "
+                        "every face) times the safety factor. A value above "
+                        "the stable limit is refused. Units: s.");
+      prm.declare_entry("safety factor",
+                        "0.5",
+                        Double(0, 1),
+                        "Fraction of the estimated stable step used by the "
+                        "automatic time step. Units: none.");
+      prm.declare_entry("maximum number of steps",
+                        "0",
+                        Integer(0),
+                        "Stop after this many steps even before 'end time'; "
+                        "0 means no limit.");
+      prm.leave_subsection();
+    }
+
+    void
+    Time::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("time");
+      end_time      = prm.get_double("end time");
+      time_step     = prm.get_double("time step");
+      safety_factor = prm.get_double("safety factor");
+      max_steps     = prm.get_integer("maximum number of steps");
+      prm.leave_subsection();
+    }
+
+    void
+    Time::check() const
+    {
+      require(end_time > 0, "Parameter 'time/end time' must be positive.");
+      require(safety_factor > 0,
+              "Parameter 'time/safety factor' must lie in (0, 1].");
+    }
+
+    // ------------------------------------------------------------ material
+    void
+    MechanicalMaterial::declare_parameters(ParameterHandler &prm)
+    {
+      // Defaults: Table 1 of the paper (rock and joint parameters).
+      prm.declare_entry("young's modulus",
+                        "20e9",
+                        Double(),
+                        "Young's modulus E. Units: Pa.");
+      prm.declare_entry("poisson's ratio",
+                        "0.2",
+                        Double(),
+                        "Poisson's ratio nu, in [0, 0.5). Units: none.");
+      prm.declare_entry("viscous damping",
+                        "0",
+                        Double(),
+                        "Viscosity mu of the strain-rate term 2 mu D of eq 9 "
+                        "(dynamic relaxation); 2 h sqrt(E rho) damps the "
+                        "highest mode of an element of size h critically. "
+                        "Units: Pa s.");
+      prm.declare_entry("tensile strength",
+                        "10e6",
+                        Double(),
+                        "Joint tensile strength f_t. Units: Pa.");
+      prm.declare_entry("cohesion",
+                        "20e6",
+                        Double(),
+                        "Joint cohesion c of eq 12. Units: Pa.");
+      prm.declare_entry(
+        "internal friction angle",
+        "30",
+        Double(),
+        "Friction angle phi of intact material in eq 12. Units: degrees.");
+      prm.declare_entry("mode I fracture energy",
+                        "2.0",
+                        Double(),
+                        "Energy G_I dissipated per unit area by a mode I "
+                        "break, elastic part included. Units: J/m^2.");
+      prm.declare_entry("mode II fracture energy",
+                        "10",
+                        Double(),
+                        "Energy G_II dissipated per unit area by a mode II "
+                        "break. Units: J/m^2.");
+      prm.declare_entry(
+        "fracture penalty",
+        "2000e9",
+        Double(),
+        "Joint penalty p_f: the elastic joint stiffness per "
+        "unit area is p_f / h (h: the joint's size). Units: Pa.");
+      prm.declare_entry("motion",
+                        "free",
+                        Selection(selection_names(motions)),
+                        "'free': the material moves by the equations of "
+                        "motion; 'fixed': every node of its tets is held; "
+                        "'velocity': every node moves with 'velocity' (a "
+                        "rigid loading platen).");
+      prm.declare_entry("velocity",
+                        "0; 0; 0",
+                        Anything(),
+                        "Velocity of a material with motion = velocity: "
+                        "three expressions in x, y, z, t separated by ';' "
+                        "(x, y, z: initial position). Units: m/s.");
+    }
+
+    void
+    MechanicalMaterial::parse_parameters(ParameterHandler &prm)
+    {
+      youngs_modulus          = prm.get_double("young's modulus");
+      poissons_ratio          = prm.get_double("poisson's ratio");
+      viscous_damping         = prm.get_double("viscous damping");
+      tensile_strength        = prm.get_double("tensile strength");
+      cohesion                = prm.get_double("cohesion");
+      internal_friction_angle = prm.get_double("internal friction angle");
+      energy_mode_I           = prm.get_double("mode I fracture energy");
+      energy_mode_II          = prm.get_double("mode II fracture energy");
+      fracture_penalty        = prm.get_double("fracture penalty");
+      motion                  = to_enum<Motion>(prm.get("motion"), motions);
+      velocity                = prm.get("velocity");
+    }
+
+    void
+    MechanicalMaterial::check(const std::string &s) const
+    {
+      const std::string p = "Parameter '" + s + "/";
+      require(youngs_modulus > 0,
+              p + "young's modulus' must be positive (got " +
+                std::to_string(youngs_modulus) + ").");
+      require(poissons_ratio >= 0 && poissons_ratio < 0.5,
+              p + "poisson's ratio' = " + std::to_string(poissons_ratio) +
+                " must lie in [0, 0.5): the volumetric factor E/(1-2nu) of "
+                "eq 9 is infinite at 0.5.");
+      require(viscous_damping >= 0, p + "viscous damping' must be >= 0.");
+      require(tensile_strength > 0, p + "tensile strength' must be positive.");
+      require(cohesion > 0, p + "cohesion' must be positive.");
+      require(internal_friction_angle >= 0 && internal_friction_angle < 90,
+              p + "internal friction angle' must lie in [0, 90) degrees.");
+      require(energy_mode_I > 0 && energy_mode_II > 0,
+              p + "mode I/II fracture energy' must be positive.");
+      require(fracture_penalty > 0, p + "fracture penalty' must be positive.");
+      if (motion == Motion::velocity)
+        require_function_components(s, velocity, 3, "velocity");
+    }
+
+    TetMaterial
+    MechanicalMaterial::tet_material() const
+    {
+      return {youngs_modulus / (1 + poissons_ratio),
+              youngs_modulus / (1 - 2 * poissons_ratio),
+              viscous_damping};
+    }
+
+    JointLaw
+    MechanicalMaterial::joint_law(const SofteningLaw law) const
+    {
+      return {tensile_strength,
+              cohesion,
+              std::tan(internal_friction_angle * M_PI / 180.),
+              energy_mode_I,
+              energy_mode_II,
+              fracture_penalty,
+              law,
+              softening_integral(law)};
+    }
+
+    double
+    MechanicalMaterial::p_wave_modulus() const
+    {
+      const double nu = poissons_ratio;
+      return youngs_modulus * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
+    }
+
+    // ----------------------------------------------------------- mechanics
+    void
+    Mechanics::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("mechanics");
+      prm.declare_entry(
+        "gravity",
+        "0, 0, 0",
+        Anything(),
+        "Gravitational acceleration g_x, g_y, g_z. Units: m/s^2.");
+      prm.declare_entry("mass damping",
+                        "0",
+                        Double(0),
+                        "Mass-proportional viscous damping C = eta M of eq 1 "
+                        "(dynamic relaxation). Units: 1/s.");
+      prm.declare_entry("softening law",
+                        "linear",
+                        Selection(selection_names(softening_laws)),
+                        "Post-peak curve of the joints: a straight line, or "
+                        "Munjiza's curve z(D) (Fig. 5).");
+      prm.declare_entry("broken material interfaces",
+                        "false",
+                        Bool(),
+                        "Joints between tets of different materials start "
+                        "broken: pre-existing fractures, or bodies meshed "
+                        "in contact with shared nodes. Contact acts across "
+                        "them.");
+      prm.leave_subsection();
+    }
+
+    void
+    Mechanics::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("mechanics");
+      const auto g = parse_doubles(prm.get("gravity"), 3, "mechanics/gravity");
+      for (unsigned int d = 0; d < 3; ++d)
+        gravity[d] = g[d];
+      mass_damping = prm.get_double("mass damping");
+      softening_law =
+        to_enum<SofteningLaw>(prm.get("softening law"), softening_laws);
+      broken_material_interfaces = prm.get_bool("broken material interfaces");
+      prm.leave_subsection();
+    }
+
+
+    // ------------------------------------------------------------ boundary
+    void
+    Boundary::declare_parameters(ParameterHandler &prm)
+    {
+      prm.declare_entry("boundary id",
+                        "-1",
+                        Integer(-1, 254),
+                        "Boundary id (gmsh surface physical tag) this "
+                        "condition applies to; -1 leaves the slot unused.");
+      prm.declare_entry("type",
+                        "none",
+                        Selection(selection_names(boundary_types)),
+                        "fixed: the chosen components do not move; velocity / "
+                        "displacement: the chosen components follow 'function' "
+                        "(3 components, m/s or m); traction: a dead load "
+                        "(3 components, Pa, per reference area); pressure: a "
+                        "follower load normal to the current face, positive "
+                        "pushing into the body (1 component, Pa).");
+      prm.declare_entry("components",
+                        "x, y, z",
+                        Anything(),
+                        "For fixed, velocity and displacement: the "
+                        "constrained components, a list of x, y, z.");
+      prm.declare_entry("function",
+                        "0; 0; 0",
+                        Anything(),
+                        "muParser expressions of x, y, z (initial position, m) "
+                        "and t (s), separated by ';'.");
+    }
+
+    void
+    Boundary::parse_parameters(ParameterHandler &prm)
+    {
+      boundary_id = prm.get_integer("boundary id");
+      type        = to_enum<BoundaryType>(prm.get("type"), boundary_types);
+      components  = {{false, false, false}};
+      for (const auto &c :
+           dealii::Utilities::split_string_list(prm.get("components"), ','))
+        {
+          if (c == "x")
+            components[0] = true;
+          else if (c == "y")
+            components[1] = true;
+          else if (c == "z")
+            components[2] = true;
+          else
+            throw InputError("Parameter 'components' = '" +
+                             prm.get("components") +
+                             "': use a list of x, y and z.");
+        }
+      function = prm.get("function");
+    }
+
+    unsigned int
+    Boundary::n_function_components() const
+    {
+      return type == BoundaryType::pressure ? 1 : 3;
+    }
+
+    void
+    Boundary::check(const std::string &s) const
+    {
+      if (boundary_id >= 0 && type != BoundaryType::none)
+        require_function_components(s, function, n_function_components());
+    }
+  } // namespace Parameters
+} // namespace fdem

@@ -1,0 +1,163 @@
+#include <fdem/base/parameter_tools.h>
+#include <fdem/mesh/parameters.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace fdem
+{
+  namespace Parameters
+  {
+    using dealii::ParameterHandler;
+    using dealii::Patterns::Anything;
+    using dealii::Patterns::Double;
+    using dealii::Patterns::Selection;
+
+    namespace
+    {
+      /// The names of MeshSource, in its order.
+      constexpr std::array<const char *, 3> mesh_sources = {
+        {"box", "hollow cylinder", "gmsh"}};
+    } // namespace
+
+    // ---------------------------------------------------------------- mesh
+    void
+    Mesh::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("mesh");
+      prm.declare_entry(
+        "source",
+        "box",
+        Selection(selection_names(mesh_sources)),
+        "Where the tetrahedral mesh comes from: a built-in box, "
+        "a built-in hollow cylinder (meshed with gmsh), or a "
+        "gmsh file (see 'file').");
+      prm.declare_entry("file",
+                        "",
+                        Anything(),
+                        "For source = gmsh: a .msh file (volume physical tags "
+                        "become material ids, surface physical tags boundary "
+                        "ids) or a .geo file that gmsh meshes in 3D. Relative "
+                        "to the .prm file's folder.");
+      prm.declare_entry("gmsh mesh size",
+                        "0",
+                        Double(0),
+                        "For a .geo file: the largest element size gmsh may "
+                        "use; 0 keeps the sizes set in the file. Units: m.");
+      prm.enter_subsection("box");
+      prm.declare_entry("lower corner",
+                        "0, 0, 0",
+                        Anything(),
+                        "Lower corner x, y, z. Units: m.");
+      prm.declare_entry("upper corner",
+                        "1, 1, 1",
+                        Anything(),
+                        "Upper corner x, y, z. Units: m.");
+      prm.declare_entry("subdivisions",
+                        "2, 2, 2",
+                        Anything(),
+                        "Number of cubes along x, y, z; each cube is split "
+                        "into 5 tetrahedra. Boundary ids: 0/1 at x min/max, "
+                        "2/3 at y min/max, 4/5 at z min/max. Material id 0.");
+      prm.leave_subsection();
+      prm.enter_subsection("hollow cylinder");
+      prm.declare_entry("inner radius",
+                        "0.02",
+                        Double(0),
+                        "Inner radius a. Units: m.");
+      prm.declare_entry("outer radius",
+                        "0.15",
+                        Double(0),
+                        "Outer radius b. Units: m.");
+      prm.declare_entry("height",
+                        "0.02",
+                        Double(0),
+                        "Height along z (from z = 0). Units: m.");
+      prm.declare_entry("inner mesh size",
+                        "0",
+                        Double(0),
+                        "Element size at the inner surface, graded to 'mesh "
+                        "size' over a third of the wall; 0 uses 'mesh size' "
+                        "everywhere. Units: m.");
+      prm.declare_entry("mesh size",
+                        "0.008",
+                        Double(0),
+                        "Element size gmsh aims at. Units: m. Boundary ids: "
+                        "0 inner surface, 1 outer surface, 2 bottom (z = 0), "
+                        "3 top. Material id 0.");
+      prm.leave_subsection();
+      prm.leave_subsection();
+    }
+
+    void
+    Mesh::parse_parameters(ParameterHandler  &prm,
+                           const std::string &input_directory)
+    {
+      prm.enter_subsection("mesh");
+      source = to_enum<MeshSource>(prm.get("source"), mesh_sources);
+      file   = prm.get("file");
+      if (!file.empty() && std::filesystem::path(file).is_relative())
+        file = (std::filesystem::path(input_directory) / file).string();
+      gmsh_mesh_size = prm.get_double("gmsh mesh size");
+      prm.enter_subsection("box");
+      const auto lo =
+        parse_doubles(prm.get("lower corner"), 3, "mesh/box/lower corner");
+      const auto hi =
+        parse_doubles(prm.get("upper corner"), 3, "mesh/box/upper corner");
+      const auto n =
+        parse_doubles(prm.get("subdivisions"), 3, "mesh/box/subdivisions");
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          box_lower[d] = lo[d];
+          box_upper[d] = hi[d];
+          require(n[d] >= 1 && n[d] == std::floor(n[d]),
+                  "Parameter 'mesh/box/subdivisions': each entry must be a "
+                  "positive integer.");
+          box_subdivisions[d] = static_cast<unsigned int>(n[d]);
+        }
+      prm.leave_subsection();
+      prm.enter_subsection("hollow cylinder");
+      cylinder_inner_radius    = prm.get_double("inner radius");
+      cylinder_outer_radius    = prm.get_double("outer radius");
+      cylinder_height          = prm.get_double("height");
+      cylinder_mesh_size       = prm.get_double("mesh size");
+      cylinder_inner_mesh_size = prm.get_double("inner mesh size");
+      prm.leave_subsection();
+      prm.leave_subsection();
+    }
+
+    void
+    Mesh::check() const
+    {
+      if (source == MeshSource::box)
+        for (unsigned int d = 0; d < 3; ++d)
+          require(box_upper[d] > box_lower[d],
+                  "Parameter 'mesh/box/upper corner' must exceed 'lower "
+                  "corner' in every coordinate.");
+      if (source == MeshSource::hollow_cylinder)
+        {
+          require(cylinder_inner_radius > 0 &&
+                    cylinder_outer_radius > cylinder_inner_radius,
+                  "Parameters 'mesh/hollow cylinder/inner radius' and 'outer "
+                  "radius': need 0 < inner radius < outer radius.");
+          require(cylinder_height > 0 && cylinder_mesh_size > 0,
+                  "Parameters 'mesh/hollow cylinder/height' and 'mesh size' "
+                  "must be positive.");
+        }
+      if (source == MeshSource::gmsh)
+        {
+          require(!file.empty(),
+                  "Parameter 'mesh/file' is empty: name the .msh or .geo file "
+                  "for source = gmsh.");
+          require(std::filesystem::exists(file),
+                  "Mesh file '" + file +
+                    "' does not exist (parameter 'mesh/file'; relative paths "
+                    "start at the .prm file's folder).");
+          const auto ext = std::filesystem::path(file).extension().string();
+          require(ext == ".msh" || ext == ".geo",
+                  "Parameter 'mesh/file' = '" + file +
+                    "': the file must end in .msh or .geo.");
+        }
+    }
+  } // namespace Parameters
+} // namespace fdem

@@ -1,0 +1,32 @@
+// The preamble of a mesh-level test: a .prm text read and checked, a
+// Simulator on it with its screen output kept, set up (mesh, model, solvers).
+#ifndef fdem_tests_test_case_h
+#define fdem_tests_test_case_h
+
+#include <fdem/simulator/simulator.h>
+
+#include <sstream>
+#include <string>
+
+namespace fdem
+{
+  /// The log, a member that the Simulator base is constructed with.
+  struct TestLog
+  {
+    std::ostringstream log;
+  };
+
+  /// A set-up Simulator of the parameter text @p prm (relative paths from
+  /// @p directory); the screen output is in log.
+  struct TestCase : TestLog, Simulator
+  {
+    explicit TestCase(const std::string &prm,
+                      const std::string &directory = ".")
+      : Simulator(Parameters::All::from_string(prm, directory), log)
+    {
+      setup();
+    }
+  };
+} // namespace fdem
+
+#endif
