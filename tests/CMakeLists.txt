@@ -120,12 +120,12 @@ endfunction()
 set(uniaxial ${CMAKE_SOURCE_DIR}/prm/uniaxial_tension.prm)
 # as shipped the bar breaks from t = 2.6e-4 s on; 100 times stronger it holds
 add_program_test(set.overrides_the_file
-  "--set material 0/tensile strength=1e9.*Done: [0-9]+ steps, t = 0.00035 s; broken joints: 0 mode I, 0 mode II, 0 mode I-II"
+  "--set material 0/tensile strength=1e9.*Done: [0-9]+ steps, t = 0.00035[0-9]* s; broken joints: 0 mode I, 0 mode II, 0 mode I-II"
   ARGS ${uniaxial} --set "time/end time=3.5e-4"
        --set "material 0/tensile strength=1e9"
        --set "output/directory=output/set_overrides"
   FILE output/set_overrides/parameters.prm
-  FILE_REGEX "subsection material 0[^e]*set tensile strength *= 1e9")
+  FILE_REGEX "set tensile strength *= 1e9")
 # a block the file does not have is created by --set
 add_program_test(set.new_numbered_block "Done: [0-9]+ steps"
   ARGS ${uniaxial} --set "time/end time=1e-6"

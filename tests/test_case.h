@@ -10,19 +10,19 @@
 
 namespace fdem
 {
-  /// The log, a member that the Simulator base is constructed with.
+  /// The screen output, a member that the Simulator base is constructed with.
   struct TestLog
   {
-    std::ostringstream log;
+    std::ostringstream screen;
   };
 
   /// A set-up Simulator of the parameter text @p prm (relative paths from
-  /// @p directory); the screen output is in log.
+  /// @p directory); the screen output is in screen.
   struct TestCase : TestLog, Simulator
   {
     explicit TestCase(const std::string &prm,
                       const std::string &directory = ".")
-      : Simulator(Parameters::All::from_string(prm, directory), log)
+      : Simulator(Parameters::All::from_string(prm, directory), screen)
     {
       setup();
     }
