@@ -161,3 +161,6 @@ add_test(NAME scripts.compare_outputs
           ${CMAKE_SOURCE_DIR}/scripts/compare_outputs.py output/uniaxial_tension
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(scripts.compare_outputs PROPERTIES FIXTURES_REQUIRED uniaxial_output)
+# The architecture's include rule: no module includes one above it.
+add_test(NAME architecture.include_layers
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${CMAKE_SOURCE_DIR})

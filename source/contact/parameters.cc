@@ -5,10 +5,6 @@ namespace fdem
 {
   namespace Parameters
   {
-    using dealii::ParameterHandler;
-    using dealii::Patterns::Bool;
-    using dealii::Patterns::Double;
-
     // ------------------------------------------------------------- contact
     void
     Contact::declare_parameters(ParameterHandler &prm)
@@ -16,7 +12,7 @@ namespace fdem
       prm.enter_subsection("contact");
       prm.declare_entry("enable",
                         "false",
-                        Bool(),
+                        Patterns::Bool(),
                         "Contact between tets with a free face (boundary or "
                         "broken joint) that are not bonded by intact joints: "
                         "potential normal force (eq 2-5) and Coulomb "
@@ -24,7 +20,7 @@ namespace fdem
                         "and fracture friction angle.");
       prm.declare_entry("search buffer",
                         "0",
-                        Double(0),
+                        Patterns::Double(0),
                         "Distance d_b added to the bounding boxes of the "
                         "broad phase; detection runs again when a node has "
                         "moved more than d_b / 2 since the last one. 0: a "
@@ -48,11 +44,11 @@ namespace fdem
       prm.declare_entry(
         "fracture friction angle",
         "30",
-        Double(),
+        Patterns::Double(),
         "Friction angle of fractures (contact friction). Units: degrees.");
       prm.declare_entry("normal contact penalty",
                         "2000e9",
-                        Double(),
+                        Patterns::Double(),
                         "Normal penalty p of the potential contact force eq "
                         "2-5; between two materials the smaller is used. "
                         "Across a broken joint it is lowered so that the "
@@ -60,7 +56,7 @@ namespace fdem
                         "Units: Pa.");
       prm.declare_entry("tangential contact penalty",
                         "2000e9",
-                        Double(),
+                        Patterns::Double(),
                         "Tangential penalty p_t of eq 6: the friction spring "
                         "of a contact is p_t S_B (S_B: the contact area). "
                         "Units: Pa/m.");

@@ -5,41 +5,36 @@ namespace fdem
 {
   namespace Parameters
   {
-    using dealii::ParameterHandler;
-    using dealii::Patterns::Anything;
-    using dealii::Patterns::Double;
-    using dealii::Patterns::Integer;
-
     void
     Coupling::declare_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("coupling");
       prm.declare_entry("reference temperature",
                         "initial",
-                        Anything(),
+                        Patterns::Anything(),
                         "Temperature at which a tet is free of thermal stress: "
                         "'initial' (each tet's initial mean temperature) or a "
                         "number. Units: degC.");
       prm.declare_entry("mechanical steps per coupled step",
                         "100",
-                        Integer(1),
+                        Patterns::Integer(1),
                         "Mechanical (dynamic relaxation) steps after each "
                         "thermal step (Fig. 8); with a kinetic energy "
                         "tolerance, the most that are run.");
       prm.declare_entry("kinetic energy tolerance",
                         "0",
-                        Double(0),
+                        Patterns::Double(0),
                         "Quasi-static control: stop the mechanical steps of a "
                         "coupled step once kinetic / (strain + joint elastic) "
                         "energy falls below this; 0 always runs them all. "
                         "Units: none.");
       prm.declare_entry("check interval",
                         "10",
-                        Integer(1),
+                        Patterns::Integer(1),
                         "Mechanical steps between checks of the tolerance.");
       prm.declare_entry("output interval",
                         "0",
-                        Integer(0),
+                        Patterns::Integer(0),
                         "Coupled steps between VTU snapshots; 0 writes the "
                         "first and the last state.");
       prm.leave_subsection();
@@ -67,7 +62,7 @@ namespace fdem
     {
       prm.declare_entry("thermal expansion",
                         "1e-5",
-                        Double(),
+                        Patterns::Double(),
                         "Linear thermal expansion coefficient alpha of eq 24. "
                         "Units: 1/K.");
     }

@@ -5,15 +5,12 @@ namespace fdem
 {
   namespace Parameters
   {
-    using dealii::ParameterHandler;
-    using dealii::Patterns::Double;
-
     void
     Body::declare_parameters(ParameterHandler &prm)
     {
       prm.declare_entry("density",
                         "2300",
-                        Double(),
+                        Patterns::Double(),
                         "Bulk density rho. Units: kg/m^3.");
     }
 

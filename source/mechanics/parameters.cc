@@ -7,13 +7,6 @@ namespace fdem
 {
   namespace Parameters
   {
-    using dealii::ParameterHandler;
-    using dealii::Patterns::Anything;
-    using dealii::Patterns::Bool;
-    using dealii::Patterns::Double;
-    using dealii::Patterns::Integer;
-    using dealii::Patterns::Selection;
-
     namespace
     {
       // The names of the selections, in the order of their enums.
@@ -32,11 +25,11 @@ namespace fdem
       prm.enter_subsection("time");
       prm.declare_entry("end time",
                         "1e-3",
-                        Double(0),
+                        Patterns::Double(0),
                         "Simulated time at which the run stops. Units: s.");
       prm.declare_entry("time step",
                         "0",
-                        Double(0),
+                        Patterns::Double(0),
                         "Mechanical time step; 0 chooses the stable step "
                         "(P-wave speed, smallest element height, joint "
                         "penalty; with contact on, the contact stiffness of "
@@ -44,12 +37,12 @@ namespace fdem
                         "the stable limit is refused. Units: s.");
       prm.declare_entry("safety factor",
                         "0.5",
-                        Double(0, 1),
+                        Patterns::Double(0, 1),
                         "Fraction of the estimated stable step used by the "
                         "automatic time step. Units: none.");
       prm.declare_entry("maximum number of steps",
                         "0",
-                        Integer(0),
+                        Patterns::Integer(0),
                         "Stop after this many steps even before 'end time'; "
                         "0 means no limit.");
       prm.leave_subsection();
@@ -81,58 +74,58 @@ namespace fdem
       // Defaults: Table 1 of the paper (rock and joint parameters).
       prm.declare_entry("young's modulus",
                         "20e9",
-                        Double(),
+                        Patterns::Double(),
                         "Young's modulus E. Units: Pa.");
       prm.declare_entry("poisson's ratio",
                         "0.2",
-                        Double(),
+                        Patterns::Double(),
                         "Poisson's ratio nu, in [0, 0.5). Units: none.");
       prm.declare_entry("viscous damping",
                         "0",
-                        Double(),
+                        Patterns::Double(),
                         "Viscosity mu of the strain-rate term 2 mu D of eq 9 "
                         "(dynamic relaxation); 2 h sqrt(E rho) damps the "
                         "highest mode of an element of size h critically. "
                         "Units: Pa s.");
       prm.declare_entry("tensile strength",
                         "10e6",
-                        Double(),
+                        Patterns::Double(),
                         "Joint tensile strength f_t. Units: Pa.");
       prm.declare_entry("cohesion",
                         "20e6",
-                        Double(),
+                        Patterns::Double(),
                         "Joint cohesion c of eq 12. Units: Pa.");
       prm.declare_entry(
         "internal friction angle",
         "30",
-        Double(),
+        Patterns::Double(),
         "Friction angle phi of intact material in eq 12. Units: degrees.");
       prm.declare_entry("mode I fracture energy",
                         "2.0",
-                        Double(),
+                        Patterns::Double(),
                         "Energy G_I dissipated per unit area by a mode I "
                         "break, elastic part included. Units: J/m^2.");
       prm.declare_entry("mode II fracture energy",
                         "10",
-                        Double(),
+                        Patterns::Double(),
                         "Energy G_II dissipated per unit area by a mode II "
                         "break. Units: J/m^2.");
       prm.declare_entry(
         "fracture penalty",
         "2000e9",
-        Double(),
+        Patterns::Double(),
         "Joint penalty p_f: the elastic joint stiffness per "
         "unit area is p_f / h (h: the joint's size). Units: Pa.");
       prm.declare_entry("motion",
                         "free",
-                        Selection(selection_names(motions)),
+                        Patterns::Selection(selection_names(motions)),
                         "'free': the material moves by the equations of "
                         "motion; 'fixed': every node of its tets is held; "
                         "'velocity': every node moves with 'velocity' (a "
                         "rigid loading platen).");
       prm.declare_entry("velocity",
                         "0; 0; 0",
-                        Anything(),
+                        Patterns::Anything(),
                         "Velocity of a material with motion = velocity: "
                         "three expressions in x, y, z, t separated by ';' "
                         "(x, y, z: initial position). Units: m/s.");
@@ -213,21 +206,21 @@ namespace fdem
       prm.declare_entry(
         "gravity",
         "0, 0, 0",
-        Anything(),
+        Patterns::Anything(),
         "Gravitational acceleration g_x, g_y, g_z. Units: m/s^2.");
       prm.declare_entry("mass damping",
                         "0",
-                        Double(0),
+                        Patterns::Double(0),
                         "Mass-proportional viscous damping C = eta M of eq 1 "
                         "(dynamic relaxation). Units: 1/s.");
       prm.declare_entry("softening law",
                         "linear",
-                        Selection(selection_names(softening_laws)),
+                        Patterns::Selection(selection_names(softening_laws)),
                         "Post-peak curve of the joints: a straight line, or "
                         "Munjiza's curve z(D) (Fig. 5).");
       prm.declare_entry("broken material interfaces",
                         "false",
-                        Bool(),
+                        Patterns::Bool(),
                         "Joints between tets of different materials start "
                         "broken: pre-existing fractures, or bodies meshed "
                         "in contact with shared nodes. Contact acts across "
@@ -256,12 +249,12 @@ namespace fdem
     {
       prm.declare_entry("boundary id",
                         "-1",
-                        Integer(-1, 254),
+                        Patterns::Integer(-1, 254),
                         "Boundary id (gmsh surface physical tag) this "
                         "condition applies to; -1 leaves the slot unused.");
       prm.declare_entry("type",
                         "none",
-                        Selection(selection_names(boundary_types)),
+                        Patterns::Selection(selection_names(boundary_types)),
                         "fixed: the chosen components do not move; velocity / "
                         "displacement: the chosen components follow 'function' "
                         "(3 components, m/s or m); traction: a dead load "
@@ -270,12 +263,12 @@ namespace fdem
                         "pushing into the body (1 component, Pa).");
       prm.declare_entry("components",
                         "x, y, z",
-                        Anything(),
+                        Patterns::Anything(),
                         "For fixed, velocity and displacement: the "
                         "constrained components, a list of x, y, z.");
       prm.declare_entry("function",
                         "0; 0; 0",
-                        Anything(),
+                        Patterns::Anything(),
                         "muParser expressions of x, y, z (initial position, m) "
                         "and t (s), separated by ';'.");
     }

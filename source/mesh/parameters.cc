@@ -8,11 +8,6 @@ namespace fdem
 {
   namespace Parameters
   {
-    using dealii::ParameterHandler;
-    using dealii::Patterns::Anything;
-    using dealii::Patterns::Double;
-    using dealii::Patterns::Selection;
-
     namespace
     {
       /// The names of MeshSource, in its order.
@@ -28,34 +23,34 @@ namespace fdem
       prm.declare_entry(
         "source",
         "box",
-        Selection(selection_names(mesh_sources)),
+        Patterns::Selection(selection_names(mesh_sources)),
         "Where the tetrahedral mesh comes from: a built-in box, "
         "a built-in hollow cylinder (meshed with gmsh), or a "
         "gmsh file (see 'file').");
       prm.declare_entry("file",
                         "",
-                        Anything(),
+                        Patterns::Anything(),
                         "For source = gmsh: a .msh file (volume physical tags "
                         "become material ids, surface physical tags boundary "
                         "ids) or a .geo file that gmsh meshes in 3D. Relative "
                         "to the .prm file's folder.");
       prm.declare_entry("gmsh mesh size",
                         "0",
-                        Double(0),
+                        Patterns::Double(0),
                         "For a .geo file: the largest element size gmsh may "
                         "use; 0 keeps the sizes set in the file. Units: m.");
       prm.enter_subsection("box");
       prm.declare_entry("lower corner",
                         "0, 0, 0",
-                        Anything(),
+                        Patterns::Anything(),
                         "Lower corner x, y, z. Units: m.");
       prm.declare_entry("upper corner",
                         "1, 1, 1",
-                        Anything(),
+                        Patterns::Anything(),
                         "Upper corner x, y, z. Units: m.");
       prm.declare_entry("subdivisions",
                         "2, 2, 2",
-                        Anything(),
+                        Patterns::Anything(),
                         "Number of cubes along x, y, z; each cube is split "
                         "into 5 tetrahedra. Boundary ids: 0/1 at x min/max, "
                         "2/3 at y min/max, 4/5 at z min/max. Material id 0.");
@@ -63,25 +58,25 @@ namespace fdem
       prm.enter_subsection("hollow cylinder");
       prm.declare_entry("inner radius",
                         "0.02",
-                        Double(0),
+                        Patterns::Double(0),
                         "Inner radius a. Units: m.");
       prm.declare_entry("outer radius",
                         "0.15",
-                        Double(0),
+                        Patterns::Double(0),
                         "Outer radius b. Units: m.");
       prm.declare_entry("height",
                         "0.02",
-                        Double(0),
+                        Patterns::Double(0),
                         "Height along z (from z = 0). Units: m.");
       prm.declare_entry("inner mesh size",
                         "0",
-                        Double(0),
+                        Patterns::Double(0),
                         "Element size at the inner surface, graded to 'mesh "
                         "size' over a third of the wall; 0 uses 'mesh size' "
                         "everywhere. Units: m.");
       prm.declare_entry("mesh size",
                         "0.008",
-                        Double(0),
+                        Patterns::Double(0),
                         "Element size gmsh aims at. Units: m. Boundary ids: "
                         "0 inner surface, 1 outer surface, 2 bottom (z = 0), "
                         "3 top. Material id 0.");

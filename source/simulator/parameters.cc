@@ -11,10 +11,6 @@ namespace fdem
 {
   namespace Parameters
   {
-    using dealii::ParameterHandler;
-    using dealii::Patterns::Integer;
-    using dealii::Patterns::Selection;
-
     namespace
     {
       constexpr std::array<const char *, 3> physics_names = {
@@ -82,7 +78,7 @@ namespace fdem
     {
       prm.declare_entry("number of threads",
                         "0",
-                        Integer(0),
+                        Patterns::Integer(0),
                         "Threads of the time loop; 0 uses all cores (or "
                         "OMP_NUM_THREADS). Results do not depend on it.");
       Mesh::declare_parameters(prm);
@@ -97,7 +93,7 @@ namespace fdem
       Output::declare_parameters(prm);
       prm.declare_entry("physics",
                         "mechanical",
-                        Selection(selection_names(physics_names)),
+                        Patterns::Selection(selection_names(physics_names)),
                         "What the run solves: the FDEM mechanics, heat "
                         "conduction alone, or both coupled by the thermal "
                         "stress (Fig. 8).");

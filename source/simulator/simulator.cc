@@ -437,7 +437,7 @@ namespace fdem
           heat.end_time,
           heat.statistics_interval,
           parameters.monitors.interval,
-          SnapshotSchedule(0, heat.output_interval),
+          SnapshotSchedule(parameters.output.vtu_interval, heat.output_interval),
           [this, h]() { output->write_heat_statistics(*h); },
           [this, h]() { output->write_monitors(h->time, h->step, nullptr, h); },
           [this, h]() {
@@ -469,7 +469,8 @@ namespace fdem
       heat.end_time,
       heat.statistics_interval,
       parameters.monitors.interval,
-      SnapshotSchedule(0, parameters.coupling.output_interval),
+      SnapshotSchedule(parameters.output.vtu_interval,
+                       parameters.coupling.output_interval),
       [&]() {
         if (n_coupled > 0)
           output->write_coupled_step(

@@ -5,13 +5,6 @@ namespace fdem
 {
   namespace Parameters
   {
-    using dealii::ParameterHandler;
-    using dealii::Patterns::Anything;
-    using dealii::Patterns::Bool;
-    using dealii::Patterns::Double;
-    using dealii::Patterns::Integer;
-    using dealii::Patterns::Selection;
-
     namespace
     {
       // The names of the selections, in the order of their enums.
@@ -28,49 +21,49 @@ namespace fdem
       prm.enter_subsection("heat");
       prm.declare_entry("solver",
                         "explicit",
-                        Selection(selection_names(heat_solvers)),
+                        Patterns::Selection(selection_names(heat_solvers)),
                         "explicit: the nodal scheme of the paper (eq 16-22); "
                         "implicit: theta scheme solved with Trilinos CG + AMG; "
                         "steady: the steady state in one solve.");
-      prm.declare_entry("end time", "1", Double(0), "Units: s.");
+      prm.declare_entry("end time", "1", Patterns::Double(0), "Units: s.");
       prm.declare_entry("time step",
                         "0",
-                        Double(0),
+                        Patterns::Double(0),
                         "Thermal time step; 0 (explicit only) uses the safety "
                         "factor times the stable limit. Units: s.");
       prm.declare_entry("safety factor",
                         "0.5",
-                        Double(0, 1),
+                        Patterns::Double(0, 1),
                         "Fraction of the stable explicit step used by the "
                         "automatic step and by sub-steps. Units: none.");
       prm.declare_entry("sub-stepping",
                         "false",
-                        Bool(),
+                        Patterns::Bool(),
                         "Explicit solver: split a time step above the stable "
                         "limit into stable sub-steps instead of refusing it.");
       prm.declare_entry("theta",
                         "1",
-                        Double(0.5, 1),
+                        Patterns::Double(0.5, 1),
                         "Implicit solver: 1 is backward Euler, 0.5 "
                         "Crank-Nicolson. Units: none.");
       prm.declare_entry("initial temperature",
                         "0",
-                        Anything(),
+                        Patterns::Anything(),
                         "Initial temperature as a muParser function of x, y, "
                         "z. Units: degC (or K, consistently).");
       prm.declare_entry("solver tolerance",
                         "1e-10",
-                        Double(0),
+                        Patterns::Double(0),
                         "Relative residual of the CG solves. Units: none.");
       prm.declare_entry("output interval",
                         "0",
-                        Integer(0),
+                        Patterns::Integer(0),
                         "Thermal steps between VTU snapshots; 0 writes the "
                         "first and the last state.");
       prm.declare_entry(
         "statistics interval",
         "100",
-        Integer(1),
+        Patterns::Integer(1),
         "Thermal (or coupled) steps between rows of heat.csv, "
         "and of statistics.csv and coupled.csv in coupled runs.");
       prm.leave_subsection();
@@ -108,19 +101,20 @@ namespace fdem
     {
       prm.declare_entry("boundary id",
                         "-1",
-                        Integer(-1, 254),
+                        Patterns::Integer(-1, 254),
                         "Boundary id this condition applies to; -1 leaves "
                         "the slot unused.");
       prm.declare_entry("type",
                         "none",
-                        Selection(selection_names(thermal_boundary_types)),
+                        Patterns::Selection(
+                          selection_names(thermal_boundary_types)),
                         "temperature: fixed T = function (degC); convection: "
                         "eq 21 with function = 'h; T_ambient' (W/(m^2 K); "
                         "degC); flux: heat flux into the body = function "
                         "(W/m^2).");
       prm.declare_entry("function",
                         "0",
-                        Anything(),
+                        Patterns::Anything(),
                         "muParser expressions of x, y, z, t and step (the "
                         "thermal step number, t / time step), separated by "
                         "';'.");
@@ -147,18 +141,18 @@ namespace fdem
     {
       prm.declare_entry("thermal conductivity",
                         "4.2",
-                        Double(),
+                        Patterns::Double(),
                         "Isotropic thermal conductivity k of eq 14. Units: "
                         "W/(m K).");
       prm.declare_entry("conductivity tensor",
                         "",
-                        Anything(),
+                        Patterns::Anything(),
                         "Anisotropic conductivity k_ij of eq 14 as kxx, kyy, "
                         "kzz, kxy, kyz, kxz; empty uses the isotropic value. "
                         "Units: W/(m K).");
       prm.declare_entry("specific heat",
                         "880",
-                        Double(),
+                        Patterns::Double(),
                         "Specific heat C_p of eq 15. Units: J/(kg K).");
     }
 

@@ -21,6 +21,10 @@ namespace fdem
 {
   namespace Parameters
   {
+    // What every module's parameter code names.
+    using dealii::ParameterHandler;
+    namespace Patterns = dealii::Patterns;
+
     /// Throws InputError(@p message) unless @p condition holds.
     void
     require(bool condition, const std::string &message);

@@ -1,0 +1,58 @@
+#ifndef fdem_output_monitors_h
+#define fdem_output_monitors_h
+
+#include <deal.II/grid/tria.h>
+
+#include <fdem/mechanics/explicit_solver.h>
+#include <fdem/output/parameters.h>
+#include <fdem/thermal/heat_solver.h>
+
+#include <array>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace fdem
+{
+  /**
+   * monitors.csv: the fields at the named points of subsection "monitors"
+   * (temperature, max principal stress, and the radial and tangential
+   * stress about a cylinder axis), one row per call of write().
+   */
+  class MonitorWriter
+  {
+  public:
+    /// Finds the tet of each point (InputError if one lies outside the
+    /// mesh) and writes the header; no file without monitor points.
+    MonitorWriter(const Parameters::Monitors     &monitors,
+                  const dealii::Triangulation<3> &tria,
+                  const std::string              &directory,
+                  bool                            with_mechanics,
+                  bool                            with_heat,
+                  bool                            resume = false);
+
+    /// A row of the fields now; @p solver or @p heat may be nullptr.
+    void
+    write(double                time,
+          unsigned long         step,
+          const ExplicitSolver *solver,
+          const HeatSolver     *heat);
+
+    /// The file (closed if there are no monitor points).
+    std::ofstream &
+    file()
+    {
+      return monitors;
+    }
+
+  private:
+    std::ofstream monitors;
+    /// per monitor point: its tet and barycentric coordinates
+    std::vector<unsigned int>          monitor_tet;
+    std::vector<std::array<double, 4>> monitor_lambda;
+    /// per monitor point, for a cylindrical frame: e_r and e_theta
+    std::vector<std::array<double, 6>> monitor_frame;
+  };
+} // namespace fdem
+
+#endif

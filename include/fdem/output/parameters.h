@@ -1,0 +1,50 @@
+#ifndef fdem_output_parameters_h
+#define fdem_output_parameters_h
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/point.h>
+#include <deal.II/base/tensor.h>
+
+#include <string>
+#include <vector>
+
+namespace fdem
+{
+  namespace Parameters
+  {
+    /// Named points where fields are recorded (subsection "monitors").
+    struct Monitors
+    {
+      std::vector<std::string>      names;
+      std::vector<dealii::Point<3>> points;
+      unsigned int                  interval;
+      bool                          cylindrical = false;
+      dealii::Point<3>              axis_point;
+      dealii::Tensor<1, 3>          axis_direction;
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    /// Output (subsection "output").
+    struct Output
+    {
+      std::string  directory;
+      double       vtu_interval;        ///< s; 0: first and last step only
+      unsigned int statistics_interval; ///< steps
+      double       progress_interval;   ///< wall-clock seconds
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check() const;
+    };
+
+  } // namespace Parameters
+} // namespace fdem
+
+#endif
