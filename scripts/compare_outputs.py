@@ -5,8 +5,8 @@
 
 CSV files (statistics, breaks, heat, monitors, coupled) must be bitwise the
 same; VTU and PVD files are compared without the line in which deal.II
-writes the date of writing. parameters.prm and the .msh a .geo case meshes
-are not compared. For a CSV file that differs the first differing row is
+writes the date of writing. parameters.prm, checkpoints (.h5) and the .msh
+a .geo case meshes are not compared. For a CSV file that differs the first differing row is
 shown, and whether B is A with consecutive repeated rows removed (as when a
 code stops writing the last state twice). Exit code 0 if every file is the
 same, 1 otherwise.
@@ -41,7 +41,7 @@ def main():
     names = sorted(set(os.listdir(a)) | set(os.listdir(b)))
     same = True
     for name in names:
-        if name in SKIPPED or name.endswith(".msh"):
+        if name in SKIPPED or name.endswith((".msh", ".h5")):
             continue
         pa, pb = os.path.join(a, name), os.path.join(b, name)
         if not os.path.isfile(pa) or not os.path.isfile(pb):

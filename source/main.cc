@@ -22,9 +22,11 @@ namespace
          "finite-discrete "
          "element method\n\n"
          "usage: fdem-tm3d FILE.prm [--threads N] [--set "
-         "\"path/entry=value\"]...\n"
+         "\"path/entry=value\"]... [--resume]\n"
          "       fdem-tm3d --print-parameters   all parameters, defaults and "
          "descriptions\n\n"
+         "  --resume      continue from the newest valid checkpoint in the "
+         "output folder\n"
          "  --threads N   threads of the time loop (overrides 'number of "
          "threads')\n"
          "  --set A=V     set entry A (its subsections and name, separated by "
@@ -41,6 +43,7 @@ main(int argc, char **argv)
   std::string              prm_file;
   unsigned int             threads = 0;
   std::vector<std::string> overrides;
+  bool                     resume = false;
   for (int i = 1; i < argc; ++i)
     {
       const std::string a = argv[i];
@@ -56,15 +59,32 @@ main(int argc, char **argv)
           usage();
           return 0;
         }
+      else if (a == "--resume")
+        resume = true;
       else if (a == "--set" && i + 1 < argc)
         overrides.emplace_back(argv[++i]);
       else if (a == "--threads" && i + 1 < argc)
-        threads = std::stoi(argv[++i]);
+        {
+          // a positive whole number, nothing else
+          const std::string n = argv[++i];
+          if (n.empty() || n.size() > 4 ||
+              n.find_first_not_of("0123456789") != std::string::npos ||
+              std::stoi(n) < 1)
+            {
+              std::cerr << "Option --threads '" << n
+                        << "': give a number of threads from 1 on.\n";
+              usage();
+              return 1;
+            }
+          threads = std::stoi(n);
+        }
       else if (!a.empty() && a[0] != '-' && prm_file.empty())
         prm_file = a;
       else
         {
-          std::cerr << "Unknown argument '" << a << "'.\n";
+          std::cerr << (a == "--set" || a == "--threads" ?
+                          "Option '" + a + "' needs a value.\n" :
+                          "Unknown argument '" + a + "'.\n");
           usage();
           return 1;
         }
@@ -83,12 +103,17 @@ main(int argc, char **argv)
       if (threads > 0)
         prm.n_threads = threads;
       fdem::Simulator simulator(prm, std::cout);
-      simulator.run();
+      simulator.run(resume);
     }
   catch (const fdem::InputError &e)
     {
       std::cerr << "Input error: " << e.what() << std::endl;
       return 1;
+    }
+  catch (const fdem::StoppedBySignal &e)
+    {
+      std::cerr << "Stopped: " << e.what() << std::endl;
+      return 4;
     }
   catch (const fdem::InstabilityError &e)
     {

@@ -164,3 +164,30 @@ set_tests_properties(scripts.compare_outputs PROPERTIES FIXTURES_REQUIRED uniaxi
 # The architecture's include rule: no module includes one above it.
 add_test(NAME architecture.include_layers
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${CMAKE_SOURCE_DIR})
+
+# Checkpoint and resume: a stopped and resumed run writes the same files as
+# one never stopped; bad checkpoints are refused clearly.
+foreach(t mechanical mechanical_twice sigterm heat coupled no_checkpoint
+          damaged foreign changed_case)
+  add_test(NAME resume.${t}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_resume.py
+            $<TARGET_FILE:fdem-tm3d> ${CMAKE_SOURCE_DIR} ${t}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+set_tests_properties(resume.coupled PROPERTIES TIMEOUT 900)
+
+# The command line and the parameter file as a user may get them wrong.
+add_program_test(args.threads_not_a_number
+  "Option --threads 'abc': give a number of threads from 1 on"
+  EXPECT_FAILURE ARGS ${uniaxial} --threads abc)
+add_program_test(args.threads_negative
+  "Option --threads '-1': give a number of threads from 1 on"
+  EXPECT_FAILURE ARGS ${uniaxial} --threads -1)
+add_program_test(args.option_without_value "Option '--set' needs a value"
+  EXPECT_FAILURE ARGS ${uniaxial} --set)
+add_program_test(args.folder_as_prm "is a folder: give the parameter file"
+  EXPECT_FAILURE ARGS ${CMAKE_SOURCE_DIR}/prm)
+add_program_test(args.empty_prm "the parameter file is empty"
+  EXPECT_FAILURE ARGS ${CMAKE_CURRENT_SOURCE_DIR}/inputs/empty.prm)
+add_program_test(args.utf8_byte_order_mark "Done: [0-9]+ steps"
+  ARGS ${CMAKE_CURRENT_SOURCE_DIR}/inputs/utf8_bom.prm)

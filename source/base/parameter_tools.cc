@@ -3,6 +3,7 @@
 #include <fdem/base/exceptions.h>
 #include <fdem/base/parameter_tools.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -122,12 +123,19 @@ namespace fdem
   std::string
   read_text_file(const std::string &file_name)
   {
+    if (std::filesystem::is_directory(file_name))
+      throw InputError("'" + file_name +
+                       "' is a folder: give the parameter file (.prm).");
     std::ifstream in(file_name);
     if (!in)
       throw InputError("Cannot open the file '" + file_name + "'.");
     std::stringstream ss;
     ss << in.rdbuf();
-    return ss.str();
+    std::string text = ss.str();
+    // a UTF-8 byte-order mark, as some editors write, is no parameter text
+    if (text.rfind("\xEF\xBB\xBF", 0) == 0)
+      text.erase(0, 3);
+    return text;
   }
 
   void

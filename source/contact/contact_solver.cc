@@ -274,4 +274,32 @@ namespace fdem
     s.total_friction_force = friction_sum;
     return s;
   }
+  void
+  ContactSolver::state(Checkpoint &c)
+  {
+    c.item("contact.bond_root", bond_root);
+    c.item("contact.bonds_broken", bonds_broken);
+    c.item("contact.active_tets", active_tets);
+    c.item("contact.box", box);
+    c.item("contact.x_detect", x_detect);
+    c.item("contact.pairs", pairs);
+    c.item("contact.penalty_scale", penalty_scale);
+    c.item("contact.history", history);
+    c.item("contact.spring", spring);
+    c.item("contact.pair_force", pair_force);
+    c.item("contact.pair_friction", pair_friction);
+    c.item("contact.pair_weights", pair_weights);
+    c.item("contact.pair_active", pair_active);
+    c.item("contact.tet_offset", tet_offset);
+    c.item("contact.tet_entries", tet_entries);
+    c.item("contact.normal_work", normal_work);
+    c.item("contact.friction_work", friction_work);
+    c.item("contact.candidate_pairs", statistics.candidate_pairs);
+    c.item("contact.active_pairs", statistics.active_pairs);
+    std::uint64_t detections = statistics.detections;
+    c.item("contact.detections", detections);
+    statistics.detections = detections;
+    c.item("contact.total_normal_force", statistics.total_normal_force);
+    c.item("contact.total_friction_force", statistics.total_friction_force);
+  }
 } // namespace fdem

@@ -225,4 +225,27 @@ namespace fdem
             joint_damage[j] = 1;
           }
   }
+  void
+  FDEMModel::state(Checkpoint &c)
+  {
+    c.item("model.x", x);
+    c.item("model.v", v);
+    c.item("model.f", f);
+    c.item("model.joint_damage", joint_damage);
+    c.item("model.joint_plastic_slip", joint_plastic_slip);
+    c.item("model.joint_plastic_length", joint_plastic_length);
+    c.item("model.joint_normal_stress", joint_normal_stress);
+    c.item("model.joint_shear_stress", joint_shear_stress);
+    c.item("model.joint_opening", joint_opening);
+    c.item("model.joint_slip", joint_slip);
+    c.item("model.joint_work", joint_work);
+    c.item("model.joint_delta", joint_delta);
+    c.item("model.joint_force", joint_force);
+    std::vector<std::uint8_t> states(joint_state.size());
+    for (std::size_t j = 0; j < states.size(); ++j)
+      states[j] = static_cast<std::uint8_t>(joint_state[j]);
+    c.item("model.joint_state", states);
+    for (std::size_t j = 0; j < states.size(); ++j)
+      joint_state[j] = static_cast<FailureMode>(states[j]);
+  }
 } // namespace fdem

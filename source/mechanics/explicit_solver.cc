@@ -459,4 +459,56 @@ namespace fdem
           }
       }
   }
+  void
+  ExplicitSolver::state(Checkpoint &c)
+  {
+    model.state(c);
+    c.item("mechanics.time", time);
+    c.item("mechanics.step", step);
+    c.item("mechanics.coupled_step", coupled_step);
+    c.item("mechanics.broken_count", broken_count);
+    c.item("mechanics.thermal_stress", thermal_stress_of_tet);
+    c.item("mechanics.thermal_work", thermal_work);
+    c.item("mechanics.volume_at_load", volume_at_load);
+    c.item("mechanics.damping_work", damping_work);
+    c.item("mechanics.handed_to_contact", handed_to_contact);
+    // the breaks so far, field by field
+    std::vector<std::uint64_t> steps, coupled_steps;
+    std::vector<std::uint32_t> joints;
+    std::vector<std::uint8_t>  modes;
+    std::vector<double>        times, positions, handed;
+    for (const auto &e : events)
+      {
+        steps.push_back(e.step);
+        coupled_steps.push_back(e.coupled_step);
+        joints.push_back(e.joint);
+        modes.push_back(static_cast<std::uint8_t>(e.mode));
+        times.push_back(e.time);
+        positions.insert(positions.end(), e.position.begin(), e.position.end());
+        handed.push_back(e.handed_to_contact);
+      }
+    c.item("mechanics.events.step", steps);
+    c.item("mechanics.events.coupled_step", coupled_steps);
+    c.item("mechanics.events.joint", joints);
+    c.item("mechanics.events.mode", modes);
+    c.item("mechanics.events.time", times);
+    c.item("mechanics.events.position", positions);
+    c.item("mechanics.events.handed_to_contact", handed);
+    if (c.reading())
+      {
+        events.resize(steps.size());
+        for (std::size_t i = 0; i < events.size(); ++i)
+          events[i] = {
+            steps[i],
+            coupled_steps[i],
+            times[i],
+            joints[i],
+            static_cast<FailureMode>(modes[i]),
+            {{positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]}},
+            handed[i]};
+      }
+    bcs->state(c);
+    if (contact_solver)
+      contact_solver->state(c);
+  }
 } // namespace fdem

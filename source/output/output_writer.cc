@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
@@ -21,15 +22,18 @@ namespace fdem
                              const dealii::Triangulation<3> &tria,
                              const dealii::DoFHandler<3>    *mech,
                              const dealii::DoFHandler<3>    *thermal,
-                             const bool                      coupled)
+                             const bool                      coupled,
+                             const bool                      resume)
     : output_directory(output.directory)
     , mechanics_dofs(mech)
     , thermal_dofs(thermal)
   {
     std::filesystem::create_directories(output_directory);
-    const std::string dir  = output_directory;
-    auto              open = [&](std::ofstream &f, const std::string &name) {
-      f.open(dir + "/" + name);
+    const std::string dir = output_directory;
+    // a resumed run appends to the files (cut back to the checkpoint by
+    // state()) and writes no headers
+    auto open = [&](std::ofstream &f, const std::string &name) {
+      f.open(dir + "/" + name, resume ? std::ios::app : std::ios::out);
       if (!f)
         throw InputError("Cannot write to the output folder '" + dir +
                          "' (parameter 'output/directory').");
@@ -39,33 +43,42 @@ namespace fdem
       {
         open(statistics, "statistics.csv");
         open(breaks, "breaks.csv");
-        statistics
-          << "time,step,kinetic_energy,strain_energy,joint_elastic_energy,"
-             "joint_dissipated_energy,damping_work,boundary_work,gravity_work,"
-             "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II,"
-             "contact_energy,friction_dissipation,contact_candidates,"
-             "contact_pairs,contact_normal_force,contact_detections,"
-             "thermal_work\n";
-        breaks << "step,coupled_step,time,joint,mode,x,y,z\n";
+        if (!resume)
+          statistics
+            << "time,step,kinetic_energy,strain_energy,joint_elastic_energy,"
+               "joint_dissipated_energy,damping_work,boundary_work,gravity_"
+               "work,"
+               "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II,"
+               "contact_energy,friction_dissipation,contact_candidates,"
+               "contact_pairs,contact_normal_force,contact_detections,"
+               "thermal_work\n";
+        if (!resume)
+          breaks << "step,coupled_step,time,joint,mode,x,y,z\n";
       }
     if (thermal)
       {
         open(heat_statistics, "heat.csv");
-        heat_statistics << "time,step,min_temperature,max_temperature,"
-                           "stored_heat,boundary_heat\n";
+        if (!resume)
+          heat_statistics << "time,step,min_temperature,max_temperature,"
+                             "stored_heat,boundary_heat\n";
       }
 
     if (coupled)
       {
         open(coupled_statistics, "coupled.csv");
-        coupled_statistics
-          << "coupled_step,time,mechanical_steps,kinetic_energy_ratio,"
-             "mechanical_time_step,mechanical_time,broken_joints,"
-             "softening_joints\n"
-          << std::setprecision(10);
+        if (!resume)
+          coupled_statistics
+            << "coupled_step,time,mechanical_steps,kinetic_energy_ratio,"
+               "mechanical_time_step,mechanical_time,broken_joints,"
+               "softening_joints\n";
+        coupled_statistics << std::setprecision(10);
       }
-    monitor_writer = std::make_unique<MonitorWriter>(
-      monitors, tria, output_directory, mech != nullptr, thermal != nullptr);
+    monitor_writer = std::make_unique<MonitorWriter>(monitors,
+                                                     tria,
+                                                     output_directory,
+                                                     mech != nullptr,
+                                                     thermal != nullptr,
+                                                     resume);
   }
 
   OutputWriter::~OutputWriter() = default;
@@ -257,11 +270,9 @@ namespace fdem
     flags.cycle = step;
     data_out.set_flags(flags);
     const std::string name = "solution_" + suffix + ".vtu";
-    std::ofstream     out(output_directory + "/" + name);
-    data_out.write_vtu(out);
+    write_atomically(name, [&](std::ostream &out) { data_out.write_vtu(out); });
     solution_records.emplace_back(time, name);
-    std::ofstream pvd(output_directory + "/solution.pvd");
-    dealii::DataOutBase::write_pvd_record(pvd, solution_records);
+    write_pvd_records();
 
     if (solver && solver->broken_count[1] + solver->broken_count[2] +
                       solver->broken_count[3] >
@@ -299,10 +310,127 @@ namespace fdem
     dealii::DataOutBase::VtkFlags  flags;
     flags.time  = solver.time;
     flags.cycle = solver.step;
-    std::ofstream out(output_directory + "/" + name);
-    dealii::DataOutBase::write_vtu(patches, names, {}, flags, out);
+    write_atomically(name, [&](std::ostream &out) {
+      dealii::DataOutBase::write_vtu(patches, names, {}, flags, out);
+    });
     crack_records.emplace_back(solver.time, name);
-    std::ofstream pvd(output_directory + "/cracks.pvd");
-    dealii::DataOutBase::write_pvd_record(pvd, crack_records);
+    write_pvd_records();
+  }
+  void
+  OutputWriter::write_atomically(
+    const std::string                         &name,
+    const std::function<void(std::ostream &)> &write) const
+  {
+    // a run stopped while writing leaves no half-written file behind
+    const std::string path = output_directory + "/" + name;
+    {
+      std::ofstream out(path + ".tmp");
+      write(out);
+      if (!out)
+        throw InputError("Cannot write '" + path +
+                         "' (parameter 'output/directory').");
+    }
+    std::filesystem::rename(path + ".tmp", path);
+  }
+
+  void
+  OutputWriter::write_pvd_records() const
+  {
+    if (!solution_records.empty())
+      write_atomically("solution.pvd", [&](std::ostream &out) {
+        dealii::DataOutBase::write_pvd_record(out, solution_records);
+      });
+    if (!crack_records.empty())
+      write_atomically("cracks.pvd", [&](std::ostream &out) {
+        dealii::DataOutBase::write_pvd_record(out, crack_records);
+      });
+  }
+
+  namespace
+  {
+    /// Save the length of a CSV file now, or cut it back to the saved
+    /// length and append from there.
+    void
+    csv_state(Checkpoint        &c,
+              const std::string &name,
+              std::ofstream     &file,
+              const std::string &path,
+              const int          precision)
+    {
+      std::uint64_t length = 0;
+      if (c.writing() && file.is_open())
+        {
+          file.flush();
+          length = static_cast<std::uint64_t>(file.tellp());
+        }
+      c.item("output." + name, length);
+      if (c.reading() && file.is_open())
+        {
+          file.close();
+          if (!std::filesystem::exists(path) ||
+              std::filesystem::file_size(path) < length)
+            throw InputError("Cannot resume: '" + path +
+                             "' is shorter than at the checkpoint (was the "
+                             "output folder changed?).");
+          std::filesystem::resize_file(path, length);
+          file.open(path, std::ios::app);
+          file << std::setprecision(precision);
+        }
+    }
+
+    void
+    records_state(Checkpoint                                  &c,
+                  const std::string                           &name,
+                  std::vector<std::pair<double, std::string>> &records)
+    {
+      std::vector<double> times;
+      std::string         names;
+      for (const auto &r : records)
+        {
+          times.push_back(r.first);
+          names += r.second + "\n";
+        }
+      c.item("output." + name + ".times", times);
+      c.item("output." + name + ".files", names);
+      if (c.reading())
+        {
+          records.clear();
+          std::istringstream in(names);
+          std::string        file;
+          for (unsigned int i = 0; std::getline(in, file); ++i)
+            records.emplace_back(times.at(i), file);
+        }
+    }
+  } // namespace
+
+  void
+  OutputWriter::state(Checkpoint &c)
+  {
+    const std::string d = output_directory + "/";
+    csv_state(c, "statistics", statistics, d + "statistics.csv", 12);
+    csv_state(c, "breaks", breaks, d + "breaks.csv", 12);
+    csv_state(c, "heat", heat_statistics, d + "heat.csv", 12);
+    csv_state(c, "coupled", coupled_statistics, d + "coupled.csv", 10);
+    csv_state(c, "monitors", monitor_writer->file(), d + "monitors.csv", 12);
+    records_state(c, "solution", solution_records);
+    records_state(c, "cracks", crack_records);
+    std::uint64_t events = events_written;
+    c.item("output.events_written", events);
+    c.item("output.snapshot", snapshot);
+    if (c.reading())
+      {
+        events_written = events;
+        // the snapshots up to the checkpoint, and no later ones
+        write_pvd_records();
+        for (const auto &f : std::filesystem::directory_iterator(d))
+          {
+            const std::string n = f.path().filename().string();
+            for (const std::string prefix : {"solution_", "cracks_"})
+              if (n.rfind(prefix, 0) == 0 && n.size() == prefix.size() + 9 &&
+                  n.substr(n.size() - 4) == ".vtu" &&
+                  std::stoul(n.substr(prefix.size(), 5)) >= snapshot)
+                std::filesystem::remove(f.path());
+          }
+      }
   }
 } // namespace fdem

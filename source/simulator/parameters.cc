@@ -48,6 +48,42 @@ namespace fdem
       expansion.check(section);
     }
 
+    // ---------------------------------------------------------- checkpoint
+    void
+    Checkpointing::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("checkpoint");
+      prm.declare_entry("interval",
+                        "0",
+                        Patterns::Integer(0),
+                        "Steps between checkpoints (coupled steps in coupled "
+                        "runs, mechanical or heat steps otherwise); 0: none. "
+                        "A checkpoint holds the whole state of the run: "
+                        "'fdem-tm3d case.prm --resume' continues from the "
+                        "newest one in the output folder. Units: steps.");
+      prm.declare_entry("wall interval",
+                        "0",
+                        Patterns::Double(0),
+                        "Wall-clock time between checkpoints; 0: none. "
+                        "Units: minutes.");
+      prm.declare_entry("keep",
+                        "2",
+                        Patterns::Integer(1),
+                        "How many of the newest checkpoints are kept; older "
+                        "ones are removed. Units: none.");
+      prm.leave_subsection();
+    }
+
+    void
+    Checkpointing::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("checkpoint");
+      interval      = prm.get_integer("interval");
+      wall_interval = prm.get_double("wall interval");
+      keep          = prm.get_integer("keep");
+      prm.leave_subsection();
+    }
+
     // -------------------------------------------------------------- counts
     BlockCounts
     BlockCounts::from_text(const std::string &text)
@@ -104,6 +140,7 @@ namespace fdem
                                                "bc",
                                                counts.thermal_boundaries);
       Monitors::declare_parameters(prm);
+      Checkpointing::declare_parameters(prm);
     }
 
     void
@@ -129,6 +166,7 @@ namespace fdem
                             counts.thermal_boundaries,
                             thermal_boundaries);
       monitors.parse_parameters(prm);
+      checkpoint.parse_parameters(prm);
     }
 
     void
@@ -231,6 +269,10 @@ namespace fdem
                    const std::vector<std::string> &overrides)
     {
       const std::string text = read_text_file(file_name);
+      if (dealii::Utilities::trim(text).empty())
+        throw InputError(file_name +
+                         ": the parameter file is empty (run 'fdem-tm3d "
+                         "--print-parameters' for what it can set).");
       const auto dir = std::filesystem::path(file_name).parent_path().string();
       try
         {

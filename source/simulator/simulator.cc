@@ -1,13 +1,18 @@
+#include <deal.II/base/utilities.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 
+#include <fdem/base/checkpoint.h>
 #include <fdem/base/exceptions.h>
 #include <fdem/mesh/mesh.h>
 #include <fdem/output/output_writer.h>
 #include <fdem/simulator/simulator.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -40,12 +45,20 @@ namespace fdem
       SnapshotSchedule(const double time_interval, const unsigned int steps)
         : time_interval(time_interval)
         , step_interval(steps)
-        , next_time(time_interval)
       {
       }
 
+      /// The first snapshot time by the time interval.
+      double
+      first_time() const
+      {
+        return time_interval;
+      }
+
+      /// Is a snapshot due after the step to @p time? @p next_time is the
+      /// time of the next one by the time interval (part of the run's state).
       bool
-      due(const double time, const unsigned long step)
+      due(const double time, const unsigned long step, double &next_time) const
       {
         bool due = step_interval > 0 && step % step_interval == 0;
         if (time_interval > 0 && time >= next_time * (1 - 1e-12))
@@ -59,8 +72,90 @@ namespace fdem
     private:
       double       time_interval;
       unsigned int step_interval;
-      double       next_time;
     };
+
+    /// Set by the first SIGTERM or SIGINT; the loop then finishes its step,
+    /// writes a checkpoint and stops. A second signal ends the run at once.
+    volatile std::sig_atomic_t stop_signal = 0;
+
+    extern "C" void
+    on_stop_signal(const int signal)
+    {
+      if (stop_signal != 0)
+        std::_Exit(128 + signal);
+      stop_signal = signal;
+    }
+
+    /// FNV-1a over the mesh: vertices, the cells' vertex indices, material
+    /// and boundary ids (a checkpoint is resumed only on its own mesh).
+    std::string
+    mesh_fingerprint(const dealii::Triangulation<3> &tria)
+    {
+      std::uint64_t h    = 14695981039346656037ull;
+      const auto    hash = [&h](const void *data, const std::size_t n) {
+        const auto *b = static_cast<const unsigned char *>(data);
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            h ^= b[i];
+            h *= 1099511628211ull;
+          }
+      };
+      for (const auto &v : tria.get_vertices())
+        for (unsigned int d = 0; d < 3; ++d)
+          hash(&v[d], sizeof(double));
+      for (const auto &cell : tria.active_cell_iterators())
+        {
+          for (unsigned int v = 0; v < cell->n_vertices(); ++v)
+            {
+              const unsigned int i = cell->vertex_index(v);
+              hash(&i, sizeof(i));
+            }
+          const unsigned int m = cell->material_id();
+          hash(&m, sizeof(m));
+          for (unsigned int f = 0; f < cell->n_faces(); ++f)
+            if (cell->at_boundary(f))
+              {
+                const unsigned int b = cell->face(f)->boundary_id();
+                hash(&b, sizeof(b));
+              }
+        }
+      std::ostringstream out;
+      out << std::hex << h << std::dec << " (" << tria.n_active_cells()
+          << " tets)";
+      return out.str();
+    }
+
+    /// The parameters in effect without the entries a resumed run may
+    /// change: end times, step limit, threads, progress and checkpoints.
+    std::string
+    resumable_parameters(const std::string &in_effect)
+    {
+      std::istringstream       in(in_effect);
+      std::string              line, out;
+      std::vector<std::string> path;
+      while (std::getline(in, line))
+        {
+          const std::string t = dealii::Utilities::trim(line);
+          if (t.rfind("subsection ", 0) == 0)
+            path.push_back(t.substr(11));
+          else if (t == "end" && !path.empty())
+            path.pop_back();
+          else if (t.rfind("set ", 0) == 0)
+            {
+              const std::string entry =
+                dealii::Utilities::trim(t.substr(4, t.find('=') - 4));
+              const std::string where = path.empty() ? "" : path.front();
+              if (where == "checkpoint" || entry == "number of threads" ||
+                  (where == "time" && (entry == "end time" ||
+                                       entry == "maximum number of steps")) ||
+                  (where == "heat" && entry == "end time") ||
+                  (where == "output" && entry == "progress interval"))
+                continue;
+            }
+          out += (path.empty() ? "" : path.back() + ": ") + t + "\n";
+        }
+      return out;
+    }
   } // namespace
 
   /**
@@ -100,7 +195,7 @@ namespace fdem
   Simulator::~Simulator() = default;
 
   void
-  Simulator::setup()
+  Simulator::setup(const bool resume)
   {
     const auto &dir = parameters.output.directory;
     std::filesystem::create_directories(dir);
@@ -114,6 +209,7 @@ namespace fdem
 
     triangulation = std::make_unique<dealii::Triangulation<3>>();
     create_mesh(parameters.mesh, dir, *triangulation);
+    mesh_hash = mesh_fingerprint(*triangulation);
     // set after meshing: the gmsh library resets the OpenMP thread count
     omp_set_num_threads(parameters.n_threads);
     // material ids that no block sets take the defaults
@@ -193,7 +289,10 @@ namespace fdem
                                             *triangulation,
                                             dof_handler.get(),
                                             thermal_dof_handler.get(),
-                                            thermal_load != nullptr);
+                                            thermal_load != nullptr,
+                                            resume);
+    if (resume)
+      load_checkpoint();
   }
 
   void
@@ -303,41 +402,68 @@ namespace fdem
       w();
       output_time += wall_time() - t0;
     };
-    // what was written after the last step: nothing is written twice
-    unsigned long n_steps = 0, statistics_at = 0, monitors_at = 0,
-                  snapshot_at = 0;
-    write(p.write_statistics);
-    write(p.write_monitors);
-    write(p.write_snapshot);
+    // what was written after which step (nothing is written twice) is part
+    // of the run's state, as is the next snapshot time
+    auto &l = loop;
+    if (l.n_steps == 0)
+      {
+        l.next_snapshot_time = p.snapshots.first_time();
+        write(p.write_statistics);
+        write(p.write_monitors);
+        write(p.write_snapshot);
+      }
+    const auto &cp              = parameters.checkpoint;
+    double      last_checkpoint = start;
     while (!p.finished())
       {
         p.advance();
-        ++n_steps;
+        ++l.n_steps;
         const unsigned long step = p.step();
         if (step % p.statistics_interval == 0)
           {
             write(p.write_statistics);
-            statistics_at = n_steps;
+            l.statistics_at = l.n_steps;
           }
         if (step % p.monitor_interval == 0)
           {
             write(p.write_monitors);
-            monitors_at = n_steps;
+            l.monitors_at = l.n_steps;
           }
-        if (p.snapshots.due(p.time(), step))
+        if (p.snapshots.due(p.time(), step, l.next_snapshot_time))
           {
             write(p.write_snapshot);
-            snapshot_at = n_steps;
+            l.snapshot_at = l.n_steps;
           }
-        if (wall_time() - last_progress > parameters.output.progress_interval)
+        const double now = wall_time();
+        if (now - last_progress > parameters.output.progress_interval)
           progress();
+        if ((cp.interval > 0 && step % cp.interval == 0) ||
+            (cp.wall_interval > 0 &&
+             now - last_checkpoint > 60 * cp.wall_interval) ||
+            stop_signal != 0)
+          {
+            write_checkpoint(step);
+            last_checkpoint = wall_time();
+          }
+        if (stop_signal != 0)
+          {
+            // the last statistics line, for a look at where it stopped
+            if (l.statistics_at != l.n_steps)
+              write(p.write_statistics);
+            progress();
+            throw StoppedBySignal(
+              std::string(stop_signal == SIGINT ? "SIGINT" : "SIGTERM") +
+              " after " + p.step_name + " " + std::to_string(step) +
+              ": checkpoint written to '" + parameters.output.directory +
+              "'; continue with 'fdem-tm3d " + "<case>.prm --resume'.");
+          }
       }
     // the last state, once
-    if (statistics_at != n_steps)
+    if (l.statistics_at != l.n_steps)
       write(p.write_statistics);
-    if (monitors_at != n_steps)
+    if (l.monitors_at != l.n_steps)
       write(p.write_monitors);
-    if (snapshot_at != n_steps)
+    if (l.snapshot_at != l.n_steps)
       write(p.write_snapshot);
     progress();
     if (p.parts.empty() || p.parts.back().first != "output")
@@ -352,9 +478,12 @@ namespace fdem
   }
 
   void
-  Simulator::run()
+  Simulator::run(const bool resume)
   {
-    setup();
+    setup(resume);
+    stop_signal = 0;
+    std::signal(SIGTERM, on_stop_signal);
+    std::signal(SIGINT, on_stop_signal);
     using Parameters::HeatSolverType;
     auto      *s = explicit_solver.get();
     auto      *h = heat_solver.get();
@@ -437,7 +566,8 @@ namespace fdem
           heat.end_time,
           heat.statistics_interval,
           parameters.monitors.interval,
-          SnapshotSchedule(parameters.output.vtu_interval, heat.output_interval),
+          SnapshotSchedule(parameters.output.vtu_interval,
+                           heat.output_interval),
           [this, h]() { output->write_heat_statistics(*h); },
           [this, h]() { output->write_monitors(h->time, h->step, nullptr, h); },
           [this, h]() {
@@ -455,10 +585,10 @@ namespace fdem
 
     // The coupled step of Fig. 8: heat conduction, thermal load, N
     // mechanical steps; the wall time of each part is kept.
-    unsigned long n_mech_total = 0;
-    unsigned int  n_mech_last  = 0;
-    unsigned int  n_coupled    = 0;
-    Stepping      p{
+    auto    &n_mech_total = loop.n_mech_total;
+    auto    &n_mech_last  = loop.n_mech_last;
+    auto    &n_coupled    = loop.n_coupled;
+    Stepping p{
       "coupled step",
       nullptr,
       [&]() {
@@ -511,9 +641,123 @@ namespace fdem
       ++n_coupled;
       timed(3, [&]() { output->write_new_events(*s); });
     };
+    const std::uint64_t mech_at_start = n_mech_total; // > 0 when resumed
     run_loop(p);
     log << "Mechanics: " << n_mech_total << " steps, "
-        << 1e3 * p.parts[2].second / std::max<unsigned long>(n_mech_total, 1)
+        << 1e3 * p.parts[2].second /
+             std::max<std::uint64_t>(n_mech_total - mech_at_start, 1)
         << " ms per mechanical step" << std::endl;
+  }
+  void
+  Simulator::state(Checkpoint &c)
+  {
+    c.item("run.n_steps", loop.n_steps);
+    c.item("run.statistics_at", loop.statistics_at);
+    c.item("run.monitors_at", loop.monitors_at);
+    c.item("run.snapshot_at", loop.snapshot_at);
+    c.item("run.next_snapshot_time", loop.next_snapshot_time);
+    c.item("run.n_mech_total", loop.n_mech_total);
+    c.item("run.n_mech_last", loop.n_mech_last);
+    c.item("run.n_coupled", loop.n_coupled);
+    c.item("run.last_kinetic_ratio", last_kinetic_ratio);
+    if (explicit_solver)
+      explicit_solver->state(c);
+    if (heat_solver)
+      heat_solver->state(c);
+    output->state(c);
+  }
+
+  void
+  Simulator::write_checkpoint(const std::uint64_t step)
+  {
+    const double start = wall_time();
+    Checkpoint   c;
+    std::string  mesh = mesh_hash, prm = parameters.parameters_in_effect;
+    c.item("run.mesh", mesh);
+    c.item("run.parameters", prm);
+    state(c);
+    namespace fs           = std::filesystem;
+    const std::string  dir = parameters.output.directory;
+    std::ostringstream name;
+    name << dir << "/checkpoint_" << std::setw(9) << std::setfill('0') << step
+         << ".h5";
+    c.write(name.str());
+    // keep the newest ones
+    std::vector<std::string> all;
+    for (const auto &f : fs::directory_iterator(dir))
+      {
+        const std::string n = f.path().filename().string();
+        if (n.rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5")
+          all.push_back(f.path().string());
+      }
+    std::sort(all.begin(), all.end());
+    for (std::size_t i = 0; i + parameters.checkpoint.keep < all.size(); ++i)
+      fs::remove(all[i]);
+    log << "Checkpoint '" << name.str()
+        << "': " << fs::file_size(name.str()) / 1e6 << " MB in "
+        << wall_time() - start << " s" << std::endl;
+  }
+
+  void
+  Simulator::load_checkpoint()
+  {
+    namespace fs                 = std::filesystem;
+    const std::string        dir = parameters.output.directory;
+    std::vector<std::string> all;
+    if (fs::is_directory(dir))
+      for (const auto &f : fs::directory_iterator(dir))
+        {
+          const std::string n = f.path().filename().string();
+          if (n.rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5")
+            all.push_back(f.path().string());
+        }
+    if (all.empty())
+      throw InputError("--resume: there is no checkpoint in the output "
+                       "folder '" +
+                       dir +
+                       "' (parameter 'output/directory'); set "
+                       "'checkpoint/interval' to write them.");
+    std::sort(all.rbegin(), all.rend());
+    // the newest checkpoint that reads back whole
+    std::unique_ptr<Checkpoint> c;
+    for (const auto &file : all)
+      try
+        {
+          c = std::make_unique<Checkpoint>(Checkpoint::read(file));
+          break;
+        }
+      catch (const InputError &e)
+        {
+          log << "Skipped: " << e.what() << std::endl;
+        }
+    if (!c)
+      throw InputError("--resume: no checkpoint in '" + dir +
+                       "' can be read (all damaged).");
+    std::string mesh, prm;
+    c->item("run.mesh", mesh);
+    c->item("run.parameters", prm);
+    if (mesh != mesh_hash)
+      throw InputError("--resume: the checkpoint '" + c->file() +
+                       "' was written on another mesh (" + mesh +
+                       "; this run's mesh: " + mesh_hash + ").");
+    const std::string was = resumable_parameters(prm),
+                      now =
+                        resumable_parameters(parameters.parameters_in_effect);
+    if (was != now)
+      {
+        // name the first entry that differs
+        std::istringstream a(was), b(now);
+        std::string        la, lb;
+        while (std::getline(a, la) && std::getline(b, lb) && la == lb)
+          ;
+        throw InputError("--resume: the checkpoint '" + c->file() +
+                         "' was written with other parameters ('" + la +
+                         "'; now '" + lb +
+                         "'). Only end times, the step limit, threads, "
+                         "progress and checkpoint entries may change.");
+      }
+    state(*c);
+    log << "Resumed from '" << c->file() << "' after step " << loop.n_steps
+        << std::endl;
   }
 } // namespace fdem

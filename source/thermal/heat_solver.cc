@@ -563,4 +563,13 @@ namespace fdem
       T += lambda[l] * temperature[tet_nodes[4 * t + l]];
     return T;
   }
+  void
+  HeatSolver::state(Checkpoint &c)
+  {
+    c.item("heat.time", time);
+    c.item("heat.step", step);
+    c.item("heat.temperature", temperature);
+    c.item("heat.heat_in", heat_in);
+    c.item("heat.iterations", iterations);
+  }
 } // namespace fdem

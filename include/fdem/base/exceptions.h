@@ -23,6 +23,14 @@ namespace fdem
     using std::runtime_error::runtime_error;
   };
 
+  /// Thrown when a run stopped on SIGTERM or SIGINT after writing its
+  /// checkpoint; exit code 4.
+  class StoppedBySignal : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
   /// The part of a deal.II exception's message a user needs (no stack trace).
   std::string
   deal_ii_message(const std::exception &e);

@@ -107,6 +107,12 @@ namespace fdem
 
     ContactStatistics statistics;
 
+    /// Save or restore the contact's state: bonds, the candidate pairs of
+    /// the last detection with their friction histories and force buffers,
+    /// the positions at detection, the work of the forces and the counters.
+    void
+    state(Checkpoint &c);
+
   private:
     void
     update_bonds(const FDEMModel &model);

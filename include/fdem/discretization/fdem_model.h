@@ -4,6 +4,7 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
+#include <fdem/base/checkpoint.h>
 #include <fdem/base/geometry.h>
 #include <fdem/discretization/failure_mode.h>
 
@@ -93,6 +94,11 @@ namespace fdem
     assign_materials(const std::vector<double> &density,
                      const std::vector<double> &tensile_strength,
                      bool                       broken_material_interfaces);
+
+    /// Save or restore what the time loop changes: node positions,
+    /// velocities and forces, and the state of every joint.
+    void
+    state(Checkpoint &c);
 
     /// One-paragraph summary (tets, joints, boundary faces, sizes).
     std::string

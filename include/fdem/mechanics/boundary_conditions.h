@@ -1,6 +1,7 @@
 #ifndef fdem_mechanics_boundary_conditions_h
 #define fdem_mechanics_boundary_conditions_h
 
+#include <fdem/base/checkpoint.h>
 #include <fdem/base/time_function.h>
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/mechanics/parameters.h>
@@ -42,6 +43,13 @@ namespace fdem
     work() const
     {
       return boundary_work;
+    }
+
+    /// Save or restore the work done so far.
+    void
+    state(Checkpoint &c)
+    {
+      c.item("boundary_conditions.work", boundary_work);
     }
 
   private:

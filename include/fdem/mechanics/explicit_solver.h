@@ -145,6 +145,12 @@ namespace fdem
     void
     set_thermal_stress(const std::vector<double> &s);
 
+    /// Save or restore everything the next step reads: the model's state,
+    /// time and counters, breaks, the thermal load and the energy
+    /// accumulators, the boundary conditions' and the contact's state.
+    void
+    state(Checkpoint &c);
+
   private:
     void
     add_thermal_stress(const unsigned int t, Mat3 &T) const

@@ -4,6 +4,7 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
+#include <fdem/base/checkpoint.h>
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/mechanics/explicit_solver.h>
 #include <fdem/output/monitors.h>
@@ -12,6 +13,7 @@
 
 #include <array>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -40,13 +42,16 @@ namespace fdem
   class OutputWriter
   {
   public:
-    /// @p coupled: a thermo-mechanical run (coupled.csv).
+    /// @p coupled: a thermo-mechanical run (coupled.csv); @p resume: a run
+    /// that continues from a checkpoint appends to the files, which state()
+    /// then cuts back to the checkpoint.
     OutputWriter(const Parameters::Output       &output,
                  const Parameters::Monitors     &monitors,
                  const dealii::Triangulation<3> &tria,
                  const dealii::DoFHandler<3>    *mechanics_dofs,
                  const dealii::DoFHandler<3>    *thermal_dofs,
-                 bool                            coupled);
+                 bool                            coupled,
+                 bool                            resume = false);
     ~OutputWriter();
 
     void
@@ -81,7 +86,19 @@ namespace fdem
     void
     write_new_events(const ExplicitSolver &solver);
 
+    /// Save the output's state (the length of every CSV file, the
+    /// snapshots so far), or restore it: cut the files back to it, list
+    /// exactly those snapshots in the .pvd files and remove later ones.
+    void
+    state(Checkpoint &c);
+
   private:
+    /// Write @p name in the output folder through a temporary file.
+    void
+    write_atomically(const std::string                         &name,
+                     const std::function<void(std::ostream &)> &write) const;
+    void
+    write_pvd_records() const;
     void
     write_cracks(const FDEMModel      &model,
                  const ExplicitSolver &solver,

@@ -46,6 +46,19 @@ namespace fdem
       check(const std::string &section) const;
     };
 
+    /// When the run writes checkpoints (subsection "checkpoint").
+    struct Checkpointing
+    {
+      unsigned int interval;      ///< steps (coupled steps in coupled runs)
+      double       wall_interval; ///< minutes
+      unsigned int keep;          ///< newest checkpoints kept
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+    };
+
     /// How many numbered blocks of each kind the parameter tree has.
     struct BlockCounts
     {
@@ -78,6 +91,7 @@ namespace fdem
       Heat                         heat;
       std::vector<ThermalBoundary> thermal_boundaries;
       Monitors                     monitors;
+      Checkpointing                checkpoint;
 
       /// The command-line overrides ('path/entry=value') that were applied.
       std::vector<std::string> overrides;

@@ -4,12 +4,14 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
+#include <fdem/base/checkpoint.h>
 #include <fdem/coupling/thermal_load.h>
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/mechanics/explicit_solver.h>
 #include <fdem/simulator/parameters.h>
 #include <fdem/thermal/heat_solver.h>
 
+#include <cstdint>
 #include <iosfwd>
 #include <memory>
 
@@ -40,12 +42,16 @@ namespace fdem
     ~Simulator();
 
     /// Mesh, DoFs, FDEM topology, solvers, output; prints the summary.
+    /// With @p resume, the state of the newest valid checkpoint in the
+    /// output folder is restored (InputError if there is none, or if it was
+    /// written on another mesh or with other parameters).
     void
-    setup();
+    setup(bool resume = false);
 
-    /// setup() and the time loop to the end.
+    /// setup() and the time loop to the end. SIGTERM or SIGINT finish the
+    /// step, write a checkpoint and throw StoppedBySignal.
     void
-    run();
+    run(bool resume = false);
 
     FDEMModel &
     model()
@@ -80,6 +86,27 @@ namespace fdem
     print_thermal_summary() const;
     void
     run_loop(Stepping &stepping);
+
+    /// Save or restore the whole state of the run.
+    void
+    state(Checkpoint &c);
+    void
+    write_checkpoint(std::uint64_t step);
+    void
+    load_checkpoint();
+
+    /// The counters of the run loop (part of the checkpoint).
+    struct LoopState
+    {
+      std::uint64_t n_steps = 0; ///< steps of this run, resumed ones included
+      /// after which step statistics, monitors and a snapshot were written
+      std::uint64_t statistics_at = 0, monitors_at = 0, snapshot_at = 0;
+      double        next_snapshot_time = 0;
+      std::uint64_t n_mech_total       = 0; ///< coupled runs
+      unsigned int  n_mech_last = 0, n_coupled = 0;
+    };
+    LoopState   loop;
+    std::string mesh_hash;
 
     Parameters::All                              parameters;
     std::ostream                                &log;

@@ -4,6 +4,7 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
+#include <fdem/base/checkpoint.h>
 #include <fdem/base/geometry.h>
 #include <fdem/base/time_function.h>
 #include <fdem/thermal/parameters.h>
@@ -99,6 +100,10 @@ namespace fdem
     {
       return iterations;
     }
+
+    /// Save or restore the temperatures, time, step and heat counters.
+    void
+    state(Checkpoint &c);
 
     double        time = 0;
     unsigned long step = 0;
