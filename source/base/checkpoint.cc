@@ -74,19 +74,12 @@ namespace fdem
       v = e.doubles;
   }
 
+  template <typename Integer>
   void
-  Checkpoint::item(const std::string &name, std::vector<std::uint32_t> &v)
+  Checkpoint::integers(const std::string &name, std::vector<Integer> &v)
   {
-    auto &e = entry(name, Type::integers);
-    if (writing())
-      e.integers.assign(v.begin(), v.end());
-    else
-      v.assign(e.integers.begin(), e.integers.end());
-  }
-
-  void
-  Checkpoint::item(const std::string &name, std::vector<std::int32_t> &v)
-  {
+    // 32 bits or fewer; a signed value is kept as its bit pattern
+    static_assert(sizeof(Integer) <= sizeof(std::uint32_t));
     auto &e = entry(name, Type::integers);
     if (writing())
       {
@@ -98,22 +91,26 @@ namespace fdem
       {
         v.resize(e.integers.size());
         for (std::size_t i = 0; i < v.size(); ++i)
-          v[i] = static_cast<std::int32_t>(e.integers[i]);
+          v[i] = static_cast<Integer>(e.integers[i]);
       }
+  }
+
+  void
+  Checkpoint::item(const std::string &name, std::vector<std::uint32_t> &v)
+  {
+    integers(name, v);
+  }
+
+  void
+  Checkpoint::item(const std::string &name, std::vector<std::int32_t> &v)
+  {
+    integers(name, v);
   }
 
   void
   Checkpoint::item(const std::string &name, std::vector<std::uint8_t> &v)
   {
-    auto &e = entry(name, Type::integers);
-    if (writing())
-      e.integers.assign(v.begin(), v.end());
-    else
-      {
-        v.resize(e.integers.size());
-        for (std::size_t i = 0; i < v.size(); ++i)
-          v[i] = static_cast<std::uint8_t>(e.integers[i]);
-      }
+    integers(name, v);
   }
 
   void
@@ -138,10 +135,11 @@ namespace fdem
       }
   }
 
+  template <typename Number>
   void
-  Checkpoint::item(const std::string &name, double &x)
+  Checkpoint::scalar(const std::string &name, Number &x)
   {
-    std::vector<double> v(1, x);
+    std::vector<Number> v(1, x);
     item(name, v);
     if (reading())
       {
@@ -149,32 +147,24 @@ namespace fdem
           refuse(name, "is not one number");
         x = v[0];
       }
+  }
+
+  void
+  Checkpoint::item(const std::string &name, double &x)
+  {
+    scalar(name, x);
   }
 
   void
   Checkpoint::item(const std::string &name, std::uint64_t &x)
   {
-    std::vector<std::uint64_t> v(1, x);
-    item(name, v);
-    if (reading())
-      {
-        if (v.size() != 1)
-          refuse(name, "is not one number");
-        x = v[0];
-      }
+    scalar(name, x);
   }
 
   void
   Checkpoint::item(const std::string &name, unsigned int &x)
   {
-    std::vector<std::uint32_t> v(1, x);
-    item(name, v);
-    if (reading())
-      {
-        if (v.size() != 1)
-          refuse(name, "is not one number");
-        x = v[0];
-      }
+    scalar(name, x);
   }
 
   void

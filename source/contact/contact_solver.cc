@@ -274,6 +274,7 @@ namespace fdem
     s.total_friction_force = friction_sum;
     return s;
   }
+
   void
   ContactSolver::state(Checkpoint &c)
   {

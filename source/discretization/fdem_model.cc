@@ -188,6 +188,7 @@ namespace fdem
       << " m, smallest element height " << min_height << " m";
     return s.str();
   }
+
   unsigned int
   FDEMModel::n_material_ids() const
   {
@@ -225,6 +226,7 @@ namespace fdem
             joint_damage[j] = 1;
           }
   }
+
   void
   FDEMModel::state(Checkpoint &c)
   {

@@ -459,6 +459,7 @@ namespace fdem
           }
       }
   }
+
   void
   ExplicitSolver::state(Checkpoint &c)
   {

@@ -316,6 +316,7 @@ namespace fdem
     crack_records.emplace_back(solver.time, name);
     write_pvd_records();
   }
+
   void
   OutputWriter::write_atomically(
     const std::string                         &name,

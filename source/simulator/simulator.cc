@@ -648,6 +648,7 @@ namespace fdem
              std::max<std::uint64_t>(n_mech_total - mech_at_start, 1)
         << " ms per mechanical step" << std::endl;
   }
+
   void
   Simulator::state(Checkpoint &c)
   {

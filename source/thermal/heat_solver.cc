@@ -563,6 +563,7 @@ namespace fdem
       T += lambda[l] * temperature[tet_nodes[4 * t + l]];
     return T;
   }
+
   void
   HeatSolver::state(Checkpoint &c)
   {

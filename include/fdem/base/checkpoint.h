@@ -132,6 +132,12 @@ namespace fdem
 
     Entry &
     entry(const std::string &name, Type type);
+    template <typename Integer>
+    void
+    integers(const std::string &name, std::vector<Integer> &v);
+    template <typename Number>
+    void
+    scalar(const std::string &name, Number &x);
     [[noreturn]] void
     refuse(const std::string &name, const std::string &what) const;
     std::string
