@@ -65,11 +65,13 @@ def summarise(folder):
     softening = [r for r in coupled if int(r["softening_joints"]) > 0]
     row["first_softening_coupled_step"] = (
         softening[0]["coupled_step"] if softening else "")
+    # coupled runs count in coupled steps (the heating time), mechanical
+    # runs in mechanical steps and time
     if breaks:
         first = breaks[0]
         row["first_break_step"] = (first["coupled_step"]
                                    if coupled else first["step"])
-        row["first_break_time"] = first["time"]
+        row["first_break_time"] = "" if coupled else first["time"]
     else:
         row["first_break_step"] = row["first_break_time"] = ""
     for mode in ("I", "II", "I-II"):
@@ -93,7 +95,20 @@ def run_variant(program, prm, out, name, sets, threads):
     start = time.time()
     with open(os.path.join(out, name + ".log"), "w") as log:
         rc = subprocess.call(command, stdout=log, stderr=subprocess.STDOUT)
-    return name, folder, rc, time.time() - start
+    wall = time.time() - start
+    with open(os.path.join(out, name + ".wall"), "w") as f:
+        f.write(f"{wall:.1f}\n")
+    return name, folder, rc, wall
+
+
+def history_time(folder, rows):
+    """The time of each statistics.csv row: the thermal time in coupled
+    runs (heat.csv is written with it, row for row), else its own."""
+    heat = read_csv(os.path.join(folder, "heat.csv"))
+    if os.path.exists(os.path.join(folder, "coupled.csv")) and \
+            len(heat) == len(rows):
+        return [float(r["time"]) for r in heat], "thermal time (s)"
+    return [float(r["time"]) for r in rows], "time (s)"
 
 
 def plot(out, results):
@@ -103,11 +118,15 @@ def plot(out, results):
 
     # breaks over time
     fig, ax = plt.subplots(figsize=(7, 4))
+    label = "time (s)"
     for name, folder, _, _ in results:
         breaks = read_csv(os.path.join(folder, "breaks.csv"))
-        t = [float(b["time"]) for b in breaks]
+        coupled = os.path.exists(os.path.join(folder, "coupled.csv"))
+        t = [float(b["coupled_step"] if coupled else b["time"])
+             for b in breaks]
+        label = "coupled step" if coupled else "time (s)"
         ax.step(t, range(1, len(t) + 1), where="post", label=name)
-    ax.set_xlabel("time (s)")
+    ax.set_xlabel(label)
     ax.set_ylabel("broken joints")
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -133,20 +152,21 @@ def plot(out, results):
         axes[-1, 0].set_xlabel("time (s)")
         axes[0, 0].legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(os.path.join(out, "monitors.png"), dpi=120)
+        fig.savefig(os.path.join(out, "monitors.png"), dpi=80)
         plt.close(fig)
 
     # energies
     keys = ("kinetic_energy", "strain_energy", "joint_dissipated_energy",
             "thermal_work")
     fig, axes = plt.subplots(len(keys), 1, figsize=(7, 8), sharex=True)
+    label = "time (s)"
     for name, folder, _, _ in results:
         rows = read_csv(os.path.join(folder, "statistics.csv"))
-        t = [float(r["time"]) for r in rows]
+        t, label = history_time(folder, rows)
         for ax, k in zip(axes, keys):
             ax.plot(t, [float(r[k]) for r in rows], label=name)
             ax.set_ylabel(k + " (J)", fontsize=7)
-    axes[-1].set_xlabel("time (s)")
+    axes[-1].set_xlabel(label)
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "energies.png"), dpi=120)
@@ -172,6 +192,8 @@ def main():
     parser.add_argument("--program",
                         default=os.path.join(ROOT, "build", "fdem-tm3d"))
     parser.add_argument("--no-plots", action="store_true")
+    parser.add_argument("--no-run", action="store_true",
+                        help="tabulate and plot the runs already in --out")
     args = parser.parse_args()
 
     if not args.vary:
@@ -193,11 +215,22 @@ def main():
         variants.append((variant_name(assignments),
                          [f"{p}={v}" for p, v in assignments]))
 
-    with ThreadPoolExecutor(max_workers=args.parallel) as pool:
-        results = list(pool.map(
-            lambda v: run_variant(args.program, os.path.abspath(args.prm),
-                                  out, v[0], args.set + v[1], args.threads),
-            variants))
+    if args.no_run:
+        results = []
+        for name, _ in variants:
+            try:
+                with open(os.path.join(out, name + ".wall")) as f:
+                    wall = float(f.read())
+            except (OSError, ValueError):
+                wall = float("nan")
+            results.append((name, os.path.join(out, name), 0, wall))
+    else:
+        with ThreadPoolExecutor(max_workers=args.parallel) as pool:
+            results = list(pool.map(
+                lambda v: run_variant(args.program,
+                                      os.path.abspath(args.prm), out, v[0],
+                                      args.set + v[1], args.threads),
+                variants))
 
     failed = [(name, rc) for name, _, rc, _ in results if rc != 0]
     rows = []
