@@ -24,6 +24,7 @@
 #include <cmath>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include <omp.h>
@@ -309,24 +310,51 @@ main(int argc, char **argv)
   std::vector<double>                      contact_sizes = {1e4, 1e5, 1e6};
   bool                                     coupled       = true;
   unsigned int                             steps = 20, repeat = 3;
-  for (int i = 1; i + 1 < argc; i += 2)
+  const auto                               usage = []() {
+    std::cerr
+      << "usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]\n"
+                                       "                 [--heat-tets N1,...] [--contact-tets N1,...]"
+                                       " [--coupled on|off]\n"
+                                       "(defaults: 1e4,1e5,1e6 tets, 20 steps, 3 repeats, coupled "
+                                       "on; the 1e6 cases need about 17 GB)\n";
+  };
+  std::string current; // the option being read, for the message
+  try
     {
-      const std::string a = argv[i];
-      if (a == "--tets")
-        sizes = dealii::Utilities::string_to_double(
-          dealii::Utilities::split_string_list(argv[i + 1], ','));
-      else if (a == "--steps")
-        steps = std::stoi(argv[i + 1]);
-      else if (a == "--repeat")
-        repeat = std::stoi(argv[i + 1]);
-      else if (a == "--coupled")
-        coupled = std::string(argv[i + 1]) == "on";
-      else if (a == "--contact-tets")
-        contact_sizes = dealii::Utilities::string_to_double(
-          dealii::Utilities::split_string_list(argv[i + 1], ','));
-      else if (a == "--heat-tets")
-        heat_sizes = dealii::Utilities::string_to_double(
-          dealii::Utilities::split_string_list(argv[i + 1], ','));
+      for (int i = 1; i < argc; i += 2)
+        {
+          const std::string a = argv[i];
+          current = a + (i + 1 < argc ? " " + std::string(argv[i + 1]) : "");
+          if (i + 1 >= argc)
+            throw std::invalid_argument(a);
+          const std::string v        = argv[i + 1];
+          const auto        sizes_of = [&v]() {
+            return dealii::Utilities::string_to_double(
+              dealii::Utilities::split_string_list(v, ','));
+          };
+          if (a == "--tets")
+            sizes = sizes_of();
+          else if (a == "--steps")
+            steps = std::stoi(v);
+          else if (a == "--repeat")
+            repeat = std::stoi(v);
+          else if (a == "--coupled" && (v == "on" || v == "off"))
+            coupled = v == "on";
+          else if (a == "--contact-tets")
+            contact_sizes = sizes_of();
+          else if (a == "--heat-tets")
+            heat_sizes = sizes_of();
+          else
+            throw std::invalid_argument(a);
+        }
+      if (steps < 1 || repeat < 1)
+        throw std::invalid_argument("--steps/--repeat");
+    }
+  catch (...)
+    {
+      std::cerr << "benchmark: bad or unknown argument '" << current << "'\n";
+      usage();
+      return 1;
     }
   const int all_threads = omp_get_num_procs();
 
