@@ -191,3 +191,6 @@ add_program_test(args.empty_prm "the parameter file is empty"
   EXPECT_FAILURE ARGS ${CMAKE_CURRENT_SOURCE_DIR}/inputs/empty.prm)
 add_program_test(args.utf8_byte_order_mark "Done: [0-9]+ steps"
   ARGS ${CMAKE_CURRENT_SOURCE_DIR}/inputs/utf8_bom.prm)
+add_program_test(args.output_folder_not_creatable
+  "Parameter 'output/directory' = '.*uniaxial_tension.prm/out': the folder cannot be created"
+  EXPECT_FAILURE ARGS ${uniaxial} --set "output/directory=${uniaxial}/out")

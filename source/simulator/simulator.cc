@@ -198,7 +198,15 @@ namespace fdem
   Simulator::setup(const bool resume)
   {
     const auto &dir = parameters.output.directory;
-    std::filesystem::create_directories(dir);
+    {
+      std::error_code error;
+      std::filesystem::create_directories(dir, error);
+      if (error || !std::filesystem::is_directory(dir))
+        throw InputError("Parameter 'output/directory' = '" + dir +
+                         "': the folder cannot be created (" +
+                         (error ? error.message() : "not a folder") +
+                         "); name a folder you can write to.");
+    }
     for (const auto &o : parameters.overrides)
       log << "--set " << o << "\n";
     if (!parameters.parameters_in_effect.empty())
