@@ -170,10 +170,10 @@ namespace fdem
     std::function<bool()>          finished;
     std::function<double()>        time;
     std::function<unsigned long()> step;
-    double                         end_time;
-    unsigned int                   statistics_interval;
-    unsigned int                   monitor_interval;
-    SnapshotSchedule               snapshots;
+    double                         end_time            = 0;
+    unsigned int                   statistics_interval = 1;
+    unsigned int                   monitor_interval    = 1;
+    SnapshotSchedule               snapshots{0, 0};
     std::function<void()>          write_statistics;
     std::function<void()>          write_monitors;
     std::function<void()>          write_snapshot;
@@ -509,35 +509,36 @@ namespace fdem
     if (s && !h) // the FDEM mechanics alone
       {
         const auto &t = parameters.time;
-        Stepping    p{
-          "step",
-          [s]() { s->advance(); },
-          [s, &t]() {
-            return s->time >= t.end_time * (1 - 1e-12) ||
-                   (t.max_steps > 0 && s->step >= t.max_steps);
-          },
-          [s]() { return s->time; },
-          [s]() { return s->step; },
-          t.end_time,
-          parameters.output.statistics_interval,
-          parameters.monitors.interval,
-          SnapshotSchedule(parameters.output.vtu_interval, 0),
-          [this, s]() {
-            s->check_stability();
-            output->write_statistics(*s);
-            output->write_new_events(*s);
-          },
-          [this, s]() { output->write_monitors(s->time, s->step, s, nullptr); },
-          [this, s]() {
-            output->write_snapshot(s->time, s->step, &fdem_model, s, nullptr);
-          },
-          b,
-          [this, s, broken_text]() {
-            s->check_stability();
-            log << "Done: " << s->step << " steps, t = " << s->time << " s; "
-                << broken_text() << std::endl;
-          },
-          {}};
+        Stepping    p;
+        p.step_name = "step";
+        p.advance   = [s]() { s->advance(); };
+        p.finished  = [s, &t]() {
+          return s->time >= t.end_time * (1 - 1e-12) ||
+                 (t.max_steps > 0 && s->step >= t.max_steps);
+        };
+        p.time                = [s]() { return s->time; };
+        p.step                = [s]() { return s->step; };
+        p.end_time            = t.end_time;
+        p.statistics_interval = parameters.output.statistics_interval;
+        p.monitor_interval    = parameters.monitors.interval;
+        p.snapshots = SnapshotSchedule(parameters.output.vtu_interval, 0);
+        p.write_statistics = [this, s]() {
+          s->check_stability();
+          output->write_statistics(*s);
+          output->write_new_events(*s);
+        };
+        p.write_monitors = [this, s]() {
+          output->write_monitors(s->time, s->step, s, nullptr);
+        };
+        p.write_snapshot = [this, s]() {
+          output->write_snapshot(s->time, s->step, &fdem_model, s, nullptr);
+        };
+        p.broken  = b;
+        p.summary = [this, s, broken_text]() {
+          s->check_stability();
+          log << "Done: " << s->step << " steps, t = " << s->time << " s; "
+              << broken_text() << std::endl;
+        };
         run_loop(p);
         return;
       }
@@ -557,36 +558,36 @@ namespace fdem
     const auto &heat = parameters.heat;
     if (h && !s) // heat conduction alone
       {
-        Stepping p{
-          "heat step",
-          [h]() {
-            h->advance();
-            for (const double T :
-                 {h->temperature.front(), h->temperature.back()})
-              if (!std::isfinite(T))
-                throw InstabilityError(
-                  "The temperature became NaN/inf at step " +
-                  std::to_string(h->step) + ".");
-          },
-          [h, &heat]() { return h->time >= heat.end_time * (1 - 1e-12); },
-          [h]() { return h->time; },
-          [h]() { return h->step; },
-          heat.end_time,
-          heat.statistics_interval,
-          parameters.monitors.interval,
-          SnapshotSchedule(parameters.output.vtu_interval,
-                           heat.output_interval),
-          [this, h]() { output->write_heat_statistics(*h); },
-          [this, h]() { output->write_monitors(h->time, h->step, nullptr, h); },
-          [this, h]() {
-            output->write_snapshot(h->time, h->step, nullptr, nullptr, h);
-          },
-          nullptr,
-          [this, h]() {
-            log << "Done: " << h->step << " heat steps, t = " << h->time
-                << " s; stored heat " << h->stored_heat() << " J" << std::endl;
-          },
-          {}};
+        Stepping p;
+        p.step_name = "heat step";
+        p.advance   = [h]() {
+          h->advance();
+          for (const double T : {h->temperature.front(), h->temperature.back()})
+            if (!std::isfinite(T))
+              throw InstabilityError("The temperature became NaN/inf at step " +
+                                     std::to_string(h->step) + ".");
+        };
+        p.finished = [h, &heat]() {
+          return h->time >= heat.end_time * (1 - 1e-12);
+        };
+        p.time                = [h]() { return h->time; };
+        p.step                = [h]() { return h->step; };
+        p.end_time            = heat.end_time;
+        p.statistics_interval = heat.statistics_interval;
+        p.monitor_interval    = parameters.monitors.interval;
+        p.snapshots           = SnapshotSchedule(parameters.output.vtu_interval,
+                                       heat.output_interval);
+        p.write_statistics = [this, h]() { output->write_heat_statistics(*h); };
+        p.write_monitors   = [this, h]() {
+          output->write_monitors(h->time, h->step, nullptr, h);
+        };
+        p.write_snapshot = [this, h]() {
+          output->write_snapshot(h->time, h->step, nullptr, nullptr, h);
+        };
+        p.summary = [this, h]() {
+          log << "Done: " << h->step << " heat steps, t = " << h->time
+              << " s; stored heat " << h->stored_heat() << " J" << std::endl;
+        };
         run_loop(p);
         return;
       }
@@ -596,37 +597,9 @@ namespace fdem
     auto    &n_mech_total = loop.n_mech_total;
     auto    &n_mech_last  = loop.n_mech_last;
     auto    &n_coupled    = loop.n_coupled;
-    Stepping p{
-      "coupled step",
-      nullptr,
-      [&]() {
-        return steady ? n_coupled >= 1 : h->time >= heat.end_time * (1 - 1e-12);
-      },
-      [h]() { return h->time; },
-      [h]() { return h->step; },
-      heat.end_time,
-      heat.statistics_interval,
-      parameters.monitors.interval,
-      SnapshotSchedule(parameters.output.vtu_interval,
-                       parameters.coupling.output_interval),
-      [&]() {
-        if (n_coupled > 0)
-          output->write_coupled_step(
-            h->step, h->time, n_mech_last, last_kinetic_ratio, fdem_model, *s);
-        output->write_heat_statistics(*h);
-        output->write_statistics(*s);
-      },
-      [this, h, s]() { output->write_monitors(h->time, h->step, s, h); },
-      [this, h, s]() {
-        output->write_snapshot(h->time, h->step, &fdem_model, s, h);
-      },
-      b,
-      [&]() {
-        log << "Done: " << h->step << " coupled steps, " << n_mech_total
-            << " mechanical steps, t = " << h->time << " s; " << broken_text()
-            << std::endl;
-      },
-      {{"heat", 0.}, {"thermal load", 0.}, {"mechanics", 0.}, {"output", 0.}}};
+    Stepping p;
+    p.step_name      = "coupled step";
+    p.parts          = {{"heat", 0.}, {"thermal load", 0.}, {"mechanics", 0.}};
     const auto timed = [&p](const unsigned int part, const auto &work) {
       const double start = wall_time();
       work();
@@ -647,7 +620,36 @@ namespace fdem
       });
       n_mech_total += n_mech_last;
       ++n_coupled;
-      timed(3, [&]() { output->write_new_events(*s); });
+      output->write_new_events(*s);
+    };
+    p.finished = [&]() {
+      return steady ? n_coupled >= 1 : h->time >= heat.end_time * (1 - 1e-12);
+    };
+    p.time                = [h]() { return h->time; };
+    p.step                = [h]() { return h->step; };
+    p.end_time            = heat.end_time;
+    p.statistics_interval = heat.statistics_interval;
+    p.monitor_interval    = parameters.monitors.interval;
+    p.snapshots           = SnapshotSchedule(parameters.output.vtu_interval,
+                                   parameters.coupling.output_interval);
+    p.write_statistics    = [&]() {
+      if (n_coupled > 0)
+        output->write_coupled_step(
+          h->step, h->time, n_mech_last, last_kinetic_ratio, fdem_model, *s);
+      output->write_heat_statistics(*h);
+      output->write_statistics(*s);
+    };
+    p.write_monitors = [this, h, s]() {
+      output->write_monitors(h->time, h->step, s, h);
+    };
+    p.write_snapshot = [this, h, s]() {
+      output->write_snapshot(h->time, h->step, &fdem_model, s, h);
+    };
+    p.broken  = b;
+    p.summary = [&]() {
+      log << "Done: " << h->step << " coupled steps, " << n_mech_total
+          << " mechanical steps, t = " << h->time << " s; " << broken_text()
+          << std::endl;
     };
     const std::uint64_t mech_at_start = n_mech_total; // > 0 when resumed
     run_loop(p);
