@@ -545,6 +545,47 @@ namespace
     CHECK(s_.events.size() > 10); // it did break
   }
 
+  // The numbered blocks are as many as the file (and the overrides) set;
+  // mesh material ids without a block take the defaults (Table 1).
+  void
+  numbered_blocks()
+  {
+    using Parameters::All;
+    const std::string bc15 = "subsection boundary conditions\n subsection bc "
+                             "15\n  set boundary id = 7\n  set type = "
+                             "fixed\n end\nend\n";
+    const All         a    = All::from_string(bc15);
+    CHECK(a.boundaries.size() == 16);
+    CHECK(a.boundaries[15].boundary_id == 7);
+    CHECK(a.boundaries[15].type == Parameters::BoundaryType::fixed);
+    CHECK(a.boundaries[3].boundary_id == -1);
+    CHECK(a.materials.size() == 1 && a.thermal_boundaries.size() == 1);
+    // comments and other subsections' blocks do not count
+    const All b =
+      All::from_string("# subsection material 9\n"
+                       "subsection heat\n # subsection bc 4\nend\n");
+    CHECK(b.materials.size() == 1 && b.boundaries.size() == 1);
+    // an override creates its block
+    const All c = All::from_string("", ".", {"material 4/density=1234"});
+    CHECK(c.materials.size() == 5);
+    CHECK(c.materials[4].body.density == 1234);
+    CHECK(c.materials[3].body.density == 2300);
+
+    // two_blocks.geo has material ids 1 and 2; the file sets only 1, so
+    // the blocks are 0 and 1, and id 2 takes the defaults
+    std::ostringstream s;
+    s << "subsection mesh\n set source = gmsh\n set file = "
+      << FDEM_TEST_SOURCE_DIR << "/meshes/two_blocks.geo\nend\n"
+      << "subsection material 1\n set density = 1000\nend\n"
+      << "subsection output\n set directory = output_numbered_blocks\nend\n";
+    TestCase    sim(s.str());
+    const auto &m = sim.model();
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      CHECK_CLOSE(m.mass[4 * t],
+                  (m.material[t] == 1 ? 1000. : 2300.) * m.volume0[t] / 4,
+                  1e-12 * m.mass[4 * t]);
+  }
+
   // The mesh sources: a .geo meshed by gmsh on the fly keeps its physical
   // tags; the built-in hollow cylinder has the right volume and boundary ids.
   void
@@ -656,6 +697,7 @@ main(int argc, char **argv)
     {"momentum", momentum},
     {"energy_balance", energy_balance},
     {"mesh_sources", mesh_sources},
+    {"numbered_blocks", numbered_blocks},
     {"thread_determinism", thread_determinism}};
   return run_tests(tests, argc, argv);
 }
