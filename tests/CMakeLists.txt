@@ -194,3 +194,4 @@ add_program_test(args.utf8_byte_order_mark "Done: [0-9]+ steps"
 add_program_test(args.output_folder_not_creatable
   "Parameter 'output/directory' = '.*uniaxial_tension.prm/out': the folder cannot be created"
   EXPECT_FAILURE ARGS ${uniaxial} --set "output/directory=${uniaxial}/out")
+add_bad_input_test(heat_nan_function "temperature is not finite .* after heat step 5 .*'thermal boundary conditions/bc 0/function'")

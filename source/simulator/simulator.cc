@@ -527,10 +527,13 @@ namespace fdem
           output->write_statistics(*s);
           output->write_new_events(*s);
         };
+        // no monitor row or snapshot of an unstable state
         p.write_monitors = [this, s]() {
+          s->check_stability();
           output->write_monitors(s->time, s->step, s, nullptr);
         };
         p.write_snapshot = [this, s]() {
+          s->check_stability();
           output->write_snapshot(s->time, s->step, &fdem_model, s, nullptr);
         };
         p.broken  = b;
@@ -560,12 +563,11 @@ namespace fdem
       {
         Stepping p;
         p.step_name = "heat step";
-        p.advance   = [h]() {
+        // the whole field is checked after every step: a NaN from a
+        // boundary function is caught before any file is written with it
+        p.advance = [h]() {
           h->advance();
-          for (const double T : {h->temperature.front(), h->temperature.back()})
-            if (!std::isfinite(T))
-              throw InstabilityError("The temperature became NaN/inf at step " +
-                                     std::to_string(h->step) + ".");
+          h->check_finite();
         };
         p.finished = [h, &heat]() {
           return h->time >= heat.end_time * (1 - 1e-12);
@@ -611,6 +613,7 @@ namespace fdem
           h->solve_steady();
         else
           h->advance();
+        h->check_finite();
       });
       s->coupled_step = h->step;
       timed(1, [&]() { update_thermal_load(); });

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace fdem
@@ -572,5 +573,40 @@ namespace fdem
     c.item("heat.temperature", temperature);
     c.item("heat.heat_in", heat_in);
     c.item("heat.iterations", iterations);
+  }
+  void
+  HeatSolver::check_finite() const
+  {
+    std::size_t n = 0;
+    while (n < temperature.size() && std::isfinite(temperature[n]))
+      ++n;
+    if (n == temperature.size())
+      return;
+    // the conditions that act on the node, by their slots
+    std::set<unsigned int> slots;
+    for (std::size_t i = 0; i < fixed_nodes.size(); ++i)
+      if (fixed_nodes[i] == n)
+        slots.insert(fixed_bc[i]);
+    for (const auto &face : faces)
+      for (const auto node : face.nodes)
+        if (node == n)
+          slots.insert(face.bc);
+    std::ostringstream s;
+    s << "The temperature is not finite (" << temperature[n] << ") at node "
+      << n << " (x = " << node_position[3 * n] << ", "
+      << node_position[3 * n + 1] << ", " << node_position[3 * n + 2]
+      << ") after heat step " << step << " (t = " << time << " s)";
+    if (slots.empty())
+      s << "; no boundary condition acts there: check 'heat/initial "
+           "temperature', the materials' thermal entries and the step.";
+    else
+      {
+        s << "; the boundary conditions on it:";
+        for (const auto b : slots)
+          s << " 'thermal boundary conditions/bc " << b << "/function'";
+        s << " (a function that is infinite or undefined there, e.g. a "
+             "division by zero or sqrt of a negative number?).";
+      }
+    throw InstabilityError(s.str());
   }
 } // namespace fdem

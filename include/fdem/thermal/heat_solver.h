@@ -73,6 +73,11 @@ namespace fdem
       return n_sub_steps;
     }
 
+    /// Throws InstabilityError if a temperature is NaN or infinite, naming
+    /// the node, the time and the boundary conditions that act on it.
+    void
+    check_finite() const;
+
     /// Heat stored since the start, sum C_n (T_n - T_n(0)) (J).
     double
     stored_heat() const;
