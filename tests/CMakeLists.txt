@@ -195,3 +195,6 @@ add_program_test(args.output_folder_not_creatable
   "Parameter 'output/directory' = '.*uniaxial_tension.prm/out': the folder cannot be created"
   EXPECT_FAILURE ARGS ${uniaxial} --set "output/directory=${uniaxial}/out")
 add_bad_input_test(heat_nan_function "temperature is not finite .* after heat step 5 .*'thermal boundary conditions/bc 0/function'")
+add_program_test(args.entry_set_twice
+  "Warning: 'time/end time' is set on line 3 and again on line 4; the last value is used.*steps to t = 2e-06 s"
+  ARGS ${CMAKE_CURRENT_SOURCE_DIR}/inputs/set_twice.prm)

@@ -73,6 +73,41 @@ namespace fdem
                 " expression(s) separated by ';' for this type.");
     }
 
+    namespace
+    {
+      /// Read a parameter text the way ParameterHandler does (comments from
+      /// '#', lines joined by a trailing '\\', 'subsection' and 'end'
+      /// nesting) and call @p f(path, line, line number) for each line
+      /// left, path being the subsections it stands in.
+      template <typename F>
+      void
+      for_each_line(const std::string &text, const F &f)
+      {
+        std::vector<std::string> path;
+        std::istringstream       in(text);
+        std::string              line, joined;
+        for (unsigned int number = 1; std::getline(in, line); ++number)
+          {
+            const auto hash = line.find('#');
+            if (hash != std::string::npos)
+              line.erase(hash);
+            line = dealii::Utilities::trim(line);
+            if (!line.empty() && line.back() == '\\')
+              {
+                joined += line.substr(0, line.size() - 1) + " ";
+                continue;
+              }
+            line = dealii::Utilities::trim(joined + line);
+            joined.clear();
+            f(path, line, number);
+            if (line.rfind("subsection ", 0) == 0)
+              path.push_back(dealii::Utilities::trim(line.substr(11)));
+            else if (line == "end" && !path.empty())
+              path.pop_back();
+          }
+      }
+    } // namespace
+
     unsigned int
     count_numbered_subsections(const std::string &text,
                                const std::string &outer,
@@ -81,42 +116,54 @@ namespace fdem
       const std::vector<std::string> target =
         outer.empty() ? std::vector<std::string>() :
                         dealii::Utilities::split_string_list(outer, '/');
-      std::vector<std::string> path;
-      unsigned int             count = 0;
-      std::istringstream       in(text);
-      std::string              line, joined;
-      while (std::getline(in, line))
-        {
-          const auto hash = line.find('#');
-          if (hash != std::string::npos)
-            line.erase(hash);
-          line = dealii::Utilities::trim(line);
-          if (!line.empty() && line.back() == '\\')
-            {
-              joined += line.substr(0, line.size() - 1) + " ";
-              continue;
-            }
-          line = dealii::Utilities::trim(joined + line);
-          joined.clear();
-          if (line.rfind("subsection ", 0) == 0)
-            {
-              const std::string name = dealii::Utilities::trim(line.substr(11));
-              if (path == target && name.rfind(prefix + " ", 0) == 0)
-                {
-                  const std::string digits = name.substr(prefix.size() + 1);
-                  if (!digits.empty() && digits.size() < 9 &&
-                      digits.find_first_not_of("0123456789") ==
-                        std::string::npos &&
-                      std::to_string(std::stoul(digits)) == digits)
-                    count =
-                      std::max<unsigned int>(count, std::stoul(digits) + 1);
-                }
-              path.push_back(name);
-            }
-          else if (line == "end" && !path.empty())
-            path.pop_back();
-        }
+      unsigned int count = 0;
+      for_each_line(text,
+                    [&](const std::vector<std::string> &path,
+                        const std::string              &line,
+                        unsigned int) {
+                      if (line.rfind("subsection ", 0) != 0 || path != target)
+                        return;
+                      const std::string name =
+                        dealii::Utilities::trim(line.substr(11));
+                      if (name.rfind(prefix + " ", 0) != 0)
+                        return;
+                      const std::string digits = name.substr(prefix.size() + 1);
+                      if (!digits.empty() && digits.size() < 9 &&
+                          digits.find_first_not_of("0123456789") ==
+                            std::string::npos &&
+                          std::to_string(std::stoul(digits)) == digits)
+                        count =
+                          std::max<unsigned int>(count, std::stoul(digits) + 1);
+                    });
       return count;
+    }
+
+    std::vector<std::string>
+    entries_set_twice(const std::string &text)
+    {
+      std::map<std::string, unsigned int> first_line;
+      std::vector<std::string>            repeated;
+      for_each_line(
+        text,
+        [&](const std::vector<std::string> &path,
+            const std::string              &line,
+            const unsigned int              number) {
+          if (line.rfind("set ", 0) != 0 || line.find('=') == std::string::npos)
+            return;
+          std::string entry;
+          for (const auto &p : path)
+            entry += p + "/";
+          entry += dealii::Utilities::trim(line.substr(4, line.find('=') - 4));
+          const auto it = first_line.find(entry);
+          if (it == first_line.end())
+            first_line[entry] = number;
+          else
+            repeated.push_back("'" + entry + "' is set on line " +
+                               std::to_string(it->second) +
+                               " and again on line " + std::to_string(number) +
+                               "; the last value is used.");
+        });
+      return repeated;
     }
   } // namespace Parameters
 

@@ -258,6 +258,7 @@ namespace fdem
       all.parse_parameters(prm, directory, counts);
       all.check();
       all.overrides = overrides;
+      all.warnings  = entries_set_twice(text);
       std::ostringstream in_effect;
       prm.print_parameters(in_effect, ParameterHandler::ShortPRM);
       all.parameters_in_effect = in_effect.str();

@@ -125,6 +125,18 @@ namespace fdem
       return out.str();
     }
 
+    /// Checkpoint files in the order of their step numbers (also past the
+    /// nine digits of the names).
+    bool
+    by_step(const std::string &a, const std::string &b)
+    {
+      const auto step = [](const std::string &path) {
+        const std::string n = std::filesystem::path(path).stem().string();
+        return std::stoull(n.substr(n.find('_') + 1));
+      };
+      return step(a) < step(b);
+    }
+
     /// The parameters in effect without the entries a resumed run may
     /// change: end times, step limit, threads, progress and checkpoints.
     std::string
@@ -207,6 +219,8 @@ namespace fdem
                          (error ? error.message() : "not a folder") +
                          "); name a folder you can write to.");
     }
+    for (const auto &w : parameters.warnings)
+      log << "Warning: " << w << "\n";
     for (const auto &o : parameters.overrides)
       log << "--set " << o << "\n";
     if (!parameters.parameters_in_effect.empty())
@@ -704,7 +718,7 @@ namespace fdem
         if (n.rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5")
           all.push_back(f.path().string());
       }
-    std::sort(all.begin(), all.end());
+    std::sort(all.begin(), all.end(), by_step);
     for (std::size_t i = 0; i + parameters.checkpoint.keep < all.size(); ++i)
       fs::remove(all[i]);
     log << "Checkpoint '" << name.str()
@@ -731,7 +745,7 @@ namespace fdem
                        dir +
                        "' (parameter 'output/directory'); set "
                        "'checkpoint/interval' to write them.");
-    std::sort(all.rbegin(), all.rend());
+    std::sort(all.rbegin(), all.rend(), by_step);
     // the newest checkpoint that reads back whole
     std::unique_ptr<Checkpoint> c;
     for (const auto &file : all)

@@ -78,6 +78,11 @@ namespace fdem
                                const std::string &outer,
                                const std::string &prefix);
 
+    /// The entries that @p text sets more than once, each as a sentence for
+    /// a warning (ParameterHandler takes the last value silently).
+    std::vector<std::string>
+    entries_set_twice(const std::string &text);
+
     /// Declare the numbered blocks 'prefix 0' ... 'prefix n-1' of @p Block
     /// inside the subsection @p outer (none if empty).
     template <typename Block>

@@ -97,6 +97,8 @@ namespace fdem
       std::vector<std::string> overrides;
       /// Every entry with the value in effect, as a .prm text.
       std::string parameters_in_effect;
+      /// What the run warns of at the start (entries set twice).
+      std::vector<std::string> warnings;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm,
