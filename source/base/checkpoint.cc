@@ -16,18 +16,6 @@ namespace fdem
   {
     constexpr const char *format_name = "fdem-tm3d checkpoint 1";
 
-    /// FNV-1a, 64 bit, over a run of bytes.
-    void
-    fnv(std::uint64_t &h, const void *data, const std::size_t n)
-    {
-      const auto *b = static_cast<const unsigned char *>(data);
-      for (std::size_t i = 0; i < n; ++i)
-        {
-          h ^= b[i];
-          h *= 1099511628211ull;
-        }
-    }
-
     /// HDF5 reports its errors to us as exceptions; its own printing of
     /// the error stack is switched off.
     void
@@ -185,21 +173,26 @@ namespace fdem
   }
 
   std::string
-  Checkpoint::checksum() const
+  Fingerprint::hex() const
   {
-    std::uint64_t h = 14695981039346656037ull;
-    for (const auto &[name, e] : entries)
-      {
-        fnv(h, name.data(), name.size());
-        const unsigned int type = static_cast<unsigned int>(e.type);
-        fnv(h, &type, sizeof(type));
-        fnv(h, e.doubles.data(), e.doubles.size() * sizeof(double));
-        fnv(h, e.integers.data(), e.integers.size() * sizeof(unsigned int));
-        fnv(h, e.text.data(), e.text.size());
-      }
     std::ostringstream s;
     s << std::hex << h;
     return s.str();
+  }
+
+  std::string
+  Checkpoint::checksum() const
+  {
+    Fingerprint f;
+    for (const auto &[name, e] : entries)
+      {
+        f.add(name.data(), name.size());
+        f.add(static_cast<unsigned int>(e.type));
+        f.add(e.doubles.data(), e.doubles.size() * sizeof(double));
+        f.add(e.integers.data(), e.integers.size() * sizeof(unsigned int));
+        f.add(e.text.data(), e.text.size());
+      }
+    return f.hex();
   }
 
   void

@@ -138,6 +138,27 @@ namespace fdem
       return count;
     }
 
+    std::vector<std::pair<std::string, std::string>>
+    entries_of(const std::string &text)
+    {
+      std::vector<std::pair<std::string, std::string>> entries;
+      for_each_line(text,
+                    [&](const std::vector<std::string> &path,
+                        const std::string              &line,
+                        unsigned int) {
+                      const auto eq = line.find('=');
+                      if (line.rfind("set ", 0) != 0 || eq == std::string::npos)
+                        return;
+                      std::string entry;
+                      for (const auto &p : path)
+                        entry += p + "/";
+                      entries.emplace_back(
+                        entry + dealii::Utilities::trim(line.substr(4, eq - 4)),
+                        dealii::Utilities::trim(line.substr(eq + 1)));
+                    });
+      return entries;
+    }
+
     std::vector<std::string>
     entries_set_twice(const std::string &text)
     {

@@ -281,7 +281,6 @@ namespace fdem
     c.item("contact.bond_root", bond_root);
     c.item("contact.bonds_broken", bonds_broken);
     c.item("contact.active_tets", active_tets);
-    c.item("contact.box", box);
     c.item("contact.x_detect", x_detect);
     c.item("contact.pairs", pairs);
     c.item("contact.penalty_scale", penalty_scale);

@@ -232,7 +232,6 @@ namespace fdem
   {
     c.item("model.x", x);
     c.item("model.v", v);
-    c.item("model.f", f);
     c.item("model.joint_damage", joint_damage);
     c.item("model.joint_plastic_slip", joint_plastic_slip);
     c.item("model.joint_plastic_length", joint_plastic_length);

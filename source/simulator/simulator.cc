@@ -4,6 +4,7 @@
 
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/exceptions.h>
+#include <fdem/base/parameter_tools.h>
 #include <fdem/mesh/mesh.h>
 #include <fdem/output/output_writer.h>
 #include <fdem/simulator/simulator.h>
@@ -91,81 +92,56 @@ namespace fdem
     std::string
     mesh_fingerprint(const dealii::Triangulation<3> &tria)
     {
-      std::uint64_t h    = 14695981039346656037ull;
-      const auto    hash = [&h](const void *data, const std::size_t n) {
-        const auto *b = static_cast<const unsigned char *>(data);
-        for (std::size_t i = 0; i < n; ++i)
-          {
-            h ^= b[i];
-            h *= 1099511628211ull;
-          }
-      };
+      Fingerprint f;
       for (const auto &v : tria.get_vertices())
         for (unsigned int d = 0; d < 3; ++d)
-          hash(&v[d], sizeof(double));
+          f.add(v[d]);
       for (const auto &cell : tria.active_cell_iterators())
         {
           for (unsigned int v = 0; v < cell->n_vertices(); ++v)
-            {
-              const unsigned int i = cell->vertex_index(v);
-              hash(&i, sizeof(i));
-            }
-          const unsigned int m = cell->material_id();
-          hash(&m, sizeof(m));
-          for (unsigned int f = 0; f < cell->n_faces(); ++f)
-            if (cell->at_boundary(f))
-              {
-                const unsigned int b = cell->face(f)->boundary_id();
-                hash(&b, sizeof(b));
-              }
+            f.add(cell->vertex_index(v));
+          f.add(static_cast<unsigned int>(cell->material_id()));
+          for (unsigned int i = 0; i < cell->n_faces(); ++i)
+            if (cell->at_boundary(i))
+              f.add(static_cast<unsigned int>(cell->face(i)->boundary_id()));
         }
-      std::ostringstream out;
-      out << std::hex << h << std::dec << " (" << tria.n_active_cells()
-          << " tets)";
-      return out.str();
+      return f.hex() + " (" + std::to_string(tria.n_active_cells()) + " tets)";
     }
 
-    /// Checkpoint files in the order of their step numbers (also past the
-    /// nine digits of the names).
-    bool
-    by_step(const std::string &a, const std::string &b)
+    /// The checkpoint files in @p dir, oldest first (by their step numbers,
+    /// also past the nine digits of the names).
+    std::vector<std::string>
+    checkpoint_files(const std::string &dir)
     {
-      const auto step = [](const std::string &path) {
-        const std::string n = std::filesystem::path(path).stem().string();
-        return std::stoull(n.substr(n.find('_') + 1));
-      };
-      return step(a) < step(b);
+      namespace fs = std::filesystem;
+      std::vector<std::pair<std::uint64_t, std::string>> found;
+      if (fs::is_directory(dir))
+        for (const auto &f : fs::directory_iterator(dir))
+          {
+            const std::string n = f.path().stem().string();
+            if (n.rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5")
+              found.emplace_back(std::stoull(n.substr(11)), f.path().string());
+          }
+      std::sort(found.begin(), found.end());
+      std::vector<std::string> files;
+      for (const auto &f : found)
+        files.push_back(f.second);
+      return files;
     }
 
     /// The parameters in effect without the entries a resumed run may
-    /// change: end times, step limit, threads, progress and checkpoints.
+    /// change: end times, step limit, threads, progress and checkpoints;
+    /// one 'path/entry = value' line each.
     std::string
     resumable_parameters(const std::string &in_effect)
     {
-      std::istringstream       in(in_effect);
-      std::string              line, out;
-      std::vector<std::string> path;
-      while (std::getline(in, line))
-        {
-          const std::string t = dealii::Utilities::trim(line);
-          if (t.rfind("subsection ", 0) == 0)
-            path.push_back(t.substr(11));
-          else if (t == "end" && !path.empty())
-            path.pop_back();
-          else if (t.rfind("set ", 0) == 0)
-            {
-              const std::string entry =
-                dealii::Utilities::trim(t.substr(4, t.find('=') - 4));
-              const std::string where = path.empty() ? "" : path.front();
-              if (where == "checkpoint" || entry == "number of threads" ||
-                  (where == "time" && (entry == "end time" ||
-                                       entry == "maximum number of steps")) ||
-                  (where == "heat" && entry == "end time") ||
-                  (where == "output" && entry == "progress interval"))
-                continue;
-            }
-          out += (path.empty() ? "" : path.back() + ": ") + t + "\n";
-        }
+      std::string out;
+      for (const auto &[entry, value] : Parameters::entries_of(in_effect))
+        if (entry.rfind("checkpoint/", 0) != 0 &&
+            entry != "number of threads" && entry != "time/end time" &&
+            entry != "time/maximum number of steps" &&
+            entry != "heat/end time" && entry != "output/progress interval")
+          out += entry + " = " + value + "\n";
       return out;
     }
   } // namespace
@@ -488,9 +464,7 @@ namespace fdem
     if (l.snapshot_at != l.n_steps)
       write(p.write_snapshot);
     progress();
-    if (p.parts.empty() || p.parts.back().first != "output")
-      p.parts.emplace_back("output", 0.);
-    p.parts.back().second += output_time;
+    p.parts.emplace_back("output", output_time);
     p.summary();
     log << "Wall time " << wall_time() - start << " s";
     for (unsigned int i = 0; i < p.parts.size(); ++i)
@@ -711,14 +685,7 @@ namespace fdem
          << ".h5";
     c.write(name.str());
     // keep the newest ones
-    std::vector<std::string> all;
-    for (const auto &f : fs::directory_iterator(dir))
-      {
-        const std::string n = f.path().filename().string();
-        if (n.rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5")
-          all.push_back(f.path().string());
-      }
-    std::sort(all.begin(), all.end(), by_step);
+    const auto all = checkpoint_files(dir);
     for (std::size_t i = 0; i + parameters.checkpoint.keep < all.size(); ++i)
       fs::remove(all[i]);
     log << "Checkpoint '" << name.str()
@@ -731,21 +698,14 @@ namespace fdem
   {
     namespace fs                 = std::filesystem;
     const std::string        dir = parameters.output.directory;
-    std::vector<std::string> all;
-    if (fs::is_directory(dir))
-      for (const auto &f : fs::directory_iterator(dir))
-        {
-          const std::string n = f.path().filename().string();
-          if (n.rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5")
-            all.push_back(f.path().string());
-        }
+    std::vector<std::string> all = checkpoint_files(dir);
     if (all.empty())
       throw InputError("--resume: there is no checkpoint in the output "
                        "folder '" +
                        dir +
                        "' (parameter 'output/directory'); set "
                        "'checkpoint/interval' to write them.");
-    std::sort(all.rbegin(), all.rend(), by_step);
+    std::reverse(all.begin(), all.end());
     // the newest checkpoint that reads back whole
     std::unique_ptr<Checkpoint> c;
     for (const auto &file : all)

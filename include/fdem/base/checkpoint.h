@@ -9,6 +9,35 @@
 
 namespace fdem
 {
+  /// FNV-1a, 64 bit: a fingerprint of a run of bytes (checkpoint checksums,
+  /// the mesh a checkpoint belongs to).
+  class Fingerprint
+  {
+  public:
+    void
+    add(const void *data, const std::size_t n)
+    {
+      const auto *b = static_cast<const unsigned char *>(data);
+      for (std::size_t i = 0; i < n; ++i)
+        {
+          h ^= b[i];
+          h *= 1099511628211ull;
+        }
+    }
+    template <typename T>
+    void
+    add(const T &value)
+    {
+      add(&value, sizeof(T));
+    }
+    /// The fingerprint as hexadecimal digits.
+    std::string
+    hex() const;
+
+  private:
+    std::uint64_t h = 14695981039346656037ull;
+  };
+
   /**
    * The state of a run as named arrays, written to and read from one HDF5
    * file (deal.II's HDF5 wrappers): every class with state lists its

@@ -78,6 +78,11 @@ namespace fdem
                                const std::string &outer,
                                const std::string &prefix);
 
+    /// Every 'set' line of a parameter text as ('subsection/.../entry',
+    /// value), in the order of the text.
+    std::vector<std::pair<std::string, std::string>>
+    entries_of(const std::string &text);
+
     /// The entries that @p text sets more than once, each as a sentence for
     /// a warning (ParameterHandler takes the last value silently).
     std::vector<std::string>

@@ -95,8 +95,9 @@ namespace fdem
                      const std::vector<double> &tensile_strength,
                      bool                       broken_material_interfaces);
 
-    /// Save or restore what the time loop changes: node positions,
-    /// velocities and forces, and the state of every joint.
+    /// Save or restore what the time loop carries from step to step: node
+    /// positions and velocities and the state of every joint (the nodal
+    /// forces are computed anew in every step).
     void
     state(Checkpoint &c);
 
