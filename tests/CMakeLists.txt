@@ -74,6 +74,25 @@ add_bad_input_test(negative_heat_capacity "specific heat' must be positive")
 add_bad_input_test(unknown_thermal_boundary_id "thermal boundary conditions/bc 0/boundary id' = 9: the mesh has no boundary face")
 add_bad_input_test(heat_step_too_large "heat/time step' = 1e.06 s is above the stable limit")
 add_bad_input_test(monitor_outside "Monitor point 'far' at 5 5 5 lies outside the mesh")
+# functions infinite or undefined where they act at t = 0, refused at set-up
+add_bad_input_test(heat_infinite_at_start "bc 0/function' = '100/t; 20': component 1 is inf at .*t = 0 s")
+add_bad_input_test(initial_temperature_undefined "heat/initial temperature' = '20 \\+ log\\(x - 0.5\\)': component 1 is -?nan")
+add_bad_input_test(velocity_undefined_at_start "bc 0/function' = '0; 0; sin\\(t\\)/t': component 3 is -?nan")
+# arithmetic limits: a run that could not end, a stable step of 1e-153 s
+add_bad_input_test(endless_run "about 2.88867e\\+11 mechanical steps.*would not end")
+add_bad_input_test(extreme_modulus "about 1.5[0-9]*e\\+150 mechanical steps")
+# every id read from a mesh is checked, in heat-only runs too
+add_bad_input_test(material_id_too_large "material id 300: only ids 0 to 255")
+# a function that turns NaN during the run: exit 2, naming it, and the last
+# good state written
+add_test(NAME bad_input.velocity_nan_later
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:fdem-tm3d>
+          -DPRM=${CMAKE_CURRENT_SOURCE_DIR}/bad_input/velocity_nan_later.prm
+          "-DREGEX=parameter 'boundary conditions/bc 0/function' is not finite.*last good state \\(step 0"
+          -DEXIT_CODE=2
+          -DFILE=${CMAKE_CURRENT_BINARY_DIR}/output_velocity_nan_later/last_good_state.vtu
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 add_test(NAME prm.heat_strip
   COMMAND fdem-tm3d ${CMAKE_SOURCE_DIR}/prm/heat_strip.prm
@@ -167,7 +186,7 @@ add_test(NAME architecture.include_layers
 
 # Checkpoint and resume: a stopped and resumed run writes the same files as
 # one never stopped; bad checkpoints are refused clearly.
-foreach(t mechanical mechanical_twice sigterm heat coupled no_checkpoint
+foreach(t mechanical mechanical_twice sigterm hdf5 heat coupled no_checkpoint
           damaged foreign changed_case)
   add_test(NAME resume.${t}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_resume.py

@@ -5,7 +5,7 @@ never stopped (scripts/compare_outputs.py).
 
     check_resume.py PROGRAM SOURCE_DIR TEST
 
-TEST: mechanical | mechanical_twice | sigterm | heat | coupled |
+TEST: mechanical | mechanical_twice | sigterm | hdf5 | heat | coupled |
       no_checkpoint | damaged | foreign | changed_case
 """
 import os
@@ -88,6 +88,19 @@ if test in ("mechanical", "mechanical_twice", "sigterm"):
         assert not [f for f in os.listdir(cut) if f.endswith(".tmp")]
         text = run("uniaxial_tension", cut, every, resume=True)
         assert "Resumed from" in text, text
+    same(full, cut)
+elif test == "hdf5":
+    # the snapshots as HDF5 + XDMF: the resumed run lists the same .h5
+    # files in solution.xdmf and cracks.xdmf, and no later ones are left
+    every = ("checkpoint/interval=1000", "output/field format=hdf5")
+    run("uniaxial_tension", full, *every)
+    run("uniaxial_tension", cut, *every, "time/maximum number of steps=5400")
+    text = run("uniaxial_tension", cut, *every, resume=True)
+    assert "after step 5000" in text, text
+    h5 = [sorted(f for f in os.listdir(d) if f.endswith(".h5") and
+                 not f.startswith("checkpoint_")) for d in (full, cut)]
+    assert h5[0] == h5[1] and any(f.startswith("cracks_") for f in h5[0]), h5
+    assert os.path.exists(cut + "/cracks.xdmf")
     same(full, cut)
 elif test == "heat":
     every = "checkpoint/interval=40000"

@@ -239,6 +239,111 @@ namespace
                 1e-10 * std::abs(h.boundary_heat()));
   }
 
+
+  // The implicit solver (theta = 1 and 0.5) with convection, flux and a
+  // fixed temperature: the heat stored equals the heat that entered through
+  // the boundaries (fluxes and the reactions at the fixed nodes), to the
+  // solver tolerance, and the mean flow of the last step is consistent.
+  void
+  implicit_energy_balance()
+  {
+    for (const std::string theta : {"1", "0.5"})
+      {
+        std::ostringstream s;
+        s << "set physics = thermal\nsubsection mesh\n set source = box\n"
+          << " subsection box\n  set subdivisions = 4, 3, 2\n end\nend\n"
+          << "subsection heat\n set solver = implicit\n set theta = " << theta
+          << "\n set time step = 5000\n set end time = 2e5\n"
+          << " set solver tolerance = 1e-12\n"
+          << " set initial temperature = 10 + x\nend\n"
+          << "subsection thermal boundary conditions\n"
+          << " subsection bc 0\n  set boundary id = 0\n  set type = convection\n"
+          << "  set function = 50; 300\n end\n"
+          << " subsection bc 1\n  set boundary id = 3\n  set type = flux\n"
+          << "  set function = 1000*sin(t/1e4)\n end\n"
+          << " subsection bc 2\n  set boundary id = 1\n  set type = "
+             "temperature\n  set function = 20 + 1e-3*t*z\n end\nend\n"
+          << output("implicit_balance");
+        TestCase sim(s.str());
+        auto    &h = sim.heat();
+        while (h.time < 2e5 * (1 - 1e-12))
+          h.advance();
+        double by_bc = 0;
+        for (const double q : h.boundary_flows())
+          by_bc += q;
+        std::cout << "theta " << theta << ": stored " << h.stored_heat()
+                  << " J, entered " << h.boundary_heat()
+                  << " J, last flow " << h.boundary_flow() << " W\n";
+        CHECK(std::abs(h.stored_heat()) > 1e6);
+        CHECK_CLOSE(h.stored_heat(),
+                    h.boundary_heat(),
+                    1e-7 * std::abs(h.boundary_heat()));
+        CHECK_CLOSE(h.boundary_flow(), by_bc, 1e-12 * std::abs(by_bc) + 1e-9);
+      }
+  }
+
+  // Steady conduction through a slab between two fixed temperatures: the
+  // heat flow through each face is k A dT / L (exact for linear elements),
+  // into the body at the hot face and out at the cold one.
+  void
+  steady_slab_flow()
+  {
+    std::ostringstream s;
+    s << "set physics = thermal\nsubsection mesh\n set source = box\n"
+      << " subsection box\n  set lower corner = 0, 0, 0\n"
+      << "  set upper corner = 0.5, 2, 3\n  set subdivisions = 3, 2, 2\n"
+      << " end\nend\nsubsection material 0\n set thermal conductivity = 2\n"
+      << "end\nsubsection heat\n set solver = steady\nend\n"
+      << "subsection thermal boundary conditions\n"
+      << " subsection bc 0\n  set boundary id = 0\n  set type = temperature\n"
+      << "  set function = 100\n end\n"
+      << " subsection bc 1\n  set boundary id = 1\n  set type = temperature\n"
+      << "  set function = 40\n end\nend\n"
+      << output("steady_slab");
+    TestCase sim(s.str());
+    auto    &h = sim.heat();
+    h.solve_steady();
+    const double q  = 2 * (2 * 3) * (100 - 40) / 0.5; // k A dT / L (W)
+    const auto  &qb = h.boundary_flows();
+    std::cout << "slab: bc 0 " << qb[0] << " W, bc 1 " << qb[1]
+              << " W, net " << h.boundary_flow() << " W (k A dT / L = " << q
+              << " W)\n";
+    CHECK_CLOSE(qb[0], q, 1e-8 * q);
+    CHECK_CLOSE(qb[1], -q, 1e-8 * q);
+    CHECK(std::abs(h.boundary_flow()) < 1e-8 * q);
+  }
+
+  // The explicit solver with the automatic step ends on the end time (the
+  // last step is shortened), not one step past it.
+  void
+  lands_on_end_time()
+  {
+    for (const std::string solver : {"explicit", "implicit"})
+      {
+        std::ostringstream s;
+        s << "set physics = thermal\nsubsection mesh\n set source = box\n"
+          << " subsection box\n  set subdivisions = 4, 3, 2\n end\nend\n"
+          << "subsection heat\n set solver = " << solver
+          << "\n set end time = 155.367\n set time step = "
+          << (solver == "explicit" ? "0" : "0.7")
+          << "\n set initial temperature = 10 + x\nend\n"
+          << "subsection material 0\n set thermal conductivity = 1e6\nend\n"
+          << output("end_time");
+        TestCase     sim(s.str());
+        auto        &h     = sim.heat();
+        unsigned int steps = 0;
+        while (h.time < 155.367 * (1 - 1e-12))
+          {
+            h.advance();
+            ++steps;
+          }
+        std::cout << solver << ": " << steps << " steps of " << h.time_step()
+                  << " s, ended at t = " << h.time << " s\n";
+        CHECK(steps > 2);
+        CHECK_CLOSE(h.time, 155.367, 1e-9);
+      }
+  }
+
   // A step 10x above the stable limit with sub-stepping gives the same
   // answer as the stable step.
   void
@@ -314,8 +419,8 @@ namespace
   {
     std::ostringstream s;
     s << "set physics = thermal\nsubsection mesh\n set source = box\nend\n"
-      << "subsection heat\n set time step = 10\n set initial temperature = "
-         "25\nend\n"
+      << "subsection heat\n set time step = 10\n set end time = 1000\n"
+      << " set initial temperature = 25\nend\n"
       << "subsection thermal boundary conditions\n"
       << " subsection bc 0\n  set boundary id = 1\n  set type = temperature\n"
       << "  set function = min(25 + 0.01*step, 500)\n end\nend\n"
@@ -343,6 +448,9 @@ main(int argc, char **argv)
     {"dirichlet_erfc", dirichlet_erfc},
     {"convergence", convergence},
     {"energy_balance", energy_balance},
+    {"implicit_energy_balance", implicit_energy_balance},
+    {"steady_slab_flow", steady_slab_flow},
+    {"lands_on_end_time", lands_on_end_time},
     {"sub_stepping", sub_stepping},
     {"step_variable", step_variable},
     {"anisotropic_conductivity", anisotropic_conductivity}};

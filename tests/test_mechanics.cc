@@ -6,7 +6,12 @@
 #include "check.h"
 #include "test_case.h"
 
+#include <deal.II/base/hdf5.h>
+#include <deal.II/base/mpi.h>
+
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 
@@ -66,6 +71,52 @@ namespace
     while (s.time < end_time)
       s.advance();
     s.check_stability();
+  }
+
+  // output/field format = hdf5: every snapshot an .h5 file listed in
+  // solution.xdmf at its time; the last one holds the displacement of the
+  // state the run ended with, node for node.
+  void
+  hdf5_fields()
+  {
+    const std::string  dir = "output_hdf5_fields";
+    std::ostringstream p;
+    p << box("0.02, 0.02, 0.04", "1, 1, 2") << box_material
+      << bc(0, 4, "fixed") << bc(1, 5, "velocity", "z", "0; 0; 0.05")
+      << "subsection time\n set end time = 1e-5\nend\n"
+      << "subsection output\n set directory = " << dir
+      << "\n set field format = hdf5\n set vtu interval = 4e-6\n"
+      << " set progress interval = 1000\nend\n";
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_string(p.str(), "."), log);
+    sim.run(false);
+    std::ifstream      in(dir + "/solution.xdmf");
+    const std::string  xdmf((std::istreambuf_iterator<char>(in)),
+                           std::istreambuf_iterator<char>());
+    unsigned int       entries = 0;
+    for (std::size_t at = 0;
+         (at = xdmf.find("<Time Value=", at)) != std::string::npos;
+         ++at)
+      ++entries;
+    std::cout << entries << " snapshots in solution.xdmf\n";
+    CHECK(entries == 4); // t = 0, 4e-6, 8e-6 and the end
+    CHECK(xdmf.find("solution_00003.h5:/displacement") != std::string::npos);
+    CHECK(xdmf.find("TopologyType=\"Tetrahedron\"") != std::string::npos);
+    dealii::HDF5::File f(dir + "/solution_00003.h5",
+                         dealii::HDF5::File::FileAccessMode::open);
+    const auto u = f.open_dataset("displacement").read<std::vector<double>>();
+    const auto &m = sim.model();
+    CHECK(u.size() == 3 * m.n_nodes);
+    double largest = 0, error = 0;
+    for (unsigned int i = 0; i < 3 * m.n_nodes && i < u.size(); ++i)
+      {
+        largest = std::max(largest, std::abs(m.x[i] - m.X0[i]));
+        error   = std::max(error, std::abs(u[i] - (m.x[i] - m.X0[i])));
+      }
+    std::cout << "largest displacement " << largest << " m, difference "
+              << error << " m\n";
+    CHECK(largest > 1e-7);
+    CHECK(error <= 1e-6 * largest); // the patches hold floats
   }
 
   // Uniaxial stress patch test: a traction on top, rollers on three faces;
@@ -681,7 +732,10 @@ namespace
 int
 main(int argc, char **argv)
 {
+  // MPI (one process) for the HDF5 output
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   const std::map<std::string, std::function<void()>> tests = {
+    {"hdf5_fields", hdf5_fields},
     {"patch_uniaxial", patch_uniaxial},
     {"rigid_rotation", rigid_rotation},
     // Table 1's penalty (100 E), and a stiffer one: the joint compliance

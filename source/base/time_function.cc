@@ -3,6 +3,7 @@
 #include <fdem/base/exceptions.h>
 #include <fdem/base/time_function.h>
 
+#include <cmath>
 #include <iomanip>
 #include <regex>
 #include <sstream>
@@ -14,6 +15,8 @@ namespace fdem
                              const std::string &parameter_name,
                              const double       step_length)
     : parser(std::make_unique<dealii::FunctionParser<3>>(n_components))
+    , parameter_name(parameter_name)
+    , expressions(expressions)
   {
     std::string text = expressions;
     if (std::regex_search(text, std::regex("\\bstep\\b")))
@@ -62,5 +65,33 @@ namespace fdem
   TimeFunction::n_components() const
   {
     return parser->n_components;
+  }
+
+  bool
+  TimeFunction::is_finite_at(const double *p, const double time) const
+  {
+    for (unsigned int c = 0; c < parser->n_components; ++c)
+      if (!std::isfinite(value(p, time, c)))
+        return false;
+    return true;
+  }
+
+  void
+  TimeFunction::require_finite_at(const double *p, const double time) const
+  {
+    for (unsigned int c = 0; c < parser->n_components; ++c)
+      {
+        const double v = value(p, time, c);
+        if (std::isfinite(v))
+          continue;
+        std::ostringstream s;
+        s << "Parameter '" << parameter_name << "' = '" << expressions
+          << "': component " << c + 1 << " is " << v << " at x = (" << p[0]
+          << ", " << p[1] << ", " << p[2] << "), t = " << time
+          << " s; the function must be finite wherever and whenever it "
+             "acts, from t = 0 (a division by zero, or log or sqrt outside "
+             "their range?).";
+        throw InputError(s.str());
+      }
   }
 } // namespace fdem

@@ -69,6 +69,54 @@ namespace fdem
     for (const auto &c : constrained)
       constraints.push_back(
         {c.first.first, static_cast<std::uint8_t>(c.first.second), c.second});
+    // every function finite where it acts, from t = 0
+    const std::string bad = non_finite_function(model, 0);
+    if (!bad.empty())
+      for (unsigned int b = 0; b < bc_function.size(); ++b)
+        if (bc_function[b] && bc_function[b]->name() == bad)
+          {
+            for (const auto &lf : loaded_faces)
+              if (lf.bc == b)
+                {
+                  const double c0[3] = {face_centre(model, lf.face, 0),
+                                        face_centre(model, lf.face, 1),
+                                        face_centre(model, lf.face, 2)};
+                  bc_function[b]->require_finite_at(c0, 0);
+                }
+            for (const auto &c : constraints)
+              if (c.bc == b)
+                bc_function[b]->require_finite_at(&model.X0[3 * c.node], 0);
+          }
+  }
+
+  double
+  BoundaryConditions::face_centre(const FDEMModel   &model,
+                                  const unsigned int face,
+                                  const unsigned int d)
+  {
+    const auto &bf = model.boundary_faces[face];
+    return (model.X0[3 * bf.nodes[0] + d] + model.X0[3 * bf.nodes[1] + d] +
+            model.X0[3 * bf.nodes[2] + d]) /
+           3.;
+  }
+
+  std::string
+  BoundaryConditions::non_finite_function(const FDEMModel &model,
+                                          const double     time) const
+  {
+    for (const auto &lf : loaded_faces)
+      {
+        const double c0[3] = {face_centre(model, lf.face, 0),
+                              face_centre(model, lf.face, 1),
+                              face_centre(model, lf.face, 2)};
+        if (!bc_function[lf.bc]->is_finite_at(c0, time))
+          return bc_function[lf.bc]->name();
+      }
+    for (const auto &c : constraints)
+      if (bc_function[c.bc] &&
+          !bc_function[c.bc]->is_finite_at(&model.X0[3 * c.node], time))
+        return bc_function[c.bc]->name();
+    return "";
   }
 
   BoundaryConditions::~BoundaryConditions() = default;
@@ -81,14 +129,11 @@ namespace fdem
     double *const f = model.f.data();
     for (const auto &lf : loaded_faces)
       {
-        const auto         &bf  = model.boundary_faces[lf.face];
-        const TimeFunction &fun = *bc_function[lf.bc];
-        double              c0[3];
-        for (unsigned int d = 0; d < 3; ++d)
-          c0[d] =
-            (model.X0[3 * bf.nodes[0] + d] + model.X0[3 * bf.nodes[1] + d] +
-             model.X0[3 * bf.nodes[2] + d]) /
-            3.;
+        const auto         &bf     = model.boundary_faces[lf.face];
+        const TimeFunction &fun    = *bc_function[lf.bc];
+        const double        c0[3] = {face_centre(model, lf.face, 0),
+                                     face_centre(model, lf.face, 1),
+                                     face_centre(model, lf.face, 2)};
         Vec3 force;
         if (bc_type[lf.bc] == Parameters::BoundaryType::traction)
           for (unsigned int d = 0; d < 3; ++d)

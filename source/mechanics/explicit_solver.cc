@@ -100,6 +100,16 @@ namespace fdem
         critical_step =
           std::min(critical_step, 2. / w * (std::sqrt(1 + xi * xi) - xi));
       }
+    if (!(critical_step > 0) || !std::isfinite(critical_step))
+      {
+        std::ostringstream s;
+        s << "The stable step of the mechanics is " << critical_step
+          << " s: the materials' 'density', \"young's modulus\", 'fracture "
+             "penalty' or 'viscous damping' are out of range for this mesh "
+             "(smallest element height "
+          << model.min_height << " m); check the values of the materials.";
+        throw InputError(s.str());
+      }
   }
 
   void
@@ -452,9 +462,15 @@ namespace fdem
             s << "The run became unstable at step " << step << " (t = " << time
               << " s): node " << i / 3
               << (std::isfinite(u) ? " moved more than 10 domain sizes" :
-                                     " has a NaN/inf state")
-              << ". Lower 'time/time step' or 'time/safety factor', or check "
-                 "the loads and boundary conditions.";
+                                     " has a NaN/inf state");
+            const std::string bad = bcs->non_finite_function(model, time);
+            if (!bad.empty())
+              s << ": parameter '" << bad
+                << "' is not finite at this time where it acts (a division "
+                   "by zero, or log or sqrt outside their range?).";
+            else
+              s << ". Lower 'time/time step' or 'time/safety factor', or "
+                   "check the loads and boundary conditions.";
             throw InstabilityError(s.str());
           }
       }

@@ -27,6 +27,7 @@ namespace fdem
     : output_directory(output.directory)
     , mechanics_dofs(mech)
     , thermal_dofs(thermal)
+    , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
   {
     std::filesystem::create_directories(output_directory);
     const std::string dir = output_directory;
@@ -60,7 +61,7 @@ namespace fdem
         open(heat_statistics, "heat.csv");
         if (!resume)
           heat_statistics << "time,step,min_temperature,max_temperature,"
-                             "stored_heat,boundary_heat\n";
+                             "stored_heat,boundary_heat,boundary_flow\n";
       }
 
     if (coupled)
@@ -157,7 +158,8 @@ namespace fdem
       std::minmax_element(heat.temperature.begin(), heat.temperature.end());
     heat_statistics << heat.time << ',' << heat.step << ',' << *mm.first << ','
                     << *mm.second << ',' << heat.stored_heat() << ','
-                    << heat.boundary_heat() << '\n';
+                    << heat.boundary_heat() << ',' << heat.boundary_flow()
+                    << '\n';
     heat_statistics.flush();
   }
 
@@ -173,7 +175,80 @@ namespace fdem
       s << std::setw(5) << std::setfill('0') << snapshot++;
       return s.str();
     }();
+    write_fields("solution_" + suffix, true, time, step, model, solver, heat);
+    if (solver && solver->broken_count[1] + solver->broken_count[2] +
+                      solver->broken_count[3] >
+                    0)
+      write_cracks(*model, *solver, "cracks_" + suffix, true);
+  }
 
+  void
+  OutputWriter::write_last_good_state(const double          time,
+                                      const unsigned long   step,
+                                      const FDEMModel      *model,
+                                      const ExplicitSolver *solver,
+                                      const HeatSolver     *heat)
+  {
+    write_fields("last_good_state", false, time, step, model, solver, heat);
+    if (solver && !solver->events.empty())
+      write_cracks(*model, *solver, "last_good_cracks", false);
+  }
+
+  namespace
+  {
+    /// The XDMF file that lists the HDF5 snapshots @p entries (the content
+    /// of each XDMFEntry) as one time series.
+    void
+    write_xdmf(std::ostream &out, const std::vector<std::string> &entries)
+    {
+      out << "<?xml version=\"1.0\" ?>\n"
+          << "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+          << "<Xdmf Version=\"2.0\">\n"
+          << "  <Domain>\n"
+          << "    <Grid Name=\"CellTime\" GridType=\"Collection\" "
+             "CollectionType=\"Temporal\">\n";
+      for (const auto &e : entries)
+        out << e;
+      out << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+    }
+  } // namespace
+
+  void
+  OutputWriter::write_hdf5(
+    const std::string                                           &name,
+    const double                                                 time,
+    const std::function<void(dealii::DataOutBase::DataOutFilter &,
+                             const std::string &)>              &write,
+    const dealii::ReferenceCell                                 &cell,
+    const unsigned int                                           dim,
+    std::vector<std::pair<double, std::string>>                 &records,
+    std::vector<std::string>                                    &xdmf)
+  {
+    // per-tet nodes: vertices at the same place stay apart
+    dealii::DataOutBase::DataOutFilter filter(
+      dealii::DataOutBase::DataOutFilterFlags(false, true));
+    const std::string path = output_directory + "/" + name;
+    write(filter, path + ".tmp");
+    std::filesystem::rename(path + ".tmp", path);
+    dealii::XDMFEntry entry(
+      name, name, time, filter.n_nodes(), filter.n_cells(), dim, 3);
+    for (unsigned int i = 0; i < filter.n_data_sets(); ++i)
+      entry.add_attribute(filter.get_data_set_name(i),
+                          filter.get_data_set_dim(i));
+    records.emplace_back(time, name);
+    xdmf.push_back(entry.get_xdmf_content(3, cell));
+    write_pvd_records();
+  }
+
+  void
+  OutputWriter::write_fields(const std::string    &base,
+                             const bool            listed,
+                             const double          time,
+                             const unsigned long   step,
+                             const FDEMModel      *model,
+                             const ExplicitSolver *solver,
+                             const HeatSolver     *heat)
+  {
     dealii::DataOut<3> data_out;
     data_out.attach_dof_handler(mechanics_dofs ? *mechanics_dofs :
                                                  *thermal_dofs);
@@ -269,21 +344,37 @@ namespace fdem
     flags.time  = time;
     flags.cycle = step;
     data_out.set_flags(flags);
-    const std::string name = "solution_" + suffix + ".vtu";
-    write_atomically(name, [&](std::ostream &out) { data_out.write_vtu(out); });
-    solution_records.emplace_back(time, name);
-    write_pvd_records();
-
-    if (solver && solver->broken_count[1] + solver->broken_count[2] +
-                      solver->broken_count[3] >
-                    0)
-      write_cracks(*model, *solver, "cracks_" + suffix + ".vtu");
+    if (listed && hdf5)
+      write_hdf5(
+        base + ".h5",
+        time,
+        [&](dealii::DataOutBase::DataOutFilter &filter,
+            const std::string                  &path) {
+          data_out.write_filtered_data(filter);
+          data_out.write_hdf5_parallel(filter, path, MPI_COMM_SELF);
+        },
+        dealii::ReferenceCells::Tetrahedron,
+        3,
+        solution_records,
+        solution_xdmf);
+    else
+      {
+        const std::string name = base + ".vtu";
+        write_atomically(name,
+                         [&](std::ostream &out) { data_out.write_vtu(out); });
+        if (listed)
+          {
+            solution_records.emplace_back(time, name);
+            write_pvd_records();
+          }
+      }
   }
 
   void
   OutputWriter::write_cracks(const FDEMModel      &model,
                              const ExplicitSolver &solver,
-                             const std::string    &name)
+                             const std::string    &base,
+                             const bool            listed)
   {
     std::vector<dealii::DataOutBase::Patch<2, 3>> patches;
     for (const auto &e : solver.events)
@@ -310,11 +401,37 @@ namespace fdem
     dealii::DataOutBase::VtkFlags  flags;
     flags.time  = solver.time;
     flags.cycle = solver.step;
+    if (listed && hdf5)
+      {
+        write_hdf5(
+          base + ".h5",
+          solver.time,
+          [&](dealii::DataOutBase::DataOutFilter &filter,
+              const std::string                  &path) {
+            dealii::DataOutBase::write_filtered_data(patches,
+                                                     names,
+                                                     {},
+                                                     filter);
+            dealii::DataOutBase::write_hdf5_parallel(patches,
+                                                     filter,
+                                                     path,
+                                                     MPI_COMM_SELF);
+          },
+          dealii::ReferenceCells::Triangle,
+          2,
+          crack_records,
+          crack_xdmf);
+        return;
+      }
+    const std::string name = base + ".vtu";
     write_atomically(name, [&](std::ostream &out) {
       dealii::DataOutBase::write_vtu(patches, names, {}, flags, out);
     });
-    crack_records.emplace_back(solver.time, name);
-    write_pvd_records();
+    if (listed)
+      {
+        crack_records.emplace_back(solver.time, name);
+        write_pvd_records();
+      }
   }
 
   void
@@ -337,6 +454,18 @@ namespace fdem
   void
   OutputWriter::write_pvd_records() const
   {
+    if (hdf5)
+      {
+        if (!solution_xdmf.empty())
+          write_atomically("solution.xdmf", [&](std::ostream &out) {
+            write_xdmf(out, solution_xdmf);
+          });
+        if (!crack_xdmf.empty())
+          write_atomically("cracks.xdmf", [&](std::ostream &out) {
+            write_xdmf(out, crack_xdmf);
+          });
+        return;
+      }
     if (!solution_records.empty())
       write_atomically("solution.pvd", [&](std::ostream &out) {
         dealii::DataOutBase::write_pvd_record(out, solution_records);
@@ -415,6 +544,24 @@ namespace fdem
     csv_state(c, "monitors", monitor_writer->file(), d + "monitors.csv", 12);
     records_state(c, "solution", solution_records);
     records_state(c, "cracks", crack_records);
+    for (auto *entries : {&solution_xdmf, &crack_xdmf})
+      {
+        // the XDMF entries, one per line (their text has no '\x1e')
+        std::string joined;
+        for (const auto &e : *entries)
+          joined += e + '\x1e';
+        c.item(entries == &solution_xdmf ? "output.solution.xdmf" :
+                                           "output.cracks.xdmf",
+               joined);
+        if (c.reading())
+          {
+            entries->clear();
+            std::istringstream in(joined);
+            std::string        e;
+            while (std::getline(in, e, '\x1e'))
+              entries->push_back(e);
+          }
+      }
     std::uint64_t events = events_written;
     c.item("output.events_written", events);
     c.item("output.snapshot", snapshot);
@@ -425,10 +572,11 @@ namespace fdem
         write_pvd_records();
         for (const auto &f : std::filesystem::directory_iterator(d))
           {
-            const std::string n = f.path().filename().string();
+            const std::string n   = f.path().stem().string();
+            const std::string ext = f.path().extension().string();
             for (const std::string prefix : {"solution_", "cracks_"})
-              if (n.rfind(prefix, 0) == 0 && n.size() == prefix.size() + 9 &&
-                  n.substr(n.size() - 4) == ".vtu" &&
+              if (n.rfind(prefix, 0) == 0 && n.size() == prefix.size() + 5 &&
+                  (ext == ".vtu" || ext == ".h5") &&
                   std::stoul(n.substr(prefix.size(), 5)) >= snapshot)
                 std::filesystem::remove(f.path());
           }

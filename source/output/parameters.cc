@@ -5,6 +5,11 @@ namespace fdem
 {
   namespace Parameters
   {
+    namespace
+    {
+      constexpr std::array<const char *, 2> field_formats = {{"vtu", "hdf5"}};
+    } // namespace
+
     void
     Monitors::declare_parameters(ParameterHandler &prm)
     {
@@ -81,6 +86,15 @@ namespace fdem
                         "runs, which can also count steps: heat/output "
                         "interval, coupling/output interval); 0 writes the "
                         "first and the last state only. Units: s.");
+      prm.declare_entry("field format",
+                        "vtu",
+                        Patterns::Selection(selection_names(field_formats)),
+                        "vtu: solution_NNNNN.vtu and cracks_NNNNN.vtu, listed "
+                        "in solution.pvd and cracks.pvd; hdf5: the same "
+                        "snapshots as .h5 files (HDF5), listed in "
+                        "solution.xdmf and cracks.xdmf, smaller and faster to "
+                        "write for large meshes. ParaView opens the .pvd or "
+                        "the .xdmf files (XDMF reader).");
       prm.declare_entry("statistics interval",
                         "100",
                         Patterns::Integer(1),
@@ -99,6 +113,7 @@ namespace fdem
       prm.enter_subsection("output");
       directory           = prm.get("directory");
       vtu_interval        = prm.get_double("vtu interval");
+      field_format = to_enum<FieldFormat>(prm.get("field format"), field_formats);
       statistics_interval = prm.get_integer("statistics interval");
       progress_interval   = prm.get_double("progress interval");
       prm.leave_subsection();

@@ -213,7 +213,15 @@ namespace fdem
     // material ids that no block sets take the defaults
     unsigned int n_ids = 1;
     for (const auto &cell : triangulation->active_cell_iterators())
-      n_ids = std::max<unsigned int>(n_ids, cell->material_id() + 1);
+      {
+        // in every physics: the ids are stored in a byte
+        if (cell->material_id() > 255)
+          throw InputError("The mesh has material id " +
+                           std::to_string(cell->material_id()) +
+                           ": only ids 0 to 255 are supported (renumber the "
+                           "gmsh physical volumes).");
+        n_ids = std::max<unsigned int>(n_ids, cell->material_id() + 1);
+      }
     parameters.cover_material_ids(n_ids);
     const auto density = parameters.material_parts(&Parameters::Material::body);
     std::vector<double> rho;
@@ -256,6 +264,7 @@ namespace fdem
                                            rho,
                                            parameters.boundaries,
                                            std::move(contact));
+        check_step_count();
         print_summary();
       }
     if (parameters.physics != Physics::mechanical)
@@ -282,6 +291,7 @@ namespace fdem
         parameters.coupling,
         parameters.material_parts(&Parameters::Material::mechanics),
         parameters.material_parts(&Parameters::Material::expansion));
+    check_step_count();
     output = std::make_unique<OutputWriter>(parameters.output,
                                             parameters.monitors,
                                             *triangulation,
@@ -291,6 +301,46 @@ namespace fdem
                                             resume);
     if (resume)
       load_checkpoint();
+  }
+
+  void
+  Simulator::check_step_count() const
+  {
+    // beyond this a run would not end (and t + dt == t comes near)
+    constexpr double   limit = 1e11;
+    const auto        *s     = explicit_solver.get();
+    const auto        *h     = heat_solver.get();
+    double             n     = 0;
+    std::ostringstream what;
+    if (s && parameters.physics == Parameters::Physics::mechanical)
+      {
+        const auto &t = parameters.time;
+        n             = std::ceil(t.end_time / s->time_step());
+        if (t.max_steps > 0)
+          n = std::min<double>(n, t.max_steps);
+        what << "'time/end time' = " << t.end_time << " s in steps of "
+             << s->time_step() << " s";
+      }
+    else if (s && h)
+      {
+        const double heat_steps =
+          parameters.heat.solver == Parameters::HeatSolverType::steady ?
+            1 :
+            std::ceil(parameters.heat.end_time / h->time_step());
+        n = heat_steps * parameters.coupling.mechanical_steps;
+        what << heat_steps << " coupled steps to 'heat/end time' of "
+             << parameters.coupling.mechanical_steps
+             << " ('coupling/mechanical steps per coupled step') each";
+      }
+    if (n >= limit || !std::isfinite(n))
+      {
+        std::ostringstream m;
+        m << "This run would take about " << n << " mechanical steps ("
+          << what.str()
+          << "): it would not end; shorten the end time or check the "
+             "materials and the step.";
+        throw InputError(m.str());
+      }
   }
 
   void
@@ -382,7 +432,7 @@ namespace fdem
     auto         progress      = [&]() {
       const double now      = wall_time();
       last_progress         = now;
-      const double fraction = p.time() / p.end_time;
+      const double fraction = p.finished() ? 1 : p.time() / p.end_time;
       const double eta =
         fraction > 0 ? (now - start) * (1 - fraction) / fraction : 0;
       log << p.step_name << " " << p.step() << ", t = " << std::setprecision(4)
@@ -410,8 +460,42 @@ namespace fdem
         write(p.write_monitors);
         write(p.write_snapshot);
       }
-    const auto &cp              = parameters.checkpoint;
     double      last_checkpoint = start;
+    keep_last_good(p.step());
+    try
+      {
+        steps(p, progress, write, last_checkpoint, last_progress);
+      }
+    catch (const InstabilityError &e)
+      {
+        throw InstabilityError(std::string(e.what()) + write_last_good());
+      }
+    // the last state, once
+    if (l.statistics_at != l.n_steps)
+      write(p.write_statistics);
+    if (l.monitors_at != l.n_steps)
+      write(p.write_monitors);
+    if (l.snapshot_at != l.n_steps)
+      write(p.write_snapshot);
+    progress();
+    p.parts.emplace_back("output", output_time);
+    p.summary();
+    log << "Wall time " << wall_time() - start << " s";
+    for (unsigned int i = 0; i < p.parts.size(); ++i)
+      log << (i == 0 ? ": " : ", ") << p.parts[i].first << " "
+          << p.parts[i].second << " s";
+    log << std::endl;
+  }
+
+  void
+  Simulator::steps(Stepping                                        &p,
+                   const std::function<void()>                     &progress,
+                   const std::function<void(std::function<void()>)> &write,
+                   double &last_checkpoint,
+                   double &last_progress)
+  {
+    auto       &l  = loop;
+    const auto &cp = parameters.checkpoint;
     while (!p.finished())
       {
         p.advance();
@@ -421,6 +505,7 @@ namespace fdem
           {
             write(p.write_statistics);
             l.statistics_at = l.n_steps;
+            keep_last_good(step);
           }
         if (step % p.monitor_interval == 0)
           {
@@ -456,21 +541,55 @@ namespace fdem
               "'; continue with 'fdem-tm3d " + "<case>.prm --resume'.");
           }
       }
-    // the last state, once
-    if (l.statistics_at != l.n_steps)
-      write(p.write_statistics);
-    if (l.monitors_at != l.n_steps)
-      write(p.write_monitors);
-    if (l.snapshot_at != l.n_steps)
-      write(p.write_snapshot);
-    progress();
-    p.parts.emplace_back("output", output_time);
-    p.summary();
-    log << "Wall time " << wall_time() - start << " s";
-    for (unsigned int i = 0; i < p.parts.size(); ++i)
-      log << (i == 0 ? ": " : ", ") << p.parts[i].first << " "
-          << p.parts[i].second << " s";
-    log << std::endl;
+  }
+
+  void
+  Simulator::keep_last_good(const std::uint64_t step)
+  {
+    last_good      = std::make_unique<Checkpoint>();
+    last_good_step = step;
+    std::string mesh = mesh_hash, prm = parameters.parameters_in_effect;
+    last_good->item("run.mesh", mesh);
+    last_good->item("run.parameters", prm);
+    state(*last_good);
+  }
+
+  std::string
+  Simulator::write_last_good()
+  {
+    if (!last_good)
+      return "";
+    const std::string  dir = parameters.output.directory;
+    std::ostringstream name;
+    name << dir << "/checkpoint_" << std::setw(9) << std::setfill('0')
+         << last_good_step << ".h5";
+    std::ostringstream m;
+    try
+      {
+        last_good->write(name.str());
+        // the solvers back to that state (not the output: its files stay)
+        last_good->rewind();
+        if (explicit_solver)
+          explicit_solver->state(*last_good);
+        if (heat_solver)
+          heat_solver->state(*last_good);
+        const double t = heat_solver ? heat_solver->time : explicit_solver->time;
+        output->write_last_good_state(t,
+                                      last_good_step,
+                                      explicit_solver ? &fdem_model : nullptr,
+                                      explicit_solver.get(),
+                                      heat_solver.get());
+        m << " The last good state (step " << last_good_step << ", t = " << t
+          << " s) is in '" << dir << "/last_good_state.vtu' and, to resume "
+          << "from, in '" << name.str() << "'.";
+      }
+    catch (const std::exception &e)
+      {
+        m << " (The last good state could not be written: " << e.what()
+          << ")";
+      }
+    last_good.reset();
+    return m.str();
   }
 
   void
@@ -542,7 +661,13 @@ namespace fdem
         output->write_heat_statistics(*h);
         output->write_monitors(h->time, h->step, nullptr, h);
         output->write_snapshot(h->time, h->step, nullptr, nullptr, h);
-        log << "Steady state: " << it << " CG iterations" << std::endl;
+        log << "Steady state: " << it
+            << " CG iterations; heat flow into the body (W):";
+        const auto &q = h->boundary_flows();
+        for (unsigned int b = 0; b < q.size(); ++b)
+          if (parameters.thermal_boundaries[b].boundary_id >= 0)
+            log << " bc " << b << " " << q[b] << ",";
+        log << " net " << h->boundary_flow() << std::endl;
         return;
       }
 
@@ -603,7 +728,7 @@ namespace fdem
           h->advance();
         h->check_finite();
       });
-      s->coupled_step = h->step;
+      s->coupled_step = steady ? n_coupled + 1 : h->step;
       timed(1, [&]() { update_thermal_load(); });
       timed(2, [&]() {
         n_mech_last = relax_mechanics();
@@ -616,8 +741,11 @@ namespace fdem
     p.finished = [&]() {
       return steady ? n_coupled >= 1 : h->time >= heat.end_time * (1 - 1e-12);
     };
-    p.time                = [h]() { return h->time; };
-    p.step                = [h]() { return h->step; };
+    p.time = [h]() { return h->time; };
+    // the steady solve takes no heat step: its one coupled step counts
+    p.step = [h, steady, &n_coupled]() -> unsigned long {
+      return steady ? n_coupled : h->step;
+    };
     p.end_time            = heat.end_time;
     p.statistics_interval = heat.statistics_interval;
     p.monitor_interval    = parameters.monitors.interval;
@@ -626,19 +754,19 @@ namespace fdem
     p.write_statistics    = [&]() {
       if (n_coupled > 0)
         output->write_coupled_step(
-          h->step, h->time, n_mech_last, last_kinetic_ratio, fdem_model, *s);
+          p.step(), h->time, n_mech_last, last_kinetic_ratio, fdem_model, *s);
       output->write_heat_statistics(*h);
       output->write_statistics(*s);
     };
-    p.write_monitors = [this, h, s]() {
-      output->write_monitors(h->time, h->step, s, h);
+    p.write_monitors = [&]() {
+      output->write_monitors(h->time, p.step(), s, h);
     };
-    p.write_snapshot = [this, h, s]() {
-      output->write_snapshot(h->time, h->step, &fdem_model, s, h);
+    p.write_snapshot = [&]() {
+      output->write_snapshot(h->time, p.step(), &fdem_model, s, h);
     };
     p.broken  = b;
     p.summary = [&]() {
-      log << "Done: " << h->step << " coupled steps, " << n_mech_total
+      log << "Done: " << p.step() << " coupled steps, " << n_mech_total
           << " mechanical steps, t = " << h->time << " s; " << broken_text()
           << std::endl;
     };
@@ -672,6 +800,11 @@ namespace fdem
   void
   Simulator::write_checkpoint(const std::uint64_t step)
   {
+    // never a checkpoint of an unstable state
+    if (explicit_solver)
+      explicit_solver->check_stability();
+    if (heat_solver)
+      heat_solver->check_finite();
     const double start = wall_time();
     Checkpoint   c;
     std::string  mesh = mesh_hash, prm = parameters.parameters_in_effect;

@@ -212,6 +212,13 @@ namespace fdem
     tet_heat.assign(4 * n_tets, 0.);
     node_heat.assign(n_nodes, 0.);
 
+    // The boundary functions must be finite where they act, from t = 0.
+    for (const auto &face : faces)
+      bc_function[face.bc]->require_finite_at(face.centre, 0);
+    for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
+      bc_function[fixed_bc[i]]->require_finite_at(
+        &node_position[3 * fixed_nodes[i]], 0);
+
     // Stable explicit step: Gershgorin bound of C^{-1} (K + H).
     std::vector<double> row(n_nodes, 0.);
     for (unsigned int t = 0; t < n_tets; ++t)
@@ -235,6 +242,16 @@ namespace fdem
     for (unsigned int n = 0; n < n_nodes; ++n)
       lambda = std::max(lambda, row[n] / capacity[n]);
     critical_step = 2. / lambda;
+    if (!std::isfinite(lambda) || !(critical_step > 0))
+      {
+        std::ostringstream m;
+        m << "The stable step of the heat solver is " << critical_step
+          << " s: the materials' 'thermal conductivity' / ('density' * "
+             "'specific heat'), or a convection coefficient, are out of "
+             "range for this mesh; check the values of the materials and "
+             "of 'thermal boundary conditions'.";
+        throw InputError(m.str());
+      }
 
     // eq 23 with m = 1: [kappa / L_c^2 + h / (rho C_p L_c)]^{-1}, L_c = V/S
     paper_critical_step = std::numeric_limits<double>::max();
@@ -257,7 +274,11 @@ namespace fdem
                                "heat/initial temperature");
     temperature.resize(n_nodes);
     for (unsigned int n = 0; n < n_nodes; ++n)
-      temperature[n] = initial.value(&node_position[3 * n], 0, 0);
+      {
+        temperature[n] = initial.value(&node_position[3 * n], 0, 0);
+        if (!std::isfinite(temperature[n]))
+          initial.require_finite_at(&node_position[3 * n], 0);
+      }
     initial_condition = temperature;
 
     if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
@@ -277,13 +298,44 @@ namespace fdem
                      "'heat/solver = implicit'.";
                 throw InputError(s.str());
               }
-            n_sub_steps = static_cast<unsigned int>(
-              std::ceil(dt / (prm.safety_factor * critical_step)));
+            const double n =
+              std::ceil(dt / (prm.safety_factor * critical_step));
+            if (!(n < 1e9))
+              {
+                std::ostringstream s;
+                s << "Parameter 'heat/time step' = " << dt << " s needs " << n
+                  << " explicit sub-steps of the stable limit "
+                  << critical_step
+                  << " s each: lower the step or use 'heat/solver = "
+                     "implicit'.";
+                throw InputError(s.str());
+              }
+            n_sub_steps = static_cast<unsigned int>(n);
+          }
+        // the steps to the end time, sub-steps included
+        const double n_steps =
+          std::ceil(prm.end_time / dt) * static_cast<double>(n_sub_steps);
+        if (!(n_steps < 1e11))
+          {
+            std::ostringstream s;
+            s << "The explicit heat solver would take about " << n_steps
+              << " steps to 'heat/end time' = " << prm.end_time
+              << " s with a stable step of " << critical_step
+              << " s: that would not end; use 'heat/solver = implicit' "
+                 "with a larger step, or shorten the end time.";
+            throw InputError(s.str());
           }
       }
     else
       {
-        dt       = prm.time_step;
+        dt = prm.time_step;
+        if (prm.solver == Parameters::HeatSolverType::implicit &&
+            !(std::ceil(prm.end_time / dt) < 1e11))
+          throw InputError("Parameters 'heat/end time' and 'heat/time step': "
+                           "about " +
+                           std::to_string(prm.end_time / dt) +
+                           " implicit steps; that would not end: use a "
+                           "larger step.");
         implicit = std::make_unique<Implicit>();
         dealii::DynamicSparsityPattern dsp(n_nodes);
         dealii::DoFTools::make_sparsity_pattern(dh, dsp);
@@ -317,11 +369,17 @@ namespace fdem
   void
   HeatSolver::advance()
   {
+    // the last step ends on the end time (stretched by up to 1e-6 rather
+    // than leaving a sliver of a step for the round-off of the time sum)
+    const double left = prm.end_time - time;
+    const double k    = left > 0 && left < dt * (1 + 1e-6) ? left : dt;
+    const double heat_before = heat_in;
     if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
       for (unsigned int s = 0; s < n_sub_steps; ++s)
-        explicit_step(dt / n_sub_steps);
+        explicit_step(k / n_sub_steps);
     else
-      assemble_and_solve(prm.theta, dt, false);
+      assemble_and_solve(prm.theta, k, false);
+    flow = (heat_in - heat_before) / k;
     ++step;
   }
 
@@ -417,69 +475,76 @@ namespace fdem
     dealii::FullMatrix<double>                   A(4, 4);
     dealii::Vector<double>                       b(4);
     std::vector<dealii::types::global_dof_index> dofs(4);
+    const std::vector<double>                    T_old = temperature;
+
+    // The system of tet t, with the temperatures T0 at the start of the step
+    // (the flux and convection terms of its boundary faces included).
+    const auto local_system = [&](const unsigned int t) {
+      A = 0;
+      b = 0;
+      double Tl[4];
+      for (unsigned int l = 0; l < 4; ++l)
+        {
+          dofs[l] = tet_nodes[4 * t + l];
+          Tl[l]   = T_old[dofs[l]];
+        }
+      for (unsigned int l = 0; l < 4; ++l)
+        for (unsigned int m = 0; m < 4; ++m)
+          {
+            const double K = conductance[t][sym4(l, m)];
+            A(l, m)        = steady ? K : theta * K;
+            if (!steady)
+              b(l) -= (1 - theta) * K * Tl[m];
+          }
+      for (unsigned int i = face_start[t]; i < face_start[t + 1]; ++i)
+        {
+          const Face         &face = faces[i];
+          const TimeFunction &fun  = *bc_function[face.bc];
+          const bool          conv =
+            bc_type[face.bc] == Parameters::ThermalBoundaryType::convection;
+          for (unsigned int k = 0; k < 3; ++k)
+            {
+              const unsigned int l  = face.local[k];
+              const double       a3 = face.area / 3.;
+              if (conv)
+                {
+                  const double h1 = fun.value(face.centre, t_new, 0);
+                  const double T1 = fun.value(face.centre, t_new, 1);
+                  if (steady)
+                    {
+                      A(l, l) += h1 * a3;
+                      b(l) += h1 * T1 * a3;
+                    }
+                  else
+                    {
+                      const double h0 = fun.value(face.centre, time, 0);
+                      const double T0 = fun.value(face.centre, time, 1);
+                      A(l, l) += theta * h1 * a3;
+                      b(l) += theta * h1 * T1 * a3 +
+                              (1 - theta) * h0 * (T0 - Tl[l]) * a3;
+                    }
+                }
+              else
+                b(l) +=
+                  (steady ? fun.value(face.centre, t_new, 0) :
+                            theta * fun.value(face.centre, t_new, 0) +
+                              (1 - theta) * fun.value(face.centre, time, 0)) *
+                  a3;
+            }
+        }
+      if (!steady)
+        for (unsigned int l = 0; l < 4; ++l)
+          {
+            // the tet's own share rho C_p V / 4 of the lumped capacity
+            const double c = tet_capacity[t];
+            A(l, l) += c / k_step;
+            b(l) += c / k_step * Tl[l];
+          }
+    };
 
     for (unsigned int t = 0; t < n_tets; ++t)
       {
-        A = 0;
-        b = 0;
-        double Tl[4];
-        for (unsigned int l = 0; l < 4; ++l)
-          {
-            dofs[l] = tet_nodes[4 * t + l];
-            Tl[l]   = temperature[dofs[l]];
-          }
-        for (unsigned int l = 0; l < 4; ++l)
-          for (unsigned int m = 0; m < 4; ++m)
-            {
-              const double K = conductance[t][sym4(l, m)];
-              A(l, m)        = steady ? K : theta * K;
-              if (!steady)
-                b(l) -= (1 - theta) * K * Tl[m];
-            }
-        for (unsigned int i = face_start[t]; i < face_start[t + 1]; ++i)
-          {
-            const Face         &face = faces[i];
-            const TimeFunction &fun  = *bc_function[face.bc];
-            const bool          conv =
-              bc_type[face.bc] == Parameters::ThermalBoundaryType::convection;
-            for (unsigned int k = 0; k < 3; ++k)
-              {
-                const unsigned int l  = face.local[k];
-                const double       a3 = face.area / 3.;
-                if (conv)
-                  {
-                    const double h1 = fun.value(face.centre, t_new, 0);
-                    const double T1 = fun.value(face.centre, t_new, 1);
-                    if (steady)
-                      {
-                        A(l, l) += h1 * a3;
-                        b(l) += h1 * T1 * a3;
-                      }
-                    else
-                      {
-                        const double h0 = fun.value(face.centre, time, 0);
-                        const double T0 = fun.value(face.centre, time, 1);
-                        A(l, l) += theta * h1 * a3;
-                        b(l) += theta * h1 * T1 * a3 +
-                                (1 - theta) * h0 * (T0 - Tl[l]) * a3;
-                      }
-                  }
-                else
-                  b(l) +=
-                    (steady ? fun.value(face.centre, t_new, 0) :
-                              theta * fun.value(face.centre, t_new, 0) +
-                                (1 - theta) * fun.value(face.centre, time, 0)) *
-                    a3;
-              }
-          }
-        if (!steady)
-          for (unsigned int l = 0; l < 4; ++l)
-            {
-              // the tet's own share rho C_p V / 4 of the lumped capacity
-              const double c = tet_capacity[t];
-              A(l, l) += c / k_step;
-              b(l) += c / k_step * Tl[l];
-            }
+        local_system(t);
         if (rebuild)
           im.constraints.distribute_local_to_global(
             A, b, dofs, im.matrix, im.rhs);
@@ -518,8 +583,63 @@ namespace fdem
     iterations = control.last_step();
     for (unsigned int n = 0; n < n_nodes; ++n)
       temperature[n] = im.solution[n];
+
+    // The heat flow into the body over the step, per boundary condition
+    // (W): the flux and convection terms of the scheme, and at the fixed
+    // nodes their reactions, the residuals A T - b of their unconstrained
+    // rows. Sum C dT = k (sum of the flows) is the discrete heat balance.
+    bc_flow.assign(bc_type.size(), 0.);
+    for (const auto &face : faces)
+      {
+        const TimeFunction &fun = *bc_function[face.bc];
+        const bool          conv =
+          bc_type[face.bc] == Parameters::ThermalBoundaryType::convection;
+        const double a3 = face.area / 3.;
+        for (const auto n : face.nodes)
+          {
+            const double q1 = conv ? fun.value(face.centre, t_new, 0) *
+                                       (fun.value(face.centre, t_new, 1) -
+                                        temperature[n]) :
+                                     fun.value(face.centre, t_new, 0);
+            const double q0 =
+              steady ? 0 :
+              conv   ? fun.value(face.centre, time, 0) *
+                       (fun.value(face.centre, time, 1) - T_old[n]) :
+                       fun.value(face.centre, time, 0);
+            bc_flow[face.bc] +=
+              a3 * (steady ? q1 : theta * q1 + (1 - theta) * q0);
+          }
+      }
+    if (!fixed_nodes.empty())
+      {
+        std::vector<int> slot(n_nodes, -1);
+        for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
+          slot[fixed_nodes[i]] = fixed_bc[i];
+        for (unsigned int t = 0; t < n_tets; ++t)
+          {
+            const std::uint32_t *nd = &tet_nodes[4 * t];
+            if (slot[nd[0]] < 0 && slot[nd[1]] < 0 && slot[nd[2]] < 0 &&
+                slot[nd[3]] < 0)
+              continue;
+            local_system(t);
+            for (unsigned int l = 0; l < 4; ++l)
+              if (slot[nd[l]] >= 0)
+                {
+                  double r = -b(l);
+                  for (unsigned int m = 0; m < 4; ++m)
+                    r += A(l, m) * temperature[nd[m]];
+                  bc_flow[slot[nd[l]]] += r;
+                }
+          }
+      }
+    flow = 0;
+    for (const double q : bc_flow)
+      flow += q;
     if (!steady)
-      time += k_step;
+      {
+        heat_in += k_step * flow;
+        time += k_step;
+      }
   }
 
   unsigned int
@@ -572,6 +692,7 @@ namespace fdem
     c.item("heat.step", step);
     c.item("heat.temperature", temperature);
     c.item("heat.heat_in", heat_in);
+    c.item("heat.flow", flow);
     c.item("heat.iterations", iterations);
   }
   void

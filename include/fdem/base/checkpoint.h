@@ -67,6 +67,14 @@ namespace fdem
     void
     write(const std::string &file_name) const;
 
+    /// Turn a filled checkpoint into one that restores what it holds (an
+    /// in-memory copy of a state).
+    void
+    rewind()
+    {
+      reading_mode = true;
+    }
+
     bool
     writing() const
     {

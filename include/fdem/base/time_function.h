@@ -39,9 +39,26 @@ namespace fdem
     unsigned int
     n_components() const;
 
+    /// Is every component finite at @p point and @p time?
+    bool
+    is_finite_at(const double *point, double time) const;
+
+    /// Throws InputError naming the parameter, the point and the time if a
+    /// component is NaN or infinite there (set-up checks, e.g. at t = 0).
+    void
+    require_finite_at(const double *point, double time) const;
+
+    /// The parameter this function was read from.
+    const std::string &
+    name() const
+    {
+      return parameter_name;
+    }
+
   private:
     std::unique_ptr<dealii::FunctionParser<3>> parser;
     bool                                       uniform;
+    std::string                                parameter_name, expressions;
   };
 } // namespace fdem
 

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace fdem
@@ -22,7 +23,8 @@ namespace fdem
   class BoundaryConditions
   {
   public:
-    /// Refuses a condition on a boundary id the mesh does not have.
+    /// Refuses a condition on a boundary id the mesh does not have, and a
+    /// function that is not finite where it acts at t = 0.
     BoundaryConditions(
       const FDEMModel                                   &model,
       const std::vector<Parameters::Boundary>           &boundaries,
@@ -37,6 +39,12 @@ namespace fdem
     /// @p time + dt, after the free update of model.x and model.v.
     void
     apply_constraints(FDEMModel &model, double time, double dt);
+
+    /// The parameter of a boundary function that is NaN or infinite at
+    /// @p time where it acts ("" if none): for the message of an unstable
+    /// run.
+    std::string
+    non_finite_function(const FDEMModel &model, double time) const;
 
     /// Work of the prescribed motions and loads so far (J).
     double
@@ -53,6 +61,10 @@ namespace fdem
     }
 
   private:
+    /// Coordinate d of the centre of boundary face @p face (reference).
+    static double
+    face_centre(const FDEMModel &model, unsigned int face, unsigned int d);
+
     struct Constraint
     {
       std::uint32_t node;

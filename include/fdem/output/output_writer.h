@@ -1,6 +1,7 @@
 #ifndef fdem_output_output_writer_h
 #define fdem_output_output_writer_h
 
+#include <deal.II/base/data_out_base.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
@@ -61,6 +62,15 @@ namespace fdem
                    const ExplicitSolver *solver,
                    const HeatSolver     *heat);
 
+    /// The state before a run became unstable, for a look at it:
+    /// last_good_state.vtu (and last_good_cracks.vtu), not in the .pvd.
+    void
+    write_last_good_state(double                time,
+                          unsigned long         step,
+                          const FDEMModel      *model,
+                          const ExplicitSolver *solver,
+                          const HeatSolver     *heat);
+
     void
     write_statistics(const ExplicitSolver &solver);
 
@@ -99,15 +109,40 @@ namespace fdem
                      const std::function<void(std::ostream &)> &write) const;
     void
     write_pvd_records() const;
+    /// The fields as @p base.vtu or .h5; @p listed: a snapshot of the
+    /// series (in the field format), else a single VTU file.
+    void
+    write_fields(const std::string    &base,
+                 bool                  listed,
+                 double                time,
+                 unsigned long         step,
+                 const FDEMModel      *model,
+                 const ExplicitSolver *solver,
+                 const HeatSolver     *heat);
     void
     write_cracks(const FDEMModel      &model,
                  const ExplicitSolver &solver,
-                 const std::string    &name);
+                 const std::string    &base,
+                 bool                  listed);
+    /// Write @p name (HDF5) through @p write, a temporary file and a
+    /// rename, and list it in the series of @p records and @p xdmf.
+    void
+    write_hdf5(const std::string &name,
+               double             time,
+               const std::function<void(dealii::DataOutBase::DataOutFilter &,
+                                        const std::string &)> &write,
+               const dealii::ReferenceCell                  &cell,
+               unsigned int                                  dim,
+               std::vector<std::pair<double, std::string>>  &records,
+               std::vector<std::string>                     &xdmf);
 
     std::string                                 output_directory;
     const dealii::DoFHandler<3>                *mechanics_dofs;
     const dealii::DoFHandler<3>                *thermal_dofs;
     std::vector<std::pair<double, std::string>> solution_records, crack_records;
+    /// HDF5 output: the XDMF entries of the snapshots so far
+    std::vector<std::string> solution_xdmf, crack_xdmf;
+    bool                     hdf5 = false;
     std::ofstream statistics, breaks, heat_statistics, coupled_statistics;
     std::unique_ptr<MonitorWriter> monitor_writer;
     std::size_t                    events_written = 0;

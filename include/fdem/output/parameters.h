@@ -28,10 +28,18 @@ namespace fdem
       parse_parameters(dealii::ParameterHandler &prm);
     };
 
+    /// How the field snapshots are written.
+    enum class FieldFormat
+    {
+      vtu,  ///< one .vtu per snapshot, listed in a .pvd
+      hdf5, ///< one .h5 per snapshot, listed in an .xdmf
+    };
+
     /// Output (subsection "output").
     struct Output
     {
       std::string  directory;
+      FieldFormat  field_format;
       double       vtu_interval;        ///< s; 0: first and last step only
       unsigned int statistics_interval; ///< steps
       double       progress_interval;   ///< wall-clock seconds

@@ -80,12 +80,29 @@ namespace fdem
     /// The stepping of one physics, as the shared loop drives it.
     struct Stepping;
 
+    /// Refuses a run of more steps than could ever end.
+    void
+    check_step_count() const;
     void
     print_summary() const;
     void
     print_thermal_summary() const;
     void
     run_loop(Stepping &stepping);
+    /// The steps of run_loop, with its output and checkpoints.
+    void
+    steps(Stepping                                         &stepping,
+          const std::function<void()>                      &progress,
+          const std::function<void(std::function<void()>)> &write,
+          double                                           &last_checkpoint,
+          double                                           &last_progress);
+    /// Keep a copy of the state after @p step (checked as stable) in memory.
+    void
+    keep_last_good(std::uint64_t step);
+    /// After an instability: write the kept state as a checkpoint and as
+    /// last_good_state.vtu; returns the sentence that says where.
+    std::string
+    write_last_good();
 
     /// Save or restore the whole state of the run.
     void
@@ -121,6 +138,8 @@ namespace fdem
     std::unique_ptr<HeatSolver>                  heat_solver;
     std::unique_ptr<ThermalLoad>                 thermal_load;
     double                                       last_kinetic_ratio = 0;
+    std::unique_ptr<Checkpoint>                  last_good;
+    std::uint64_t                                last_good_step = 0;
   };
 } // namespace fdem
 

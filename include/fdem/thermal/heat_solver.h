@@ -83,11 +83,30 @@ namespace fdem
     stored_heat() const;
 
     /// Heat that entered through the boundaries since the start (J):
-    /// convection, flux and the heat fixed temperatures put in (explicit).
+    /// convection, flux and the heat that fixed temperatures put in. For
+    /// the steady solver 0 (the steady state has no history).
     double
     boundary_heat() const
     {
       return heat_in;
+    }
+
+    /// Net heat flow into the body through the boundaries (W): the mean
+    /// over the last step of the transient solvers, the flow in the steady
+    /// state for the steady one (0 up to the solver tolerance).
+    double
+    boundary_flow() const
+    {
+      return flow;
+    }
+
+    /// The heat flow into the body through each thermal boundary condition
+    /// (W; by slot) in the last implicit or steady solve (empty for the
+    /// explicit solver).
+    const std::vector<double> &
+    boundary_flows() const
+    {
+      return bc_flow;
     }
 
     /// Heat flux -k grad T of tet t (W/m^2), eq 14 and 17.
@@ -163,6 +182,8 @@ namespace fdem
     double       dt = 0, critical_step = 0, paper_critical_step = 0;
     unsigned int n_sub_steps = 1;
     double       heat_in     = 0;
+    double       flow        = 0;
+    std::vector<double> bc_flow;
     unsigned int iterations  = 0;
 
     struct Implicit;
