@@ -1,5 +1,6 @@
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
+#include <deal.II/grid/grid_tools.h>
 
 #include <fdem/base/exceptions.h>
 #include <fdem/base/geometry.h>
@@ -7,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -331,5 +333,96 @@ namespace fdem
     for (const auto &cell : tria.active_cell_iterators())
       if (cell->reference_cell() != dealii::ReferenceCells::Tetrahedron)
         throw InputError("The mesh has a cell that is not a tetrahedron.");
+    if (prm.spatial_order)
+      renumber_spatially(tria);
+  }
+
+  namespace
+  {
+    /// The bits of a 21-bit integer spread to every third bit.
+    std::uint64_t
+    spread_bits(std::uint64_t v)
+    {
+      v &= 0x1fffff;
+      v = (v | v << 32) & 0x1f00000000ffffull;
+      v = (v | v << 16) & 0x1f0000ff0000ffull;
+      v = (v | v << 8) & 0x100f00f00f00f00full;
+      v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+      v = (v | v << 2) & 0x1249249249249249ull;
+      return v;
+    }
+  } // namespace
+
+  void
+  renumber_spatially(dealii::Triangulation<3> &tria)
+  {
+    const auto &vertices = tria.get_vertices();
+    const auto  box      = dealii::GridTools::compute_bounding_box(tria);
+    const auto  lo = box.get_boundary_points().first,
+               hi  = box.get_boundary_points().second;
+    // the cells with their material ids, and the boundary faces with ids
+    std::vector<dealii::CellData<3>> cells;
+    std::vector<std::uint64_t>       key;
+    dealii::SubCellData              faces;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        dealii::CellData<3> c(4);
+        for (unsigned int v = 0; v < 4; ++v)
+          c.vertices[v] = cell->vertex_index(v);
+        c.material_id = cell->material_id();
+        cells.push_back(c);
+        const auto    centre = cell->center();
+        std::uint64_t k      = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            const double span = hi[d] - lo[d];
+            const double u    = span > 0 ? (centre[d] - lo[d]) / span : 0;
+            const auto   q    = static_cast<std::uint64_t>(
+              std::min(std::max(u, 0.), 1.) * 2097151.);
+            k |= spread_bits(q) << d;
+          }
+        key.push_back(k);
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() &&
+              cell->face(f)->boundary_id() != 0)
+            {
+              dealii::CellData<2> face(3);
+              for (unsigned int v = 0; v < 3; ++v)
+                face.vertices[v] = cell->face(f)->vertex_index(v);
+              face.boundary_id = cell->face(f)->boundary_id();
+              faces.boundary_quads.push_back(face);
+            }
+      }
+    std::vector<unsigned int> order(cells.size());
+    for (unsigned int i = 0; i < order.size(); ++i)
+      order[i] = i;
+    std::stable_sort(order.begin(),
+                     order.end(),
+                     [&key](const unsigned int a, const unsigned int b) {
+                       return key[a] < key[b];
+                     });
+    // the vertices in the order the sorted cells first use them
+    std::vector<int>              new_index(vertices.size(), -1);
+    std::vector<dealii::Point<3>> new_vertices;
+    std::vector<dealii::CellData<3>> sorted;
+    for (const unsigned int i : order)
+      {
+        auto c = cells[i];
+        for (auto &v : c.vertices)
+          {
+            if (new_index[v] < 0)
+              {
+                new_index[v] = new_vertices.size();
+                new_vertices.push_back(vertices[v]);
+              }
+            v = new_index[v];
+          }
+        sorted.push_back(c);
+      }
+    for (auto &face : faces.boundary_quads)
+      for (auto &v : face.vertices)
+        v = new_index[v];
+    tria.clear();
+    tria.create_triangulation(new_vertices, sorted, faces);
   }
 } // namespace fdem

@@ -39,6 +39,17 @@ namespace fdem
                         Patterns::Double(0),
                         "For a .geo file: the largest element size gmsh may "
                         "use; 0 keeps the sizes set in the file. Units: m.");
+      prm.declare_entry("spatial order",
+                        "true",
+                        Patterns::Bool(),
+                        "Renumber the tetrahedra (and with them the nodes, "
+                        "joints and temperatures) in the Morton order of "
+                        "their centroids after the mesh is read or made, for "
+                        "every source: neighbours then lie close in memory "
+                        "and the time loop runs faster. The mesh is the same; "
+                        "results differ only by the round-off of sums taken "
+                        "in another order. false keeps the order of the "
+                        "source.");
       prm.enter_subsection("box");
       prm.declare_entry("lower corner",
                         "0, 0, 0",
@@ -94,6 +105,7 @@ namespace fdem
       if (!file.empty() && std::filesystem::path(file).is_relative())
         file = (std::filesystem::path(input_directory) / file).string();
       gmsh_mesh_size = prm.get_double("gmsh mesh size");
+      spatial_order  = prm.get_bool("spatial order");
       prm.enter_subsection("box");
       const auto lo =
         parse_doubles(prm.get("lower corner"), 3, "mesh/box/lower corner");

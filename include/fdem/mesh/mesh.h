@@ -28,6 +28,16 @@ namespace fdem
    */
   void
   check_msh_file(const std::string &file_name);
+
+  /**
+   * Renumber the cells of @p tria in the Morton (Z-curve) order of their
+   * centroids, and the vertices in the order the cells first use them; the
+   * material and boundary ids stay with their cells and faces. The FDEM
+   * nodes, joints and temperature DoFs follow the cell order, so that
+   * neighbours lie close in memory.
+   */
+  void
+  renumber_spatially(dealii::Triangulation<3> &tria);
 } // namespace fdem
 
 #endif

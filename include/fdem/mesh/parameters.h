@@ -25,6 +25,8 @@ namespace fdem
       MeshSource  source;
       std::string file; ///< .msh or .geo file for source = gmsh
       double      gmsh_mesh_size;
+      /// renumber the tets in the Morton order of their centroids
+      bool spatial_order;
       // box
       dealii::Point<3>            box_lower, box_upper;
       std::array<unsigned int, 3> box_subdivisions;
