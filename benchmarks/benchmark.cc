@@ -8,7 +8,11 @@
 //
 // usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]
 //                  [--heat-tets N1,N2,...] [--contact-tets N1,N2,...]
-//                  [--coupled on|off]
+//                  [--coupled on|off] [--order spatial|source]
+//
+// --order source keeps the mesh's own cell order (mesh/spatial order =
+// false) instead of the Morton order. The stream triad measured in the same
+// run gives the fraction of the memory bandwidth the step reaches.
 //
 // A contact table times the broad phase per tet and the contact forces per
 // active pair on fragmented boxes, and the step of an intact body with
@@ -52,6 +56,35 @@ namespace
            bytes(m.joint_opening) + bytes(m.joint_slip) + bytes(m.joint_work) +
            bytes(m.joint_delta) + bytes(m.joint_state) + bytes(m.joint_force) +
            bytes(m.boundary_faces);
+  }
+
+  /// The stream triad a = b + s c on arrays far larger than the caches,
+  /// with @p threads threads: the best of 5, in bytes per second (3 arrays
+  /// of 8-byte values moved per element, the write counted once).
+  double
+  stream_triad(const int threads)
+  {
+    const long          n = 1l << 25; // 256 MB per array
+    std::vector<double> a(n), b(n, 1.), c(n, 2.);
+    omp_set_num_threads(threads);
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) // first touch by the threads that use them
+      a[i] = 0, b[i] = 1, c[i] = 2;
+    double best = 1e300;
+    for (int r = 0; r < 5; ++r)
+      {
+        const auto t0 = std::chrono::steady_clock::now();
+#pragma omp parallel for schedule(static)
+        for (long i = 0; i < n; ++i)
+          a[i] = b[i] + 3. * c[i];
+        best = std::min(best,
+                        std::chrono::duration<double>(
+                          std::chrono::steady_clock::now() - t0)
+                          .count());
+      }
+    if (a[n / 2] != 7.)
+      throw std::runtime_error("stream triad: wrong result");
+    return 3. * 8. * n / best;
   }
 } // namespace
 
@@ -309,12 +342,14 @@ main(int argc, char **argv)
   std::vector<double>                      heat_sizes    = {1e5, 1e6};
   std::vector<double>                      contact_sizes = {1e4, 1e5, 1e6};
   bool                                     coupled       = true;
+  bool                                     spatial_order = true;
   unsigned int                             steps = 20, repeat = 3;
   const auto                               usage = []() {
     std::cerr
       << "usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]\n"
                                        "                 [--heat-tets N1,...] [--contact-tets N1,...]"
                                        " [--coupled on|off]\n"
+                                       "                 [--order spatial|source]\n"
                                        "(defaults: 1e4,1e5,1e6 tets, 20 steps, 3 repeats, coupled "
                                        "on; the 1e6 cases need about 17 GB)\n";
   };
@@ -344,6 +379,8 @@ main(int argc, char **argv)
             contact_sizes = sizes_of();
           else if (a == "--heat-tets")
             heat_sizes = sizes_of();
+          else if (a == "--order" && (v == "spatial" || v == "source"))
+            spatial_order = v == "spatial";
           else
             throw std::invalid_argument(a);
         }
@@ -358,8 +395,14 @@ main(int argc, char **argv)
     }
   const int all_threads = omp_get_num_procs();
 
+  // the memory bandwidth of this machine now, for the fraction below
+  const double triad[2] = {stream_triad(1), stream_triad(all_threads)};
+  std::cout << "Stream triad: " << triad[0] / 1e9 << " GB/s on 1 thread, "
+            << triad[1] / 1e9 << " GB/s on " << all_threads << "\n\n";
   std::cout << "| tets | joints | bytes/tet | threads | updates/s (median of "
-            << repeat << ") | ms/step |\n|---:|---:|---:|---:|---:|---:|\n";
+            << repeat
+            << ") | per core | ms/step | GB/s moved | of stream |\n"
+               "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const double target : sizes)
     {
       // 5 tets per cube, cubes as close to a cube as the count allows
@@ -376,7 +419,9 @@ main(int argc, char **argv)
         << "  set type = velocity\n  set components = z\n  set function = 0; "
            "0; 1\n"
         << " end\nend\nsubsection output\n set directory = "
-           "output_benchmark\nend\n";
+           "output_benchmark\nend\n"
+        << "subsection mesh\n set spatial order = "
+        << (spatial_order ? "true" : "false") << "\nend\n";
       std::ostringstream log;
       Simulator          sim(Parameters::All::from_string(prm.str()), log);
       sim.setup();
@@ -398,10 +443,16 @@ main(int argc, char **argv)
             }
           std::sort(times.begin(), times.end());
           const double t = times[times.size() / 2];
+          // every array of the time loop read once per step: a lower bound
+          // of the traffic (written arrays move twice)
+          const double moved = model_bytes(model) * steps / t;
           std::cout << "| " << model.n_tets << " | " << model.n_joints << " | "
                     << std::round(model_bytes(model) / model.n_tets) << " | "
                     << threads << " | " << updates / t << " | "
-                    << 1e3 * t / steps << " |" << std::endl;
+                    << updates / t / threads << " | " << 1e3 * t / steps
+                    << " | " << moved / 1e9 << " | "
+                    << std::lround(100 * moved / triad[threads == 1 ? 0 : 1])
+                    << "% |" << std::endl;
         }
     }
   heat_benchmark(heat_sizes, steps, repeat);

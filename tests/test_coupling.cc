@@ -134,6 +134,71 @@ namespace
       }
   }
 
+  // coupling/stop when settled: a box whose face is heated by 10 degC over
+  // 10 s and then held stops once its temperature is stationary and its
+  // mechanics at rest, not before the heating is over plus the settled
+  // window, with the same temperatures and stresses as the run to the end.
+  void
+  stop_when_settled()
+  {
+    const auto case_text = [](const std::string &name, const bool stop) {
+      std::ostringstream s;
+      s << "set physics = thermo-mechanical\n"
+        << "subsection mesh\n set source = box\n subsection box\n"
+        << "  set upper corner = 0.05, 0.05, 0.05\n"
+        << "  set subdivisions = 2, 2, 2\n end\nend\n"
+        << "subsection material 0\n set thermal conductivity = 200\n"
+        << " set tensile strength = 1e9\n set cohesion = 1e9\nend\n"
+        << "subsection heat\n set time step = 1\n set end time = 3000\n"
+        << " set sub-stepping = true\n"
+        << " set initial temperature = 25\nend\n"
+        << "subsection thermal boundary conditions\n subsection bc 0\n"
+        << "  set boundary id = 0\n  set type = temperature\n"
+        << "  set function = min(25 + t, 35)\n end\nend\n"
+        << "subsection boundary conditions\n subsection bc 0\n"
+        << "  set boundary id = 4\n  set type = fixed\n end\nend\n"
+        << "subsection mechanics\n set mass damping = 2e5\nend\n"
+        << "subsection coupling\n set mechanical steps per coupled step = 20\n"
+        << " set stop when settled = " << (stop ? "true" : "false")
+        << "\n set settled steps = 200\nend\n"
+        << "subsection output\n set directory = output_coupling_" << name
+        << "\n set progress interval = 1000\nend\n";
+      return s.str();
+    };
+    std::ostringstream log_stop, log_end;
+    Simulator stopped(Parameters::All::from_string(case_text("settled", true)),
+                      log_stop);
+    stopped.run();
+    Simulator to_end(Parameters::All::from_string(case_text("to_end", false)),
+                     log_end);
+    to_end.run();
+    const auto &a = stopped.heat(), &b = to_end.heat();
+    std::cout << "stopped at t = " << a.time << " s (rate "
+              << a.temperature_rate() << " degC/s); the full run ended at t = "
+              << b.time << " s\n";
+    CHECK(log_stop.str().find("Settled at coupled step") != std::string::npos);
+    CHECK(log_end.str().find("Settled at") == std::string::npos);
+    CHECK(a.time < 0.9 * b.time);
+    CHECK(a.time >= 10 + 200); // the heating, then the settled window
+    CHECK(a.temperature_rate() <= 1e-5);
+    double dT = 0, ds = 0, smax = 0;
+    for (unsigned int n = 0; n < a.temperature.size(); ++n)
+      dT = std::max(dT, std::abs(a.temperature[n] - b.temperature[n]));
+    for (unsigned int t = 0; t < stopped.model().n_tets; ++t)
+      {
+        const Mat3 sa = stopped.solver().stress(t), sb = to_end.solver().stress(t);
+        for (unsigned int k = 0; k < 9; ++k)
+          {
+            ds   = std::max(ds, std::abs(sa[k] - sb[k]));
+            smax = std::max(smax, std::abs(sb[k]));
+          }
+      }
+    std::cout << "largest difference to the full run: temperature " << dT
+              << " degC, stress " << ds << " Pa (of " << smax << " Pa)\n";
+    CHECK(dT < 0.01);
+    CHECK(ds < 0.01 * smax);
+  }
+
   // Sec. 4.2: the hollow cylinder with the steady temperature of eq 28,
   // top and bottom held in z (plane strain): radial and tangential stress
   // against eq 29-30 within 3% of the peak |sigma_theta|, the radial
@@ -496,6 +561,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize           mpi(argc, argv, 1);
   const std::map<std::string, std::function<void()>> tests = {
     {"free_expansion", free_expansion},
+    {"stop_when_settled", stop_when_settled},
     {"constrained_bar", constrained_bar},
     {"cylinder_plane_strain", cylinder_plane_strain},
     {"cracking_outer_heating", cracking_outer_heating},

@@ -37,6 +37,30 @@ namespace fdem
                         Patterns::Integer(0),
                         "Coupled steps between VTU snapshots; 0 writes the "
                         "first and the last state.");
+      prm.declare_entry("stop when settled",
+                        "false",
+                        Patterns::Bool(),
+                        "Stop before 'heat/end time' once the run has settled: "
+                        "no joint has softened further or broken for "
+                        "'settled steps' coupled steps, no node's temperature "
+                        "changes faster than 'settled temperature rate', and "
+                        "kinetic / (strain + joint elastic) energy is below "
+                        "'settled kinetic ratio'. The run says when and why.");
+      prm.declare_entry("settled steps",
+                        "5000",
+                        Patterns::Integer(1),
+                        "Coupled steps without a joint softening further or "
+                        "breaking before a run counts as settled.");
+      prm.declare_entry("settled temperature rate",
+                        "1e-5",
+                        Patterns::Double(0),
+                        "The fastest change of any node's temperature a "
+                        "settled run may have. Units: degC/s.");
+      prm.declare_entry("settled kinetic ratio",
+                        "1e-6",
+                        Patterns::Double(0),
+                        "Kinetic / (strain + joint elastic) energy below which "
+                        "a settled run is at rest. Units: none.");
       prm.leave_subsection();
     }
 
@@ -54,6 +78,10 @@ namespace fdem
       kinetic_tolerance = prm.get_double("kinetic energy tolerance");
       check_interval    = prm.get_integer("check interval");
       output_interval   = prm.get_integer("output interval");
+      stop_when_settled = prm.get_bool("stop when settled");
+      settled_steps     = prm.get_integer("settled steps");
+      settled_temperature_rate = prm.get_double("settled temperature rate");
+      settled_kinetic_ratio    = prm.get_double("settled kinetic ratio");
       prm.leave_subsection();
     }
 

@@ -115,8 +115,10 @@ namespace fdem
       prm.declare_entry("number of threads",
                         "0",
                         Patterns::Integer(0),
-                        "Threads of the time loop; 0 uses all cores (or "
-                        "OMP_NUM_THREADS). Results do not depend on it.");
+                        "The most threads of the time loop; 0 uses all cores "
+                        "(or OMP_NUM_THREADS). The run times its steps with "
+                        "one thread and with these, now and then, and keeps "
+                        "the faster. Results do not depend on it.");
       Mesh::declare_parameters(prm);
       Time::declare_parameters(prm);
       Mechanics::declare_parameters(prm);

@@ -5,6 +5,7 @@
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/exceptions.h>
 #include <fdem/base/parameter_tools.h>
+#include <fdem/base/thread_balancer.h>
 #include <fdem/mesh/mesh.h>
 #include <fdem/output/output_writer.h>
 #include <fdem/simulator/simulator.h>
@@ -304,6 +305,45 @@ namespace fdem
   }
 
   void
+  Simulator::check_settled()
+  {
+    const auto &c = parameters.coupling;
+    const auto &s = *explicit_solver;
+    const auto &m = fdem_model;
+    double      damage = 0; // in joint order: the same for any thread count
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      damage += m.joint_damage[j];
+    const std::uint64_t broken =
+      s.broken_count[1] + s.broken_count[2] + s.broken_count[3];
+    auto &l = loop;
+    if (damage != l.damage_seen || broken != l.broken_seen ||
+        heat_solver->temperature_rate() > c.settled_temperature_rate)
+      {
+        l.settled_for = 0;
+        l.damage_seen = damage;
+        l.broken_seen = broken;
+        return;
+      }
+    ++l.settled_for;
+    // the energies cost about a mechanical step: checked every 100
+    if (l.settled_for < c.settled_steps || l.settled_for % 100 != 0)
+      return;
+    const Energies e     = s.energies();
+    const double   ratio = e.kinetic / std::max(e.strain + e.joint_elastic,
+                                              1e-300);
+    if (ratio >= c.settled_kinetic_ratio)
+      return;
+    l.settled = 1;
+    log << "Settled at coupled step " << heat_solver->step
+        << " (t = " << heat_solver->time << " s): no joint has softened "
+        << "further or broken for " << l.settled_for
+        << " coupled steps, no temperature changes faster than "
+        << heat_solver->temperature_rate() << " degC/s and kinetic / elastic "
+        << "energy is " << ratio
+        << "; stopping here ('coupling/stop when settled')." << std::endl;
+  }
+
+  void
   Simulator::check_step_count() const
   {
     // beyond this a run would not end (and t + dt == t comes near)
@@ -484,6 +524,10 @@ namespace fdem
     for (unsigned int i = 0; i < p.parts.size(); ++i)
       log << (i == 0 ? ": " : ", ") << p.parts[i].first << " "
           << p.parts[i].second << " s";
+    if (parameters.n_threads > 1)
+      log << "; " << parameters.n_threads << " threads in "
+          << std::lround(100 * thread_share)
+          << "% of the steps, 1 in the others (the faster, as measured)";
     log << std::endl;
   }
 
@@ -494,11 +538,14 @@ namespace fdem
                    double &last_checkpoint,
                    double &last_progress)
   {
-    auto       &l  = loop;
-    const auto &cp = parameters.checkpoint;
+    auto          &l  = loop;
+    const auto    &cp = parameters.checkpoint;
+    ThreadBalancer threads(parameters.n_threads);
     while (!p.finished())
       {
+        threads.before_step();
         p.advance();
+        threads.after_step();
         ++l.n_steps;
         const unsigned long step = p.step();
         if (step % p.statistics_interval == 0)
@@ -541,6 +588,7 @@ namespace fdem
               "'; continue with 'fdem-tm3d " + "<case>.prm --resume'.");
           }
       }
+    thread_share = threads.share_with_threads();
   }
 
   void
@@ -737,9 +785,12 @@ namespace fdem
       n_mech_total += n_mech_last;
       ++n_coupled;
       output->write_new_events(*s);
+      if (parameters.coupling.stop_when_settled && !steady)
+        check_settled();
     };
     p.finished = [&]() {
-      return steady ? n_coupled >= 1 : h->time >= heat.end_time * (1 - 1e-12);
+      return steady ? n_coupled >= 1 :
+                      h->time >= heat.end_time * (1 - 1e-12) || loop.settled;
     };
     p.time = [h]() { return h->time; };
     // the steady solve takes no heat step: its one coupled step counts
@@ -790,6 +841,10 @@ namespace fdem
     c.item("run.n_mech_last", loop.n_mech_last);
     c.item("run.n_coupled", loop.n_coupled);
     c.item("run.last_kinetic_ratio", last_kinetic_ratio);
+    c.item("run.settled_for", loop.settled_for);
+    c.item("run.broken_seen", loop.broken_seen);
+    c.item("run.damage_seen", loop.damage_seen);
+    c.item("run.settled", loop.settled);
     if (explicit_solver)
       explicit_solver->state(c);
     if (heat_solver)

@@ -374,12 +374,17 @@ namespace fdem
     const double left = prm.end_time - time;
     const double k    = left > 0 && left < dt * (1 + 1e-6) ? left : dt;
     const double heat_before = heat_in;
+    T_before                 = temperature;
     if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
       for (unsigned int s = 0; s < n_sub_steps; ++s)
         explicit_step(k / n_sub_steps);
     else
       assemble_and_solve(prm.theta, k, false);
     flow = (heat_in - heat_before) / k;
+    double change = 0;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      change = std::max(change, std::abs(temperature[n] - T_before[n]));
+    rate = change / k;
     ++step;
   }
 
@@ -693,6 +698,7 @@ namespace fdem
     c.item("heat.temperature", temperature);
     c.item("heat.heat_in", heat_in);
     c.item("heat.flow", flow);
+    c.item("heat.rate", rate);
     c.item("heat.iterations", iterations);
   }
   void

@@ -19,6 +19,11 @@ namespace fdem
       double       kinetic_tolerance; ///< 0: always run all the steps
       unsigned int check_interval;
       unsigned int output_interval; ///< coupled steps between VTU snapshots
+      /// stop once nothing softens or breaks and the temperature is steady
+      bool         stop_when_settled;
+      unsigned int settled_steps;            ///< coupled steps without change
+      double       settled_temperature_rate; ///< degC/s, the largest allowed
+      double       settled_kinetic_ratio;    ///< kinetic / elastic energy
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);

@@ -80,6 +80,10 @@ namespace fdem
     /// The stepping of one physics, as the shared loop drives it.
     struct Stepping;
 
+    /// After a coupled step: has the run settled (coupling/stop when
+    /// settled)? Says so once it has.
+    void
+    check_settled();
     /// Refuses a run of more steps than could ever end.
     void
     check_step_count() const;
@@ -121,6 +125,11 @@ namespace fdem
       double        next_snapshot_time = 0;
       std::uint64_t n_mech_total       = 0; ///< coupled runs
       unsigned int  n_mech_last = 0, n_coupled = 0;
+      /// the settled check of coupled runs: coupled steps without change,
+      /// the damage and breaks they compare with, whether it has settled
+      std::uint64_t settled_for = 0, broken_seen = 0;
+      double        damage_seen = 0;
+      unsigned int  settled     = 0;
     };
     LoopState   loop;
     std::string mesh_hash;
@@ -140,6 +149,8 @@ namespace fdem
     double                                       last_kinetic_ratio = 0;
     std::unique_ptr<Checkpoint>                  last_good;
     std::uint64_t                                last_good_step = 0;
+    /// the share of the steps the thread balancer ran with threads
+    double thread_share = 1;
   };
 } // namespace fdem
 

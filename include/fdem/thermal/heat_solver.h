@@ -100,6 +100,13 @@ namespace fdem
       return flow;
     }
 
+    /// The fastest change of a node's temperature in the last step (K/s).
+    double
+    temperature_rate() const
+    {
+      return rate;
+    }
+
     /// The heat flow into the body through each thermal boundary condition
     /// (W; by slot) in the last implicit or steady solve (empty for the
     /// explicit solver).
@@ -179,10 +186,12 @@ namespace fdem
     // CSR node -> entries of the per-tet heat buffer, for the gather
     std::vector<std::uint32_t> node_entry_start, node_entries;
     std::vector<double>        tet_heat, node_heat;
+    std::vector<double>        T_before; ///< at the start of the step
     double       dt = 0, critical_step = 0, paper_critical_step = 0;
     unsigned int n_sub_steps = 1;
     double       heat_in     = 0;
     double       flow        = 0;
+    double       rate        = 0;
     std::vector<double> bc_flow;
     unsigned int iterations  = 0;
 
