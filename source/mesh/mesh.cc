@@ -333,7 +333,9 @@ namespace fdem
     for (const auto &cell : tria.active_cell_iterators())
       if (cell->reference_cell() != dealii::ReferenceCells::Tetrahedron)
         throw InputError("The mesh has a cell that is not a tetrahedron.");
-    if (prm.spatial_order)
+    // the box comes in the lexicographic order of its cubes, which ran
+    // faster than the Morton order (doc/benchmark.md)
+    if (prm.spatial_order && prm.source != Parameters::MeshSource::box)
       renumber_spatially(tria);
   }
 

@@ -42,14 +42,15 @@ namespace fdem
       prm.declare_entry("spatial order",
                         "true",
                         Patterns::Bool(),
-                        "Renumber the tetrahedra (and with them the nodes, "
+                        "Renumber the tetrahedra of a gmsh mesh (hollow "
+                        "cylinder, .msh, .geo; and with them the nodes, "
                         "joints and temperatures) in the Morton order of "
-                        "their centroids after the mesh is read or made, for "
-                        "every source: neighbours then lie close in memory "
+                        "their centroids: neighbours then lie close in memory "
                         "and the time loop runs faster. The mesh is the same; "
                         "results differ only by the round-off of sums taken "
-                        "in another order. false keeps the order of the "
-                        "source.");
+                        "in another order. The box keeps its own order (its "
+                        "cubes in lexicographic order, faster still). false "
+                        "keeps the order of the source.");
       prm.enter_subsection("box");
       prm.declare_entry("lower corner",
                         "0, 0, 0",
