@@ -8,6 +8,8 @@
 #include "check.h"
 #include "test_case.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -209,25 +211,75 @@ namespace
       }
   }
 
+  // mesh/spatial order on the gmsh-made hollow cylinder: the renumbered
+  // mesh is the same mesh (the same vertices, the same boundary ids, hence
+  // the same steady temperatures of eq 28 node by node) in another order.
+  void
+  spatial_order_same_answer()
+  {
+    std::vector<std::array<double, 4>> nodes[2];
+    std::array<double, 3>              first_tet[2];
+    for (unsigned int k = 0; k < 2; ++k)
+      {
+        TestCase sim(cylinder("steady") + "subsection mesh\n set spatial order = " +
+                     (k == 0 ? "false" : "true") + "\nend\n" +
+                     output("order_" + std::to_string(k)));
+        auto &h = sim.heat();
+        h.solve_steady();
+        for (unsigned int n = 0; n < h.temperature.size(); ++n)
+          nodes[k].push_back({{h.node_position[3 * n],
+                              h.node_position[3 * n + 1],
+                              h.node_position[3 * n + 2],
+                              h.temperature[n]}});
+        for (unsigned int d = 0; d < 3; ++d)
+          first_tet[k][d] = h.node_position[3 * h.tet_nodes[0] + d];
+        std::sort(nodes[k].begin(), nodes[k].end());
+      }
+    CHECK(first_tet[0] != first_tet[1]); // the order did change
+    CHECK(nodes[0].size() == nodes[1].size() && nodes[0].size() > 100);
+    double dx = 0, dT = 0;
+    for (unsigned int n = 0; n < nodes[0].size() && n < nodes[1].size(); ++n)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          dx = std::max(dx, std::abs(nodes[0][n][d] - nodes[1][n][d]));
+        dT = std::max(dT, std::abs(nodes[0][n][3] - nodes[1][n][3]));
+      }
+    std::cout << nodes[0].size() << " nodes: largest difference of position "
+              << dx << " m, of temperature " << dT << " degC\n";
+    CHECK(dx == 0);
+    CHECK(dT < 1e-8); // the CG tolerance, from another order of the sums
+  }
+
+  // The box of the heat-balance tests: convection on x = 0, a flux on
+  // y = 1 and the third condition @p bc2, with the @p solver lines of
+  // subsection heat, to t = 2e5 s.
+  std::string
+  balance_case(const std::string &solver, const std::string &bc2)
+  {
+    return "set physics = thermal\nsubsection mesh\n set source = box\n"
+           " subsection box\n  set subdivisions = 4, 3, 2\n end\nend\n"
+           "subsection heat\n set end time = 2e5\n"
+           " set initial temperature = 10 + x\n" +
+           solver +
+           "end\nsubsection thermal boundary conditions\n"
+           " subsection bc 0\n  set boundary id = 0\n  set type = convection\n"
+           "  set function = 50; 300\n end\n"
+           " subsection bc 1\n  set boundary id = 3\n  set type = flux\n"
+           "  set function = 1000*sin(t/1e4)\n end\n" +
+           bc2 + "end\n";
+  }
+
   // Explicit solver with convection and flux boundaries: the heat stored
   // equals the heat that entered through the boundaries, to round-off.
   void
   energy_balance()
   {
-    std::ostringstream s;
-    s << "set physics = thermal\nsubsection mesh\n set source = box\n"
-      << " subsection box\n  set subdivisions = 4, 3, 2\n end\nend\n"
-      << "subsection heat\n set end time = 2e5\n"
-      << " set initial temperature = 10 + x\nend\n"
-      << "subsection thermal boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 0\n  set type = convection\n"
-      << "  set function = 50; 300\n end\n"
-      << " subsection bc 1\n  set boundary id = 3\n  set type = flux\n"
-      << "  set function = 1000*sin(t/1e4)\n end\n"
-      << " subsection bc 2\n  set boundary id = 5\n  set type = convection\n"
-      << "  set function = 5 + 1e-4*t; -20 + 10*y\n end\nend\n"
-      << output("balance");
-    TestCase sim(s.str());
+    TestCase sim(
+      balance_case("",
+                   " subsection bc 2\n  set boundary id = 5\n  set type = "
+                   "convection\n  set function = 5 + 1e-4*t; -20 + 10*y\n"
+                   " end\n") +
+      output("balance"));
     auto    &h = sim.heat();
     while (h.time < 2e5)
       h.advance();
@@ -249,22 +301,14 @@ namespace
   {
     for (const std::string theta : {"1", "0.5"})
       {
-        std::ostringstream s;
-        s << "set physics = thermal\nsubsection mesh\n set source = box\n"
-          << " subsection box\n  set subdivisions = 4, 3, 2\n end\nend\n"
-          << "subsection heat\n set solver = implicit\n set theta = " << theta
-          << "\n set time step = 5000\n set end time = 2e5\n"
-          << " set solver tolerance = 1e-12\n"
-          << " set initial temperature = 10 + x\nend\n"
-          << "subsection thermal boundary conditions\n"
-          << " subsection bc 0\n  set boundary id = 0\n  set type = convection\n"
-          << "  set function = 50; 300\n end\n"
-          << " subsection bc 1\n  set boundary id = 3\n  set type = flux\n"
-          << "  set function = 1000*sin(t/1e4)\n end\n"
-          << " subsection bc 2\n  set boundary id = 1\n  set type = "
-             "temperature\n  set function = 20 + 1e-3*t*z\n end\nend\n"
-          << output("implicit_balance");
-        TestCase sim(s.str());
+        TestCase sim(
+          balance_case(" set solver = implicit\n set theta = " + theta +
+                         "\n set time step = 5000\n"
+                         " set solver tolerance = 1e-12\n",
+                       " subsection bc 2\n  set boundary id = 1\n  set type "
+                       "= temperature\n  set function = 20 + 1e-3*t*z\n"
+                       " end\n") +
+          output("implicit_balance"));
         auto    &h = sim.heat();
         while (h.time < 2e5 * (1 - 1e-12))
           h.advance();
@@ -448,6 +492,7 @@ main(int argc, char **argv)
     {"dirichlet_erfc", dirichlet_erfc},
     {"convergence", convergence},
     {"energy_balance", energy_balance},
+    {"spatial_order_same_answer", spatial_order_same_answer},
     {"implicit_energy_balance", implicit_energy_balance},
     {"steady_slab_flow", steady_slab_flow},
     {"lands_on_end_time", lands_on_end_time},

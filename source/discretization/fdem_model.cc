@@ -35,11 +35,7 @@ namespace fdem
     for (const auto &cell : dh.active_cell_iterators())
       {
         const unsigned int t = cell->active_cell_index();
-        if (cell->material_id() > 255)
-          throw InputError(
-            "The mesh has material id " + std::to_string(cell->material_id()) +
-            ": only ids 0 to 255 are supported (renumber the gmsh physical "
-            "volumes).");
+        // ids above 255 are refused by the set-up (Simulator::setup)
         material[t] = cell->material_id();
         for (unsigned int v = 0; v < 4; ++v)
           {

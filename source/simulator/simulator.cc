@@ -109,6 +109,16 @@ namespace fdem
       return f.hex() + " (" + std::to_string(tria.n_active_cells()) + " tets)";
     }
 
+    /// The checkpoint after @p step in @p dir: checkpoint_NNNNNNNNN.h5.
+    std::string
+    checkpoint_name(const std::string &dir, const std::uint64_t step)
+    {
+      std::ostringstream name;
+      name << dir << "/checkpoint_" << std::setw(9) << std::setfill('0')
+           << step << ".h5";
+      return name.str();
+    }
+
     /// The checkpoint files in @p dir, oldest first (by their step numbers,
     /// also past the nine digits of the names).
     std::vector<std::string>
@@ -608,13 +618,11 @@ namespace fdem
     if (!last_good)
       return "";
     const std::string  dir = parameters.output.directory;
-    std::ostringstream name;
-    name << dir << "/checkpoint_" << std::setw(9) << std::setfill('0')
-         << last_good_step << ".h5";
+    const std::string  file = checkpoint_name(dir, last_good_step);
     std::ostringstream m;
     try
       {
-        last_good->write(name.str());
+        last_good->write(file);
         // the solvers back to that state (not the output: its files stay)
         last_good->rewind();
         if (explicit_solver)
@@ -629,7 +637,7 @@ namespace fdem
                                       heat_solver.get());
         m << " The last good state (step " << last_good_step << ", t = " << t
           << " s) is in '" << dir << "/last_good_state.vtu' and, to resume "
-          << "from, in '" << name.str() << "'.";
+          << "from, in '" << file << "'.";
       }
     catch (const std::exception &e)
       {
@@ -868,16 +876,14 @@ namespace fdem
     state(c);
     namespace fs           = std::filesystem;
     const std::string  dir = parameters.output.directory;
-    std::ostringstream name;
-    name << dir << "/checkpoint_" << std::setw(9) << std::setfill('0') << step
-         << ".h5";
-    c.write(name.str());
+    const std::string name = checkpoint_name(dir, step);
+    c.write(name);
     // keep the newest ones
     const auto all = checkpoint_files(dir);
     for (std::size_t i = 0; i + parameters.checkpoint.keep < all.size(); ++i)
       fs::remove(all[i]);
-    log << "Checkpoint '" << name.str()
-        << "': " << fs::file_size(name.str()) / 1e6 << " MB in "
+    log << "Checkpoint '" << name << "': " << fs::file_size(name) / 1e6
+        << " MB in "
         << wall_time() - start << " s" << std::endl;
   }
 

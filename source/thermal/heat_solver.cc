@@ -197,6 +197,7 @@ namespace fdem
           fixed_nodes.push_back(n);
           fixed_bc.push_back(node_fixed[n]);
         }
+    fixed_slot = std::move(node_fixed);
 
     // CSR of node -> per-tet heat entries (in tet order: deterministic).
     node_entry_start.assign(n_nodes + 1, 0);
@@ -617,9 +618,7 @@ namespace fdem
       }
     if (!fixed_nodes.empty())
       {
-        std::vector<int> slot(n_nodes, -1);
-        for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
-          slot[fixed_nodes[i]] = fixed_bc[i];
+        const auto &slot = fixed_slot;
         for (unsigned int t = 0; t < n_tets; ++t)
           {
             const std::uint32_t *nd = &tet_nodes[4 * t];

@@ -183,6 +183,8 @@ namespace fdem
     std::vector<std::uint32_t> face_start;              ///< CSR tet -> faces
     std::vector<std::uint32_t> fixed_nodes;
     std::vector<std::uint8_t>  fixed_bc;
+    /// per node: the slot of the fixed temperature on it, -1 if none
+    std::vector<int> fixed_slot;
     // CSR node -> entries of the per-tet heat buffer, for the gather
     std::vector<std::uint32_t> node_entry_start, node_entries;
     std::vector<double>        tet_heat, node_heat;
