@@ -29,6 +29,7 @@ fdem_test_program(test_heat heat)
 fdem_test_program(test_coupling coupling)
 set_tests_properties(coupling.cylinder_plane_strain PROPERTIES TIMEOUT 900)
 fdem_test_program(test_contact contact)
+fdem_test_program(test_rock rock)
 
 # Bad input: the program stops with the intended message and a non-zero exit.
 function(add_bad_input_test name regex)

@@ -53,9 +53,11 @@ namespace fdem
         {
           v.clear();
         }
-      if (v.size() != n)
+      if (n == 0 ? v.empty() : v.size() != n)
         throw InputError("Parameter '" + name + "' = '" + text +
-                         "': expected " + std::to_string(n) +
+                         "': expected " +
+                         (n == 0 ? std::string("one or more") :
+                                   std::to_string(n)) +
                          " comma-separated numbers.");
       return v;
     }

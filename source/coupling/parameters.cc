@@ -1,5 +1,11 @@
+#include <deal.II/base/function_parser.h>
+
+#include <fdem/base/exceptions.h>
 #include <fdem/base/parameter_tools.h>
 #include <fdem/coupling/parameters.h>
+
+#include <cmath>
+#include <limits>
 
 namespace fdem
 {
@@ -88,24 +94,65 @@ namespace fdem
     void
     ExpansionMaterial::declare_parameters(ParameterHandler &prm)
     {
-      prm.declare_entry("thermal expansion",
-                        "1e-5",
-                        Patterns::Double(),
-                        "Linear thermal expansion coefficient alpha of eq 24. "
-                        "Units: 1/K.");
+      prm.declare_entry(
+        "thermal expansion",
+        "1e-5",
+        Patterns::Anything(),
+        "Linear thermal expansion coefficient alpha of eq 24: a number, or a "
+        "muParser function of the temperature T (degC), for example "
+        "'T < 573 ? 1.4e-5 : 3e-5'. With a function the thermal strain is "
+        "the integral of alpha(T) dT from the reference temperature, not "
+        "alpha times the rise. Units: 1/K.");
     }
 
     void
     ExpansionMaterial::parse_parameters(ParameterHandler &prm)
     {
-      thermal_expansion = prm.get_double("thermal expansion");
+      const std::string text = prm.get("thermal expansion");
+      expansion_function.clear();
+      thermal_expansion = std::numeric_limits<double>::quiet_NaN();
+      try
+        {
+          std::size_t used  = 0;
+          const double a    = std::stod(text, &used);
+          const bool   only = text.find_first_not_of(" \t", used) ==
+                            std::string::npos;
+          if (only)
+            thermal_expansion = a;
+        }
+      catch (...)
+        {
+        }
+      if (std::isnan(thermal_expansion))
+        expansion_function = text;
     }
 
     void
     ExpansionMaterial::check(const std::string &s) const
     {
-      require(thermal_expansion >= 0,
-              "Parameter '" + s + "/thermal expansion' must be >= 0.");
+      const std::string p = "Parameter '" + s + "/thermal expansion'";
+      if (expansion_function.empty())
+        {
+          require(thermal_expansion >= 0, p + " must be >= 0.");
+          return;
+        }
+      dealii::FunctionParser<1> alpha;
+      try
+        {
+          alpha.initialize("T", expansion_function, {{"pi", M_PI}});
+          alpha.value(dealii::Point<1>(20.));
+        }
+      catch (...)
+        {
+          throw InputError(p + " = '" + expansion_function +
+                           "': neither a number nor a valid function of the "
+                           "temperature T.");
+        }
+      // the temperatures a run reaches are checked as it reaches them
+      const double a = alpha.value(dealii::Point<1>(20.));
+      require(std::isfinite(a) && a >= 0,
+              p + " = '" + expansion_function + "' is " + std::to_string(a) +
+                " at T = 20 degC: alpha(T) must be finite and >= 0.");
     }
   } // namespace Parameters
 } // namespace fdem

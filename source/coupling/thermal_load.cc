@@ -1,7 +1,78 @@
+#include <deal.II/base/function_parser.h>
+
+#include <fdem/base/exceptions.h>
 #include <fdem/coupling/thermal_load.h>
+
+#include <cmath>
+#include <sstream>
 
 namespace fdem
 {
+  ExpansionStrain::ExpansionStrain(const std::string &alpha_of_T,
+                                   const std::string &parameter)
+    : parser(std::make_unique<dealii::FunctionParser<1>>())
+    , name(parameter)
+    , expression(alpha_of_T)
+  {
+    parser->initialize("T", alpha_of_T, {{"pi", M_PI}});
+    above = {0.};
+    below = {0.};
+  }
+
+  ExpansionStrain::~ExpansionStrain() = default;
+
+  double
+  ExpansionStrain::alpha(const double T) const
+  {
+    const double a = parser->value(dealii::Point<1>(T));
+    if (!std::isfinite(a) || a < 0)
+      {
+        std::ostringstream s;
+        s << "Parameter '" << name << "' = '" << expression << "' is " << a
+          << " at T = " << T
+          << " degC, which the run has reached: alpha(T) must be finite and "
+             ">= 0 over the temperatures of the run.";
+        throw InstabilityError(s.str());
+      }
+    return a;
+  }
+
+  void
+  ExpansionStrain::extend_to(const long k) const
+  {
+    // Simpson's rule on each new cell [k h, (k + 1) h] (or its mirror below)
+    auto &table = k >= 0 ? above : below;
+    const double sign = k >= 0 ? 1. : -1.;
+    const long   need = k >= 0 ? k + 1 : -k;
+    while (static_cast<long>(table.size()) <= need)
+      {
+        const double T0 = sign * h * (table.size() - 1), T1 = T0 + sign * h;
+        table.push_back(table.back() + sign * h / 6. *
+                                         (alpha(T0) + 4 * alpha(0.5 * (T0 + T1)) +
+                                          alpha(T1)));
+      }
+  }
+
+  double
+  ExpansionStrain::operator()(const double T) const
+  {
+    if (!(T > -273.15 && T < 1e4))
+      {
+        std::ostringstream s;
+        s << "A tet's temperature is " << T
+          << " degC: parameter '" << name
+          << "' (alpha(T)) is integrated from -273.15 to 10^4 degC only.";
+        throw InstabilityError(s.str());
+      }
+    const double x = T / h;
+    const long   k = static_cast<long>(std::floor(x));
+    extend_to(k);
+    const auto eps = [&](const long i) {
+      return i >= 0 ? above[i] : below[-i];
+    };
+    return eps(k) + (eps(k + 1) - eps(k)) * (x - k);
+  }
+
   ThermalLoad::ThermalLoad(
     const FDEMModel                                   &m,
     const HeatSolver                                  &h,
@@ -16,6 +87,12 @@ namespace fdem
       {
         tet_materials.push_back(materials[i].tet_material());
         alpha.push_back(expansion[i].thermal_expansion);
+        strain_of.push_back(
+          expansion[i].expansion_function.empty() ?
+            nullptr :
+            std::make_unique<ExpansionStrain>(
+              expansion[i].expansion_function,
+              "material " + std::to_string(i) + "/thermal expansion"));
       }
     reference = tet_temperatures(heat.initial_condition);
   }
@@ -49,7 +126,18 @@ namespace fdem
     for (unsigned int t = 0; t < dT.size(); ++t)
       {
         const auto m = model.material[t];
-        s[t]         = thermal_stress(tet_materials[m], alpha[m], dT[t]);
+        if (const auto &eps = strain_of[m])
+          {
+            // the strain from the reference: int_{T_ref}^{T} alpha
+            const double T_ref = coupling.reference_is_initial ?
+                                   reference[t] :
+                                   coupling.reference_temperature;
+            s[t] = thermal_stress(tet_materials[m],
+                                  1.,
+                                  (*eps)(T_ref + dT[t]) - (*eps)(T_ref));
+          }
+        else
+          s[t] = thermal_stress(tet_materials[m], alpha[m], dT[t]);
       }
     solver.set_thermal_stress(s);
   }

@@ -211,6 +211,8 @@ namespace fdem
         const auto mb = material[joint_tets[2 * j + 1]];
         joint_material[j] =
           tensile_strength[mb] < tensile_strength[ma] ? mb : ma;
+        if (grain_boundary(j))
+          joint_material[j] += density.size();
       }
 
     // Pre-existing fractures: joints between materials start broken.

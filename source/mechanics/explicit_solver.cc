@@ -1,4 +1,5 @@
 #include <fdem/base/exceptions.h>
+#include <fdem/base/random.h>
 #include <fdem/mechanics/explicit_solver.h>
 
 #include <algorithm>
@@ -18,7 +19,8 @@ namespace fdem
     const std::vector<Parameters::MechanicalMaterial> &materials,
     const std::vector<double>                         &density,
     const std::vector<Parameters::Boundary>           &boundaries,
-    std::unique_ptr<ContactSolver>                     contact)
+    std::unique_ptr<ContactSolver>                     contact,
+    const Parameters::GrainBoundary                   *grain_boundary)
     : model(m)
     , mass_damping(mechanics.mass_damping)
     , contact_solver(std::move(contact))
@@ -27,6 +29,43 @@ namespace fdem
       {
         tet_materials.push_back(mat.tet_material());
         joint_laws.push_back(mat.joint_law(mechanics.softening_law));
+      }
+    std::vector<double> modulus;
+    for (const auto &mat : materials)
+      modulus.push_back(mat.weibull_modulus);
+    if (!model.grain.empty())
+      {
+        // slots n_materials + m: the grain boundaries next to material m
+        if (!grain_boundary)
+          throw InputError("A grain structure needs the grain boundaries' "
+                           "law (subsection 'grains').");
+        for (const auto &mat : materials)
+          {
+            joint_laws.push_back(
+              grain_boundary->joint_law(mat, mechanics.softening_law));
+            modulus.push_back(grain_boundary->weibull_modulus);
+          }
+      }
+    // each joint's strengths: its law's, or Weibull draws of that scale
+    // (a function of the seed and the joint's number alone)
+    model.joint_tensile_strength.resize(model.n_joints);
+    model.joint_cohesion.resize(model.n_joints);
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      {
+        const unsigned int slot = model.joint_material[j];
+        const JointLaw    &law  = joint_laws.at(slot);
+        const double       m    = modulus[slot];
+        model.sampled_strengths |= m > 0;
+        model.joint_tensile_strength[j] =
+          m > 0 ? weibull_draw(law.tensile_strength,
+                               m,
+                               uniform_draw(mechanics.strength_seed, j, 3)) :
+                  law.tensile_strength;
+        model.joint_cohesion[j] =
+          m > 0 ? weibull_draw(law.cohesion,
+                               m,
+                               uniform_draw(mechanics.strength_seed, j, 4)) :
+                  law.cohesion;
       }
     for (unsigned int d = 0; d < 3; ++d)
       gravity[d] = mechanics.gravity[d];
@@ -222,7 +261,9 @@ namespace fdem
           const double *xa[3] = {x + 3 * jn[0], x + 3 * jn[1], x + 3 * jn[2]};
           const double *xb[3] = {x + 3 * jn[3], x + 3 * jn[4], x + 3 * jn[5]};
           const JointKinematics jk  = joint_kinematics(xa, xb);
-          const JointLaw       &law = joint_laws[model.joint_material[j]];
+          JointLaw              law = joint_laws[model.joint_material[j]];
+          law.tensile_strength      = model.joint_tensile_strength[j];
+          law.cohesion              = model.joint_cohesion[j];
           const double          h   = model.joint_size[j];
           JointState            before;
           before.damage          = model.joint_damage[j];
@@ -427,13 +468,12 @@ namespace fdem
             // o_p at a fixed D: the recoverable energy is
             // z (f_t o_p / 2 + f_t (o - o_p)), not the secant z f_t o / 2
             const JointLaw &law = joint_laws[model.joint_material[j]];
+            const double    f_t = model.joint_tensile_strength[j];
             const double    o   = model.joint_opening[j];
-            const double    o_p =
-              law.tensile_strength * model.joint_size[j] / law.penalty;
+            const double    o_p = f_t * model.joint_size[j] / law.penalty;
             if (o > o_p)
               elastic += 0.5 * softening(law.law, model.joint_damage[j]) *
-                         law.tensile_strength * (o - o_p) *
-                         model.joint_area0[j];
+                         f_t * (o - o_p) * model.joint_area0[j];
           }
         e.joint_elastic += elastic;
         e.joint_dissipated += model.joint_work[j] - elastic;

@@ -116,6 +116,16 @@ namespace fdem
         Patterns::Double(),
         "Joint penalty p_f: the elastic joint stiffness per "
         "unit area is p_f / h (h: the joint's size). Units: Pa.");
+      prm.declare_entry("weibull modulus",
+                        "0",
+                        Patterns::Double(0),
+                        "0: every joint of this material has 'tensile "
+                        "strength' and 'cohesion'. m > 0: each joint draws "
+                        "its own from a Weibull distribution of modulus m "
+                        "whose scales are 'tensile strength' and 'cohesion' "
+                        "(mean = scale Gamma(1 + 1/m); two independent "
+                        "draws, seeded by 'mechanics/strength seed'). "
+                        "Units: none.");
       prm.declare_entry("motion",
                         "free",
                         Patterns::Selection(selection_names(motions)),
@@ -143,6 +153,7 @@ namespace fdem
       energy_mode_I           = prm.get_double("mode I fracture energy");
       energy_mode_II          = prm.get_double("mode II fracture energy");
       fracture_penalty        = prm.get_double("fracture penalty");
+      weibull_modulus         = prm.get_double("weibull modulus");
       motion                  = to_enum<Motion>(prm.get("motion"), motions);
       velocity                = prm.get("velocity");
     }
@@ -191,6 +202,82 @@ namespace fdem
               softening_integral(law)};
     }
 
+    // ------------------------------------------------------ grain boundary
+    void
+    GrainBoundary::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("grains");
+      prm.declare_entry("boundary tensile strength",
+                        "5e6",
+                        Patterns::Double(),
+                        "Tensile strength f_t of the joints between two "
+                        "grains (the joints inside a grain take their "
+                        "mineral's). Units: Pa.");
+      prm.declare_entry("boundary cohesion",
+                        "10e6",
+                        Patterns::Double(),
+                        "Cohesion c of the joints between grains. Units: Pa.");
+      prm.declare_entry("boundary internal friction angle",
+                        "30",
+                        Patterns::Double(),
+                        "Friction angle phi of the joints between grains. "
+                        "Units: degrees.");
+      prm.declare_entry("boundary mode I fracture energy",
+                        "1",
+                        Patterns::Double(),
+                        "G_I of the joints between grains. Units: J/m^2.");
+      prm.declare_entry("boundary mode II fracture energy",
+                        "5",
+                        Patterns::Double(),
+                        "G_II of the joints between grains. Units: J/m^2.");
+      prm.declare_entry("boundary weibull modulus",
+                        "0",
+                        Patterns::Double(0),
+                        "Weibull modulus of the grain boundaries' strengths "
+                        "(see 'material N/weibull modulus'); 0: uniform. "
+                        "Units: none.");
+      prm.leave_subsection();
+    }
+
+    void
+    GrainBoundary::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("grains");
+      tensile_strength = prm.get_double("boundary tensile strength");
+      cohesion         = prm.get_double("boundary cohesion");
+      internal_friction_angle =
+        prm.get_double("boundary internal friction angle");
+      energy_mode_I   = prm.get_double("boundary mode I fracture energy");
+      energy_mode_II  = prm.get_double("boundary mode II fracture energy");
+      weibull_modulus = prm.get_double("boundary weibull modulus");
+      prm.leave_subsection();
+    }
+
+    void
+    GrainBoundary::check() const
+    {
+      const std::string p = "Parameter 'grains/boundary ";
+      require(tensile_strength > 0, p + "tensile strength' must be positive.");
+      require(cohesion > 0, p + "cohesion' must be positive.");
+      require(internal_friction_angle >= 0 && internal_friction_angle < 90,
+              p + "internal friction angle' must lie in [0, 90) degrees.");
+      require(energy_mode_I > 0 && energy_mode_II > 0,
+              p + "mode I/II fracture energy' must be positive.");
+    }
+
+    JointLaw
+    GrainBoundary::joint_law(const MechanicalMaterial &mineral,
+                             const SofteningLaw        law) const
+    {
+      MechanicalMaterial m        = mineral;
+      m.tensile_strength          = tensile_strength;
+      m.cohesion                  = cohesion;
+      m.internal_friction_angle   = internal_friction_angle;
+      m.energy_mode_I             = energy_mode_I;
+      m.energy_mode_II            = energy_mode_II;
+      return m.joint_law(law);
+    }
+
     double
     MechanicalMaterial::p_wave_modulus() const
     {
@@ -225,6 +312,14 @@ namespace fdem
                         "broken: pre-existing fractures, or bodies meshed "
                         "in contact with shared nodes. Contact acts across "
                         "them.");
+      prm.declare_entry("strength seed",
+                        "1",
+                        Patterns::Integer(0),
+                        "Seed of the Weibull-distributed joint strengths "
+                        "('weibull modulus' of a material, 'grains/boundary "
+                        "weibull modulus'): each joint's strengths are a "
+                        "function of the seed and the joint's number alone, "
+                        "the same for any thread count.");
       prm.leave_subsection();
     }
 
@@ -239,6 +334,7 @@ namespace fdem
       softening_law =
         to_enum<SofteningLaw>(prm.get("softening law"), softening_laws);
       broken_material_interfaces = prm.get_bool("broken material interfaces");
+      strength_seed              = prm.get_integer("strength seed");
       prm.leave_subsection();
     }
 

@@ -167,5 +167,105 @@ namespace fdem
                     "': the file must end in .msh or .geo.");
         }
     }
+
+    // -------------------------------------------------------------- grains
+    void
+    Grains::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("grains");
+      prm.declare_entry("number of grains",
+                        "0",
+                        Patterns::Integer(0),
+                        "Voronoi grains over the mesh: seeds drawn uniformly "
+                        "in the body, each tet belongs to the grain of the "
+                        "seed nearest its centroid, and each grain is one of "
+                        "'minerals'. The tets' material ids are replaced by "
+                        "their grain's mineral. 0 (with 'mean grain size' 0): "
+                        "no grains, the mesh's material ids stay.");
+      prm.declare_entry("mean grain size",
+                        "0",
+                        Patterns::Double(0),
+                        "Instead of 'number of grains': the number becomes "
+                        "the body's volume / size^3 (the size is the cube "
+                        "root of the mean grain volume). Units: m.");
+      prm.declare_entry("seed",
+                        "1",
+                        Patterns::Integer(0),
+                        "Seed of the grain seeds and of the minerals' draw: "
+                        "the same seed gives the same grains on any machine "
+                        "and thread count.");
+      prm.declare_entry("minerals",
+                        "0",
+                        Patterns::Anything(),
+                        "Material ids of the minerals, comma separated: each "
+                        "is a 'material N' block with the mineral's "
+                        "density, elastic constants, expansion, conductivity "
+                        "and heat capacity, and the strengths of the joints "
+                        "inside its grains.");
+      prm.declare_entry("volume fractions",
+                        "1",
+                        Patterns::Anything(),
+                        "Volume fraction of each mineral, in the order of "
+                        "'minerals' (they must add up to 1). Whole grains "
+                        "are drawn, so the fractions are met to within about "
+                        "one grain's volume.");
+      prm.leave_subsection();
+    }
+
+    void
+    Grains::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("grains");
+      n_grains   = prm.get_integer("number of grains");
+      grain_size = prm.get_double("mean grain size");
+      seed       = prm.get_integer("seed");
+      minerals.clear();
+      for (const double m :
+           parse_doubles(prm.get("minerals"), 0, "grains/minerals"))
+        {
+          require(m >= 0 && m <= 127 && m == std::floor(m),
+                  "Parameter 'grains/minerals': each entry must be a "
+                  "material id from 0 to 127 (got " +
+                    std::to_string(m) + ").");
+          minerals.push_back(static_cast<unsigned>(m));
+        }
+      fractions =
+        parse_doubles(prm.get("volume fractions"), 0, "grains/volume fractions");
+      prm.leave_subsection();
+    }
+
+    void
+    Grains::check() const
+    {
+      if (!enabled())
+        return;
+      require(n_grains == 0 || grain_size == 0,
+              "Parameters 'grains/number of grains' and 'grains/mean grain "
+              "size' are both set: set one of them (the other 0).");
+      require(!minerals.empty(),
+              "Parameter 'grains/minerals' is empty: list the material ids "
+              "of the minerals.");
+      require(fractions.size() == minerals.size(),
+              "Parameter 'grains/volume fractions' has " +
+                std::to_string(fractions.size()) + " entries for " +
+                std::to_string(minerals.size()) +
+                " minerals: give one fraction per mineral.");
+      double sum = 0;
+      for (const double f : fractions)
+        {
+          require(f >= 0,
+                  "Parameter 'grains/volume fractions': fractions must be "
+                  ">= 0.");
+          sum += f;
+        }
+      require(std::abs(sum - 1) <= 1e-6,
+              "Parameter 'grains/volume fractions' adds up to " +
+                std::to_string(sum) + ": the fractions must add up to 1.");
+      for (unsigned int i = 0; i < minerals.size(); ++i)
+        for (unsigned int k = 0; k < i; ++k)
+          require(minerals[i] != minerals[k],
+                  "Parameter 'grains/minerals' lists material " +
+                    std::to_string(minerals[i]) + " twice.");
+    }
   } // namespace Parameters
 } // namespace fdem

@@ -54,7 +54,8 @@ namespace fdem
                "contact_pairs,contact_normal_force,contact_detections,"
                "thermal_work\n";
         if (!resume)
-          breaks << "step,coupled_step,time,joint,mode,x,y,z\n";
+          breaks << "step,coupled_step,time,joint,mode,x,y,z,tensile_"
+                    "strength,grain_boundary\n";
       }
     if (thermal)
       {
@@ -137,7 +138,8 @@ namespace fdem
   }
 
   void
-  OutputWriter::write_new_events(const ExplicitSolver &solver)
+  OutputWriter::write_new_events(const FDEMModel      &model,
+                                 const ExplicitSolver &solver)
   {
     static const char *names[] = {"intact", "I", "II", "I-II"};
     for (; events_written < solver.events.size(); ++events_written)
@@ -146,7 +148,8 @@ namespace fdem
         breaks << e.step << ',' << e.coupled_step << ',' << e.time << ','
                << e.joint << ',' << names[static_cast<unsigned int>(e.mode)]
                << ',' << e.position[0] << ',' << e.position[1] << ','
-               << e.position[2] << '\n';
+               << e.position[2] << ',' << model.joint_tensile_strength[e.joint]
+               << ',' << model.grain_boundary(e.joint) << '\n';
       }
     breaks.flush();
   }
@@ -287,7 +290,11 @@ namespace fdem
                                 "max_principal_stress",
                                 "material_id",
                                 "joint_damage"};
-        cell.assign(9, dealii::Vector<float>(n));
+        if (!model->grain.empty())
+          cell_names.push_back("grain_id");
+        if (model->sampled_strengths)
+          cell_names.push_back("weakest_joint_tensile_strength");
+        cell.assign(cell_names.size(), dealii::Vector<float>(n));
         for (unsigned int t = 0; t < n; ++t)
           {
             const Mat3                    T = solver->stress(t);
@@ -310,6 +317,21 @@ namespace fdem
                   dmax,
                   model->joint_damage[model->face_joint[4 * t + fc] >> 1]);
             cell[8][t] = dmax;
+            unsigned int k = 9;
+            if (!model->grain.empty())
+              cell[k++][t] = model->grain[t];
+            if (model->sampled_strengths)
+              {
+                double weakest = 0;
+                for (unsigned int fc = 0; fc < 4; ++fc)
+                  if (const int code = model->face_joint[4 * t + fc];
+                      code >= 0)
+                    {
+                      const double f = model->joint_tensile_strength[code >> 1];
+                      weakest        = weakest == 0 ? f : std::min(weakest, f);
+                    }
+                cell[k][t] = weakest;
+              }
           }
       }
     if (heat)
@@ -387,17 +409,20 @@ namespace fdem
             p.vertices[k][d] =
               0.5 * (model.x[3 * model.joint_node(e.joint, 0, k) + d] +
                      model.x[3 * model.joint_node(e.joint, 1, k) + d]);
-        p.data.reinit(3, 3);
+        p.data.reinit(5, 3);
         for (unsigned int k = 0; k < 3; ++k)
           {
             p.data(0, k) = static_cast<float>(e.mode);
             p.data(1, k) = e.time;
             p.data(2, k) = e.step;
+            p.data(3, k) = model.joint_tensile_strength[e.joint];
+            p.data(4, k) = model.grain_boundary(e.joint);
           }
         p.patch_index = patches.size();
         patches.push_back(p);
       }
-    const std::vector<std::string> names = {"mode", "break_time", "break_step"};
+    const std::vector<std::string> names = {
+      "mode", "break_time", "break_step", "tensile_strength", "grain_boundary"};
     dealii::DataOutBase::VtkFlags  flags;
     flags.time  = solver.time;
     flags.cycle = solver.step;

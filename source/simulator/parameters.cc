@@ -120,6 +120,8 @@ namespace fdem
                         "one thread and with these, now and then, and keeps "
                         "the faster. Results do not depend on it.");
       Mesh::declare_parameters(prm);
+      Grains::declare_parameters(prm);
+      GrainBoundary::declare_parameters(prm);
       Time::declare_parameters(prm);
       Mechanics::declare_parameters(prm);
       Contact::declare_parameters(prm);
@@ -152,6 +154,8 @@ namespace fdem
     {
       n_threads = prm.get_integer("number of threads");
       mesh.parse_parameters(prm, input_directory);
+      grains.parse_parameters(prm);
+      grain_boundary.parse_parameters(prm);
       time.parse_parameters(prm);
       mechanics.parse_parameters(prm);
       contact.parse_parameters(prm);
@@ -175,6 +179,17 @@ namespace fdem
     All::check() const
     {
       mesh.check();
+      grains.check();
+      if (grains.enabled())
+        {
+          grain_boundary.check();
+          for (const unsigned int m : grains.minerals)
+            require(m < materials.size(),
+                    "Parameter 'grains/minerals' names material " +
+                      std::to_string(m) + ", but the file has no 'material " +
+                      std::to_string(m) +
+                      "' block: add one with the mineral's properties.");
+        }
       time.check();
       for (unsigned int m = 0; m < materials.size(); ++m)
         materials[m].check("material " + std::to_string(m));

@@ -219,6 +219,9 @@ namespace fdem
     triangulation = std::make_unique<dealii::Triangulation<3>>();
     create_mesh(parameters.mesh, dir, *triangulation);
     mesh_hash = mesh_fingerprint(*triangulation);
+    grains    = assign_grains(parameters.grains, *triangulation);
+    if (!grains.grain_of_cell.empty())
+      log << grains.summary(parameters.grains) << "\n";
     // set after meshing: the gmsh library resets the OpenMP thread count
     omp_set_num_threads(parameters.n_threads);
     // material ids that no block sets take the defaults
@@ -234,6 +237,10 @@ namespace fdem
         n_ids = std::max<unsigned int>(n_ids, cell->material_id() + 1);
       }
     parameters.cover_material_ids(n_ids);
+    if (!grains.grain_of_cell.empty() && parameters.materials.size() > 128)
+      throw InputError("With grains, at most 128 material ids (0 to 127) are "
+                       "supported: the grain boundaries take a second slot "
+                       "per material.");
     const auto density = parameters.material_parts(&Parameters::Material::body);
     std::vector<double> rho;
     for (const auto &b : density)
@@ -249,6 +256,7 @@ namespace fdem
         dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
         dof_handler->distribute_dofs(*fe);
         fdem_model.build(*triangulation, *dof_handler);
+        fdem_model.grain = grains.grain_of_cell;
         const auto mechanics =
           parameters.material_parts(&Parameters::Material::mechanics);
         std::vector<double> strength, penalty;
@@ -259,6 +267,9 @@ namespace fdem
           }
         fdem_model.assign_materials(
           rho, strength, parameters.mechanics.broken_material_interfaces);
+        if (!fdem_model.grain.empty()) // the grain boundaries' slots
+          for (unsigned int m = 0, n = penalty.size(); m < n; ++m)
+            penalty.push_back(penalty[m]);
         std::unique_ptr<ContactSolver> contact;
         if (parameters.contact.enabled)
           contact =
@@ -274,7 +285,8 @@ namespace fdem
                                            mechanics,
                                            rho,
                                            parameters.boundaries,
-                                           std::move(contact));
+                                           std::move(contact),
+                                           &parameters.grain_boundary);
         check_step_count();
         print_summary();
       }
@@ -411,7 +423,26 @@ namespace fdem
             << ", f_t = " << m.tensile_strength << " Pa, c = " << m.cohesion
             << " Pa, G_I = " << m.energy_mode_I
             << ", G_II = " << m.energy_mode_II
-            << " J/m^2, p_f = " << m.fracture_penalty << " Pa\n";
+            << " J/m^2, p_f = " << m.fracture_penalty << " Pa";
+        if (m.weibull_modulus > 0)
+          log << "; strengths Weibull, modulus " << m.weibull_modulus
+              << " (f_t, c: scales)";
+        log << "\n";
+      }
+    if (!fdem_model.grain.empty())
+      {
+        unsigned int n = 0;
+        for (unsigned int j = 0; j < fdem_model.n_joints; ++j)
+          n += fdem_model.grain_boundary(j);
+        const auto &g = parameters.grain_boundary;
+        log << "Grain boundaries (" << n << " joints): f_t = "
+            << g.tensile_strength << " Pa, c = " << g.cohesion
+            << " Pa, phi = " << g.internal_friction_angle
+            << " deg, G_I = " << g.energy_mode_I
+            << ", G_II = " << g.energy_mode_II << " J/m^2";
+        if (g.weibull_modulus > 0)
+          log << "; strengths Weibull, modulus " << g.weibull_modulus;
+        log << "\n";
       }
     const auto &es = *explicit_solver;
     log << "Time step " << es.time_step() << " s (stable limit "
@@ -441,6 +472,9 @@ namespace fdem
     else if (solver == HeatSolverType::implicit)
       log << "Heat: implicit (Trilinos CG + AMG), step " << h.time_step()
           << " s, theta " << parameters.heat.theta;
+    else if (solver == HeatSolverType::prescribed)
+      log << "Heat: prescribed field '" << parameters.heat.prescribed
+          << "', step " << h.time_step() << " s";
     else
       log << "Heat: steady (Trilinos CG + AMG)";
     log << "; output in '" << parameters.output.directory << "'" << std::endl;
@@ -688,7 +722,7 @@ namespace fdem
         p.write_statistics = [this, s]() {
           s->check_stability();
           output->write_statistics(*s);
-          output->write_new_events(*s);
+          output->write_new_events(fdem_model, *s);
         };
         // no monitor row or snapshot of an unstable state
         p.write_monitors = [this, s]() {
@@ -792,7 +826,7 @@ namespace fdem
       });
       n_mech_total += n_mech_last;
       ++n_coupled;
-      output->write_new_events(*s);
+      output->write_new_events(fdem_model, *s);
       if (parameters.coupling.stop_when_settled && !steady)
         check_settled();
     };

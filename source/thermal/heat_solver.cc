@@ -269,20 +269,43 @@ namespace fdem
                    1. / (kmax / rc / (L * L) + h_tet[t] / (rc * L)));
       }
 
-    // Initial temperature.
+    // Initial temperature (the prescribed field at t = 0 for that solver).
+    const bool given = prm.solver == Parameters::HeatSolverType::prescribed;
+    if (given)
+      prescribed = std::make_unique<TimeFunction>(
+        prm.prescribed, 1, "heat/prescribed temperature");
     const TimeFunction initial(prm.initial_temperature,
                                1,
                                "heat/initial temperature");
+    const TimeFunction &start = given ? *prescribed : initial;
     temperature.resize(n_nodes);
     for (unsigned int n = 0; n < n_nodes; ++n)
       {
-        temperature[n] = initial.value(&node_position[3 * n], 0, 0);
+        temperature[n] = start.value(&node_position[3 * n], 0, 0);
         if (!std::isfinite(temperature[n]))
-          initial.require_finite_at(&node_position[3 * n], 0);
+          start.require_finite_at(&node_position[3 * n], 0);
       }
     initial_condition = temperature;
 
-    if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
+    if (given)
+      {
+        for (unsigned int b = 0; b < boundaries.size(); ++b)
+          if (boundaries[b].boundary_id >= 0 &&
+              boundaries[b].type != Parameters::ThermalBoundaryType::none)
+            throw InputError(
+              "Subsection 'thermal boundary conditions/bc " +
+              std::to_string(b) +
+              "' sets a condition, but 'heat/solver = prescribed' solves no "
+              "heat equation: remove the thermal boundary conditions or "
+              "choose another solver.");
+        dt = prm.time_step;
+        if (!(std::ceil(prm.end_time / dt) < 1e11))
+          throw InputError("Parameters 'heat/end time' and 'heat/time step': "
+                           "about " +
+                           std::to_string(prm.end_time / dt) +
+                           " steps; that would not end: use a larger step.");
+      }
+    else if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
       {
         dt =
           prm.time_step > 0 ? prm.time_step : prm.safety_factor * critical_step;
@@ -376,7 +399,18 @@ namespace fdem
     const double k    = left > 0 && left < dt * (1 + 1e-6) ? left : dt;
     const double heat_before = heat_in;
     T_before                 = temperature;
-    if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
+    if (prescribed)
+      {
+        // the field of the next time; the heat it takes counts as entered
+        time += k;
+        for (unsigned int n = 0; n < n_nodes; ++n)
+          {
+            const double T = prescribed->value(&node_position[3 * n], time, 0);
+            heat_in += capacity[n] * (T - temperature[n]);
+            temperature[n] = T;
+          }
+      }
+    else if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
       for (unsigned int s = 0; s < n_sub_steps; ++s)
         explicit_step(k / n_sub_steps);
     else

@@ -8,8 +8,8 @@ namespace fdem
     namespace
     {
       // The names of the selections, in the order of their enums.
-      constexpr std::array<const char *, 3> heat_solvers = {
-        {"explicit", "implicit", "steady"}};
+      constexpr std::array<const char *, 4> heat_solvers = {
+        {"explicit", "implicit", "steady", "prescribed"}};
       constexpr std::array<const char *, 4> thermal_boundary_types = {
         {"none", "temperature", "convection", "flux"}};
     } // namespace
@@ -24,7 +24,10 @@ namespace fdem
                         Patterns::Selection(selection_names(heat_solvers)),
                         "explicit: the nodal scheme of the paper (eq 16-22); "
                         "implicit: theta scheme solved with Trilinos CG + AMG; "
-                        "steady: the steady state in one solve.");
+                        "steady: the steady state in one solve; prescribed: "
+                        "no heat equation, the temperature is 'prescribed "
+                        "temperature' at every node and step (a furnace's "
+                        "uniform heating, a measured field).");
       prm.declare_entry("end time", "1", Patterns::Double(0), "Units: s.");
       prm.declare_entry("time step",
                         "0",
@@ -51,6 +54,13 @@ namespace fdem
                         Patterns::Anything(),
                         "Initial temperature as a muParser function of x, y, "
                         "z. Units: degC (or K, consistently).");
+      prm.declare_entry("prescribed temperature",
+                        "0",
+                        Patterns::Anything(),
+                        "For solver = prescribed: the temperature as a "
+                        "muParser function of x, y, z, t, set at every node "
+                        "after each step of 'time step' (and at t = 0 "
+                        "instead of 'initial temperature'). Units: degC.");
       prm.declare_entry("solver tolerance",
                         "1e-10",
                         Patterns::Double(0),
@@ -80,6 +90,7 @@ namespace fdem
       sub_stepping  = prm.get_bool("sub-stepping");
       theta         = prm.get_double("theta");
       initial_temperature = prm.get("initial temperature");
+      prescribed          = prm.get("prescribed temperature");
       solver_tolerance    = prm.get_double("solver tolerance");
       output_interval     = prm.get_integer("output interval");
       statistics_interval = prm.get_integer("statistics interval");
@@ -94,6 +105,14 @@ namespace fdem
       require(solver != HeatSolverType::implicit || time_step > 0,
               "Parameter 'heat/time step' must be set (> 0) for the implicit "
               "solver.");
+      require(solver != HeatSolverType::prescribed || time_step > 0,
+              "Parameter 'heat/time step' must be set (> 0) for solver = "
+              "prescribed: the temperature field is set once per step.");
+      if (solver == HeatSolverType::prescribed)
+        require_function_components("heat",
+                                    prescribed,
+                                    1,
+                                    "prescribed temperature");
     }
 
     void

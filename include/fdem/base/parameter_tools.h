@@ -29,8 +29,8 @@ namespace fdem
     void
     require(bool condition, const std::string &message);
 
-    /// @p n comma-separated numbers of the parameter @p name (InputError
-    /// naming the parameter otherwise).
+    /// @p n comma-separated numbers (n = 0: one or more) of the parameter
+    /// @p name (InputError naming the parameter otherwise).
     std::vector<double>
     parse_doubles(const std::string &text,
                   unsigned int       n,

@@ -34,7 +34,10 @@ namespace fdem
     /// The coupling's entry of a material block (subsection "material N").
     struct ExpansionMaterial
     {
-      double thermal_expansion; ///< alpha of eq 24 (1/K)
+      /// alpha of eq 24 (1/K) when the entry is a number; NaN when it is a
+      /// function of the temperature
+      double      thermal_expansion;
+      std::string expansion_function; ///< alpha(T), a muParser expression
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);

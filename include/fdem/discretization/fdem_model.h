@@ -50,6 +50,8 @@ namespace fdem
     std::vector<std::uint8_t>  material;
     std::vector<std::int32_t>  face_joint; ///< 4 per tet: 2 j + side, or -1
     std::vector<std::uint32_t> tet_vertex; ///< 4 per tet: mesh vertex index
+    /// grain of each tet (empty: no grain structure)
+    std::vector<std::uint32_t> grain;
 
     // Joints (one per interior face).
     unsigned int n_joints = 0;
@@ -58,7 +60,13 @@ namespace fdem
     std::vector<std::uint32_t> joint_tets;  ///< 2 per joint: a, b
     std::vector<double>        joint_size;  ///< h
     std::vector<double>        joint_area0;
-    std::vector<std::uint8_t>  joint_material;
+    /// the joint's law: the material id of the weaker tet, or, between two
+    /// grains, n_materials + that id (the grain-boundary law next to it)
+    std::vector<std::uint8_t> joint_material;
+    /// each joint's own f_t and c (Pa): its law's, or Weibull draws
+    std::vector<double> joint_tensile_strength, joint_cohesion;
+    /// whether any joint's strengths are Weibull draws
+    bool sampled_strengths = false;
     std::vector<double>        joint_damage;
     std::vector<double>        joint_plastic_slip; ///< 2 per joint, own frame
     std::vector<double> joint_plastic_length;      ///< accumulated plastic slip
@@ -87,8 +95,10 @@ namespace fdem
     /**
      * What the materials make of the model: the lumped masses rho V / 4 of
      * eq 13, each joint's material (the weaker of its two tets' by tensile
-     * strength) and, if asked, the joints between different materials
-     * broken from the start (pre-existing fractures). Indexed by material id.
+     * strength; with grains, a joint between two grains takes the slot
+     * n_materials + that id, n_materials = density.size()) and, if asked,
+     * the joints between different materials broken from the start
+     * (pre-existing fractures). Indexed by material id.
      */
     void
     assign_materials(const std::vector<double> &density,
@@ -100,6 +110,14 @@ namespace fdem
     /// forces are computed anew in every step).
     void
     state(Checkpoint &c);
+
+    /// Whether joint j lies between two grains.
+    bool
+    grain_boundary(const unsigned int j) const
+    {
+      return !grain.empty() &&
+             grain[joint_tets[2 * j]] != grain[joint_tets[2 * j + 1]];
+    }
 
     /// One-paragraph summary (tets, joints, boundary faces, sizes).
     std::string

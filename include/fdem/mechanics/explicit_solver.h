@@ -68,7 +68,8 @@ namespace fdem
                    const std::vector<Parameters::MechanicalMaterial> &materials,
                    const std::vector<double>                         &density,
                    const std::vector<Parameters::Boundary> &boundaries,
-                   std::unique_ptr<ContactSolver>           contact);
+                   std::unique_ptr<ContactSolver>           contact,
+                   const Parameters::GrainBoundary         *grain_boundary = nullptr);
     ~ExplicitSolver();
 
     /// The largest stable step: P-wave speed, element heights, joint penalty.

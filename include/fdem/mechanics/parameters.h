@@ -38,6 +38,8 @@ namespace fdem
       SofteningLaw         softening_law;
       /// joints between tets of different materials start broken
       bool broken_material_interfaces;
+      /// seed of the Weibull-distributed joint strengths
+      unsigned int strength_seed;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -60,6 +62,8 @@ namespace fdem
       double youngs_modulus, poissons_ratio, viscous_damping;
       double tensile_strength, cohesion, internal_friction_angle, energy_mode_I,
         energy_mode_II, fracture_penalty;
+      /// > 0: the joints' strengths are Weibull draws with these scales
+      double      weibull_modulus;
       Motion      motion;
       std::string velocity; ///< 3 expressions in x,y,z,t for Motion::velocity
 
@@ -76,6 +80,29 @@ namespace fdem
       joint_law(SofteningLaw law) const;
       double
       p_wave_modulus() const;
+    };
+
+    /**
+     * The cohesive law of the joints between two grains (subsection
+     * "grains"): its own strengths and fracture energies; the penalty, the
+     * softening curve and the elastic constants are those of the weaker
+     * mineral of the two.
+     */
+    struct GrainBoundary
+    {
+      double tensile_strength, cohesion, internal_friction_angle,
+        energy_mode_I, energy_mode_II, weibull_modulus;
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+      void
+      check() const;
+
+      /// The law of a grain boundary next to @p mineral.
+      JointLaw
+      joint_law(const MechanicalMaterial &mineral, SofteningLaw law) const;
     };
 
     /// What a boundary condition prescribes.

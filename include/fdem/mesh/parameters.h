@@ -6,6 +6,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace fdem
 {
@@ -39,6 +40,34 @@ namespace fdem
       void
       parse_parameters(dealii::ParameterHandler &prm,
                        const std::string        &input_directory);
+      void
+      check() const;
+    };
+
+    /**
+     * A Voronoi grain structure over the mesh (subsection "grains"): seeds
+     * drawn uniformly in the body, each tet in the grain of the seed nearest
+     * its centroid, each grain a mineral (a material block) drawn so that the
+     * minerals fill the given volume fractions.
+     */
+    struct Grains
+    {
+      unsigned int          n_grains;   ///< 0 (and no size): no grains
+      double                grain_size; ///< m; > 0 sets the number
+      unsigned int          seed;
+      std::vector<unsigned> minerals;  ///< material ids
+      std::vector<double>   fractions; ///< volume fractions, sum 1
+
+      bool
+      enabled() const
+      {
+        return n_grains > 0 || grain_size > 0;
+      }
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
       void
       check() const;
     };

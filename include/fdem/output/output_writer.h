@@ -92,9 +92,10 @@ namespace fdem
                        const FDEMModel      &model,
                        const ExplicitSolver &solver);
 
-    /// Append the breaks that happened since the last call.
+    /// Append the breaks that happened since the last call, with the broken
+    /// joint's tensile strength and whether it lay between two grains.
     void
-    write_new_events(const ExplicitSolver &solver);
+    write_new_events(const FDEMModel &model, const ExplicitSolver &solver);
 
     /// Save the output's state (the length of every CSV file, the
     /// snapshots so far), or restore it: cut the files back to it, list

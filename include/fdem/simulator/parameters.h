@@ -79,6 +79,8 @@ namespace fdem
     struct All
     {
       Mesh                         mesh;
+      Grains                       grains;
+      GrainBoundary                grain_boundary;
       Time                         time;
       Mechanics                    mechanics;
       Contact                      contact;

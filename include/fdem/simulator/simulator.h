@@ -8,6 +8,7 @@
 #include <fdem/coupling/thermal_load.h>
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/mechanics/explicit_solver.h>
+#include <fdem/mesh/grains.h>
 #include <fdem/simulator/parameters.h>
 #include <fdem/thermal/heat_solver.h>
 
@@ -67,6 +68,11 @@ namespace fdem
     heat()
     {
       return *heat_solver;
+    }
+    const GrainStructure &
+    grain_structure() const
+    {
+      return grains;
     }
 
     /// The coupled step of Fig. 8 in its pieces: the thermal load from the
@@ -133,6 +139,8 @@ namespace fdem
     };
     LoopState   loop;
     std::string mesh_hash;
+    /// the grains laid over the mesh (empty without 'grains')
+    GrainStructure grains;
 
     Parameters::All                              parameters;
     std::ostream                                &log;

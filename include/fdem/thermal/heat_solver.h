@@ -25,7 +25,8 @@ namespace fdem
    *   nodal heat flow (eq 18-19), forward update (eq 20, 22) with
    *   convection (eq 21), prescribed flux and fixed temperatures;
    * - implicit: the theta scheme, Trilinos CG preconditioned by AMG;
-   * - steady: the steady state in one solve.
+   * - steady: the steady state in one solve;
+   * - prescribed: no equation, the temperature is a given field T(x, t).
    */
   class HeatSolver
   {
@@ -199,6 +200,8 @@ namespace fdem
 
     struct Implicit;
     std::unique_ptr<Implicit> implicit;
+    /// the field of solver = prescribed (null for the others)
+    std::unique_ptr<TimeFunction> prescribed;
   };
 } // namespace fdem
 

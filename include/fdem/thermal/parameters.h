@@ -15,7 +15,8 @@ namespace fdem
     {
       explicit_nodal, ///< the paper's explicit nodal scheme
       implicit,       ///< theta scheme, Trilinos CG + AMG
-      steady          ///< the steady state in one solve
+      steady,         ///< the steady state in one solve
+      prescribed      ///< no equation: a given field T(x, y, z, t)
     };
 
     /// Heat conduction (subsection "heat").
@@ -28,6 +29,7 @@ namespace fdem
       bool           sub_stepping;
       double         theta;
       std::string    initial_temperature; ///< function of x, y, z
+      std::string    prescribed;          ///< function of x, y, z, t
       double         solver_tolerance;
       unsigned int   output_interval; ///< steps between VTU snapshots (0: ends)
       unsigned int   statistics_interval;

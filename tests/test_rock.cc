@@ -1,0 +1,415 @@
+// Rock beyond the paper: Weibull-distributed joint strengths, Voronoi grains
+// of several minerals, temperature-dependent expansion and a prescribed
+// temperature field, each against a closed form or a statistic.
+#include <deal.II/base/mpi.h>
+
+#include <fdem/base/random.h>
+#include <fdem/coupling/thermal_load.h>
+#include <fdem/simulator/simulator.h>
+
+#include "check.h"
+#include "test_case.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+using namespace fdem;
+
+namespace
+{
+  std::string
+  box(const double lx, const double ly, const double lz, const unsigned nx,
+      const unsigned ny, const unsigned nz)
+  {
+    std::ostringstream s;
+    s << "subsection mesh\n set source = box\n subsection box\n"
+      << "  set upper corner = " << lx << ", " << ly << ", " << lz << "\n"
+      << "  set subdivisions = " << nx << ", " << ny << ", " << nz
+      << "\n end\nend\n";
+    return s.str();
+  }
+
+  // Maximum-likelihood Weibull modulus of a sample: the root of
+  // sum x^m ln x / sum x^m - 1/m - mean(ln x) (increasing in m).
+  double
+  weibull_modulus_ml(const std::vector<double> &x)
+  {
+    double mean_log = 0;
+    for (const double v : x)
+      mean_log += std::log(v) / x.size();
+    auto g = [&](const double m) {
+      double a = 0, b = 0;
+      for (const double v : x)
+        {
+          const double p = std::pow(v / x[0], m); // scaled: no overflow
+          a += p * std::log(v);
+          b += p;
+        }
+      return a / b - 1 / m - mean_log;
+    };
+    double lo = 0.1, hi = 100;
+    for (int i = 0; i < 100; ++i)
+      {
+        const double mid = 0.5 * (lo + hi);
+        (g(mid) > 0 ? hi : lo) = mid;
+      }
+    return 0.5 * (lo + hi);
+  }
+
+  std::string
+  weibull_case(const unsigned int seed)
+  {
+    std::ostringstream s;
+    s << box(1, 1, 1, 10, 10, 10)
+      << "subsection mechanics\n set strength seed = " << seed << "\nend\n"
+      << "subsection material 0\n set tensile strength = 10e6\n"
+      << " set cohesion = 20e6\n set weibull modulus = 6\nend\n"
+      << "subsection output\n set directory = output_rock_weibull\nend\n";
+    return s.str();
+  }
+
+  // Weibull strengths: the mean and the maximum-likelihood modulus of the
+  // 9,400 joints' draws, a Kolmogorov-Smirnov test against the distribution,
+  // independent tensile strength and cohesion, the same draws for the same
+  // seed and other draws for another.
+  void
+  weibull_sampling()
+  {
+    TestCase     a(weibull_case(7));
+    const auto  &m  = a.model();
+    const double mw = 6, scale_t = 10e6, scale_c = 20e6;
+    std::vector<double> ft = m.joint_tensile_strength, c = m.joint_cohesion;
+    const double        n  = ft.size();
+    const double mean_t = std::accumulate(ft.begin(), ft.end(), 0.) / n;
+    const double mean_c = std::accumulate(c.begin(), c.end(), 0.) / n;
+    const double g      = std::tgamma(1 + 1 / mw);
+    std::cout << n << " joints: mean f_t " << mean_t << " Pa (closed form "
+              << scale_t * g << "), mean c " << mean_c << " (" << scale_c * g
+              << ")\n";
+    CHECK(n > 9000);
+    CHECK_CLOSE(mean_t, scale_t * g, 0.01 * scale_t * g);
+    CHECK_CLOSE(mean_c, scale_c * g, 0.01 * scale_c * g);
+    const double m_t = weibull_modulus_ml(ft), m_c = weibull_modulus_ml(c);
+    std::cout << "maximum-likelihood modulus: f_t " << m_t << ", c " << m_c
+              << " (drawn with " << mw << ")\n";
+    CHECK_CLOSE(m_t, mw, 0.05 * mw);
+    CHECK_CLOSE(m_c, mw, 0.05 * mw);
+    // Kolmogorov-Smirnov distance to F(x) = 1 - exp(-(x/s)^m), below the
+    // 1% critical value 1.63 / sqrt(n)
+    std::sort(ft.begin(), ft.end());
+    double d = 0;
+    for (std::size_t i = 0; i < ft.size(); ++i)
+      {
+        const double F = 1 - std::exp(-std::pow(ft[i] / scale_t, mw));
+        d = std::max({d, std::abs(F - i / n), std::abs(F - (i + 1) / n)});
+      }
+    std::cout << "Kolmogorov-Smirnov distance " << d << " (1% critical "
+              << 1.63 / std::sqrt(n) << ")\n";
+    CHECK(d < 1.63 / std::sqrt(n));
+    // the two draws of a joint are independent: correlation near 0
+    double sxy = 0, sxx = 0, syy = 0;
+    for (unsigned int j = 0; j < n; ++j)
+      {
+        const double dx = m.joint_tensile_strength[j] - mean_t,
+                     dy = m.joint_cohesion[j] - mean_c;
+        sxy += dx * dy;
+        sxx += dx * dx;
+        syy += dy * dy;
+      }
+    const double r = sxy / std::sqrt(sxx * syy);
+    std::cout << "correlation of f_t and c " << r << "\n";
+    CHECK(std::abs(r) < 4 / std::sqrt(n));
+    // reproducible: the same seed gives the same draws, another seed others
+    TestCase b(weibull_case(7)), other(weibull_case(8));
+    CHECK(b.model().joint_tensile_strength == m.joint_tensile_strength);
+    CHECK(b.model().joint_cohesion == m.joint_cohesion);
+    unsigned int same = 0;
+    for (unsigned int j = 0; j < n; ++j)
+      same += other.model().joint_tensile_strength[j] ==
+              m.joint_tensile_strength[j];
+    CHECK(same == 0);
+  }
+
+  // Peak mean stress of a bar of 2 x 2 x nz cubes (5 mm) pulled along z at
+  // a strain rate of 2/s, its joints' strengths Weibull of modulus 4.
+  double
+  bar_peak(const unsigned int nz, const unsigned int seed, double modulus = 4)
+  {
+    const double       L = 0.005 * nz;
+    std::ostringstream s;
+    s << box(0.01, 0.01, L, 2, 2, nz)
+      << "subsection time\n set end time = 1e-3\nend\n"
+      << "subsection mechanics\n set softening law = linear\n"
+      << " set strength seed = " << seed << "\nend\n"
+      << "subsection material 0\n set density = 2300\n"
+      << " set young's modulus = 20e9\n set viscous damping = 2000\n"
+      << " set tensile strength = 10e6\n set weibull modulus = " << modulus
+      << "\n"
+      << " set fracture penalty = 200e9\nend\n"
+      << "subsection boundary conditions\n"
+      << " subsection bc 0\n  set boundary id = 4\n  set type = fixed\n"
+      << "  set components = z\n end\n"
+      << " subsection bc 1\n  set boundary id = 5\n  set type = velocity\n"
+      << "  set components = z\n  set function = 0; 0; " << 2 * L
+      << " * min(t / 2e-5, 1)\n end\n"
+      << " subsection bc 2\n  set boundary id = 0\n  set type = fixed\n"
+      << "  set components = x\n end\n"
+      << " subsection bc 3\n  set boundary id = 2\n  set type = fixed\n"
+      << "  set components = y\n end\nend\n"
+      << "subsection output\n set directory = output_rock_bar\nend\n";
+    TestCase    sim(s.str());
+    auto       &solver = sim.solver();
+    const auto &m      = sim.model();
+    double      volume = 0;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      volume += m.volume0[t];
+    double peak = 0;
+    while (solver.time < 1e-3)
+      {
+        for (int i = 0; i < 10; ++i)
+          solver.advance();
+        double mean = 0;
+        for (unsigned int t = 0; t < m.n_tets; ++t)
+          mean += solver.stress(t)[8] * m.volume0[t] / volume;
+        peak = std::max(peak, mean);
+        if (!solver.events.empty() && mean < 0.5 * peak)
+          break;
+      }
+    solver.check_stability();
+    return peak;
+  }
+
+  // Weakest link: a bar four times longer has about four times the joints
+  // across the load, so its mean peak stress is lower, by about
+  // 4^(-1/m) = 0.71 for m = 4 in the closed form of a chain.
+  void
+  weakest_link()
+  {
+    double short_sum = 0, long_sum = 0;
+    const unsigned int n = 8;
+    for (unsigned int seed = 1; seed <= n; ++seed)
+      {
+        const double ps = bar_peak(4, seed), pl = bar_peak(16, seed);
+        std::cout << "seed " << seed << ": peak " << ps << " Pa (20 mm), "
+                  << pl << " Pa (80 mm)\n";
+        short_sum += ps;
+        long_sum += pl;
+      }
+    const double ratio = long_sum / short_sum;
+    std::cout << "mean peak ratio long / short " << ratio
+              << " (chain of Weibull links: " << std::pow(4., -0.25) << ")\n";
+    CHECK(ratio < 0.97);
+    CHECK(ratio > std::pow(4., -0.25) - 0.15);
+    // with one strength for all joints the length does not matter
+    const double ps = bar_peak(4, 1, 0), pl = bar_peak(16, 1, 0);
+    std::cout << "uniform strength: peak " << ps << " Pa (20 mm), " << pl
+              << " Pa (80 mm)\n";
+    CHECK_CLOSE(pl / ps, 1., 0.03);
+  }
+
+  std::string
+  grain_case(const unsigned int seed, const std::string &extra = "")
+  {
+    std::ostringstream s;
+    s << box(0.01, 0.01, 0.01, 10, 10, 10) << "subsection grains\n"
+      << " set number of grains = 30\n set seed = " << seed << "\n"
+      << " set minerals = 1, 2\n set volume fractions = 0.3, 0.7\n"
+      << " set boundary tensile strength = 3e6\n"
+      << " set boundary cohesion = 9e6\nend\n"
+      << "subsection material 1\n set tensile strength = 12e6\n"
+      << " set cohesion = 30e6\nend\n"
+      << "subsection material 2\n set tensile strength = 8e6\n"
+      << " set cohesion = 25e6\nend\n"
+      << "subsection output\n set directory = output_rock_grains\nend\n"
+      << extra;
+    return s.str();
+  }
+
+  // Voronoi grains: every tet in the grain of the seed nearest it (grains
+  // are connected through faces), the minerals' volume fractions within
+  // one grain's volume, grain-boundary joints with the boundary's law and
+  // joints inside a grain with their mineral's, the same grains for the
+  // same seed and others for another.
+  void
+  grain_structure()
+  {
+    TestCase    sim(grain_case(5));
+    const auto &m = sim.model();
+    const auto &g = sim.grain_structure();
+    const unsigned int n_grains = g.grain_volume.size();
+    std::cout << sim.screen.str();
+    CHECK(n_grains > 20 && n_grains <= 30);
+    CHECK(m.grain.size() == m.n_tets);
+    double total = 0, largest = 0, v1 = 0;
+    for (unsigned int k = 0; k < n_grains; ++k)
+      {
+        total += g.grain_volume[k];
+        largest = std::max(largest, g.grain_volume[k]);
+        if (g.mineral_of_grain[k] == 1)
+          v1 += g.grain_volume[k];
+      }
+    CHECK_CLOSE(total, 1e-6, 1e-12);
+    std::cout << "mineral 1: volume fraction " << v1 / total
+              << " (asked 0.3), largest grain " << largest / total << "\n";
+    CHECK(std::abs(v1 / total - 0.3) <= largest / total);
+    // each tet's material is its grain's mineral
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      CHECK(m.material[t] == g.mineral_of_grain[m.grain[t]]);
+    // grains are compact: a Voronoi cell is convex, and its tets (taken by
+    // centroid) hang together face to face but for single tets at the cell's
+    // edges, which touch the rest along an edge only
+    std::vector<unsigned int> parent(m.n_tets);
+    std::iota(parent.begin(), parent.end(), 0u);
+    std::function<unsigned int(unsigned int)> root = [&](unsigned int i) {
+      return parent[i] == i ? i : parent[i] = root(parent[i]);
+    };
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      if (!m.grain_boundary(j))
+        parent[root(m.joint_tets[2 * j])] = root(m.joint_tets[2 * j + 1]);
+    std::map<unsigned int, double> piece_volume;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      piece_volume[root(t)] += m.volume0[t];
+    std::vector<double> main_piece(n_grains, 0.);
+    for (const auto &p : piece_volume)
+      main_piece[m.grain[p.first]] =
+        std::max(main_piece[m.grain[p.first]], p.second);
+    double in_main = 0;
+    for (unsigned int k = 0; k < n_grains; ++k)
+      {
+        CHECK(main_piece[k] >= 0.8 * g.grain_volume[k]);
+        in_main += main_piece[k];
+      }
+    std::cout << n_grains << " grains in " << piece_volume.size()
+              << " face-connected pieces; the largest piece of each holds "
+              << in_main / total << " of the volume\n";
+    CHECK(in_main > 0.97 * total);
+    // the joints' laws
+    unsigned int n_boundary = 0;
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      {
+        const unsigned int a = m.material[m.joint_tets[2 * j]],
+                           b = m.material[m.joint_tets[2 * j + 1]];
+        if (m.grain_boundary(j))
+          {
+            ++n_boundary;
+            CHECK(m.joint_tensile_strength[j] == 3e6);
+            CHECK(m.joint_cohesion[j] == 9e6);
+            CHECK(m.joint_material[j] >= 3); // the boundary slots
+          }
+        else
+          {
+            CHECK(a == b);
+            CHECK(m.joint_tensile_strength[j] == (a == 1 ? 12e6 : 8e6));
+            CHECK(m.joint_cohesion[j] == (a == 1 ? 30e6 : 25e6));
+          }
+      }
+    std::cout << n_boundary << " of " << m.n_joints
+              << " joints on grain boundaries\n";
+    CHECK(n_boundary > 0.1 * m.n_joints && n_boundary < 0.5 * m.n_joints);
+    // reproducible
+    TestCase same(grain_case(5)), other(grain_case(6));
+    CHECK(same.model().grain == m.grain);
+    CHECK(same.model().material == m.material);
+    CHECK(other.model().grain != m.grain);
+  }
+
+  // The strain of alpha(T): exact for a polynomial alpha, within the jump
+  // times the 0.01 K grid for a step.
+  void
+  expansion_integral()
+  {
+    const ExpansionStrain poly("1e-5 + 2e-8 * T", "alpha");
+    for (const double T : {-50., 0., 0.004, 20., 123.456, 600.})
+      CHECK_CLOSE(poly(T), 1e-5 * T + 1e-8 * T * T, 1e-12 * (1 + T * T));
+    const ExpansionStrain step("T < 573 ? 1e-5 : 3e-5", "alpha");
+    const double          exact = 1e-5 * 573 + 3e-5 * 27;
+    CHECK_CLOSE(step(600) - step(0), exact, 2e-5 * 0.01);
+    CHECK_CLOSE(step(300) - step(20), 1e-5 * 280, 1e-14);
+  }
+
+  // A free cube heated uniformly from 0 to 400 degC with alpha stepping from
+  // 1e-5 to 3e-5 at 300 degC reaches the integrated strain
+  // eps = 1e-5 * 300 + 3e-5 * 100 = 6e-3 (not alpha(400) * 400 = 1.2e-2 nor
+  // alpha(0) * 400 = 4e-3), without stress. The tets' law (eq 9) balances
+  // the thermal stress 3 kappa eps with 3 kappa E_s / lambda^2: at rest the
+  // Green strain is E_s = eps / (1 - 2 eps).
+  void
+  expansion_step()
+  {
+    std::ostringstream s;
+    s << box(1, 1, 1, 2, 2, 2) << "set physics = thermo-mechanical\n"
+      << "subsection heat\n set solver = prescribed\n"
+      << " set prescribed temperature = 400\n set time step = 1\nend\n"
+      << "subsection coupling\n set reference temperature = 0\nend\n"
+      << "subsection mechanics\n set mass damping = 5000\nend\n"
+      << "subsection material 0\n set young's modulus = 20e9\n"
+      << " set thermal expansion = T < 300 ? 1e-5 : 3e-5\n"
+      << " set tensile strength = 1e9\n set cohesion = 1e9\n"
+      << " set fracture penalty = 20000e9\nend\n"
+      << "subsection output\n set directory = output_rock_expansion\nend\n";
+    TestCase sim(s.str());
+    sim.update_thermal_load();
+    auto &solver = sim.solver();
+    while (solver.time < 2e-2)
+      solver.advance();
+    solver.check_stability();
+    const auto  &m   = sim.model();
+    const double eps = 1e-5 * 300 + 3e-5 * 100, green = eps / (1 - 2 * eps);
+    double       worst = 0;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      {
+        const Mat3 e = tet_strain(&m.x[12 * t], m.reference_inverse[t]);
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            worst = std::max(worst,
+                             std::abs(e[3 * i + j] - (i == j ? green : 0.)));
+      }
+    std::cout << "integrated strain " << eps << ", Green strain " << green
+              << ", largest deviation of a tet's strain " << worst << "\n";
+    CHECK(worst < 1e-3 * green);
+  }
+
+  // heat/solver = prescribed: the nodes take the field at every step, the
+  // last step lands on the end time, and the heat the field takes counts
+  // as entered through the boundary.
+  void
+  prescribed_temperature()
+  {
+    std::ostringstream s;
+    s << box(0.1, 0.1, 0.1, 3, 3, 3) << "set physics = thermal\n"
+      << "subsection heat\n set solver = prescribed\n"
+      << " set prescribed temperature = 20 + 0.5 * t * (1 + x)\n"
+      << " set time step = 0.3\n set end time = 10\nend\n"
+      << "subsection output\n set directory = output_rock_prescribed\nend\n";
+    TestCase sim(s.str());
+    auto    &h = sim.heat();
+    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+      CHECK(h.temperature[n] == 20);
+    while (h.time < 10)
+      h.advance();
+    CHECK_CLOSE(h.time, 10, 1e-12);
+    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+      CHECK_CLOSE(h.temperature[n],
+                  20 + 5 * (1 + h.node_position[3 * n]),
+                  1e-12);
+    CHECK_CLOSE(h.boundary_heat(), h.stored_heat(), 1e-9 * h.stored_heat());
+    CHECK(h.stored_heat() > 0);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize           mpi(argc, argv, 1);
+  const std::map<std::string, std::function<void()>> tests = {
+    {"weibull_sampling", weibull_sampling},
+    {"weakest_link", weakest_link},
+    {"grain_structure", grain_structure},
+    {"expansion_integral", expansion_integral},
+    {"expansion_step", expansion_step},
+    {"prescribed_temperature", prescribed_temperature}};
+  return run_tests(tests, argc, argv);
+}
