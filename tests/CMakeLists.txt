@@ -84,6 +84,10 @@ add_bad_input_test(endless_run "about 2.88867e\\+11 mechanical steps.*would not 
 add_bad_input_test(extreme_modulus "about 1.5[0-9]*e\\+150 mechanical steps")
 # every id read from a mesh is checked, in heat-only runs too
 add_bad_input_test(material_id_too_large "material id 300: only ids 0 to 255")
+add_bad_input_test(grain_fractions "volume fractions' adds up to 1.1.*must add up to 1")
+add_bad_input_test(grain_mineral_missing "minerals' names material 3, but the file has no 'material 3' block")
+add_bad_input_test(expansion_function "thermal expansion' = '1e-5 \\* temperature': neither a number nor a valid function")
+add_bad_input_test(prescribed_with_boundary "bc 0' sets a condition, but 'heat/solver = prescribed'")
 # a function that turns NaN during the run: exit 2, naming it, and the last
 # good state written
 add_test(NAME bad_input.velocity_nan_later

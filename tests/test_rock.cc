@@ -398,6 +398,184 @@ namespace
     CHECK_CLOSE(h.boundary_heat(), h.stored_heat(), 1e-9 * h.stored_heat());
     CHECK(h.stored_heat() > 0);
   }
+
+  // Eshelby's inclusion: a sphere of radius a whose expansion exceeds the
+  // matrix's by eps* (the same elastic constants), heated uniformly. In a
+  // concentric sphere of radius b with a free surface (Lame's solution:
+  // u = A1 r inside, u = A2 r + B2 / r^2 outside) the inclusion's stress is
+  // uniform and hydrostatic, 3 K (A1 - eps*), -2 E eps* / (3 (1 - nu)) as
+  // b -> infinity, and the matrix's radial and hoop stresses
+  // 3 K A2 - 4 mu B2 / r^3 and 3 K A2 + 2 mu B2 / r^3 decay as (a/r)^3.
+  // One octant, symmetry planes on three faces, the free cube of side 4 a
+  // taken as the sphere of its volume; 8 elements per radius.
+  void
+  eshelby_inclusion()
+  {
+    const double       a = 0.01, E = 50e9, nu = 0.25, dT = 100;
+    const double       alpha_m = 1e-5, alpha_i = 2e-5;
+    const double       eps = (alpha_i - alpha_m) * dT;
+    std::ostringstream s;
+    s << "set physics = thermo-mechanical\n"
+      << "subsection mesh\n set source = gmsh\n set file = "
+      << FDEM_TEST_SOURCE_DIR << "/meshes/spherical_inclusion.geo\nend\n"
+      << "subsection heat\n set solver = prescribed\n"
+      << " set prescribed temperature = " << dT << "\n set time step = 1\nend\n"
+      << "subsection coupling\n set reference temperature = 0\nend\n"
+      << "subsection mechanics\n set mass damping = 3e5\nend\n";
+    for (unsigned int k = 0; k < 2; ++k)
+      s << "subsection material " << k << "\n set young's modulus = " << E
+        << "\n set poisson's ratio = " << nu
+        << "\n set thermal expansion = " << (k == 0 ? alpha_m : alpha_i)
+        << "\n set density = 2500\n set tensile strength = 1e10\n"
+        << " set cohesion = 1e10\n set fracture penalty = " << 1000 * E
+        << "\nend\n";
+    s << "subsection boundary conditions\n";
+    for (unsigned int d = 0; d < 3; ++d)
+      s << " subsection bc " << d << "\n  set boundary id = " << 2 * d
+        << "\n  set type = fixed\n  set components = " << "xyz"[d]
+        << "\n end\n";
+    s << "end\nsubsection output\n set directory = output_rock_eshelby\nend\n";
+    TestCase sim(s.str());
+    sim.update_thermal_load();
+    auto       &solver = sim.solver();
+    const auto &m      = sim.model();
+    // relax: about seven wave crossings of the cube, the damping near the
+    // critical one of its lowest mode
+    while (solver.time < 6e-5)
+      solver.advance();
+    solver.check_stability();
+    const Energies en = solver.energies();
+    std::cout << m.n_tets << " tets; kinetic / strain energy "
+              << en.kinetic / en.strain << "\n";
+    CHECK(en.kinetic < 1e-4 * en.strain);
+
+    // Lame's concentric spheres
+    const double K = E / (3 * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+    const double b = std::cbrt(6 / M_PI) * 4 * a; // octant: (pi/6) b^3 = L^3
+    // u continuous and sigma_rr continuous at a, free at b:
+    // B = 3K eps a^3 / (3K + 4 mu), A2 = 4 mu B / (3K b^3), A1 = A2 + B/a^3
+    const double B   = 3 * K * eps * a * a * a / (3 * K + 4 * mu);
+    const double A2  = 4 * mu * B / (3 * K * b * b * b);
+    const double A1  = A2 + B / (a * a * a);
+    const double s_i = 3 * K * (A1 - eps);
+    const double s_infinite = -2 * E * eps / (3 * (1 - nu));
+    std::cout << "inclusion stress: closed form " << s_i
+              << " Pa (infinite matrix " << s_infinite << ")\n";
+
+    // the inclusion, away from its surface (r < 0.7 a)
+    double       sum[3] = {0, 0, 0}, vol = 0, worst_shear = 0;
+    const auto   centre = [&](unsigned int t) {
+      Vec3 c{{0, 0, 0}};
+      for (unsigned int v = 0; v < 4; ++v)
+        for (unsigned int d = 0; d < 3; ++d)
+          c[d] += 0.25 * m.X0[12 * t + 3 * v + d];
+      return c;
+    };
+    const unsigned int n_bins = 5; // matrix shells 1.25 a .. 2.5 a
+    std::vector<double> rr(n_bins, 0.), hoop(n_bins, 0.), bin_vol(n_bins, 0.),
+      bin_r(n_bins, 0.);
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      {
+        const Vec3   c = centre(t);
+        const double r = norm(c);
+        const Mat3   T = solver.stress(t);
+        if (m.material[t] == 1 && r < 0.7 * a)
+          {
+            for (unsigned int d = 0; d < 3; ++d)
+              sum[d] += T[4 * d] * m.volume0[t];
+            vol += m.volume0[t];
+            worst_shear = std::max(
+              {worst_shear, std::abs(T[1]), std::abs(T[2]), std::abs(T[5])});
+          }
+        const double x = (r / a - 1.25) / 0.25;
+        if (m.material[t] == 0 && x >= 0 && x < n_bins)
+          {
+            const unsigned int k = static_cast<unsigned int>(x);
+            // radial unit vector n: sigma_rr = n.T.n, hoop = (tr T - rr) / 2
+            double srr = 0;
+            for (unsigned int i = 0; i < 3; ++i)
+              for (unsigned int j = 0; j < 3; ++j)
+                srr += c[i] * T[3 * i + j] * c[j] / (r * r);
+            rr[k] += srr * m.volume0[t];
+            hoop[k] += 0.5 * (T[0] + T[4] + T[8] - srr) * m.volume0[t];
+            bin_vol[k] += m.volume0[t];
+            bin_r[k] += r * m.volume0[t];
+          }
+      }
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        std::cout << "inclusion sigma_" << "xyz"[d] << "" << "xyz"[d] << " "
+                  << sum[d] / vol << " Pa\n";
+        CHECK_CLOSE(sum[d] / vol, s_i, 0.05 * std::abs(s_i));
+      }
+    std::cout << "largest shear stress of an inner inclusion tet "
+              << worst_shear << " Pa\n";
+    for (unsigned int k = 0; k < n_bins; ++k)
+      {
+        const double r = bin_r[k] / bin_vol[k];
+        const double rr_closed   = 3 * K * A2 - 4 * mu * B / (r * r * r),
+                     hoop_closed = 3 * K * A2 + 2 * mu * B / (r * r * r);
+        std::cout << "r = " << r / a << " a: sigma_rr " << rr[k] / bin_vol[k]
+                  << " (closed form " << rr_closed << "), hoop "
+                  << hoop[k] / bin_vol[k] << " (" << hoop_closed << ")\n";
+        CHECK_CLOSE(rr[k] / bin_vol[k], rr_closed, 0.05 * std::abs(s_i));
+        CHECK_CLOSE(hoop[k] / bin_vol[k], hoop_closed, 0.05 * std::abs(s_i));
+      }
+  }
+
+  // The shipped granite case (prm/granite_heating.prm) heated to 60 degC:
+  // its first cracks open in tension at grain boundaries of the least
+  // expanding mineral (feldspar, material 1): around a quartz grain that
+  // expands more, the matrix is in hoop tension (Eshelby: sigma_theta > 0,
+  // sigma_rr < 0 outside an expanding inclusion), so feldspar boundaries
+  // radial to the quartz open while the quartz-feldspar interfaces are
+  // pressed together. They open before any crack inside a grain, and most
+  // cracks to 60 degC are grain-boundary cracks.
+  void
+  granite_first_cracks()
+  {
+    std::ostringstream log;
+    Simulator          sim(Parameters::All::from_file(
+                    std::string(FDEM_SOURCE_DIR) + "/prm/granite_heating.prm",
+                    {"heat/end time=2400",
+                     "output/directory=output_rock_granite",
+                     "coupling/output interval=0"}),
+                  log);
+    sim.run();
+    const auto &m      = sim.model();
+    const auto &events = sim.solver().events;
+    CHECK(events.size() >= 10);
+    if (events.empty())
+      return;
+    unsigned int boundary = 0;
+    int          first_inside = -1;
+    for (unsigned int i = 0; i < events.size(); ++i)
+      {
+        if (m.grain_boundary(events[i].joint))
+          ++boundary;
+        else if (first_inside < 0)
+          first_inside = i;
+      }
+    const auto         &first = events.front();
+    const unsigned int  a = m.material[m.joint_tets[2 * first.joint]],
+                       b = m.material[m.joint_tets[2 * first.joint + 1]];
+    std::cout << events.size() << " breaks to 60 degC, " << boundary
+              << " on grain boundaries; the first at coupled step "
+              << first.coupled_step << " (" << 20 + first.coupled_step
+              << " degC) between materials " << a << " and " << b
+              << "; the first inside a grain: "
+              << (first_inside < 0 ? std::string("none") :
+                                     std::to_string(
+                                       events[first_inside].coupled_step))
+              << "\n";
+    CHECK(m.grain_boundary(first.joint));
+    CHECK(a == 1 || b == 1);
+    CHECK(first.mode == FailureMode::mode_I ||
+          first.mode == FailureMode::mode_I_II);
+    CHECK(first_inside < 0 ||
+          events[first_inside].coupled_step > first.coupled_step);
+    CHECK(boundary > 0.8 * events.size());
+  }
 } // namespace
 
 int
@@ -410,6 +588,8 @@ main(int argc, char **argv)
     {"grain_structure", grain_structure},
     {"expansion_integral", expansion_integral},
     {"expansion_step", expansion_step},
-    {"prescribed_temperature", prescribed_temperature}};
+    {"prescribed_temperature", prescribed_temperature},
+    {"granite_first_cracks", granite_first_cracks},
+    {"eshelby_inclusion", eshelby_inclusion}};
   return run_tests(tests, argc, argv);
 }

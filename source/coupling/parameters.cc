@@ -150,9 +150,9 @@ namespace fdem
         }
       // the temperatures a run reaches are checked as it reaches them
       const double a = alpha.value(dealii::Point<1>(20.));
-      require(std::isfinite(a) && a >= 0,
+      require(std::isfinite(a),
               p + " = '" + expansion_function + "' is " + std::to_string(a) +
-                " at T = 20 degC: alpha(T) must be finite and >= 0.");
+                " at T = 20 degC: alpha(T) must be finite.");
     }
   } // namespace Parameters
 } // namespace fdem

@@ -25,13 +25,13 @@ namespace fdem
   ExpansionStrain::alpha(const double T) const
   {
     const double a = parser->value(dealii::Point<1>(T));
-    if (!std::isfinite(a) || a < 0)
+    if (!std::isfinite(a))
       {
         std::ostringstream s;
         s << "Parameter '" << name << "' = '" << expression << "' is " << a
           << " at T = " << T
-          << " degC, which the run has reached: alpha(T) must be finite and "
-             ">= 0 over the temperatures of the run.";
+          << " degC, which the run has reached: alpha(T) must be finite "
+             "over the temperatures of the run.";
         throw InstabilityError(s.str());
       }
     return a;

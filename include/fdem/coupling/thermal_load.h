@@ -35,8 +35,9 @@ namespace fdem
     ExpansionStrain(const std::string &alpha_of_T, const std::string &name);
     ~ExpansionStrain();
 
-    /// int_0^T alpha (InstabilityError if alpha is not finite or negative
-    /// on the way, or T outside -273.15 .. 10^4 degC).
+    /// int_0^T alpha (InstabilityError if alpha is not finite on the way,
+    /// or T outside -273.15 .. 10^4 degC). alpha may be negative (beta
+    /// quartz contracts slightly on heating).
     double
     operator()(double T) const;
 
