@@ -294,6 +294,7 @@ namespace
     TestCase   sim(prm);
     auto      &m     = sim.model();
     const auto plane = weaken_plane(m, z_plane);
+    sim.solver().assign_joint_strengths();
     CHECK(!plane.empty());
     double area = 0;
     for (const auto j : plane)
@@ -373,6 +374,7 @@ namespace
     TestCase   sim(s.str());
     auto      &m     = sim.model();
     const auto plane = weaken_plane(m, 0.02);
+    sim.solver().assign_joint_strengths();
     CHECK(!plane.empty());
     auto &s_ = sim.solver();
     run_to_end(sim, 8e-4);
@@ -440,6 +442,7 @@ namespace
     TestCase            sim(s.str());
     auto               &m     = sim.model();
     const auto          plane = weaken_plane(m, 0.01);
+    sim.solver().assign_joint_strengths();
     std::vector<double> peak(m.n_joints, 0), sigma_at_peak(m.n_joints, 0);
     auto               &s_      = sim.solver();
     double              t_check = 2.5e-4;

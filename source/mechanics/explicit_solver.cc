@@ -30,9 +30,8 @@ namespace fdem
         tet_materials.push_back(mat.tet_material());
         joint_laws.push_back(mat.joint_law(mechanics.softening_law));
       }
-    std::vector<double> modulus;
     for (const auto &mat : materials)
-      modulus.push_back(mat.weibull_modulus);
+      weibull_modulus.push_back(mat.weibull_modulus);
     if (!model.grain.empty())
       {
         // slots n_materials + m: the grain boundaries next to material m
@@ -43,30 +42,11 @@ namespace fdem
           {
             joint_laws.push_back(
               grain_boundary->joint_law(mat, mechanics.softening_law));
-            modulus.push_back(grain_boundary->weibull_modulus);
+            weibull_modulus.push_back(grain_boundary->weibull_modulus);
           }
       }
-    // each joint's strengths: its law's, or Weibull draws of that scale
-    // (a function of the seed and the joint's number alone)
-    model.joint_tensile_strength.resize(model.n_joints);
-    model.joint_cohesion.resize(model.n_joints);
-    for (unsigned int j = 0; j < model.n_joints; ++j)
-      {
-        const unsigned int slot = model.joint_material[j];
-        const JointLaw    &law  = joint_laws.at(slot);
-        const double       m    = modulus[slot];
-        model.sampled_strengths |= m > 0;
-        model.joint_tensile_strength[j] =
-          m > 0 ? weibull_draw(law.tensile_strength,
-                               m,
-                               uniform_draw(mechanics.strength_seed, j, 3)) :
-                  law.tensile_strength;
-        model.joint_cohesion[j] =
-          m > 0 ? weibull_draw(law.cohesion,
-                               m,
-                               uniform_draw(mechanics.strength_seed, j, 4)) :
-                  law.cohesion;
-      }
+    strength_seed = mechanics.strength_seed;
+    assign_joint_strengths();
     for (unsigned int d = 0; d < 3; ++d)
       gravity[d] = mechanics.gravity[d];
     // joints broken from the start (FDEMModel::assign_materials)
@@ -94,6 +74,33 @@ namespace fdem
   }
 
   ExplicitSolver::~ExplicitSolver() = default;
+
+  void
+  ExplicitSolver::assign_joint_strengths()
+  {
+    // each joint's strengths: its law's, or Weibull draws of that scale
+    // (a function of the seed and the joint's number alone)
+    model.joint_tensile_strength.resize(model.n_joints);
+    model.joint_cohesion.resize(model.n_joints);
+    model.sampled_strengths = false;
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      {
+        const unsigned int slot = model.joint_material[j];
+        const JointLaw    &law  = joint_laws.at(slot);
+        const double       m    = weibull_modulus[slot];
+        model.sampled_strengths |= m > 0;
+        model.joint_tensile_strength[j] =
+          m > 0 ? weibull_draw(law.tensile_strength,
+                               m,
+                               uniform_draw(strength_seed, j, 3)) :
+                  law.tensile_strength;
+        model.joint_cohesion[j] =
+          m > 0 ? weibull_draw(law.cohesion,
+                               m,
+                               uniform_draw(strength_seed, j, 4)) :
+                  law.cohesion;
+      }
+  }
 
   void
   ExplicitSolver::compute_stable_time_step(

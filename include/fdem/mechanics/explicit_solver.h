@@ -79,6 +79,12 @@ namespace fdem
       return critical_step;
     }
 
+    /// Each joint's tensile strength and cohesion from its law slot
+    /// (model.joint_material): the law's, or Weibull draws of that scale.
+    /// The constructor calls it; call it again after changing the slots.
+    void
+    assign_joint_strengths();
+
     /// Set the step; refuses one above the stable limit (InputError).
     void
     set_time_step(double dt);
@@ -181,6 +187,8 @@ namespace fdem
     double
                                         thermal_work_since_load() const;
     std::vector<JointLaw>               joint_laws;
+    std::vector<double>                 weibull_modulus; ///< per law slot
+    unsigned int                        strength_seed = 0;
     Vec3                                gravity;
     double                              mass_damping;
     double                              dt            = 0;
