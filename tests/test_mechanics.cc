@@ -1,13 +1,13 @@
 // Mesh-level verification of the explicit FDEM mechanics: each test builds a
 // case from .prm text, runs the real solver and compares with a closed form
 // or a conservation law.
+#include <deal.II/base/hdf5.h>
+#include <deal.II/base/mpi.h>
+
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
 #include "test_case.h"
-
-#include <deal.II/base/hdf5.h>
-#include <deal.II/base/mpi.h>
 
 #include <cmath>
 #include <fstream>
@@ -81,8 +81,8 @@ namespace
   {
     const std::string  dir = "output_hdf5_fields";
     std::ostringstream p;
-    p << box("0.02, 0.02, 0.04", "1, 1, 2") << box_material
-      << bc(0, 4, "fixed") << bc(1, 5, "velocity", "z", "0; 0; 0.05")
+    p << box("0.02, 0.02, 0.04", "1, 1, 2") << box_material << bc(0, 4, "fixed")
+      << bc(1, 5, "velocity", "z", "0; 0; 0.05")
       << "subsection time\n set end time = 1e-5\nend\n"
       << "subsection output\n set directory = " << dir
       << "\n set field format = hdf5\n set vtu interval = 4e-6\n"
@@ -90,10 +90,10 @@ namespace
     std::ostringstream log;
     Simulator          sim(Parameters::All::from_string(p.str(), "."), log);
     sim.run(false);
-    std::ifstream      in(dir + "/solution.xdmf");
-    const std::string  xdmf((std::istreambuf_iterator<char>(in)),
+    std::ifstream     in(dir + "/solution.xdmf");
+    const std::string xdmf((std::istreambuf_iterator<char>(in)),
                            std::istreambuf_iterator<char>());
-    unsigned int       entries = 0;
+    unsigned int      entries = 0;
     for (std::size_t at = 0;
          (at = xdmf.find("<Time Value=", at)) != std::string::npos;
          ++at)
@@ -104,7 +104,7 @@ namespace
     CHECK(xdmf.find("TopologyType=\"Tetrahedron\"") != std::string::npos);
     dealii::HDF5::File f(dir + "/solution_00003.h5",
                          dealii::HDF5::File::FileAccessMode::open);
-    const auto u = f.open_dataset("displacement").read<std::vector<double>>();
+    const auto  u = f.open_dataset("displacement").read<std::vector<double>>();
     const auto &m = sim.model();
     CHECK(u.size() == 3 * m.n_nodes);
     double largest = 0, error = 0;
@@ -439,9 +439,9 @@ namespace
             "velocity",
             "x, y, z",
             "0.02*min(max(t-3e-4,0)/1e-4, 1); 0; -0.03*min(t/1e-4,1)*(t<3e-4)");
-    TestCase            sim(s.str());
-    auto               &m     = sim.model();
-    const auto          plane = weaken_plane(m, 0.01);
+    TestCase   sim(s.str());
+    auto      &m     = sim.model();
+    const auto plane = weaken_plane(m, 0.01);
     sim.solver().assign_joint_strengths();
     std::vector<double> peak(m.n_joints, 0), sigma_at_peak(m.n_joints, 0);
     auto               &s_      = sim.solver();
@@ -736,7 +736,7 @@ int
 main(int argc, char **argv)
 {
   // MPI (one process) for the HDF5 output
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  dealii::Utilities::MPI::MPI_InitFinalize           mpi(argc, argv, 1);
   const std::map<std::string, std::function<void()>> tests = {
     {"hdf5_fields", hdf5_fields},
     {"patch_uniaxial", patch_uniaxial},

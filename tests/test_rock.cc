@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <numeric>
 #include <set>
 #include <sstream>
@@ -21,8 +22,12 @@ using namespace fdem;
 namespace
 {
   std::string
-  box(const double lx, const double ly, const double lz, const unsigned nx,
-      const unsigned ny, const unsigned nz)
+  box(const double   lx,
+      const double   ly,
+      const double   lz,
+      const unsigned nx,
+      const unsigned ny,
+      const unsigned nz)
   {
     std::ostringstream s;
     s << "subsection mesh\n set source = box\n subsection box\n"
@@ -53,7 +58,7 @@ namespace
     double lo = 0.1, hi = 100;
     for (int i = 0; i < 100; ++i)
       {
-        const double mid = 0.5 * (lo + hi);
+        const double mid       = 0.5 * (lo + hi);
         (g(mid) > 0 ? hi : lo) = mid;
       }
     return 0.5 * (lo + hi);
@@ -78,14 +83,14 @@ namespace
   void
   weibull_sampling()
   {
-    TestCase     a(weibull_case(7));
-    const auto  &m  = a.model();
-    const double mw = 6, scale_t = 10e6, scale_c = 20e6;
+    TestCase            a(weibull_case(7));
+    const auto         &m  = a.model();
+    const double        mw = 6, scale_t = 10e6, scale_c = 20e6;
     std::vector<double> ft = m.joint_tensile_strength, c = m.joint_cohesion;
-    const double        n  = ft.size();
-    const double mean_t = std::accumulate(ft.begin(), ft.end(), 0.) / n;
-    const double mean_c = std::accumulate(c.begin(), c.end(), 0.) / n;
-    const double g      = std::tgamma(1 + 1 / mw);
+    const double        n      = ft.size();
+    const double        mean_t = std::accumulate(ft.begin(), ft.end(), 0.) / n;
+    const double        mean_c = std::accumulate(c.begin(), c.end(), 0.) / n;
+    const double        g      = std::tgamma(1 + 1 / mw);
     std::cout << n << " joints: mean f_t " << mean_t << " Pa (closed form "
               << scale_t * g << "), mean c " << mean_c << " (" << scale_c * g
               << ")\n";
@@ -128,8 +133,8 @@ namespace
     CHECK(b.model().joint_cohesion == m.joint_cohesion);
     unsigned int same = 0;
     for (unsigned int j = 0; j < n; ++j)
-      same += other.model().joint_tensile_strength[j] ==
-              m.joint_tensile_strength[j];
+      same +=
+        other.model().joint_tensile_strength[j] == m.joint_tensile_strength[j];
     CHECK(same == 0);
   }
 
@@ -188,13 +193,13 @@ namespace
   void
   weakest_link()
   {
-    double short_sum = 0, long_sum = 0;
+    double             short_sum = 0, long_sum = 0;
     const unsigned int n = 8;
     for (unsigned int seed = 1; seed <= n; ++seed)
       {
         const double ps = bar_peak(4, seed), pl = bar_peak(16, seed);
-        std::cout << "seed " << seed << ": peak " << ps << " Pa (20 mm), "
-                  << pl << " Pa (80 mm)\n";
+        std::cout << "seed " << seed << ": peak " << ps << " Pa (20 mm), " << pl
+                  << " Pa (80 mm)\n";
         short_sum += ps;
         long_sum += pl;
       }
@@ -236,9 +241,9 @@ namespace
   void
   grain_structure()
   {
-    TestCase    sim(grain_case(5));
-    const auto &m = sim.model();
-    const auto &g = sim.grain_structure();
+    TestCase           sim(grain_case(5));
+    const auto        &m        = sim.model();
+    const auto        &g        = sim.grain_structure();
     const unsigned int n_grains = g.grain_volume.size();
     std::cout << sim.screen.str();
     CHECK(n_grains > 20 && n_grains <= 30);
@@ -364,8 +369,8 @@ namespace
         const Mat3 e = tet_strain(&m.x[12 * t], m.reference_inverse[t]);
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int j = 0; j < 3; ++j)
-            worst = std::max(worst,
-                             std::abs(e[3 * i + j] - (i == j ? green : 0.)));
+            worst =
+              std::max(worst, std::abs(e[3 * i + j] - (i == j ? green : 0.)));
       }
     std::cout << "integrated strain " << eps << ", Green strain " << green
               << ", largest deviation of a tet's strain " << worst << "\n";
@@ -432,8 +437,8 @@ namespace
     s << "subsection boundary conditions\n";
     for (unsigned int d = 0; d < 3; ++d)
       s << " subsection bc " << d << "\n  set boundary id = " << 2 * d
-        << "\n  set type = fixed\n  set components = " << "xyz"[d]
-        << "\n end\n";
+        << "\n  set type = fixed\n  set components = "
+        << "xyz"[d] << "\n end\n";
     s << "end\nsubsection output\n set directory = output_rock_eshelby\nend\n";
     TestCase sim(s.str());
     sim.update_thermal_load();
@@ -454,24 +459,24 @@ namespace
     const double b = std::cbrt(6 / M_PI) * 4 * a; // octant: (pi/6) b^3 = L^3
     // u continuous and sigma_rr continuous at a, free at b:
     // B = 3K eps a^3 / (3K + 4 mu), A2 = 4 mu B / (3K b^3), A1 = A2 + B/a^3
-    const double B   = 3 * K * eps * a * a * a / (3 * K + 4 * mu);
-    const double A2  = 4 * mu * B / (3 * K * b * b * b);
-    const double A1  = A2 + B / (a * a * a);
-    const double s_i = 3 * K * (A1 - eps);
+    const double B          = 3 * K * eps * a * a * a / (3 * K + 4 * mu);
+    const double A2         = 4 * mu * B / (3 * K * b * b * b);
+    const double A1         = A2 + B / (a * a * a);
+    const double s_i        = 3 * K * (A1 - eps);
     const double s_infinite = -2 * E * eps / (3 * (1 - nu));
     std::cout << "inclusion stress: closed form " << s_i
               << " Pa (infinite matrix " << s_infinite << ")\n";
 
     // the inclusion, away from its surface (r < 0.7 a)
-    double       sum[3] = {0, 0, 0}, vol = 0, worst_shear = 0;
-    const auto   centre = [&](unsigned int t) {
+    double     sum[3] = {0, 0, 0}, vol = 0, worst_shear = 0;
+    const auto centre = [&](unsigned int t) {
       Vec3 c{{0, 0, 0}};
       for (unsigned int v = 0; v < 4; ++v)
         for (unsigned int d = 0; d < 3; ++d)
           c[d] += 0.25 * m.X0[12 * t + 3 * v + d];
       return c;
     };
-    const unsigned int n_bins = 5; // matrix shells 1.25 a .. 2.5 a
+    const unsigned int  n_bins = 5; // matrix shells 1.25 a .. 2.5 a
     std::vector<double> rr(n_bins, 0.), hoop(n_bins, 0.), bin_vol(n_bins, 0.),
       bin_r(n_bins, 0.);
     for (unsigned int t = 0; t < m.n_tets; ++t)
@@ -504,15 +509,16 @@ namespace
       }
     for (unsigned int d = 0; d < 3; ++d)
       {
-        std::cout << "inclusion sigma_" << "xyz"[d] << "" << "xyz"[d] << " "
-                  << sum[d] / vol << " Pa\n";
+        std::cout << "inclusion sigma_"
+                  << "xyz"[d] << ""
+                  << "xyz"[d] << " " << sum[d] / vol << " Pa\n";
         CHECK_CLOSE(sum[d] / vol, s_i, 0.05 * std::abs(s_i));
       }
     std::cout << "largest shear stress of an inner inclusion tet "
               << worst_shear << " Pa\n";
     for (unsigned int k = 0; k < n_bins; ++k)
       {
-        const double r = bin_r[k] / bin_vol[k];
+        const double r           = bin_r[k] / bin_vol[k];
         const double rr_closed   = 3 * K * A2 - 4 * mu * B / (r * r * r),
                      hoop_closed = 3 * K * A2 + 2 * mu * B / (r * r * r);
         std::cout << "r = " << r / a << " a: sigma_rr " << rr[k] / bin_vol[k]
@@ -538,8 +544,8 @@ namespace
     Simulator          sim(Parameters::All::from_file(
                     std::string(FDEM_SOURCE_DIR) + "/prm/granite_heating.prm",
                     {"heat/end time=2400",
-                     "output/directory=output_rock_granite",
-                     "coupling/output interval=0"}),
+                              "output/directory=output_rock_granite",
+                              "coupling/output interval=0"}),
                   log);
     sim.run();
     const auto &m      = sim.model();
@@ -547,7 +553,7 @@ namespace
     CHECK(events.size() >= 10);
     if (events.empty())
       return;
-    unsigned int boundary = 0;
+    unsigned int boundary     = 0;
     int          first_inside = -1;
     for (unsigned int i = 0; i < events.size(); ++i)
       {
@@ -556,17 +562,17 @@ namespace
         else if (first_inside < 0)
           first_inside = i;
       }
-    const auto         &first = events.front();
-    const unsigned int  a = m.material[m.joint_tets[2 * first.joint]],
-                       b = m.material[m.joint_tets[2 * first.joint + 1]];
+    const auto        &first = events.front();
+    const unsigned int a     = m.material[m.joint_tets[2 * first.joint]],
+                       b     = m.material[m.joint_tets[2 * first.joint + 1]];
     std::cout << events.size() << " breaks to 60 degC, " << boundary
               << " on grain boundaries; the first at coupled step "
               << first.coupled_step << " (" << 20 + first.coupled_step
               << " degC) between materials " << a << " and " << b
               << "; the first inside a grain: "
-              << (first_inside < 0 ? std::string("none") :
-                                     std::to_string(
-                                       events[first_inside].coupled_step))
+              << (first_inside < 0 ?
+                    std::string("none") :
+                    std::to_string(events[first_inside].coupled_step))
               << "\n";
     CHECK(m.grain_boundary(first.joint));
     CHECK(a == 1 || b == 1);
@@ -575,6 +581,31 @@ namespace
     CHECK(first_inside < 0 ||
           events[first_inside].coupled_step > first.coupled_step);
     CHECK(boundary > 0.8 * events.size());
+    // breaks.csv carries each break's joint strength and grain-boundary flag
+    std::ifstream csv("output_rock_granite/breaks.csv");
+    std::string   line;
+    std::getline(csv, line);
+    CHECK(line == "step,coupled_step,time,joint,mode,x,y,z,tensile_strength,"
+                  "grain_boundary");
+    unsigned int rows = 0;
+    while (std::getline(csv, line))
+      {
+        std::vector<std::string> f;
+        std::stringstream        ls(line);
+        for (std::string x; std::getline(ls, x, ',');)
+          f.push_back(x);
+        CHECK(f.size() == 10);
+        if (f.size() != 10)
+          break;
+        const unsigned int j = std::stoul(f[3]);
+        CHECK(j == events[rows].joint);
+        CHECK_CLOSE(std::stod(f[8]),
+                    m.joint_tensile_strength[j],
+                    1e-9 * m.joint_tensile_strength[j]);
+        CHECK(std::stoi(f[9]) == int(m.grain_boundary(j)));
+        ++rows;
+      }
+    CHECK(rows == events.size());
   }
 } // namespace
 

@@ -54,11 +54,10 @@ namespace fdem
           v.clear();
         }
       if (n == 0 ? v.empty() : v.size() != n)
-        throw InputError("Parameter '" + name + "' = '" + text +
-                         "': expected " +
-                         (n == 0 ? std::string("one or more") :
-                                   std::to_string(n)) +
-                         " comma-separated numbers.");
+        throw InputError(
+          "Parameter '" + name + "' = '" + text + "': expected " +
+          (n == 0 ? std::string("one or more") : std::to_string(n)) +
+          " comma-separated numbers.");
       return v;
     }
 

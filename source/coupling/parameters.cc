@@ -113,10 +113,10 @@ namespace fdem
       thermal_expansion = std::numeric_limits<double>::quiet_NaN();
       try
         {
-          std::size_t used  = 0;
+          std::size_t  used = 0;
           const double a    = std::stod(text, &used);
-          const bool   only = text.find_first_not_of(" \t", used) ==
-                            std::string::npos;
+          const bool   only =
+            text.find_first_not_of(" \t", used) == std::string::npos;
           if (only)
             thermal_expansion = a;
         }
@@ -136,11 +136,14 @@ namespace fdem
           require(thermal_expansion >= 0, p + " must be >= 0.");
           return;
         }
+      // a syntax error surfaces at the first evaluation; the temperatures a
+      // run reaches are checked as it reaches them (ExpansionStrain)
       dealii::FunctionParser<1> alpha;
+      double                    a = 0;
       try
         {
           alpha.initialize("T", expansion_function, {{"pi", M_PI}});
-          alpha.value(dealii::Point<1>(20.));
+          a = alpha.value(dealii::Point<1>(20.));
         }
       catch (...)
         {
@@ -148,8 +151,6 @@ namespace fdem
                            "': neither a number nor a valid function of the "
                            "temperature T.");
         }
-      // the temperatures a run reaches are checked as it reaches them
-      const double a = alpha.value(dealii::Point<1>(20.));
       require(std::isfinite(a),
               p + " = '" + expansion_function + "' is " + std::to_string(a) +
                 " at T = 20 degC: alpha(T) must be finite.");

@@ -41,15 +41,15 @@ namespace fdem
   ExpansionStrain::extend_to(const long k) const
   {
     // Simpson's rule on each new cell [k h, (k + 1) h] (or its mirror below)
-    auto &table = k >= 0 ? above : below;
-    const double sign = k >= 0 ? 1. : -1.;
-    const long   need = k >= 0 ? k + 1 : -k;
+    auto        &table = k >= 0 ? above : below;
+    const double sign  = k >= 0 ? 1. : -1.;
+    const long   need  = k >= 0 ? k + 1 : -k;
     while (static_cast<long>(table.size()) <= need)
       {
         const double T0 = sign * h * (table.size() - 1), T1 = T0 + sign * h;
-        table.push_back(table.back() + sign * h / 6. *
-                                         (alpha(T0) + 4 * alpha(0.5 * (T0 + T1)) +
-                                          alpha(T1)));
+        table.push_back(table.back() +
+                        sign * h / 6. *
+                          (alpha(T0) + 4 * alpha(0.5 * (T0 + T1)) + alpha(T1)));
       }
   }
 
@@ -59,8 +59,7 @@ namespace fdem
     if (!(T > -273.15 && T < 1e4))
       {
         std::ostringstream s;
-        s << "A tet's temperature is " << T
-          << " degC: parameter '" << name
+        s << "A tet's temperature is " << T << " degC: parameter '" << name
           << "' (alpha(T)) is integrated from -273.15 to 10^4 degC only.";
         throw InstabilityError(s.str());
       }
@@ -90,9 +89,9 @@ namespace fdem
         strain_of.push_back(
           expansion[i].expansion_function.empty() ?
             nullptr :
-            std::make_unique<ExpansionStrain>(
-              expansion[i].expansion_function,
-              "material " + std::to_string(i) + "/thermal expansion"));
+            std::make_unique<ExpansionStrain>(expansion[i].expansion_function,
+                                              "material " + std::to_string(i) +
+                                                "/thermal expansion"));
       }
     reference = tet_temperatures(heat.initial_condition);
   }
@@ -108,36 +107,22 @@ namespace fdem
     return T;
   }
 
-  std::vector<double>
-  ThermalLoad::temperature_change() const
-  {
-    std::vector<double> dT = tet_temperatures(heat.temperature);
-    for (unsigned int t = 0; t < dT.size(); ++t)
-      dT[t] -= coupling.reference_is_initial ? reference[t] :
-                                               coupling.reference_temperature;
-    return dT;
-  }
-
   void
   ThermalLoad::apply(ExplicitSolver &solver) const
   {
-    const std::vector<double> dT = temperature_change();
-    std::vector<double>       s(dT.size());
-    for (unsigned int t = 0; t < dT.size(); ++t)
+    const std::vector<double> T = tet_temperatures(heat.temperature);
+    std::vector<double>       s(T.size());
+    for (unsigned int t = 0; t < T.size(); ++t)
       {
-        const auto m = model.material[t];
-        if (const auto &eps = strain_of[m])
-          {
-            // the strain from the reference: int_{T_ref}^{T} alpha
-            const double T_ref = coupling.reference_is_initial ?
-                                   reference[t] :
-                                   coupling.reference_temperature;
-            s[t] = thermal_stress(tet_materials[m],
-                                  1.,
-                                  (*eps)(T_ref + dT[t]) - (*eps)(T_ref));
-          }
+        const auto   m     = model.material[t];
+        const double T_ref = coupling.reference_is_initial ?
+                               reference[t] :
+                               coupling.reference_temperature;
+        if (const auto &eps = strain_of[m]) // int_{T_ref}^{T} alpha
+          s[t] =
+            thermal_stress(tet_materials[m], 1., (*eps)(T[t]) - (*eps)(T_ref));
         else
-          s[t] = thermal_stress(tet_materials[m], alpha[m], dT[t]);
+          s[t] = thermal_stress(tet_materials[m], alpha[m], T[t] - T_ref);
       }
     solver.set_thermal_stress(s);
   }

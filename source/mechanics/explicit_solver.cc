@@ -95,10 +95,9 @@ namespace fdem
                                uniform_draw(strength_seed, j, 3)) :
                   law.tensile_strength;
         model.joint_cohesion[j] =
-          m > 0 ? weibull_draw(law.cohesion,
-                               m,
-                               uniform_draw(strength_seed, j, 4)) :
-                  law.cohesion;
+          m > 0 ?
+            weibull_draw(law.cohesion, m, uniform_draw(strength_seed, j, 4)) :
+            law.cohesion;
       }
   }
 
@@ -253,7 +252,8 @@ namespace fdem
       damping_work += p * dt;
 
     // 2. Joints (eq 11-12, Fig. 5): each joint writes its own force buffer.
-    const int n_threads = omp_get_max_threads();
+    const int  n_threads = omp_get_max_threads();
+    const bool sampled   = model.sampled_strengths;
     thread_events.resize(n_threads);
 #pragma omp parallel
     {
@@ -267,12 +267,20 @@ namespace fdem
           const auto   &jn    = model.joint_nodes[j];
           const double *xa[3] = {x + 3 * jn[0], x + 3 * jn[1], x + 3 * jn[2]};
           const double *xb[3] = {x + 3 * jn[3], x + 3 * jn[4], x + 3 * jn[5]};
-          const JointKinematics jk  = joint_kinematics(xa, xb);
-          JointLaw              law = joint_laws[model.joint_material[j]];
-          law.tensile_strength      = model.joint_tensile_strength[j];
-          law.cohesion              = model.joint_cohesion[j];
-          const double          h   = model.joint_size[j];
-          JointState            before;
+          const JointKinematics jk = joint_kinematics(xa, xb);
+          // the slot's law, with the joint's own strengths where they are
+          // Weibull draws (a copy only then)
+          const JointLaw &slot_law = joint_laws[model.joint_material[j]];
+          JointLaw        own;
+          if (sampled)
+            {
+              own                  = slot_law;
+              own.tensile_strength = model.joint_tensile_strength[j];
+              own.cohesion         = model.joint_cohesion[j];
+            }
+          const JointLaw &law = sampled ? own : slot_law;
+          const double    h   = model.joint_size[j];
+          JointState      before;
           before.damage          = model.joint_damage[j];
           before.plastic_slip[0] = model.joint_plastic_slip[2 * j];
           before.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
@@ -479,8 +487,8 @@ namespace fdem
             const double    o   = model.joint_opening[j];
             const double    o_p = f_t * model.joint_size[j] / law.penalty;
             if (o > o_p)
-              elastic += 0.5 * softening(law.law, model.joint_damage[j]) *
-                         f_t * (o - o_p) * model.joint_area0[j];
+              elastic += 0.5 * softening(law.law, model.joint_damage[j]) * f_t *
+                         (o - o_p) * model.joint_area0[j];
           }
         e.joint_elastic += elastic;
         e.joint_dissipated += model.joint_work[j] - elastic;

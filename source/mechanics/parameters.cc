@@ -18,6 +18,28 @@ namespace fdem
         {"none", "fixed", "velocity", "displacement", "traction", "pressure"}};
     } // namespace
 
+    namespace
+    {
+      /// The checks of a cohesive law's strengths and energies; @p p is the
+      /// start of the message up to the entry's name.
+      void
+      check_joint_strengths(const std::string &p,
+                            const double       tensile_strength,
+                            const double       cohesion,
+                            const double       friction_angle,
+                            const double       energy_mode_I,
+                            const double       energy_mode_II)
+      {
+        require(tensile_strength > 0,
+                p + "tensile strength' must be positive.");
+        require(cohesion > 0, p + "cohesion' must be positive.");
+        require(friction_angle >= 0 && friction_angle < 90,
+                p + "internal friction angle' must lie in [0, 90) degrees.");
+        require(energy_mode_I > 0 && energy_mode_II > 0,
+                p + "mode I/II fracture energy' must be positive.");
+      }
+    } // namespace
+
     // ---------------------------------------------------------------- time
     void
     Time::declare_parameters(ParameterHandler &prm)
@@ -170,12 +192,12 @@ namespace fdem
                 " must lie in [0, 0.5): the volumetric factor E/(1-2nu) of "
                 "eq 9 is infinite at 0.5.");
       require(viscous_damping >= 0, p + "viscous damping' must be >= 0.");
-      require(tensile_strength > 0, p + "tensile strength' must be positive.");
-      require(cohesion > 0, p + "cohesion' must be positive.");
-      require(internal_friction_angle >= 0 && internal_friction_angle < 90,
-              p + "internal friction angle' must lie in [0, 90) degrees.");
-      require(energy_mode_I > 0 && energy_mode_II > 0,
-              p + "mode I/II fracture energy' must be positive.");
+      check_joint_strengths(p,
+                            tensile_strength,
+                            cohesion,
+                            internal_friction_angle,
+                            energy_mode_I,
+                            energy_mode_II);
       require(fracture_penalty > 0, p + "fracture penalty' must be positive.");
       if (motion == Motion::velocity)
         require_function_components(s, velocity, 3, "velocity");
@@ -256,25 +278,24 @@ namespace fdem
     void
     GrainBoundary::check() const
     {
-      const std::string p = "Parameter 'grains/boundary ";
-      require(tensile_strength > 0, p + "tensile strength' must be positive.");
-      require(cohesion > 0, p + "cohesion' must be positive.");
-      require(internal_friction_angle >= 0 && internal_friction_angle < 90,
-              p + "internal friction angle' must lie in [0, 90) degrees.");
-      require(energy_mode_I > 0 && energy_mode_II > 0,
-              p + "mode I/II fracture energy' must be positive.");
+      check_joint_strengths("Parameter 'grains/boundary ",
+                            tensile_strength,
+                            cohesion,
+                            internal_friction_angle,
+                            energy_mode_I,
+                            energy_mode_II);
     }
 
     JointLaw
     GrainBoundary::joint_law(const MechanicalMaterial &mineral,
                              const SofteningLaw        law) const
     {
-      MechanicalMaterial m        = mineral;
-      m.tensile_strength          = tensile_strength;
-      m.cohesion                  = cohesion;
-      m.internal_friction_angle   = internal_friction_angle;
-      m.energy_mode_I             = energy_mode_I;
-      m.energy_mode_II            = energy_mode_II;
+      MechanicalMaterial m      = mineral;
+      m.tensile_strength        = tensile_strength;
+      m.cohesion                = cohesion;
+      m.internal_friction_angle = internal_friction_angle;
+      m.energy_mode_I           = energy_mode_I;
+      m.energy_mode_II          = energy_mode_II;
       return m.joint_law(law);
     }
 

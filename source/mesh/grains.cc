@@ -25,11 +25,11 @@ namespace fdem
     GrainStructure g;
     if (!prm.enabled())
       return g;
-    const unsigned int               n_cells = tria.n_active_cells();
-    std::vector<dealii::Point<3>>    centroid(n_cells);
+    const unsigned int            n_cells = tria.n_active_cells();
+    std::vector<dealii::Point<3>> centroid(n_cells);
     std::vector<std::array<dealii::Point<3>, 4>> corner(n_cells);
-    std::vector<double>              cumulative(n_cells);
-    double                           body_volume = 0;
+    std::vector<double>                          cumulative(n_cells);
+    double                                       body_volume = 0;
     for (const auto &cell : tria.active_cell_iterators())
       {
         const unsigned int c = cell->active_cell_index();
@@ -47,8 +47,8 @@ namespace fdem
     unsigned int n = prm.n_grains;
     if (prm.grain_size > 0)
       n = std::max(1u,
-                   static_cast<unsigned int>(std::lround(
-                     body_volume / std::pow(prm.grain_size, 3))));
+                   static_cast<unsigned int>(
+                     std::lround(body_volume / std::pow(prm.grain_size, 3))));
     if (n > n_cells)
       throw InputError("The grain structure asks for " + std::to_string(n) +
                        " grains on a mesh of " + std::to_string(n_cells) +
@@ -61,15 +61,18 @@ namespace fdem
     std::vector<dealii::Point<3>> seeds(n);
     for (unsigned int i = 0; i < n; ++i)
       {
-        const double u = uniform_draw(prm.seed, i, seed_tet_stream);
-        const auto   it =
-          std::lower_bound(cumulative.begin(), cumulative.end(), u * body_volume);
-        const unsigned int c = std::min<std::size_t>(
-          std::distance(cumulative.begin(), it), n_cells - 1);
+        const double       u  = uniform_draw(prm.seed, i, seed_tet_stream);
+        const auto         it = std::lower_bound(cumulative.begin(),
+                                         cumulative.end(),
+                                         u * body_volume);
+        const unsigned int c =
+          std::min<std::size_t>(std::distance(cumulative.begin(), it),
+                                n_cells - 1);
         double e[4], sum = 0;
         for (unsigned int k = 0; k < 4; ++k)
           {
-            e[k] = -std::log(uniform_draw(prm.seed, 4 * i + k, seed_point_stream));
+            e[k] =
+              -std::log(uniform_draw(prm.seed, 4 * i + k, seed_point_stream));
             sum += e[k];
           }
         for (unsigned int k = 0; k < 4; ++k)
@@ -142,7 +145,7 @@ namespace fdem
   GrainStructure::summary(const Parameters::Grains &prm) const
   {
     std::ostringstream s;
-    const double total =
+    const double       total =
       std::accumulate(grain_volume.begin(), grain_volume.end(), 0.);
     std::vector<unsigned int> cells_of_grain(grain_volume.size(), 0);
     for (const auto k : grain_of_cell)
@@ -150,9 +153,9 @@ namespace fdem
     const auto minmax =
       std::minmax_element(cells_of_grain.begin(), cells_of_grain.end());
     s << "Grains: " << grain_volume.size() << " Voronoi grains (seed "
-      << prm.seed << "), mean size "
-      << std::cbrt(total / grain_volume.size()) << " m, " << *minmax.first
-      << " to " << *minmax.second << " tets per grain\n"
+      << prm.seed << "), mean size " << std::cbrt(total / grain_volume.size())
+      << " m, " << *minmax.first << " to " << *minmax.second
+      << " tets per grain\n"
       << "        minerals (material: volume fraction asked / reached):";
     for (unsigned int m = 0; m < prm.minerals.size(); ++m)
       {

@@ -229,8 +229,9 @@ namespace fdem
                     std::to_string(m) + ").");
           minerals.push_back(static_cast<unsigned>(m));
         }
-      fractions =
-        parse_doubles(prm.get("volume fractions"), 0, "grains/volume fractions");
+      fractions = parse_doubles(prm.get("volume fractions"),
+                                0,
+                                "grains/volume fractions");
       prm.leave_subsection();
     }
 

@@ -218,14 +218,14 @@ namespace fdem
 
   void
   OutputWriter::write_hdf5(
-    const std::string                                           &name,
-    const double                                                 time,
+    const std::string                              &name,
+    const double                                    time,
     const std::function<void(dealii::DataOutBase::DataOutFilter &,
-                             const std::string &)>              &write,
-    const dealii::ReferenceCell                                 &cell,
-    const unsigned int                                           dim,
-    std::vector<std::pair<double, std::string>>                 &records,
-    std::vector<std::string>                                    &xdmf)
+                             const std::string &)> &write,
+    const dealii::ReferenceCell                    &cell,
+    const unsigned int                              dim,
+    std::vector<std::pair<double, std::string>>    &records,
+    std::vector<std::string>                       &xdmf)
   {
     // per-tet nodes: vertices at the same place stay apart
     dealii::DataOutBase::DataOutFilter filter(
@@ -316,7 +316,7 @@ namespace fdem
                 dmax = std::max(
                   dmax,
                   model->joint_damage[model->face_joint[4 * t + fc] >> 1]);
-            cell[8][t] = dmax;
+            cell[8][t]     = dmax;
             unsigned int k = 9;
             if (!model->grain.empty())
               cell[k++][t] = model->grain[t];
@@ -324,8 +324,7 @@ namespace fdem
               {
                 double weakest = 0;
                 for (unsigned int fc = 0; fc < 4; ++fc)
-                  if (const int code = model->face_joint[4 * t + fc];
-                      code >= 0)
+                  if (const int code = model->face_joint[4 * t + fc]; code >= 0)
                     {
                       const double f = model->joint_tensile_strength[code >> 1];
                       weakest        = weakest == 0 ? f : std::min(weakest, f);
@@ -423,7 +422,7 @@ namespace fdem
       }
     const std::vector<std::string> names = {
       "mode", "break_time", "break_step", "tensile_strength", "grain_boundary"};
-    dealii::DataOutBase::VtkFlags  flags;
+    dealii::DataOutBase::VtkFlags flags;
     flags.time  = solver.time;
     flags.cycle = solver.step;
     if (listed && hdf5)

@@ -114,8 +114,8 @@ namespace fdem
     checkpoint_name(const std::string &dir, const std::uint64_t step)
     {
       std::ostringstream name;
-      name << dir << "/checkpoint_" << std::setw(9) << std::setfill('0')
-           << step << ".h5";
+      name << dir << "/checkpoint_" << std::setw(9) << std::setfill('0') << step
+           << ".h5";
       return name.str();
     }
 
@@ -329,9 +329,9 @@ namespace fdem
   void
   Simulator::check_settled()
   {
-    const auto &c = parameters.coupling;
-    const auto &s = *explicit_solver;
-    const auto &m = fdem_model;
+    const auto &c      = parameters.coupling;
+    const auto &s      = *explicit_solver;
+    const auto &m      = fdem_model;
     double      damage = 0; // in joint order: the same for any thread count
     for (unsigned int j = 0; j < m.n_joints; ++j)
       damage += m.joint_damage[j];
@@ -350,9 +350,9 @@ namespace fdem
     // the energies cost about a mechanical step: checked every 100
     if (l.settled_for < c.settled_steps || l.settled_for % 100 != 0)
       return;
-    const Energies e     = s.energies();
-    const double   ratio = e.kinetic / std::max(e.strain + e.joint_elastic,
-                                              1e-300);
+    const Energies e = s.energies();
+    const double   ratio =
+      e.kinetic / std::max(e.strain + e.joint_elastic, 1e-300);
     if (ratio >= c.settled_kinetic_ratio)
       return;
     l.settled = 1;
@@ -435,8 +435,9 @@ namespace fdem
         for (unsigned int j = 0; j < fdem_model.n_joints; ++j)
           n += fdem_model.grain_boundary(j);
         const auto &g = parameters.grain_boundary;
-        log << "Grain boundaries (" << n << " joints): f_t = "
-            << g.tensile_strength << " Pa, c = " << g.cohesion
+        log << "Grain boundaries (" << n
+            << " joints): f_t = " << g.tensile_strength
+            << " Pa, c = " << g.cohesion
             << " Pa, phi = " << g.internal_friction_angle
             << " deg, G_I = " << g.energy_mode_I
             << ", G_II = " << g.energy_mode_II << " J/m^2";
@@ -544,7 +545,7 @@ namespace fdem
         write(p.write_monitors);
         write(p.write_snapshot);
       }
-    double      last_checkpoint = start;
+    double last_checkpoint = start;
     keep_last_good(p.step());
     try
       {
@@ -576,8 +577,8 @@ namespace fdem
   }
 
   void
-  Simulator::steps(Stepping                                        &p,
-                   const std::function<void()>                     &progress,
+  Simulator::steps(Stepping                                         &p,
+                   const std::function<void()>                      &progress,
                    const std::function<void(std::function<void()>)> &write,
                    double &last_checkpoint,
                    double &last_progress)
@@ -638,8 +639,8 @@ namespace fdem
   void
   Simulator::keep_last_good(const std::uint64_t step)
   {
-    last_good      = std::make_unique<Checkpoint>();
-    last_good_step = step;
+    last_good        = std::make_unique<Checkpoint>();
+    last_good_step   = step;
     std::string mesh = mesh_hash, prm = parameters.parameters_in_effect;
     last_good->item("run.mesh", mesh);
     last_good->item("run.parameters", prm);
@@ -651,7 +652,7 @@ namespace fdem
   {
     if (!last_good)
       return "";
-    const std::string  dir = parameters.output.directory;
+    const std::string  dir  = parameters.output.directory;
     const std::string  file = checkpoint_name(dir, last_good_step);
     std::ostringstream m;
     try
@@ -663,7 +664,8 @@ namespace fdem
           explicit_solver->state(*last_good);
         if (heat_solver)
           heat_solver->state(*last_good);
-        const double t = heat_solver ? heat_solver->time : explicit_solver->time;
+        const double t =
+          heat_solver ? heat_solver->time : explicit_solver->time;
         output->write_last_good_state(t,
                                       last_good_step,
                                       explicit_solver ? &fdem_model : nullptr,
@@ -675,8 +677,7 @@ namespace fdem
       }
     catch (const std::exception &e)
       {
-        m << " (The last good state could not be written: " << e.what()
-          << ")";
+        m << " (The last good state could not be written: " << e.what() << ")";
       }
     last_good.reset();
     return m.str();
@@ -909,7 +910,7 @@ namespace fdem
     c.item("run.parameters", prm);
     state(c);
     namespace fs           = std::filesystem;
-    const std::string  dir = parameters.output.directory;
+    const std::string dir  = parameters.output.directory;
     const std::string name = checkpoint_name(dir, step);
     c.write(name);
     // keep the newest ones
@@ -917,8 +918,7 @@ namespace fdem
     for (std::size_t i = 0; i + parameters.checkpoint.keep < all.size(); ++i)
       fs::remove(all[i]);
     log << "Checkpoint '" << name << "': " << fs::file_size(name) / 1e6
-        << " MB in "
-        << wall_time() - start << " s" << std::endl;
+        << " MB in " << wall_time() - start << " s" << std::endl;
   }
 
   void

@@ -272,9 +272,11 @@ namespace fdem
     // Initial temperature (the prescribed field at t = 0 for that solver).
     const bool given = prm.solver == Parameters::HeatSolverType::prescribed;
     if (given)
-      prescribed = std::make_unique<TimeFunction>(
-        prm.prescribed, 1, "heat/prescribed temperature");
-    const TimeFunction initial(prm.initial_temperature,
+      prescribed =
+        std::make_unique<TimeFunction>(prm.prescribed,
+                                       1,
+                                       "heat/prescribed temperature");
+    const TimeFunction  initial(prm.initial_temperature,
                                1,
                                "heat/initial temperature");
     const TimeFunction &start = given ? *prescribed : initial;
@@ -328,8 +330,7 @@ namespace fdem
               {
                 std::ostringstream s;
                 s << "Parameter 'heat/time step' = " << dt << " s needs " << n
-                  << " explicit sub-steps of the stable limit "
-                  << critical_step
+                  << " explicit sub-steps of the stable limit " << critical_step
                   << " s each: lower the step or use 'heat/solver = "
                      "implicit'.";
                 throw InputError(s.str());
@@ -395,8 +396,8 @@ namespace fdem
   {
     // the last step ends on the end time (stretched by up to 1e-6 rather
     // than leaving a sliver of a step for the round-off of the time sum)
-    const double left = prm.end_time - time;
-    const double k    = left > 0 && left < dt * (1 + 1e-6) ? left : dt;
+    const double left        = prm.end_time - time;
+    const double k           = left > 0 && left < dt * (1 + 1e-6) ? left : dt;
     const double heat_before = heat_in;
     T_before                 = temperature;
     if (prescribed)
@@ -415,7 +416,7 @@ namespace fdem
         explicit_step(k / n_sub_steps);
     else
       assemble_and_solve(prm.theta, k, false);
-    flow = (heat_in - heat_before) / k;
+    flow          = (heat_in - heat_before) / k;
     double change = 0;
     for (unsigned int n = 0; n < n_nodes; ++n)
       change = std::max(change, std::abs(temperature[n] - T_before[n]));
@@ -637,15 +638,15 @@ namespace fdem
         const double a3 = face.area / 3.;
         for (const auto n : face.nodes)
           {
-            const double q1 = conv ? fun.value(face.centre, t_new, 0) *
-                                       (fun.value(face.centre, t_new, 1) -
-                                        temperature[n]) :
-                                     fun.value(face.centre, t_new, 0);
+            const double q1 =
+              conv ? fun.value(face.centre, t_new, 0) *
+                       (fun.value(face.centre, t_new, 1) - temperature[n]) :
+                     fun.value(face.centre, t_new, 0);
             const double q0 =
               steady ? 0 :
               conv   ? fun.value(face.centre, time, 0) *
                        (fun.value(face.centre, time, 1) - T_old[n]) :
-                       fun.value(face.centre, time, 0);
+                     fun.value(face.centre, time, 0);
             bc_flow[face.bc] +=
               a3 * (steady ? q1 : theta * q1 + (1 - theta) * q0);
           }

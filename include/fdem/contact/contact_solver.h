@@ -44,8 +44,9 @@ namespace fdem
   class ContactSolver
   {
   public:
-    /// @p joint_penalty: the fracture penalty p_f of each material, which
-    /// sets the contact's normal penalty across a broken joint.
+    /// @p joint_penalty: the fracture penalty p_f of each joint-law slot
+    /// (FDEMModel::joint_material), which sets the contact's normal penalty
+    /// across a broken joint.
     ContactSolver(const FDEMModel                                &model,
                   const Parameters::Contact                      &prm,
                   const std::vector<Parameters::ContactMaterial> &materials,
@@ -130,8 +131,10 @@ namespace fdem
 
     double              search_buffer;
     unsigned int        n_materials;
-    std::vector<double> normal_penalty;   ///< per material pair
-    std::vector<double> fracture_penalty; ///< p_f per material
+    std::vector<double> normal_penalty; ///< per material pair
+    /// p_f per joint-law slot (FDEMModel::joint_material: the materials,
+    /// then with grains the grain boundaries next to each material)
+    std::vector<double> fracture_penalty;
     std::vector<double> penalty_scale; ///< per pair: < 1 across a broken joint
     std::vector<double> tangential_penalty;
     std::vector<double> friction; ///< tan of the fracture friction angle

@@ -76,10 +76,6 @@ namespace fdem
     std::vector<double>
     tet_temperatures(const std::vector<double> &nodal) const;
 
-    /// Delta T of each tet for the temperatures of the heat solver now.
-    std::vector<double>
-    temperature_change() const;
-
     /// Set the thermal stress of @p solver from the temperatures now.
     void
     apply(ExplicitSolver &solver) const;

@@ -66,12 +66,12 @@ namespace fdem
     /// each joint's own f_t and c (Pa): its law's, or Weibull draws
     std::vector<double> joint_tensile_strength, joint_cohesion;
     /// whether any joint's strengths are Weibull draws
-    bool sampled_strengths = false;
-    std::vector<double>        joint_damage;
-    std::vector<double>        joint_plastic_slip; ///< 2 per joint, own frame
-    std::vector<double> joint_plastic_length;      ///< accumulated plastic slip
-    std::vector<double> joint_normal_stress;       ///< sigma of the last step
-    std::vector<double> joint_shear_stress;        ///< tau of the last step
+    bool                sampled_strengths = false;
+    std::vector<double> joint_damage;
+    std::vector<double> joint_plastic_slip;   ///< 2 per joint, own frame
+    std::vector<double> joint_plastic_length; ///< accumulated plastic slip
+    std::vector<double> joint_normal_stress;  ///< sigma of the last step
+    std::vector<double> joint_shear_stress;   ///< tau of the last step
     std::vector<double> joint_opening, joint_slip;
     std::vector<double> joint_work;  ///< work done on the joint (J)
     std::vector<double> joint_delta; ///< 9 per joint: pair deltas, last step

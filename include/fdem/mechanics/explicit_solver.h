@@ -69,7 +69,7 @@ namespace fdem
                    const std::vector<double>                         &density,
                    const std::vector<Parameters::Boundary> &boundaries,
                    std::unique_ptr<ContactSolver>           contact,
-                   const Parameters::GrainBoundary         *grain_boundary = nullptr);
+                   const Parameters::GrainBoundary *grain_boundary = nullptr);
     ~ExplicitSolver();
 
     /// The largest stable step: P-wave speed, element heights, joint penalty.

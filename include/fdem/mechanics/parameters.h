@@ -90,8 +90,8 @@ namespace fdem
      */
     struct GrainBoundary
     {
-      double tensile_strength, cohesion, internal_friction_angle,
-        energy_mode_I, energy_mode_II, weibull_modulus;
+      double tensile_strength, cohesion, internal_friction_angle, energy_mode_I,
+        energy_mode_II, weibull_modulus;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);

@@ -128,14 +128,14 @@ namespace fdem
     /// Write @p name (HDF5) through @p write, a temporary file and a
     /// rename, and list it in the series of @p records and @p xdmf.
     void
-    write_hdf5(const std::string &name,
-               double             time,
+    write_hdf5(const std::string                              &name,
+               double                                          time,
                const std::function<void(dealii::DataOutBase::DataOutFilter &,
                                         const std::string &)> &write,
-               const dealii::ReferenceCell                  &cell,
-               unsigned int                                  dim,
-               std::vector<std::pair<double, std::string>>  &records,
-               std::vector<std::string>                     &xdmf);
+               const dealii::ReferenceCell                    &cell,
+               unsigned int                                    dim,
+               std::vector<std::pair<double, std::string>>    &records,
+               std::vector<std::string>                       &xdmf);
 
     std::string                                 output_directory;
     const dealii::DoFHandler<3>                *mechanics_dofs;

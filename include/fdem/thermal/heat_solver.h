@@ -190,13 +190,13 @@ namespace fdem
     std::vector<std::uint32_t> node_entry_start, node_entries;
     std::vector<double>        tet_heat, node_heat;
     std::vector<double>        T_before; ///< at the start of the step
-    double       dt = 0, critical_step = 0, paper_critical_step = 0;
-    unsigned int n_sub_steps = 1;
-    double       heat_in     = 0;
-    double       flow        = 0;
-    double       rate        = 0;
+    double              dt = 0, critical_step = 0, paper_critical_step = 0;
+    unsigned int        n_sub_steps = 1;
+    double              heat_in     = 0;
+    double              flow        = 0;
+    double              rate        = 0;
     std::vector<double> bc_flow;
-    unsigned int iterations  = 0;
+    unsigned int        iterations = 0;
 
     struct Implicit;
     std::unique_ptr<Implicit> implicit;
