@@ -88,6 +88,8 @@ add_bad_input_test(grain_fractions "volume fractions' adds up to 1.1.*must add u
 add_bad_input_test(grain_mineral_missing "minerals' names material 3, but the file has no 'material 3' block")
 add_bad_input_test(expansion_function "thermal expansion' = '1e-5 \\* temperature': neither a number nor a valid function")
 add_bad_input_test(prescribed_with_boundary "bc 0' sets a condition, but 'heat/solver = prescribed'")
+add_bad_input_test(crack_heat_implicit "cracks hinder heat = true. splits the thermal nodes .* only .heat/solver = explicit. supports")
+add_bad_input_test(crack_heat_no_contact "cracks hinder heat = true. takes the pressure across a crack from the contact: set .contact/enable = true.")
 # a function that turns NaN during the run: exit 2, naming it, and the last
 # good state written
 add_test(NAME bad_input.velocity_nan_later

@@ -607,6 +607,146 @@ namespace
       }
     CHECK(rows == events.size());
   }
+  // ------------------------------------------------------------------
+  // Cracks that hinder heat: the unit cube of split_cube.geo cut at
+  // z = 0.5 by broken joints (materials 1 below, 2 above), held at 100 degC
+  // at z = 0 and 0 degC at z = 1, insulated at the sides, without thermal
+  // expansion. With the crack closed by a load, the steady state is the
+  // series of k, h and k: flux q = 100 / (0.5/k + 1/h + 0.5/k) and a jump
+  // q / h at the crack; the linear fields on both sides are in the finite
+  // element space, so the discrete steady state is that closed form.
+  std::string
+  crack_heat_case(const std::string &name,
+                  const std::string &top_load,
+                  const bool         broken,
+                  const bool         hinder)
+  {
+    std::ostringstream s;
+    s << "set physics = thermo-mechanical\n"
+      << "subsection mesh\n set source = gmsh\n set file = "
+      << FDEM_TEST_SOURCE_DIR << "/meshes/split_cube.geo\nend\n"
+      << "subsection mechanics\n set mass damping = 8000\n"
+      << " set broken material interfaces = " << (broken ? "true" : "false")
+      << "\nend\n"
+      << "subsection contact\n set enable = true\nend\n"
+      << "subsection heat\n set end time = 2\n set time step = 0.02\n"
+      << " set sub-stepping = true\n set initial temperature = 50\n"
+      << " set statistics interval = 100\nend\n"
+      << "subsection coupling\n set mechanical steps per coupled step = 50\n"
+      << " set cracks hinder heat = " << (hinder ? "true" : "false") << "\n"
+      << " set crack conductance = 4\nend\n"
+      << "subsection output\n set directory = output_rock_" << name
+      << "\nend\n";
+    for (const unsigned int m : {1, 2})
+      s << "subsection material " << m << "\n set young's modulus = 20e9\n"
+        << " set poisson's ratio = 0.2\n set density = 2500\n"
+        << " set thermal expansion = 0\n set thermal conductivity = 1\n"
+        << " set specific heat = 4e-4\n set tensile strength = 1e8\n"
+        << " set cohesion = 1e8\nend\n";
+    s << "subsection boundary conditions\n"
+         " subsection bc 0\n  set boundary id = 1\n  set type = fixed\n"
+         "  set components = z\n end\n"
+         " subsection bc 1\n  set boundary id = 3\n  set type = fixed\n"
+         "  set components = y\n end\n"
+         " subsection bc 2\n  set boundary id = 4\n  set type = fixed\n"
+         "  set components = x\n end\n"
+      << " subsection bc 3\n  set boundary id = 2\n"
+      << top_load << " end\nend\n"
+      << "subsection thermal boundary conditions\n"
+         " subsection bc 0\n  set boundary id = 1\n  set type = temperature\n"
+         "  set function = 100\n end\n"
+         " subsection bc 1\n  set boundary id = 2\n  set type = temperature\n"
+         "  set function = 0\n end\nend\n";
+    return s.str();
+  }
+
+  const std::string crack_pressed =
+    "  set type = traction\n  set function = 0; 0; -10e6\n";
+  // a gentle pull: the upper block moves off as a rigid body
+  const std::string crack_pulled =
+    "  set type = traction\n  set function = 0; 0; 1e5\n";
+
+  /// The largest difference of the temperature of every tet corner from
+  /// @p closed(z, material).
+  template <typename Closed>
+  double
+  worst_corner(TestCase &sim, const Closed &closed)
+  {
+    const auto &m     = sim.model();
+    const auto &h     = sim.heat();
+    double      worst = 0;
+    for (unsigned int c = 0; c < 4 * m.n_tets; ++c)
+      worst = std::max(worst,
+                       std::abs(h.temperature[h.tet_nodes[c]] -
+                                closed(m.X0[3 * c + 2], m.material[c / 4])));
+    return worst;
+  }
+
+  void
+  crack_conductance()
+  {
+    TestCase sim(crack_heat_case("crack_closed", crack_pressed, true, true));
+    sim.run();
+    const double k = 1, h_c = 4, q = 100 / (0.5 / k + 1 / h_c + 0.5 / k);
+    const auto   closed = [&](const double z, const unsigned int mat) {
+      return mat == 1 ? 100 - q * z / k : q * (1 - z) / k;
+    };
+    const double worst = worst_corner(sim, closed);
+    const auto  &heat  = sim.heat();
+    std::cout << "closed crack: flux " << q << " W/m^2, jump " << q / h_c
+              << " degC; largest corner error " << worst << " degC; "
+              << heat.n_thermal_nodes() << " thermal nodes; stored "
+              << heat.stored_heat() << " J, entered " << heat.boundary_heat()
+              << " J, across the crack " << heat.crack_heat() << " J\n";
+    CHECK(heat.split());
+    CHECK(worst < 0.01 * q / h_c); // 1% of the jump
+    // the links move heat, they neither make nor lose it
+    CHECK_CLOSE(heat.stored_heat(),
+                heat.boundary_heat(),
+                1e-9 * std::abs(heat.boundary_heat()) + 1e-12);
+    CHECK(heat.crack_heat() > 0);
+  }
+
+  void
+  crack_open_insulates()
+  {
+    // the faces touch (at round-off pressure) until the pull parts them:
+    // a run to 1 s and one to 2 s pass the same heat, none after
+    double across_at_1s = 0;
+    {
+      TestCase sim(crack_heat_case("crack_open_1s", crack_pulled, true, true) +
+                   "subsection heat\n set end time = 1\nend\n");
+      sim.run();
+      across_at_1s = sim.heat().crack_heat();
+    }
+    TestCase sim(crack_heat_case("crack_open", crack_pulled, true, true));
+    sim.run();
+    const double worst = worst_corner(sim, [](double, unsigned int mat) {
+      return mat == 1 ? 100. : 0.;
+    });
+    std::cout << "open crack: largest corner error " << worst
+              << " degC; across the crack by 1 s " << across_at_1s
+              << " J, by 2 s " << sim.heat().crack_heat() << " J\n";
+    CHECK(sim.heat().crack_heat() == across_at_1s);
+    CHECK(worst < 1e-5);
+  }
+
+  // Intact material conducts as without the option: the same cube, no
+  // broken joint, bitwise the same temperatures with it on and off.
+  void
+  crack_intact_unchanged()
+  {
+    std::vector<double> T[2];
+    for (const bool hinder : {false, true})
+      {
+        TestCase sim(crack_heat_case(
+          hinder ? "intact_on" : "intact_off", crack_pressed, false, hinder));
+        sim.run();
+        CHECK(!sim.heat().split());
+        T[hinder] = sim.heat().temperature;
+      }
+    CHECK(T[0] == T[1]);
+  }
 } // namespace
 
 int
@@ -621,6 +761,9 @@ main(int argc, char **argv)
     {"expansion_step", expansion_step},
     {"prescribed_temperature", prescribed_temperature},
     {"granite_first_cracks", granite_first_cracks},
-    {"eshelby_inclusion", eshelby_inclusion}};
+    {"eshelby_inclusion", eshelby_inclusion},
+    {"crack_conductance", crack_conductance},
+    {"crack_open_insulates", crack_open_insulates},
+    {"crack_intact_unchanged", crack_intact_unchanged}};
   return run_tests(tests, argc, argv);
 }

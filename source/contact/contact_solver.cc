@@ -250,6 +250,25 @@ namespace fdem
     return -friction_work - stored;
   }
 
+  void
+  ContactSolver::normal_force_across_joints(const FDEMModel     &model,
+                                            std::vector<double> &force) const
+  {
+    force.assign(model.n_joints, 0.);
+    for (std::size_t p = 0; p < pairs.size(); ++p)
+      if (pair_active[p])
+        {
+          const int j = shared_joint(model, pairs[p][0], pairs[p][1]);
+          if (j < 0 || model.joint_state[j] == FailureMode::intact)
+            continue;
+          Vec3 fa = {{0, 0, 0}};
+          for (unsigned int i = 0; i < 4; ++i)
+            for (unsigned int d = 0; d < 3; ++d)
+              fa[d] += pair_force[24 * p + 3 * i + d];
+          force[j] = norm(fa);
+        }
+  }
+
   ContactStatistics
   ContactSolver::statistics_now() const
   {

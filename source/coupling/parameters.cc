@@ -67,6 +67,32 @@ namespace fdem
                         Patterns::Double(0),
                         "Kinetic / (strain + joint elastic) energy below which "
                         "a settled run is at rest. Units: none.");
+      prm.declare_entry(
+        "cracks hinder heat",
+        "false",
+        Patterns::Bool(),
+        "Split the thermal nodes where joints break, so that the "
+        "temperature can jump across a crack; heat then crosses a broken "
+        "joint only where its faces touch, with the conductance below "
+        "(needs contact and the explicit heat solver). Intact material "
+        "conducts as without it.");
+      prm.declare_entry("crack conductance",
+                        "0",
+                        Patterns::Double(0),
+                        "Contact conductance h_c of a closed crack, per unit "
+                        "area: h = h_c min(1, p / p_ref)^n at contact pressure "
+                        "p, 0 where the faces do not touch. Units: "
+                        "W/(m^2 K).");
+      prm.declare_entry("crack conductance pressure",
+                        "0",
+                        Patterns::Double(0),
+                        "Contact pressure p_ref at which a crack reaches h_c; "
+                        "0: h_c wherever the faces touch. Units: Pa.");
+      prm.declare_entry("crack conductance exponent",
+                        "1",
+                        Patterns::Double(0),
+                        "Exponent n of the pressure in h = h_c "
+                        "min(1, p / p_ref)^n. Units: none.");
       prm.leave_subsection();
     }
 
@@ -86,8 +112,12 @@ namespace fdem
       output_interval   = prm.get_integer("output interval");
       stop_when_settled = prm.get_bool("stop when settled");
       settled_steps     = prm.get_integer("settled steps");
-      settled_temperature_rate = prm.get_double("settled temperature rate");
-      settled_kinetic_ratio    = prm.get_double("settled kinetic ratio");
+      settled_temperature_rate   = prm.get_double("settled temperature rate");
+      settled_kinetic_ratio      = prm.get_double("settled kinetic ratio");
+      cracks_hinder_heat         = prm.get_bool("cracks hinder heat");
+      crack_conductance          = prm.get_double("crack conductance");
+      crack_conductance_pressure = prm.get_double("crack conductance pressure");
+      crack_conductance_exponent = prm.get_double("crack conductance exponent");
       prm.leave_subsection();
     }
 

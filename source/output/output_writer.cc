@@ -335,13 +335,40 @@ namespace fdem
       }
     if (heat)
       {
-        temperature.reinit(thermal_dofs->n_dofs());
-        for (unsigned int i = 0; i < temperature.size(); ++i)
-          temperature[i] = heat->temperature[i];
-        if (mechanics_dofs)
-          data_out.add_data_vector(*thermal_dofs, temperature, "temperature");
+        if (heat->split() && mechanics_dofs)
+          {
+            // cracks split nodes: the temperature of each tet corner
+            if (!corner_dofs)
+              {
+                corner_fe   = std::make_unique<dealii::FE_SimplexDGP<3>>(1);
+                corner_dofs = std::make_unique<dealii::DoFHandler<3>>(
+                  mechanics_dofs->get_triangulation());
+                corner_dofs->distribute_dofs(*corner_fe);
+              }
+            temperature.reinit(corner_dofs->n_dofs());
+            std::vector<dealii::types::global_dof_index> d(4);
+            for (const auto &c : corner_dofs->active_cell_iterators())
+              {
+                c->get_dof_indices(d);
+                const unsigned int t = c->active_cell_index();
+                for (unsigned int v = 0; v < 4; ++v)
+                  temperature[d[v]] =
+                    heat->temperature[heat->tet_nodes[4 * t + v]];
+              }
+            data_out.add_data_vector(*corner_dofs, temperature, "temperature");
+          }
         else
-          data_out.add_data_vector(temperature, "temperature");
+          {
+            temperature.reinit(thermal_dofs->n_dofs());
+            for (unsigned int i = 0; i < temperature.size(); ++i)
+              temperature[i] = heat->temperature[i];
+            if (mechanics_dofs)
+              data_out.add_data_vector(*thermal_dofs,
+                                       temperature,
+                                       "temperature");
+            else
+              data_out.add_data_vector(temperature, "temperature");
+          }
         const unsigned int n = heat->tet_nodes.size() / 4;
         for (const char *name : {"heat_flux_x", "heat_flux_y", "heat_flux_z"})
           {

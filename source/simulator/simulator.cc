@@ -314,6 +314,20 @@ namespace fdem
         parameters.coupling,
         parameters.material_parts(&Parameters::Material::mechanics),
         parameters.material_parts(&Parameters::Material::expansion));
+    if (parameters.coupling.cracks_hinder_heat)
+      {
+        if (!thermal_load)
+          throw InputError(
+            "'coupling/cracks hinder heat = true' needs a coupled run: set "
+            "'physics = coupled' or turn it off.");
+        if (!explicit_solver->contact())
+          throw InputError(
+            "'coupling/cracks hinder heat = true' takes the pressure across "
+            "a crack from the contact: set 'contact/enable = true' or turn "
+            "it off.");
+        crack_conduction =
+          std::make_unique<CrackConduction>(parameters.coupling, *heat_solver);
+      }
     check_step_count();
     output = std::make_unique<OutputWriter>(parameters.output,
                                             parameters.monitors,
@@ -813,6 +827,8 @@ namespace fdem
     };
     p.advance = [&]() {
       timed(0, [&]() {
+        if (crack_conduction)
+          crack_conduction->update(fdem_model, *s->contact());
         if (steady)
           h->solve_steady();
         else
@@ -863,6 +879,13 @@ namespace fdem
       log << "Done: " << p.step() << " coupled steps, " << n_mech_total
           << " mechanical steps, t = " << h->time << " s; " << broken_text()
           << std::endl;
+      if (crack_conduction)
+        log << "Cracks: "
+            << h->n_thermal_nodes() - thermal_dof_handler->n_dofs()
+            << " thermal nodes split off, " << crack_conduction->touching()
+            << " broken joints touching, " << h->crack_heat()
+            << " J crossed cracks; " << h->sub_steps()
+            << " explicit heat sub-steps per step" << std::endl;
     };
     const std::uint64_t mech_at_start = n_mech_total; // > 0 when resumed
     run_loop(p);

@@ -221,11 +221,6 @@ namespace fdem
         &node_position[3 * fixed_nodes[i]], 0);
 
     // Stable explicit step: Gershgorin bound of C^{-1} (K + H).
-    std::vector<double> row(n_nodes, 0.);
-    for (unsigned int t = 0; t < n_tets; ++t)
-      for (unsigned int l = 0; l < 4; ++l)
-        for (unsigned int m = 0; m < 4; ++m)
-          row[tet_nodes[4 * t + l]] += std::abs(conductance[t][sym4(l, m)]);
     std::vector<double> h_tet(n_tets, 0.);
     for (const auto &face : faces)
       if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
@@ -235,14 +230,10 @@ namespace fdem
             throw InputError("Thermal boundary condition bc " +
                              std::to_string(face.bc) +
                              ": the heat transfer coefficient h must be >= 0.");
-          for (const auto n : face.nodes)
-            row[n] += h * face.area / 3.;
           h_tet[face.tet] = std::max(h_tet[face.tet], h);
         }
-    double lambda = 0;
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      lambda = std::max(lambda, row[n] / capacity[n]);
-    critical_step = 2. / lambda;
+    critical_step       = gershgorin_step({});
+    const double lambda = 2. / critical_step;
     if (!std::isfinite(lambda) || !(critical_step > 0))
       {
         std::ostringstream m;
@@ -377,6 +368,156 @@ namespace fdem
 
   HeatSolver::~HeatSolver() = default;
 
+  double
+  HeatSolver::gershgorin_step(const std::vector<CrackLink> &bound) const
+  {
+    std::vector<double> row(n_nodes, 0.);
+    for (unsigned int t = 0; t < n_tets; ++t)
+      for (unsigned int l = 0; l < 4; ++l)
+        for (unsigned int m = 0; m < 4; ++m)
+          row[tet_nodes[4 * t + l]] += std::abs(conductance[t][sym4(l, m)]);
+    for (const auto &face : faces)
+      if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
+        {
+          const double h = bc_function[face.bc]->value(face.centre, 0, 0);
+          for (const auto n : face.nodes)
+            row[n] += h * face.area / 3.;
+        }
+    // a link adds G on the diagonal and -G off it in both rows
+    for (const auto &l : bound)
+      {
+        const auto a = tet_nodes[l.corner_a], b = tet_nodes[l.corner_b];
+        if (a == b)
+          continue;
+        row[a] += 2 * l.conductance;
+        row[b] += 2 * l.conductance;
+      }
+    double lambda = 0;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      lambda = std::max(lambda, row[n] / capacity[n]);
+    return 2. / lambda;
+  }
+
+  void
+  HeatSolver::enable_splitting()
+  {
+    if (prm.solver != Parameters::HeatSolverType::explicit_nodal)
+      throw InputError(
+        "'coupling/cracks hinder heat = true' splits the thermal nodes where "
+        "joints break, which only 'heat/solver = explicit' supports: choose "
+        "the explicit solver or set it to false.");
+    splitting                = true;
+    n_vertex_nodes           = n_nodes;
+    vertex_node              = tet_nodes;
+    vertex_position          = node_position;
+    vertex_initial           = initial_temperature;
+    vertex_initial_condition = initial_condition;
+    vertex_fixed_slot        = fixed_slot;
+  }
+
+  void
+  HeatSolver::rebuild_topology()
+  {
+    n_nodes = 0;
+    for (const auto n : tet_nodes)
+      n_nodes = std::max<unsigned int>(n_nodes, n + 1);
+    // the mesh vertex of each node
+    std::vector<std::uint32_t> origin(n_nodes);
+    for (std::size_t c = 0; c < tet_nodes.size(); ++c)
+      origin[tet_nodes[c]] = vertex_node[c];
+    node_position.resize(3 * n_nodes);
+    initial_temperature.resize(n_nodes);
+    initial_condition.resize(n_nodes);
+    fixed_slot.resize(n_nodes);
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          node_position[3 * n + d] = vertex_position[3 * origin[n] + d];
+        initial_temperature[n] = vertex_initial[origin[n]];
+        initial_condition[n]   = vertex_initial_condition[origin[n]];
+        fixed_slot[n]          = vertex_fixed_slot[origin[n]];
+      }
+    capacity.assign(n_nodes, 0.);
+    for (unsigned int t = 0; t < n_tets; ++t)
+      for (unsigned int v = 0; v < 4; ++v)
+        capacity[tet_nodes[4 * t + v]] += tet_capacity[t];
+    fixed_nodes.clear();
+    fixed_bc.clear();
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      if (fixed_slot[n] >= 0)
+        {
+          fixed_nodes.push_back(n);
+          fixed_bc.push_back(fixed_slot[n]);
+        }
+    for (auto &face : faces)
+      for (unsigned int k = 0; k < 3; ++k)
+        face.nodes[k] = tet_nodes[4 * face.tet + face.local[k]];
+    node_entry_start.assign(n_nodes + 1, 0);
+    for (const auto n : tet_nodes)
+      ++node_entry_start[n + 1];
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      node_entry_start[n + 1] += node_entry_start[n];
+    std::vector<std::uint32_t> fill(node_entry_start.begin(),
+                                    node_entry_start.end() - 1);
+    for (unsigned int e = 0; e < 4 * n_tets; ++e)
+      node_entries[fill[tet_nodes[e]]++] = e;
+    node_heat.assign(n_nodes, 0.);
+  }
+
+  void
+  HeatSolver::split_nodes(const std::vector<std::uint32_t> &corner_root,
+                          const std::vector<CrackLink>     &bound)
+  {
+    AssertThrow(splitting && corner_root.size() == tet_nodes.size(),
+                dealii::ExcInternalError());
+    // (node, group) -> node; the first group of a node keeps its number
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> piece;
+    std::vector<char>          kept(n_nodes, 0);
+    std::vector<std::uint32_t> nodes(tet_nodes.size());
+    std::uint32_t              next = n_nodes;
+    for (std::size_t c = 0; c < tet_nodes.size(); ++c)
+      {
+        const std::uint32_t n   = tet_nodes[c];
+        const auto          key = std::make_pair(n, corner_root[c]);
+        const auto          it  = piece.find(key);
+        if (it != piece.end())
+          nodes[c] = it->second;
+        else
+          {
+            nodes[c] = kept[n] ? next++ : n;
+            kept[n]  = 1;
+            piece.emplace(key, nodes[c]);
+          }
+      }
+    if (next > n_nodes)
+      {
+        // each piece starts at the temperature of the node it came from
+        temperature.resize(next);
+        for (std::size_t c = 0; c < nodes.size(); ++c)
+          temperature[nodes[c]] = temperature[tet_nodes[c]];
+        tet_nodes = std::move(nodes);
+        rebuild_topology();
+      }
+    // the pieces and the links can only lower the stable step
+    const double limit = gershgorin_step(bound);
+    if (!(limit > 0) || !std::isfinite(limit))
+      throw InstabilityError("The stable step of the heat solver with the "
+                             "cracks' conductance is " +
+                             std::to_string(limit) +
+                             " s: check 'coupling/crack conductance'.");
+    if (dt / n_sub_steps > limit)
+      {
+        const double n = std::ceil(dt / (prm.safety_factor * limit));
+        if (!(n < 1e9))
+          throw InstabilityError(
+            "The split thermal nodes and the crack conductance need " +
+            std::to_string(n) +
+            " explicit heat sub-steps per step: lower 'coupling/crack "
+            "conductance' or the heat step.");
+        n_sub_steps = std::max(n_sub_steps, static_cast<unsigned int>(n));
+      }
+  }
+
   void
   HeatSolver::apply_fixed_temperatures(const double t, const bool count_heat)
   {
@@ -469,6 +610,18 @@ namespace fdem
             node_heat[n] += q;
             heat_in += q * h;
           }
+      }
+    // across cracks: the links between nodes that split (serial, in order)
+    for (const auto &l : crack_links)
+      {
+        const std::uint32_t a = tet_nodes[l.corner_a],
+                            b = tet_nodes[l.corner_b];
+        if (a == b)
+          continue;
+        const double q = l.conductance * (T[b] - T[a]);
+        node_heat[a] += q;
+        node_heat[b] -= q;
+        heat_across -= q * h;
       }
       // eq 20
 #pragma omp parallel for schedule(static) if (nt > parallel_threshold)
@@ -734,6 +887,13 @@ namespace fdem
     c.item("heat.flow", flow);
     c.item("heat.rate", rate);
     c.item("heat.iterations", iterations);
+    if (splitting)
+      {
+        c.item("heat.tet_nodes", tet_nodes);
+        c.item("heat.heat_across", heat_across);
+        if (!c.writing())
+          rebuild_topology();
+      }
   }
   void
   HeatSolver::check_finite() const

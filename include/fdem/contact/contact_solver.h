@@ -108,6 +108,13 @@ namespace fdem
 
     ContactStatistics statistics;
 
+    /// The normal contact force (N) of the last step between the two tets
+    /// across each broken joint: @p force[j], 0 where their faces do not
+    /// touch (and for intact joints).
+    void
+    normal_force_across_joints(const FDEMModel     &model,
+                               std::vector<double> &force) const;
+
     /// Save or restore the contact's state: bonds, the candidate pairs of
     /// the last detection with their friction histories and force buffers,
     /// the positions at detection, the work of the forces and the counters.

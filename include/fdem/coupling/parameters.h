@@ -3,6 +3,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,24 @@ namespace fdem
       unsigned int settled_steps;            ///< coupled steps without change
       double       settled_temperature_rate; ///< degC/s, the largest allowed
       double       settled_kinetic_ratio;    ///< kinetic / elastic energy
+      /// thermal nodes split where joints break; heat crosses a crack only
+      /// where its faces touch, with the conductance below
+      bool   cracks_hinder_heat;
+      double crack_conductance;          ///< h_c (W/(m^2 K))
+      double crack_conductance_pressure; ///< p_ref (Pa); 0: h_c on contact
+      double crack_conductance_exponent; ///< n
+
+      /// h = h_c min(1, p / p_ref)^n for a contact pressure p > 0, else 0.
+      double
+      crack_conductance_at(const double p) const
+      {
+        if (!(p > 0))
+          return 0;
+        if (crack_conductance_pressure <= 0)
+          return crack_conductance;
+        const double r = std::min(1., p / crack_conductance_pressure);
+        return crack_conductance * std::pow(r, crack_conductance_exponent);
+      }
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);

@@ -3,6 +3,7 @@
 
 #include <deal.II/base/data_out_base.h>
 #include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe.h>
 #include <deal.II/grid/tria.h>
 
 #include <fdem/base/checkpoint.h>
@@ -137,9 +138,13 @@ namespace fdem
                std::vector<std::pair<double, std::string>>    &records,
                std::vector<std::string>                       &xdmf);
 
-    std::string                                 output_directory;
-    const dealii::DoFHandler<3>                *mechanics_dofs;
-    const dealii::DoFHandler<3>                *thermal_dofs;
+    std::string                  output_directory;
+    const dealii::DoFHandler<3> *mechanics_dofs;
+    const dealii::DoFHandler<3> *thermal_dofs;
+    /// a scalar FE_SimplexDGP(1) for the temperatures of split thermal
+    /// nodes (one value per tet corner; made at the first split)
+    std::unique_ptr<dealii::FiniteElement<3>>   corner_fe;
+    std::unique_ptr<dealii::DoFHandler<3>>      corner_dofs;
     std::vector<std::pair<double, std::string>> solution_records, crack_records;
     /// HDF5 output: the XDMF entries of the snapshots so far
     std::vector<std::string> solution_xdmf, crack_xdmf;

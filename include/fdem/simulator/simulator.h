@@ -5,6 +5,7 @@
 #include <deal.II/grid/tria.h>
 
 #include <fdem/base/checkpoint.h>
+#include <fdem/coupling/crack_conduction.h>
 #include <fdem/coupling/thermal_load.h>
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/mechanics/explicit_solver.h>
@@ -154,6 +155,7 @@ namespace fdem
     std::unique_ptr<dealii::DoFHandler<3>>       thermal_dof_handler;
     std::unique_ptr<HeatSolver>                  heat_solver;
     std::unique_ptr<ThermalLoad>                 thermal_load;
+    std::unique_ptr<CrackConduction>             crack_conduction;
     double                                       last_kinetic_ratio = 0;
     std::unique_ptr<Checkpoint>                  last_good;
     std::uint64_t                                last_good_step = 0;

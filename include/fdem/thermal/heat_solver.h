@@ -16,6 +16,15 @@
 
 namespace fdem
 {
+  /// A path for heat across a broken joint: the tet corners (4 t + v) that
+  /// face each other on its two sides, and the conductance G = h A / 3 (W/K)
+  /// of their third of the face.
+  struct CrackLink
+  {
+    std::uint32_t corner_a, corner_b;
+    double        conductance;
+  };
+
   /**
    * Heat conduction on the mesh vertices (paper sec. 3.2-3.3): one
    * temperature per vertex, the DoFs of FE_SimplexP(1), continuous across
@@ -133,9 +142,61 @@ namespace fdem
       return iterations;
     }
 
-    /// Save or restore the temperatures, time, step and heat counters.
+    /// Save or restore the temperatures, time, step and heat counters
+    /// (and, once splitting is enabled, the thermal nodes of each corner).
     void
     state(Checkpoint &c);
+
+    /**
+     * Cracks that hinder heat (explicit solver only): from now on the
+     * thermal nodes may split where joints break, and checkpoints carry
+     * which node each tet corner belongs to.
+     */
+    void
+    enable_splitting();
+
+    /**
+     * Split the thermal nodes: the corners c = 4 t + v of the tets with the
+     * same @p corner_root stay one node (the corners at one mesh vertex that
+     * intact joints still tie together); a node whose corners fall into
+     * several groups splits, each piece keeping the node's temperature
+     * (stored heat unchanged), the first in corner order its number.
+     * @p bound: every crack link with the largest conductance it can take,
+     * for the stable step; the explicit step is sub-stepped if it has to.
+     */
+    void
+    split_nodes(const std::vector<std::uint32_t> &corner_root,
+                const std::vector<CrackLink>     &bound);
+
+    /// The heat paths across broken joints for the next steps: the flow
+    /// G (T_b - T_a) between their corners' nodes (none between corners
+    /// that are one node).
+    void
+    set_crack_links(std::vector<CrackLink> links)
+    {
+      crack_links = std::move(links);
+    }
+
+    /// Whether some node has split (more nodes than mesh vertices).
+    bool
+    split() const
+    {
+      return splitting && n_nodes > n_vertex_nodes;
+    }
+
+    unsigned int
+    n_thermal_nodes() const
+    {
+      return n_nodes;
+    }
+
+    /// The heat that crossed cracks through the links since the start (J,
+    /// from side a to side b, summed over the links).
+    double
+    crack_heat() const
+    {
+      return heat_across;
+    }
 
     double        time = 0;
     unsigned long step = 0;
@@ -165,6 +226,13 @@ namespace fdem
     apply_fixed_temperatures(double t, bool count_heat);
     void
     assemble_and_solve(double theta, double step_length, bool steady);
+    /// 2 / (Gershgorin bound of C^{-1} (K + H + links)) with the
+    /// convection coefficients at t = 0.
+    double
+    gershgorin_step(const std::vector<CrackLink> &bound) const;
+    /// Every array indexed by node, from tet_nodes and the vertex arrays.
+    void
+    rebuild_topology();
 
     const dealii::DoFHandler<3> &dof_handler;
     const Parameters::Heat       prm;
@@ -202,6 +270,16 @@ namespace fdem
     std::unique_ptr<Implicit> implicit;
     /// the field of solver = prescribed (null for the others)
     std::unique_ptr<TimeFunction> prescribed;
+
+    // Split nodes (cracks that hinder heat).
+    bool                       splitting      = false;
+    unsigned int               n_vertex_nodes = 0; ///< the mesh vertices
+    std::vector<std::uint32_t> vertex_node;        ///< per corner, the DoF
+    std::vector<double>        vertex_position, vertex_initial,
+      vertex_initial_condition;
+    std::vector<int>       vertex_fixed_slot;
+    std::vector<CrackLink> crack_links;
+    double                 heat_across = 0;
   };
 } // namespace fdem
 

@@ -1,0 +1,77 @@
+#include <fdem/coupling/crack_conduction.h>
+
+#include <numeric>
+
+namespace fdem
+{
+  CrackConduction::CrackConduction(const Parameters::Coupling &coupling,
+                                   HeatSolver                 &heat_solver)
+    : prm(coupling)
+    , heat(heat_solver)
+  {
+    heat.enable_splitting();
+  }
+
+  void
+  CrackConduction::update(const FDEMModel &model, const ContactSolver &contact)
+  {
+    unsigned int n_broken = 0;
+    for (const auto s : model.joint_state)
+      n_broken += s != FailureMode::intact;
+    if (n_broken != broken_seen)
+      {
+        broken_seen = n_broken;
+        broken.clear();
+        // union-find of the corners (mechanical nodes 4 t + v) that intact
+        // joints tie together
+        std::vector<std::uint32_t> root(model.n_nodes);
+        std::iota(root.begin(), root.end(), 0u);
+        const auto find = [&root](std::uint32_t i) {
+          while (root[i] != i)
+            {
+              root[i] = root[root[i]];
+              i       = root[i];
+            }
+          return i;
+        };
+        for (unsigned int j = 0; j < model.n_joints; ++j)
+          if (model.joint_state[j] == FailureMode::intact)
+            for (unsigned int k = 0; k < 3; ++k)
+              {
+                const auto ra = find(model.joint_nodes[j][k]);
+                const auto rb = find(model.joint_nodes[j][3 + k]);
+                if (ra != rb)
+                  root[std::max(ra, rb)] = std::min(ra, rb);
+              }
+          else
+            broken.push_back(j);
+        for (unsigned int i = 0; i < model.n_nodes; ++i)
+          root[i] = find(i);
+        // the largest conductance each link can take, for the stable step
+        std::vector<CrackLink> bound;
+        bound.reserve(3 * broken.size());
+        for (const auto j : broken)
+          for (unsigned int k = 0; k < 3; ++k)
+            bound.push_back(
+              {model.joint_nodes[j][k],
+               model.joint_nodes[j][3 + k],
+               prm.crack_conductance * model.joint_area0[j] / 3.});
+        heat.split_nodes(root, bound);
+      }
+    contact.normal_force_across_joints(model, force);
+    std::vector<CrackLink> links;
+    n_touching = 0;
+    for (const auto j : broken)
+      {
+        const double A = model.joint_area0[j];
+        const double h = prm.crack_conductance_at(force[j] / A);
+        if (h <= 0)
+          continue;
+        ++n_touching;
+        for (unsigned int k = 0; k < 3; ++k)
+          links.push_back(
+            {model.joint_nodes[j][k], model.joint_nodes[j][3 + k], h * A / 3});
+      }
+    heat.set_crack_links(std::move(links));
+  }
+} // namespace fdem
