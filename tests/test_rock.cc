@@ -747,6 +747,159 @@ namespace
       }
     CHECK(T[0] == T[1]);
   }
+  // ------------------------------------------------------------------
+  // k(T): a slab 0 < x < 1 held at 100 and 0 degC with k = 1 + 0.01 T.
+  // The Kirchhoff transform phi = T + 0.005 T^2 is linear in x at steady
+  // state: T(x) = (sqrt(1 + 0.02 phi) - 1) / 0.01, phi = 150 (1 - x)
+  // (58.1 degC at x = 0.5, where a constant k gives 50).
+  void
+  conductivity_of_temperature()
+  {
+    std::ostringstream s;
+    s << "set physics = thermal\n"
+      << box(1, 0.1, 0.1, 20, 1, 1)
+      << "subsection material 0\n set density = 2500\n"
+      << " set specific heat = 4e-4\n set thermal conductivity = 1\n"
+      << " set conductivity factor = 1 + 0.01 * T\nend\n"
+      << "subsection heat\n set end time = 4\n set initial temperature = 0\n"
+      << " set statistics interval = 1000\nend\n"
+      << "subsection thermal boundary conditions\n"
+      << " subsection bc 0\n  set boundary id = 0\n  set type = temperature\n"
+      << "  set function = 100\n end\n"
+      << " subsection bc 1\n  set boundary id = 1\n  set type = temperature\n"
+      << "  set function = 0\n end\nend\n"
+      << "subsection output\n set directory = output_rock_k_of_T\nend\n";
+    TestCase sim(s.str());
+    sim.run();
+    const auto &h     = sim.heat();
+    double      worst = 0, at_half = 0;
+    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+      {
+        const double x      = h.node_position[3 * n];
+        const double phi    = 150 * (1 - x);
+        const double closed = (std::sqrt(1 + 0.02 * phi) - 1) / 0.01;
+        worst = std::max(worst, std::abs(h.temperature[n] - closed));
+        if (std::abs(x - 0.5) < 1e-9)
+          at_half = h.temperature[n];
+      }
+    std::cout << "k(T) slab: T(0.5) = " << at_half
+              << " degC (closed form 58.11, constant k 50); largest error "
+              << worst << " degC\n";
+    CHECK(worst < 0.2); // 0.2% of the 100 degC drop
+  }
+
+  // C_p(T): a small cube with a conductivity so high that it stays uniform
+  // (Biot number 1e-3), cooled by convection h = 1 to 0 degC, with
+  // C_p = C_0 (1 + 0.01 T): (1 + 0.01 T) dT/dt = -T / tau, tau = rho C_0
+  // V / (h A), so ln T + 0.01 T = ln T_0 + 0.01 T_0 - t / tau.
+  void
+  specific_heat_of_temperature()
+  {
+    std::ostringstream s;
+    s << "set physics = thermal\n"
+      << box(1, 1, 1, 1, 1, 1) << "subsection material 0\n set density = 2500\n"
+      << " set specific heat = 4e-4\n set thermal conductivity = 1000\n"
+      << " set specific heat factor = 1 + 0.01 * T\nend\n"
+      << "subsection heat\n set end time = 0.3\n set initial temperature = "
+         "100\n"
+      << " set statistics interval = 1000\nend\n"
+      << "subsection thermal boundary conditions\n";
+    for (unsigned int b = 0; b < 6; ++b)
+      s << " subsection bc " << b << "\n  set boundary id = " << b
+        << "\n  set type = convection\n  set function = 1; 0\n end\n";
+    s << "end\nsubsection output\n set directory = output_rock_cp_of_T\nend\n";
+    TestCase sim(s.str());
+    sim.run();
+    const auto  &h   = sim.heat();
+    const double tau = 1. / 6, t = h.time;
+    const double rhs = std::log(100.) + 1 - t / tau;
+    double       T   = 50; // Newton on ln T + 0.01 T = rhs
+    for (int i = 0; i < 50; ++i)
+      T -= (std::log(T) + 0.01 * T - rhs) / (1 / T + 0.01);
+    const double constant_cp = 100 * std::exp(-t / tau);
+    double       lo = 1e9, hi = -1e9;
+    for (const double x : h.temperature)
+      {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+    std::cout << "C_p(T) cube at t = " << t << " s: " << lo << " .. " << hi
+              << " degC, closed form " << T << " (constant C_p " << constant_cp
+              << "); stored " << h.stored_heat() << " J, entered "
+              << h.boundary_heat() << " J\n";
+    CHECK_CLOSE(lo, T, 0.005 * T);
+    CHECK_CLOSE(hi, T, 0.005 * T);
+    // the stored heat sums C(T) dT over the steps: it balances the
+    // convection exactly, and is rho C_0 V int_100^T (1 + 0.01 T) dT
+    CHECK_CLOSE(h.stored_heat(),
+                h.boundary_heat(),
+                1e-9 * std::abs(h.boundary_heat()));
+    const double enthalpy = (T - 100) + 0.005 * (T * T - 100 * 100);
+    CHECK_CLOSE(h.stored_heat(), enthalpy, 0.01 * std::abs(enthalpy));
+  }
+
+  // E(T): a bar held at both ends, free laterally, uniformly at T with the
+  // reference 0 degC: sigma_zz = -E f(T) alpha T with f = 1 - 0.002 T
+  // (0.8 at 100 degC, 0.6 at 200 degC); after the jump to 200 degC the
+  // energy balance, with the change of the strain energy at fixed strain
+  // counted in the thermal work, still closes.
+  void
+  modulus_of_temperature()
+  {
+    const double       E = 20e9, alpha = 1e-5;
+    std::ostringstream s;
+    s << "set physics = thermo-mechanical\n"
+      << box(0.1, 0.1, 1, 1, 1, 10)
+      << "subsection heat\n set initial temperature = 100\nend\n"
+      << "subsection coupling\n set reference temperature = 0\nend\n"
+      << "subsection output\n set directory = output_rock_E_of_T\nend\n"
+      << "subsection material 0\n set young's modulus = 20e9\n"
+      << " set poisson's ratio = 0.2\n set thermal expansion = 1e-5\n"
+      << " set young's modulus factor = 1 - 0.002 * T\n"
+      << " set density = 2500\n set tensile strength = 1e9\n"
+      << " set cohesion = 1e9\n set fracture penalty = 20000e9\nend\n"
+      << "subsection mechanics\n set mass damping = 5000\nend\n"
+      << "subsection boundary conditions\n"
+      << " subsection bc 0\n  set boundary id = 4\n  set type = fixed\n"
+      << "  set components = z\n end\n"
+      << " subsection bc 1\n  set boundary id = 5\n  set type = fixed\n"
+      << "  set components = z\n end\n"
+      << " subsection bc 2\n  set boundary id = 0\n  set type = fixed\n"
+      << "  set components = x\n end\n"
+      << " subsection bc 3\n  set boundary id = 2\n  set type = fixed\n"
+      << "  set components = y\n end\nend\n";
+    TestCase sim(s.str());
+    auto    &solver = sim.solver();
+    for (const double T : {100., 200.})
+      {
+        for (auto &x : sim.heat().temperature)
+          x = T;
+        sim.update_thermal_load();
+        const double t_end = solver.time + 8e-3;
+        while (solver.time < t_end)
+          solver.advance();
+        solver.check_stability();
+        const double s0   = -E * (1 - 0.002 * T) * alpha * T;
+        double       mean = 0, worst = 0;
+        for (unsigned int t = 0; t < sim.model().n_tets; ++t)
+          {
+            const double szz = solver.stress(t)[8];
+            mean += szz / sim.model().n_tets;
+            worst = std::max(worst, std::abs(szz - s0));
+          }
+        const Energies en     = solver.energies();
+        const double   stored = en.kinetic + en.strain + en.joint_elastic +
+                              en.joint_dissipated + en.damping;
+        std::cout << "E(T) bar at " << T << " degC: sigma_zz " << mean
+                  << " Pa (closed form " << s0 << "), largest deviation "
+                  << worst << "; thermal work " << en.thermal_work
+                  << " J, stored + damped " << stored << " J\n";
+        CHECK(worst < 0.01 * std::abs(s0));
+        CHECK_CLOSE(stored,
+                    en.thermal_work + en.boundary_work,
+                    0.005 * std::abs(en.thermal_work));
+      }
+  }
 } // namespace
 
 int
@@ -764,6 +917,9 @@ main(int argc, char **argv)
     {"eshelby_inclusion", eshelby_inclusion},
     {"crack_conductance", crack_conductance},
     {"crack_open_insulates", crack_open_insulates},
-    {"crack_intact_unchanged", crack_intact_unchanged}};
+    {"crack_intact_unchanged", crack_intact_unchanged},
+    {"conductivity_of_temperature", conductivity_of_temperature},
+    {"specific_heat_of_temperature", specific_heat_of_temperature},
+    {"modulus_of_temperature", modulus_of_temperature}};
   return run_tests(tests, argc, argv);
 }

@@ -94,4 +94,62 @@ namespace fdem
         throw InputError(s.str());
       }
   }
+
+  TemperatureFactor::TemperatureFactor(const std::string &text,
+                                       const std::string &parameter,
+                                       const double       upper)
+    : parser(std::make_unique<dealii::FunctionParser<1>>())
+    , parameter_name(parameter)
+    , expression(text)
+    , largest(upper)
+  {
+    const auto first = text.find_first_not_of(" \t");
+    const auto last  = text.find_last_not_of(" \t");
+    one =
+      first != std::string::npos && text.substr(first, last - first + 1) == "1";
+    double f = 0;
+    try
+      {
+        parser->initialize("T", text, {{"pi", M_PI}});
+        f = parser->value(dealii::Point<1>(20.));
+      }
+    catch (...)
+      {
+        throw InputError("Parameter '" + parameter + "' = '" + text +
+                         "': neither a number nor a valid function of the "
+                         "temperature T.");
+      }
+    if (!std::isfinite(f) || !(f > 0) || f > largest)
+      {
+        std::ostringstream m;
+        m << "Parameter '" << parameter << "' = '" << text << "' is " << f
+          << " at T = 20 degC: it must be a finite factor > 0";
+        if (largest < 1e300)
+          m << " and <= " << largest;
+        m << ".";
+        throw InputError(m.str());
+      }
+  }
+
+  double
+  TemperatureFactor::operator()(const double T) const
+  {
+    if (one)
+      return 1;
+    const double f = parser->value(dealii::Point<1>(T));
+    if (!std::isfinite(f) || !(f > 0) || f > largest)
+      {
+        std::ostringstream m;
+        m << "Parameter '" << parameter_name << "' = '" << expression << "' is "
+          << f << " at T = " << T
+          << " degC, which the run has reached: the factor must be finite "
+             "and > 0";
+        if (largest < 1e300)
+          m << " and <= " << largest
+            << " (the stable step is set with the factor 1)";
+        m << " over the temperatures of the run.";
+        throw InstabilityError(m.str());
+      }
+    return f;
+  }
 } // namespace fdem

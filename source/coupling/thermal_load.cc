@@ -92,6 +92,12 @@ namespace fdem
             std::make_unique<ExpansionStrain>(expansion[i].expansion_function,
                                               "material " + std::to_string(i) +
                                                 "/thermal expansion"));
+        auto f =
+          std::make_unique<TemperatureFactor>(materials[i].modulus_factor,
+                                              "material " + std::to_string(i) +
+                                                "/young's modulus factor",
+                                              1.);
+        modulus_of.push_back(f->is_one() ? nullptr : std::move(f));
       }
     reference = tet_temperatures(heat.initial_condition);
   }
@@ -112,6 +118,10 @@ namespace fdem
   {
     const std::vector<double> T = tet_temperatures(heat.temperature);
     std::vector<double>       s(T.size());
+    std::vector<double>       f; // E(T) / E, if some material has it
+    for (const auto &m : modulus_of)
+      if (m)
+        f.assign(T.size(), 1.);
     for (unsigned int t = 0; t < T.size(); ++t)
       {
         const auto   m     = model.material[t];
@@ -123,7 +133,14 @@ namespace fdem
             thermal_stress(tet_materials[m], 1., (*eps)(T[t]) - (*eps)(T_ref));
         else
           s[t] = thermal_stress(tet_materials[m], alpha[m], T[t] - T_ref);
+        if (modulus_of[m])
+          {
+            f[t] = (*modulus_of[m])(T[t]);
+            s[t] *= f[t];
+          }
       }
+    if (!f.empty())
+      solver.set_modulus_factor(f);
     solver.set_thermal_stress(s);
   }
 } // namespace fdem

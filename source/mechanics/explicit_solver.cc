@@ -29,6 +29,7 @@ namespace fdem
       {
         tet_materials.push_back(mat.tet_material());
         joint_laws.push_back(mat.joint_law(mechanics.softening_law));
+        modulus_varies |= mat.modulus_factor != "1";
       }
     for (const auto &mat : materials)
       weibull_modulus.push_back(mat.weibull_modulus);
@@ -179,7 +180,7 @@ namespace fdem
     Mat3 T = tet_stress(&model.x[12 * t],
                         &model.v[12 * t],
                         model.reference_inverse[t],
-                        tet_materials[model.material[t]]);
+                        material_of(t));
     add_thermal_stress(t, T);
     return T;
   }
@@ -192,6 +193,32 @@ namespace fdem
     volume_at_load.resize(model.n_tets);
     for (unsigned int t = 0; t < model.n_tets; ++t)
       volume_at_load[t] = std::abs(tet_volume(&model.x[12 * t]));
+  }
+
+  void
+  ExplicitSolver::set_modulus_factor(const std::vector<double> &f)
+  {
+    double change = 0;
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      {
+        const double old = modulus_factor.empty() ? 1. : modulus_factor[t];
+        if (f[t] == old)
+          continue;
+        // strain energy density at E (factor 1) at the present strain
+        const double *x   = &model.x[12 * t];
+        const Mat3    T   = tet_stress(x,
+                                  &model.v[12 * t],
+                                  model.reference_inverse[t],
+                                  tet_materials[model.material[t]],
+                                  true);
+        const Mat3    eps = tet_strain(x, model.reference_inverse[t]);
+        double        w   = 0;
+        for (unsigned int k = 0; k < 9; ++k)
+          w += 0.5 * T[k] * eps[k];
+        change += (f[t] - old) * w * model.volume0[t];
+      }
+    thermal_work += change;
+    modulus_factor = f;
   }
 
   double
@@ -235,7 +262,7 @@ namespace fdem
             Mat3          T = tet_stress(xt,
                                 v + 12 * t,
                                 model.reference_inverse[t],
-                                tet_materials[model.material[t]],
+                                material_of(t),
                                 false,
                                 &p_visc);
             add_thermal_stress(t, T);
@@ -444,7 +471,7 @@ namespace fdem
         const Mat3    T   = tet_stress(x,
                                   &model.v[12 * t],
                                   model.reference_inverse[t],
-                                  tet_materials[model.material[t]],
+                                  material_of(t),
                                   true);
         const Mat3    eps = tet_strain(x, model.reference_inverse[t]);
         double        w   = 0;
@@ -540,6 +567,8 @@ namespace fdem
     c.item("mechanics.coupled_step", coupled_step);
     c.item("mechanics.broken_count", broken_count);
     c.item("mechanics.thermal_stress", thermal_stress_of_tet);
+    if (modulus_varies)
+      c.item("mechanics.modulus_factor", modulus_factor);
     c.item("mechanics.thermal_work", thermal_work);
     c.item("mechanics.volume_at_load", volume_at_load);
     c.item("mechanics.damping_work", damping_work);

@@ -1,4 +1,5 @@
 #include <fdem/base/parameter_tools.h>
+#include <fdem/base/time_function.h>
 #include <fdem/mechanics/parameters.h>
 
 #include <cmath>
@@ -98,6 +99,16 @@ namespace fdem
                         "20e9",
                         Patterns::Double(),
                         "Young's modulus E. Units: Pa.");
+      prm.declare_entry("young's modulus factor",
+                        "1",
+                        Patterns::Anything(),
+                        "Temperature dependence of the tets' elastic "
+                        "constants: E(T) = E f(T) with f a number or a "
+                        "muParser function of the temperature T (degC), "
+                        "0 < f <= 1 (the stable step is set with E), for "
+                        "example 'max(0.3, 1 - 8e-4 * (T - 20))'; evaluated "
+                        "per tet at its mean temperature every coupled step. "
+                        "The joints' penalty stays as given. Units: none.");
       prm.declare_entry("poisson's ratio",
                         "0.2",
                         Patterns::Double(),
@@ -167,6 +178,7 @@ namespace fdem
     MechanicalMaterial::parse_parameters(ParameterHandler &prm)
     {
       youngs_modulus          = prm.get_double("young's modulus");
+      modulus_factor          = prm.get("young's modulus factor");
       poissons_ratio          = prm.get_double("poisson's ratio");
       viscous_damping         = prm.get_double("viscous damping");
       tensile_strength        = prm.get_double("tensile strength");
@@ -184,6 +196,7 @@ namespace fdem
     MechanicalMaterial::check(const std::string &s) const
     {
       const std::string p = "Parameter '" + s + "/";
+      TemperatureFactor(modulus_factor, s + "/young's modulus factor", 1.);
       require(youngs_modulus > 0,
               p + "young's modulus' must be positive (got " +
                 std::to_string(youngs_modulus) + ").");

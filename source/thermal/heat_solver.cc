@@ -127,6 +127,43 @@ namespace fdem
           tet_area[t] += cell->face(f)->measure();
       }
 
+    // k(T), C_p(T): the factors of the materials that have them
+    k_factor.resize(materials.size());
+    c_factor.resize(materials.size());
+    for (unsigned int m = 0; m < materials.size(); ++m)
+      {
+        const std::string s = "material " + std::to_string(m);
+        auto              k =
+          std::make_unique<TemperatureFactor>(materials[m].conductivity_factor,
+                                              s + "/conductivity factor");
+        auto c =
+          std::make_unique<TemperatureFactor>(materials[m].specific_heat_factor,
+                                              s + "/specific heat factor");
+        if (!k->is_one())
+          k_factor[m] = std::move(k);
+        if (!c->is_one())
+          c_factor[m] = std::move(c);
+      }
+    tet_material.resize(n_tets);
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        const auto m                            = cell->material_id();
+        tet_material[cell->active_cell_index()] = m;
+        variable_properties |= k_factor[m] || c_factor[m];
+      }
+    if (variable_properties)
+      {
+        if (prm.solver == Parameters::HeatSolverType::steady)
+          throw InputError(
+            "A material's 'conductivity factor' or 'specific heat factor' "
+            "depends on the temperature, which 'heat/solver = steady' (one "
+            "linear solve) does not iterate on: use the explicit or the "
+            "implicit solver to the steady state, or constant factors.");
+        conductance0  = conductance;
+        conductivity0 = conductivity;
+        tet_capacity0 = tet_capacity;
+      }
+
     // Boundary conditions.
     std::map<unsigned int, bool> ids_in_mesh;
     for (const auto &cell : tria.active_cell_iterators())
@@ -361,6 +398,7 @@ namespace fdem
         implicit->rhs.reinit(all_dofs, MPI_COMM_SELF);
         implicit->solution.reinit(all_dofs, MPI_COMM_SELF);
       }
+    n_sub_steps_initial = n_sub_steps;
     // the boundary values hold from the start
     apply_fixed_temperatures(0, false);
     initial_temperature = temperature;
@@ -498,24 +536,62 @@ namespace fdem
         tet_nodes = std::move(nodes);
         rebuild_topology();
       }
-    // the pieces and the links can only lower the stable step
-    const double limit = gershgorin_step(bound);
+    crack_bound = bound;
+    set_sub_steps();
+  }
+
+  void
+  HeatSolver::set_sub_steps()
+  {
+    if (prm.solver != Parameters::HeatSolverType::explicit_nodal)
+      return;
+    const double limit = gershgorin_step(crack_bound);
     if (!(limit > 0) || !std::isfinite(limit))
-      throw InstabilityError("The stable step of the heat solver with the "
-                             "cracks' conductance is " +
-                             std::to_string(limit) +
-                             " s: check 'coupling/crack conductance'.");
-    if (dt / n_sub_steps > limit)
+      throw InstabilityError(
+        "The stable step of the heat solver is " + std::to_string(limit) +
+        " s with the cracks' conductance and the conductivity and specific "
+        "heat at the temperatures now: check 'coupling/crack conductance' "
+        "and the materials' 'conductivity factor' and 'specific heat "
+        "factor'.");
+    unsigned int n = n_sub_steps_initial;
+    if (dt / n > limit)
       {
-        const double n = std::ceil(dt / (prm.safety_factor * limit));
-        if (!(n < 1e9))
+        const double need = std::ceil(dt / (prm.safety_factor * limit));
+        if (!(need < 1e9))
           throw InstabilityError(
-            "The split thermal nodes and the crack conductance need " +
-            std::to_string(n) +
-            " explicit heat sub-steps per step: lower 'coupling/crack "
-            "conductance' or the heat step.");
-        n_sub_steps = std::max(n_sub_steps, static_cast<unsigned int>(n));
+            "The heat solver would need " + std::to_string(need) +
+            " explicit sub-steps per step (split nodes, crack conductance, "
+            "k(T) / C_p(T)): lower 'coupling/crack conductance' or the heat "
+            "step, or check the materials' factors.");
+        n = std::max(n, static_cast<unsigned int>(need));
       }
+    n_sub_steps = n;
+  }
+
+  void
+  HeatSolver::update_properties()
+  {
+    const double *T = temperature.data();
+    for (unsigned int t = 0; t < n_tets; ++t)
+      {
+        const std::uint32_t *nd = &tet_nodes[4 * t];
+        const double Tm = 0.25 * (T[nd[0]] + T[nd[1]] + T[nd[2]] + T[nd[3]]);
+        const auto   m  = tet_material[t];
+        const double fk = k_factor[m] ? (*k_factor[m])(Tm) : 1.;
+        const double fc = c_factor[m] ? (*c_factor[m])(Tm) : 1.;
+        for (unsigned int i = 0; i < 10; ++i)
+          conductance[t][i] = fk * conductance0[t][i];
+        for (unsigned int i = 0; i < 9; ++i)
+          conductivity[t][i] = fk * conductivity0[t][i];
+        tet_capacity[t] = fc * tet_capacity0[t];
+      }
+    capacity.assign(n_nodes, 0.);
+    for (unsigned int t = 0; t < n_tets; ++t)
+      for (unsigned int v = 0; v < 4; ++v)
+        capacity[tet_nodes[4 * t + v]] += tet_capacity[t];
+    if (implicit)
+      implicit->amg.reset(); // the matrix changes: rebuild it
+    set_sub_steps();
   }
 
   void
@@ -540,7 +616,9 @@ namespace fdem
     const double left        = prm.end_time - time;
     const double k           = left > 0 && left < dt * (1 + 1e-6) ? left : dt;
     const double heat_before = heat_in;
-    T_before                 = temperature;
+    if (variable_properties)
+      update_properties();
+    T_before = temperature;
     if (prescribed)
       {
         // the field of the next time; the heat it takes counts as entered
@@ -562,6 +640,9 @@ namespace fdem
     for (unsigned int n = 0; n < n_nodes; ++n)
       change = std::max(change, std::abs(temperature[n] - T_before[n]));
     rate = change / k;
+    if (variable_properties)
+      for (unsigned int n = 0; n < n_nodes; ++n)
+        stored_increment += capacity[n] * (temperature[n] - T_before[n]);
     ++step;
   }
 
@@ -846,6 +927,8 @@ namespace fdem
   double
   HeatSolver::stored_heat() const
   {
+    if (variable_properties)
+      return stored_increment;
     double q = 0;
     for (unsigned int n = 0; n < n_nodes; ++n)
       q += capacity[n] * (temperature[n] - initial_temperature[n]);
@@ -887,6 +970,8 @@ namespace fdem
     c.item("heat.flow", flow);
     c.item("heat.rate", rate);
     c.item("heat.iterations", iterations);
+    if (variable_properties)
+      c.item("heat.stored_increment", stored_increment);
     if (splitting)
       {
         c.item("heat.tet_nodes", tet_nodes);

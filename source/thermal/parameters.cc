@@ -1,4 +1,5 @@
 #include <fdem/base/parameter_tools.h>
+#include <fdem/base/time_function.h>
 #include <fdem/thermal/parameters.h>
 
 namespace fdem
@@ -173,6 +174,21 @@ namespace fdem
                         "880",
                         Patterns::Double(),
                         "Specific heat C_p of eq 15. Units: J/(kg K).");
+      prm.declare_entry("conductivity factor",
+                        "1",
+                        Patterns::Anything(),
+                        "Temperature dependence of the conductivity: "
+                        "k(T) = k f(T) with f a number or a muParser function "
+                        "of the temperature T (degC), for example "
+                        "'1 / (1 + 1.5e-3 * T)'; evaluated per tet at its "
+                        "mean temperature every heat step. Units: none.");
+      prm.declare_entry("specific heat factor",
+                        "1",
+                        Patterns::Anything(),
+                        "Temperature dependence of the specific heat: "
+                        "C_p(T) = C_p f(T), f a number or a function of T "
+                        "(degC), evaluated per tet at its mean temperature "
+                        "every heat step. Units: none.");
     }
 
     void
@@ -180,6 +196,8 @@ namespace fdem
     {
       thermal_conductivity = prm.get_double("thermal conductivity");
       specific_heat        = prm.get_double("specific heat");
+      conductivity_factor  = prm.get("conductivity factor");
+      specific_heat_factor = prm.get("specific heat factor");
       conductivity_tensor.clear();
       if (!prm.get("conductivity tensor").empty())
         conductivity_tensor = parse_doubles(prm.get("conductivity tensor"),
@@ -197,6 +215,8 @@ namespace fdem
       require(specific_heat > 0,
               p + "specific heat' must be positive (got " +
                 std::to_string(specific_heat) + ").");
+      TemperatureFactor(conductivity_factor, s + "/conductivity factor");
+      TemperatureFactor(specific_heat_factor, s + "/specific heat factor");
       if (!conductivity_tensor.empty())
         {
           const auto &k = conductivity_tensor;

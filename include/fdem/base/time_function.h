@@ -60,6 +60,39 @@ namespace fdem
     bool                                       uniform;
     std::string                                parameter_name, expressions;
   };
+
+  /**
+   * A material property's factor f(T): a number or a muParser expression of
+   * the temperature T (degC), for the temperature dependence of a modulus,
+   * a conductivity or a heat capacity (property(T) = property * f(T)).
+   */
+  class TemperatureFactor
+  {
+  public:
+    /// Refuses (InputError, naming @p parameter) an expression that does not
+    /// parse or is not finite at 20 degC.
+    TemperatureFactor(const std::string &expression,
+                      const std::string &parameter,
+                      double             largest = 1e300);
+
+    /// The factor at @p T; InstabilityError naming the parameter if it is
+    /// not finite, <= 0 or above the largest allowed value there.
+    double
+    operator()(double T) const;
+
+    /// The expression is the number 1: the property does not depend on T.
+    bool
+    is_one() const
+    {
+      return one;
+    }
+
+  private:
+    std::unique_ptr<dealii::FunctionParser<1>> parser;
+    std::string                                parameter_name, expression;
+    double                                     largest;
+    bool                                       one;
+  };
 } // namespace fdem
 
 #endif

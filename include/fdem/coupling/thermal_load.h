@@ -1,6 +1,7 @@
 #ifndef fdem_coupling_thermal_load_h
 #define fdem_coupling_thermal_load_h
 
+#include <fdem/base/time_function.h>
 #include <fdem/coupling/parameters.h>
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/mechanics/explicit_solver.h>
@@ -95,7 +96,9 @@ namespace fdem
     std::vector<double>        alpha; ///< per material (1/K); NaN: alpha(T)
     /// per material: the strain of alpha(T), or null for a constant alpha
     std::vector<std::unique_ptr<ExpansionStrain>> strain_of;
-    std::vector<double>                           reference;
+    /// per material: E(T) / E, or null for a constant E
+    std::vector<std::unique_ptr<TemperatureFactor>> modulus_of;
+    std::vector<double>                             reference;
   };
 } // namespace fdem
 

@@ -152,6 +152,12 @@ namespace fdem
     void
     set_thermal_stress(const std::vector<double> &s);
 
+    /// E(T) / E of each tet from now on. The strain energy at the present
+    /// strain changes with the modulus; that change is counted with the
+    /// thermal work, so the energy balance still closes.
+    void
+    set_modulus_factor(const std::vector<double> &f);
+
     /// Save or restore everything the next step reads: the model's state,
     /// time and counters, breaks, the thermal load and the energy
     /// accumulators, the boundary conditions' and the contact's state.
@@ -178,6 +184,22 @@ namespace fdem
     FDEMModel               &model;
     std::vector<TetMaterial> tet_materials;
     std::vector<double>      thermal_stress_of_tet; ///< per tet, or empty
+    /// E(T) / E per tet (young's modulus factor), or empty
+    std::vector<double> modulus_factor;
+    bool                modulus_varies = false; ///< some material has E(T)
+
+    /// The elastic constants of tet t, with its E(T) factor.
+    TetMaterial
+    material_of(const unsigned int t) const
+    {
+      TetMaterial m = tet_materials[model.material[t]];
+      if (!modulus_factor.empty())
+        {
+          m.two_mu_lame *= modulus_factor[t];
+          m.three_kappa *= modulus_factor[t];
+        }
+      return m;
+    }
     /// Work of the thermal load: each tet's thermal forces are those of the
     /// isotropic stress s (eq 26), whose power is -s dV/dt; s is constant
     /// between two calls of set_thermal_stress, so the work over that span

@@ -66,6 +66,8 @@ namespace fdem
       double      weibull_modulus;
       Motion      motion;
       std::string velocity; ///< 3 expressions in x,y,z,t for Motion::velocity
+      /// f(T) of E(T) = E f(T), 0 < f <= 1 ("1": constant)
+      std::string modulus_factor;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);

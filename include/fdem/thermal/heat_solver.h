@@ -88,7 +88,8 @@ namespace fdem
     void
     check_finite() const;
 
-    /// Heat stored since the start, sum C_n (T_n - T_n(0)) (J).
+    /// Heat stored since the start, sum C_n (T_n - T_n(0)) (J); with
+    /// C_p(T) the sum over the steps of C_n(T) dT_n.
     double
     stored_heat() const;
 
@@ -233,6 +234,14 @@ namespace fdem
     /// Every array indexed by node, from tet_nodes and the vertex arrays.
     void
     rebuild_topology();
+    /// k(T) and C_p(T): each tet's conductance and capacity at its mean
+    /// temperature now, the nodal capacities and the sub-steps from them.
+    void
+    update_properties();
+    /// The explicit sub-steps the current operator needs (at least those of
+    /// the set-up).
+    void
+    set_sub_steps();
 
     const dealii::DoFHandler<3> &dof_handler;
     const Parameters::Heat       prm;
@@ -279,7 +288,21 @@ namespace fdem
       vertex_initial_condition;
     std::vector<int>       vertex_fixed_slot;
     std::vector<CrackLink> crack_links;
-    double                 heat_across = 0;
+    std::vector<CrackLink> crack_bound; ///< the links at their largest
+    double                 heat_across         = 0;
+    unsigned int           n_sub_steps_initial = 1;
+
+    // Temperature-dependent properties (material N/conductivity factor,
+    // specific heat factor): the factors per material id (null: 1) and the
+    // operator at factor 1.
+    bool                                            variable_properties = false;
+    std::vector<std::unique_ptr<TemperatureFactor>> k_factor, c_factor;
+    std::vector<std::uint8_t>                       tet_material;
+    std::vector<std::array<double, 10>>             conductance0;
+    std::vector<Mat3>                               conductivity0;
+    std::vector<double>                             tet_capacity0;
+    /// sum over the steps of C (T_new - T_old), with the step's capacities
+    double stored_increment = 0;
   };
 } // namespace fdem
 

@@ -80,6 +80,8 @@ namespace fdem
       /// full conductivity tensor kxx, kyy, kzz, kxy, kyz, kxz (empty:
       /// isotropic)
       std::vector<double> conductivity_tensor;
+      /// f(T) of k(T) = k f(T) and C_p(T) = C_p f(T) ("1": constant)
+      std::string conductivity_factor, specific_heat_factor;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
