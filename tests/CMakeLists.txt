@@ -193,7 +193,7 @@ add_test(NAME architecture.include_layers
 
 # Checkpoint and resume: a stopped and resumed run writes the same files as
 # one never stopped; bad checkpoints are refused clearly.
-foreach(t mechanical mechanical_twice sigterm hdf5 heat coupled no_checkpoint
+foreach(t mechanical mechanical_twice sigterm hdf5 heat coupled cracks no_checkpoint
           damaged foreign changed_case)
   add_test(NAME resume.${t}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_resume.py

@@ -5,7 +5,7 @@ never stopped (scripts/compare_outputs.py).
 
     check_resume.py PROGRAM SOURCE_DIR TEST
 
-TEST: mechanical | mechanical_twice | sigterm | hdf5 | heat | coupled |
+TEST: mechanical | mechanical_twice | sigterm | hdf5 | heat | coupled | cracks |
       no_checkpoint | damaged | foreign | changed_case
 """
 import os
@@ -23,6 +23,8 @@ os.makedirs(out)
 
 
 def prm(name):
+    if name.startswith("tests/"):
+        return os.path.join(source, name + ".prm")
     return os.path.join(source, "prm", name + ".prm")
 
 
@@ -120,6 +122,16 @@ elif test == "coupled":
     assert "after step 9500" in text, text
     with open(full + "/breaks.csv") as f:
         assert len(f.readlines()) > 1, "no break before the end"
+    same(full, cut)
+elif test == "cracks":
+    # split thermal nodes (coupling/cracks hinder heat): the checkpoint at
+    # coupled step 60 carries which node each tet corner belongs to
+    every = "checkpoint/interval=30"
+    case = "tests/inputs/crack_heat"
+    run(case, full, every)
+    run(case, cut, every, "heat/end time=1.3")
+    text = run(case, cut, every, resume=True)
+    assert "after step 60" in text, text
     same(full, cut)
 elif test == "no_checkpoint":
     text = run("uniaxial_tension", cut, resume=True, expect=1)
