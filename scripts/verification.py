@@ -78,6 +78,13 @@ for case in ["outer", "inner"]:
                        "subsection monitors\n set points = " + CRACK_MONITORS +
                        "; " + radial_points("r", PROFILE_RADII) + "\nend\n")
 FULL = ["cylinder_cracking_outer_heating", "cylinder_cracking_inner_heating"]
+# rock beyond the paper: the granite case (a monitor at the centre)
+CASES["granite_heating"] = ("granite_heating.prm",
+                            "subsection monitors\n set points = centre: "
+                            "0.003, 0.003, 0.003\nend\n")
+# the sec. 4.2 convergence study: tests/test_coupling cylinder_plane_strain
+# with FDEM_CONVERGENCE_FULL (16, 8, 4 mm, graded to 2 mm, p_f = 1000 E)
+CONVERGENCE = "convergence"
 
 
 def shipped_end(name):
@@ -97,6 +104,18 @@ def shipped_end(name):
 
 def run_case(build, name, threads, full_end=0):
     """Start one case; full_end > 0 stops a full-size run at that step."""
+    if name == CONVERGENCE:
+        folder = os.path.join(OUT, name)
+        os.makedirs(folder, exist_ok=True)
+        env = dict(os.environ, OMP_NUM_THREADS=str(threads),
+                   FDEM_CONVERGENCE_FULL=os.path.join(folder,
+                                                      "convergence.csv"))
+        with open(os.path.join(OUT, name + ".log"), "w") as log:
+            proc = subprocess.Popen(
+                [os.path.join(build, "tests", "test_coupling"),
+                 "cylinder_plane_strain"], cwd=folder, stdout=log,
+                stderr=subprocess.STDOUT, env=env)
+        return proc, time.time(), name
     prm, extra = CASES[name]
     if name in FULL and full_end > 0:
         extra += f"subsection heat\n set end time = {full_end}\nend\n"
@@ -398,6 +417,150 @@ def thermal_stress_section(lines, steady_error):
         "hole the tets follow eq 29-30 within a few percent. Wall time of the "
         "coupled run "
         f"{wall_time('cylinder_thermal_stress'):.0f} s.",
+        ""]
+
+
+def convergence_section(lines):
+    path = os.path.join(OUT, CONVERGENCE, "convergence.csv")
+    if not os.path.exists(path):
+        return
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    uniform = sorted([r for r in rows if r["h_mm"] == r["h_hole_mm"] and
+                      float(r["fracture_penalty_over_E"]) == 100],
+                     key=lambda r: -float(r["h_mm"]))
+    h = np.array([float(r["h_mm"]) for r in uniform])
+
+    def col(name, rs=uniform):
+        return np.array([float(r[name]) for r in rs])
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, label in [("stress_l2", "stress (elements)"),
+                        ("recovered_l2", "stress (recovered)"),
+                        ("T_l2", "temperature")]:
+        ax.loglog(h, col(name), "o-", label=label)
+    ax.loglog(h, col("stress_l2")[0] * (h / h[0]), "k:", lw=0.8,
+              label="order 1")
+    ax.loglog(h, col("T_l2")[0] * (h / h[0]) ** 2, "k--", lw=0.8,
+              label="order 2")
+    ax.set_xlabel("mesh size h (mm)")
+    ax.set_ylabel("relative L2 error")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(FIG, "cylinder_convergence.png"), dpi=110)
+    plt.close(fig)
+    lines += [
+        "### Convergence study (sec. 4.2)",
+        "",
+        "`tests/test_coupling cylinder_plane_strain` with "
+        "`FDEM_CONVERGENCE_FULL` set: `prm/cylinder_thermal_stress.prm` on "
+        "uniform meshes of 16, 8 and 4 mm, on a mesh graded from 2 mm at "
+        "the hole to 8 mm (`inner mesh size`), and at 8 mm with joints ten "
+        "times stiffer (p_f = 1,000 E instead of 100 E). L2 errors by the "
+        "4-point Gauss rule of each tet over the whole annulus, of "
+        "(sigma_r, sigma_theta) relative to the peak abs(sigma_theta) of eq "
+        "30 and of T relative to T_a - T_b (RMS over the volume); "
+        "'recovered' is the recovered nodal stress (the volume-weighted "
+        "mean of the tets around each vertex, `output/recovered stress`, "
+        "`monitors/stress = recovered`) interpolated linearly; 'at the "
+        "hole' the largest error of sigma_theta at the nodes on r = a.",
+        "",
+        "![convergence](figures/cylinder_convergence.png)",
+        "",
+        "| mesh | tets | stress L2 | recovered L2 | stress max, r >= 3a | "
+        "sigma_theta at the hole: element / recovered | T L2 | T max | "
+        "u_r max | wall |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        mesh = (f"{float(r['h_mm']):g} mm" if r["h_mm"] == r["h_hole_mm"]
+                else f"{float(r['h_mm']):g} mm graded to "
+                f"{float(r['h_hole_mm']):g} mm")
+        if float(r["fracture_penalty_over_E"]) != 100:
+            mesh += f", p_f = {float(r['fracture_penalty_over_E']):g} E"
+        lines.append(
+            f"| {mesh} | {int(r['tets']):,} | "
+            f"{100 * float(r['stress_l2']):.2f}% | "
+            f"{100 * float(r['recovered_l2']):.2f}% | "
+            f"{100 * float(r['stress_bulk']):.2f}% | "
+            f"{100 * float(r['hole_element']):.0f}% / "
+            f"{100 * float(r['hole_recovered']):.0f}% | "
+            f"{100 * float(r['T_l2']):.3f}% | "
+            f"{100 * float(r['T_max']):.2f}% | "
+            f"{100 * float(r['u_max']):.2f}% | "
+            f"{float(r['wall_s']):.0f} s |")
+    lines += ["", "Observed orders log(e_coarse / e_fine) / log(2) between "
+              "successive uniform meshes:", "",
+              "| step | stress | recovered stress | temperature |",
+              "|---|---:|---:|---:|"]
+    for i in range(len(uniform) - 1):
+        o = [math.log(col(n)[i] / col(n)[i + 1]) / math.log(h[i] / h[i + 1])
+             for n in ("stress_l2", "recovered_l2", "T_l2")]
+        lines.append(f"| {h[i]:g} -> {h[i + 1]:g} mm | {o[0]:.2f} | "
+                     f"{o[1]:.2f} | {o[2]:.2f} |")
+    lines += ["", "The 16 mm mesh (8 facets around the hole) is not yet in "
+              "the asymptotic range. The displacement error at 8 mm with "
+              "p_f = 100 E includes the joints' compliance (each interior "
+              "face a spring of stiffness p_f / h in series with the tets); "
+              "the p_f = 1,000 E row shows how much of it that is. Wall "
+              "times measured with other runs sharing the machine.", ""]
+
+
+def granite_section(lines):
+    name = "granite_heating"
+    if not (have(name, "breaks.csv") and finished(name)):
+        return
+    breaks = read_breaks(os.path.join(OUT, name, "breaks.csv"))
+    # prm/granite_heating.prm: 20 degC + 1 degC per coupled step
+    T = np.array([20.0 + float(b["coupled_step"]) for b in breaks])
+    gb = np.array([b["grain_boundary"] == "1" for b in breaks])
+    mode = np.array([b["mode"] for b in breaks])
+    bins = np.arange(20, 621, 20)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    ax1.hist([T[gb], T[~gb]], bins=bins, stacked=True,
+             label=["grain boundary", "inside a grain"])
+    ax1.set_xlabel("temperature (degC)")
+    ax1.set_ylabel("breaks per 20 degC")
+    ax1.legend(fontsize=8)
+    ax1.set_title("breaks on heating (numerical acoustic emission)")
+    for m in ("I", "II", "I-II"):
+        sel = np.sort(T[mode == m])
+        ax2.plot(sel, np.arange(1, len(sel) + 1), label="mode " + m)
+    ax2.set_xlabel("temperature (degC)")
+    ax2.set_ylabel("cumulative breaks")
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(FIG, "granite_heating.png"), dpi=110)
+    plt.close(fig)
+    first_in = T[~gb].min() if (~gb).any() else float("nan")
+    lines += [
+        "## Rock beyond the paper: a granite heated uniformly to 600 degC",
+        "",
+        "`prm/granite_heating.prm`: a 6 mm cube of 8,640 tets, 120 Voronoi "
+        "grains of quartz, feldspar and biotite (volume fractions 0.30, "
+        "0.60, 0.10; properties in the file), quartz's alpha(T) rising to "
+        "its 573 degC transition, heated without any gradient "
+        "(`heat/solver = prescribed`, 1 degC per coupled step), rollers on "
+        "three faces. Every crack comes from the minerals' mismatch.",
+        "",
+        "![granite](figures/granite_heating.png)",
+        "",
+        "| quantity | value |",
+        "|---|---:|",
+        f"| first break | {T.min():.0f} degC "
+        f"({'grain boundary' if gb[np.argmin(T)] else 'inside a grain'}, "
+        f"mode {mode[np.argmin(T)]}) |",
+        f"| first break inside a grain | {first_in:.0f} degC |",
+        f"| breaks at 600 degC | {len(T):,} |",
+        f"| on grain boundaries / inside grains | {gb.sum():,} / "
+        f"{(~gb).sum():,} |",
+        f"| mode I / II / I-II | {(mode == 'I').sum():,} / "
+        f"{(mode == 'II').sum():,} / {(mode == 'I-II').sum():,} |",
+        f"| wall time | {wall_time(name):.0f} s |",
+        "",
+        "The first cracks are feldspar grain boundaries radial to quartz "
+        "grains (hoop tension around an expanding inclusion, as in "
+        "Eshelby's solution; test rock.granite_first_cracks); see "
+        "doc/theory.md for the case's limits.",
         ""]
 
 
@@ -764,7 +927,7 @@ def main():
     if args.self_test:
         self_test()
     os.makedirs(FIG, exist_ok=True)
-    names = [n for n in CASES if n not in FULL]
+    names = [CONVERGENCE] + [n for n in CASES if n not in FULL]
     if args.full:
         names += FULL
     if not args.no_run:
@@ -775,7 +938,7 @@ def main():
                              n in args.only.split(",")], args.parallel,
                 args.full_end)
     for n in names:
-        if n not in FULL and not have(n):
+        if n not in FULL and n != CONVERGENCE and not have(n):
             sys.exit(f"{OUT}/{n}/monitors.csv is missing: run without "
                      "--no-run")
 
@@ -790,6 +953,7 @@ def main():
     strip_section(lines)
     steady_error = cylinder_steady_section(lines)
     thermal_stress_section(lines, steady_error)
+    convergence_section(lines)
     results = {}
     for n in ["cylinder_cracking_outer_heating_small",
               "cylinder_cracking_inner_heating_small"] + FULL:
@@ -803,6 +967,7 @@ def main():
               predicted_first_step("inner", dth))
              for dth in [100, 10, 1, 0.3, 0.1, 0.03, 0.01, 0.003, 0.001]]
     cracking_section(lines, results, predicted, table)
+    granite_section(lines)
     with open(os.path.join(ROOT, "doc", "verification.md"), "w") as f:
         f.write("\n".join(lines))
     print("wrote doc/verification.md and doc/figures/")

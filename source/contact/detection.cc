@@ -68,28 +68,7 @@ namespace fdem
     if (broken == bonds_broken && bond_root.size() == model.n_nodes)
       return;
     bonds_broken = broken;
-    // union-find of the nodes tied by intact joints
-    bond_root.resize(model.n_nodes);
-    std::iota(bond_root.begin(), bond_root.end(), 0u);
-    auto find = [&](std::uint32_t i) {
-      while (bond_root[i] != i)
-        {
-          bond_root[i] = bond_root[bond_root[i]];
-          i            = bond_root[i];
-        }
-      return i;
-    };
-    for (unsigned int j = 0; j < model.n_joints; ++j)
-      if (model.joint_state[j] == FailureMode::intact)
-        for (unsigned int k = 0; k < 3; ++k)
-          {
-            const auto ra = find(model.joint_nodes[j][k]);
-            const auto rb = find(model.joint_nodes[j][3 + k]);
-            if (ra != rb)
-              bond_root[std::max(ra, rb)] = std::min(ra, rb);
-          }
-    for (unsigned int i = 0; i < model.n_nodes; ++i)
-      bond_root[i] = find(i);
+    bond_root    = model.bonded_roots();
   }
 
   int

@@ -22,31 +22,11 @@ namespace fdem
       {
         broken_seen = n_broken;
         broken.clear();
-        // union-find of the corners (mechanical nodes 4 t + v) that intact
-        // joints tie together
-        std::vector<std::uint32_t> root(model.n_nodes);
-        std::iota(root.begin(), root.end(), 0u);
-        const auto find = [&root](std::uint32_t i) {
-          while (root[i] != i)
-            {
-              root[i] = root[root[i]];
-              i       = root[i];
-            }
-          return i;
-        };
+        // the corners (mechanical nodes 4 t + v) that intact joints tie
+        const std::vector<std::uint32_t> root = model.bonded_roots();
         for (unsigned int j = 0; j < model.n_joints; ++j)
-          if (model.joint_state[j] == FailureMode::intact)
-            for (unsigned int k = 0; k < 3; ++k)
-              {
-                const auto ra = find(model.joint_nodes[j][k]);
-                const auto rb = find(model.joint_nodes[j][3 + k]);
-                if (ra != rb)
-                  root[std::max(ra, rb)] = std::min(ra, rb);
-              }
-          else
+          if (model.joint_state[j] != FailureMode::intact)
             broken.push_back(j);
-        for (unsigned int i = 0; i < model.n_nodes; ++i)
-          root[i] = find(i);
         // the largest conductance each link can take, for the stable step
         std::vector<CrackLink> bound;
         bound.reserve(3 * broken.size());

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <sstream>
 
 namespace fdem
@@ -171,6 +172,33 @@ namespace fdem
     x = X0;
     v.assign(3 * n_nodes, 0.);
     f.assign(3 * n_nodes, 0.);
+  }
+
+  std::vector<std::uint32_t>
+  FDEMModel::bonded_roots() const
+  {
+    std::vector<std::uint32_t> root(n_nodes);
+    std::iota(root.begin(), root.end(), 0u);
+    const auto find = [&root](std::uint32_t i) {
+      while (root[i] != i)
+        {
+          root[i] = root[root[i]];
+          i       = root[i];
+        }
+      return i;
+    };
+    for (unsigned int j = 0; j < n_joints; ++j)
+      if (joint_state[j] == FailureMode::intact)
+        for (unsigned int k = 0; k < 3; ++k)
+          {
+            const auto ra = find(joint_nodes[j][k]);
+            const auto rb = find(joint_nodes[j][3 + k]);
+            if (ra != rb)
+              root[std::max(ra, rb)] = std::min(ra, rb);
+          }
+    for (unsigned int i = 0; i < n_nodes; ++i)
+      root[i] = find(i);
+    return root;
   }
 
   std::string

@@ -185,6 +185,31 @@ namespace fdem
     return T;
   }
 
+  std::vector<Mat3>
+  ExplicitSolver::recovered_stress() const
+  {
+    const std::vector<std::uint32_t> root = model.bonded_roots();
+    std::vector<Mat3>   sum(model.n_nodes, Mat3{{0, 0, 0, 0, 0, 0, 0, 0, 0}});
+    std::vector<double> weight(model.n_nodes, 0.);
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      {
+        const Mat3   S = stress(t);
+        const double V = model.volume0[t];
+        for (unsigned int v = 0; v < 4; ++v)
+          {
+            const auto r = root[4 * t + v];
+            for (unsigned int k = 0; k < 9; ++k)
+              sum[r][k] += V * S[k];
+            weight[r] += V;
+          }
+      }
+    std::vector<Mat3> out(model.n_nodes);
+    for (unsigned int n = 0; n < model.n_nodes; ++n)
+      for (unsigned int k = 0; k < 9; ++k)
+        out[n][k] = sum[root[n]][k] / weight[root[n]];
+    return out;
+  }
+
   void
   ExplicitSolver::set_thermal_stress(const std::vector<double> &s)
   {

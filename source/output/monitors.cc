@@ -18,6 +18,7 @@ namespace fdem
                                const bool                      resume)
   {
     // Monitor points: the tet that holds each, by barycentric coordinates.
+    recovered = mon.recovered;
     if (mon.names.empty())
       return;
     monitors.open(directory + "/monitors.csv",
@@ -109,6 +110,9 @@ namespace fdem
     if (!monitors.is_open())
       return;
     monitors << time << ',' << step;
+    // the recovered stress, once for all the points
+    const std::vector<Mat3> nodal =
+      solver && recovered ? solver->recovered_stress() : std::vector<Mat3>();
     for (unsigned int i = 0; i < monitor_tet.size(); ++i)
       {
         if (heat)
@@ -117,7 +121,14 @@ namespace fdem
                                                monitor_lambda[i]);
         if (solver)
           {
-            const Mat3                    T = solver->stress(monitor_tet[i]);
+            const unsigned int t = monitor_tet[i];
+            Mat3               T = {{0, 0, 0, 0, 0, 0, 0, 0, 0}};
+            if (recovered)
+              for (unsigned int v = 0; v < 4; ++v)
+                for (unsigned int k = 0; k < 9; ++k)
+                  T[k] += monitor_lambda[i][v] * nodal[4 * t + v][k];
+            else
+              T = solver->stress(t);
             dealii::SymmetricTensor<2, 3> st;
             for (unsigned int a = 0; a < 3; ++a)
               for (unsigned int b = a; b < 3; ++b)

@@ -28,6 +28,7 @@ namespace fdem
     , mechanics_dofs(mech)
     , thermal_dofs(thermal)
     , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
+    , recovered_stress(output.recovered_stress)
   {
     std::filesystem::create_directories(output_directory);
     const std::string dir = output_directory;
@@ -243,6 +244,28 @@ namespace fdem
     write_pvd_records();
   }
 
+  const dealii::DoFHandler<3> &
+  OutputWriter::corner_handler()
+  {
+    if (!corner_dofs)
+      {
+        corner_fe   = std::make_unique<dealii::FE_SimplexDGP<3>>(1);
+        corner_dofs = std::make_unique<dealii::DoFHandler<3>>(
+          mechanics_dofs->get_triangulation());
+        corner_dofs->distribute_dofs(*corner_fe);
+        corner_dof.resize(4 *
+                          corner_dofs->get_triangulation().n_active_cells());
+        std::vector<dealii::types::global_dof_index> d(4);
+        for (const auto &c : corner_dofs->active_cell_iterators())
+          {
+            c->get_dof_indices(d);
+            for (unsigned int v = 0; v < 4; ++v)
+              corner_dof[4 * c->active_cell_index() + v] = d[v];
+          }
+      }
+    return *corner_dofs;
+  }
+
   void
   OutputWriter::write_fields(const std::string    &base,
                              const bool            listed,
@@ -333,28 +356,50 @@ namespace fdem
               }
           }
       }
+    std::vector<dealii::Vector<double>> recovered(
+      recovered_stress && model && solver ? 7 : 0);
+    if (!recovered.empty())
+      {
+        // the recovered nodal stress, per tet corner (FE_SimplexDGP(1))
+        const auto             &dh = corner_handler();
+        const std::vector<Mat3> R  = solver->recovered_stress();
+        for (auto &r : recovered)
+          r.reinit(dh.n_dofs());
+        for (unsigned int c = 0; c < R.size(); ++c)
+          {
+            dealii::SymmetricTensor<2, 3> s;
+            for (unsigned int i = 0; i < 3; ++i)
+              for (unsigned int j = i; j < 3; ++j)
+                s[i][j] = 0.5 * (R[c][3 * i + j] + R[c][3 * j + i]);
+            const auto d    = corner_dof[c];
+            recovered[0][d] = s[0][0];
+            recovered[1][d] = s[1][1];
+            recovered[2][d] = s[2][2];
+            recovered[3][d] = s[0][1];
+            recovered[4][d] = s[1][2];
+            recovered[5][d] = s[0][2];
+            recovered[6][d] = dealii::eigenvalues(s)[0];
+          }
+        const char *names[7] = {"recovered_stress_xx",
+                                "recovered_stress_yy",
+                                "recovered_stress_zz",
+                                "recovered_stress_xy",
+                                "recovered_stress_yz",
+                                "recovered_stress_xz",
+                                "recovered_max_principal_stress"};
+        for (unsigned int k = 0; k < 7; ++k)
+          data_out.add_data_vector(*corner_dofs, recovered[k], names[k]);
+      }
     if (heat)
       {
         if (heat->split() && mechanics_dofs)
           {
             // cracks split nodes: the temperature of each tet corner
-            if (!corner_dofs)
-              {
-                corner_fe   = std::make_unique<dealii::FE_SimplexDGP<3>>(1);
-                corner_dofs = std::make_unique<dealii::DoFHandler<3>>(
-                  mechanics_dofs->get_triangulation());
-                corner_dofs->distribute_dofs(*corner_fe);
-              }
-            temperature.reinit(corner_dofs->n_dofs());
-            std::vector<dealii::types::global_dof_index> d(4);
-            for (const auto &c : corner_dofs->active_cell_iterators())
-              {
-                c->get_dof_indices(d);
-                const unsigned int t = c->active_cell_index();
-                for (unsigned int v = 0; v < 4; ++v)
-                  temperature[d[v]] =
-                    heat->temperature[heat->tet_nodes[4 * t + v]];
-              }
+            const auto &dh = corner_handler();
+            temperature.reinit(dh.n_dofs());
+            for (unsigned int c = 0; c < corner_dof.size(); ++c)
+              temperature[corner_dof[c]] =
+                heat->temperature[heat->tet_nodes[c]];
             data_out.add_data_vector(*corner_dofs, temperature, "temperature");
           }
         else

@@ -30,6 +30,14 @@ namespace fdem
                         "A point on and the direction of an axis, 'x, y, z, "
                         "dx, dy, dz' (m): the stress is also written as radial "
                         "and tangential components about it. Empty: none.");
+      prm.declare_entry("stress",
+                        "element",
+                        Patterns::Selection("element|recovered"),
+                        "The stress a monitor reports: 'element', the "
+                        "constant stress of the tet that holds the point, or "
+                        "'recovered', the recovered nodal stress (the "
+                        "volume-weighted mean of the bonded tets around each "
+                        "vertex) interpolated linearly in that tet.");
       prm.leave_subsection();
     }
 
@@ -53,6 +61,7 @@ namespace fdem
           points.emplace_back(c[0], c[1], c[2]);
         }
       interval    = prm.get_integer("interval");
+      recovered   = prm.get("stress") == "recovered";
       cylindrical = !prm.get("cylinder axis").empty();
       if (cylindrical)
         {
@@ -104,6 +113,14 @@ namespace fdem
                         Patterns::Double(0),
                         "Wall-clock time between progress lines on the "
                         "screen. Units: s.");
+      prm.declare_entry("recovered stress",
+                        "false",
+                        Patterns::Bool(),
+                        "Also write the recovered nodal stress to the "
+                        "solution snapshots (recovered_stress_xx ... and "
+                        "recovered_max_principal_stress): at each tet corner "
+                        "the volume-weighted mean of the stress of the tets "
+                        "bonded to it at its vertex.");
       prm.leave_subsection();
     }
 
@@ -111,11 +128,13 @@ namespace fdem
     Output::parse_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("output");
-      directory           = prm.get("directory");
-      vtu_interval        = prm.get_double("vtu interval");
-      field_format = to_enum<FieldFormat>(prm.get("field format"), field_formats);
+      directory    = prm.get("directory");
+      vtu_interval = prm.get_double("vtu interval");
+      field_format =
+        to_enum<FieldFormat>(prm.get("field format"), field_formats);
       statistics_interval = prm.get_integer("statistics interval");
       progress_interval   = prm.get_double("progress interval");
+      recovered_stress    = prm.get_bool("recovered stress");
       prm.leave_subsection();
     }
 

@@ -111,6 +111,12 @@ namespace fdem
     void
     state(Checkpoint &c);
 
+    /// For each node, the smallest node that a chain of intact joints ties
+    /// it to (a union-find over the intact joints' node pairs): the nodes
+    /// with one root at a mesh vertex move, and conduct heat, as one.
+    std::vector<std::uint32_t>
+    bonded_roots() const;
+
     /// Whether joint j lies between two grains.
     bool
     grain_boundary(const unsigned int j) const

@@ -134,6 +134,13 @@ namespace fdem
     Mat3
     stress(unsigned int t) const;
 
+    /// The recovered nodal stress, per node (tet corner 4 t + v): the
+    /// mean, weighted by the tets' volumes, of the stress of the tets
+    /// bonded to the node at its mesh vertex (FDEMModel::bonded_roots), so
+    /// continuous in intact rock and not averaged across a crack.
+    std::vector<Mat3>
+    recovered_stress() const;
+
     /// Change the loading between stages of a run: gravity (m/s^2) and the
     /// mass damping (1/s; it does not change the stable step).
     void

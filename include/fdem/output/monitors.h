@@ -52,6 +52,7 @@ namespace fdem
     std::vector<std::array<double, 4>> monitor_lambda;
     /// per monitor point, for a cylindrical frame: e_r and e_theta
     std::vector<std::array<double, 6>> monitor_frame;
+    bool                               recovered = false;
   };
 } // namespace fdem
 

@@ -143,8 +143,14 @@ namespace fdem
     const dealii::DoFHandler<3> *thermal_dofs;
     /// a scalar FE_SimplexDGP(1) for the temperatures of split thermal
     /// nodes (one value per tet corner; made at the first split)
-    std::unique_ptr<dealii::FiniteElement<3>>   corner_fe;
-    std::unique_ptr<dealii::DoFHandler<3>>      corner_dofs;
+    std::unique_ptr<dealii::FiniteElement<3>> corner_fe;
+    std::unique_ptr<dealii::DoFHandler<3>>    corner_dofs;
+    /// the DoF of each tet corner 4 t + v in corner_dofs
+    std::vector<dealii::types::global_dof_index> corner_dof;
+    bool recovered_stress = false; ///< write the recovered nodal stress
+    /// corner_dofs, made at the first call
+    const dealii::DoFHandler<3>                                             &
+    corner_handler();
     std::vector<std::pair<double, std::string>> solution_records, crack_records;
     /// HDF5 output: the XDMF entries of the snapshots so far
     std::vector<std::string> solution_xdmf, crack_xdmf;

@@ -21,6 +21,9 @@ namespace fdem
       bool                          cylindrical = false;
       dealii::Point<3>              axis_point;
       dealii::Tensor<1, 3>          axis_direction;
+      /// the stress at a point: the tet's own (false) or the recovered
+      /// nodal stress interpolated in the tet (true)
+      bool recovered = false;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -43,6 +46,7 @@ namespace fdem
       double       vtu_interval;        ///< s; 0: first and last step only
       unsigned int statistics_interval; ///< steps
       double       progress_interval;   ///< wall-clock seconds
+      bool         recovered_stress;    ///< write the recovered nodal stress
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
