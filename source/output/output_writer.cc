@@ -27,8 +27,8 @@ namespace fdem
     : output_directory(output.directory)
     , mechanics_dofs(mech)
     , thermal_dofs(thermal)
-    , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
     , recovered_stress(output.recovered_stress)
+    , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
   {
     std::filesystem::create_directories(output_directory);
     const std::string dir = output_directory;
