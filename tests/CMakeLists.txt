@@ -90,6 +90,7 @@ add_bad_input_test(expansion_function "thermal expansion' = '1e-5 \\* temperatur
 add_bad_input_test(prescribed_with_boundary "bc 0' sets a condition, but 'heat/solver = prescribed'")
 add_bad_input_test(crack_heat_implicit "cracks hinder heat = true. splits the thermal nodes .* only .heat/solver = explicit. supports")
 add_bad_input_test(crack_heat_no_contact "cracks hinder heat = true. takes the pressure across a crack from the contact: set .contact/enable = true.")
+add_bad_input_test(modulus_factor_mechanical "young.s modulus factor. makes E depend on the temperature, which a mechanical run does not have")
 # a function that turns NaN during the run: exit 2, naming it, and the last
 # good state written
 add_test(NAME bad_input.velocity_nan_later

@@ -247,6 +247,14 @@ namespace fdem
       rho.push_back(b.density);
 
     using Parameters::Physics;
+    if (parameters.physics == Physics::mechanical)
+      for (unsigned int m = 0; m < parameters.materials.size(); ++m)
+        if (parameters.materials[m].mechanics.modulus_factor != "1")
+          throw InputError(
+            "Parameter 'material " + std::to_string(m) +
+            "/young's modulus factor' makes E depend on the temperature, "
+            "which a mechanical run does not have: set 'physics = "
+            "thermo-mechanical' or remove the entry.");
     if (parameters.physics != Physics::thermal)
       {
         // Per-tet nodes: the DoFs of a discontinuous linear vector element.
