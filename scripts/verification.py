@@ -497,12 +497,26 @@ def convergence_section(lines):
              for n in ("stress_l2", "recovered_l2", "T_l2")]
         lines.append(f"| {h[i]:g} -> {h[i + 1]:g} mm | {o[0]:.2f} | "
                      f"{o[1]:.2f} | {o[2]:.2f} |")
+    soft = [r for r in rows if r["h_mm"] == "8" and r["h_hole_mm"] == "8"]
+    pf = {float(r["fracture_penalty_over_E"]): r for r in soft}
+    joints = ""
+    if 100 in pf and 1000 in pf:
+        joints = (" The joints' compliance (each interior face a spring of "
+                  "stiffness p_f / h in series with the tets) barely shows "
+                  "in the displacement: at 8 mm, u_r's largest error is "
+                  f"{100 * float(pf[100]['u_max']):.2f}% with p_f = 100 E "
+                  f"and {100 * float(pf[1000]['u_max']):.2f}% with 1,000 E "
+                  "(the stress for r >= 3a "
+                  f"{100 * float(pf[100]['stress_bulk']):.2f}% and "
+                  f"{100 * float(pf[1000]['stress_bulk']):.2f}%): the "
+                  "displacement error is the mesh's.")
     lines += ["", "The 16 mm mesh (8 facets around the hole) is not yet in "
-              "the asymptotic range. The displacement error at 8 mm with "
-              "p_f = 100 E includes the joints' compliance (each interior "
-              "face a spring of stiffness p_f / h in series with the tets); "
-              "the p_f = 1,000 E row shows how much of it that is. Wall "
-              "times measured with other runs sharing the machine.", ""]
+              "the asymptotic range, and the stress at the hole converges "
+              "slowly on uniform meshes (a free surface in a steep "
+              "gradient); grading the mesh to 2 mm there does more for it "
+              "than halving h everywhere, at a quarter of the tets." +
+              joints + " Wall times measured with other runs sharing the "
+              "machine.", ""]
 
 
 def granite_section(lines):
@@ -779,6 +793,24 @@ def cracking_case(lines, name, heated, title):
                 wall=wall_time(name), profile=profile)
 
 
+def previous_full_lines():
+    """The full-size cases' table rows, figures and end states in the
+    report now in doc/ (kept when this run has no full-size results)."""
+    path = os.path.join(ROOT, "doc", "verification.md")
+    rows, blocks = [], []
+    if not os.path.exists(path):
+        return rows, blocks
+    with open(path) as f:
+        for ln in f.read().split("\n"):
+            for n in FULL:
+                if ln.startswith(f"| {n} |"):
+                    rows.append(ln)
+                elif (ln.startswith(f"{n}: ") or ln.startswith(f"![{n}]")
+                      or ln.startswith(f"![{n} ")):
+                    blocks.append(ln)
+    return rows, blocks
+
+
 def cracking_section(lines, results, predicted, table):
     lines += [
         "## Sec. 4.3: thermal cracking of the hollow cylinder",
@@ -834,11 +866,18 @@ def cracking_section(lines, results, predicted, table):
                       f"{results[n]['steps']:,} of the shipped "
                       f"{shipped_end(n):,} (`--full-end`); see the end "
                       "state of the run below."]
+    kept_rows, kept_blocks = ([], []) if any(n in results for n in FULL) \
+        else previous_full_lines()
+    lines += kept_rows
     if not any(n in results for n in FULL):
         lines += ["", "The full-size (8 mm) cases are not in this run of the "
                   "report (`--full` adds them once their runs got to the "
                   "end; each takes two hours or more on one core, see "
-                  "doc/benchmark.md)."]
+                  "doc/benchmark.md)." +
+                  (" Their rows above, their figures and their end states "
+                   "below are those of the previous report, made by an "
+                   "earlier run of this script, kept as they were." if
+                   kept_rows else "")]
     lines += [""]
     for name, res in results.items():
         lines += [f"![{name}](figures/{name}.png)", "",
@@ -854,6 +893,8 @@ def cracking_section(lines, results, predicted, table):
                   f"temperature on the radius and the radial heat model "
                   f"{res['t_err']:.2f} degC (of a 475 degC rise); "
                   f"{res['energy']} At the end: {res['settled']}.", ""]
+    for ln in kept_blocks:
+        lines += [ln, ""]
     lines += [
         "**The paper's first-break steps.** The paper does not state its "
         "thermal step. The closed form above fixes the first break of both "
