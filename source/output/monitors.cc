@@ -129,10 +129,7 @@ namespace fdem
                   T[k] += monitor_lambda[i][v] * nodal[4 * t + v][k];
             else
               T = solver->stress(t);
-            dealii::SymmetricTensor<2, 3> st;
-            for (unsigned int a = 0; a < 3; ++a)
-              for (unsigned int b = a; b < 3; ++b)
-                st[a][b] = 0.5 * (T[3 * a + b] + T[3 * b + a]);
+            const auto st = symmetric_part(T);
             monitors << ',' << dealii::eigenvalues(st)[0];
             if (!monitor_frame.empty())
               {

@@ -320,20 +320,17 @@ namespace fdem
         cell.assign(cell_names.size(), dealii::Vector<float>(n));
         for (unsigned int t = 0; t < n; ++t)
           {
-            const Mat3                    T = solver->stress(t);
-            dealii::SymmetricTensor<2, 3> s;
-            for (unsigned int i = 0; i < 3; ++i)
-              for (unsigned int j = i; j < 3; ++j)
-                s[i][j] = 0.5 * (T[3 * i + j] + T[3 * j + i]);
-            cell[0][t]  = s[0][0];
-            cell[1][t]  = s[1][1];
-            cell[2][t]  = s[2][2];
-            cell[3][t]  = s[0][1];
-            cell[4][t]  = s[1][2];
-            cell[5][t]  = s[0][2];
-            cell[6][t]  = dealii::eigenvalues(s)[0];
-            cell[7][t]  = model->material[t];
-            double dmax = 0;
+            const Mat3 T = solver->stress(t);
+            const auto s = symmetric_part(T);
+            cell[0][t]   = s[0][0];
+            cell[1][t]   = s[1][1];
+            cell[2][t]   = s[2][2];
+            cell[3][t]   = s[0][1];
+            cell[4][t]   = s[1][2];
+            cell[5][t]   = s[0][2];
+            cell[6][t]   = dealii::eigenvalues(s)[0];
+            cell[7][t]   = model->material[t];
+            double dmax  = 0;
             for (unsigned int fc = 0; fc < 4; ++fc)
               if (model->face_joint[4 * t + fc] >= 0)
                 dmax = std::max(
@@ -367,10 +364,7 @@ namespace fdem
           r.reinit(dh.n_dofs());
         for (unsigned int c = 0; c < R.size(); ++c)
           {
-            dealii::SymmetricTensor<2, 3> s;
-            for (unsigned int i = 0; i < 3; ++i)
-              for (unsigned int j = i; j < 3; ++j)
-                s[i][j] = 0.5 * (R[c][3 * i + j] + R[c][3 * j + i]);
+            const auto s    = symmetric_part(R[c]);
             const auto d    = corner_dof[c];
             recovered[0][d] = s[0][0];
             recovered[1][d] = s[1][1];

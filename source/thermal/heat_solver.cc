@@ -236,19 +236,8 @@ namespace fdem
         }
     fixed_slot = std::move(node_fixed);
 
-    // CSR of node -> per-tet heat entries (in tet order: deterministic).
-    node_entry_start.assign(n_nodes + 1, 0);
-    for (const auto n : tet_nodes)
-      ++node_entry_start[n + 1];
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      node_entry_start[n + 1] += node_entry_start[n];
-    node_entries.resize(4 * n_tets);
-    std::vector<std::uint32_t> fill(node_entry_start.begin(),
-                                    node_entry_start.end() - 1);
-    for (unsigned int e = 0; e < 4 * n_tets; ++e)
-      node_entries[fill[tet_nodes[e]]++] = e;
+    build_node_entries();
     tet_heat.assign(4 * n_tets, 0.);
-    node_heat.assign(n_nodes, 0.);
 
     // The boundary functions must be finite where they act, from t = 0.
     for (const auto &face : faces)
@@ -454,6 +443,32 @@ namespace fdem
   }
 
   void
+  HeatSolver::build_node_entries()
+  {
+    // CSR of node -> per-tet heat entries (in tet order: deterministic)
+    node_entry_start.assign(n_nodes + 1, 0);
+    for (const auto n : tet_nodes)
+      ++node_entry_start[n + 1];
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      node_entry_start[n + 1] += node_entry_start[n];
+    node_entries.resize(4 * n_tets);
+    std::vector<std::uint32_t> fill(node_entry_start.begin(),
+                                    node_entry_start.end() - 1);
+    for (unsigned int e = 0; e < 4 * n_tets; ++e)
+      node_entries[fill[tet_nodes[e]]++] = e;
+    node_heat.assign(n_nodes, 0.);
+  }
+
+  void
+  HeatSolver::sum_capacities()
+  {
+    capacity.assign(n_nodes, 0.);
+    for (unsigned int t = 0; t < n_tets; ++t)
+      for (unsigned int v = 0; v < 4; ++v)
+        capacity[tet_nodes[4 * t + v]] += tet_capacity[t];
+  }
+
+  void
   HeatSolver::rebuild_topology()
   {
     n_nodes = 0;
@@ -475,10 +490,7 @@ namespace fdem
         initial_condition[n]   = vertex_initial_condition[origin[n]];
         fixed_slot[n]          = vertex_fixed_slot[origin[n]];
       }
-    capacity.assign(n_nodes, 0.);
-    for (unsigned int t = 0; t < n_tets; ++t)
-      for (unsigned int v = 0; v < 4; ++v)
-        capacity[tet_nodes[4 * t + v]] += tet_capacity[t];
+    sum_capacities();
     fixed_nodes.clear();
     fixed_bc.clear();
     for (unsigned int n = 0; n < n_nodes; ++n)
@@ -490,16 +502,7 @@ namespace fdem
     for (auto &face : faces)
       for (unsigned int k = 0; k < 3; ++k)
         face.nodes[k] = tet_nodes[4 * face.tet + face.local[k]];
-    node_entry_start.assign(n_nodes + 1, 0);
-    for (const auto n : tet_nodes)
-      ++node_entry_start[n + 1];
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      node_entry_start[n + 1] += node_entry_start[n];
-    std::vector<std::uint32_t> fill(node_entry_start.begin(),
-                                    node_entry_start.end() - 1);
-    for (unsigned int e = 0; e < 4 * n_tets; ++e)
-      node_entries[fill[tet_nodes[e]]++] = e;
-    node_heat.assign(n_nodes, 0.);
+    build_node_entries();
   }
 
   void
@@ -585,10 +588,7 @@ namespace fdem
           conductivity[t][i] = fk * conductivity0[t][i];
         tet_capacity[t] = fc * tet_capacity0[t];
       }
-    capacity.assign(n_nodes, 0.);
-    for (unsigned int t = 0; t < n_tets; ++t)
-      for (unsigned int v = 0; v < 4; ++v)
-        capacity[tet_nodes[4 * t + v]] += tet_capacity[t];
+    sum_capacities();
     if (implicit)
       implicit->amg.reset(); // the matrix changes: rebuild it
     set_sub_steps();

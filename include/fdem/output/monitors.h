@@ -1,6 +1,7 @@
 #ifndef fdem_output_monitors_h
 #define fdem_output_monitors_h
 
+#include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/grid/tria.h>
 
 #include <fdem/mechanics/explicit_solver.h>
@@ -14,6 +15,17 @@
 
 namespace fdem
 {
+  /// The symmetric part of a stress stored as a 3x3 row-major matrix.
+  inline dealii::SymmetricTensor<2, 3>
+  symmetric_part(const Mat3 &T)
+  {
+    dealii::SymmetricTensor<2, 3> s;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = i; j < 3; ++j)
+        s[i][j] = 0.5 * (T[3 * i + j] + T[3 * j + i]);
+    return s;
+  }
+
   /**
    * monitors.csv: the fields at the named points of subsection "monitors"
    * (temperature, max principal stress, and the radial and tangential

@@ -231,6 +231,12 @@ namespace fdem
     /// convection coefficients at t = 0.
     double
     gershgorin_step(const std::vector<CrackLink> &bound) const;
+    /// The CSR node -> entries of the per-tet heat buffer (the gather).
+    void
+    build_node_entries();
+    /// The lumped capacity of each node: the sum of its tets' shares.
+    void
+    sum_capacities();
     /// Every array indexed by node, from tet_nodes and the vertex arrays.
     void
     rebuild_topology();
