@@ -90,6 +90,7 @@ add_bad_input_test(expansion_function "thermal expansion' = '1e-5 \\* temperatur
 add_bad_input_test(prescribed_with_boundary "bc 0' sets a condition, but 'heat/solver = prescribed'")
 add_bad_input_test(crack_heat_implicit "cracks hinder heat = true. splits the thermal nodes .* only .heat/solver = explicit. supports")
 add_bad_input_test(crack_heat_no_contact "cracks hinder heat = true. takes the pressure across a crack from the contact: set .contact/enable = true.")
+add_bad_input_test(mass_scaling_no_contact "mechanics/mass scaling. = true needs contact")
 add_bad_input_test(modulus_factor_mechanical "young.s modulus factor. makes E depend on the temperature, which a mechanical run does not have")
 # a function that turns NaN during the run: exit 2, naming it, and the last
 # good state written
@@ -194,8 +195,8 @@ add_test(NAME architecture.include_layers
 
 # Checkpoint and resume: a stopped and resumed run writes the same files as
 # one never stopped; bad checkpoints are refused clearly.
-foreach(t mechanical mechanical_twice sigterm hdf5 heat coupled cracks no_checkpoint
-          damaged foreign changed_case)
+foreach(t mechanical mechanical_twice sigterm hdf5 heat coupled cracks mass_scaling
+          no_checkpoint damaged foreign changed_case)
   add_test(NAME resume.${t}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_resume.py
             $<TARGET_FILE:fdem-tm3d> ${CMAKE_SOURCE_DIR} ${t}

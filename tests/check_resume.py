@@ -6,7 +6,7 @@ never stopped (scripts/compare_outputs.py).
     check_resume.py PROGRAM SOURCE_DIR TEST
 
 TEST: mechanical | mechanical_twice | sigterm | hdf5 | heat | coupled | cracks |
-      no_checkpoint | damaged | foreign | changed_case
+      mass_scaling | no_checkpoint | damaged | foreign | changed_case
 """
 import os
 import shutil
@@ -123,14 +123,17 @@ elif test == "coupled":
     with open(full + "/breaks.csv") as f:
         assert len(f.readlines()) > 1, "no break before the end"
     same(full, cut)
-elif test == "cracks":
+elif test in ("cracks", "mass_scaling"):
     # split thermal nodes (coupling/cracks hinder heat): the checkpoint at
-    # coupled step 60 carries which node each tet corner belongs to
-    every = "checkpoint/interval=30"
+    # coupled step 60 carries which node each tet corner belongs to; with
+    # mass scaling also the masses the crack's nodes got from step 1 on
+    every = ["checkpoint/interval=30"]
+    if test == "mass_scaling":
+        every.append("mechanics/mass scaling=true")
     case = "tests/inputs/crack_heat"
-    run(case, full, every)
-    run(case, cut, every, "heat/end time=1.3")
-    text = run(case, cut, every, resume=True)
+    run(case, full, *every)
+    run(case, cut, *every, "heat/end time=1.3")
+    text = run(case, cut, *every, resume=True)
     assert "after step 60" in text, text
     same(full, cut)
 elif test == "no_checkpoint":

@@ -748,12 +748,13 @@ namespace
   // A cube cut in two by broken joints and compressed: the crack closes and
   // carries the load through contact; the stress on both sides and in the
   // tets at the crack equals the applied pressure within 5%.
-  void
-  closed_crack()
+  /// The split cube (broken joints at z = 0.5) on rollers, its top
+  /// pressed by q: the case of closed_crack and mass_scaling.
+  std::string
+  pressed_crack_case(const double q, const std::string &name, bool scaled)
   {
-    const double       q = 10e6;
     std::ostringstream s;
-    s << contact_case("crack", "split_cube.geo", "0, 0, 0", 8000, 0.005)
+    s << contact_case(name, "split_cube.geo", "0, 0, 0", 8000, 0.005)
       << material(1) << material(2)
       << "subsection boundary conditions\n"
          " subsection bc 0\n  set boundary id = 1\n  set type = fixed\n"
@@ -765,9 +766,19 @@ namespace
          " subsection bc 3\n  set boundary id = 2\n  set type = traction\n"
          "  set function = 0; 0; -"
       << q << "*min(1, t/0.002)\n end\nend\n";
-    TestCase sim(s.str());
-    auto    &m      = sim.model();
-    auto    &solver = sim.solver();
+    if (scaled) // a smaller fraction of the larger step (see mass_scaling)
+      s << "subsection mechanics\n set mass scaling = true\nend\n"
+        << "subsection time\n set safety factor = 0.25\nend\n";
+    return s.str();
+  }
+
+  void
+  closed_crack()
+  {
+    const double q = 10e6;
+    TestCase     sim(pressed_crack_case(q, "crack", false));
+    auto        &m      = sim.model();
+    auto        &solver = sim.solver();
     while (solver.time < 0.005)
       solver.advance();
     solver.check_stability();
@@ -812,6 +823,123 @@ namespace
                 0.05 * q);
     CHECK(worst < worst_away + 0.05 * q);
     CHECK_CLOSE(cs.total_normal_force, q * 1.0, 0.01 * q);
+  }
+
+  // Selective mass scaling (mechanics/mass scaling): the step is the tets'
+  // and joints' alone, the nodes of the faces that can touch (the crack's
+  // and the free faces of the tets in contact pairs) get the mass their
+  // contact stiffness needs at that step, and nothing else does.
+  // 1. The pressed crack reaches the same quasi-static state as without
+  //    it, in fewer steps, and its energy balance closes. (The contact's
+  //    energy error grows as dt^2 with the step: 0.8% of the boundary work
+  //    at the safety factor 0.5, 0.17% at 0.25, which the scaled run uses.)
+  // 2. The undamped cube falling onto the base: its bottom nodes get their
+  //    mass while it moves, with its momentum kept; the kinetic energy that
+  //    costs is damping work, and the balance closes with it (0.9% at the
+  //    safety factor 0.5, from the contact at the 6x larger step).
+  void
+  mass_scaling()
+  {
+    const double q = 10e6;
+    TestCase     plain(pressed_crack_case(q, "mass_plain", false));
+    TestCase     scaled(pressed_crack_case(q, "mass_scaled", true));
+    auto        &sp = plain.solver(), &ss = scaled.solver();
+    const auto  &m = scaled.model();
+    std::cout << "step " << sp.time_step() << " s without, " << ss.time_step()
+              << " s with mass scaling" << std::endl;
+    CHECK(ss.time_step() > 2 * sp.time_step());
+    CHECK(ss.added_mass_fraction() == 0); // nothing can touch yet
+    for (auto *s : {&sp, &ss})
+      while (s->time < 0.005)
+        s->advance();
+    sp.check_stability();
+    ss.check_stability();
+
+    // mass only at the nodes of free faces of contact candidates
+    std::vector<bool> candidate(m.n_tets, false), on_free_face(m.n_nodes);
+    for (const auto &pr : ss.contact()->candidates())
+      candidate[pr[0]] = candidate[pr[1]] = true;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      for (unsigned int o = 0; o < 4; ++o)
+        {
+          const int code = m.face_joint[4 * t + o];
+          if (candidate[t] &&
+              (code < 0 || m.joint_state[code >> 1] != FailureMode::intact))
+            for (const unsigned int i : tet_face[o])
+              on_free_face[4 * t + i] = true;
+        }
+    unsigned int heavier = 0, misplaced = 0;
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      if (ss.dynamic_mass()[n] > m.mass[n])
+        {
+          ++heavier;
+          misplaced += !on_free_face[n];
+        }
+    const double fraction = ss.added_mass_fraction();
+    std::cout << heavier << " of " << m.n_nodes << " nodes heavier, added "
+              << 100 * fraction << "% of the mass, " << misplaced
+              << " away from a free face; steps " << sp.step << " / " << ss.step
+              << std::endl;
+    CHECK(heavier > 0 && misplaced == 0);
+    CHECK(fraction > 0 && fraction < 1);
+
+    // the same quasi-static state: stresses and the contact force
+    double worst = 0;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      worst = std::max(worst, std::abs(ss.stress(t)[8] - sp.stress(t)[8]));
+    const auto cs = ss.contact()->statistics_now();
+    std::cout << "largest sigma_zz difference " << worst / q * 100
+              << "% of q, contact force " << cs.total_normal_force << " N"
+              << std::endl;
+    CHECK(worst < 0.01 * q);
+    CHECK_CLOSE(cs.total_normal_force, q * 1.0, 0.01 * q);
+    for (auto *s : {&sp, &ss})
+      {
+        const Energies e       = s->energies();
+        const double   balance = energy_sum(e) - e.boundary_work;
+        std::cout << "energy balance " << balance << " J of " << e.boundary_work
+                  << " J boundary work" << std::endl;
+        CHECK(std::abs(balance) < 5e-3 * e.boundary_work);
+      }
+
+    // 2. the falling cube
+    std::ostringstream s;
+    s << contact_case("mass_bounce", "two_bodies.geo", "0, 0, 0", 0, 1)
+      << material(1, "fixed") << material(2, "free")
+      << "subsection mechanics\n set mass scaling = true\nend\n"
+      << "subsection time\n set safety factor = 0.25\nend\n";
+    TestCase     bounce(s.str());
+    auto        &mb = bounce.model();
+    auto        &sb = bounce.solver();
+    const double v0 = -5.0;
+    for (unsigned int n = 0; n < mb.n_nodes; ++n)
+      if (mb.material[n / 4] == 2)
+        mb.v[3 * n + 2] = v0;
+    const double ke0 = sb.energies().kinetic;
+    double       p0  = 0;
+    for (unsigned int n = 0; n < mb.n_nodes; ++n)
+      p0 += mb.mass[n] * mb.v[3 * n + 2];
+    while (sb.added_mass_fraction() == 0 && sb.time < 0.01)
+      sb.advance();
+    double p1 = 0; // before the base pushes: the momentum kept
+    for (unsigned int n = 0; n < mb.n_nodes; ++n)
+      p1 += sb.dynamic_mass()[n] * mb.v[3 * n + 2];
+    const double lost = sb.energies().damping;
+    for (unsigned int i = 0; i < 2000; ++i)
+      sb.advance();
+    sb.check_stability();
+    const Energies e = sb.energies();
+    std::cout << "falling cube: " << 100 * sb.added_mass_fraction()
+              << "% added at t = " << sb.time << " s, momentum " << p0 << " -> "
+              << p1 << ", kinetic energy taken " << lost << " J of " << ke0
+              << " J; kinetic " << e.kinetic << ", strain " << e.strain
+              << ", joints " << e.joint_elastic << " (dissipated "
+              << e.joint_dissipated << "), contact " << e.contact
+              << ", friction " << e.friction << ", damping " << e.damping
+              << " J" << std::endl;
+    CHECK(lost > 1e-3 * ke0);
+    CHECK_CLOSE(p1, p0, 1e-9 * std::abs(p0));
+    CHECK_CLOSE(energy_sum(e), ke0, 5e-3 * ke0);
   }
 
   // A material with motion = velocity is a rigid platen: its nodes follow the
@@ -868,6 +996,7 @@ main(int argc, char **argv)
     {"inclined_plane", inclined_plane},
     {"momentum_collision", momentum_collision},
     {"closed_crack", closed_crack},
+    {"mass_scaling", mass_scaling},
     {"platen_velocity", platen_velocity}};
   return run_tests(tests, argc, argv);
 }

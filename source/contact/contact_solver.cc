@@ -77,30 +77,35 @@ namespace fdem
     x_detect.assign(3 * model.n_nodes, 0.);
   }
 
-  void
-  ContactSolver::add_stiffness(const FDEMModel     &model,
-                               std::vector<double> &omega2) const
+  double
+  ContactSolver::face_stiffness(const FDEMModel   &model,
+                                const unsigned int t,
+                                const unsigned int o) const
   {
     // Contact on a face of area A: a penetration d puts the face at
     // potential 4 d / H in the other tet and that tet's face at 4 d / H
     // in this one (H = 3 V / A: the height over the face), so the
-    // normal stiffness is about 8 p A / H, a third on each face node,
-    // counted twice for the motion of the other tet. Any face may come
-    // into contact once its joint breaks.
+    // normal stiffness is about 8 p A / H, a third on each face node.
+    const unsigned int m = model.material[t];
+    const double       p = normal_penalty[m * n_materials + m];
+    const double A = 0.5 * norm(outward_face_normal(&model.X0[12 * t], o));
+    const double H = 3 * model.volume0[t] / A;
+    return 8 * p * A / H / 3.;
+  }
+
+  void
+  ContactSolver::add_stiffness(const FDEMModel     &model,
+                               std::vector<double> &omega2) const
+  {
+    // counted twice for the motion of the other tet; any face may come
+    // into contact once its joint breaks
     for (unsigned int t = 0; t < model.n_tets; ++t)
-      {
-        const unsigned int m = model.material[t];
-        const double       p = normal_penalty[m * n_materials + m];
-        const double      *x = &model.X0[12 * t];
-        for (unsigned int o = 0; o < 4; ++o)
-          {
-            const double A  = 0.5 * norm(outward_face_normal(x, o));
-            const double H  = 3 * model.volume0[t] / A;
-            const double kc = 8 * p * A / H / 3.;
-            for (const unsigned int i : tet_face[o])
-              omega2[4 * t + i] += 2 * kc / model.mass[4 * t + i];
-          }
-      }
+      for (unsigned int o = 0; o < 4; ++o)
+        {
+          const double kc = face_stiffness(model, t, o);
+          for (const unsigned int i : tet_face[o])
+            omega2[4 * t + i] += 2 * kc / model.mass[4 * t + i];
+        }
   }
 
   void

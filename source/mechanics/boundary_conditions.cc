@@ -129,12 +129,12 @@ namespace fdem
     double *const f = model.f.data();
     for (const auto &lf : loaded_faces)
       {
-        const auto         &bf     = model.boundary_faces[lf.face];
-        const TimeFunction &fun    = *bc_function[lf.bc];
+        const auto         &bf    = model.boundary_faces[lf.face];
+        const TimeFunction &fun   = *bc_function[lf.bc];
         const double        c0[3] = {face_centre(model, lf.face, 0),
                                      face_centre(model, lf.face, 1),
                                      face_centre(model, lf.face, 2)};
-        Vec3 force;
+        Vec3                force;
         if (bc_type[lf.bc] == Parameters::BoundaryType::traction)
           for (unsigned int d = 0; d < 3; ++d)
             force[d] = fun.value(c0, time, d) * bf.reference_area / 3.;
@@ -160,9 +160,10 @@ namespace fdem
   }
 
   void
-  BoundaryConditions::apply_constraints(FDEMModel   &model,
-                                        const double time,
-                                        const double dt)
+  BoundaryConditions::apply_constraints(FDEMModel    &model,
+                                        const double  time,
+                                        const double  dt,
+                                        const double *mass)
   {
     double *const x = model.x.data();
     double *const v = model.v.data();
@@ -205,7 +206,7 @@ namespace fdem
         v[i] = v_new;
         x[i] = x_old + dt * v_new;
         // reaction force that enforces the constraint, and its work
-        const double reaction = model.mass[c.node] * (v_new - v_free) / dt;
+        const double reaction = mass[c.node] * (v_new - v_free) / dt;
         boundary_work += reaction * v_new * dt;
       }
   }

@@ -68,10 +68,86 @@ namespace fdem
                             (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                             (hi[2] - lo[2]) * (hi[2] - lo[2]));
 
+    mass_scaling = mechanics.mass_scaling;
+    if (mass_scaling && !contact_solver)
+      throw InputError("Parameter 'mechanics/mass scaling' = true needs "
+                       "contact ('contact/enable' = true): without contact "
+                       "the step is the tets' and joints' anyway.");
+    safety_factor = time_stepping.safety_factor;
     compute_stable_time_step(materials, density);
     set_time_step(time_stepping.time_step > 0 ?
                     time_stepping.time_step :
                     time_stepping.safety_factor * critical_step);
+    if (mass_scaling)
+      {
+        scaled_mass = model.mass;
+        update_mass_scaling();
+      }
+  }
+
+  double
+  ExplicitSolver::added_mass_fraction() const
+  {
+    if (!mass_scaling)
+      return 0;
+    double added = 0, total = 0;
+    for (unsigned int n = 0; n < model.n_nodes; ++n)
+      {
+        added += scaled_mass[n] - model.mass[n];
+        total += model.mass[n];
+      }
+    return added / total;
+  }
+
+  void
+  ExplicitSolver::update_mass_scaling()
+  {
+    // A free face (on the boundary or across a broken joint) of a contact
+    // candidate can touch: its contact stiffness goes to its nodes (once;
+    // a face keeps it). A node whose limit 2 / omega (sqrt(1 + xi^2) - xi)
+    // falls below dt / safety gets the mass M' = M omega^2 / omega'^2 with
+    // omega'^2 = 1 / (dc^2 / 4 + dc r), dc = dt / safety, r = mu / M: the
+    // frequency whose limit is dc. Its momentum is kept; the kinetic
+    // energy that costs is counted as damping work.
+    seen_detections = contact_solver->statistics.detections;
+    std::vector<unsigned int> changed;
+    auto                      mark = [&](const unsigned int t) {
+      for (unsigned int o = 0; o < 4; ++o)
+        {
+          const int code = model.face_joint[4 * t + o];
+          if (face_touching[4 * t + o] ||
+              (code >= 0 &&
+               model.joint_state[code >> 1] == FailureMode::intact))
+            continue;
+          face_touching[4 * t + o] = 1;
+          const double kc = contact_solver->face_stiffness(model, t, o);
+          for (const unsigned int i : tet_face[o])
+            {
+              node_omega2[4 * t + i] += 2 * kc / model.mass[4 * t + i];
+              changed.push_back(4 * t + i);
+            }
+        }
+    };
+    for (const auto &pair : contact_solver->candidates())
+      {
+        mark(pair[0]);
+        mark(pair[1]);
+      }
+    const double dc = dt / safety_factor;
+    for (const unsigned int n : changed)
+      {
+        const double target = 1. / (0.25 * dc * dc + dc * node_xi_rate[n]);
+        const double needed = model.mass[n] * node_omega2[n] / target;
+        if (needed <= scaled_mass[n])
+          continue;
+        double      *v  = &model.v[3 * n];
+        double       v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        const double r  = scaled_mass[n] / needed;
+        damping_work += 0.5 * scaled_mass[n] * v2 * (1 - r);
+        for (unsigned int d = 0; d < 3; ++d)
+          v[d] *= r;
+        scaled_mass[n] = needed;
+      }
   }
 
   ExplicitSolver::~ExplicitSolver() = default;
@@ -136,8 +212,14 @@ namespace fdem
         for (unsigned int n : model.joint_nodes[j])
           omega2[n] += 2 * k / model.mass[n];
       }
-    if (contact_solver)
+    if (contact_solver && !mass_scaling)
       contact_solver->add_stiffness(model, omega2);
+    if (mass_scaling)
+      {
+        node_omega2  = omega2;
+        node_xi_rate = xi_rate;
+        face_touching.assign(4 * model.n_tets, 0);
+      }
     critical_step = std::numeric_limits<double>::max();
     for (unsigned int n = 0; n < model.n_nodes; ++n)
       {
@@ -264,7 +346,8 @@ namespace fdem
     double *const       x  = model.x.data();
     double *const       v  = model.v.data();
     double *const       f  = model.f.data();
-    const double *const m  = model.mass.data();
+    const double *const m  = dynamic_mass();
+    const double *const mg = model.mass.data(); // gravity: physical mass
     const int           nt = model.n_tets;
     const int           nj = model.n_joints;
     const int           nn = model.n_nodes;
@@ -296,7 +379,7 @@ namespace fdem
             add_tet_forces(xt, T, ft);
             for (unsigned int i = 0; i < 4; ++i)
               for (unsigned int d = 0; d < 3; ++d)
-                f[12 * t + 3 * i + d] = ft[3 * i + d] + m[4 * t + i] * g[d];
+                f[12 * t + 3 * i + d] = ft[3 * i + d] + mg[4 * t + i] * g[d];
           }
         tet_block_power[blk] = power;
       }
@@ -437,7 +520,13 @@ namespace fdem
 
     // 4. Contact between tets that broke apart (eq 2-8).
     if (contact_solver)
-      contact_solver->add_forces(model, dt, broke);
+      {
+        contact_solver->add_forces(model, dt, broke);
+        // before the update: the new candidates' faces need their mass now
+        if (mass_scaling &&
+            contact_solver->statistics.detections != seen_detections)
+          update_mass_scaling();
+      }
 
     // 5. Tractions and pressures on boundary faces (few: serial).
     bcs->add_loads(model, time, dt);
@@ -470,7 +559,7 @@ namespace fdem
     for (const double p : node_block_power)
       damping_work += p * dt;
 
-    bcs->apply_constraints(model, time, dt);
+    bcs->apply_constraints(model, time, dt, m);
     if (contact_solver)
       contact_solver->finish_step(model, dt);
     time += dt;
@@ -485,7 +574,7 @@ namespace fdem
       {
         const double *v = &model.v[3 * n];
         e.kinetic +=
-          0.5 * model.mass[n] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+          0.5 * dynamic_mass()[n] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         for (unsigned int d = 0; d < 3; ++d)
           e.gravity_work += model.mass[n] * gravity[d] *
                             (model.x[3 * n + d] - model.X0[3 * n + d]);
@@ -632,6 +721,15 @@ namespace fdem
             static_cast<FailureMode>(modes[i]),
             {{positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]}},
             handed[i]};
+      }
+    if (mass_scaling)
+      {
+        c.item("mechanics.scaled_mass", scaled_mass);
+        c.item("mechanics.node_omega2", node_omega2);
+        c.item("mechanics.face_touching", face_touching);
+        std::uint64_t seen = seen_detections;
+        c.item("mechanics.seen_detections", seen);
+        seen_detections = seen;
       }
     bcs->state(c);
     if (contact_solver)

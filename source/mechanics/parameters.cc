@@ -334,6 +334,21 @@ namespace fdem
                         Patterns::Double(0),
                         "Mass-proportional viscous damping C = eta M of eq 1 "
                         "(dynamic relaxation). Units: 1/s.");
+      prm.declare_entry(
+        "mass scaling",
+        "false",
+        Patterns::Bool(),
+        "Selective mass scaling for contact: the step ('time/time step', or "
+        "0 for the automatic one) is set by the tets and joints alone, not "
+        "by the contact stiffness of every face; a face takes its contact "
+        "stiffness once it can touch another tet (it is free: broken or on "
+        "the boundary, and its tet is a contact candidate), and a node whose "
+        "stable step then falls below the step divided by 'time/safety "
+        "factor' gets the mass that brings it back (momentum kept, the "
+        "kinetic energy lost counted with the damping work). The "
+        "quasi-static equilibrium does not depend on the mass; the added "
+        "mass fraction is printed and written to statistics.csv. Needs "
+        "contact.");
       prm.declare_entry("softening law",
                         "linear",
                         Patterns::Selection(selection_names(softening_laws)),
@@ -367,6 +382,7 @@ namespace fdem
       mass_damping = prm.get_double("mass damping");
       softening_law =
         to_enum<SofteningLaw>(prm.get("softening law"), softening_laws);
+      mass_scaling               = prm.get_bool("mass scaling");
       broken_material_interfaces = prm.get_bool("broken material interfaces");
       strength_seed              = prm.get_integer("strength seed");
       prm.leave_subsection();

@@ -23,7 +23,8 @@ namespace fdem
                              const dealii::DoFHandler<3>    *mech,
                              const dealii::DoFHandler<3>    *thermal,
                              const bool                      coupled,
-                             const bool                      resume)
+                             const bool                      resume,
+                             const bool                      mass_scaling)
     : output_directory(output.directory)
     , mechanics_dofs(mech)
     , thermal_dofs(thermal)
@@ -53,7 +54,8 @@ namespace fdem
                "broken_joints,broken_mode_I,broken_mode_II,broken_mode_I_II,"
                "contact_energy,friction_dissipation,contact_candidates,"
                "contact_pairs,contact_normal_force,contact_detections,"
-               "thermal_work\n";
+               "thermal_work"
+            << (mass_scaling ? ",added_mass_fraction\n" : "\n");
         if (!resume)
           breaks << "step,coupled_step,time,joint,mode,x,y,z,tensile_"
                     "strength,grain_boundary\n";
@@ -134,7 +136,10 @@ namespace fdem
       }
     else
       statistics << ",0,0,0,0";
-    statistics << ',' << e.thermal_work << '\n';
+    statistics << ',' << e.thermal_work;
+    if (solver.mass_scaled())
+      statistics << ',' << solver.added_mass_fraction();
+    statistics << '\n';
     statistics.flush();
   }
 

@@ -343,7 +343,9 @@ namespace fdem
                                             dof_handler.get(),
                                             thermal_dof_handler.get(),
                                             thermal_load != nullptr,
-                                            resume);
+                                            resume,
+                                            explicit_solver &&
+                                              explicit_solver->mass_scaled());
     if (resume)
       load_checkpoint();
   }
@@ -469,7 +471,11 @@ namespace fdem
       }
     const auto &es = *explicit_solver;
     log << "Time step " << es.time_step() << " s (stable limit "
-        << es.stable_time_step() << " s)";
+        << es.stable_time_step() << " s";
+    if (es.mass_scaled())
+      log << " of the tets and joints; mass scaling: the nodes of faces that "
+             "can touch get the mass the contact needs at this step";
+    log << ")";
     if (parameters.physics == Parameters::Physics::mechanical)
       log << ", about "
           << static_cast<unsigned long>(
@@ -719,10 +725,18 @@ namespace fdem
       return s->broken_count[1] + s->broken_count[2] + s->broken_count[3];
     };
     const auto broken_text = [s]() {
-      const auto &b = s->broken_count;
-      return "broken joints: " + std::to_string(b[1]) + " mode I, " +
-             std::to_string(b[2]) + " mode II, " + std::to_string(b[3]) +
-             " mode I-II";
+      const auto &b    = s->broken_count;
+      std::string text = "broken joints: " + std::to_string(b[1]) +
+                         " mode I, " + std::to_string(b[2]) + " mode II, " +
+                         std::to_string(b[3]) + " mode I-II";
+      if (s->mass_scaled())
+        {
+          std::ostringstream m;
+          m << "; mass scaling added " << 100 * s->added_mass_fraction()
+            << "% of the mass";
+          text += m.str();
+        }
+      return text;
     };
     const bool steady = h && parameters.heat.solver == HeatSolverType::steady;
 

@@ -58,6 +58,13 @@ namespace fdem
     void
     add_stiffness(const FDEMModel &model, std::vector<double> &omega2) const;
 
+    /// The contact's normal stiffness on each node of face @p o of tet
+    /// @p t (N/m; the term of add_stiffness is 2 of it over the mass).
+    double
+    face_stiffness(const FDEMModel &model,
+                   unsigned int     t,
+                   unsigned int     o) const;
+
     /// Detect if needed, compute the pair forces with the velocities of the
     /// last half step and add them to model.f; @p broke: a joint broke in
     /// this step.

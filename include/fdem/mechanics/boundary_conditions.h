@@ -36,9 +36,13 @@ namespace fdem
     add_loads(FDEMModel &model, double time, double dt);
 
     /// Impose the constrained components on the step from @p time to
-    /// @p time + dt, after the free update of model.x and model.v.
+    /// @p time + dt, after the free update of model.x and model.v;
+    /// @p mass: the nodal masses of the dynamics (for the reactions).
     void
-    apply_constraints(FDEMModel &model, double time, double dt);
+    apply_constraints(FDEMModel    &model,
+                      double        time,
+                      double        dt,
+                      const double *mass);
 
     /// The parameter of a boundary function that is NaN or infinite at
     /// @p time where it acts ("" if none): for the message of an unstable

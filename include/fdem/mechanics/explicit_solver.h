@@ -72,7 +72,9 @@ namespace fdem
                    const Parameters::GrainBoundary *grain_boundary = nullptr);
     ~ExplicitSolver();
 
-    /// The largest stable step: P-wave speed, element heights, joint penalty.
+    /// The largest stable step: P-wave speed, element heights, joint
+    /// penalty and, without mass scaling, the contact stiffness of every
+    /// face.
     double
     stable_time_step() const
     {
@@ -98,6 +100,26 @@ namespace fdem
     /// Advance by one step.
     void
     advance();
+
+    /// Selective mass scaling is on (mechanics/mass scaling).
+    bool
+    mass_scaled() const
+    {
+      return mass_scaling;
+    }
+
+    /// The mass added by the mass scaling over the physical mass (0
+    /// without it).
+    double
+    added_mass_fraction() const;
+
+    /// The nodal masses of the dynamics: the physical lumped masses, plus
+    /// what the mass scaling added.
+    const double *
+    dynamic_mass() const
+    {
+      return mass_scaling ? scaled_mass.data() : model.mass.data();
+    }
 
     /// Energies now (one pass over tets and joints).
     Energies
@@ -188,6 +210,11 @@ namespace fdem
       const std::vector<Parameters::MechanicalMaterial> &materials,
       const std::vector<double>                         &density);
 
+    /// Mass scaling: give the faces of the new contact candidates their
+    /// contact stiffness and the nodes that then need it their mass.
+    void
+    update_mass_scaling();
+
     FDEMModel               &model;
     std::vector<TetMaterial> tet_materials;
     std::vector<double>      thermal_stress_of_tet; ///< per tet, or empty
@@ -226,7 +253,16 @@ namespace fdem
     std::unique_ptr<BoundaryConditions> bcs;
     double                              damping_work = 0;
     double handed_to_contact = 0; ///< sum of BreakEvent::handed_to_contact
-    static constexpr int                 block_size = 2048;
+    /// Mass scaling: on; the dynamic masses; the squared highest frequency
+    /// (with the physical mass) and viscous ratio mu / M of each node; the
+    /// tet faces whose contact stiffness is counted; the detections seen.
+    bool                                 mass_scaling = false;
+    std::vector<double>                  scaled_mass;
+    std::vector<double>                  node_omega2, node_xi_rate;
+    std::vector<std::uint8_t>            face_touching;
+    unsigned long                        seen_detections = 0;
+    double                               safety_factor   = 1;
+    static constexpr int                 block_size      = 2048;
     std::vector<double>                  tet_block_power, node_block_power;
     std::vector<std::vector<BreakEvent>> thread_events;
     std::unique_ptr<ContactSolver>       contact_solver;

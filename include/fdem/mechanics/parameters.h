@@ -36,6 +36,9 @@ namespace fdem
       dealii::Tensor<1, 3> gravity;
       double               mass_damping; ///< 1/s
       SofteningLaw         softening_law;
+      /// the step without the contact stiffness; mass added at the nodes of
+      /// faces that can touch where their stable step needs it
+      bool mass_scaling;
       /// joints between tets of different materials start broken
       bool broken_material_interfaces;
       /// seed of the Weibull-distributed joint strengths

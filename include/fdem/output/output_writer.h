@@ -46,14 +46,16 @@ namespace fdem
   public:
     /// @p coupled: a thermo-mechanical run (coupled.csv); @p resume: a run
     /// that continues from a checkpoint appends to the files, which state()
-    /// then cuts back to the checkpoint.
+    /// then cuts back to the checkpoint; @p mass_scaling: statistics.csv
+    /// gets the added mass fraction.
     OutputWriter(const Parameters::Output       &output,
                  const Parameters::Monitors     &monitors,
                  const dealii::Triangulation<3> &tria,
                  const dealii::DoFHandler<3>    *mechanics_dofs,
                  const dealii::DoFHandler<3>    *thermal_dofs,
                  bool                            coupled,
-                 bool                            resume = false);
+                 bool                            resume       = false,
+                 bool                            mass_scaling = false);
     ~OutputWriter();
 
     void
