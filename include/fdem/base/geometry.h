@@ -10,6 +10,16 @@
 #include <array>
 #include <cmath>
 
+/// The kernels of the time loop: inlined into their loops whatever the
+/// optimiser's size limits (at -O2 gcc left them out of line, their results
+/// going through memory). Inlining changes no floating-point result: no
+/// contraction into FMA without an FMA target.
+#if defined(__GNUC__)
+#  define FDEM_KERNEL inline __attribute__((always_inline))
+#else
+#  define FDEM_KERNEL inline
+#endif
+
 namespace fdem
 {
   using Vec3 = std::array<double, 3>;

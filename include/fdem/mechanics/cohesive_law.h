@@ -33,7 +33,7 @@ namespace fdem
    * Element Method, 2004), fitted to experiments on concrete: z(0) = 1,
    * z(1) = 0.
    */
-  inline double
+  FDEM_KERNEL double
   munjiza_softening(const double D)
   {
     constexpr double a = 0.63, b = 1.8, c = 6.0;
@@ -44,7 +44,7 @@ namespace fdem
            (a * r + b * r6);
   }
 
-  inline double
+  FDEM_KERNEL double
   softening(const SofteningLaw law, const double D)
   {
     return law == SofteningLaw::linear ? 1.0 - D : munjiza_softening(D);
@@ -132,7 +132,7 @@ namespace fdem
    * @param before history of the previous evaluation
    * @param normal_stress_before sigma of the previous step (used in eq 12)
    */
-  inline JointResponse
+  FDEM_KERNEL JointResponse
   joint_cohesive_law(const double      o,
                      const double      s[2],
                      const double      h,
@@ -249,7 +249,7 @@ namespace fdem
    * rotations.
    * @param xa the 3 nodes of face a (9 doubles each given by pointer)
    */
-  inline JointKinematics
+  FDEM_KERNEL JointKinematics
   joint_kinematics(const double *const xa[3], const double *const xb[3])
   {
     JointKinematics jk;
@@ -281,7 +281,7 @@ namespace fdem
   }
 
   /// The plastic slip of a joint state as a vector in space.
-  inline Vec3
+  FDEM_KERNEL Vec3
   plastic_slip_vector(const JointKinematics &jk, const JointState &st)
   {
     Vec3 v;
@@ -306,7 +306,7 @@ namespace fdem
    * more work than it took.
    * @param plastic_slip the joint's plastic slip as a vector in space
    */
-  inline Vec3
+  FDEM_KERNEL Vec3
   joint_pair_force(const JointKinematics &jk,
                    const JointResponse   &r,
                    const Vec3            &plastic_slip,

@@ -21,7 +21,7 @@ namespace fdem
    * Green-St. Venant strain of the current frame of a tet,
    * E = (F F^T - I) / 2 with F = [x_k - x_0] [X_k - X_0]^{-1}.
    */
-  inline Mat3
+  FDEM_KERNEL Mat3
   tet_strain(const double *x, const Mat3 &reference_inverse)
   {
     const Mat3 F = multiply(edge_matrix(x), reference_inverse);
@@ -59,7 +59,7 @@ namespace fdem
    * @param viscous_power if given, receives the power per unit current
    *        volume dissipated by the viscous term, T_visc : D (W/m^3)
    */
-  inline Mat3
+  FDEM_KERNEL Mat3
   tet_stress(const double      *x,
              const double      *v,
              const Mat3        &reference_inverse,
@@ -110,7 +110,7 @@ namespace fdem
    * temperature is Delta T above the reference. Applied through eq 10, this
    * gives the nodal forces of eq 26.
    */
-  inline double
+  FDEM_KERNEL double
   thermal_stress(const TetMaterial &mat, const double alpha, const double dT)
   {
     return -mat.three_kappa * alpha * dT;
@@ -124,7 +124,7 @@ namespace fdem
    * -(c_2 x c_3)/2, and so on cyclically; node 0 takes minus the sum.
    * The forces are added to f[12].
    */
-  inline void
+  FDEM_KERNEL void
   add_tet_forces(const double *x, const Mat3 &T, double *f)
   {
     const Vec3 c1 = sub(x + 3, x), c2 = sub(x + 6, x), c3 = sub(x + 9, x);
