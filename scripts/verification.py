@@ -188,6 +188,15 @@ def finished(name):
         return False
 
 
+def settled(name):
+    """True when the case's run ended by its settled stop."""
+    try:
+        with open(os.path.join(OUT, name + ".log")) as f:
+            return any(line.startswith("Settled at") for line in f)
+    except OSError:
+        return False
+
+
 def wall_time(name):
     try:
         with open(os.path.join(OUT, name, "wall_time.txt")) as f:
@@ -862,9 +871,11 @@ def cracking_section(lines, results, predicted, table):
             f"| {res['steps']} | {res['wall']:.0f} s |")
     for n in FULL:
         if n in results and results[n]["steps"] < (shipped_end(n) or 0):
+            why = ("the run stopped itself once settled, `coupling/stop "
+                   "when settled`" if settled(n) else "`--full-end`")
             lines += ["", f"{n}: stopped at coupled step "
                       f"{results[n]['steps']:,} of the shipped "
-                      f"{shipped_end(n):,} (`--full-end`); see the end "
+                      f"{shipped_end(n):,} ({why}); see the end "
                       "state of the run below."]
     kept_rows, kept_blocks = ([], []) if any(n in results for n in FULL) \
         else previous_full_lines()
