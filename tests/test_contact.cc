@@ -558,19 +558,33 @@ namespace
   // An undamped elastic cube falls onto a fixed base and bounces: no energy
   // gain (kinetic energy after at most 1% above before) and the energy
   // balance closes with the contact energy back to zero.
-  void
-  elastic_bounce()
+  /// The undamped cube (material 2) above a fixed base (material 1).
+  std::string
+  falling_cube_case(const std::string &name, const std::string &extra = "")
   {
     std::ostringstream s;
-    s << contact_case("bounce", "two_bodies.geo", "0, 0, 0", 0, 1)
-      << material(1, "fixed") << material(2, "free");
-    TestCase     sim(s.str());
-    auto        &m      = sim.model();
-    auto        &solver = sim.solver();
-    const double v0     = -5.0;
+    s << contact_case(name, "two_bodies.geo", "0, 0, 0", 0, 1)
+      << material(1, "fixed") << material(2, "free") << extra;
+    return s.str();
+  }
+
+  /// Set the cube of falling_cube_case falling at @p v0 (m/s, along z).
+  void
+  drop_cube(FDEMModel &m, const double v0)
+  {
     for (unsigned int n = 0; n < m.n_nodes; ++n)
       if (m.material[n / 4] == 2)
         m.v[3 * n + 2] = v0;
+  }
+
+  void
+  elastic_bounce()
+  {
+    TestCase     sim(falling_cube_case("bounce"));
+    auto        &m      = sim.model();
+    auto        &solver = sim.solver();
+    const double v0     = -5.0;
+    drop_cube(m, v0);
     const double ke0       = solver.energies().kinetic;
     double       max_pairs = 0;
     // falls 5 mm in 1 ms, bounces, and flies off
@@ -882,6 +896,23 @@ namespace
               << std::endl;
     CHECK(heavier > 0 && misplaced == 0);
     CHECK(fraction > 0 && fraction < 1);
+    // every node's own limit with its mass and its faces' contact
+    // stiffness holds the step over the safety factor (0.25 here), the
+    // heavier ones exactly: the closed-form inverse of the damped limit
+    const double dc     = ss.time_step() / 0.25;
+    double       lowest = 1e300, worst_heavy = 0;
+    for (unsigned int n = 0; n < m.n_nodes; ++n)
+      {
+        lowest = std::min(lowest, ss.node_stable_step(n));
+        if (ss.dynamic_mass()[n] > m.mass[n])
+          worst_heavy =
+            std::max(worst_heavy, std::abs(ss.node_stable_step(n) / dc - 1));
+      }
+    std::cout << "smallest node limit " << lowest / dc
+              << " of step / safety; heavier nodes off it by " << worst_heavy
+              << std::endl;
+    CHECK(lowest >= dc * (1 - 1e-12));
+    CHECK(worst_heavy < 1e-12);
 
     // the same quasi-static state: stresses and the contact force
     double worst = 0;
@@ -903,18 +934,14 @@ namespace
       }
 
     // 2. the falling cube
-    std::ostringstream s;
-    s << contact_case("mass_bounce", "two_bodies.geo", "0, 0, 0", 0, 1)
-      << material(1, "fixed") << material(2, "free")
-      << "subsection mechanics\n set mass scaling = true\nend\n"
-      << "subsection time\n set safety factor = 0.25\nend\n";
-    TestCase     bounce(s.str());
+    TestCase bounce(
+      falling_cube_case("mass_bounce",
+                        "subsection mechanics\n set mass scaling = true\nend\n"
+                        "subsection time\n set safety factor = 0.25\nend\n"));
     auto        &mb = bounce.model();
     auto        &sb = bounce.solver();
     const double v0 = -5.0;
-    for (unsigned int n = 0; n < mb.n_nodes; ++n)
-      if (mb.material[n / 4] == 2)
-        mb.v[3 * n + 2] = v0;
+    drop_cube(mb, v0);
     const double ke0 = sb.energies().kinetic;
     double       p0  = 0;
     for (unsigned int n = 0; n < mb.n_nodes; ++n)

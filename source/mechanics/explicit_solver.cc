@@ -152,6 +152,22 @@ namespace fdem
 
   ExplicitSolver::~ExplicitSolver() = default;
 
+  double
+  ExplicitSolver::damped_limit(const double omega2, const double xi_rate)
+  {
+    const double w  = std::sqrt(omega2);
+    const double xi = w * xi_rate;
+    return 2. / w * (std::sqrt(1 + xi * xi) - xi);
+  }
+
+  double
+  ExplicitSolver::node_stable_step(const unsigned int n) const
+  {
+    // omega^2 goes as 1 / M: the bound with the dynamic mass
+    return damped_limit(node_omega2[n] * model.mass[n] / scaled_mass[n],
+                        node_xi_rate[n]);
+  }
+
   void
   ExplicitSolver::assign_joint_strengths()
   {
@@ -222,12 +238,8 @@ namespace fdem
       }
     critical_step = std::numeric_limits<double>::max();
     for (unsigned int n = 0; n < model.n_nodes; ++n)
-      {
-        const double w  = std::sqrt(omega2[n]);
-        const double xi = w * xi_rate[n];
-        critical_step =
-          std::min(critical_step, 2. / w * (std::sqrt(1 + xi * xi) - xi));
-      }
+      critical_step =
+        std::min(critical_step, damped_limit(omega2[n], xi_rate[n]));
     if (!(critical_step > 0) || !std::isfinite(critical_step))
       {
         std::ostringstream s;

@@ -205,6 +205,24 @@ namespace fdem
 
   namespace
   {
+    /// The stress components xx, yy, zz, xy, yz, xz and the max principal
+    /// stress of @p T into entry @p i of out[0..6].
+    template <typename VectorType>
+    void
+    put_stress(const Mat3              &T,
+               std::vector<VectorType> &out,
+               const unsigned int       i)
+    {
+      const auto s = symmetric_part(T);
+      out[0][i]    = s[0][0];
+      out[1][i]    = s[1][1];
+      out[2][i]    = s[2][2];
+      out[3][i]    = s[0][1];
+      out[4][i]    = s[1][2];
+      out[5][i]    = s[0][2];
+      out[6][i]    = dealii::eigenvalues(s)[0];
+    }
+
     /// The XDMF file that lists the HDF5 snapshots @p entries (the content
     /// of each XDMFEntry) as one time series.
     void
@@ -325,17 +343,9 @@ namespace fdem
         cell.assign(cell_names.size(), dealii::Vector<float>(n));
         for (unsigned int t = 0; t < n; ++t)
           {
-            const Mat3 T = solver->stress(t);
-            const auto s = symmetric_part(T);
-            cell[0][t]   = s[0][0];
-            cell[1][t]   = s[1][1];
-            cell[2][t]   = s[2][2];
-            cell[3][t]   = s[0][1];
-            cell[4][t]   = s[1][2];
-            cell[5][t]   = s[0][2];
-            cell[6][t]   = dealii::eigenvalues(s)[0];
-            cell[7][t]   = model->material[t];
-            double dmax  = 0;
+            put_stress(solver->stress(t), cell, t);
+            cell[7][t]  = model->material[t];
+            double dmax = 0;
             for (unsigned int fc = 0; fc < 4; ++fc)
               if (model->face_joint[4 * t + fc] >= 0)
                 dmax = std::max(
@@ -368,17 +378,7 @@ namespace fdem
         for (auto &r : recovered)
           r.reinit(dh.n_dofs());
         for (unsigned int c = 0; c < R.size(); ++c)
-          {
-            const auto s    = symmetric_part(R[c]);
-            const auto d    = corner_dof[c];
-            recovered[0][d] = s[0][0];
-            recovered[1][d] = s[1][1];
-            recovered[2][d] = s[2][2];
-            recovered[3][d] = s[0][1];
-            recovered[4][d] = s[1][2];
-            recovered[5][d] = s[0][2];
-            recovered[6][d] = dealii::eigenvalues(s)[0];
-          }
+          put_stress(R[c], recovered, corner_dof[c]);
         const char *names[7] = {"recovered_stress_xx",
                                 "recovered_stress_yy",
                                 "recovered_stress_zz",

@@ -113,6 +113,12 @@ namespace fdem
     double
     added_mass_fraction() const;
 
+    /// With mass scaling: node @p n's stable step with its dynamic mass and
+    /// the contact stiffness of its faces that can touch (at least the step
+    /// over the safety factor where mass was added).
+    double
+    node_stable_step(unsigned int n) const;
+
     /// The nodal masses of the dynamics: the physical lumped masses, plus
     /// what the mass scaling added.
     const double *
@@ -209,6 +215,12 @@ namespace fdem
     compute_stable_time_step(
       const std::vector<Parameters::MechanicalMaterial> &materials,
       const std::vector<double>                         &density);
+
+    /// The stable step 2 / omega (sqrt(1 + xi^2) - xi), xi = omega r, of a
+    /// node with the squared frequency bound @p omega2 and viscous ratio
+    /// @p xi_rate = r = mu / M.
+    static double
+    damped_limit(double omega2, double xi_rate);
 
     /// Mass scaling: give the faces of the new contact candidates their
     /// contact stiffness and the nodes that then need it their mass.
