@@ -17,6 +17,13 @@
 // A contact table times the broad phase per tet and the contact forces per
 // active pair on fragmented boxes, and the step of an intact body with
 // contact off and on (--contact-tets 0 skips it).
+//
+// --mpi on prints only the distributed table: run it as
+// mpirun -np P benchmark --mpi on --tets ...; per box, the processes, the
+// threads per process, the step's wall time (slowest process, median of the
+// repeats), the ghost exchange per step (bytes and messages of the busiest
+// process), the all-gather that makes the state whole (bytes per process,
+// its time) and each process's resident memory.
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
@@ -26,6 +33,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -101,6 +109,107 @@ namespace
         << n << ", " << n << "\n end\nend\n"
         << "subsection output\n set directory = output_benchmark\nend\n";
     return prm.str();
+  }
+
+  /// This process's resident memory now (bytes; 0 if unknown).
+  double
+  resident_bytes()
+  {
+    std::ifstream status("/proc/self/status");
+    std::string   line;
+    while (std::getline(status, line))
+      if (line.rfind("VmRSS:", 0) == 0)
+        return 1024. * std::stod(line.substr(6));
+    return 0;
+  }
+
+  /// The mechanical step of the intact box on the processes of
+  /// MPI_COMM_WORLD (the same box as the main table).
+  void
+  mpi_benchmark(const std::vector<double> &sizes,
+                const unsigned int         steps,
+                const unsigned int         repeat)
+  {
+    const MPI_Comm     comm = MPI_COMM_WORLD;
+    const unsigned int P    = dealii::Utilities::MPI::n_mpi_processes(comm);
+    const bool first = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
+    if (first)
+      std::cout << "| tets | processes | threads each | ms/step (median of "
+                << repeat
+                << ") | ghost bytes/step | ghost messages/step | "
+                   "all-gather bytes | all-gather ms | resident MB per "
+                   "process (max) |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const double target : sizes)
+      {
+        const unsigned int n = std::max(1., std::round(std::cbrt(target / 5.)));
+        std::ostringstream prm;
+        prm << "subsection mesh\n set source = box\n subsection box\n"
+            << "  set upper corner = 1, 1, 1\n  set subdivisions = " << n
+            << ", " << n << ", " << n << "\n end\nend\n"
+            << "subsection material 0\n set viscous damping = 1000\nend\n"
+            << "subsection boundary conditions\n subsection bc 0\n  set "
+               "boundary id = 4\n  set type = fixed\n end\n subsection bc "
+               "1\n  set boundary id = 5\n  set type = velocity\n  set "
+               "components = z\n  set function = 0; 0; 1\n end\nend\n"
+            << "subsection output\n set directory = output_benchmark\nend\n";
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(prm.str()), log);
+        sim.setup();
+        auto       &solver = sim.solver();
+        const auto &part   = solver.partition();
+        // one thread per process, and the cores shared out
+        std::vector<int> thread_counts = {1};
+        const int        per_process   = omp_get_num_procs() / P;
+        if (per_process > 1)
+          thread_counts.push_back(per_process);
+        for (const int threads : thread_counts)
+          {
+            omp_set_num_threads(threads);
+            solver.advance(); // warm-up
+            std::vector<double> times;
+            for (unsigned int r = 0; r < repeat; ++r)
+              {
+                MPI_Barrier(comm);
+                const auto t0 = std::chrono::steady_clock::now();
+                for (unsigned int s = 0; s < steps; ++s)
+                  solver.advance();
+                times.push_back(dealii::Utilities::MPI::max(
+                  std::chrono::duration<double>(
+                    std::chrono::steady_clock::now() - t0)
+                    .count(),
+                  comm));
+              }
+            std::sort(times.begin(), times.end());
+            const double t = times[times.size() / 2] / steps;
+            // the all-gather of the whole state (output, energies)
+            MPI_Barrier(comm);
+            const auto t0 = std::chrono::steady_clock::now();
+            solver.synchronize();
+            const double sync =
+              dealii::Utilities::MPI::max(std::chrono::duration<double>(
+                                            std::chrono::steady_clock::now() -
+                                            t0)
+                                            .count(),
+                                          comm);
+            const double ghost = dealii::Utilities::MPI::max(
+              static_cast<double>(part.ghost_bytes_per_step()), comm);
+            const double messages = dealii::Utilities::MPI::max(
+              static_cast<double>(part.neighbours.size()), comm);
+            const double gathered =
+              P > 1 ?
+                8. * (24. * sim.model().n_tets + 28. * sim.model().n_joints) :
+                0.;
+            const double memory =
+              dealii::Utilities::MPI::max(resident_bytes(), comm);
+            if (first)
+              std::cout << "| " << sim.model().n_tets << " | " << P << " | "
+                        << threads << " | " << 1e3 * t << " | " << ghost
+                        << " | " << messages << " | " << gathered << " | "
+                        << 1e3 * sync << " | " << std::lround(memory / 1e6)
+                        << " |" << std::endl;
+          }
+      }
   }
 
   double
@@ -343,13 +452,14 @@ main(int argc, char **argv)
   std::vector<double>                      contact_sizes = {1e4, 1e5, 1e6};
   bool                                     coupled       = true;
   bool                                     spatial_order = true;
+  bool                                     distributed   = false;
   unsigned int                             steps = 20, repeat = 3;
   const auto                               usage = []() {
     std::cerr
       << "usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]\n"
                                        "                 [--heat-tets N1,...] [--contact-tets N1,...]"
                                        " [--coupled on|off]\n"
-                                       "                 [--order spatial|source]\n"
+                                       "                 [--order spatial|source] [--mpi on|off]\n"
                                        "(defaults: 1e4,1e5,1e6 tets, 20 steps, 3 repeats, coupled "
                                        "on; the 1e6 cases need about 17 GB)\n";
   };
@@ -381,6 +491,8 @@ main(int argc, char **argv)
             heat_sizes = sizes_of();
           else if (a == "--order" && (v == "spatial" || v == "source"))
             spatial_order = v == "spatial";
+          else if (a == "--mpi" && (v == "on" || v == "off"))
+            distributed = v == "on";
           else
             throw std::invalid_argument(a);
         }
@@ -392,6 +504,11 @@ main(int argc, char **argv)
       std::cerr << "benchmark: bad or unknown argument '" << current << "'\n";
       usage();
       return 1;
+    }
+  if (distributed)
+    {
+      mpi_benchmark(sizes, steps, repeat);
+      return 0;
     }
   const int all_threads = omp_get_num_procs();
 

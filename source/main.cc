@@ -95,34 +95,49 @@ main(int argc, char **argv)
       return 1;
     }
 
-  // MPI (one process) for the Trilinos solvers; thread counts stay ours
+  // MPI: one process or many (mpirun -np N); the thread count stays ours
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const bool                               first =
+    dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  // process 0 speaks for all: the others' log goes nowhere
+  std::ostream  nowhere(nullptr);
+  std::ostream &log = first ? std::cout : nowhere;
+  // input errors, instabilities and stops arise on every process alike
+  // (each reads the same input and sees the same whole state); they end
+  // each process with the same exit code, said once
+  const auto said = [first](const char *what, const std::exception &e) {
+    if (first)
+      std::cerr << what << e.what() << std::endl;
+  };
   try
     {
       auto prm = fdem::Parameters::All::from_file(prm_file, overrides);
       if (threads > 0)
         prm.n_threads = threads;
-      fdem::Simulator simulator(prm, std::cout);
+      fdem::Simulator simulator(prm, log);
       simulator.run(resume);
     }
   catch (const fdem::InputError &e)
     {
-      std::cerr << "Input error: " << e.what() << std::endl;
+      said("Input error: ", e);
       return 1;
     }
   catch (const fdem::StoppedBySignal &e)
     {
-      std::cerr << "Stopped: " << e.what() << std::endl;
+      said("Stopped: ", e);
       return 4;
     }
   catch (const fdem::InstabilityError &e)
     {
-      std::cerr << "Unstable run: " << e.what() << std::endl;
+      said("Unstable run: ", e);
       return 2;
     }
   catch (const std::exception &e)
     {
+      // may have arisen on this process alone: end them all
       std::cerr << "Error: " << e.what() << std::endl;
+      if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+        MPI_Abort(MPI_COMM_WORLD, 3);
       return 3;
     }
   return 0;

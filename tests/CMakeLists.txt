@@ -204,6 +204,16 @@ foreach(t mechanical mechanical_twice sigterm hdf5 heat coupled cracks mass_scal
 endforeach()
 set_tests_properties(resume.coupled PROPERTIES TIMEOUT 900)
 
+# Distributed runs: mpirun -np 1 to 4 (oversubscribed on a small machine)
+# write the same files, bit for bit; bad input is refused once, by all.
+foreach(t uniaxial cracking contact heat resume bad_input too_many)
+  add_test(NAME mpi.${t}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.py
+            $<TARGET_FILE:fdem-tm3d> ${CMAKE_SOURCE_DIR} ${t}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+set_tests_properties(mpi.uniaxial mpi.cracking PROPERTIES TIMEOUT 900)
+
 # The command line and the parameter file as a user may get them wrong.
 add_program_test(args.threads_not_a_number
   "Option --threads 'abc': give a number of threads from 1 on"

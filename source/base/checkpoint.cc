@@ -1,11 +1,14 @@
 #include <deal.II/base/hdf5.h>
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/exceptions.h>
+#include <fdem/base/mpi_tools.h>
 
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <sstream>
 
 #include <hdf5.h>
@@ -200,42 +203,120 @@ namespace fdem
   {
     quiet_hdf5();
     const std::string tmp = name + ".tmp";
-    try
-      {
-        dealii::HDF5::File file(tmp,
-                                dealii::HDF5::File::FileAccessMode::create);
-        std::string        index;
-        unsigned int       k = 0;
-        for (const auto &[entry_name, e] : entries)
-          {
-            // dataset k holds the entry; the index maps names to them
-            const std::string key = "e" + std::to_string(k++);
-            const std::size_t n   = e.type == Type::doubles ? e.doubles.size() :
+    // the file is closed with no exception in flight (deal.II's HDF5
+    // objects end an MPI job if they are destroyed during one)
+    std::string error;
+    {
+      std::unique_ptr<dealii::HDF5::File> file;
+      try
+        {
+          file = std::make_unique<dealii::HDF5::File>(
+            tmp, dealii::HDF5::File::FileAccessMode::create);
+          std::string  index;
+          unsigned int k = 0;
+          for (const auto &[entry_name, e] : entries)
+            {
+              // dataset k holds the entry; the index maps names to them
+              const std::string key = "e" + std::to_string(k++);
+              const std::size_t n = e.type == Type::doubles ? e.doubles.size() :
                                     e.type == Type::text    ? e.text.size() :
                                                               e.integers.size();
-            index += entry_name + '\t' +
-                     std::to_string(static_cast<unsigned int>(e.type)) + '\t' +
-                     std::to_string(n) + '\n';
-            if (n == 0)
-              continue;
-            if (e.type == Type::doubles)
-              file.write_dataset(key, e.doubles);
-            else if (e.type == Type::text)
-              file.set_attribute(key, e.text);
-            else
-              file.write_dataset(key, e.integers);
-          }
-        file.set_attribute("format", std::string(format_name));
-        file.set_attribute("index", index);
-        file.set_attribute("checksum", checksum());
-      }
-    catch (const std::exception &e)
+              index += entry_name + '\t' +
+                       std::to_string(static_cast<unsigned int>(e.type)) +
+                       '\t' + std::to_string(n) + '\n';
+              if (n == 0)
+                continue;
+              if (e.type == Type::doubles)
+                file->write_dataset(key, e.doubles);
+              else if (e.type == Type::text)
+                file->set_attribute(key, e.text);
+              else
+                file->write_dataset(key, e.integers);
+            }
+          file->set_attribute("format", std::string(format_name));
+          file->set_attribute("index", index);
+          file->set_attribute("checksum", checksum());
+        }
+      catch (const std::exception &e)
+        {
+          error = deal_ii_message(e);
+        }
+    }
+    if (!error.empty())
       {
         std::filesystem::remove(tmp);
         throw InputError("Cannot write the checkpoint '" + name +
-                         "': " + deal_ii_message(e));
+                         "': " + error);
       }
     std::filesystem::rename(tmp, name);
+  }
+
+  Checkpoint
+  Checkpoint::read(const std::string &name, const MPI_Comm comm)
+  {
+    const unsigned int rank = this_process(comm);
+    if (n_processes(comm) == 1)
+      return read(name);
+    // process 0 reads; the entries (or its error) go to every process
+    std::string bytes, error;
+    Checkpoint  c;
+    if (rank == 0)
+      try
+        {
+          c = read(name);
+          for (const auto &[entry_name, e] : c.entries)
+            {
+              const std::uint64_t head[5] = {entry_name.size(),
+                                             static_cast<std::uint64_t>(e.type),
+                                             e.doubles.size(),
+                                             e.integers.size(),
+                                             e.text.size()};
+              bytes.append(reinterpret_cast<const char *>(head), sizeof(head));
+              bytes += entry_name;
+              bytes.append(reinterpret_cast<const char *>(e.doubles.data()),
+                           e.doubles.size() * sizeof(double));
+              bytes.append(reinterpret_cast<const char *>(e.integers.data()),
+                           e.integers.size() * sizeof(unsigned int));
+              bytes += e.text;
+            }
+        }
+      catch (const InputError &e)
+        {
+          error = e.what();
+        }
+    error = dealii::Utilities::MPI::broadcast(comm, error, 0);
+    if (!error.empty())
+      throw InputError(error);
+    std::uint64_t n = bytes.size();
+    MPI_Bcast(&n, 1, MPI_UINT64_T, 0, comm);
+    bytes.resize(n);
+    MPI_Bcast(bytes.data(), n, MPI_CHAR, 0, comm);
+    if (rank != 0)
+      {
+        c.reading_mode = true;
+        c.file_name    = name;
+        std::size_t at = 0;
+        while (at < bytes.size())
+          {
+            std::uint64_t head[5];
+            std::memcpy(head, bytes.data() + at, sizeof(head));
+            at += sizeof(head);
+            Entry &e = c.entries[bytes.substr(at, head[0])];
+            at += head[0];
+            e.type = static_cast<Type>(head[1]);
+            e.doubles.resize(head[2]);
+            std::memcpy(e.doubles.data(), bytes.data() + at, head[2] * 8);
+            at += head[2] * sizeof(double);
+            e.integers.resize(head[3]);
+            std::memcpy(e.integers.data(),
+                        bytes.data() + at,
+                        head[3] * sizeof(unsigned int));
+            at += head[3] * sizeof(unsigned int);
+            e.text = bytes.substr(at, head[4]);
+            at += head[4];
+          }
+      }
+    return c;
   }
 
   Checkpoint
@@ -259,50 +340,59 @@ namespace fdem
                          "' cannot be read (a torn or damaged file).");
       H5Fclose(f);
     }
-    try
-      {
-        dealii::HDF5::File file(name, dealii::HDF5::File::FileAccessMode::open);
-        if (file.get_attribute<std::string>("format") != format_name)
-          throw InputError("not a checkpoint of this program");
-        std::istringstream index(file.get_attribute<std::string>("index"));
-        std::string        line;
-        unsigned int       k = 0;
-        while (std::getline(index, line))
-          {
-            const auto parts = dealii::Utilities::split_string_list(line, '\t');
-            if (parts.size() != 3)
-              throw InputError("its index is damaged");
-            Entry &e              = c.entries[parts[0]];
-            e.type                = static_cast<Type>(std::stoul(parts[1]));
-            const std::size_t n   = std::stoul(parts[2]);
-            const std::string key = "e" + std::to_string(k++);
-            if (n == 0)
-              continue;
-            if (e.type == Type::doubles)
-              e.doubles = file.open_dataset(key).read<std::vector<double>>();
-            else if (e.type == Type::text)
-              e.text = file.get_attribute<std::string>(key);
-            else
-              e.integers =
-                file.open_dataset(key).read<std::vector<unsigned int>>();
-            const std::size_t got = e.type == Type::doubles ? e.doubles.size() :
-                                    e.type == Type::text    ? e.text.size() :
-                                                              e.integers.size();
-            if (got != n)
-              throw InputError("the entry '" + parts[0] + "' is cut short");
-          }
-        stored_checksum = file.get_attribute<std::string>("checksum");
-      }
-    catch (const InputError &e)
-      {
-        throw InputError("Checkpoint '" + name + "': " + e.what() + ".");
-      }
-    catch (const std::exception &e)
-      {
-        throw InputError(
-          "Checkpoint '" + name +
-          "' cannot be read (a torn or damaged file?): " + deal_ii_message(e));
-      }
+    std::string error;
+    {
+      std::unique_ptr<dealii::HDF5::File> file;
+      try
+        {
+          file = std::make_unique<dealii::HDF5::File>(
+            name, dealii::HDF5::File::FileAccessMode::open);
+          if (file->get_attribute<std::string>("format") != format_name)
+            throw InputError("not a checkpoint of this program");
+          std::istringstream index(file->get_attribute<std::string>("index"));
+          std::string        line;
+          unsigned int       k = 0;
+          while (std::getline(index, line))
+            {
+              const auto parts =
+                dealii::Utilities::split_string_list(line, '\t');
+              if (parts.size() != 3)
+                throw InputError("its index is damaged");
+              Entry &e              = c.entries[parts[0]];
+              e.type                = static_cast<Type>(std::stoul(parts[1]));
+              const std::size_t n   = std::stoul(parts[2]);
+              const std::string key = "e" + std::to_string(k++);
+              if (n == 0)
+                continue;
+              if (e.type == Type::doubles)
+                e.doubles = file->open_dataset(key).read<std::vector<double>>();
+              else if (e.type == Type::text)
+                e.text = file->get_attribute<std::string>(key);
+              else
+                e.integers =
+                  file->open_dataset(key).read<std::vector<unsigned int>>();
+              const std::size_t got = e.type == Type::doubles ?
+                                        e.doubles.size() :
+                                      e.type == Type::text ? e.text.size() :
+                                                             e.integers.size();
+              if (got != n)
+                throw InputError("the entry '" + parts[0] + "' is cut short");
+            }
+          stored_checksum = file->get_attribute<std::string>("checksum");
+        }
+      catch (const InputError &e)
+        {
+          error = std::string(": ") + e.what() + ".";
+        }
+      catch (const std::exception &e)
+        {
+          error =
+            "' cannot be read (a torn or damaged file?): " + deal_ii_message(e);
+        }
+    }
+    if (!error.empty())
+      throw InputError("Checkpoint '" + name +
+                       (error[0] == ':' ? "'" + error : error));
     if (stored_checksum != c.checksum())
       throw InputError("Checkpoint '" + name +
                        "' fails its checksum: the file was changed or torn.");

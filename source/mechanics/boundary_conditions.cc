@@ -37,7 +37,8 @@ namespace fdem
               continue;
             if (bc.type == Parameters::BoundaryType::traction ||
                 bc.type == Parameters::BoundaryType::pressure)
-              loaded_faces.push_back({i, static_cast<std::uint8_t>(b)});
+              loaded_faces.push_back(
+                {i, static_cast<std::uint8_t>(b), model.boundary_faces[i].tet});
             else
               for (const auto n : bf.nodes)
                 for (unsigned int c = 0; c < 3; ++c)
@@ -122,14 +123,19 @@ namespace fdem
   BoundaryConditions::~BoundaryConditions() = default;
 
   void
-  BoundaryConditions::add_loads(FDEMModel   &model,
-                                const double time,
-                                const double dt)
+  BoundaryConditions::add_loads(FDEMModel       &model,
+                                const double     time,
+                                const double     dt,
+                                const Partition &partition)
   {
     double *const f = model.f.data();
-    for (const auto &lf : loaded_faces)
+    face_work.resize(loaded_faces.size(), 0.);
+    for (unsigned int i = 0; i < loaded_faces.size(); ++i)
       {
-        const auto         &bf    = model.boundary_faces[lf.face];
+        const auto &lf = loaded_faces[i];
+        const auto &bf = model.boundary_faces[lf.face];
+        if (!partition.owns_tet(bf.tet))
+          continue;
         const TimeFunction &fun   = *bc_function[lf.bc];
         const double        c0[3] = {face_centre(model, lf.face, 0),
                                      face_centre(model, lf.face, 1),
@@ -154,17 +160,19 @@ namespace fdem
           for (unsigned int d = 0; d < 3; ++d)
             {
               f[3 * n + d] += force[d];
-              boundary_work += force[d] * model.v[3 * n + d] * dt;
+              face_work[i] += force[d] * model.v[3 * n + d] * dt;
             }
       }
   }
 
   void
-  BoundaryConditions::apply_constraints(FDEMModel    &model,
-                                        const double  time,
-                                        const double  dt,
-                                        const double *mass)
+  BoundaryConditions::apply_constraints(FDEMModel       &model,
+                                        const double     time,
+                                        const double     dt,
+                                        const double    *mass,
+                                        const Partition &partition)
   {
+    constraint_work.resize(constraints.size(), 0.);
     double *const x = model.x.data();
     double *const v = model.v.data();
     // uniform functions are evaluated once per boundary condition
@@ -181,8 +189,11 @@ namespace fdem
           for (unsigned int c = 0; c < 3; ++c)
             uniform[b][c] = bc_function[b]->value(origin, tb, c);
         }
-    for (const auto &c : constraints)
+    for (unsigned int k = 0; k < constraints.size(); ++k)
       {
+        const auto &c = constraints[k];
+        if (!partition.owns_node(c.node))
+          continue;
         const unsigned int i      = 3 * c.node + c.component;
         const double       x_old  = x[i] - dt * v[i];
         const double       v_free = v[i];
@@ -207,7 +218,59 @@ namespace fdem
         x[i] = x_old + dt * v_new;
         // reaction force that enforces the constraint, and its work
         const double reaction = mass[c.node] * (v_new - v_free) / dt;
-        boundary_work += reaction * v_new * dt;
+        constraint_work[k] += reaction * v_new * dt;
+      }
+  }
+
+  void
+  BoundaryConditions::synchronize(const Partition &partition)
+  {
+    if (!partition.distributed())
+      return;
+    face_work.resize(loaded_faces.size(), 0.);
+    constraint_work.resize(constraints.size(), 0.);
+    // each item's own process gives its value, the others 0
+    all_face_work = face_work;
+    for (unsigned int i = 0; i < loaded_faces.size(); ++i)
+      if (!partition.owns_tet(loaded_faces[i].tet))
+        all_face_work[i] = 0;
+    all_constraint_work = constraint_work;
+    for (unsigned int k = 0; k < constraints.size(); ++k)
+      if (!partition.owns_node(constraints[k].node))
+        all_constraint_work[k] = 0;
+    partition.sum(all_face_work);
+    partition.sum(all_constraint_work);
+    gathered = true;
+  }
+
+  double
+  BoundaryConditions::work() const
+  {
+    const auto &fw = gathered ? all_face_work : face_work;
+    const auto &cw = gathered ? all_constraint_work : constraint_work;
+    double      w  = 0;
+    for (const double x : fw)
+      w += x;
+    for (const double x : cw)
+      w += x;
+    return w;
+  }
+
+  void
+  BoundaryConditions::state(Checkpoint &c)
+  {
+    auto &fw = gathered ? all_face_work : face_work;
+    auto &cw = gathered ? all_constraint_work : constraint_work;
+    fw.resize(loaded_faces.size(), 0.);
+    cw.resize(constraints.size(), 0.);
+    c.item("boundary_conditions.face_work", fw);
+    c.item("boundary_conditions.constraint_work", cw);
+    if (c.reading())
+      {
+        face_work           = fw;
+        constraint_work     = cw;
+        all_face_work       = fw;
+        all_constraint_work = cw;
       }
   }
 

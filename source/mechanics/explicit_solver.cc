@@ -20,7 +20,8 @@ namespace fdem
     const std::vector<double>                         &density,
     const std::vector<Parameters::Boundary>           &boundaries,
     std::unique_ptr<ContactSolver>                     contact,
-    const Parameters::GrainBoundary                   *grain_boundary)
+    const Parameters::GrainBoundary                   *grain_boundary,
+    const MPI_Comm                                     comm)
     : model(m)
     , mass_damping(mechanics.mass_damping)
     , contact_solver(std::move(contact))
@@ -55,7 +56,12 @@ namespace fdem
       if (model.joint_state[j] == FailureMode::pre_existing)
         ++broken_count[static_cast<unsigned int>(FailureMode::pre_existing)];
 
-    bcs = std::make_unique<BoundaryConditions>(model, boundaries, materials);
+    bcs   = std::make_unique<BoundaryConditions>(model, boundaries, materials);
+    parts = std::make_unique<Partition>(model, comm);
+    tet_block_work.assign((model.n_tets + Partition::block - 1) /
+                            Partition::block,
+                          0.);
+    node_block_work.assign(tet_block_work.size(), 0.);
 
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (unsigned int n = 0; n < model.n_nodes; ++n)
@@ -143,7 +149,7 @@ namespace fdem
         double      *v  = &model.v[3 * n];
         double       v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
         const double r  = scaled_mass[n] / needed;
-        damping_work += 0.5 * scaled_mass[n] * v2 * (1 - r);
+        scaling_work += 0.5 * scaled_mass[n] * v2 * (1 - r);
         for (unsigned int d = 0; d < 3; ++d)
           v[d] *= r;
         scaled_mass[n] = needed;
@@ -282,6 +288,7 @@ namespace fdem
   std::vector<Mat3>
   ExplicitSolver::recovered_stress() const
   {
+    require_sync("recovered_stress()");
     const std::vector<std::uint32_t> root = model.bonded_roots();
     std::vector<Mat3>   sum(model.n_nodes, Mat3{{0, 0, 0, 0, 0, 0, 0, 0, 0}});
     std::vector<double> weight(model.n_nodes, 0.);
@@ -307,6 +314,7 @@ namespace fdem
   void
   ExplicitSolver::set_thermal_stress(const std::vector<double> &s)
   {
+    require_sync("set_thermal_stress()");
     thermal_work += thermal_work_since_load();
     thermal_stress_of_tet = s;
     volume_at_load.resize(model.n_tets);
@@ -317,6 +325,7 @@ namespace fdem
   void
   ExplicitSolver::set_modulus_factor(const std::vector<double> &f)
   {
+    require_sync("set_modulus_factor()");
     double change = 0;
     for (unsigned int t = 0; t < model.n_tets; ++t)
       {
@@ -360,22 +369,28 @@ namespace fdem
     double *const       f  = model.f.data();
     const double *const m  = dynamic_mass();
     const double *const mg = model.mass.data(); // gravity: physical mass
-    const int           nt = model.n_tets;
-    const int           nj = model.n_joints;
-    const int           nn = model.n_nodes;
+    const Partition    &P  = *parts;
     const Vec3          g  = gravity;
+    constexpr int       B  = Partition::block;
+    const int           t0 = P.tet_begin, t1 = P.tet_end;
+    const int           n0 = P.node_begin(), n1 = P.node_end();
+    if (P.distributed())
+      in_sync = false;
+
+    // 0. The positions of the ghost tets (the other side of the joints
+    //    between two processes) travel while the tets' forces are computed.
+    if (P.distributed())
+      parts->start_ghost_exchange(x);
 
     // 1. Tet forces (eq 9-10) and gravity: each tet writes its own 4 nodes.
-    //    The viscous power is summed in fixed blocks, so that its total does
-    //    not depend on the number of threads either.
-    const int n_tet_blocks = (nt + block_size - 1) / block_size;
-    tet_block_power.assign(n_tet_blocks, 0.);
+    //    The viscous work is kept per block of tets, so that its total does
+    //    not depend on the number of threads or processes.
+    tet_block_work.resize((model.n_tets + B - 1) / B, 0.);
 #pragma omp parallel for schedule(static)
-    for (int blk = 0; blk < n_tet_blocks; ++blk)
+    for (int blk = t0 / B; blk < (t1 + B - 1) / B; ++blk)
       {
         double power = 0;
-        for (int t = blk * block_size; t < std::min(nt, (blk + 1) * block_size);
-             ++t)
+        for (int t = blk * B; t < std::min(t1, (blk + 1) * B); ++t)
           {
             const double *xt = x + 12 * t;
             double        p_visc;
@@ -393,22 +408,29 @@ namespace fdem
               for (unsigned int d = 0; d < 3; ++d)
                 f[12 * t + 3 * i + d] = ft[3 * i + d] + mg[4 * t + i] * g[d];
           }
-        tet_block_power[blk] = power;
+        tet_block_work[blk] += power * dt;
       }
-    for (const double p : tet_block_power)
-      damping_work += p * dt;
+    if (P.distributed())
+      parts->finish_ghost_exchange(x);
 
-    // 2. Joints (eq 11-12, Fig. 5): each joint writes its own force buffer.
-    const int  n_threads = omp_get_max_threads();
-    const bool sampled   = model.sampled_strengths;
+    // 2. Joints (eq 11-12, Fig. 5): each joint writes its own force buffer;
+    //    with processes, the joints with a tet here (those between two
+    //    processes on both, with the same bits), breaks reported by the
+    //    joint's owner.
+    const int   n_threads = omp_get_max_threads();
+    const bool  sampled   = model.sampled_strengths;
+    const bool  all       = !P.distributed();
+    const int   nj        = all ? model.n_joints : P.joints.size();
+    const auto *jlist     = P.joints.data();
     thread_events.resize(n_threads);
 #pragma omp parallel
     {
       auto &my_events = thread_events[omp_get_thread_num()];
       my_events.clear();
 #pragma omp for schedule(static)
-      for (int j = 0; j < nj; ++j)
+      for (int i = 0; i < nj; ++i)
         {
+          const int j = all ? i : jlist[i];
           if (model.joint_state[j] != FailureMode::intact)
             continue;
           const auto   &jn    = model.joint_nodes[j];
@@ -481,6 +503,8 @@ namespace fdem
           if (gone)
             {
               model.joint_state[j] = r.broken;
+              if (!all && !P.owns_joint(j))
+                continue;
               Vec3 c;
               for (unsigned int d = 0; d < 3; ++d)
                 c[d] = (xa[0][d] + xa[1][d] + xa[2][d] + xb[0][d] + xb[1][d] +
@@ -498,19 +522,12 @@ namespace fdem
     }
     // static schedule: thread i holds the i-th block of joints, so the
     // concatenation is in joint order whatever the number of threads
-    bool broke = false;
     for (auto &te : thread_events)
-      for (const auto &e : te)
-        {
-          events.push_back(e);
-          handed_to_contact += e.handed_to_contact;
-          ++broken_count[static_cast<unsigned int>(e.mode)];
-          broke = true;
-        }
+      pending_events.insert(pending_events.end(), te.begin(), te.end());
 
-        // 3. Each tet gathers the forces of the joints on its faces.
+      // 3. Each tet gathers the forces of the joints on its faces.
 #pragma omp parallel for schedule(static)
-    for (int t = 0; t < nt; ++t)
+    for (int t = t0; t < t1; ++t)
       for (unsigned int fc = 0; fc < 4; ++fc)
         {
           const int code = model.face_joint[4 * t + fc];
@@ -530,31 +547,37 @@ namespace fdem
             }
         }
 
-    // 4. Contact between tets that broke apart (eq 2-8).
+    // 4. Contact between tets that broke apart (eq 2-8). With processes,
+    //    every process computes the whole contact from whole copies: the
+    //    joints' states (and the breaks) now, the nodes at the step's end.
+    bool broke = false;
     if (contact_solver)
       {
+        if (P.distributed())
+          parts->synchronize_joint_states(model);
+        broke = merge_events();
         contact_solver->add_forces(model, dt, broke);
         // before the update: the new candidates' faces need their mass now
         if (mass_scaling &&
             contact_solver->statistics.detections != seen_detections)
           update_mass_scaling();
       }
+    else if (all)
+      merge_events();
 
     // 5. Tractions and pressures on boundary faces (few: serial).
-    bcs->add_loads(model, time, dt);
+    bcs->add_loads(model, time, dt, P);
 
     // 6. Central-difference update with mass damping (eq 1, 13); the work
-    //    of the damping force eta m v (at the mid-step velocity) in blocks.
+    //    of the damping force eta m v (at the mid-step velocity) per block.
     const double a  = 0.5 * mass_damping * dt;
     const double c1 = (1 - a) / (1 + a), c2 = dt / (1 + a);
-    const int    n_node_blocks = (nn + block_size - 1) / block_size;
-    node_block_power.assign(n_node_blocks, 0.);
+    node_block_work.resize((model.n_nodes + 4 * B - 1) / (4 * B), 0.);
 #pragma omp parallel for schedule(static)
-    for (int blk = 0; blk < n_node_blocks; ++blk)
+    for (int blk = n0 / (4 * B); blk < (n1 + 4 * B - 1) / (4 * B); ++blk)
       {
         double power = 0;
-        for (int n = blk * block_size; n < std::min(nn, (blk + 1) * block_size);
-             ++n)
+        for (int n = blk * 4 * B; n < std::min(n1, (blk + 1) * 4 * B); ++n)
           {
             const double im = c2 / m[n];
             for (unsigned int d = 0; d < 3; ++d)
@@ -566,21 +589,107 @@ namespace fdem
                 x[3 * n + d] += dt * v[3 * n + d];
               }
           }
-        node_block_power[blk] = power;
+        node_block_work[blk] += power * dt;
       }
-    for (const double p : node_block_power)
-      damping_work += p * dt;
 
-    bcs->apply_constraints(model, time, dt, m);
+    bcs->apply_constraints(model, time, dt, m, P);
     if (contact_solver)
-      contact_solver->finish_step(model, dt);
+      {
+        if (P.distributed())
+          parts->synchronize_nodes(model);
+        contact_solver->finish_step(model, dt);
+      }
     time += dt;
     ++step;
+  }
+
+  bool
+  ExplicitSolver::merge_events()
+  {
+    std::vector<BreakEvent> merged;
+    if (!parts->distributed())
+      merged.swap(pending_events);
+    else
+      {
+        // every process's breaks, as 9 numbers each
+        std::vector<double> mine;
+        for (const auto &e : pending_events)
+          mine.insert(mine.end(),
+                      {static_cast<double>(e.step),
+                       static_cast<double>(e.coupled_step),
+                       e.time,
+                       static_cast<double>(e.joint),
+                       static_cast<double>(e.mode),
+                       e.position[0],
+                       e.position[1],
+                       e.position[2],
+                       e.handed_to_contact});
+        pending_events.clear();
+        const std::vector<double> all = parts->all_gather(mine);
+        for (std::size_t i = 0; i + 9 <= all.size(); i += 9)
+          merged.push_back(
+            {static_cast<unsigned long>(all[i]),
+             static_cast<unsigned long>(all[i + 1]),
+             all[i + 2],
+             static_cast<unsigned int>(all[i + 3]),
+             static_cast<FailureMode>(static_cast<int>(all[i + 4])),
+             {{all[i + 5], all[i + 6], all[i + 7]}},
+             all[i + 8]});
+        // the order of one process: by step, then by joint
+        std::stable_sort(merged.begin(),
+                         merged.end(),
+                         [](const BreakEvent &a, const BreakEvent &b) {
+                           return a.step != b.step ? a.step < b.step :
+                                                     a.joint < b.joint;
+                         });
+      }
+    for (const auto &e : merged)
+      {
+        events.push_back(e);
+        handed_to_contact += e.handed_to_contact;
+        ++broken_count[static_cast<unsigned int>(e.mode)];
+      }
+    return !merged.empty();
+  }
+
+  void
+  ExplicitSolver::synchronize()
+  {
+    const Partition &P = *parts;
+    if (!P.distributed() || in_sync)
+      return;
+    P.synchronize_nodes(model);
+    P.synchronize_joints(model);
+    merge_events();
+    bcs->synchronize(P);
+    // the damping work: each block's from its own process (the others 0)
+    constexpr unsigned int B = Partition::block;
+    std::vector<double>    w(tet_block_work);
+    for (unsigned int b = 0; b < w.size(); ++b)
+      if (!P.owns_tet(b * B))
+        w[b] = 0;
+    for (unsigned int b = 0; b < node_block_work.size(); ++b)
+      w.push_back(P.owns_node(4 * b * B) ? node_block_work[b] : 0.);
+    P.sum(w);
+    std::copy_n(w.begin(), tet_block_work.size(), tet_block_work.begin());
+    std::copy(w.begin() + tet_block_work.size(),
+              w.end(),
+              node_block_work.begin());
+    in_sync = true;
+  }
+
+  void
+  ExplicitSolver::require_sync(const char *what) const
+  {
+    if (!in_sync)
+      throw std::logic_error(std::string("ExplicitSolver::") + what +
+                             " needs synchronize() after the last step");
   }
 
   Energies
   ExplicitSolver::energies() const
   {
+    require_sync("energies()");
     Energies e;
     for (unsigned int n = 0; n < model.n_nodes; ++n)
       {
@@ -647,8 +756,13 @@ namespace fdem
         e.joint_dissipated += model.joint_work[j] - elastic;
       }
     e.boundary_work = bcs->work();
-    e.damping       = damping_work;
-    e.thermal_work  = thermal_work + thermal_work_since_load();
+    // per block, in block order (the same for any thread or process count)
+    e.damping = scaling_work;
+    for (const double w : tet_block_work)
+      e.damping += w;
+    for (const double w : node_block_work)
+      e.damping += w;
+    e.thermal_work = thermal_work + thermal_work_since_load();
     if (contact_solver)
       {
         e.contact  = contact_solver->normal_energy() + handed_to_contact;
@@ -660,6 +774,7 @@ namespace fdem
   void
   ExplicitSolver::check_stability() const
   {
+    require_sync("check_stability()");
     for (unsigned int i = 0; i < 3 * model.n_nodes; ++i)
       {
         const double u = model.x[i] - model.X0[i];
@@ -687,6 +802,7 @@ namespace fdem
   void
   ExplicitSolver::state(Checkpoint &c)
   {
+    require_sync("state()");
     model.state(c);
     c.item("mechanics.time", time);
     c.item("mechanics.step", step);
@@ -697,7 +813,9 @@ namespace fdem
       c.item("mechanics.modulus_factor", modulus_factor);
     c.item("mechanics.thermal_work", thermal_work);
     c.item("mechanics.volume_at_load", volume_at_load);
-    c.item("mechanics.damping_work", damping_work);
+    c.item("mechanics.damping_work.tets", tet_block_work);
+    c.item("mechanics.damping_work.nodes", node_block_work);
+    c.item("mechanics.damping_work.mass_scaling", scaling_work);
     c.item("mechanics.handed_to_contact", handed_to_contact);
     // the breaks so far, field by field
     std::vector<std::uint64_t> steps, coupled_steps;

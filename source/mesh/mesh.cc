@@ -302,8 +302,13 @@ namespace fdem
   void
   create_mesh(const Parameters::Mesh   &prm,
               const std::string        &output_directory,
-              dealii::Triangulation<3> &tria)
+              dealii::Triangulation<3> &tria,
+              const bool                generate)
   {
+    const auto written = [&output_directory](const std::string &stem) {
+      return (std::filesystem::path(output_directory) / (stem + ".msh"))
+        .string();
+    };
     if (prm.source == Parameters::MeshSource::box)
       {
         dealii::GridGenerator::subdivided_hyper_rectangle_with_simplices(
@@ -317,16 +322,20 @@ namespace fdem
       }
     else if (prm.source == Parameters::MeshSource::hollow_cylinder)
       {
-        read_msh(mesh_hollow_cylinder(prm, output_directory), tria);
+        read_msh(generate ? mesh_hollow_cylinder(prm, output_directory) :
+                            written("hollow_cylinder"),
+                 tria);
         color_cylinder(tria, prm);
       }
     else
       {
         const auto ext = std::filesystem::path(prm.file).extension().string();
         const std::string msh =
-          ext == ".geo" ?
+          ext != ".geo" ?
+            prm.file :
+          generate ?
             mesh_geo_with_gmsh(prm.file, prm.gmsh_mesh_size, output_directory) :
-            prm.file;
+            written(std::filesystem::path(prm.file).stem().string());
         read_msh(msh, tria);
       }
 
@@ -360,8 +369,8 @@ namespace fdem
   {
     const auto &vertices = tria.get_vertices();
     const auto  box      = dealii::GridTools::compute_bounding_box(tria);
-    const auto  lo = box.get_boundary_points().first,
-               hi  = box.get_boundary_points().second;
+    const auto  lo       = box.get_boundary_points().first,
+               hi        = box.get_boundary_points().second;
     // the cells with their material ids, and the boundary faces with ids
     std::vector<dealii::CellData<3>> cells;
     std::vector<std::uint64_t>       key;
@@ -385,8 +394,7 @@ namespace fdem
           }
         key.push_back(k);
         for (const unsigned int f : cell->face_indices())
-          if (cell->face(f)->at_boundary() &&
-              cell->face(f)->boundary_id() != 0)
+          if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() != 0)
             {
               dealii::CellData<2> face(3);
               for (unsigned int v = 0; v < 3; ++v)
@@ -404,8 +412,8 @@ namespace fdem
                        return key[a] < key[b];
                      });
     // the vertices in the order the sorted cells first use them
-    std::vector<int>              new_index(vertices.size(), -1);
-    std::vector<dealii::Point<3>> new_vertices;
+    std::vector<int>                 new_index(vertices.size(), -1);
+    std::vector<dealii::Point<3>>    new_vertices;
     std::vector<dealii::CellData<3>> sorted;
     for (const unsigned int i : order)
       {

@@ -7,6 +7,7 @@
 #include <deal.II/numerics/data_out.h>
 
 #include <fdem/base/exceptions.h>
+#include <fdem/base/mpi_tools.h>
 #include <fdem/output/output_writer.h>
 
 #include <algorithm>
@@ -30,7 +31,11 @@ namespace fdem
     , thermal_dofs(thermal)
     , recovered_stress(output.recovered_stress)
     , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
+    , active(this_process() == 0)
   {
+    // with more than one process, process 0 writes every file
+    if (!active)
+      return;
     std::filesystem::create_directories(output_directory);
     const std::string dir = output_directory;
     // a resumed run appends to the files (cut back to the checkpoint by
@@ -94,6 +99,8 @@ namespace fdem
                                const ExplicitSolver *solver,
                                const HeatSolver     *heat)
   {
+    if (!active)
+      return;
     monitor_writer->write(time, step, solver, heat);
   }
 
@@ -105,6 +112,8 @@ namespace fdem
                                    const FDEMModel      &model,
                                    const ExplicitSolver &solver)
   {
+    if (!active)
+      return;
     // softening: past the peak of the cohesive law, not yet broken
     unsigned int softening = 0;
     for (unsigned int j = 0; j < model.n_joints; ++j)
@@ -120,6 +129,8 @@ namespace fdem
   void
   OutputWriter::write_statistics(const ExplicitSolver &solver)
   {
+    if (!active)
+      return;
     const Energies e = solver.energies();
     const auto    &b = solver.broken_count;
     statistics << solver.time << ',' << solver.step << ',' << e.kinetic << ','
@@ -147,6 +158,8 @@ namespace fdem
   OutputWriter::write_new_events(const FDEMModel      &model,
                                  const ExplicitSolver &solver)
   {
+    if (!active)
+      return;
     static const char *names[] = {"intact", "I", "II", "I-II"};
     for (; events_written < solver.events.size(); ++events_written)
       {
@@ -163,6 +176,8 @@ namespace fdem
   void
   OutputWriter::write_heat_statistics(const HeatSolver &heat)
   {
+    if (!active)
+      return;
     const auto mm =
       std::minmax_element(heat.temperature.begin(), heat.temperature.end());
     heat_statistics << heat.time << ',' << heat.step << ',' << *mm.first << ','
@@ -179,6 +194,8 @@ namespace fdem
                                const ExplicitSolver *solver,
                                const HeatSolver     *heat)
   {
+    if (!active)
+      return;
     const std::string suffix = [&] {
       std::ostringstream s;
       s << std::setw(5) << std::setfill('0') << snapshot++;
@@ -198,6 +215,8 @@ namespace fdem
                                       const ExplicitSolver *solver,
                                       const HeatSolver     *heat)
   {
+    if (!active)
+      return;
     write_fields("last_good_state", false, time, step, model, solver, heat);
     if (solver && !solver->events.empty())
       write_cracks(*model, *solver, "last_good_cracks", false);
@@ -631,6 +650,8 @@ namespace fdem
   void
   OutputWriter::state(Checkpoint &c)
   {
+    if (!active)
+      return;
     const std::string d = output_directory + "/";
     csv_state(c, "statistics", statistics, d + "statistics.csv", 12);
     csv_state(c, "breaks", breaks, d + "breaks.csv", 12);

@@ -1,9 +1,11 @@
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/exceptions.h>
+#include <fdem/base/mpi_tools.h>
 #include <fdem/base/parameter_tools.h>
 #include <fdem/base/thread_balancer.h>
 #include <fdem/mesh/mesh.h>
@@ -31,6 +33,33 @@ namespace fdem
 {
   namespace
   {
+    bool
+    first_process()
+    {
+      return this_process() == 0;
+    }
+
+    /// Run @p work on process 0 only (what writes or makes a file), and
+    /// throw its InputError on every process, so that none is left waiting.
+    void
+    on_first_process(const std::function<void()> &work)
+    {
+      std::string error;
+      if (first_process())
+        try
+          {
+            work();
+          }
+        catch (const InputError &e)
+          {
+            error = e.what();
+          }
+      if (n_processes() > 1)
+        error = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, error, 0);
+      if (!error.empty())
+        throw InputError(error);
+    }
+
     double
     wall_time()
     {
@@ -197,7 +226,7 @@ namespace fdem
   Simulator::setup(const bool resume)
   {
     const auto &dir = parameters.output.directory;
-    {
+    on_first_process([&]() {
       std::error_code error;
       std::filesystem::create_directories(dir, error);
       if (error || !std::filesystem::is_directory(dir))
@@ -205,19 +234,24 @@ namespace fdem
                          "': the folder cannot be created (" +
                          (error ? error.message() : "not a folder") +
                          "); name a folder you can write to.");
-    }
+      if (!parameters.parameters_in_effect.empty())
+        {
+          std::ofstream in_effect(dir + "/parameters.prm");
+          in_effect << parameters.parameters_in_effect;
+        }
+    });
     for (const auto &w : parameters.warnings)
       log << "Warning: " << w << "\n";
     for (const auto &o : parameters.overrides)
       log << "--set " << o << "\n";
-    if (!parameters.parameters_in_effect.empty())
-      {
-        std::ofstream in_effect(dir + "/parameters.prm");
-        in_effect << parameters.parameters_in_effect;
-      }
 
+    // process 0 meshes (gmsh writes the .msh to the output folder), the
+    // others read what it wrote: every process holds the same mesh
     triangulation = std::make_unique<dealii::Triangulation<3>>();
-    create_mesh(parameters.mesh, dir, *triangulation);
+    on_first_process(
+      [&]() { create_mesh(parameters.mesh, dir, *triangulation); });
+    if (!first_process())
+      create_mesh(parameters.mesh, dir, *triangulation, false);
     mesh_hash = mesh_fingerprint(*triangulation);
     grains    = assign_grains(parameters.grains, *triangulation);
     if (!grains.grain_of_cell.empty())
@@ -294,7 +328,8 @@ namespace fdem
                                            rho,
                                            parameters.boundaries,
                                            std::move(contact),
-                                           &parameters.grain_boundary);
+                                           &parameters.grain_boundary,
+                                           MPI_COMM_WORLD);
         check_step_count();
         print_summary();
       }
@@ -337,15 +372,21 @@ namespace fdem
           std::make_unique<CrackConduction>(parameters.coupling, *heat_solver);
       }
     check_step_count();
-    output = std::make_unique<OutputWriter>(parameters.output,
-                                            parameters.monitors,
-                                            *triangulation,
-                                            dof_handler.get(),
-                                            thermal_dof_handler.get(),
-                                            thermal_load != nullptr,
-                                            resume,
-                                            explicit_solver &&
-                                              explicit_solver->mass_scaled());
+    // process 0 opens the files; the others' writer writes nothing
+    const auto make_output = [&]() {
+      output = std::make_unique<OutputWriter>(parameters.output,
+                                              parameters.monitors,
+                                              *triangulation,
+                                              dof_handler.get(),
+                                              thermal_dof_handler.get(),
+                                              thermal_load != nullptr,
+                                              resume,
+                                              explicit_solver &&
+                                                explicit_solver->mass_scaled());
+    };
+    on_first_process(make_output);
+    if (!first_process())
+      make_output();
     if (resume)
       load_checkpoint();
   }
@@ -481,8 +522,10 @@ namespace fdem
           << static_cast<unsigned long>(
                std::ceil(parameters.time.end_time / es.time_step()))
           << " steps to t = " << parameters.time.end_time << " s";
-    log << "; " << omp_get_max_threads() << " thread(s); output in '"
-        << parameters.output.directory << "'" << std::endl;
+    log << "; " << omp_get_max_threads() << " thread(s)";
+    if (es.partition().distributed())
+      log << " in each of " << es.partition().n_ranks << " processes";
+    log << "; output in '" << parameters.output.directory << "'" << std::endl;
   }
 
   void
@@ -506,6 +549,8 @@ namespace fdem
           << "', step " << h.time_step() << " s";
     else
       log << "Heat: steady (Trilinos CG + AMG)";
+    if (n_processes() > 1)
+      log << "; the whole heat on each of " << n_processes() << " processes";
     log << "; output in '" << parameters.output.directory << "'" << std::endl;
   }
 
@@ -527,6 +572,7 @@ namespace fdem
         ++n;
         if (c.kinetic_tolerance > 0 && n % c.check_interval == 0)
           {
+            s.synchronize();
             const Energies e = s.energies();
             last_kinetic_ratio =
               e.kinetic / std::max(e.strain + e.joint_elastic, 1e-300);
@@ -534,6 +580,8 @@ namespace fdem
               break;
           }
       }
+    // the heat, the thermal load and the output read the whole state
+    s.synchronize();
     return n;
   }
 
@@ -614,6 +662,7 @@ namespace fdem
     auto          &l  = loop;
     const auto    &cp = parameters.checkpoint;
     ThreadBalancer threads(parameters.n_threads);
+    const bool     processes = n_processes() > 1;
     while (!p.finished())
       {
         threads.before_step();
@@ -621,47 +670,70 @@ namespace fdem
         threads.after_step();
         ++l.n_steps;
         const unsigned long step = p.step();
-        if (step % p.statistics_interval == 0)
+        const double        now  = wall_time();
+        // what process 0's clock says and a signal to any process are
+        // decided together, so that every process takes the same path
+        int stop       = stop_signal;
+        int checkpoint = (cp.interval > 0 && step % cp.interval == 0) ||
+                         (cp.wall_interval > 0 &&
+                          now - last_checkpoint > 60 * cp.wall_interval);
+        if (processes)
+          {
+            stop = dealii::Utilities::MPI::max(stop, MPI_COMM_WORLD);
+            checkpoint =
+              dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, checkpoint, 0);
+          }
+        const bool statistics = step % p.statistics_interval == 0;
+        const bool monitors   = step % p.monitor_interval == 0;
+        const bool snapshot =
+          p.snapshots.due(p.time(), step, l.next_snapshot_time);
+        if (statistics || monitors || snapshot || checkpoint || stop != 0)
+          synchronize();
+        if (statistics)
           {
             write(p.write_statistics);
             l.statistics_at = l.n_steps;
             keep_last_good(step);
           }
-        if (step % p.monitor_interval == 0)
+        if (monitors)
           {
             write(p.write_monitors);
             l.monitors_at = l.n_steps;
           }
-        if (p.snapshots.due(p.time(), step, l.next_snapshot_time))
+        if (snapshot)
           {
             write(p.write_snapshot);
             l.snapshot_at = l.n_steps;
           }
-        const double now = wall_time();
         if (now - last_progress > parameters.output.progress_interval)
           progress();
-        if ((cp.interval > 0 && step % cp.interval == 0) ||
-            (cp.wall_interval > 0 &&
-             now - last_checkpoint > 60 * cp.wall_interval) ||
-            stop_signal != 0)
+        if (checkpoint || stop != 0)
           {
             write_checkpoint(step);
             last_checkpoint = wall_time();
           }
-        if (stop_signal != 0)
+        if (stop != 0)
           {
             // the last statistics line, for a look at where it stopped
             if (l.statistics_at != l.n_steps)
               write(p.write_statistics);
             progress();
             throw StoppedBySignal(
-              std::string(stop_signal == SIGINT ? "SIGINT" : "SIGTERM") +
-              " after " + p.step_name + " " + std::to_string(step) +
+              std::string(stop == SIGINT ? "SIGINT" : "SIGTERM") + " after " +
+              p.step_name + " " + std::to_string(step) +
               ": checkpoint written to '" + parameters.output.directory +
               "'; continue with 'fdem-tm3d " + "<case>.prm --resume'.");
           }
       }
+    synchronize();
     thread_share = threads.share_with_threads();
+  }
+
+  void
+  Simulator::synchronize()
+  {
+    if (explicit_solver)
+      explicit_solver->synchronize();
   }
 
   void
@@ -685,7 +757,8 @@ namespace fdem
     std::ostringstream m;
     try
       {
-        last_good->write(file);
+        if (first_process())
+          last_good->write(file);
         // the solvers back to that state (not the output: its files stay)
         last_good->rewind();
         if (explicit_solver)
@@ -957,6 +1030,8 @@ namespace fdem
     namespace fs           = std::filesystem;
     const std::string dir  = parameters.output.directory;
     const std::string name = checkpoint_name(dir, step);
+    if (!first_process()) // the state is the same on every process
+      return;
     c.write(name);
     // keep the newest ones
     const auto all = checkpoint_files(dir);
@@ -984,7 +1059,8 @@ namespace fdem
     for (const auto &file : all)
       try
         {
-          c = std::make_unique<Checkpoint>(Checkpoint::read(file));
+          c = std::make_unique<Checkpoint>(
+            Checkpoint::read(file, MPI_COMM_WORLD));
           break;
         }
       catch (const InputError &e)

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <mpi.h>
+
 namespace fdem
 {
   /// FNV-1a, 64 bit: a fingerprint of a run of bytes (checkpoint checksums,
@@ -61,6 +63,11 @@ namespace fdem
     /// the file if it cannot be read, is torn or fails its checksum).
     static Checkpoint
     read(const std::string &file_name);
+
+    /// read() on process 0 of @p comm, the entries (or the InputError)
+    /// handed to every process: one process opens the file.
+    static Checkpoint
+    read(const std::string &file_name, MPI_Comm comm);
 
     /// Write the collected entries to @p file_name (through a temporary
     /// file and a rename).

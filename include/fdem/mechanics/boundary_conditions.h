@@ -4,6 +4,7 @@
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/time_function.h>
 #include <fdem/discretization/fdem_model.h>
+#include <fdem/discretization/partition.h>
 #include <fdem/mechanics/parameters.h>
 
 #include <array>
@@ -31,18 +32,29 @@ namespace fdem
       const std::vector<Parameters::MechanicalMaterial> &materials);
     ~BoundaryConditions();
 
-    /// Add the tractions and pressures at @p time to model.f.
+    /// Add the tractions and pressures at @p time to model.f, on the faces
+    /// of this process's tets.
     void
-    add_loads(FDEMModel &model, double time, double dt);
+    add_loads(FDEMModel       &model,
+              double           time,
+              double           dt,
+              const Partition &partition);
 
     /// Impose the constrained components on the step from @p time to
     /// @p time + dt, after the free update of model.x and model.v;
-    /// @p mass: the nodal masses of the dynamics (for the reactions).
+    /// @p mass: the nodal masses of the dynamics (for the reactions); on
+    /// this process's nodes.
     void
-    apply_constraints(FDEMModel    &model,
-                      double        time,
-                      double        dt,
-                      const double *mass);
+    apply_constraints(FDEMModel       &model,
+                      double           time,
+                      double           dt,
+                      const double    *mass,
+                      const Partition &partition);
+
+    /// Gather the work of every process's faces and constraints (with more
+    /// than one process; collective).
+    void
+    synchronize(const Partition &partition);
 
     /// The parameter of a boundary function that is NaN or infinite at
     /// @p time where it acts ("" if none): for the message of an unstable
@@ -50,19 +62,15 @@ namespace fdem
     std::string
     non_finite_function(const FDEMModel &model, double time) const;
 
-    /// Work of the prescribed motions and loads so far (J).
+    /// Work of the prescribed motions and loads so far (J): the work of
+    /// each loaded face and each constraint, summed in their order (at the
+    /// last synchronize() with more than one process).
     double
-    work() const
-    {
-      return boundary_work;
-    }
+    work() const;
 
-    /// Save or restore the work done so far.
+    /// Save or restore the work done so far (after synchronize()).
     void
-    state(Checkpoint &c)
-    {
-      c.item("boundary_conditions.work", boundary_work);
-    }
+    state(Checkpoint &c);
 
   private:
     /// Coordinate d of the centre of boundary face @p face (reference).
@@ -79,13 +87,18 @@ namespace fdem
     {
       std::uint32_t face; ///< index into model.boundary_faces
       std::uint8_t  bc;
+      std::uint32_t tet; ///< the face's tet
     };
 
     std::vector<Parameters::BoundaryType>      bc_type;
     std::vector<std::unique_ptr<TimeFunction>> bc_function;
     std::vector<Constraint>                    constraints;
     std::vector<LoadedFace>                    loaded_faces;
-    double                                     boundary_work = 0;
+    /// the work of each loaded face and constraint so far (of this
+    /// process's ones), and of all processes' at the last synchronize()
+    std::vector<double> face_work, constraint_work;
+    std::vector<double> all_face_work, all_constraint_work;
+    bool                gathered = false;
     /// values of the spatially uniform boundary functions in this step
     std::vector<std::array<double, 3>> uniform_values;
   };

@@ -3,6 +3,7 @@
 
 #include <fdem/contact/contact_solver.h>
 #include <fdem/discretization/fdem_model.h>
+#include <fdem/discretization/partition.h>
 #include <fdem/mechanics/boundary_conditions.h>
 #include <fdem/mechanics/cohesive_law.h>
 #include <fdem/mechanics/parameters.h>
@@ -60,7 +61,8 @@ namespace fdem
      * The solver of @p model (whose masses and joint materials are set,
      * FDEMModel::assign_materials) with the materials' mechanical entries,
      * their densities and the boundary conditions, indexed by material id
-     * and slot; @p contact is the contact phase, or nullptr without contact.
+     * and slot; @p contact is the contact phase, or nullptr without contact;
+     * @p comm: the processes that share the work (Partition).
      */
     ExplicitSolver(FDEMModel                                         &model,
                    const Parameters::Time                            &time,
@@ -69,8 +71,32 @@ namespace fdem
                    const std::vector<double>                         &density,
                    const std::vector<Parameters::Boundary> &boundaries,
                    std::unique_ptr<ContactSolver>           contact,
-                   const Parameters::GrainBoundary *grain_boundary = nullptr);
+                   const Parameters::GrainBoundary *grain_boundary = nullptr,
+                   MPI_Comm                         comm = MPI_COMM_SELF);
     ~ExplicitSolver();
+
+    /// What this process computes of the model.
+    const Partition &
+    partition() const
+    {
+      return *parts;
+    }
+
+    /// With more than one process: make every process's copy of the model
+    /// whole (positions, velocities, every joint), merge the breaks of all
+    /// processes in the order of steps and joints, and sum the work
+    /// accumulators. Everything that reads the whole state (energies,
+    /// stress, output, the heat's view of the cracks, checkpoints) needs it
+    /// after advance(); it does nothing when nothing changed since.
+    void
+    synchronize();
+
+    /// Whether the copy of the model on this process is whole.
+    bool
+    synchronized() const
+    {
+      return in_sync;
+    }
 
     /// The largest stable step: P-wave speed, element heights, joint
     /// penalty and, without mass scaling, the contact stiffness of every
@@ -227,6 +253,17 @@ namespace fdem
     void
     update_mass_scaling();
 
+    /// The breaks found on this process since the last merge (of its own
+    /// joints) join the list of every process's, in the order of steps and
+    /// joints; returns whether there were any anywhere.
+    bool
+    merge_events();
+
+    /// Throws std::logic_error unless synchronize() has run since the last
+    /// step: a reader of the whole state was called without it.
+    void
+    require_sync(const char *what) const;
+
     FDEMModel               &model;
     std::vector<TetMaterial> tet_materials;
     std::vector<double>      thermal_stress_of_tet; ///< per tet, or empty
@@ -263,7 +300,14 @@ namespace fdem
     double                              critical_step = 0;
     double                              domain_size   = 0;
     std::unique_ptr<BoundaryConditions> bcs;
-    double                              damping_work = 0;
+    /// damping work per block of Partition::block tets and 4 * block
+    /// nodes (each block on one process), summed in block order when read;
+    /// and what the mass scaling took (the same on every process)
+    std::vector<double>        tet_block_work, node_block_work;
+    double                     scaling_work = 0;
+    std::unique_ptr<Partition> parts;
+    bool                       in_sync = true;
+    std::vector<BreakEvent>    pending_events;
     double handed_to_contact = 0; ///< sum of BreakEvent::handed_to_contact
     /// Mass scaling: on; the dynamic masses; the squared highest frequency
     /// (with the physical mass) and viscous ratio mu / M of each node; the
@@ -274,8 +318,6 @@ namespace fdem
     std::vector<std::uint8_t>            face_touching;
     unsigned long                        seen_detections = 0;
     double                               safety_factor   = 1;
-    static constexpr int                 block_size      = 2048;
-    std::vector<double>                  tet_block_power, node_block_power;
     std::vector<std::vector<BreakEvent>> thread_events;
     std::unique_ptr<ContactSolver>       contact_solver;
   };

@@ -15,11 +15,14 @@ namespace fdem
    * a gmsh .msh file, or a .geo file meshed by gmsh on the fly (the .msh is
    * written to @p output_directory). Refuses non-tet cells, second-order
    * elements, inverted and degenerate tetrahedra with an InputError.
+   * @p generate = false reads the .msh that an earlier call wrote there
+   * (the other MPI processes, after process 0 meshed).
    */
   void
   create_mesh(const Parameters::Mesh   &prm,
               const std::string        &output_directory,
-              dealii::Triangulation<3> &tria);
+              dealii::Triangulation<3> &tria,
+              bool                      generate = true);
 
   /**
    * Check a .msh file with the gmsh API before deal.II reads it (deal.II's

@@ -39,7 +39,9 @@ namespace fdem
    * - coupled.csv: per coupled step, the mechanical steps it ran, the
    *   kinetic energy ratio, broken and softening joints.
    * The mechanical parts are written when a mechanical solver is given, the
-   * thermal ones when a heat solver is.
+   * thermal ones when a heat solver is. With more than one MPI process,
+   * process 0 writes everything (the others' writers do nothing): the
+   * solvers' copies of the state are whole when the output is written.
    */
   class OutputWriter
   {
@@ -160,7 +162,9 @@ namespace fdem
     std::ofstream statistics, breaks, heat_statistics, coupled_statistics;
     std::unique_ptr<MonitorWriter> monitor_writer;
     std::size_t                    events_written = 0;
-    unsigned int                   snapshot       = 0;
+    /// this process writes the files (process 0)
+    bool         active   = true;
+    unsigned int snapshot = 0;
   };
 } // namespace fdem
 

@@ -107,6 +107,10 @@ namespace fdem
           const std::function<void(std::function<void()>)> &write,
           double                                           &last_checkpoint,
           double                                           &last_progress);
+    /// With more than one process: make the mechanics' copies whole
+    /// (ExplicitSolver::synchronize) before anything reads them.
+    void
+    synchronize();
     /// Keep a copy of the state after @p step (checked as stable) in memory.
     void
     keep_last_good(std::uint64_t step);

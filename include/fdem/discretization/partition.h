@@ -1,0 +1,140 @@
+#ifndef fdem_discretization_partition_h
+#define fdem_discretization_partition_h
+
+#include <fdem/discretization/fdem_model.h>
+
+#include <cstdint>
+#include <vector>
+
+#include <mpi.h>
+
+namespace fdem
+{
+  /**
+   * What this MPI process computes of the model, and the exchanges that keep
+   * the processes' copies of it consistent.
+   *
+   * Every process holds the whole model (the mesh is read on each); the
+   * work is split: process r owns the tets of one contiguous range of the
+   * mesh's (Morton, `mesh/spatial order`) numbering, cut at multiples of
+   * `block` tets, and their nodes 4 t + v. It computes its tets' forces,
+   * every joint with a tet of its own (a joint between two processes is
+   * computed by both, from the same positions, so both get the same bits)
+   * and moves its own nodes. Before the joints of a step it receives the
+   * positions of the ghost tets, the other side of its joints
+   * (exchange_ghost_positions); an all-gather (synchronize_*) makes every
+   * copy whole where a global quantity is needed (output, energies,
+   * contact). A joint is owned by the owner of its side a: only the owner
+   * reports its break.
+   *
+   * Sums that accumulate over the steps are kept per item (a block of
+   * tets or nodes, a constraint) and added in the items' order when they
+   * are read, so every total is the same for any number of processes.
+   */
+  class Partition
+  {
+  public:
+    /// Tets per block: the ranges are cut at multiples of it, and the
+    /// damping power is summed per block.
+    static constexpr unsigned int block = 64;
+
+    /// The partition of @p model over the processes of @p comm
+    /// (MPI_COMM_SELF or no MPI: one process owns everything). Refuses
+    /// more processes than blocks of tets (InputError).
+    Partition(const FDEMModel &model, MPI_Comm comm = MPI_COMM_SELF);
+
+    bool
+    distributed() const
+    {
+      return n_ranks > 1;
+    }
+
+    /// This process's tets [tet_begin, tet_end) and nodes.
+    unsigned int
+    node_begin() const
+    {
+      return 4 * tet_begin;
+    }
+    unsigned int
+    node_end() const
+    {
+      return 4 * tet_end;
+    }
+    bool
+    owns_tet(const unsigned int t) const
+    {
+      return t >= tet_begin && t < tet_end;
+    }
+    bool
+    owns_node(const unsigned int n) const
+    {
+      return n >= node_begin() && n < node_end();
+    }
+    /// Whether this process reports joint @p j (owns its side a).
+    bool
+    owns_joint(const unsigned int j) const
+    {
+      return owns_tet(model.joint_tets[2 * j]);
+    }
+
+    /// Send this process's positions of the tets that others hold as
+    /// ghosts and post the receives of its own ghosts; finish_ghost_exchange
+    /// waits for them (the tets' forces run in between).
+    void
+    start_ghost_exchange(const double *x);
+    void
+    finish_ghost_exchange(double *x);
+
+    /// Make x and v whole on every process.
+    void
+    synchronize_nodes(FDEMModel &model_to_fill) const;
+    /// Make the joints' states (intact, broken by mode) whole.
+    void
+    synchronize_joint_states(FDEMModel &model_to_fill) const;
+    /// Make every joint's state and history whole (all per-joint arrays
+    /// the time loop writes).
+    void
+    synchronize_joints(FDEMModel &model_to_fill) const;
+    /// Sum @p v over the processes, element by element (each element has
+    /// its one owner's value, the others 0: the sum is that value).
+    void
+    sum(std::vector<double> &v) const;
+    /// All processes' items of @p mine, concatenated in process order.
+    std::vector<double>
+    all_gather(const std::vector<double> &mine) const;
+    /// The largest of @p value over the processes.
+    int
+    max(int value) const;
+
+    MPI_Comm     comm;
+    unsigned int n_ranks = 1, rank = 0;
+    unsigned int tet_begin = 0, tet_end = 0;
+    /// first tet of each process, and n_tets at the end
+    std::vector<unsigned int> tet_range;
+    /// the joints this process computes (a tet of its own on a side), in
+    /// increasing order; empty when it computes all
+    std::vector<std::uint32_t> joints;
+    /// the joints each process owns, process after process
+    std::vector<std::uint32_t> owned_joints;
+    std::vector<int>           owned_joint_count, owned_joint_offset;
+
+    /// Exchanges per step with the neighbours: tets sent, ghosts received.
+    struct Neighbour
+    {
+      unsigned int               rank;
+      std::vector<std::uint32_t> send_tets, ghost_tets;
+      std::vector<double>        send_buffer, receive_buffer;
+    };
+    std::vector<Neighbour> neighbours;
+
+    /// What the ghost exchange moves per step (bytes sent by this process).
+    std::size_t
+    ghost_bytes_per_step() const;
+
+  private:
+    const FDEMModel         &model;
+    std::vector<MPI_Request> requests;
+  };
+} // namespace fdem
+
+#endif

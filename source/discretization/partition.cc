@@ -1,0 +1,304 @@
+#include <fdem/base/exceptions.h>
+#include <fdem/base/mpi_tools.h>
+#include <fdem/discretization/partition.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+namespace fdem
+{
+  namespace
+  {
+    /// The per-joint arrays the time loop writes, as doubles (the state as
+    /// its number): what synchronize_joints moves.
+    constexpr unsigned int joint_values = 28;
+
+    void
+    check(const int error, const char *what)
+    {
+      if (error != MPI_SUCCESS)
+        throw std::runtime_error(std::string("MPI error in ") + what);
+    }
+  } // namespace
+
+  Partition::Partition(const FDEMModel &m, const MPI_Comm c)
+    : comm(c)
+    , model(m)
+  {
+    n_ranks                     = n_processes(comm);
+    rank                        = this_process(comm);
+    const unsigned int nt       = model.n_tets;
+    const unsigned int n_blocks = (nt + block - 1) / block;
+    if (n_ranks > 1 && n_ranks > n_blocks)
+      throw InputError(
+        "This mesh has " + std::to_string(nt) + " tets, " +
+        std::to_string(n_blocks) + " block(s) of " + std::to_string(block) +
+        ": it can be shared by at most " + std::to_string(n_blocks) +
+        " processes, not " + std::to_string(n_ranks) +
+        "; run it with fewer processes (mpirun -np) or a finer mesh.");
+    tet_range.resize(n_ranks + 1);
+    for (unsigned int r = 0; r <= n_ranks; ++r)
+      tet_range[r] = std::min<unsigned long>(
+        nt, block * ((static_cast<unsigned long>(n_blocks) * r) / n_ranks));
+    tet_begin = tet_range[rank];
+    tet_end   = tet_range[rank + 1];
+
+    const auto owner = [this](const unsigned int t) {
+      return static_cast<unsigned int>(
+        std::upper_bound(tet_range.begin(), tet_range.end(), t) -
+        tet_range.begin() - 1);
+    };
+    owned_joint_count.assign(n_ranks, 0);
+    std::vector<std::vector<std::uint32_t>> owned(n_ranks);
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      owned[owner(model.joint_tets[2 * j])].push_back(j);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      {
+        owned_joint_offset.push_back(owned_joints.size());
+        owned_joint_count[r] = owned[r].size();
+        owned_joints.insert(owned_joints.end(),
+                            owned[r].begin(),
+                            owned[r].end());
+      }
+    if (!distributed())
+      return;
+
+    // the joints with a side here; the tets across those that lie elsewhere
+    std::map<unsigned int,
+             std::pair<std::set<std::uint32_t>,  // send
+                       std::set<std::uint32_t>>> // ghosts
+      across;
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      {
+        const unsigned int a = model.joint_tets[2 * j],
+                           b = model.joint_tets[2 * j + 1];
+        const bool mine_a = owns_tet(a), mine_b = owns_tet(b);
+        if (!mine_a && !mine_b)
+          continue;
+        joints.push_back(j);
+        if (mine_a != mine_b)
+          {
+            const unsigned int mine = mine_a ? a : b, other = mine_a ? b : a;
+            auto              &n = across[owner(other)];
+            n.first.insert(mine);
+            n.second.insert(other);
+          }
+      }
+    for (const auto &[r, sets] : across)
+      {
+        Neighbour n;
+        n.rank = r;
+        n.send_tets.assign(sets.first.begin(), sets.first.end());
+        n.ghost_tets.assign(sets.second.begin(), sets.second.end());
+        n.send_buffer.resize(12 * n.send_tets.size());
+        n.receive_buffer.resize(12 * n.ghost_tets.size());
+        neighbours.push_back(std::move(n));
+      }
+  }
+
+  void
+  Partition::start_ghost_exchange(const double *x)
+  {
+    if (neighbours.empty())
+      return;
+    requests.assign(2 * neighbours.size(), MPI_REQUEST_NULL);
+    for (unsigned int i = 0; i < neighbours.size(); ++i)
+      {
+        auto &n = neighbours[i];
+        check(MPI_Irecv(n.receive_buffer.data(),
+                        n.receive_buffer.size(),
+                        MPI_DOUBLE,
+                        n.rank,
+                        11,
+                        comm,
+                        &requests[2 * i]),
+              "the ghost exchange");
+        for (std::size_t k = 0; k < n.send_tets.size(); ++k)
+          std::copy_n(x + 12 * n.send_tets[k], 12, &n.send_buffer[12 * k]);
+        check(MPI_Isend(n.send_buffer.data(),
+                        n.send_buffer.size(),
+                        MPI_DOUBLE,
+                        n.rank,
+                        11,
+                        comm,
+                        &requests[2 * i + 1]),
+              "the ghost exchange");
+      }
+  }
+
+  void
+  Partition::finish_ghost_exchange(double *x)
+  {
+    if (neighbours.empty())
+      return;
+    check(MPI_Waitall(requests.size(), requests.data(), MPI_STATUSES_IGNORE),
+          "the ghost exchange");
+    for (auto &n : neighbours)
+      for (std::size_t k = 0; k < n.ghost_tets.size(); ++k)
+        std::copy_n(&n.receive_buffer[12 * k], 12, x + 12 * n.ghost_tets[k]);
+  }
+
+  std::size_t
+  Partition::ghost_bytes_per_step() const
+  {
+    std::size_t b = 0;
+    for (const auto &n : neighbours)
+      b += sizeof(double) * n.send_buffer.size();
+    return b;
+  }
+
+  void
+  Partition::synchronize_nodes(FDEMModel &m) const
+  {
+    if (!distributed())
+      return;
+    std::vector<int> count(n_ranks), offset(n_ranks);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      {
+        offset[r] = 12 * tet_range[r];
+        count[r]  = 12 * (tet_range[r + 1] - tet_range[r]);
+      }
+    for (auto *a : {&m.x, &m.v})
+      check(MPI_Allgatherv(MPI_IN_PLACE,
+                           0,
+                           MPI_DATATYPE_NULL,
+                           a->data(),
+                           count.data(),
+                           offset.data(),
+                           MPI_DOUBLE,
+                           comm),
+            "the node exchange");
+  }
+
+  void
+  Partition::synchronize_joint_states(FDEMModel &m) const
+  {
+    if (!distributed())
+      return;
+    std::vector<std::uint8_t> mine(owned_joint_count[rank]),
+      all(owned_joints.size());
+    for (int k = 0; k < owned_joint_count[rank]; ++k)
+      mine[k] = static_cast<std::uint8_t>(
+        m.joint_state[owned_joints[owned_joint_offset[rank] + k]]);
+    check(MPI_Allgatherv(mine.data(),
+                         mine.size(),
+                         MPI_UINT8_T,
+                         all.data(),
+                         owned_joint_count.data(),
+                         owned_joint_offset.data(),
+                         MPI_UINT8_T,
+                         comm),
+          "the joint exchange");
+    for (std::size_t k = 0; k < all.size(); ++k)
+      m.joint_state[owned_joints[k]] = static_cast<FailureMode>(all[k]);
+  }
+
+  void
+  Partition::synchronize_joints(FDEMModel &m) const
+  {
+    if (!distributed())
+      return;
+    const auto pack = [&m](const unsigned int j, double *p) {
+      p[0] = m.joint_damage[j];
+      p[1] = m.joint_plastic_slip[2 * j];
+      p[2] = m.joint_plastic_slip[2 * j + 1];
+      p[3] = m.joint_plastic_length[j];
+      p[4] = m.joint_normal_stress[j];
+      p[5] = m.joint_shear_stress[j];
+      p[6] = m.joint_opening[j];
+      p[7] = m.joint_slip[j];
+      p[8] = m.joint_work[j];
+      p[9] = static_cast<double>(m.joint_state[j]);
+      std::copy_n(&m.joint_delta[9 * j], 9, p + 10);
+      std::copy_n(&m.joint_force[9 * j], 9, p + 19);
+    };
+    const auto unpack = [&m](const unsigned int j, const double *p) {
+      m.joint_damage[j]               = p[0];
+      m.joint_plastic_slip[2 * j]     = p[1];
+      m.joint_plastic_slip[2 * j + 1] = p[2];
+      m.joint_plastic_length[j]       = p[3];
+      m.joint_normal_stress[j]        = p[4];
+      m.joint_shear_stress[j]         = p[5];
+      m.joint_opening[j]              = p[6];
+      m.joint_slip[j]                 = p[7];
+      m.joint_work[j]                 = p[8];
+      m.joint_state[j] = static_cast<FailureMode>(static_cast<int>(p[9]));
+      std::copy_n(p + 10, 9, &m.joint_delta[9 * j]);
+      std::copy_n(p + 19, 9, &m.joint_force[9 * j]);
+    };
+    const int           n = owned_joint_count[rank];
+    std::vector<double> mine(joint_values * n),
+      all(joint_values * owned_joints.size());
+    for (int k = 0; k < n; ++k)
+      pack(owned_joints[owned_joint_offset[rank] + k], &mine[joint_values * k]);
+    std::vector<int> count(n_ranks), offset(n_ranks);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      {
+        count[r]  = joint_values * owned_joint_count[r];
+        offset[r] = joint_values * owned_joint_offset[r];
+      }
+    check(MPI_Allgatherv(mine.data(),
+                         mine.size(),
+                         MPI_DOUBLE,
+                         all.data(),
+                         count.data(),
+                         offset.data(),
+                         MPI_DOUBLE,
+                         comm),
+          "the joint exchange");
+    for (std::size_t k = 0; k < owned_joints.size(); ++k)
+      unpack(owned_joints[k], &all[joint_values * k]);
+  }
+
+  void
+  Partition::sum(std::vector<double> &v) const
+  {
+    if (!distributed())
+      return;
+    check(MPI_Allreduce(
+            MPI_IN_PLACE, v.data(), v.size(), MPI_DOUBLE, MPI_SUM, comm),
+          "a sum over the processes");
+  }
+
+  std::vector<double>
+  Partition::all_gather(const std::vector<double> &mine) const
+  {
+    if (!distributed())
+      return mine;
+    int              n = mine.size();
+    std::vector<int> count(n_ranks), offset(n_ranks);
+    check(MPI_Allgather(&n, 1, MPI_INT, count.data(), 1, MPI_INT, comm),
+          "an all-gather");
+    int total = 0;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      {
+        offset[r] = total;
+        total += count[r];
+      }
+    std::vector<double> all(total);
+    check(MPI_Allgatherv(mine.data(),
+                         n,
+                         MPI_DOUBLE,
+                         all.data(),
+                         count.data(),
+                         offset.data(),
+                         MPI_DOUBLE,
+                         comm),
+          "an all-gather");
+    return all;
+  }
+
+  int
+  Partition::max(const int value) const
+  {
+    if (!distributed())
+      return value;
+    int result = value;
+    check(MPI_Allreduce(&value, &result, 1, MPI_INT, MPI_MAX, comm),
+          "a maximum over the processes");
+    return result;
+  }
+} // namespace fdem

@@ -1,0 +1,120 @@
+#!/usr/bin/python3
+"""Distributed runs (mpirun -np N), run as a user would: every CSV file,
+breaks.csv and every snapshot are bitwise the same for any number of
+processes (and threads) as for one process (scripts/compare_outputs.py).
+
+    check_mpi.py PROGRAM SOURCE_DIR TEST
+
+TEST: uniaxial | cracking | contact | heat | resume | bad_input | too_many
+"""
+import os
+import shutil
+import subprocess
+import sys
+
+program, source, test = sys.argv[1:4]
+compare = os.path.join(source, "scripts", "compare_outputs.py")
+out = os.path.abspath(os.path.join("output", "mpi_" + test))
+shutil.rmtree(out, ignore_errors=True)
+os.makedirs(out)
+# OpenMPI refuses root without these; more processes than cores need
+# --oversubscribe (correctness, not speed, on a small machine)
+env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1",
+           OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+
+
+def prm(name):
+    if name.startswith("tests/"):
+        return os.path.join(source, name + ".prm")
+    return os.path.join(source, "prm", name + ".prm")
+
+
+def run(case, folder, processes, *sets, threads=1, resume=False, expect=0):
+    command = ["mpirun", "-np", str(processes), "--oversubscribe",
+               "--bind-to", "none", program, prm(case),
+               "--threads", str(threads), "--set",
+               "output/directory=" + os.path.join(out, folder)]
+    for s in sets:
+        command += ["--set", s]
+    if resume:
+        command.append("--resume")
+    r = subprocess.run(command, capture_output=True, text=True, env=env,
+                       timeout=600)
+    text = r.stdout + r.stderr
+    assert r.returncode == expect, f"{command}: exit {r.returncode}\n{text}"
+    return text
+
+
+def same(a, b):
+    r = subprocess.run([sys.executable, compare, os.path.join(out, a),
+                        os.path.join(out, b)], capture_output=True, text=True)
+    assert r.returncode == 0, f"{a} and {b} differ:\n{r.stdout}"
+    files = len(r.stdout.splitlines())
+    print(f"{b}: all {files} output files bitwise the same as {a}")
+
+
+def across(case, counts, *sets, threads=(1,)):
+    """The case on 1 process, then on each count: the same files."""
+    text = run(case, "np1", 1, *sets)
+    for n in counts:
+        for t in threads:
+            name = f"np{n}_threads{t}"
+            more = run(case, name, n, *sets, threads=t)
+            assert f"each of {n} processes" in more, more
+            same("np1", name)
+    return text
+
+
+if test == "uniaxial":
+    # the mechanics alone: 512 tets, breaks from step ~3,900 on
+    text = across("uniaxial_tension", (2, 3, 4))
+    assert "broken joints: 224 mode I" in text, text
+    run("uniaxial_tension", "np2_threads2", 2, threads=2)
+    same("np1", "np2_threads2")
+elif test == "cracking":
+    # the small case 1 (contact, mass scaling, coupled) heated 20x faster,
+    # so that it breaks from coupled step ~1,640 on; to 1,800
+    sets = ("thermal boundary conditions/bc 1/function = "
+            "min(25 + 0.2*step, 500)", "heat/end time = 1800",
+            "heat/statistics interval = 20", "coupling/output interval = 300")
+    text = across("cylinder_cracking_outer_heating_small", (2, 3), *sets)
+    assert "broken joints: 0 mode I, 0 mode II, 0 mode I-II" not in text, text
+    rows = open(os.path.join(out, "np1", "breaks.csv")).read().splitlines()
+    first = int(rows[1].split(",")[1])
+    assert len(rows) > 2 and first < 1800, rows[:3]
+    print(f"{len(rows) - 1} breaks, the first in coupled step {first}")
+elif test == "contact":
+    # a split cube: contact across a pre-existing crack and the heat
+    # through it (cracks hinder heat), coupled
+    across("tests/inputs/crack_heat", (2, 3))
+elif test == "heat":
+    # heat alone (explicit) and the steady solve with Trilinos: the same
+    # on every process, written once
+    across("heat_strip", (2,))
+    text = run("cylinder_steady_heat", "steady_np1", 1)
+    run("cylinder_steady_heat", "steady_np2", 2)
+    same("steady_np1", "steady_np2")
+elif test == "resume":
+    # stopped on 2 processes, resumed on 3: the same as never stopped
+    full = run("uniaxial_tension", "full", 1)
+    run("uniaxial_tension", "stopped", 2, "time/end time = 2e-4",
+        "checkpoint/interval = 1000")
+    run("uniaxial_tension", "stopped", 3, "checkpoint/interval = 1000",
+        resume=True)
+    same("full", "stopped")
+elif test == "bad_input":
+    # refused the same way on every process, said once, no process left
+    text = run("uniaxial_tension", "bad", 2,
+               "material 0/young's modulus = -1", expect=1)
+    assert text.count("Input error:") == 1, text
+    assert "young's modulus" in text, text
+    print(text.strip().splitlines()[-1])
+elif test == "too_many":
+    # 48 tets: one block, one process at most
+    text = run("uniaxial_tension", "small", 2,
+               "mesh/box/subdivisions = 2, 2, 2", expect=1)
+    assert "at most 1 processes" in text, text
+    assert text.count("Input error:") == 1, text
+    print(text.strip().splitlines()[-1])
+else:
+    sys.exit(f"unknown test '{test}'")
