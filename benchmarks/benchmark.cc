@@ -182,7 +182,10 @@ namespace
               }
             std::sort(times.begin(), times.end());
             const double t = times[times.size() / 2] / steps;
-            // the all-gather of the whole state (output, energies)
+            // the all-gather of the whole state (output, energies); the
+            // first one also sets up MPI's buffers: the second is timed
+            solver.synchronize();
+            solver.advance();
             MPI_Barrier(comm);
             const auto t0 = std::chrono::steady_clock::now();
             solver.synchronize();
