@@ -111,16 +111,20 @@ namespace fdem
   void
   ContactSolver::add_forces(FDEMModel &model, const double dt, const bool broke)
   {
-    bool redo = broke || statistics.detections == 0;
+    const bool shared = partition && partition->distributed();
+    bool       redo   = broke || statistics.detections == 0;
     if (!redo)
       {
         // has a node of a taking-part tet moved more than half the buffer?
+        // (with processes: each its own tets, then the largest of all)
         const int    n     = active_tets.size();
         const double limit = 0.25 * search_buffer * search_buffer;
         double       worst = 0;
 #pragma omp parallel for schedule(static) reduction(max : worst)
         for (int i = 0; i < n; ++i)
           {
+            if (shared && !partition->owns_tet(active_tets[i]))
+              continue;
             const double *x = &model.x[12 * active_tets[i]];
             const double *y = &x_detect[12 * active_tets[i]];
             for (unsigned int k = 0; k < 4; ++k)
@@ -131,10 +135,16 @@ namespace fdem
                 worst           = std::max(worst, d0 * d0 + d1 * d1 + d2 * d2);
               }
           }
+        if (shared)
+          worst = partition->max(worst);
         redo = worst > limit;
       }
     if (redo)
-      detect(model);
+      {
+        if (shared)
+          partition->synchronize_nodes(model);
+        detect(model);
+      }
 
     const int          np = pairs.size();
     const unsigned int nm = n_materials;
@@ -203,6 +213,24 @@ namespace fdem
       }
     // First half of the work of this step's forces: with v(t - dt/2).
     finish_step(model, dt);
+  }
+
+  void
+  ContactSolver::collect_pair_tets()
+  {
+    pair_tets.clear();
+    for (const auto &pr : pairs)
+      pair_tets.insert(pair_tets.end(), pr.begin(), pr.end());
+    std::sort(pair_tets.begin(), pair_tets.end());
+    pair_tets.erase(std::unique(pair_tets.begin(), pair_tets.end()),
+                    pair_tets.end());
+  }
+
+  void
+  ContactSolver::synchronize_pairs(FDEMModel &model) const
+  {
+    if (partition && partition->distributed())
+      partition->synchronize_tets(model, pair_tets);
   }
 
   void
@@ -307,6 +335,8 @@ namespace fdem
     c.item("contact.active_tets", active_tets);
     c.item("contact.x_detect", x_detect);
     c.item("contact.pairs", pairs);
+    if (c.reading())
+      collect_pair_tets();
     c.item("contact.penalty_scale", penalty_scale);
     c.item("contact.history", history);
     c.item("contact.spring", spring);

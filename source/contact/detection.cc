@@ -299,7 +299,8 @@ namespace fdem
           tet_entries[fill[pairs[p][1]]++] = 2 * p + 1;
         }
     }
-    x_detect                   = model.x;
+    x_detect = model.x;
+    collect_pair_tets();
     statistics.candidate_pairs = np;
     ++statistics.detections;
   }

@@ -151,49 +151,95 @@ namespace fdem
   }
 
   void
-  Partition::synchronize_nodes(FDEMModel &m) const
+  Partition::synchronize_per_tet(std::vector<double> &a,
+                                 const unsigned int   per_tet) const
   {
     if (!distributed())
       return;
     std::vector<int> count(n_ranks), offset(n_ranks);
     for (unsigned int r = 0; r < n_ranks; ++r)
       {
-        offset[r] = 12 * tet_range[r];
-        count[r]  = 12 * (tet_range[r + 1] - tet_range[r]);
+        offset[r] = per_tet * tet_range[r];
+        count[r]  = per_tet * (tet_range[r + 1] - tet_range[r]);
       }
-    for (auto *a : {&m.x, &m.v})
-      check(MPI_Allgatherv(MPI_IN_PLACE,
-                           0,
-                           MPI_DATATYPE_NULL,
-                           a->data(),
-                           count.data(),
-                           offset.data(),
-                           MPI_DOUBLE,
-                           comm),
-            "the node exchange");
+    check(MPI_Allgatherv(MPI_IN_PLACE,
+                         0,
+                         MPI_DATATYPE_NULL,
+                         a.data(),
+                         count.data(),
+                         offset.data(),
+                         MPI_DOUBLE,
+                         comm),
+          "the node exchange");
   }
 
   void
-  Partition::synchronize_joint_states(FDEMModel &m) const
+  Partition::synchronize_nodes(FDEMModel &m) const
+  {
+    synchronize_per_tet(m.x, 12);
+    synchronize_per_tet(m.v, 12);
+  }
+
+  void
+  Partition::synchronize_joint_values(std::vector<double> &a) const
   {
     if (!distributed())
       return;
-    std::vector<std::uint8_t> mine(owned_joint_count[rank]),
-      all(owned_joints.size());
-    for (int k = 0; k < owned_joint_count[rank]; ++k)
-      mine[k] = static_cast<std::uint8_t>(
-        m.joint_state[owned_joints[owned_joint_offset[rank] + k]]);
+    const int           n = owned_joint_count[rank];
+    std::vector<double> mine(n), all(owned_joints.size());
+    for (int k = 0; k < n; ++k)
+      mine[k] = a[owned_joints[owned_joint_offset[rank] + k]];
     check(MPI_Allgatherv(mine.data(),
-                         mine.size(),
-                         MPI_UINT8_T,
+                         n,
+                         MPI_DOUBLE,
                          all.data(),
                          owned_joint_count.data(),
                          owned_joint_offset.data(),
-                         MPI_UINT8_T,
+                         MPI_DOUBLE,
                          comm),
           "the joint exchange");
     for (std::size_t k = 0; k < all.size(); ++k)
-      m.joint_state[owned_joints[k]] = static_cast<FailureMode>(all[k]);
+      a[owned_joints[k]] = all[k];
+  }
+
+  void
+  Partition::synchronize_tets(FDEMModel                        &m,
+                              const std::vector<std::uint32_t> &tets) const
+  {
+    if (!distributed())
+      return;
+    // the list is sorted: each process's tets are one stretch of it
+    std::vector<int> count(n_ranks), offset(n_ranks);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      {
+        const auto lo =
+          std::lower_bound(tets.begin(), tets.end(), tet_range[r]);
+        const auto hi =
+          std::lower_bound(tets.begin(), tets.end(), tet_range[r + 1]);
+        offset[r] = 24 * (lo - tets.begin());
+        count[r]  = 24 * (hi - lo);
+      }
+    std::vector<double> all(24 * tets.size());
+    for (int k = 0; k < count[rank] / 24; ++k)
+      {
+        const unsigned int t = tets[offset[rank] / 24 + k];
+        std::copy_n(&m.x[12 * t], 12, &all[offset[rank] + 24 * k]);
+        std::copy_n(&m.v[12 * t], 12, &all[offset[rank] + 24 * k + 12]);
+      }
+    check(MPI_Allgatherv(MPI_IN_PLACE,
+                         0,
+                         MPI_DATATYPE_NULL,
+                         all.data(),
+                         count.data(),
+                         offset.data(),
+                         MPI_DOUBLE,
+                         comm),
+          "the contact's tets");
+    for (std::size_t k = 0; k < tets.size(); ++k)
+      {
+        std::copy_n(&all[24 * k], 12, &m.x[12 * tets[k]]);
+        std::copy_n(&all[24 * k + 12], 12, &m.v[12 * tets[k]]);
+      }
   }
 
   void
@@ -289,6 +335,17 @@ namespace fdem
                          comm),
           "an all-gather");
     return all;
+  }
+
+  double
+  Partition::max(const double value) const
+  {
+    if (!distributed())
+      return value;
+    double result = value;
+    check(MPI_Allreduce(&value, &result, 1, MPI_DOUBLE, MPI_MAX, comm),
+          "a maximum over the processes");
+    return result;
   }
 
   int

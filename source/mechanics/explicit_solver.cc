@@ -58,10 +58,13 @@ namespace fdem
 
     bcs   = std::make_unique<BoundaryConditions>(model, boundaries, materials);
     parts = std::make_unique<Partition>(model, comm);
+    if (contact_solver)
+      contact_solver->set_partition(parts.get());
     tet_block_work.assign((model.n_tets + Partition::block - 1) /
                             Partition::block,
                           0.);
     node_block_work.assign(tet_block_work.size(), 0.);
+    thermal_block_work.assign(tet_block_work.size(), 0.);
 
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (unsigned int n = 0; n < model.n_nodes; ++n)
@@ -314,20 +317,23 @@ namespace fdem
   void
   ExplicitSolver::set_thermal_stress(const std::vector<double> &s)
   {
-    require_sync("set_thermal_stress()");
-    thermal_work += thermal_work_since_load();
+    // the work of the load so far, then the new load from this volume on
+    // (this process's tets: the work per block of them)
+    const Partition &P    = *parts;
+    const auto       past = thermal_work_since_load(P.tet_begin, P.tet_end);
+    for (unsigned int b = 0; b < past.size(); ++b)
+      thermal_block_work[P.tet_begin / Partition::block + b] += past[b];
     thermal_stress_of_tet = s;
     volume_at_load.resize(model.n_tets);
-    for (unsigned int t = 0; t < model.n_tets; ++t)
+    for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
       volume_at_load[t] = std::abs(tet_volume(&model.x[12 * t]));
   }
 
   void
   ExplicitSolver::set_modulus_factor(const std::vector<double> &f)
   {
-    require_sync("set_modulus_factor()");
-    double change = 0;
-    for (unsigned int t = 0; t < model.n_tets; ++t)
+    const Partition &P = *parts;
+    for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
       {
         const double old = modulus_factor.empty() ? 1. : modulus_factor[t];
         if (f[t] == old)
@@ -343,21 +349,25 @@ namespace fdem
         double        w   = 0;
         for (unsigned int k = 0; k < 9; ++k)
           w += 0.5 * T[k] * eps[k];
-        change += (f[t] - old) * w * model.volume0[t];
+        thermal_block_work[t / Partition::block] +=
+          (f[t] - old) * w * model.volume0[t];
       }
-    thermal_work += change;
     modulus_factor = f;
   }
 
-  double
-  ExplicitSolver::thermal_work_since_load() const
+  std::vector<double>
+  ExplicitSolver::thermal_work_since_load(const unsigned int t0,
+                                          const unsigned int t1) const
   {
+    // per block of Partition::block tets from t0 (a block boundary)
+    std::vector<double> w((t1 - t0 + Partition::block - 1) / Partition::block,
+                          0.);
     if (thermal_stress_of_tet.empty())
-      return 0;
-    double w = 0;
-    for (unsigned int t = 0; t < model.n_tets; ++t)
-      w -= thermal_stress_of_tet[t] *
-           (std::abs(tet_volume(&model.x[12 * t])) - volume_at_load[t]);
+      return w;
+    for (unsigned int t = t0; t < t1; ++t)
+      w[(t - t0) / Partition::block] -=
+        thermal_stress_of_tet[t] *
+        (std::abs(tet_volume(&model.x[12 * t])) - volume_at_load[t]);
     return w;
   }
 
@@ -548,13 +558,12 @@ namespace fdem
         }
 
     // 4. Contact between tets that broke apart (eq 2-8). With processes,
-    //    every process computes the whole contact from whole copies: the
-    //    joints' states (and the breaks) now, the nodes at the step's end.
+    //    every process computes the whole contact: the breaks of all (and
+    //    so every joint's state) are merged now, the tets it reads are made
+    //    whole (ContactSolver::set_partition).
     bool broke = false;
     if (contact_solver)
       {
-        if (P.distributed())
-          parts->synchronize_joint_states(model);
         broke = merge_events();
         contact_solver->add_forces(model, dt, broke);
         // before the update: the new candidates' faces need their mass now
@@ -595,8 +604,7 @@ namespace fdem
     bcs->apply_constraints(model, time, dt, m, P);
     if (contact_solver)
       {
-        if (P.distributed())
-          parts->synchronize_nodes(model);
+        contact_solver->synchronize_pairs(model);
         contact_solver->finish_step(model, dt);
       }
     time += dt;
@@ -645,6 +653,8 @@ namespace fdem
       }
     for (const auto &e : merged)
       {
+        // a joint broken on another process breaks in this copy too
+        model.joint_state[e.joint] = e.mode;
         events.push_back(e);
         handed_to_contact += e.handed_to_contact;
         ++broken_count[static_cast<unsigned int>(e.mode)];
@@ -662,20 +672,30 @@ namespace fdem
     P.synchronize_joints(model);
     merge_events();
     bcs->synchronize(P);
-    // the damping work: each block's from its own process (the others 0)
-    constexpr unsigned int B = Partition::block;
-    std::vector<double>    w(tet_block_work);
-    for (unsigned int b = 0; b < w.size(); ++b)
-      if (!P.owns_tet(b * B))
-        w[b] = 0;
-    for (unsigned int b = 0; b < node_block_work.size(); ++b)
-      w.push_back(P.owns_node(4 * b * B) ? node_block_work[b] : 0.);
+    if (!volume_at_load.empty())
+      P.synchronize_per_tet(volume_at_load, 1);
+    // the per-block work: each block's from its own process (the others 0)
+    constexpr unsigned int B  = Partition::block;
+    const unsigned int     nb = tet_block_work.size();
+    std::vector<double>    w;
+    for (const auto *a :
+         {&tet_block_work, &node_block_work, &thermal_block_work})
+      for (unsigned int b = 0; b < nb; ++b)
+        w.push_back(P.owns_tet(b * B) ? (*a)[b] : 0.);
     P.sum(w);
-    std::copy_n(w.begin(), tet_block_work.size(), tet_block_work.begin());
-    std::copy(w.begin() + tet_block_work.size(),
-              w.end(),
-              node_block_work.begin());
+    std::copy_n(w.begin(), nb, tet_block_work.begin());
+    std::copy_n(w.begin() + nb, nb, node_block_work.begin());
+    std::copy_n(w.begin() + 2 * nb, nb, thermal_block_work.begin());
     in_sync = true;
+  }
+
+  void
+  ExplicitSolver::synchronize_breaks()
+  {
+    if (!parts->distributed() || in_sync)
+      return;
+    merge_events();
+    parts->synchronize_joint_values(model.joint_damage);
   }
 
   void
@@ -762,7 +782,11 @@ namespace fdem
       e.damping += w;
     for (const double w : node_block_work)
       e.damping += w;
-    e.thermal_work = thermal_work + thermal_work_since_load();
+    // per block, in block order
+    const auto since = thermal_work_since_load(0, model.n_tets);
+    e.thermal_work   = 0;
+    for (unsigned int b = 0; b < since.size(); ++b)
+      e.thermal_work += thermal_block_work[b] + since[b];
     if (contact_solver)
       {
         e.contact  = contact_solver->normal_energy() + handed_to_contact;
@@ -772,9 +796,25 @@ namespace fdem
   }
 
   void
-  ExplicitSolver::check_stability() const
+  ExplicitSolver::check_stability()
   {
-    require_sync("check_stability()");
+    // with processes, each looks at its own nodes; only if one of them has
+    // run away is the whole state gathered, for the same message on all
+    if (parts->distributed() && !in_sync)
+      {
+        int bad = 0;
+        for (unsigned int i = 3 * parts->node_begin();
+             i < 3 * parts->node_end() && !bad;
+             ++i)
+          {
+            const double u = model.x[i] - model.X0[i];
+            bad            = !std::isfinite(u) || !std::isfinite(model.v[i]) ||
+                  std::abs(u) > 10 * domain_size;
+          }
+        if (parts->max(bad) == 0)
+          return;
+        synchronize();
+      }
     for (unsigned int i = 0; i < 3 * model.n_nodes; ++i)
       {
         const double u = model.x[i] - model.X0[i];
@@ -811,7 +851,7 @@ namespace fdem
     c.item("mechanics.thermal_stress", thermal_stress_of_tet);
     if (modulus_varies)
       c.item("mechanics.modulus_factor", modulus_factor);
-    c.item("mechanics.thermal_work", thermal_work);
+    c.item("mechanics.thermal_work", thermal_block_work);
     c.item("mechanics.volume_at_load", volume_at_load);
     c.item("mechanics.damping_work.tets", tet_block_work);
     c.item("mechanics.damping_work.nodes", node_block_work);

@@ -415,6 +415,7 @@ namespace fdem
     // the energies cost about a mechanical step: checked every 100
     if (l.settled_for < c.settled_steps || l.settled_for % 100 != 0)
       return;
+    explicit_solver->synchronize();
     const Energies e = s.energies();
     const double   ratio =
       e.kinetic / std::max(e.strain + e.joint_elastic, 1e-300);
@@ -580,8 +581,9 @@ namespace fdem
               break;
           }
       }
-    // the heat, the thermal load and the output read the whole state
-    s.synchronize();
+    // what the heat, the thermal load and the settled check read: the
+    // breaks and the damage (the output makes the whole state whole)
+    s.synchronize_breaks();
     return n;
   }
 

@@ -4,6 +4,7 @@
 #include <fdem/contact/parameters.h>
 #include <fdem/contact/potential.h>
 #include <fdem/discretization/fdem_model.h>
+#include <fdem/discretization/partition.h>
 
 #include <array>
 #include <cstdint>
@@ -65,11 +66,28 @@ namespace fdem
                    unsigned int     t,
                    unsigned int     o) const;
 
+    /// With more than one process: every process computes the whole
+    /// contact from whole copies of the tets it reads. Whether detection
+    /// is due is decided from each process's own tets (the largest motion
+    /// over all); a detection all-gathers every node, and between
+    /// detections only the tets of the candidate pairs travel
+    /// (synchronize_pairs).
+    void
+    set_partition(const Partition *p)
+    {
+      partition = p;
+    }
+
     /// Detect if needed, compute the pair forces with the velocities of the
     /// last half step and add them to model.f; @p broke: a joint broke in
-    /// this step.
+    /// this step (on any process).
     void
     add_forces(FDEMModel &model, double dt, bool broke);
+
+    /// With more than one process: make the positions and velocities of the
+    /// candidate pairs' tets whole (after the update, before finish_step).
+    void
+    synchronize_pairs(FDEMModel &model) const;
 
     /// The work of the contact forces of this step with the updated
     /// velocities (call after the position update).
@@ -129,6 +147,9 @@ namespace fdem
     state(Checkpoint &c);
 
   private:
+    /// pair_tets from pairs
+    void
+    collect_pair_tets();
     void
     update_bonds(const FDEMModel &model);
     bool
@@ -160,12 +181,14 @@ namespace fdem
 
     // Pairs of the last detection and their state.
     std::vector<std::array<std::uint32_t, 2>> pairs;
-    std::vector<double>       history;       ///< 3 per pair: tangential force
-    std::vector<double>       spring;        ///< per pair: p_t S_B of the step
-    std::vector<double>       pair_force;    ///< 24 per pair: normal, a then b
-    std::vector<double>       pair_friction; ///< 3 per pair: on a
-    std::vector<double>       pair_weights;  ///< 8 per pair: la, lb
-    std::vector<std::uint8_t> pair_active;
+    std::vector<std::uint32_t> pair_tets; ///< the tets of the pairs, sorted
+    const Partition           *partition = nullptr;
+    std::vector<double>        history;       ///< 3 per pair: tangential force
+    std::vector<double>        spring;        ///< per pair: p_t S_B of the step
+    std::vector<double>        pair_force;    ///< 24 per pair: normal, a then b
+    std::vector<double>        pair_friction; ///< 3 per pair: on a
+    std::vector<double>        pair_weights;  ///< 8 per pair: la, lb
+    std::vector<std::uint8_t>  pair_active;
     // CSR map tet -> (pair, side) for the gather
     std::vector<std::uint32_t> tet_offset, tet_entries;
 

@@ -88,9 +88,16 @@ namespace fdem
     /// Make x and v whole on every process.
     void
     synchronize_nodes(FDEMModel &model_to_fill) const;
-    /// Make the joints' states (intact, broken by mode) whole.
+    /// Make x and v of the tets @p tets (sorted) whole.
     void
-    synchronize_joint_states(FDEMModel &model_to_fill) const;
+    synchronize_tets(FDEMModel                        &model_to_fill,
+                     const std::vector<std::uint32_t> &tets) const;
+    /// Make @p a, @p per_tet values per tet, whole.
+    void
+    synchronize_per_tet(std::vector<double> &a, unsigned int per_tet) const;
+    /// Make @p a, one value per joint, whole (from each joint's owner).
+    void
+    synchronize_joint_values(std::vector<double> &a) const;
     /// Make every joint's state and history whole (all per-joint arrays
     /// the time loop writes).
     void
@@ -105,6 +112,8 @@ namespace fdem
     /// The largest of @p value over the processes.
     int
     max(int value) const;
+    double
+    max(double value) const;
 
     MPI_Comm     comm;
     unsigned int n_ranks = 1, rank = 0;

@@ -91,6 +91,13 @@ namespace fdem
     void
     synchronize();
 
+    /// With more than one process, the lighter exchange of a coupled step:
+    /// every process's breaks merged (and so every joint's state) and
+    /// every joint's damage whole; what the heat, the thermal load and the
+    /// settled check read.
+    void
+    synchronize_breaks();
+
     /// Whether the copy of the model on this process is whole.
     bool
     synchronized() const
@@ -157,9 +164,10 @@ namespace fdem
     Energies
     energies() const;
 
-    /// Throws InstabilityError if the state holds NaN or has run away.
+    /// Throws InstabilityError if the state holds NaN or has run away (with
+    /// processes: collective, whole state not needed).
     void
-    check_stability() const;
+    check_stability();
 
     double        time = 0;
     unsigned long step = 0;
@@ -287,10 +295,13 @@ namespace fdem
     /// isotropic stress s (eq 26), whose power is -s dV/dt; s is constant
     /// between two calls of set_thermal_stress, so the work over that span
     /// is -s (V - V at the call), exactly.
-    double              thermal_work = 0;
+    /// per block of Partition::block tets (each on one process)
+    std::vector<double> thermal_block_work;
     std::vector<double> volume_at_load;
-    double
-                                        thermal_work_since_load() const;
+    /// the work since the last call of set_thermal_stress, per block of
+    /// the tets t0 <= t < t1 (t0 at a block's start)
+    std::vector<double>
+    thermal_work_since_load(unsigned int t0, unsigned int t1) const;
     std::vector<JointLaw>               joint_laws;
     std::vector<double>                 weibull_modulus; ///< per law slot
     unsigned int                        strength_seed = 0;
