@@ -324,6 +324,8 @@ namespace fdem
         offset[r] = total;
         total += count[r];
       }
+    if (total == 0) // the common case (no break anywhere): one collective
+      return {};
     std::vector<double> all(total);
     check(MPI_Allgatherv(mine.data(),
                          n,
