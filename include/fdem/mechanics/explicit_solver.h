@@ -53,6 +53,8 @@ namespace fdem
    * The step runs over the model's flat arrays with OpenMP; each tet writes
    * only its own nodes and each joint only its own force buffer, which the
    * tets then gather, so results are bitwise the same for any thread count.
+   * With MPI each process runs the step on its share of the tets
+   * (Partition), with the same bits for any number of processes.
    */
   class ExplicitSolver
   {
@@ -86,8 +88,8 @@ namespace fdem
     /// whole (positions, velocities, every joint), merge the breaks of all
     /// processes in the order of steps and joints, and sum the work
     /// accumulators. Everything that reads the whole state (energies,
-    /// stress, output, the heat's view of the cracks, checkpoints) needs it
-    /// after advance(); it does nothing when nothing changed since.
+    /// stress, output, checkpoints) needs it after advance(); it does
+    /// nothing with one process or when nothing changed since.
     void
     synchronize();
 
