@@ -95,13 +95,23 @@ elif test == "heat":
     run("cylinder_steady_heat", "steady_np2", 2)
     same("steady_np1", "steady_np2")
 elif test == "resume":
-    # stopped on 2 processes, resumed on 3: the same as never stopped
+    # stopped on 2 processes, resumed on 3: the same as one never stopped
     full = run("uniaxial_tension", "full", 1)
     run("uniaxial_tension", "stopped", 2, "time/end time = 2e-4",
         "checkpoint/interval = 1000")
     run("uniaxial_tension", "stopped", 3, "checkpoint/interval = 1000",
         resume=True)
     same("full", "stopped")
+    # with contact, split thermal nodes and the coupled loop: stopped past
+    # the checkpoint of coupled step 60 (as resume.cracks on one process)
+    every = "checkpoint/interval = 30"
+    run("tests/inputs/crack_heat", "crack_full", 1, every)
+    run("tests/inputs/crack_heat", "crack_stopped", 2, every,
+        "heat/end time = 1.3")
+    text = run("tests/inputs/crack_heat", "crack_stopped", 3, every,
+               resume=True)
+    assert "after step 60" in text, text
+    same("crack_full", "crack_stopped")
 elif test == "bad_input":
     # refused the same way on every process, said once, no process left
     text = run("uniaxial_tension", "bad", 2,
