@@ -151,6 +151,47 @@ namespace fdem
   }
 
   void
+  Partition::gather(const double           *mine,
+                    double                 *all,
+                    const std::vector<int> &count,
+                    const std::vector<int> &offset,
+                    const char             *what) const
+  {
+    // mine == nullptr: this process's part is in place in all
+    check(MPI_Allgatherv(mine ? mine : MPI_IN_PLACE,
+                         mine ? count[rank] : 0,
+                         mine ? MPI_DOUBLE : MPI_DATATYPE_NULL,
+                         all,
+                         count.data(),
+                         offset.data(),
+                         MPI_DOUBLE,
+                         comm),
+          what);
+  }
+
+  template <typename Pack, typename Unpack>
+  void
+  Partition::gather_owned_joints(const unsigned int per_joint,
+                                 const Pack        &pack,
+                                 const Unpack      &unpack) const
+  {
+    const int           n = owned_joint_count[rank];
+    std::vector<double> mine(per_joint * n),
+      all(per_joint * owned_joints.size());
+    for (int k = 0; k < n; ++k)
+      pack(owned_joints[owned_joint_offset[rank] + k], &mine[per_joint * k]);
+    std::vector<int> count(n_ranks), offset(n_ranks);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      {
+        count[r]  = per_joint * owned_joint_count[r];
+        offset[r] = per_joint * owned_joint_offset[r];
+      }
+    gather(mine.data(), all.data(), count, offset, "the joint exchange");
+    for (std::size_t k = 0; k < owned_joints.size(); ++k)
+      unpack(owned_joints[k], &all[per_joint * k]);
+  }
+
+  void
   Partition::synchronize_per_tet(std::vector<double> &a,
                                  const unsigned int   per_tet) const
   {
@@ -162,15 +203,7 @@ namespace fdem
         offset[r] = per_tet * tet_range[r];
         count[r]  = per_tet * (tet_range[r + 1] - tet_range[r]);
       }
-    check(MPI_Allgatherv(MPI_IN_PLACE,
-                         0,
-                         MPI_DATATYPE_NULL,
-                         a.data(),
-                         count.data(),
-                         offset.data(),
-                         MPI_DOUBLE,
-                         comm),
-          "the node exchange");
+    gather(nullptr, a.data(), count, offset, "the node exchange");
   }
 
   void
@@ -185,21 +218,10 @@ namespace fdem
   {
     if (!distributed())
       return;
-    const int           n = owned_joint_count[rank];
-    std::vector<double> mine(n), all(owned_joints.size());
-    for (int k = 0; k < n; ++k)
-      mine[k] = a[owned_joints[owned_joint_offset[rank] + k]];
-    check(MPI_Allgatherv(mine.data(),
-                         n,
-                         MPI_DOUBLE,
-                         all.data(),
-                         owned_joint_count.data(),
-                         owned_joint_offset.data(),
-                         MPI_DOUBLE,
-                         comm),
-          "the joint exchange");
-    for (std::size_t k = 0; k < all.size(); ++k)
-      a[owned_joints[k]] = all[k];
+    gather_owned_joints(
+      1,
+      [&a](const unsigned int j, double *p) { *p = a[j]; },
+      [&a](const unsigned int j, const double *p) { a[j] = *p; });
   }
 
   void
@@ -208,37 +230,32 @@ namespace fdem
   {
     if (!distributed())
       return;
-    // the list is sorted: each process's tets are one stretch of it
-    std::vector<int> count(n_ranks), offset(n_ranks);
+    // the list is sorted: each process's tets are one stretch of it; the
+    // buffers are kept, as this runs every step with contact
+    tet_count.resize(n_ranks);
+    tet_offset.resize(n_ranks);
     for (unsigned int r = 0; r < n_ranks; ++r)
       {
         const auto lo =
           std::lower_bound(tets.begin(), tets.end(), tet_range[r]);
         const auto hi =
           std::lower_bound(tets.begin(), tets.end(), tet_range[r + 1]);
-        offset[r] = 24 * (lo - tets.begin());
-        count[r]  = 24 * (hi - lo);
+        tet_offset[r] = 24 * (lo - tets.begin());
+        tet_count[r]  = 24 * (hi - lo);
       }
-    std::vector<double> all(24 * tets.size());
-    for (int k = 0; k < count[rank] / 24; ++k)
+    tet_buffer.resize(24 * tets.size());
+    double *all = tet_buffer.data();
+    for (int k = 0; k < tet_count[rank] / 24; ++k)
       {
-        const unsigned int t = tets[offset[rank] / 24 + k];
-        std::copy_n(&m.x[12 * t], 12, &all[offset[rank] + 24 * k]);
-        std::copy_n(&m.v[12 * t], 12, &all[offset[rank] + 24 * k + 12]);
+        const unsigned int t = tets[tet_offset[rank] / 24 + k];
+        std::copy_n(&m.x[12 * t], 12, all + tet_offset[rank] + 24 * k);
+        std::copy_n(&m.v[12 * t], 12, all + tet_offset[rank] + 24 * k + 12);
       }
-    check(MPI_Allgatherv(MPI_IN_PLACE,
-                         0,
-                         MPI_DATATYPE_NULL,
-                         all.data(),
-                         count.data(),
-                         offset.data(),
-                         MPI_DOUBLE,
-                         comm),
-          "the contact's tets");
+    gather(nullptr, all, tet_count, tet_offset, "the contact's tets");
     for (std::size_t k = 0; k < tets.size(); ++k)
       {
-        std::copy_n(&all[24 * k], 12, &m.x[12 * tets[k]]);
-        std::copy_n(&all[24 * k + 12], 12, &m.v[12 * tets[k]]);
+        std::copy_n(all + 24 * k, 12, &m.x[12 * tets[k]]);
+        std::copy_n(all + 24 * k + 12, 12, &m.v[12 * tets[k]]);
       }
   }
 
@@ -275,28 +292,7 @@ namespace fdem
       std::copy_n(p + 10, 9, &m.joint_delta[9 * j]);
       std::copy_n(p + 19, 9, &m.joint_force[9 * j]);
     };
-    const int           n = owned_joint_count[rank];
-    std::vector<double> mine(joint_values * n),
-      all(joint_values * owned_joints.size());
-    for (int k = 0; k < n; ++k)
-      pack(owned_joints[owned_joint_offset[rank] + k], &mine[joint_values * k]);
-    std::vector<int> count(n_ranks), offset(n_ranks);
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      {
-        count[r]  = joint_values * owned_joint_count[r];
-        offset[r] = joint_values * owned_joint_offset[r];
-      }
-    check(MPI_Allgatherv(mine.data(),
-                         mine.size(),
-                         MPI_DOUBLE,
-                         all.data(),
-                         count.data(),
-                         offset.data(),
-                         MPI_DOUBLE,
-                         comm),
-          "the joint exchange");
-    for (std::size_t k = 0; k < owned_joints.size(); ++k)
-      unpack(owned_joints[k], &all[joint_values * k]);
+    gather_owned_joints(joint_values, pack, unpack);
   }
 
   void
@@ -327,37 +323,8 @@ namespace fdem
     if (total == 0) // the common case (no break anywhere): one collective
       return {};
     std::vector<double> all(total);
-    check(MPI_Allgatherv(mine.data(),
-                         n,
-                         MPI_DOUBLE,
-                         all.data(),
-                         count.data(),
-                         offset.data(),
-                         MPI_DOUBLE,
-                         comm),
-          "an all-gather");
+    gather(mine.data(), all.data(), count, offset, "an all-gather");
     return all;
   }
 
-  double
-  Partition::max(const double value) const
-  {
-    if (!distributed())
-      return value;
-    double result = value;
-    check(MPI_Allreduce(&value, &result, 1, MPI_DOUBLE, MPI_MAX, comm),
-          "a maximum over the processes");
-    return result;
-  }
-
-  int
-  Partition::max(const int value) const
-  {
-    if (!distributed())
-      return value;
-    int result = value;
-    check(MPI_Allreduce(&value, &result, 1, MPI_INT, MPI_MAX, comm),
-          "a maximum over the processes");
-    return result;
-  }
 } // namespace fdem

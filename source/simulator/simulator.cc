@@ -679,11 +679,13 @@ namespace fdem
         int checkpoint = (cp.interval > 0 && step % cp.interval == 0) ||
                          (cp.wall_interval > 0 &&
                           now - last_checkpoint > 60 * cp.wall_interval);
-        if (processes)
+        if (processes) // one reduction: a signal anywhere, process 0's clock
           {
-            stop = dealii::Utilities::MPI::max(stop, MPI_COMM_WORLD);
-            checkpoint =
-              dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, checkpoint, 0);
+            int flags[2] = {stop, first_process() ? checkpoint : 0};
+            MPI_Allreduce(
+              MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+            stop       = flags[0];
+            checkpoint = flags[1];
           }
         const bool statistics = step % p.statistics_interval == 0;
         const bool monitors   = step % p.monitor_interval == 0;

@@ -1,31 +1,34 @@
 #ifndef fdem_base_mpi_tools_h
 #define fdem_base_mpi_tools_h
 
-#include <mpi.h>
+#include <deal.II/base/mpi.h>
 
 namespace fdem
 {
-  /// The number of processes of @p comm: 1 where MPI is not initialized
-  /// (a program or test that runs without it).
+  /// Whether MPI runs: deal.II's process queries need it, and a program
+  /// or test may run without it.
+  inline bool
+  mpi_initialized()
+  {
+    int initialized = 0;
+    MPI_Initialized(&initialized);
+    return initialized != 0;
+  }
+
+  /// The number of processes of @p comm (1 without MPI).
   inline unsigned int
   n_processes(const MPI_Comm comm = MPI_COMM_WORLD)
   {
-    int initialized = 0, size = 1;
-    MPI_Initialized(&initialized);
-    if (initialized)
-      MPI_Comm_size(comm, &size);
-    return size;
+    return mpi_initialized() ? dealii::Utilities::MPI::n_mpi_processes(comm) :
+                               1;
   }
 
-  /// This process's number in @p comm: 0 where MPI is not initialized.
+  /// This process's number in @p comm (0 without MPI).
   inline unsigned int
   this_process(const MPI_Comm comm = MPI_COMM_WORLD)
   {
-    int initialized = 0, rank = 0;
-    MPI_Initialized(&initialized);
-    if (initialized)
-      MPI_Comm_rank(comm, &rank);
-    return rank;
+    return mpi_initialized() ? dealii::Utilities::MPI::this_mpi_process(comm) :
+                               0;
   }
 } // namespace fdem
 

@@ -1,6 +1,8 @@
 #ifndef fdem_discretization_partition_h
 #define fdem_discretization_partition_h
 
+#include <deal.II/base/mpi.h>
+
 #include <fdem/discretization/fdem_model.h>
 
 #include <cstdint>
@@ -110,10 +112,12 @@ namespace fdem
     std::vector<double>
     all_gather(const std::vector<double> &mine) const;
     /// The largest of @p value over the processes.
-    int
-    max(int value) const;
-    double
-    max(double value) const;
+    template <typename T>
+    T
+    max(const T value) const
+    {
+      return distributed() ? dealii::Utilities::MPI::max(value, comm) : value;
+    }
 
     MPI_Comm     comm;
     unsigned int n_ranks = 1, rank = 0;
@@ -141,8 +145,27 @@ namespace fdem
     ghost_bytes_per_step() const;
 
   private:
+    /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already
+    /// in place in @p all) to every process's @p all.
+    void
+    gather(const double           *mine,
+           double                 *all,
+           const std::vector<int> &count,
+           const std::vector<int> &offset,
+           const char             *what) const;
+    /// Every joint's @p per_joint values from its owner: @p pack (joint,
+    /// values) on the owner, @p unpack (joint, values) on every process.
+    template <typename Pack, typename Unpack>
+    void
+    gather_owned_joints(unsigned int  per_joint,
+                        const Pack   &pack,
+                        const Unpack &unpack) const;
+
     const FDEMModel         &model;
     std::vector<MPI_Request> requests;
+    /// synchronize_tets' buffers (every step with contact)
+    mutable std::vector<double> tet_buffer;
+    mutable std::vector<int>    tet_count, tet_offset;
   };
 } // namespace fdem
 

@@ -100,12 +100,6 @@ namespace fdem
     void
     synchronize_breaks();
 
-    /// Whether the copy of the model on this process is whole.
-    bool
-    synchronized() const
-    {
-      return in_sync;
-    }
 
     /// The largest stable step: P-wave speed, element heights, joint
     /// penalty and, without mass scaling, the contact stiffness of every
