@@ -372,6 +372,188 @@ namespace fdem
   }
 
   void
+  ExplicitSolver::advance_joint(const unsigned int       j,
+                                const double            *x,
+                                const bool               report,
+                                std::vector<BreakEvent> &events)
+  {
+    const bool            sampled = model.sampled_strengths;
+    const auto           &jn      = model.joint_nodes[j];
+    const double         *xa[3] = {x + 3 * jn[0], x + 3 * jn[1], x + 3 * jn[2]};
+    const double         *xb[3] = {x + 3 * jn[3], x + 3 * jn[4], x + 3 * jn[5]};
+    const JointKinematics jk    = joint_kinematics(xa, xb);
+    // the slot's law, with the joint's own strengths where they are
+    // Weibull draws (a copy only then)
+    const JointLaw &slot_law = joint_laws[model.joint_material[j]];
+    JointLaw        own;
+    if (sampled)
+      {
+        own                  = slot_law;
+        own.tensile_strength = model.joint_tensile_strength[j];
+        own.cohesion         = model.joint_cohesion[j];
+      }
+    const JointLaw &law = sampled ? own : slot_law;
+    const double    h   = model.joint_size[j];
+    JointState      before;
+    before.damage          = model.joint_damage[j];
+    before.plastic_slip[0] = model.joint_plastic_slip[2 * j];
+    before.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
+    before.plastic_length  = model.joint_plastic_length[j];
+    const JointResponse r  = joint_cohesive_law(
+      jk.opening, jk.slip_local, h, before, model.joint_normal_stress[j], law);
+    const Vec3 sp = r.state.plastic_length > 0 ?
+                      plastic_slip_vector(jk, r.state) :
+                      Vec3{{0, 0, 0}};
+    // pair forces of the secant law and the work done on the joint:
+    // trapezoidal, per node pair, from the last step's state
+    const double k    = law.penalty / h;
+    double      *fj   = &model.joint_force[9 * j];
+    double      *dj   = &model.joint_delta[9 * j];
+    const bool   gone = r.broken != FailureMode::intact;
+    double       work = 0;
+    // a joint that breaks in compression hands its elastic energy to
+    // the contact across it (whose penalty there equals the joint's
+    // stiffness): that part is not dissipated
+    double handed = 0;
+    if (gone && jk.opening < 0 && contact_solver)
+      for (unsigned int p = 0; p < 3; ++p)
+        for (unsigned int d = 0; d < 3; ++d)
+          handed += 0.5 * fj[3 * p + d] * (dj[3 * p + d] - sp[d]);
+    for (unsigned int p = 0; p < 3; ++p)
+      {
+        const Vec3 fp =
+          gone ? Vec3{{0, 0, 0}} : joint_pair_force(jk, r, sp, k, p);
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            work +=
+              0.5 * (fp[d] + fj[3 * p + d]) * (jk.delta[p][d] - dj[3 * p + d]);
+            fj[3 * p + d] = fp[d];
+            dj[3 * p + d] = jk.delta[p][d];
+          }
+      }
+    model.joint_work[j] += work - handed;
+    model.joint_damage[j]               = r.state.damage;
+    model.joint_plastic_slip[2 * j]     = r.state.plastic_slip[0];
+    model.joint_plastic_slip[2 * j + 1] = r.state.plastic_slip[1];
+    model.joint_plastic_length[j]       = r.state.plastic_length;
+    model.joint_normal_stress[j]        = r.normal_stress;
+    model.joint_shear_stress[j]         = r.shear_stress;
+    model.joint_opening[j]              = jk.opening;
+    model.joint_slip[j]                 = jk.slip;
+    if (gone)
+      {
+        model.joint_state[j] = r.broken;
+        if (!report)
+          return;
+        Vec3 c;
+        for (unsigned int d = 0; d < 3; ++d)
+          c[d] =
+            (xa[0][d] + xa[1][d] + xa[2][d] + xb[0][d] + xb[1][d] + xb[2][d]) /
+            6.;
+        events.push_back({step + 1,
+                          coupled_step,
+                          time + dt,
+                          static_cast<unsigned int>(j),
+                          r.broken,
+                          c,
+                          handed});
+      }
+  }
+
+  bool
+  ExplicitSolver::advance_elastic_joints(const unsigned int *j, const double *x)
+  {
+    constexpr int L = joint_lanes;
+    using T         = Lanes<L>;
+    for (int l = 0; l < L; ++l)
+      if (model.joint_state[j[l]] != FailureMode::intact ||
+          model.joint_damage[j[l]] != 0 ||
+          model.joint_plastic_length[j[l]] != 0)
+        return false;
+
+    // the nodes of faces a and b, and each joint's law (as in the law)
+    T xa[3][3], xb[3][3];
+    T h, k, f_t, s_p, z, slip_pl[2], sigma_before;
+    for (int l = 0; l < L; ++l)
+      {
+        const auto &jn = model.joint_nodes[j[l]];
+        for (unsigned int p = 0; p < 3; ++p)
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              xa[p][d][l] = x[3 * jn[p] + d];
+              xb[p][d][l] = x[3 * jn[3 + p] + d];
+            }
+        const JointLaw &law = joint_laws[model.joint_material[j[l]]];
+        const bool      own = model.sampled_strengths;
+        const double    c   = own ? model.joint_cohesion[j[l]] : law.cohesion;
+        h[l]                = model.joint_size[j[l]];
+        k[l]                = law.penalty / h[l];
+        f_t[l] =
+          own ? model.joint_tensile_strength[j[l]] : law.tensile_strength;
+        sigma_before[l] = model.joint_normal_stress[j[l]];
+        const double f_s =
+          std::max(c - sigma_before[l] * law.tan_friction, 1e-6 * c);
+        s_p[l]        = f_s / k[l];
+        z[l]          = softening(law.law, 0.0);
+        slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
+        slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
+      }
+    const JointKinematicsOf<T> jk          = joint_kinematics_of<T>(xa, xb);
+    const T                    sigma_trial = k * jk.opening;
+    const T                    o_p         = f_t / k;
+    const T                    se[2]       = {jk.slip_local[0] - slip_pl[0],
+                                              jk.slip_local[1] - slip_pl[1]};
+    const T                    se_n = sqrt(se[0] * se[0] + se[1] * se[1]);
+    if (!(jk.opening <= o_p).all() || !(se_n <= s_p).all())
+      return false;
+
+    // inside the elastic range: the fast path of joint_cohesive_law
+    const T rotation = z * o_p / o_p;
+    T       normal_stress, shear_traction[2], shear_stress;
+    joint_tractions(jk.opening,
+                    sigma_trial,
+                    f_t,
+                    z,
+                    k,
+                    se,
+                    se_n,
+                    s_p,
+                    normal_stress,
+                    shear_traction,
+                    shear_stress);
+    const std::array<T, 3> no_slip = {{T(0.), T(0.), T(0.)}};
+    T                      fp[3][3];
+    for (unsigned int p = 0; p < 3; ++p)
+      {
+        const std::array<T, 3> f =
+          joint_pair_force_of(jk, normal_stress, rotation, z, no_slip, k, p);
+        for (unsigned int d = 0; d < 3; ++d)
+          fp[p][d] = f[d];
+      }
+    for (int l = 0; l < L; ++l)
+      {
+        double *fj   = &model.joint_force[9 * j[l]];
+        double *dj   = &model.joint_delta[9 * j[l]];
+        double  work = 0;
+        for (unsigned int p = 0; p < 3; ++p)
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              work += 0.5 * (fp[p][d][l] + fj[3 * p + d]) *
+                      (jk.delta[p][d][l] - dj[3 * p + d]);
+              fj[3 * p + d] = fp[p][d][l];
+              dj[3 * p + d] = jk.delta[p][d][l];
+            }
+        const double handed = 0;
+        model.joint_work[j[l]] += work - handed;
+        model.joint_normal_stress[j[l]] = normal_stress[l];
+        model.joint_shear_stress[j[l]]  = shear_stress[l];
+        model.joint_opening[j[l]]       = jk.opening[l];
+        model.joint_slip[j[l]]          = jk.slip[l];
+      }
+    return true;
+  }
+
+  void
   ExplicitSolver::advance()
   {
     double *const       x  = model.x.data();
@@ -428,7 +610,6 @@ namespace fdem
     //    processes on both, with the same bits), breaks reported by the
     //    joint's owner.
     const int   n_threads = omp_get_max_threads();
-    const bool  sampled   = model.sampled_strengths;
     const bool  all       = !P.distributed();
     const int   nj        = all ? model.n_joints : P.joints.size();
     const auto *jlist     = P.joints.data();
@@ -437,97 +618,19 @@ namespace fdem
     {
       auto &my_events = thread_events[omp_get_thread_num()];
       my_events.clear();
+      constexpr int L = joint_lanes;
 #pragma omp for schedule(static)
-      for (int i = 0; i < nj; ++i)
+      for (int b = 0; b < (nj + L - 1) / L; ++b)
         {
-          const int j = all ? i : jlist[i];
-          if (model.joint_state[j] != FailureMode::intact)
+          const int    i0 = b * L, i1 = std::min(nj, i0 + L);
+          unsigned int j[L];
+          for (int i = i0; i < i1; ++i)
+            j[i - i0] = all ? i : jlist[i];
+          if (i1 - i0 == L && advance_elastic_joints(j, x))
             continue;
-          const auto   &jn    = model.joint_nodes[j];
-          const double *xa[3] = {x + 3 * jn[0], x + 3 * jn[1], x + 3 * jn[2]};
-          const double *xb[3] = {x + 3 * jn[3], x + 3 * jn[4], x + 3 * jn[5]};
-          const JointKinematics jk = joint_kinematics(xa, xb);
-          // the slot's law, with the joint's own strengths where they are
-          // Weibull draws (a copy only then)
-          const JointLaw &slot_law = joint_laws[model.joint_material[j]];
-          JointLaw        own;
-          if (sampled)
-            {
-              own                  = slot_law;
-              own.tensile_strength = model.joint_tensile_strength[j];
-              own.cohesion         = model.joint_cohesion[j];
-            }
-          const JointLaw &law = sampled ? own : slot_law;
-          const double    h   = model.joint_size[j];
-          JointState      before;
-          before.damage          = model.joint_damage[j];
-          before.plastic_slip[0] = model.joint_plastic_slip[2 * j];
-          before.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
-          before.plastic_length  = model.joint_plastic_length[j];
-          const JointResponse r =
-            joint_cohesive_law(jk.opening,
-                               jk.slip_local,
-                               h,
-                               before,
-                               model.joint_normal_stress[j],
-                               law);
-          const Vec3 sp = r.state.plastic_length > 0 ?
-                            plastic_slip_vector(jk, r.state) :
-                            Vec3{{0, 0, 0}};
-          // pair forces of the secant law and the work done on the joint:
-          // trapezoidal, per node pair, from the last step's state
-          const double k    = law.penalty / h;
-          double      *fj   = &model.joint_force[9 * j];
-          double      *dj   = &model.joint_delta[9 * j];
-          const bool   gone = r.broken != FailureMode::intact;
-          double       work = 0;
-          // a joint that breaks in compression hands its elastic energy to
-          // the contact across it (whose penalty there equals the joint's
-          // stiffness): that part is not dissipated
-          double handed = 0;
-          if (gone && jk.opening < 0 && contact_solver)
-            for (unsigned int p = 0; p < 3; ++p)
-              for (unsigned int d = 0; d < 3; ++d)
-                handed += 0.5 * fj[3 * p + d] * (dj[3 * p + d] - sp[d]);
-          for (unsigned int p = 0; p < 3; ++p)
-            {
-              const Vec3 fp =
-                gone ? Vec3{{0, 0, 0}} : joint_pair_force(jk, r, sp, k, p);
-              for (unsigned int d = 0; d < 3; ++d)
-                {
-                  work += 0.5 * (fp[d] + fj[3 * p + d]) *
-                          (jk.delta[p][d] - dj[3 * p + d]);
-                  fj[3 * p + d] = fp[d];
-                  dj[3 * p + d] = jk.delta[p][d];
-                }
-            }
-          model.joint_work[j] += work - handed;
-          model.joint_damage[j]               = r.state.damage;
-          model.joint_plastic_slip[2 * j]     = r.state.plastic_slip[0];
-          model.joint_plastic_slip[2 * j + 1] = r.state.plastic_slip[1];
-          model.joint_plastic_length[j]       = r.state.plastic_length;
-          model.joint_normal_stress[j]        = r.normal_stress;
-          model.joint_shear_stress[j]         = r.shear_stress;
-          model.joint_opening[j]              = jk.opening;
-          model.joint_slip[j]                 = jk.slip;
-          if (gone)
-            {
-              model.joint_state[j] = r.broken;
-              if (!all && !P.owns_joint(j))
-                continue;
-              Vec3 c;
-              for (unsigned int d = 0; d < 3; ++d)
-                c[d] = (xa[0][d] + xa[1][d] + xa[2][d] + xb[0][d] + xb[1][d] +
-                        xb[2][d]) /
-                       6.;
-              my_events.push_back({step + 1,
-                                   coupled_step,
-                                   time + dt,
-                                   static_cast<unsigned int>(j),
-                                   r.broken,
-                                   c,
-                                   handed});
-            }
+          for (int l = 0; l < i1 - i0; ++l)
+            if (model.joint_state[j[l]] == FailureMode::intact)
+              advance_joint(j[l], x, all || P.owns_joint(j[l]), my_events);
         }
     }
     // static schedule: thread i holds the i-th block of joints, so the
@@ -802,19 +905,13 @@ namespace fdem
     // run away is the whole state gathered, for the same message on all
     if (parts->distributed() && !in_sync)
       {
-        int bad = 0;
-        for (unsigned int i = 3 * parts->node_begin();
-             i < 3 * parts->node_end() && !bad;
-             ++i)
-          {
-            const double u = model.x[i] - model.X0[i];
-            bad            = !std::isfinite(u) || !std::isfinite(model.v[i]) ||
-                  std::abs(u) > 10 * domain_size;
-          }
-        if (parts->max(bad) == 0)
+        if (parts->max(int(ran_away(3 * parts->node_begin(),
+                                    3 * parts->node_end()))) == 0)
           return;
         synchronize();
       }
+    if (!ran_away(0, 3 * model.n_nodes))
+      return;
     for (unsigned int i = 0; i < 3 * model.n_nodes; ++i)
       {
         const double u = model.x[i] - model.X0[i];
@@ -837,6 +934,22 @@ namespace fdem
             throw InstabilityError(s.str());
           }
       }
+  }
+
+  bool
+  ExplicitSolver::ran_away(const unsigned int i0, const unsigned int i1) const
+  {
+    // one pass without branches (so that it vectorises): a NaN fails
+    // every comparison, so "not below the limit" catches NaN, inf and the
+    // too far alike
+    const double *x = model.x.data(), *X0 = model.X0.data(),
+                 *v = model.v.data();
+    const double far = 10 * domain_size;
+    constexpr double huge = std::numeric_limits<double>::max();
+    bool bad = false;
+    for (unsigned int i = i0; i < i1; ++i)
+      bad |= !(std::abs(x[i] - X0[i]) <= far) | !(std::abs(v[i]) <= huge);
+    return bad;
   }
 
   void

@@ -15,9 +15,9 @@
 /// going through memory). Inlining changes no floating-point result: no
 /// contraction into FMA without an FMA target.
 #if defined(__GNUC__)
-#  define FDEM_KERNEL inline __attribute__((always_inline))
+#define FDEM_KERNEL inline __attribute__((always_inline))
 #else
-#  define FDEM_KERNEL inline
+#define FDEM_KERNEL inline
 #endif
 
 namespace fdem
@@ -26,30 +26,38 @@ namespace fdem
   /// 3x3 matrix, row-major: m[3*i+j] = m_ij.
   using Mat3 = std::array<double, 9>;
 
-  inline Vec3
-  sub(const double *a, const double *b)
+  // sub, cross, dot and norm are templates on the number type so that the
+  // kernels can run them on Lanes (base/lanes.h) too
+
+  template <typename T>
+  FDEM_KERNEL std::array<T, 3>
+              sub(const T *a, const T *b)
   {
     return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}};
   }
 
-  inline Vec3
-  cross(const Vec3 &a, const Vec3 &b)
+  template <typename T>
+  FDEM_KERNEL std::array<T, 3>
+              cross(const std::array<T, 3> &a, const std::array<T, 3> &b)
   {
     return {{a[1] * b[2] - a[2] * b[1],
              a[2] * b[0] - a[0] * b[2],
              a[0] * b[1] - a[1] * b[0]}};
   }
 
-  inline double
-  dot(const Vec3 &a, const Vec3 &b)
+  template <typename T>
+  FDEM_KERNEL T
+  dot(const std::array<T, 3> &a, const std::array<T, 3> &b)
   {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
   }
 
-  inline double
-  norm(const Vec3 &a)
+  template <typename T>
+  FDEM_KERNEL T
+  norm(const std::array<T, 3> &a)
   {
-    return std::sqrt(dot(a, a));
+    using std::sqrt;
+    return sqrt(dot(a, a));
   }
 
   inline double

@@ -13,6 +13,7 @@
  */
 
 #include <fdem/base/geometry.h>
+#include <fdem/base/lanes.h>
 #include <fdem/discretization/failure_mode.h>
 
 #include <algorithm>
@@ -89,6 +90,33 @@ namespace fdem
     JointState  state;  ///< history after this evaluation
     FailureMode broken; ///< intact unless the joint broke now
   };
+
+  /**
+   * The stresses of a joint at a fixed softening factor z (the last part of
+   * the cohesive law below, and all of it for a joint inside its elastic
+   * range): sigma = sigma_trial in compression, z min(sigma_trial, f_t) in
+   * tension; tau = z k s_e, |tau| = z k min(|s_e|, s_p). A template, so that
+   * the time loop evaluates it on Lanes of joints (base/lanes.h).
+   */
+  template <typename T>
+  FDEM_KERNEL void
+  joint_tractions(const T &o,
+                  const T &sigma_trial,
+                  const T &f_t,
+                  const T &z,
+                  const T &k,
+                  const T  se[2],
+                  const T &se_n,
+                  const T &s_p,
+                  T       &normal_stress,
+                  T        shear_traction[2],
+                  T       &shear_stress)
+  {
+    normal_stress     = select(o < 0, sigma_trial, z * min(sigma_trial, f_t));
+    shear_traction[0] = z * k * se[0];
+    shear_traction[1] = z * k * se[1];
+    shear_stress      = z * k * min(se_n, s_p);
+  }
 
   /**
    * The cohesive law of a joint element at its integration point (sec. 2.4).
@@ -217,28 +245,39 @@ namespace fdem
         z        = softening(p.law, r.state.damage);
         rotation = z * o_p / (o_p + r.state.damage * o_span);
       }
-    r.normal_stress = o < 0 ? sigma_trial : z * std::min(sigma_trial, f_t);
-
-    r.shear_factor      = z;
-    r.rotation_factor   = rotation;
-    r.shear_traction[0] = z * k * se[0];
-    r.shear_traction[1] = z * k * se[1];
-    r.shear_stress      = z * k * std::min(se_n, s_p);
+    r.shear_factor    = z;
+    r.rotation_factor = rotation;
+    joint_tractions(o,
+                    sigma_trial,
+                    f_t,
+                    z,
+                    k,
+                    se,
+                    se_n,
+                    s_p,
+                    r.normal_stress,
+                    r.shear_traction,
+                    r.shear_stress);
     return r;
   }
 
-  /// Kinematics of a joint element at its integration point (eq 11).
-  struct JointKinematics
+  /// Kinematics of a joint element at its integration point (eq 11); T is
+  /// double, or Lanes of joints in the time loop.
+  template <typename T>
+  struct JointKinematicsOf
   {
-    Vec3   normal;        ///< unit normal of the mid-surface, from side a to b
-    Vec3   tangent[2];    ///< the joint's frame in its plane: e1 along edge 01
-    Vec3   mean_delta;    ///< mean relative displacement of the node pairs
-    Vec3   delta[3];      ///< relative displacement x(P'_k) - x(P_k)
-    double opening;       ///< o = mean_delta . n
-    double slip_local[2]; ///< the slip vector in (e1, e2)
-    double slip;          ///< s = |mean_delta - o n|
-    double area;          ///< area of the mid-surface
+    using V = std::array<T, 3>;
+    V normal;        ///< unit normal of the mid-surface, from side a to b
+    V tangent[2];    ///< the joint's frame in its plane: e1 along edge 01
+    V mean_delta;    ///< mean relative displacement of the node pairs
+    V delta[3];      ///< relative displacement x(P'_k) - x(P_k)
+    T opening;       ///< o = mean_delta . n
+    T slip_local[2]; ///< the slip vector in (e1, e2)
+    T slip;          ///< s = |mean_delta - o n|
+    T area;          ///< area of the mid-surface
   };
+
+  using JointKinematics = JointKinematicsOf<double>;
 
   /**
    * Opening and slip of a 6-node joint (eq 11): the mid-surface has the
@@ -247,22 +286,25 @@ namespace fdem
    * given in a frame that turns with the mid-surface (e1 along its first
    * edge, e2 = n x e1), so that a plastic slip kept in it does not see rigid
    * rotations.
-   * @param xa the 3 nodes of face a (9 doubles each given by pointer)
+   * @param xa the 3 nodes of face a: xa[k][i] is coordinate i of node k
+   *        (pointers to the node arrays, or Lanes of joints)
    */
-  FDEM_KERNEL JointKinematics
-  joint_kinematics(const double *const xa[3], const double *const xb[3])
+  template <typename T, typename Nodes>
+  FDEM_KERNEL JointKinematicsOf<T>
+              joint_kinematics_of(const Nodes &xa, const Nodes &xb)
   {
-    JointKinematics jk;
-    double          m[3][3];
+    using std::sqrt;
+    JointKinematicsOf<T> jk;
+    T                    m[3][3];
     for (unsigned int k = 0; k < 3; ++k)
       for (unsigned int i = 0; i < 3; ++i)
         {
           m[k][i]        = 0.5 * (xa[k][i] + xb[k][i]);
           jk.delta[k][i] = xb[k][i] - xa[k][i];
         }
-    const Vec3   e1 = sub(m[1], m[0]);
-    const Vec3   n  = cross(e1, sub(m[2], m[0]));
-    const double nn = norm(n), le = norm(e1);
+    const std::array<T, 3> e1 = sub(m[1], m[0]);
+    const std::array<T, 3> n  = cross(e1, sub(m[2], m[0]));
+    const T                nn = norm(n), le = norm(e1);
     jk.area = 0.5 * nn;
     for (unsigned int i = 0; i < 3; ++i)
       {
@@ -275,9 +317,16 @@ namespace fdem
     jk.opening       = dot(jk.mean_delta, jk.normal);
     jk.slip_local[0] = dot(jk.mean_delta, jk.tangent[0]);
     jk.slip_local[1] = dot(jk.mean_delta, jk.tangent[1]);
-    jk.slip          = std::sqrt(jk.slip_local[0] * jk.slip_local[0] +
-                        jk.slip_local[1] * jk.slip_local[1]);
+    jk.slip          = sqrt(jk.slip_local[0] * jk.slip_local[0] +
+                   jk.slip_local[1] * jk.slip_local[1]);
     return jk;
+  }
+
+  /// joint_kinematics_of() for one joint, its nodes given by pointers.
+  FDEM_KERNEL JointKinematics
+  joint_kinematics(const double *const xa[3], const double *const xb[3])
+  {
+    return joint_kinematics_of<double>(xa, xb);
   }
 
   /// The plastic slip of a joint state as a vector in space.
@@ -306,6 +355,29 @@ namespace fdem
    * more work than it took.
    * @param plastic_slip the joint's plastic slip as a vector in space
    */
+  template <typename T>
+  FDEM_KERNEL std::array<T, 3>
+              joint_pair_force_of(const JointKinematicsOf<T> &jk,
+                                  const T                    &normal_stress,
+                                  const T                    &rotation_factor,
+                                  const T                    &shear_factor,
+                                  const std::array<T, 3>     &plastic_slip,
+                                  const T                    &stiffness_per_area, // p_f / h
+                                  const unsigned int          k)
+  {
+    const T dn  = dot(jk.delta[k], jk.normal);
+    const T fac = stiffness_per_area * jk.area / 3.0;
+    const T fn =
+      jk.area / 3.0 * normal_stress + fac * rotation_factor * (dn - jk.opening);
+    std::array<T, 3> f;
+    for (unsigned int i = 0; i < 3; ++i)
+      f[i] = fn * jk.normal[i] +
+             fac * shear_factor *
+               (jk.delta[k][i] - dn * jk.normal[i] - plastic_slip[i]);
+    return f;
+  }
+
+  /// joint_pair_force_of() with the response of joint_cohesive_law().
   FDEM_KERNEL Vec3
   joint_pair_force(const JointKinematics &jk,
                    const JointResponse   &r,
@@ -313,16 +385,13 @@ namespace fdem
                    const double           stiffness_per_area, // p_f / h
                    const unsigned int     k)
   {
-    const double dn  = dot(jk.delta[k], jk.normal);
-    const double fac = stiffness_per_area * jk.area / 3.0;
-    const double fn  = jk.area / 3.0 * r.normal_stress +
-                      fac * r.rotation_factor * (dn - jk.opening);
-    Vec3 f;
-    for (unsigned int i = 0; i < 3; ++i)
-      f[i] = fn * jk.normal[i] +
-             fac * r.shear_factor *
-               (jk.delta[k][i] - dn * jk.normal[i] - plastic_slip[i]);
-    return f;
+    return joint_pair_force_of(jk,
+                               r.normal_stress,
+                               r.rotation_factor,
+                               r.shear_factor,
+                               plastic_slip,
+                               stiffness_per_area,
+                               k);
   }
 } // namespace fdem
 

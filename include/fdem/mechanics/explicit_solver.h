@@ -241,6 +241,29 @@ namespace fdem
       T[8] += s;
     }
 
+    /// Whether a coordinate i0 <= i < i1 of a position or velocity is not
+    /// finite or a node moved more than 10 domain sizes.
+    bool
+    ran_away(unsigned int i0, unsigned int i1) const;
+
+    /// Joints a step evaluates side by side (base/lanes.h).
+    static constexpr int joint_lanes = 4;
+
+    /// One joint's step: kinematics, cohesive law, pair forces, work, its
+    /// break into @p events (if @p report).
+    void
+    advance_joint(unsigned int             j,
+                  const double            *x,
+                  bool                     report,
+                  std::vector<BreakEvent> &events);
+
+    /// The step of joint_lanes intact joints @p j at once, if every one is
+    /// undamaged, without plastic slip and stays inside its elastic range
+    /// (most joints, most steps): the same bits as advance_joint() for each.
+    /// Returns false, having changed nothing, if one is not.
+    bool
+    advance_elastic_joints(const unsigned int *j, const double *x);
+
     void
     compute_stable_time_step(
       const std::vector<Parameters::MechanicalMaterial> &materials,
