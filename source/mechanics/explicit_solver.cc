@@ -371,6 +371,81 @@ namespace fdem
     return w;
   }
 
+  double
+  ExplicitSolver::advance_tet(const unsigned int t)
+  {
+    const double *xt = model.x.data() + 12 * t;
+    double        p_visc;
+    Mat3          T = tet_stress(xt,
+                        model.v.data() + 12 * t,
+                        model.reference_inverse[t],
+                        material_of(t),
+                        false,
+                        &p_visc);
+    add_thermal_stress(t, T);
+    double ft[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    add_tet_forces(xt, T, ft);
+    double       *f  = model.f.data() + 12 * t;
+    const double *mg = model.mass.data() + 4 * t; // gravity: physical mass
+    for (unsigned int i = 0; i < 4; ++i)
+      for (unsigned int d = 0; d < 3; ++d)
+        f[3 * i + d] = ft[3 * i + d] + mg[i] * gravity[d];
+    return p_visc * tet_volume(xt);
+  }
+
+  bool
+  ExplicitSolver::advance_tets(const unsigned int t, double &power)
+  {
+    constexpr int L = tet_lanes;
+    using T         = Lanes<L>;
+    TetMaterialOf<T> mat;
+    T                x[12], v[12];
+    std::array<T, 9> R;
+    for (int l = 0; l < L; ++l)
+      {
+        const TetMaterial m = material_of(t + l);
+        mat.two_mu_lame[l]  = m.two_mu_lame;
+        mat.three_kappa[l]  = m.three_kappa;
+        mat.viscosity[l]    = m.viscosity;
+        if ((m.viscosity > 0) != (mat.viscosity[0] > 0))
+          return false;
+        const double *xt = model.x.data() + 12 * (t + l);
+        const double *vt = model.v.data() + 12 * (t + l);
+        for (unsigned int k = 0; k < 12; ++k)
+          {
+            x[k][l] = xt[k];
+            v[k][l] = vt[k];
+          }
+        for (unsigned int k = 0; k < 9; ++k)
+          R[k][l] = model.reference_inverse[t + l][k];
+      }
+    T                p_visc;
+    std::array<T, 9> S = tet_stress(x, v, R, mat, false, &p_visc);
+    if (!thermal_stress_of_tet.empty())
+      for (int l = 0; l < L; ++l)
+        {
+          const double s = thermal_stress_of_tet[t + l];
+          S[0][l] += s;
+          S[4][l] += s;
+          S[8][l] += s;
+        }
+    T ft[12];
+    for (auto &c : ft)
+      c = 0.;
+    add_tet_forces(x, S, ft);
+    const T work = p_visc * tet_volume(x);
+    for (int l = 0; l < L; ++l)
+      {
+        power += work[l];
+        double       *f  = model.f.data() + 12 * (t + l);
+        const double *mg = model.mass.data() + 4 * (t + l);
+        for (unsigned int i = 0; i < 4; ++i)
+          for (unsigned int d = 0; d < 3; ++d)
+            f[3 * i + d] = ft[3 * i + d][l] + mg[i] * gravity[d];
+      }
+    return true;
+  }
+
   void
   ExplicitSolver::advance_joint(const unsigned int       j,
                                 const double            *x,
@@ -560,9 +635,7 @@ namespace fdem
     double *const       v  = model.v.data();
     double *const       f  = model.f.data();
     const double *const m  = dynamic_mass();
-    const double *const mg = model.mass.data(); // gravity: physical mass
     const Partition    &P  = *parts;
-    const Vec3          g  = gravity;
     constexpr int       B  = Partition::block;
     const int           t0 = P.tet_begin, t1 = P.tet_end;
     const int           n0 = P.node_begin(), n1 = P.node_end();
@@ -581,25 +654,16 @@ namespace fdem
 #pragma omp parallel for schedule(static)
     for (int blk = t0 / B; blk < (t1 + B - 1) / B; ++blk)
       {
-        double power = 0;
-        for (int t = blk * B; t < std::min(t1, (blk + 1) * B); ++t)
-          {
-            const double *xt = x + 12 * t;
-            double        p_visc;
-            Mat3          T = tet_stress(xt,
-                                v + 12 * t,
-                                model.reference_inverse[t],
-                                material_of(t),
-                                false,
-                                &p_visc);
-            add_thermal_stress(t, T);
-            power += p_visc * tet_volume(xt);
-            double ft[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-            add_tet_forces(xt, T, ft);
-            for (unsigned int i = 0; i < 4; ++i)
-              for (unsigned int d = 0; d < 3; ++d)
-                f[12 * t + 3 * i + d] = ft[3 * i + d] + mg[4 * t + i] * g[d];
-          }
+        double    power = 0;
+        const int end   = std::min(t1, (blk + 1) * B);
+        int       t     = blk * B;
+        // four tets at a time where they agree on being viscous
+        for (; t + tet_lanes <= end; t += tet_lanes)
+          if (!advance_tets(t, power))
+            for (int l = 0; l < tet_lanes; ++l)
+              power += advance_tet(t + l);
+        for (; t < end; ++t)
+          power += advance_tet(t);
         tet_block_work[blk] += power * dt;
       }
     if (P.distributed())
@@ -905,8 +969,8 @@ namespace fdem
     // run away is the whole state gathered, for the same message on all
     if (parts->distributed() && !in_sync)
       {
-        if (parts->max(int(ran_away(3 * parts->node_begin(),
-                                    3 * parts->node_end()))) == 0)
+        if (parts->max(int(
+              ran_away(3 * parts->node_begin(), 3 * parts->node_end()))) == 0)
           return;
         synchronize();
       }
@@ -943,10 +1007,10 @@ namespace fdem
     // every comparison, so "not below the limit" catches NaN, inf and the
     // too far alike
     const double *x = model.x.data(), *X0 = model.X0.data(),
-                 *v = model.v.data();
-    const double far = 10 * domain_size;
+                 *v       = model.v.data();
+    const double     far  = 10 * domain_size;
     constexpr double huge = std::numeric_limits<double>::max();
-    bool bad = false;
+    bool             bad  = false;
     for (unsigned int i = i0; i < i1; ++i)
       bad |= !(std::abs(x[i] - X0[i]) <= far) | !(std::abs(v[i]) <= huge);
     return bad;

@@ -60,8 +60,11 @@ namespace fdem
     return sqrt(dot(a, a));
   }
 
-  inline double
-  determinant(const Mat3 &m)
+  // so are the 3x3 matrix functions the tet kernels use
+
+  template <typename T>
+  FDEM_KERNEL T
+  determinant(const std::array<T, 9> &m)
   {
     return m[0] * (m[4] * m[8] - m[5] * m[7]) -
            m[1] * (m[3] * m[8] - m[5] * m[6]) +
@@ -69,10 +72,11 @@ namespace fdem
   }
 
   /// Inverse of a 3x3 matrix (the caller guarantees det != 0).
-  inline Mat3
-  inverse(const Mat3 &m)
+  template <typename T>
+  FDEM_KERNEL std::array<T, 9>
+              inverse(const std::array<T, 9> &m)
   {
-    const double d = 1.0 / determinant(m);
+    const T d = 1.0 / determinant(m);
     return {{(m[4] * m[8] - m[5] * m[7]) * d,
              (m[2] * m[7] - m[1] * m[8]) * d,
              (m[1] * m[5] - m[2] * m[4]) * d,
@@ -84,10 +88,11 @@ namespace fdem
              (m[0] * m[4] - m[1] * m[3]) * d}};
   }
 
-  inline Mat3
-  multiply(const Mat3 &a, const Mat3 &b)
+  template <typename T>
+  FDEM_KERNEL std::array<T, 9>
+              multiply(const std::array<T, 9> &a, const std::array<T, 9> &b)
   {
-    Mat3 c;
+    std::array<T, 9> c;
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int j = 0; j < 3; ++j)
         c[3 * i + j] =
@@ -96,10 +101,11 @@ namespace fdem
   }
 
   /// Edge matrix of a tet: column k-1 is x_k - x_0 (k = 1, 2, 3).
-  inline Mat3
-  edge_matrix(const double *x)
+  template <typename T>
+  FDEM_KERNEL std::array<T, 9>
+              edge_matrix(const T *x)
   {
-    Mat3 m;
+    std::array<T, 9> m;
     for (unsigned int k = 0; k < 3; ++k)
       for (unsigned int i = 0; i < 3; ++i)
         m[3 * i + k] = x[3 * (k + 1) + i] - x[i];
@@ -127,8 +133,9 @@ namespace fdem
   }
 
   /// Signed volume of a tet with node coordinates x[12].
-  inline double
-  tet_volume(const double *x)
+  template <typename T>
+  FDEM_KERNEL T
+  tet_volume(const T *x)
   {
     return determinant(edge_matrix(x)) / 6.0;
   }

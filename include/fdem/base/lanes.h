@@ -142,6 +142,16 @@ namespace fdem
     return r;
   }
 
+  template <int W>
+  FDEM_KERNEL Lanes<W>
+              cbrt(const Lanes<W> &a)
+  {
+    Lanes<W> r;
+    for (int l = 0; l < W; ++l)
+      r.v[l] = std::cbrt(a.v[l]);
+    return r;
+  }
+
   /// std::min / std::max lane by lane (the same choice in a tie)
   template <int W>
   FDEM_KERNEL Lanes<W>
@@ -192,6 +202,23 @@ namespace fdem
   select(const bool c, const double a, const double b)
   {
     return c ? a : b;
+  }
+
+  /// a > 0 (in every lane: the callers hand lanes that agree)
+  FDEM_KERNEL bool
+  positive(const double a)
+  {
+    return a > 0;
+  }
+
+  template <int W>
+  FDEM_KERNEL bool
+  positive(const Lanes<W> &a)
+  {
+    bool p = true;
+    for (int l = 0; l < W; ++l)
+      p = p && a.v[l] > 0;
+    return p;
   }
 } // namespace fdem
 

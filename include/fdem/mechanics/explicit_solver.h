@@ -246,6 +246,21 @@ namespace fdem
     bool
     ran_away(unsigned int i0, unsigned int i1) const;
 
+    /// Tets a step evaluates side by side (base/lanes.h).
+    static constexpr int tet_lanes = 4;
+
+    /// One tet's step: its stress (eq 9, with the thermal stress) and the
+    /// forces on its nodes (eq 10) with gravity; returns its viscous power.
+    double
+    advance_tet(unsigned int t);
+
+    /// advance_tet() for tets t .. t + tet_lanes - 1 at once (their viscous
+    /// powers added to @p power in tet order), with the same bits for each;
+    /// false, having changed nothing, if some of them are viscous and some
+    /// are not.
+    bool
+    advance_tets(unsigned int t, double &power);
+
     /// Joints a step evaluates side by side (base/lanes.h).
     static constexpr int joint_lanes = 4;
 

@@ -12,6 +12,7 @@
  */
 
 #include <fdem/base/geometry.h>
+#include <fdem/base/lanes.h>
 
 #include <cmath>
 
@@ -21,11 +22,12 @@ namespace fdem
    * Green-St. Venant strain of the current frame of a tet,
    * E = (F F^T - I) / 2 with F = [x_k - x_0] [X_k - X_0]^{-1}.
    */
-  FDEM_KERNEL Mat3
-  tet_strain(const double *x, const Mat3 &reference_inverse)
+  template <typename T>
+  FDEM_KERNEL std::array<T, 9>
+              tet_strain(const T *x, const std::array<T, 9> &reference_inverse)
   {
-    const Mat3 F = multiply(edge_matrix(x), reference_inverse);
-    Mat3       e;
+    const std::array<T, 9> F = multiply(edge_matrix(x), reference_inverse);
+    std::array<T, 9>       e;
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int j = 0; j < 3; ++j)
         e[3 * i + j] =
@@ -35,12 +37,15 @@ namespace fdem
   }
 
   /// Elastic constants of a tet as eq 9 uses them.
-  struct TetMaterial
+  template <typename T>
+  struct TetMaterialOf
   {
-    double two_mu_lame; ///< E/(1+nu): factor of the deviatoric strain
-    double three_kappa; ///< E/(1-2nu): factor of the volumetric strain
-    double viscosity;   ///< mu of eq 9 (Pa s)
+    T two_mu_lame; ///< E/(1+nu): factor of the deviatoric strain
+    T three_kappa; ///< E/(1-2nu): factor of the volumetric strain
+    T viscosity;   ///< mu of eq 9 (Pa s)
   };
+
+  using TetMaterial = TetMaterialOf<double>;
 
   /**
    * Cauchy stress of a constant-strain tet, eq 9 of the paper:
@@ -59,49 +64,52 @@ namespace fdem
    * @param viscous_power if given, receives the power per unit current
    *        volume dissipated by the viscous term, T_visc : D (W/m^3)
    */
-  FDEM_KERNEL Mat3
-  tet_stress(const double      *x,
-             const double      *v,
-             const Mat3        &reference_inverse,
-             const TetMaterial &mat,
-             const bool         elastic_only  = false,
-             double            *viscous_power = nullptr)
+  template <typename T>
+  FDEM_KERNEL std::array<T, 9>
+              tet_stress(const T                *x,
+                         const T                *v,
+                         const std::array<T, 9> &reference_inverse,
+                         const TetMaterialOf<T> &mat,
+                         const bool              elastic_only  = false,
+                         T                      *viscous_power = nullptr)
   {
-    const Mat3   F   = multiply(edge_matrix(x), reference_inverse);
-    const double J   = determinant(F);
-    const Mat3   e   = tet_strain(x, reference_inverse);
-    const double vol = (e[0] + e[4] + e[8]) / 3.0;
+    using std::cbrt;
+    const std::array<T, 9> F   = multiply(edge_matrix(x), reference_inverse);
+    const T                J   = determinant(F);
+    const std::array<T, 9> e   = tet_strain(x, reference_inverse);
+    const T                vol = (e[0] + e[4] + e[8]) / 3.0;
 
-    Mat3 T;
+    std::array<T, 9> S;
     for (unsigned int k = 0; k < 9; ++k)
-      T[k] = mat.two_mu_lame * e[k];
-    const double diag = (mat.three_kappa - mat.two_mu_lame) * vol;
-    T[0] += diag;
-    T[4] += diag;
-    T[8] += diag;
+      S[k] = mat.two_mu_lame * e[k];
+    const T diag = (mat.three_kappa - mat.two_mu_lame) * vol;
+    S[0] += diag;
+    S[4] += diag;
+    S[8] += diag;
 
-    const double scale = 1.0 / std::cbrt(J * J);
+    const T scale = 1.0 / cbrt(J * J);
     if (viscous_power)
-      *viscous_power = 0;
-    if (!elastic_only && mat.viscosity > 0)
+      *viscous_power = 0.;
+    // (lanes of tets agree on whether they are viscous: the caller's part)
+    if (!elastic_only && positive(mat.viscosity))
       {
-        const Mat3 L =
+        const std::array<T, 9> L =
           multiply(multiply(edge_matrix(v), reference_inverse), inverse(F));
-        double DD = 0; // 2 D : D
+        T DD = 0.; // 2 D : D
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int j = 0; j < 3; ++j)
             {
-              const double d2 = L[3 * i + j] + L[3 * j + i]; // 2 D_ij
-              T[3 * i + j] += mat.viscosity * d2;
+              const T d2 = L[3 * i + j] + L[3 * j + i]; // 2 D_ij
+              S[3 * i + j] += mat.viscosity * d2;
               DD += 0.5 * d2 * d2;
             }
         if (viscous_power)
           *viscous_power = scale * mat.viscosity * DD;
       }
 
-    for (auto &t : T)
-      t *= scale;
-    return T;
+    for (auto &s : S)
+      s = s * scale;
+    return S;
   }
 
   /**
@@ -124,17 +132,19 @@ namespace fdem
    * -(c_2 x c_3)/2, and so on cyclically; node 0 takes minus the sum.
    * The forces are added to f[12].
    */
+  template <typename T>
   FDEM_KERNEL void
-  add_tet_forces(const double *x, const Mat3 &T, double *f)
+  add_tet_forces(const T *x, const std::array<T, 9> &S, T *f)
   {
-    const Vec3 c1 = sub(x + 3, x), c2 = sub(x + 6, x), c3 = sub(x + 9, x);
-    const Vec3 a[3] = {cross(c2, c3), cross(c3, c1), cross(c1, c2)};
+    const std::array<T, 3> c1 = sub(x + 3, x), c2 = sub(x + 6, x),
+                           c3   = sub(x + 9, x);
+    const std::array<T, 3> a[3] = {cross(c2, c3), cross(c3, c1), cross(c1, c2)};
     for (unsigned int k = 0; k < 3; ++k)
       for (unsigned int i = 0; i < 3; ++i)
         {
-          const double fi = -(T[3 * i] * a[k][0] + T[3 * i + 1] * a[k][1] +
-                              T[3 * i + 2] * a[k][2]) /
-                            6.0;
+          const T fi = -(S[3 * i] * a[k][0] + S[3 * i + 1] * a[k][1] +
+                         S[3 * i + 2] * a[k][2]) /
+                       6.0;
           f[3 * (k + 1) + i] += fi;
           f[i] -= fi;
         }
