@@ -111,7 +111,7 @@ elif test == "heat":
     run("heat_strip", cut, every, resume=True)
     same(full, cut)
 elif test == "coupled":
-    # the small case 1 past its first breaks (coupled step 9,789), with
+    # the small case 1 past its first breaks (coupled step 9,794), with
     # contact; the checkpoint at 9,500 is resumed after the run went on to
     # 9,650
     every = "checkpoint/interval=500"
