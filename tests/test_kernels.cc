@@ -625,6 +625,162 @@ namespace
     CHECK(softening_integral(SofteningLaw::munjiza) > 0.1 &&
           softening_integral(SofteningLaw::munjiza) < 0.5);
   }
+
+  // The kernels on Lanes<4> (four elements side by side, as the time loop
+  // runs them) give every lane the bits of the kernel on that element alone:
+  // tet stress (with and without viscosity), tet forces, joint kinematics,
+  // elastic tractions and pair forces, on random elements over several
+  // orders of magnitude.
+  void
+  lanes_same_bits()
+  {
+    constexpr int L = 4;
+    using T         = Lanes<L>;
+    std::mt19937_64                        gen(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    unsigned int                           differ = 0, compared = 0;
+    const auto same = [&](const double a, const double b) {
+      ++compared;
+      if (std::memcmp(&a, &b, sizeof(double)) != 0)
+        ++differ;
+    };
+    for (unsigned int trial = 0; trial < 200; ++trial)
+      {
+        const double scale = std::pow(10., 4 * u(gen)); // 1e-4 .. 1e4 m
+        const double mu    = trial % 2 ? 0. : 1e4;
+        // tets: a deformed and moving X0 each
+        double           x[L][12], v[L][12];
+        Mat3             R[L];
+        TetMaterial      mat[L];
+        T                xl[12], vl[12];
+        std::array<T, 9> Rl;
+        TetMaterialOf<T> matl;
+        for (int l = 0; l < L; ++l)
+          {
+            Mat3 F;
+            for (unsigned int k = 0; k < 9; ++k)
+              F[k] = (k % 4 == 0 ? 1. : 0.) + 0.05 * u(gen);
+            double X[12];
+            for (unsigned int k = 0; k < 12; ++k)
+              X[k] = scale * (X0[k] + 0.1 * u(gen));
+            for (unsigned int n = 0; n < 4; ++n)
+              for (unsigned int i = 0; i < 3; ++i)
+                {
+                  x[l][3 * n + i] = F[3 * i] * X[3 * n] +
+                                    F[3 * i + 1] * X[3 * n + 1] +
+                                    F[3 * i + 2] * X[3 * n + 2];
+                  v[l][3 * n + i] = 1e-3 * u(gen);
+                }
+            R[l]   = inverse(edge_matrix(X));
+            mat[l] = material(1e10 * (1.5 + u(gen)), 0.25 + 0.1 * u(gen), mu);
+            for (unsigned int k = 0; k < 12; ++k)
+              {
+                xl[k][l] = x[l][k];
+                vl[k][l] = v[l][k];
+              }
+            for (unsigned int k = 0; k < 9; ++k)
+              Rl[k][l] = R[l][k];
+            matl.two_mu_lame[l] = mat[l].two_mu_lame;
+            matl.three_kappa[l] = mat[l].three_kappa;
+            matl.viscosity[l]   = mat[l].viscosity;
+          }
+        T                      pl;
+        const std::array<T, 9> Sl = tet_stress(xl, vl, Rl, matl, false, &pl);
+        T                      fl[12];
+        for (auto &c : fl)
+          c = 0.;
+        add_tet_forces(xl, Sl, fl);
+        const T Vl = tet_volume(xl);
+        for (int l = 0; l < L; ++l)
+          {
+            double     p;
+            const Mat3 S     = tet_stress(x[l], v[l], R[l], mat[l], false, &p);
+            double     f[12] = {0};
+            add_tet_forces(x[l], S, f);
+            for (unsigned int k = 0; k < 9; ++k)
+              same(S[k], Sl[k][l]);
+            for (unsigned int k = 0; k < 12; ++k)
+              same(f[k], fl[k][l]);
+            same(p, pl[l]);
+            same(tet_volume(x[l]), Vl[l]);
+          }
+
+        // joints: two faces a little apart
+        double xa[L][3][3], xb[L][3][3];
+        T      xal[3][3], xbl[3][3];
+        for (int l = 0; l < L; ++l)
+          for (unsigned int p = 0; p < 3; ++p)
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                xa[l][p][d]  = scale * (X0[3 * p + d] + 0.1 * u(gen));
+                xb[l][p][d]  = xa[l][p][d] + 1e-3 * scale * u(gen);
+                xal[p][d][l] = xa[l][p][d];
+                xbl[p][d][l] = xb[l][p][d];
+              }
+        const JointKinematicsOf<T> jkl = joint_kinematics_of<T>(xal, xbl);
+        const T                    k = 1e13 / scale, f_t = 1e7, z = 1.;
+        const T s_p = 2e7 / k, se[2] = {jkl.slip_local[0], jkl.slip_local[1]};
+        const T se_n = sqrt(se[0] * se[0] + se[1] * se[1]);
+        T       sigma_l, tau_l[2], tau_n_l;
+        joint_tractions(jkl.opening,
+                        k * jkl.opening,
+                        f_t,
+                        z,
+                        k,
+                        se,
+                        se_n,
+                        s_p,
+                        sigma_l,
+                        tau_l,
+                        tau_n_l);
+        const std::array<T, 3> zero = {{T(0.), T(0.), T(0.)}};
+        for (int l = 0; l < L; ++l)
+          {
+            const double         *pa[3] = {xa[l][0], xa[l][1], xa[l][2]};
+            const double         *pb[3] = {xb[l][0], xb[l][1], xb[l][2]};
+            const JointKinematics jk    = joint_kinematics(pa, pb);
+            same(jk.opening, jkl.opening[l]);
+            same(jk.slip, jkl.slip[l]);
+            same(jk.area, jkl.area[l]);
+            for (unsigned int i = 0; i < 3; ++i)
+              {
+                same(jk.normal[i], jkl.normal[i][l]);
+                same(jk.tangent[1][i], jkl.tangent[1][i][l]);
+              }
+            const double ke     = k[l],
+                         see[2] = {jk.slip_local[0], jk.slip_local[1]};
+            const double see_n  = std::sqrt(see[0] * see[0] + see[1] * see[1]);
+            double       sigma, tau[2], tau_n;
+            joint_tractions(jk.opening,
+                            ke * jk.opening,
+                            f_t[l],
+                            1.,
+                            ke,
+                            see,
+                            see_n,
+                            s_p[l],
+                            sigma,
+                            tau,
+                            tau_n);
+            same(sigma, sigma_l[l]);
+            same(tau[0], tau_l[0][l]);
+            same(tau_n, tau_n_l[l]);
+            for (unsigned int p = 0; p < 3; ++p)
+              {
+                const Vec3 fp = joint_pair_force_of(
+                  jk, sigma, 0.7, 1., Vec3{{0, 0, 0}}, ke, p);
+                const std::array<T, 3> fpl =
+                  joint_pair_force_of(jkl, sigma_l, T(0.7), z, zero, k, p);
+                for (unsigned int d = 0; d < 3; ++d)
+                  same(fp[d], fpl[d][l]);
+              }
+          }
+      }
+    std::cout << compared << " values compared, " << differ << " differ"
+              << std::endl;
+    CHECK(compared > 10000);
+    CHECK(differ == 0);
+  }
 } // namespace
 
 int
@@ -649,6 +805,7 @@ main(int argc, char **argv)
     {"brittle_at_peak", brittle_at_peak},
     {"rocking_joint_is_elastic", rocking_joint_is_elastic},
     {"joint_geometry", joint_geometry},
-    {"munjiza_curve", munjiza_curve}};
+    {"munjiza_curve", munjiza_curve},
+    {"lanes_same_bits", lanes_same_bits}};
   return run_tests(tests, argc, argv);
 }
