@@ -629,7 +629,7 @@ namespace fdem
               fj[3 * p + d] = fp[p][d][l];
               dj[3 * p + d] = jk.delta[p][d][l];
             }
-        const double handed = 0;
+        const double handed = 0; // as advance_joint: none, nothing broke
         model.joint_work[j[l]] += work - handed;
         model.joint_normal_stress[j[l]] = normal_stress[l];
         model.joint_shear_stress[j[l]]  = shear_stress[l];
