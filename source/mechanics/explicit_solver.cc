@@ -546,6 +546,32 @@ namespace fdem
       }
   }
 
+  void
+  ExplicitSolver::gather_joint_forces(const int t0, const int t1)
+  {
+    double *const f = model.f.data();
+#pragma omp parallel for schedule(static)
+    for (int t = t0; t < t1; ++t)
+      for (unsigned int fc = 0; fc < 4; ++fc)
+        {
+          const int code = model.face_joint[4 * t + fc];
+          if (code < 0)
+            continue;
+          const unsigned int j = code >> 1, side = code & 1;
+          if (model.joint_state[j] != FailureMode::intact)
+            continue;
+          const double  sign = side == 0 ? 1. : -1.;
+          const double *fj   = &model.joint_force[9 * j];
+          for (unsigned int p = 0; p < 3; ++p)
+            {
+              const unsigned int n = model.joint_nodes[j][3 * side + p];
+              f[3 * n] += sign * fj[3 * p];
+              f[3 * n + 1] += sign * fj[3 * p + 1];
+              f[3 * n + 2] += sign * fj[3 * p + 2];
+            }
+        }
+  }
+
   bool
   ExplicitSolver::advance_elastic_joints(const unsigned int *j, const double *x)
   {
@@ -713,43 +739,24 @@ namespace fdem
     for (auto &te : thread_events)
       pending_events.insert(pending_events.end(), te.begin(), te.end());
 
-      // 3. Each tet gathers the forces of the joints on its faces.
-#pragma omp      parallel for schedule(static)
-    for (int t = t0; t < t1; ++t)
-      for (unsigned int fc = 0; fc < 4; ++fc)
-        {
-               const int code = model.face_joint[4 * t + fc];
-               if (code < 0)
-            continue;
-          const unsigned int j = code >> 1, side = code & 1;
-               if (model.joint_state[j] != FailureMode::intact)
-            continue;
-          const double  sign = side == 0 ? 1. : -1.;
-               const double *fj   = &model.joint_force[9 * j];
-               for (unsigned int p = 0; p < 3; ++p)
-            {
-                   const unsigned int n = model.joint_nodes[j][3 * side + p];
-                   f[3 * n] += sign * fj[3 * p];
-                   f[3 * n + 1] += sign * fj[3 * p + 1];
-                   f[3 * n + 2] += sign * fj[3 * p + 2];
-            }
-        }
+    // 3. Each tet gathers the forces of the joints on its faces.
+    gather_joint_forces(t0, t1);
 
-         // 4. Contact between tets that broke apart (eq 2-8). With processes,
+    // 4. Contact between tets that broke apart (eq 2-8). With processes,
     //    every process computes the whole contact: the breaks of all (and
     //    so every joint's state) are merged now, the tets it reads are made
     //    whole (ContactSolver::set_partition).
     bool broke = false;
     if (contact_solver)
       {
-             broke = merge_events();
-             contact_solver->add_forces(model, dt, broke);
-             // before the update: the new candidates' faces need their mass now
-             if (mass_scaling &&
+        broke = merge_events();
+        contact_solver->add_forces(model, dt, broke);
+        // before the update: the new candidates' faces need their mass now
+        if (mass_scaling &&
             contact_solver->statistics.detections != seen_detections)
           update_mass_scaling();
       }
-         else if (all)
+    else if (all)
       merge_events();
 
     // 5. Tractions and pressures on boundary faces (few: serial).
@@ -763,27 +770,27 @@ namespace fdem
 #pragma omp parallel for schedule(static)
     for (int blk = n0 / (4 * B); blk < (n1 + 4 * B - 1) / (4 * B); ++blk)
       {
-             double power = 0;
-             for (int n = blk * 4 * B; n < std::min(n1, (blk + 1) * 4 * B); ++n)
+        double power = 0;
+        for (int n = blk * 4 * B; n < std::min(n1, (blk + 1) * 4 * B); ++n)
           {
-                 const double im = c2 / m[n];
-                 for (unsigned int d = 0; d < 3; ++d)
+            const double im = c2 / m[n];
+            for (unsigned int d = 0; d < 3; ++d)
               {
-                     const double v_old = v[3 * n + d];
-                     v[3 * n + d]       = c1 * v_old + im * f[3 * n + d];
-                     const double v_mid = 0.5 * (v_old + v[3 * n + d]);
-                     power += mass_damping * m[n] * v_mid * v_mid;
-                     x[3 * n + d] += dt * v[3 * n + d];
+                const double v_old = v[3 * n + d];
+                v[3 * n + d]       = c1 * v_old + im * f[3 * n + d];
+                const double v_mid = 0.5 * (v_old + v[3 * n + d]);
+                power += mass_damping * m[n] * v_mid * v_mid;
+                x[3 * n + d] += dt * v[3 * n + d];
               }
           }
-             node_block_work[blk] += power * dt;
+        node_block_work[blk] += power * dt;
       }
 
     bcs->apply_constraints(model, time, dt, m, P);
     if (contact_solver)
       {
-             contact_solver->synchronize_pairs(model);
-             contact_solver->finish_step(model, dt);
+        contact_solver->synchronize_pairs(model);
+        contact_solver->finish_step(model, dt);
       }
     time += dt;
     ++step;
@@ -792,46 +799,46 @@ namespace fdem
   bool
   ExplicitSolver::merge_events()
   {
-         std::vector<BreakEvent> merged;
-         if (!parts->distributed())
+    std::vector<BreakEvent> merged;
+    if (!parts->distributed())
       merged.swap(pending_events);
     else
       {
-             // every process's breaks, as 9 numbers each
+        // every process's breaks, as 9 numbers each
         std::vector<double> mine;
         for (const auto &e : pending_events)
           mine.insert(mine.end(),
                       {static_cast<double>(e.step),
-                            static_cast<double>(e.coupled_step),
-                            e.time,
-                            static_cast<double>(e.joint),
-                            static_cast<double>(e.mode),
-                            e.position[0],
-                            e.position[1],
-                            e.position[2],
-                            e.handed_to_contact});
+                       static_cast<double>(e.coupled_step),
+                       e.time,
+                       static_cast<double>(e.joint),
+                       static_cast<double>(e.mode),
+                       e.position[0],
+                       e.position[1],
+                       e.position[2],
+                       e.handed_to_contact});
         pending_events.clear();
         const std::vector<double> all = parts->all_gather(mine);
         for (std::size_t i = 0; i + 9 <= all.size(); i += 9)
           merged.push_back(
             {static_cast<unsigned long>(all[i]),
-                  static_cast<unsigned long>(all[i + 1]),
-                  all[i + 2],
-                  static_cast<unsigned int>(all[i + 3]),
-                  static_cast<FailureMode>(static_cast<int>(all[i + 4])),
-                  {{all[i + 5], all[i + 6], all[i + 7]}},
-                  all[i + 8]});
+             static_cast<unsigned long>(all[i + 1]),
+             all[i + 2],
+             static_cast<unsigned int>(all[i + 3]),
+             static_cast<FailureMode>(static_cast<int>(all[i + 4])),
+             {{all[i + 5], all[i + 6], all[i + 7]}},
+             all[i + 8]});
         // the order of one process: by step, then by joint
         std::stable_sort(merged.begin(),
                          merged.end(),
                          [](const BreakEvent &a, const BreakEvent &b) {
                            return a.step != b.step ? a.step < b.step :
-                                                          a.joint < b.joint;
+                                                     a.joint < b.joint;
                          });
       }
     for (const auto &e : merged)
       {
-             // a joint broken on another process breaks in this copy too
+        // a joint broken on another process breaks in this copy too
         model.joint_state[e.joint] = e.mode;
         events.push_back(e);
         handed_to_contact += e.handed_to_contact;
@@ -843,97 +850,97 @@ namespace fdem
   void
   ExplicitSolver::synchronize()
   {
-         const Partition &P = *parts;
-         if (!P.distributed() || in_sync)
+    const Partition &P = *parts;
+    if (!P.distributed() || in_sync)
       return;
     P.synchronize_nodes(model);
-         P.synchronize_joints(model);
-         merge_events();
-         bcs->synchronize(P);
-         if (!volume_at_load.empty())
+    P.synchronize_joints(model);
+    merge_events();
+    bcs->synchronize(P);
+    if (!volume_at_load.empty())
       P.synchronize_per_tet(volume_at_load, 1);
     // the per-block work: each block's from its own process (the others 0)
-         constexpr unsigned int B  = Partition::block;
-         const unsigned int     nb = tet_block_work.size();
-         std::vector<double>    w;
-         for (const auto *a :
+    constexpr unsigned int B  = Partition::block;
+    const unsigned int     nb = tet_block_work.size();
+    std::vector<double>    w;
+    for (const auto *a :
          {&tet_block_work, &node_block_work, &thermal_block_work})
       for (unsigned int b = 0; b < nb; ++b)
         w.push_back(P.owns_tet(b * B) ? (*a)[b] : 0.);
     P.sum(w);
-         std::copy_n(w.begin(), nb, tet_block_work.begin());
-         std::copy_n(w.begin() + nb, nb, node_block_work.begin());
-         std::copy_n(w.begin() + 2 * nb, nb, thermal_block_work.begin());
-         in_sync = true;
+    std::copy_n(w.begin(), nb, tet_block_work.begin());
+    std::copy_n(w.begin() + nb, nb, node_block_work.begin());
+    std::copy_n(w.begin() + 2 * nb, nb, thermal_block_work.begin());
+    in_sync = true;
   }
 
   void
   ExplicitSolver::synchronize_breaks()
   {
-         if (!parts->distributed() || in_sync)
+    if (!parts->distributed() || in_sync)
       return;
     merge_events();
-         parts->synchronize_joint_values(model.joint_damage);
+    parts->synchronize_joint_values(model.joint_damage);
   }
 
   void
   ExplicitSolver::require_sync(const char *what) const
   {
-         if (!in_sync)
+    if (!in_sync)
       throw std::logic_error(std::string("ExplicitSolver::") + what +
                              " needs synchronize() after the last step");
   }
 
-       Energies
+  Energies
   ExplicitSolver::energies() const
   {
-         require_sync("energies()");
-         Energies e;
-         for (unsigned int n = 0; n < model.n_nodes; ++n)
+    require_sync("energies()");
+    Energies e;
+    for (unsigned int n = 0; n < model.n_nodes; ++n)
       {
-             const double *v = &model.v[3 * n];
-             e.kinetic +=
-               0.5 * dynamic_mass()[n] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-             for (unsigned int d = 0; d < 3; ++d)
+        const double *v = &model.v[3 * n];
+        e.kinetic +=
+          0.5 * dynamic_mass()[n] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        for (unsigned int d = 0; d < 3; ++d)
           e.gravity_work += model.mass[n] * gravity[d] *
                             (model.x[3 * n + d] - model.X0[3 * n + d]);
       }
-         for (unsigned int t = 0; t < model.n_tets; ++t)
+    for (unsigned int t = 0; t < model.n_tets; ++t)
       {
-             const double *x   = &model.x[12 * t];
-             const Mat3    T   = tet_stress(x,
+        const double *x   = &model.x[12 * t];
+        const Mat3    T   = tet_stress(x,
                                   &model.v[12 * t],
                                   model.reference_inverse[t],
                                   material_of(t),
                                   true);
-             const Mat3    eps = tet_strain(x, model.reference_inverse[t]);
-             double        w   = 0;
-             for (unsigned int k = 0; k < 9; ++k)
+        const Mat3    eps = tet_strain(x, model.reference_inverse[t]);
+        double        w   = 0;
+        for (unsigned int k = 0; k < 9; ++k)
           w += 0.5 * T[k] * eps[k];
         e.strain += w * model.volume0[t];
       }
     for (unsigned int j = 0; j < model.n_joints; ++j)
       {
-             // recoverable energy of the secant pair springs:
+        // recoverable energy of the secant pair springs:
         // 1/2 f . (delta - s_pl), the plastic slip being in the joint's plane
         double elastic = 0;
         if (model.joint_state[j] == FailureMode::intact)
           {
-                 Vec3 sp{{0, 0, 0}};
-                 if (model.joint_plastic_length[j] > 0)
+            Vec3 sp{{0, 0, 0}};
+            if (model.joint_plastic_length[j] > 0)
               {
-                     const auto   &jn    = model.joint_nodes[j];
-                     const double *x     = model.x.data();
-                     const double *xa[3] = {x + 3 * jn[0],
-                                            x + 3 * jn[1],
-                                            x + 3 * jn[2]};
-                     const double *xb[3] = {x + 3 * jn[3],
-                                            x + 3 * jn[4],
-                                            x + 3 * jn[5]};
-                     JointState    st;
-                     st.plastic_slip[0] = model.joint_plastic_slip[2 * j];
-                     st.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
-                     sp = plastic_slip_vector(joint_kinematics(xa, xb), st);
+                const auto   &jn    = model.joint_nodes[j];
+                const double *x     = model.x.data();
+                const double *xa[3] = {x + 3 * jn[0],
+                                       x + 3 * jn[1],
+                                       x + 3 * jn[2]};
+                const double *xb[3] = {x + 3 * jn[3],
+                                       x + 3 * jn[4],
+                                       x + 3 * jn[5]};
+                JointState    st;
+                st.plastic_slip[0] = model.joint_plastic_slip[2 * j];
+                st.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
+                sp = plastic_slip_vector(joint_kinematics(xa, xb), st);
               }
             for (unsigned int p = 0; p < 3; ++p)
               for (unsigned int d = 0; d < 3; ++d)
@@ -942,33 +949,33 @@ namespace fdem
             // past the tensile peak the normal stress holds z f_t down to
             // o_p at a fixed D: the recoverable energy is
             // z (f_t o_p / 2 + f_t (o - o_p)), not the secant z f_t o / 2
-                 const JointLaw &law = joint_laws[model.joint_material[j]];
-                 const double    f_t = model.joint_tensile_strength[j];
-                 const double    o   = model.joint_opening[j];
-                 const double    o_p = f_t * model.joint_size[j] / law.penalty;
-                 if (o > o_p)
+            const JointLaw &law = joint_laws[model.joint_material[j]];
+            const double    f_t = model.joint_tensile_strength[j];
+            const double    o   = model.joint_opening[j];
+            const double    o_p = f_t * model.joint_size[j] / law.penalty;
+            if (o > o_p)
               elastic += 0.5 * softening(law.law, model.joint_damage[j]) * f_t *
                          (o - o_p) * model.joint_area0[j];
           }
-             e.joint_elastic += elastic;
+        e.joint_elastic += elastic;
         e.joint_dissipated += model.joint_work[j] - elastic;
       }
-         e.boundary_work = bcs->work();
-         // per block, in block order (the same for any thread or process count)
-         e.damping = scaling_work;
-         for (const double w : tet_block_work)
+    e.boundary_work = bcs->work();
+    // per block, in block order (the same for any thread or process count)
+    e.damping = scaling_work;
+    for (const double w : tet_block_work)
       e.damping += w;
     for (const double w : node_block_work)
       e.damping += w;
     // per block, in block order
-         const auto since = thermal_work_since_load(0, model.n_tets);
-         e.thermal_work   = 0;
-         for (unsigned int b = 0; b < since.size(); ++b)
+    const auto since = thermal_work_since_load(0, model.n_tets);
+    e.thermal_work   = 0;
+    for (unsigned int b = 0; b < since.size(); ++b)
       e.thermal_work += thermal_block_work[b] + since[b];
     if (contact_solver)
       {
-             e.contact  = contact_solver->normal_energy() + handed_to_contact;
-             e.friction = contact_solver->friction_dissipation();
+        e.contact  = contact_solver->normal_energy() + handed_to_contact;
+        e.friction = contact_solver->friction_dissipation();
       }
     return e;
   }
@@ -976,11 +983,11 @@ namespace fdem
   void
   ExplicitSolver::check_stability()
   {
-         // with processes, each looks at its own nodes; only if one of them has
+    // with processes, each looks at its own nodes; only if one of them has
     // run away is the whole state gathered, for the same message on all
     if (parts->distributed() && !in_sync)
       {
-             if (parts->max(int(
+        if (parts->max(int(
               ran_away(3 * parts->node_begin(), 3 * parts->node_end()))) == 0)
           return;
         synchronize();
@@ -989,23 +996,23 @@ namespace fdem
       return;
     for (unsigned int i = 0; i < 3 * model.n_nodes; ++i)
       {
-             const double u = model.x[i] - model.X0[i];
-             if (!std::isfinite(u) || !std::isfinite(model.v[i]) ||
+        const double u = model.x[i] - model.X0[i];
+        if (!std::isfinite(u) || !std::isfinite(model.v[i]) ||
             std::abs(u) > 10 * domain_size)
           {
-                 std::ostringstream s;
-                 s << "The run became unstable at step " << step << " (t = " << time
-                   << " s): node " << i / 3
-                   << (std::isfinite(u) ? " moved more than 10 domain sizes" :
-                                          " has a NaN/inf state");
-                 const std::string bad = bcs->non_finite_function(model, time);
-                 if (!bad.empty())
+            std::ostringstream s;
+            s << "The run became unstable at step " << step << " (t = " << time
+              << " s): node " << i / 3
+              << (std::isfinite(u) ? " moved more than 10 domain sizes" :
+                                     " has a NaN/inf state");
+            const std::string bad = bcs->non_finite_function(model, time);
+            if (!bad.empty())
               s << ": parameter '" << bad
                 << "' is not finite at this time where it acts (a division "
-                        "by zero, or log or sqrt outside their range?).";
+                   "by zero, or log or sqrt outside their range?).";
             else
               s << ". Lower 'time/time step' or 'time/safety factor', or "
-                        "check the loads and boundary conditions.";
+                   "check the loads and boundary conditions.";
             throw InstabilityError(s.str());
           }
       }
@@ -1014,7 +1021,7 @@ namespace fdem
   bool
   ExplicitSolver::ran_away(const unsigned int i0, const unsigned int i1) const
   {
-         // one pass without branches (so that it vectorises): a NaN fails
+    // one pass without branches (so that it vectorises): a NaN fails
     // every comparison, so "not below the limit" catches NaN, inf and the
     // too far alike
     const double *x = model.x.data(), *X0 = model.X0.data(),
@@ -1022,76 +1029,79 @@ namespace fdem
     const double     far  = 10 * domain_size;
     constexpr double huge = std::numeric_limits<double>::max();
     int              bad  = 0;
-#pragma omp simd reduction(| : bad)
+    // (clang-format 14 misreads the reduction clause and the rest of the file)
+    // clang-format off
+#pragma omp simd reduction(+:bad)
+    // clang-format on
     for (unsigned int i = i0; i < i1; ++i)
-      bad |= !(std::abs(x[i] - X0[i]) <= far) | !(std::abs(v[i]) <= huge);
+      bad += !(std::abs(x[i] - X0[i]) <= far) | !(std::abs(v[i]) <= huge);
     return bad != 0;
   }
 
   void
   ExplicitSolver::state(Checkpoint &c)
   {
-         require_sync("state()");
-         model.state(c);
-         c.item("mechanics.time", time);
-         c.item("mechanics.step", step);
-         c.item("mechanics.coupled_step", coupled_step);
-         c.item("mechanics.broken_count", broken_count);
-         c.item("mechanics.thermal_stress", thermal_stress_of_tet);
-         if (modulus_varies)
+    require_sync("state()");
+    model.state(c);
+    c.item("mechanics.time", time);
+    c.item("mechanics.step", step);
+    c.item("mechanics.coupled_step", coupled_step);
+    c.item("mechanics.broken_count", broken_count);
+    c.item("mechanics.thermal_stress", thermal_stress_of_tet);
+    if (modulus_varies)
       c.item("mechanics.modulus_factor", modulus_factor);
     c.item("mechanics.thermal_work", thermal_block_work);
-         c.item("mechanics.volume_at_load", volume_at_load);
-         c.item("mechanics.damping_work.tets", tet_block_work);
-         c.item("mechanics.damping_work.nodes", node_block_work);
-         c.item("mechanics.damping_work.mass_scaling", scaling_work);
-         c.item("mechanics.handed_to_contact", handed_to_contact);
-         // the breaks so far, field by field
-         std::vector<std::uint64_t> steps, coupled_steps;
-         std::vector<std::uint32_t> joints;
-         std::vector<std::uint8_t>  modes;
-         std::vector<double>        times, positions, handed;
-         for (const auto &e : events)
+    c.item("mechanics.volume_at_load", volume_at_load);
+    c.item("mechanics.damping_work.tets", tet_block_work);
+    c.item("mechanics.damping_work.nodes", node_block_work);
+    c.item("mechanics.damping_work.mass_scaling", scaling_work);
+    c.item("mechanics.handed_to_contact", handed_to_contact);
+    // the breaks so far, field by field
+    std::vector<std::uint64_t> steps, coupled_steps;
+    std::vector<std::uint32_t> joints;
+    std::vector<std::uint8_t>  modes;
+    std::vector<double>        times, positions, handed;
+    for (const auto &e : events)
       {
-             steps.push_back(e.step);
-             coupled_steps.push_back(e.coupled_step);
-             joints.push_back(e.joint);
-             modes.push_back(static_cast<std::uint8_t>(e.mode));
-             times.push_back(e.time);
-             positions.insert(positions.end(), e.position.begin(), e.position.end());
-             handed.push_back(e.handed_to_contact);
+        steps.push_back(e.step);
+        coupled_steps.push_back(e.coupled_step);
+        joints.push_back(e.joint);
+        modes.push_back(static_cast<std::uint8_t>(e.mode));
+        times.push_back(e.time);
+        positions.insert(positions.end(), e.position.begin(), e.position.end());
+        handed.push_back(e.handed_to_contact);
       }
     c.item("mechanics.events.step", steps);
-         c.item("mechanics.events.coupled_step", coupled_steps);
-         c.item("mechanics.events.joint", joints);
-         c.item("mechanics.events.mode", modes);
-         c.item("mechanics.events.time", times);
-         c.item("mechanics.events.position", positions);
-         c.item("mechanics.events.handed_to_contact", handed);
-         if (c.reading())
+    c.item("mechanics.events.coupled_step", coupled_steps);
+    c.item("mechanics.events.joint", joints);
+    c.item("mechanics.events.mode", modes);
+    c.item("mechanics.events.time", times);
+    c.item("mechanics.events.position", positions);
+    c.item("mechanics.events.handed_to_contact", handed);
+    if (c.reading())
       {
-             events.resize(steps.size());
-             for (std::size_t i = 0; i < events.size(); ++i)
+        events.resize(steps.size());
+        for (std::size_t i = 0; i < events.size(); ++i)
           events[i] = {
-                 steps[i],
-                 coupled_steps[i],
-                 times[i],
-                 joints[i],
-                 static_cast<FailureMode>(modes[i]),
-                 {{positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]}},
-                 handed[i]};
+            steps[i],
+            coupled_steps[i],
+            times[i],
+            joints[i],
+            static_cast<FailureMode>(modes[i]),
+            {{positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]}},
+            handed[i]};
       }
-         if (mass_scaling)
+    if (mass_scaling)
       {
-             c.item("mechanics.scaled_mass", scaled_mass);
-             c.item("mechanics.node_omega2", node_omega2);
-             c.item("mechanics.face_touching", face_touching);
-             std::uint64_t seen = seen_detections;
-             c.item("mechanics.seen_detections", seen);
-             seen_detections = seen;
+        c.item("mechanics.scaled_mass", scaled_mass);
+        c.item("mechanics.node_omega2", node_omega2);
+        c.item("mechanics.face_touching", face_touching);
+        std::uint64_t seen = seen_detections;
+        c.item("mechanics.seen_detections", seen);
+        seen_detections = seen;
       }
     bcs->state(c);
-         if (contact_solver)
+    if (contact_solver)
       contact_solver->state(c);
   }
 } // namespace fdem

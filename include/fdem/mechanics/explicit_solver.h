@@ -241,6 +241,12 @@ namespace fdem
       T[8] += s;
     }
 
+    /// Each tet t0 <= t < t1 adds the forces of the intact joints on its
+    /// faces to its nodes, face by face (the same order for any thread
+    /// count).
+    void
+    gather_joint_forces(int t0, int t1);
+
     /// Whether a coordinate i0 <= i < i1 of a position or velocity is not
     /// finite or a node moved more than 10 domain sizes.
     bool
