@@ -583,9 +583,9 @@ namespace fdem
           model.joint_plastic_length[j[l]] != 0)
         return false;
 
-    // the nodes of faces a and b, and each joint's law (as in the law)
+    // the nodes of faces a and b, and each joint's law
     T xa[3][3], xb[3][3];
-    T h, k, f_t, s_p, z, slip_pl[2], sigma_before;
+    T penalty, h, f_t, c, tan_phi, z, slip_pl[2], sigma_before;
     for (int l = 0; l < L; ++l)
       {
         const auto &jn = model.joint_nodes[j[l]];
@@ -597,25 +597,25 @@ namespace fdem
             }
         const JointLaw &law = joint_laws[model.joint_material[j[l]]];
         const bool      own = model.sampled_strengths;
-        const double    c   = own ? model.joint_cohesion[j[l]] : law.cohesion;
+        penalty[l]          = law.penalty;
         h[l]                = model.joint_size[j[l]];
-        k[l]                = law.penalty / h[l];
         f_t[l] =
           own ? model.joint_tensile_strength[j[l]] : law.tensile_strength;
+        c[l]            = own ? model.joint_cohesion[j[l]] : law.cohesion;
+        tan_phi[l]      = law.tan_friction;
         sigma_before[l] = model.joint_normal_stress[j[l]];
-        const double f_s =
-          std::max(c - sigma_before[l] * law.tan_friction, 1e-6 * c);
-        s_p[l]        = f_s / k[l];
-        z[l]          = softening(law.law, 0.0);
-        slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
-        slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
+        z[l]            = softening(law.law, 0.0);
+        slip_pl[0][l]   = model.joint_plastic_slip[2 * j[l]];
+        slip_pl[1][l]   = model.joint_plastic_slip[2 * j[l] + 1];
       }
-    const JointKinematicsOf<T> jk          = joint_kinematics_of<T>(xa, xb);
-    const T                    sigma_trial = k * jk.opening;
-    const T                    o_p         = f_t / k;
-    const T                    se[2]       = {jk.slip_local[0] - slip_pl[0],
-                                              jk.slip_local[1] - slip_pl[1]};
-    const T                    se_n = sqrt(se[0] * se[0] + se[1] * se[1]);
+    const JointKinematicsOf<T>  jk = joint_kinematics_of<T>(xa, xb);
+    const JointElasticLimits<T> lim =
+      joint_elastic_limits(penalty, h, f_t, c, tan_phi, sigma_before);
+    const T &k = lim.k, &o_p = lim.o_p, &s_p = lim.s_p;
+    const T  sigma_trial = k * jk.opening;
+    const T  se[2]       = {jk.slip_local[0] - slip_pl[0],
+                            jk.slip_local[1] - slip_pl[1]};
+    const T  se_n        = sqrt(se[0] * se[0] + se[1] * se[1]);
     if (!(jk.opening <= o_p).all() || !(se_n <= s_p).all())
       return false;
 

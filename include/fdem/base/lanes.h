@@ -132,46 +132,33 @@ namespace fdem
     return r;
   }
 
-  template <int W>
-  FDEM_KERNEL Lanes<W>
-              sqrt(const Lanes<W> &a)
-  {
-    Lanes<W> r;
-    for (int l = 0; l < W; ++l)
-      r.v[l] = std::sqrt(a.v[l]);
-    return r;
+  // functions of the lanes, lane by lane: sqrt, cbrt, and std::min /
+  // std::max (the same choice as for doubles in a tie)
+#define FDEM_LANES_FUNCTION(NAME, F)           \
+  template <int W>                             \
+  FDEM_KERNEL Lanes<W> NAME(const Lanes<W> &a) \
+  {                                            \
+    Lanes<W> r;                                \
+    for (int l = 0; l < W; ++l)                \
+      r.v[l] = F(a.v[l]);                      \
+    return r;                                  \
+  }
+#define FDEM_LANES_FUNCTION2(NAME, F)                             \
+  template <int W>                                                \
+  FDEM_KERNEL Lanes<W> NAME(const Lanes<W> &a, const Lanes<W> &b) \
+  {                                                               \
+    Lanes<W> r;                                                   \
+    for (int l = 0; l < W; ++l)                                   \
+      r.v[l] = F(a.v[l], b.v[l]);                                 \
+    return r;                                                     \
   }
 
-  template <int W>
-  FDEM_KERNEL Lanes<W>
-              cbrt(const Lanes<W> &a)
-  {
-    Lanes<W> r;
-    for (int l = 0; l < W; ++l)
-      r.v[l] = std::cbrt(a.v[l]);
-    return r;
-  }
-
-  /// std::min / std::max lane by lane (the same choice in a tie)
-  template <int W>
-  FDEM_KERNEL Lanes<W>
-              min(const Lanes<W> &a, const Lanes<W> &b)
-  {
-    Lanes<W> r;
-    for (int l = 0; l < W; ++l)
-      r.v[l] = std::min(a.v[l], b.v[l]);
-    return r;
-  }
-
-  template <int W>
-  FDEM_KERNEL Lanes<W>
-              max(const Lanes<W> &a, const Lanes<W> &b)
-  {
-    Lanes<W> r;
-    for (int l = 0; l < W; ++l)
-      r.v[l] = std::max(a.v[l], b.v[l]);
-    return r;
-  }
+  FDEM_LANES_FUNCTION(sqrt, std::sqrt)
+  FDEM_LANES_FUNCTION(cbrt, std::cbrt)
+  FDEM_LANES_FUNCTION2(min, std::min)
+  FDEM_LANES_FUNCTION2(max, std::max)
+#undef FDEM_LANES_FUNCTION
+#undef FDEM_LANES_FUNCTION2
 
   /// c ? a : b, lane by lane
   template <int W>

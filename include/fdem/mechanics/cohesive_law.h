@@ -91,6 +91,40 @@ namespace fdem
     FailureMode broken; ///< intact unless the joint broke now
   };
 
+  /// The elastic range of a joint's law (sec. 2.4, eq 12).
+  template <typename T>
+  struct JointElasticLimits
+  {
+    T k;   ///< p_f / h, the elastic stiffness per area
+    T f_s; ///< Mohr-Coulomb shear strength c - sigma tan(phi), kept > 0
+    T o_p; ///< the peak opening f_t / k
+    T s_p; ///< the peak elastic slip f_s / k
+  };
+
+  /**
+   * The elastic range of a joint of size @p h with the strengths f_t, c and
+   * tan(phi), under the normal stress of the previous step (eq 12,
+   * compression negative); a template, so that the time loop evaluates it
+   * on Lanes of joints too.
+   */
+  template <typename T>
+  FDEM_KERNEL JointElasticLimits<T>
+              joint_elastic_limits(const T &penalty,
+                                   const T &h,
+                                   const T &f_t,
+                                   const T &cohesion,
+                                   const T &tan_friction,
+                                   const T &normal_stress_before)
+  {
+    JointElasticLimits<T> lim;
+    lim.k = penalty / h;
+    lim.f_s =
+      max(cohesion - normal_stress_before * tan_friction, 1e-6 * cohesion);
+    lim.o_p = f_t / lim.k;
+    lim.s_p = lim.f_s / lim.k;
+    return lim;
+  }
+
   /**
    * The stresses of a joint at a fixed softening factor z (the last part of
    * the cohesive law below, and all of it for a joint inside its elastic
@@ -169,20 +203,21 @@ namespace fdem
                      const JointLaw   &p)
   {
     JointResponse r;
-    r.state                  = before;
-    const double k           = p.penalty / h; // elastic stiffness per area
+    r.state          = before;
+    const auto   lim = joint_elastic_limits(p.penalty,
+                                          h,
+                                          p.tensile_strength,
+                                          p.cohesion,
+                                          p.tan_friction,
+                                          normal_stress_before);
+    const double k = lim.k, f_t = p.tensile_strength, f_s = lim.f_s;
     const double sigma_trial = k * o;
-    const double f_t         = p.tensile_strength;
-    const double f_s =
-      std::max(p.cohesion - normal_stress_before * p.tan_friction,
-               1e-6 * p.cohesion);
-
-    const double o_p   = f_t / k;
-    const double s_p   = f_s / k;
-    double       se[2] = {s[0] - before.plastic_slip[0],
-                          s[1] - before.plastic_slip[1]};
-    const double se_n  = std::sqrt(se[0] * se[0] + se[1] * se[1]);
-    r.broken           = FailureMode::intact;
+    const double o_p         = lim.o_p;
+    const double s_p         = lim.s_p;
+    double       se[2]       = {s[0] - before.plastic_slip[0],
+                                s[1] - before.plastic_slip[1]};
+    const double se_n        = std::sqrt(se[0] * se[0] + se[1] * se[1]);
+    r.broken                 = FailureMode::intact;
     double z, rotation;
     if (before.damage == 0 && before.plastic_length == 0 && o <= o_p &&
         se_n <= s_p)
