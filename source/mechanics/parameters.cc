@@ -62,7 +62,10 @@ namespace fdem
                         "0.5",
                         Patterns::Double(0, 1),
                         "Fraction of the estimated stable step used by the "
-                        "automatic time step. Units: none.");
+                        "automatic time step; with 'mechanics/mass scaling' "
+                        "also the margin the added mass keeps: a node's "
+                        "stable step is brought to 'time step' / this. "
+                        "Units: none.");
       prm.declare_entry("maximum number of steps",
                         "0",
                         Patterns::Integer(0),
