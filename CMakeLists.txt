@@ -25,6 +25,20 @@ target_include_directories(fdem PUBLIC ${CMAKE_SOURCE_DIR}/include)
 deal_ii_setup_target(fdem)
 target_link_libraries(fdem OpenMP::OpenMP_CXX)
 
+# Code generation that leaves every result bitwise the same. The math
+# functions set no errno (nothing reads it): a square root is then one
+# instruction, also on the lanes of base/lanes.h. FDEM_NATIVE compiles for the
+# instruction set of the machine that builds (AVX2, AVX-512 where it has them),
+# without contracting a*b+c into FMA, whose single rounding would change the
+# results; such a binary runs only on machines with the same instructions.
+target_compile_options(fdem PUBLIC -fno-math-errno)
+option(FDEM_NATIVE
+  "Compile for this machine's instruction set (the same results, a binary for machines like it)"
+  OFF)
+if(FDEM_NATIVE)
+  target_compile_options(fdem PUBLIC -march=native -ffp-contract=off)
+endif()
+
 add_executable(fdem-tm3d source/main.cc)
 deal_ii_setup_target(fdem-tm3d)
 target_link_libraries(fdem-tm3d fdem)

@@ -7,8 +7,8 @@
  * per lane. The kernels of the time loop are templates on their number
  * type; instantiated with Lanes<W> they evaluate W elements at once, so the
  * long dependency chains of one element (a square root, then divisions by
- * it) overlap with those of the others, and the element-wise loops below
- * become SIMD instructions where the target has them. Every lane does the
+ * it) overlap with those of the others, and each operation is one or a few
+ * SIMD instructions (GCC's and Clang's vector extension). Every lane does the
  * same IEEE operations in the same order as the double version: the result
  * of each element is bitwise the one of the scalar kernel (no contraction
  * into FMA without an FMA target, no reassociation).
@@ -21,18 +21,47 @@
 
 namespace fdem
 {
+  /// The vector types of GCC's (and Clang's) vector extension for W
+  /// doubles, and the masks of their comparisons (-1 where true, 0 where
+  /// false); W = 2, 4, 8.
+  template <int W>
+  struct LaneVector;
+#define FDEM_LANE_VECTOR(W)                                     \
+  template <>                                                   \
+  struct LaneVector<W>                                          \
+  {                                                             \
+    typedef double    type __attribute__((vector_size(8 * W))); \
+    typedef long long mask __attribute__((vector_size(8 * W))); \
+  };
+  FDEM_LANE_VECTOR(2)
+  FDEM_LANE_VECTOR(4)
+  FDEM_LANE_VECTOR(8)
+#undef FDEM_LANE_VECTOR
+
   template <int W>
   struct Lanes
   {
-    double v[W];
+    /// W doubles as one value of the vector extension: the compiler keeps
+    /// it in registers and maps each operation to the target's SIMD
+    /// instructions (two or four of them where a register is narrower than
+    /// W doubles), element by element.
+    using Vector = typename LaneVector<W>::type;
+    using Mask   = typename LaneVector<W>::mask;
+    static_assert(sizeof(long long) == sizeof(double), "64-bit masks");
+
+    Vector v;
 
     Lanes() = default;
-    /// every lane set to @p a
+    FDEM_KERNEL
+    Lanes(const Vector a)
+      : v(a)
+    {
+    }
+    /// every lane set to @p a (a - 0 is a, also for -0 and NaN)
     FDEM_KERNEL
     Lanes(const double a)
+      : v(a - Vector{})
     {
-      for (int l = 0; l < W; ++l)
-        v[l] = a;
     }
     FDEM_KERNEL double &
     operator[](const int l)
@@ -50,7 +79,7 @@ namespace fdem
   template <int W>
   struct LaneMask
   {
-    bool v[W];
+    typename Lanes<W>::Mask v;
 
     /// true if the comparison held in every lane
     FDEM_KERNEL bool
@@ -58,7 +87,7 @@ namespace fdem
     {
       bool a = true;
       for (int l = 0; l < W; ++l)
-        a = a && v[l];
+        a = a && v[l] != 0;
       return a;
     }
   };
@@ -67,32 +96,22 @@ namespace fdem
   template <int W>                                                       \
   FDEM_KERNEL Lanes<W> operator OP(const Lanes<W> &a, const Lanes<W> &b) \
   {                                                                      \
-    Lanes<W> r;                                                          \
-    for (int l = 0; l < W; ++l)                                          \
-      r.v[l] = a.v[l] OP b.v[l];                                         \
-    return r;                                                            \
+    return Lanes<W>(a.v OP b.v);                                         \
   }                                                                      \
   template <int W>                                                       \
   FDEM_KERNEL Lanes<W> operator OP(const Lanes<W> &a, const double b)    \
   {                                                                      \
-    Lanes<W> r;                                                          \
-    for (int l = 0; l < W; ++l)                                          \
-      r.v[l] = a.v[l] OP b;                                              \
-    return r;                                                            \
+    return Lanes<W>(a.v OP b);                                           \
   }                                                                      \
   template <int W>                                                       \
   FDEM_KERNEL Lanes<W> operator OP(const double a, const Lanes<W> &b)    \
   {                                                                      \
-    Lanes<W> r;                                                          \
-    for (int l = 0; l < W; ++l)                                          \
-      r.v[l] = a OP b.v[l];                                              \
-    return r;                                                            \
+    return Lanes<W>(a OP b.v);                                           \
   }                                                                      \
   template <int W>                                                       \
   FDEM_KERNEL Lanes<W> &operator OP##=(Lanes<W> &a, const Lanes<W> &b)   \
   {                                                                      \
-    for (int l = 0; l < W; ++l)                                          \
-      a.v[l] = a.v[l] OP b.v[l];                                         \
+    a.v = a.v OP b.v;                                                    \
     return a;                                                            \
   }
 
@@ -106,34 +125,48 @@ namespace fdem
   FDEM_KERNEL Lanes<W>
               operator-(const Lanes<W> &a)
   {
-    Lanes<W> r;
-    for (int l = 0; l < W; ++l)
-      r.v[l] = -a.v[l];
-    return r;
+    return Lanes<W>(-a.v);
   }
 
   template <int W>
   FDEM_KERNEL LaneMask<W>
               operator<(const Lanes<W> &a, const double b)
   {
-    LaneMask<W> r;
-    for (int l = 0; l < W; ++l)
-      r.v[l] = a.v[l] < b;
-    return r;
+    return LaneMask<W>{a.v < b};
   }
 
   template <int W>
   FDEM_KERNEL LaneMask<W>
               operator<=(const Lanes<W> &a, const Lanes<W> &b)
   {
-    LaneMask<W> r;
-    for (int l = 0; l < W; ++l)
-      r.v[l] = a.v[l] <= b.v[l];
-    return r;
+    return LaneMask<W>{a.v <= b.v};
   }
 
-  // functions of the lanes, lane by lane: sqrt, cbrt, and std::min /
-  // std::max (the same choice as for doubles in a tie)
+  /// c ? a : b, lane by lane
+  template <int W>
+  FDEM_KERNEL Lanes<W>
+              select(const LaneMask<W> &c, const Lanes<W> &a, const Lanes<W> &b)
+  {
+    return Lanes<W>(c.v ? a.v : b.v);
+  }
+
+  // functions of the lanes, lane by lane: sqrt and cbrt; min and max make
+  // the choice of std::min (b < a ? b : a) and std::max (a < b ? b : a),
+  // also in a tie and with a NaN
+  template <int W>
+  FDEM_KERNEL Lanes<W>
+              min(const Lanes<W> &a, const Lanes<W> &b)
+  {
+    return Lanes<W>(b.v < a.v ? b.v : a.v);
+  }
+
+  template <int W>
+  FDEM_KERNEL Lanes<W>
+              max(const Lanes<W> &a, const Lanes<W> &b)
+  {
+    return Lanes<W>(a.v < b.v ? b.v : a.v);
+  }
+
 #define FDEM_LANES_FUNCTION(NAME, F)           \
   template <int W>                             \
   FDEM_KERNEL Lanes<W> NAME(const Lanes<W> &a) \
@@ -143,33 +176,10 @@ namespace fdem
       r.v[l] = F(a.v[l]);                      \
     return r;                                  \
   }
-#define FDEM_LANES_FUNCTION2(NAME, F)                             \
-  template <int W>                                                \
-  FDEM_KERNEL Lanes<W> NAME(const Lanes<W> &a, const Lanes<W> &b) \
-  {                                                               \
-    Lanes<W> r;                                                   \
-    for (int l = 0; l < W; ++l)                                   \
-      r.v[l] = F(a.v[l], b.v[l]);                                 \
-    return r;                                                     \
-  }
 
   FDEM_LANES_FUNCTION(sqrt, std::sqrt)
   FDEM_LANES_FUNCTION(cbrt, std::cbrt)
-  FDEM_LANES_FUNCTION2(min, std::min)
-  FDEM_LANES_FUNCTION2(max, std::max)
 #undef FDEM_LANES_FUNCTION
-#undef FDEM_LANES_FUNCTION2
-
-  /// c ? a : b, lane by lane
-  template <int W>
-  FDEM_KERNEL Lanes<W>
-              select(const LaneMask<W> &c, const Lanes<W> &a, const Lanes<W> &b)
-  {
-    Lanes<W> r;
-    for (int l = 0; l < W; ++l)
-      r.v[l] = c.v[l] ? a.v[l] : b.v[l];
-    return r;
-  }
 
   // the same names for plain doubles, so that a kernel template reads the
   // same for both

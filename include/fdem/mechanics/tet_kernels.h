@@ -18,6 +18,20 @@
 
 namespace fdem
 {
+  /// E = (F F^T - I) / 2 of a deformation gradient F.
+  template <typename T>
+  FDEM_KERNEL std::array<T, 9>
+              green_strain(const std::array<T, 9> &F)
+  {
+    std::array<T, 9> e;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        e[3 * i + j] =
+          0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
+                 F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
+    return e;
+  }
+
   /**
    * Green-St. Venant strain of the current frame of a tet,
    * E = (F F^T - I) / 2 with F = [x_k - x_0] [X_k - X_0]^{-1}.
@@ -26,14 +40,7 @@ namespace fdem
   FDEM_KERNEL std::array<T, 9>
               tet_strain(const T *x, const std::array<T, 9> &reference_inverse)
   {
-    const std::array<T, 9> F = multiply(edge_matrix(x), reference_inverse);
-    std::array<T, 9>       e;
-    for (unsigned int i = 0; i < 3; ++i)
-      for (unsigned int j = 0; j < 3; ++j)
-        e[3 * i + j] =
-          0.5 * (F[3 * i] * F[3 * j] + F[3 * i + 1] * F[3 * j + 1] +
-                 F[3 * i + 2] * F[3 * j + 2] - (i == j ? 1. : 0.));
-    return e;
+    return green_strain(multiply(edge_matrix(x), reference_inverse));
   }
 
   /// Elastic constants of a tet as eq 9 uses them.
@@ -76,7 +83,7 @@ namespace fdem
     using std::cbrt;
     const std::array<T, 9> F   = multiply(edge_matrix(x), reference_inverse);
     const T                J   = determinant(F);
-    const std::array<T, 9> e   = tet_strain(x, reference_inverse);
+    const std::array<T, 9> e   = green_strain(F);
     const T                vol = (e[0] + e[4] + e[8]) / 3.0;
 
     std::array<T, 9> S;
