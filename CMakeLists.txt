@@ -1,11 +1,12 @@
 cmake_minimum_required(VERSION 3.13.4)
 
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} /usr/share/cmake/deal.II)
-deal_ii_initialize_cached_variables()
-
+# Release unless asked otherwise: set before deal.II's macro, which would
+# make an unset build type Debug
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Release or Debug)" FORCE)
 endif()
+deal_ii_initialize_cached_variables()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include <omp.h>
 
@@ -55,6 +56,20 @@ namespace fdem
     for (unsigned int j = 0; j < model.n_joints; ++j)
       if (model.joint_state[j] == FailureMode::pre_existing)
         ++broken_count[static_cast<unsigned int>(FailureMode::pre_existing)];
+
+    // the gather's node of each pair: a node of the tet itself (4 t + v)
+    face_pair_vertices.assign(4 * model.n_tets, 0);
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      for (unsigned int fc = 0; fc < 4; ++fc)
+        if (const int code = model.face_joint[4 * t + fc]; code >= 0)
+          for (unsigned int p = 0; p < 3; ++p)
+            {
+              const unsigned int v =
+                model.joint_nodes[code >> 1][3 * (code & 1) + p] - 4 * t;
+              if (v >= 4)
+                throw std::logic_error("a joint's node outside its tet");
+              face_pair_vertices[4 * t + fc] |= v << (2 * p);
+            }
 
     bcs   = std::make_unique<BoundaryConditions>(model, boundaries, materials);
     parts = std::make_unique<Partition>(model, comm);
@@ -560,11 +575,12 @@ namespace fdem
           const unsigned int j = code >> 1, side = code & 1;
           if (model.joint_state[j] != FailureMode::intact)
             continue;
-          const double  sign = side == 0 ? 1. : -1.;
-          const double *fj   = &model.joint_force[9 * j];
+          const double       sign     = side == 0 ? 1. : -1.;
+          const double      *fj       = &model.joint_force[9 * j];
+          const unsigned int vertices = face_pair_vertices[4 * t + fc];
           for (unsigned int p = 0; p < 3; ++p)
             {
-              const unsigned int n = model.joint_nodes[j][3 * side + p];
+              const unsigned int n = 4 * t + ((vertices >> (2 * p)) & 3);
               f[3 * n] += sign * fj[3 * p];
               f[3 * n + 1] += sign * fj[3 * p + 1];
               f[3 * n + 2] += sign * fj[3 * p + 2];

@@ -370,7 +370,11 @@ namespace fdem
     unsigned long                        seen_detections = 0;
     double                               safety_factor   = 1;
     std::vector<std::vector<BreakEvent>> thread_events;
-    std::unique_ptr<ContactSolver>       contact_solver;
+    /// For each tet face with a joint: which of the tet's own nodes take
+    /// the joint's pair forces 0, 1, 2 (2 bits each), so that the gather
+    /// reads no node numbers
+    std::vector<std::uint8_t>      face_pair_vertices;
+    std::unique_ptr<ContactSolver> contact_solver;
   };
 } // namespace fdem
 
