@@ -1044,13 +1044,26 @@ namespace fdem
                  *v       = model.v.data();
     const double     far  = 10 * domain_size;
     constexpr double huge = std::numeric_limits<double>::max();
-    int              bad  = 0;
-    // (clang-format 14 misreads the reduction clause and the rest of the file)
+    // in the blocks of the update and with its schedule, so that each
+    // thread reads the nodes it has just moved (in its own cache)
+    constexpr int B   = 3 * 4 * Partition::block;
+    int           bad = 0;
+    // (clang-format 14 misreads the reduction clauses and the rest of the
+    // file)
     // clang-format off
-#pragma omp simd reduction(+:bad)
+#pragma omp parallel for schedule(static) reduction(+:bad)
     // clang-format on
-    for (unsigned int i = i0; i < i1; ++i)
-      bad += !(std::abs(x[i] - X0[i]) <= far) | !(std::abs(v[i]) <= huge);
+    for (int blk = 0; blk < (int(i1 - i0) + B - 1) / B; ++blk)
+      {
+        const int e = std::min<int>(i1, i0 + (blk + 1) * B);
+        int       b = 0;
+        // clang-format off
+#pragma omp simd reduction(+:b)
+        // clang-format on
+        for (int i = i0 + blk * B; i < e; ++i)
+          b += !(std::abs(x[i] - X0[i]) <= far) | !(std::abs(v[i]) <= huge);
+        bad += b;
+      }
     return bad != 0;
   }
 
