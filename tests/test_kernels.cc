@@ -9,6 +9,7 @@
 #include <cstring>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <random>
 #include <vector>
@@ -781,6 +782,57 @@ namespace
     CHECK(compared > 10000);
     CHECK(differ == 0);
   }
+
+  // The lane operations themselves, on the values where a vector operation
+  // could choose differently from the double one: ties, NaN, signed zeros,
+  // infinities. min, max and select give the bits of std::min, std::max and
+  // ?:, a broadcast keeps -0 and NaN, the masks hold in every lane or not.
+  void
+  lane_operations()
+  {
+    constexpr int L     = 4;
+    using T             = Lanes<L>;
+    const double nan    = std::numeric_limits<double>::quiet_NaN();
+    const double inf    = std::numeric_limits<double>::infinity();
+    const double va[]   = {0., -0., 1., -1., nan, inf, -inf, 1e-310, 2.5};
+    unsigned int differ = 0, compared = 0;
+    const auto   same = [&](const double a, const double b) {
+      ++compared;
+      if (std::memcmp(&a, &b, sizeof(double)) != 0)
+        ++differ;
+    };
+    for (const double a0 : va)
+      for (const double b0 : va)
+        {
+          // lanes: (a, b), (b, a), (a, a), (b, b)
+          const double av[L] = {a0, b0, a0, b0}, bv[L] = {b0, a0, a0, b0};
+          T            a, b;
+          for (int l = 0; l < L; ++l)
+            {
+              a[l] = av[l];
+              b[l] = bv[l];
+            }
+          const T mn = min(a, b), mx = max(a, b);
+          const T sl = select(a < 0.5, a, b), q = a / b, d = a - b;
+          const T bc     = T(a0);
+          bool    all_le = true;
+          for (int l = 0; l < L; ++l)
+            {
+              same(mn[l], std::min(av[l], bv[l]));
+              same(mx[l], std::max(av[l], bv[l]));
+              same(sl[l], av[l] < 0.5 ? av[l] : bv[l]);
+              same(q[l], av[l] / bv[l]);
+              same(d[l], av[l] - bv[l]);
+              same(bc[l], a0);
+              all_le = all_le && av[l] <= bv[l];
+            }
+          CHECK((a <= b).all() == all_le);
+          CHECK(positive(a) == (a0 > 0 && b0 > 0));
+        }
+    std::cout << compared << " values compared, " << differ << " differ"
+              << std::endl;
+    CHECK(differ == 0);
+  }
 } // namespace
 
 int
@@ -806,6 +858,7 @@ main(int argc, char **argv)
     {"rocking_joint_is_elastic", rocking_joint_is_elastic},
     {"joint_geometry", joint_geometry},
     {"munjiza_curve", munjiza_curve},
-    {"lanes_same_bits", lanes_same_bits}};
+    {"lanes_same_bits", lanes_same_bits},
+    {"lane_operations", lane_operations}};
   return run_tests(tests, argc, argv);
 }
