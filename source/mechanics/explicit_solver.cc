@@ -347,7 +347,7 @@ namespace fdem
           {
             const double V = std::abs(tet_volume(&model.x[12 * t]));
             if (loaded)
-              w -= thermal_stress_of_tet[t] * (V - volume_at_load[t]);
+              w -= thermal_load_work(t, V);
             volume_at_load[t] = V;
           }
         thermal_block_work[blk] += w;
@@ -392,8 +392,7 @@ namespace fdem
       return w;
     for (unsigned int t = t0; t < t1; ++t)
       w[(t - t0) / Partition::block] -=
-        thermal_stress_of_tet[t] *
-        (std::abs(tet_volume(&model.x[12 * t])) - volume_at_load[t]);
+        thermal_load_work(t, std::abs(tet_volume(&model.x[12 * t])));
     return w;
   }
 

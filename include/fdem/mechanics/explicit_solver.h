@@ -342,6 +342,13 @@ namespace fdem
     /// the tets t0 <= t < t1 (t0 at a block's start)
     std::vector<double>
     thermal_work_since_load(unsigned int t0, unsigned int t1) const;
+    /// s (V - V_load) of tet t at the volume V: minus the work of its
+    /// thermal stress s since the load was set (at the volume V_load)
+    double
+    thermal_load_work(const unsigned int t, const double V) const
+    {
+      return thermal_stress_of_tet[t] * (V - volume_at_load[t]);
+    }
     std::vector<JointLaw>               joint_laws;
     std::vector<double>                 weibull_modulus; ///< per law slot
     unsigned int                        strength_seed = 0;
