@@ -10,31 +10,6 @@
 
 namespace fdem
 {
-  namespace
-  {
-    /// Sum of f(i) for i in [0, n) in fixed blocks: the same for any number
-    /// of threads.
-    template <typename F>
-    double
-    block_sum(const int n, const int block, std::vector<double> &buffer, F f)
-    {
-      const int nb = (n + block - 1) / block;
-      buffer.assign(nb, 0.);
-#pragma omp parallel for schedule(static)
-      for (int b = 0; b < nb; ++b)
-        {
-          double s = 0;
-          for (int i = b * block; i < std::min(n, (b + 1) * block); ++i)
-            s += f(i);
-          buffer[b] = s;
-        }
-      double s = 0;
-      for (const double v : buffer)
-        s += v;
-      return s;
-    }
-
-  } // namespace
 
   ContactSolver::ContactSolver(
     const FDEMModel                                &model,
@@ -75,6 +50,107 @@ namespace fdem
         search_buffer = 0.2 * sum / (6. * std::max(1u, model.n_tets));
       }
     x_detect.assign(3 * model.n_nodes, 0.);
+    n_tet_blocks = (model.n_tets + Partition::block - 1) / Partition::block;
+    normal_block_work.assign(n_tet_blocks, 0.);
+    friction_block_work.assign(n_tet_blocks, 0.);
+    assign_pairs();
+  }
+
+  void
+  ContactSolver::assign_pairs()
+  {
+    const std::size_t  np = pairs.size();
+    constexpr unsigned B  = Partition::block;
+    block_pairs.assign(n_tet_blocks + 1, np);
+    for (std::size_t p = np; p-- > 0;)
+      block_pairs[pairs[p][0] / B] = p;
+    for (unsigned int g = n_tet_blocks; g-- > 0;)
+      block_pairs[g] = std::min(block_pairs[g], block_pairs[g + 1]);
+    computed_pairs.clear();
+    pair_range.assign(2, 0);
+    pair_range[1] = np;
+    pair_halo     = Partition::Halo();
+    if (!partition || !partition->distributed())
+      return;
+    const Partition &P = *partition;
+    pair_halo          = P.halo(pairs);
+    pair_range.resize(P.n_ranks + 1);
+    for (unsigned int r = 0; r <= P.n_ranks; ++r)
+      pair_range[r] =
+        std::lower_bound(pairs.begin(),
+                         pairs.end(),
+                         std::array<std::uint32_t, 2>{{P.tet_range[r], 0}}) -
+        pairs.begin();
+    for (std::size_t p = 0; p < np; ++p)
+      if (P.owns_tet(pairs[p][0]) || P.owns_tet(pairs[p][1]))
+        computed_pairs.push_back(p);
+  }
+
+  void
+  ContactSolver::gather_pair_state(const bool all)
+  {
+    const Partition &P = *partition;
+    if (!all)
+      {
+        // each process's pairs are one stretch of the list
+        P.synchronize_stretches(history, 3, pair_range);
+        return;
+      }
+    // history 3, spring 1, forces 24, friction 3, weights 8, active 1
+    constexpr unsigned int per_pair = 40;
+    pair_buffer.resize(per_pair * pairs.size());
+    double *b = pair_buffer.data();
+    for (unsigned int p = pair_range[P.rank]; p < pair_range[P.rank + 1]; ++p)
+      {
+        double *q = b + per_pair * p;
+        std::copy_n(&history[3 * p], 3, q);
+        q[3] = spring[p];
+        std::copy_n(&pair_force[24 * p], 24, q + 4);
+        std::copy_n(&pair_friction[3 * p], 3, q + 28);
+        std::copy_n(&pair_weights[8 * p], 8, q + 31);
+        q[39] = pair_active[p];
+      }
+    P.synchronize_stretches(pair_buffer, per_pair, pair_range);
+    for (std::size_t p = 0; p < pairs.size(); ++p)
+      {
+        const double *q = b + per_pair * p;
+        std::copy_n(q, 3, &history[3 * p]);
+        spring[p] = q[3];
+        std::copy_n(q + 4, 24, &pair_force[24 * p]);
+        std::copy_n(q + 28, 3, &pair_friction[3 * p]);
+        std::copy_n(q + 31, 8, &pair_weights[8 * p]);
+        pair_active[p] = q[39] != 0;
+      }
+  }
+
+  void
+  ContactSolver::synchronize()
+  {
+    if (!partition || !partition->distributed())
+      return;
+    const Partition &P = *partition;
+    gather_pair_state();
+    // each block's work from its own process (the others 0), then one sum
+    const unsigned int  nb = n_tet_blocks;
+    std::vector<double> w(2 * nb, 0.);
+    for (unsigned int g = 0; g < nb; ++g)
+      if (P.owns_tet(g * Partition::block))
+        {
+          w[g]      = normal_block_work[g];
+          w[nb + g] = friction_block_work[g];
+        }
+    P.sum(w);
+    std::copy_n(w.begin(), nb, normal_block_work.begin());
+    std::copy_n(w.begin() + nb, nb, friction_block_work.begin());
+  }
+
+  double
+  ContactSolver::normal_energy() const
+  {
+    double w = 0; // in block order
+    for (const double b : normal_block_work)
+      w += b;
+    return -w;
   }
 
   double
@@ -142,17 +218,23 @@ namespace fdem
     if (redo)
       {
         if (shared)
-          partition->synchronize_nodes(model);
+          {
+            // the friction histories the detection carries over: whole
+            partition->synchronize_nodes(model);
+            gather_pair_state(false);
+          }
         detect(model);
       }
 
-    const int          np = pairs.size();
+    // the pairs with a tet of this process's (all with one process)
+    const int          np = shared ? computed_pairs.size() : pairs.size();
     const unsigned int nm = n_materials;
     const double      *x  = model.x.data();
     const double      *v  = model.v.data();
 #pragma omp parallel for schedule(dynamic, 64)
-    for (int p = 0; p < np; ++p)
+    for (int i = 0; i < np; ++i)
       {
+        const int              p = shared ? computed_pairs[i] : i;
         const auto             a = pairs[p][0], b = pairs[p][1];
         const auto             mp = model.material[a] * nm + model.material[b];
         const PotentialContact c =
@@ -197,6 +279,8 @@ namespace fdem
     for (int i = 0; i < na; ++i)
       {
         const auto t = active_tets[i];
+        if (shared && !partition->owns_tet(t))
+          continue;
         for (auto e = tet_offset[t]; e < tet_offset[t + 1]; ++e)
           {
             const auto p = tet_entries[e] >> 1, side = tet_entries[e] & 1;
@@ -216,58 +300,55 @@ namespace fdem
   }
 
   void
-  ContactSolver::collect_pair_tets()
-  {
-    pair_tets.clear();
-    for (const auto &pr : pairs)
-      pair_tets.insert(pair_tets.end(), pr.begin(), pr.end());
-    std::sort(pair_tets.begin(), pair_tets.end());
-    pair_tets.erase(std::unique(pair_tets.begin(), pair_tets.end()),
-                    pair_tets.end());
-  }
-
-  void
-  ContactSolver::synchronize_pairs(FDEMModel &model) const
+  ContactSolver::synchronize_pairs(FDEMModel &model)
   {
     if (partition && partition->distributed())
-      partition->synchronize_tets(model, pair_tets);
+      partition->exchange(pair_halo, model);
   }
 
   void
   ContactSolver::finish_step(const FDEMModel &model, const double dt)
   {
     // Called twice per step, with v(t - dt/2) and v(t + dt/2): the
-    // trapezoidal work of the contact forces over the step, dt/2 each.
-    const int     np = pairs.size();
-    const double *v  = model.v.data();
-    normal_work +=
-      0.5 * dt * block_sum(np, block_size, block_sum_buffer, [&](int p) {
-        if (!pair_active[p])
-          return 0.;
-        const auto a = pairs[p][0], b = pairs[p][1];
-        double     w = 0;
-        for (unsigned int i = 0; i < 12; ++i)
-          w += pair_force[24 * p + i] * v[12 * a + i] +
-               pair_force[24 * p + 12 + i] * v[12 * b + i];
-        return w;
-      });
-    friction_work +=
-      0.5 * dt * block_sum(np, block_size, block_sum_buffer, [&](int p) {
-        if (!pair_active[p])
-          return 0.;
-        const auto    a = pairs[p][0], b = pairs[p][1];
-        const double *w = &pair_weights[8 * p];
-        double        s = 0;
-        for (unsigned int d = 0; d < 3; ++d)
+    // trapezoidal work of the contact forces over the step, dt/2 each, per
+    // block of tets (this process's blocks: the pairs it owns).
+    const double *v      = model.v.data();
+    const bool    shared = partition && partition->distributed();
+    constexpr int B      = Partition::block;
+    const int     g0     = shared ? partition->tet_begin / B : 0;
+    const int     g1     = shared ? (partition->tet_end + B - 1) / B :
+                                    static_cast<int>(n_tet_blocks);
+#pragma omp parallel for schedule(dynamic, 16)
+    for (int g = g0; g < g1; ++g)
+      {
+        if (block_pairs[g] == block_pairs[g + 1])
+          continue;
+        double normal = 0, tangential = 0;
+        for (auto p = block_pairs[g]; p < block_pairs[g + 1]; ++p)
           {
-            double vr = 0;
-            for (unsigned int i = 0; i < 4; ++i)
-              vr +=
-                w[i] * v[12 * a + 3 * i + d] - w[4 + i] * v[12 * b + 3 * i + d];
-            s += pair_friction[3 * p + d] * vr;
+            if (!pair_active[p])
+              continue;
+            const auto    a = pairs[p][0], b = pairs[p][1];
+            const double *fp = &pair_force[24 * p];
+            double        w  = 0;
+            for (unsigned int i = 0; i < 12; ++i)
+              w += fp[i] * v[12 * a + i] + fp[12 + i] * v[12 * b + i];
+            normal += w;
+            const double *lw = &pair_weights[8 * p];
+            double        s  = 0;
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                double vr = 0;
+                for (unsigned int i = 0; i < 4; ++i)
+                  vr += lw[i] * v[12 * a + 3 * i + d] -
+                        lw[4 + i] * v[12 * b + 3 * i + d];
+                s += pair_friction[3 * p + d] * vr;
+              }
+            tangential += s;
           }
-        return s;
-      });
+        normal_block_work[g] += 0.5 * dt * normal;
+        friction_block_work[g] += 0.5 * dt * tangential;
+      }
   }
 
   double
@@ -280,7 +361,10 @@ namespace fdem
           const double *h = &history[3 * p];
           stored += 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) / spring[p];
         }
-    return -friction_work - stored;
+    double work = 0; // in block order
+    for (const double b : friction_block_work)
+      work += b;
+    return -work - stored;
   }
 
   void
@@ -336,7 +420,7 @@ namespace fdem
     c.item("contact.x_detect", x_detect);
     c.item("contact.pairs", pairs);
     if (c.reading())
-      collect_pair_tets();
+      assign_pairs();
     c.item("contact.penalty_scale", penalty_scale);
     c.item("contact.history", history);
     c.item("contact.spring", spring);
@@ -346,8 +430,8 @@ namespace fdem
     c.item("contact.pair_active", pair_active);
     c.item("contact.tet_offset", tet_offset);
     c.item("contact.tet_entries", tet_entries);
-    c.item("contact.normal_work", normal_work);
-    c.item("contact.friction_work", friction_work);
+    c.item("contact.normal_block_work", normal_block_work);
+    c.item("contact.friction_block_work", friction_block_work);
     c.item("contact.candidate_pairs", statistics.candidate_pairs);
     c.item("contact.active_pairs", statistics.active_pairs);
     std::uint64_t detections = statistics.detections;

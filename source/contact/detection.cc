@@ -210,26 +210,82 @@ namespace fdem
                 }
             }
     };
-    std::vector<std::uint32_t> count(n + 1, 0);
+    // With processes, each finds the pairs whose tet a is its own (the
+    // tets taking part are in increasing order, so its i are one stretch),
+    // and the lists are joined in process order: the list of one process.
+    const bool shared = partition && partition->distributed();
+    int        i0 = 0, i1 = n;
+    if (shared)
+      {
+        const auto first = active_tets.begin();
+        i0 = std::lower_bound(first, active_tets.end(), partition->tet_begin) -
+             first;
+        i1 = std::lower_bound(first, active_tets.end(), partition->tet_end) -
+             first;
+      }
+    std::vector<std::uint32_t> count(i1 - i0 + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256)
-    for (int i = 0; i < n; ++i)
+    for (int i = i0; i < i1; ++i)
       {
         unsigned int c = 0;
         visit(i, [&](int) { ++c; });
-        count[i + 1] = c;
+        count[i - i0 + 1] = c;
       }
-    for (int i = 0; i < n; ++i)
-      count[i + 1] += count[i];
-    std::vector<std::array<std::uint32_t, 2>> new_pairs(count[n]);
+    for (int i = i0; i < i1; ++i)
+      count[i - i0 + 1] += count[i - i0];
+    std::vector<std::array<std::uint32_t, 2>> new_pairs(count[i1 - i0]);
 #pragma omp parallel for schedule(dynamic, 256)
-    for (int i = 0; i < n; ++i)
+    for (int i = i0; i < i1; ++i)
       {
-        auto pos = count[i];
+        auto pos = count[i - i0];
         visit(i, [&](int j) {
           new_pairs[pos++] = {{active_tets[i], active_tets[j]}};
         });
-        std::sort(new_pairs.begin() + count[i],
-                  new_pairs.begin() + count[i + 1]);
+        std::sort(new_pairs.begin() + count[i - i0],
+                  new_pairs.begin() + count[i - i0 + 1]);
+      }
+
+    // Across a broken joint the contact takes the joint's normal stiffness:
+    // a uniform closure d of the face gives 4 p A d (1/H_a + 1/H_b) by the
+    // potential (H: the tets' heights over the face) and p_f A d / h by the
+    // joint, so a joint that breaks in compression hands its force over
+    // without a jump (a stiffer contact would release the energy of the
+    // difference at every such break).
+    std::vector<double> new_scale(new_pairs.size(), 1.);
+    for (std::size_t p = 0; p < new_pairs.size(); ++p)
+      {
+        const auto a = new_pairs[p][0], b = new_pairs[p][1];
+        const int  j = shared_joint(model, a, b);
+        if (j < 0)
+          continue;
+        const double area = model.joint_area0[j];
+        const double inv_heights =
+          area / (3 * model.volume0[a]) + area / (3 * model.volume0[b]);
+        const double pn =
+          normal_penalty[model.material[a] * n_materials + model.material[b]];
+        new_scale[p] = std::min(1.,
+                                fracture_penalty[model.joint_material[j]] /
+                                  (4 * pn * model.joint_size[j] * inv_heights));
+      }
+    if (shared)
+      {
+        // (a, b, scale) of each pair, every process's in process order
+        std::vector<double> mine(3 * new_pairs.size());
+        for (std::size_t p = 0; p < new_pairs.size(); ++p)
+          {
+            mine[3 * p]     = new_pairs[p][0];
+            mine[3 * p + 1] = new_pairs[p][1];
+            mine[3 * p + 2] = new_scale[p];
+          }
+        const std::vector<double> all = partition->all_gather(mine);
+        new_pairs.resize(all.size() / 3);
+        new_scale.resize(all.size() / 3);
+        for (std::size_t p = 0; p < new_pairs.size(); ++p)
+          {
+            new_pairs[p] = {{static_cast<std::uint32_t>(all[3 * p]),
+                             static_cast<std::uint32_t>(all[3 * p + 1])}};
+            new_scale[p] = all[3 * p + 2];
+          }
       }
 
     // Carry the friction history of pairs that stay candidates.
@@ -257,29 +313,7 @@ namespace fdem
     pair_weights.assign(8 * np, 0.);
     pair_active.assign(np, 0);
     spring.assign(np, 0.);
-    // Across a broken joint the contact takes the joint's normal stiffness:
-    // a uniform closure d of the face gives 4 p A d (1/H_a + 1/H_b) by the
-    // potential (H: the tets' heights over the face) and p_f A d / h by the
-    // joint, so a joint that breaks in compression hands its force over
-    // without a jump (a stiffer contact would release the energy of the
-    // difference at every such break).
-    penalty_scale.assign(np, 1.);
-    for (std::size_t p = 0; p < np; ++p)
-      {
-        const auto a = pairs[p][0], b = pairs[p][1];
-        const int  j = shared_joint(model, a, b);
-        if (j < 0)
-          continue;
-        const double area = model.joint_area0[j];
-        const double inv_heights =
-          area / (3 * model.volume0[a]) + area / (3 * model.volume0[b]);
-        const double pn =
-          normal_penalty[model.material[a] * n_materials + model.material[b]];
-        penalty_scale[p] =
-          std::min(1.,
-                   fracture_penalty[model.joint_material[j]] /
-                     (4 * pn * model.joint_size[j] * inv_heights));
-      }
+    penalty_scale.swap(new_scale);
 
     // CSR map tet -> pair entries (2 p + side), in pair order.
     tet_offset.assign(model.n_tets + 1, 0);
@@ -300,7 +334,7 @@ namespace fdem
         }
     }
     x_detect = model.x;
-    collect_pair_tets();
+    assign_pairs();
     statistics.candidate_pairs = np;
     ++statistics.detections;
   }

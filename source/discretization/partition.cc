@@ -195,15 +195,23 @@ namespace fdem
   Partition::synchronize_per_tet(std::vector<double> &a,
                                  const unsigned int   per_tet) const
   {
+    synchronize_stretches(a, per_tet, tet_range);
+  }
+
+  void
+  Partition::synchronize_stretches(std::vector<double>             &a,
+                                   const unsigned int               per_item,
+                                   const std::vector<unsigned int> &first) const
+  {
     if (!distributed())
       return;
     std::vector<int> count(n_ranks), offset(n_ranks);
     for (unsigned int r = 0; r < n_ranks; ++r)
       {
-        offset[r] = per_tet * tet_range[r];
-        count[r]  = per_tet * (tet_range[r + 1] - tet_range[r]);
+        offset[r] = per_item * first[r];
+        count[r]  = per_item * (first[r + 1] - first[r]);
       }
-    gather(nullptr, a.data(), count, offset, "the node exchange");
+    gather(nullptr, a.data(), count, offset, "the exchange of owned items");
   }
 
   void
@@ -224,39 +232,106 @@ namespace fdem
       [&a](const unsigned int j, const double *p) { a[j] = *p; });
   }
 
-  void
-  Partition::synchronize_tets(FDEMModel                        &m,
-                              const std::vector<std::uint32_t> &tets) const
+  Partition::Halo
+  Partition::halo(const std::vector<std::array<std::uint32_t, 2>> &links) const
   {
+    Halo h;
     if (!distributed())
-      return;
-    // the list is sorted: each process's tets are one stretch of it; the
-    // buffers are kept, as this runs every step with contact
-    tet_count.resize(n_ranks);
-    tet_offset.resize(n_ranks);
+      return h;
+    const auto owner = [this](const unsigned int t) {
+      return static_cast<unsigned int>(
+        std::upper_bound(tet_range.begin(), tet_range.end(), t) -
+        tet_range.begin() - 1);
+    };
+    // per other process: (own tet, its tet) of every link between the two
+    std::vector<std::vector<std::uint32_t>> send(n_ranks), receive(n_ranks);
+    for (const auto &l : links)
+      {
+        const bool mine_a = owns_tet(l[0]), mine_b = owns_tet(l[1]);
+        if (mine_a == mine_b)
+          continue;
+        const unsigned int mine  = mine_a ? l[0] : l[1],
+                           other = mine_a ? l[1] : l[0];
+        const unsigned int r     = owner(other);
+        send[r].push_back(mine);
+        receive[r].push_back(other);
+      }
     for (unsigned int r = 0; r < n_ranks; ++r)
       {
-        const auto lo =
-          std::lower_bound(tets.begin(), tets.end(), tet_range[r]);
-        const auto hi =
-          std::lower_bound(tets.begin(), tets.end(), tet_range[r + 1]);
-        tet_offset[r] = 24 * (lo - tets.begin());
-        tet_count[r]  = 24 * (hi - lo);
+        if (send[r].empty())
+          continue;
+        Neighbour n;
+        n.rank = r;
+        for (auto *list : {&send[r], &receive[r]})
+          {
+            std::sort(list->begin(), list->end());
+            list->erase(std::unique(list->begin(), list->end()), list->end());
+          }
+        n.send_tets.swap(send[r]);
+        n.ghost_tets.swap(receive[r]);
+        n.send_buffer.resize(24 * n.send_tets.size());
+        n.receive_buffer.resize(24 * n.ghost_tets.size());
+        h.neighbours.push_back(std::move(n));
       }
-    tet_buffer.resize(24 * tets.size());
-    double *all = tet_buffer.data();
-    for (int k = 0; k < tet_count[rank] / 24; ++k)
+    return h;
+  }
+
+  std::size_t
+  Partition::Halo::bytes() const
+  {
+    std::size_t b = 0;
+    for (const auto &n : neighbours)
+      b += sizeof(double) * n.send_buffer.size();
+    return b;
+  }
+
+  void
+  Partition::exchange(Halo &h, FDEMModel &m) const
+  {
+    if (h.neighbours.empty())
+      return;
+    h.requests.assign(2 * h.neighbours.size(), MPI_REQUEST_NULL);
+    for (unsigned int i = 0; i < h.neighbours.size(); ++i)
       {
-        const unsigned int t = tets[tet_offset[rank] / 24 + k];
-        std::copy_n(&m.x[12 * t], 12, all + tet_offset[rank] + 24 * k);
-        std::copy_n(&m.v[12 * t], 12, all + tet_offset[rank] + 24 * k + 12);
+        auto &n = h.neighbours[i];
+        check(MPI_Irecv(n.receive_buffer.data(),
+                        n.receive_buffer.size(),
+                        MPI_DOUBLE,
+                        n.rank,
+                        12,
+                        comm,
+                        &h.requests[2 * i]),
+              "the contact's exchange");
+        for (std::size_t k = 0; k < n.send_tets.size(); ++k)
+          {
+            std::copy_n(&m.x[12 * n.send_tets[k]], 12, &n.send_buffer[24 * k]);
+            std::copy_n(&m.v[12 * n.send_tets[k]],
+                        12,
+                        &n.send_buffer[24 * k + 12]);
+          }
+        check(MPI_Isend(n.send_buffer.data(),
+                        n.send_buffer.size(),
+                        MPI_DOUBLE,
+                        n.rank,
+                        12,
+                        comm,
+                        &h.requests[2 * i + 1]),
+              "the contact's exchange");
       }
-    gather(nullptr, all, tet_count, tet_offset, "the contact's tets");
-    for (std::size_t k = 0; k < tets.size(); ++k)
-      {
-        std::copy_n(all + 24 * k, 12, &m.x[12 * tets[k]]);
-        std::copy_n(all + 24 * k + 12, 12, &m.v[12 * tets[k]]);
-      }
+    check(MPI_Waitall(h.requests.size(),
+                      h.requests.data(),
+                      MPI_STATUSES_IGNORE),
+          "the contact's exchange");
+    for (const auto &n : h.neighbours)
+      for (std::size_t k = 0; k < n.ghost_tets.size(); ++k)
+        {
+          std::copy_n(&n.receive_buffer[24 * k],
+                      12,
+                      &m.x[12 * n.ghost_tets[k]]);
+          std::copy_n(&n.receive_buffer[24 * k + 12],
+                      12,
+                      &m.v[12 * n.ghost_tets[k]]);
+        }
   }
 
   void

@@ -758,9 +758,9 @@ namespace fdem
     gather_joint_forces(t0, t1);
 
     // 4. Contact between tets that broke apart (eq 2-8). With processes,
-    //    every process computes the whole contact: the breaks of all (and
-    //    so every joint's state) are merged now, the tets it reads are made
-    //    whole (ContactSolver::set_partition).
+    //    the breaks of all (and so every joint's state) are merged now; the
+    //    detection is whole on every process, the pairs' forces are
+    //    computed where one of their tets is (ContactSolver::set_partition).
     bool broke = false;
     if (contact_solver)
       {
@@ -871,6 +871,8 @@ namespace fdem
     P.synchronize_nodes(model);
     P.synchronize_joints(model);
     merge_events();
+    if (contact_solver)
+      contact_solver->synchronize();
     bcs->synchronize(P);
     if (!volume_at_load.empty())
       P.synchronize_per_tet(volume_at_load, 1);

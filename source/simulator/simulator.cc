@@ -927,7 +927,11 @@ namespace fdem
     p.advance = [&]() {
       timed(0, [&]() {
         if (crack_conduction)
-          crack_conduction->update(fdem_model, *s->contact());
+          {
+            // it reads the pairs' forces: each pair's from its owner
+            s->contact()->synchronize();
+            crack_conduction->update(fdem_model, *s->contact());
+          }
         if (steady)
           h->solve_steady();
         else

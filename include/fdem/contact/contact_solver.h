@@ -66,17 +66,32 @@ namespace fdem
                    unsigned int     t,
                    unsigned int     o) const;
 
-    /// With more than one process: every process computes the whole
-    /// contact from whole copies of the tets it reads. Whether detection
-    /// is due is decided from each process's own tets (the largest motion
-    /// over all); a detection all-gathers every node, and between
-    /// detections only the tets of the candidate pairs travel
-    /// (synchronize_pairs).
+    /// With more than one process: the detection is whole on every
+    /// process; the forces of a pair are computed by the processes that own
+    /// one of its tets (a pair between two processes by both, from the same
+    /// positions, so both get the same bits), and a pair is owned, with its
+    /// friction history, by the owner of its tet a (the pairs are sorted by
+    /// a, so each process owns one stretch of them). Whether detection is
+    /// due is decided from each process's own tets (the largest motion
+    /// over all); a detection all-gathers every node and the owned pairs'
+    /// friction histories, and between detections only the tets across the
+    /// pairs between two processes travel, point to point
+    /// (synchronize_pairs). The work of the forces is kept per block
+    /// of Partition::block tets (of the pairs' tet a) and summed in block
+    /// order when read, the same for any number of processes.
     void
     set_partition(const Partition *p)
     {
       partition = p;
+      assign_pairs();
     }
+
+    /// With more than one process: every pair's state from its owner and
+    /// the work of every block of pairs, as one process would have them
+    /// (what the energies, the statistics, the output, the checkpoints and
+    /// the crack conduction read).
+    void
+    synchronize();
 
     /// Detect if needed, compute the pair forces with the velocities of the
     /// last half step and add them to model.f; @p broke: a joint broke in
@@ -84,17 +99,19 @@ namespace fdem
     void
     add_forces(FDEMModel &model, double dt, bool broke);
 
-    /// With more than one process: make the positions and velocities of the
-    /// candidate pairs' tets whole (after the update, before finish_step).
+    /// With more than one process: the positions and velocities of the
+    /// tets across the pairs between two processes, from their owners
+    /// (after the update, before finish_step).
     void
-    synchronize_pairs(FDEMModel &model) const;
+    synchronize_pairs(FDEMModel &model);
 
     /// The work of the contact forces of this step with the updated
     /// velocities (call after the position update).
     void
     finish_step(const FDEMModel &model, double dt);
 
-    /// Re-run the broad phase now (and rebuild the tet map).
+    /// Re-run the broad phase now (and rebuild the tet map); with more than
+    /// one process collective, with the whole model on every process.
     void
     detect(const FDEMModel &model);
 
@@ -112,10 +129,7 @@ namespace fdem
     /// Energy stored in the normal penalty: minus the work of the normal
     /// forces (J).
     double
-    normal_energy() const
-    {
-      return -normal_work;
-    }
+    normal_energy() const;
     /// Energy dissipated by friction: minus the work of the tangential
     /// forces less what their springs store (J).
     double
@@ -147,9 +161,14 @@ namespace fdem
     state(Checkpoint &c);
 
   private:
-    /// pair_tets from pairs
+    /// After the pairs changed: which this process computes and owns, and
+    /// the pairs of each block of tets.
     void
-    collect_pair_tets();
+    assign_pairs();
+    /// Every pair's state from its owner (with more than one process): all
+    /// of it, or (@p all false) the friction history only.
+    void
+    gather_pair_state(bool all = true);
     void
     update_bonds(const FDEMModel &model);
     bool
@@ -181,20 +200,33 @@ namespace fdem
 
     // Pairs of the last detection and their state.
     std::vector<std::array<std::uint32_t, 2>> pairs;
-    std::vector<std::uint32_t> pair_tets; ///< the tets of the pairs, sorted
-    const Partition           *partition = nullptr;
-    std::vector<double>        history;       ///< 3 per pair: tangential force
-    std::vector<double>        spring;        ///< per pair: p_t S_B of the step
-    std::vector<double>        pair_force;    ///< 24 per pair: normal, a then b
-    std::vector<double>        pair_friction; ///< 3 per pair: on a
-    std::vector<double>        pair_weights;  ///< 8 per pair: la, lb
-    std::vector<std::uint8_t>  pair_active;
+    /// with processes: the tets of the pairs between two processes, sent
+    /// and received after each update
+    Partition::Halo           pair_halo;
+    const Partition          *partition = nullptr;
+    std::vector<double>       history;       ///< 3 per pair: tangential force
+    std::vector<double>       spring;        ///< per pair: p_t S_B of the step
+    std::vector<double>       pair_force;    ///< 24 per pair: normal, a then b
+    std::vector<double>       pair_friction; ///< 3 per pair: on a
+    std::vector<double>       pair_weights;  ///< 8 per pair: la, lb
+    std::vector<std::uint8_t> pair_active;
     // CSR map tet -> (pair, side) for the gather
     std::vector<std::uint32_t> tet_offset, tet_entries;
 
-    double               normal_work = 0, friction_work = 0;
-    static constexpr int block_size = 1024;
-    std::vector<double>  block_sum_buffer; ///< deterministic sums per block
+    /// the pairs this process computes (a tet of its own), ascending;
+    /// empty when it computes all
+    std::vector<std::uint32_t> computed_pairs;
+    /// the first pair each process owns, and the number of pairs at the end
+    std::vector<unsigned int> pair_range;
+    /// the first pair of each block of Partition::block tets (by tet a),
+    /// and the number of pairs at the end
+    std::vector<std::uint32_t> block_pairs;
+    /// the work of the normal and the friction forces since the start, per
+    /// block of tets (each on its own process), summed in block order
+    std::vector<double> normal_block_work, friction_block_work;
+    unsigned int        n_tet_blocks = 0;
+    /// gather_pair_state's buffer
+    std::vector<double> pair_buffer;
   };
 } // namespace fdem
 

@@ -5,6 +5,7 @@
 
 #include <fdem/discretization/fdem_model.h>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -90,13 +91,16 @@ namespace fdem
     /// Make x and v whole on every process.
     void
     synchronize_nodes(FDEMModel &model_to_fill) const;
-    /// Make x and v of the tets @p tets (sorted) whole.
-    void
-    synchronize_tets(FDEMModel                        &model_to_fill,
-                     const std::vector<std::uint32_t> &tets) const;
     /// Make @p a, @p per_tet values per tet, whole.
     void
     synchronize_per_tet(std::vector<double> &a, unsigned int per_tet) const;
+    /// Make @p a, @p per_item values per item, whole, where process r
+    /// holds the items first[r] <= i < first[r + 1] (first: n_ranks + 1
+    /// entries).
+    void
+    synchronize_stretches(std::vector<double>             &a,
+                          unsigned int                     per_item,
+                          const std::vector<unsigned int> &first) const;
     /// Make @p a, one value per joint, whole (from each joint's owner).
     void
     synchronize_joint_values(std::vector<double> &a) const;
@@ -144,6 +148,26 @@ namespace fdem
     std::size_t
     ghost_bytes_per_step() const;
 
+    /// Tets whose positions and velocities travel point to point: for each
+    /// link between a tet here and a tet elsewhere, each side receives the
+    /// other's tet (the contact's pairs between two processes).
+    struct Halo
+    {
+      std::vector<Neighbour>   neighbours;
+      std::vector<MPI_Request> requests;
+      /// bytes this process sends per exchange
+      std::size_t
+      bytes() const;
+    };
+    /// The halo of @p links (pairs of tets; those with both tets here or
+    /// both elsewhere are skipped). Every process must build it from the
+    /// same list, so that each receive meets its send.
+    Halo
+    halo(const std::vector<std::array<std::uint32_t, 2>> &links) const;
+    /// Send x and v of this process's tets of @p h, receive the others'.
+    void
+    exchange(Halo &h, FDEMModel &model_to_fill) const;
+
   private:
     /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already
     /// in place in @p all) to every process's @p all.
@@ -163,9 +187,6 @@ namespace fdem
 
     const FDEMModel         &model;
     std::vector<MPI_Request> requests;
-    /// synchronize_tets' buffers (every step with contact)
-    mutable std::vector<double> tet_buffer;
-    mutable std::vector<int>    tet_count, tet_offset;
   };
 } // namespace fdem
 
