@@ -217,12 +217,8 @@ namespace fdem
       }
     if (redo)
       {
-        if (shared)
-          {
-            // the friction histories the detection carries over: whole
-            partition->synchronize_nodes(model);
-            gather_pair_state(false);
-          }
+        if (shared) // the friction histories the detection carries over
+          gather_pair_state(false);
         detect(model);
       }
 

@@ -136,16 +136,149 @@ namespace fdem
       }
   }
 
+  std::vector<std::uint32_t>
+  ContactSolver::reaching_tets(FDEMModel &model)
+  {
+    const Partition &P     = *partition;
+    constexpr auto   B     = Partition::block;
+    const auto       first = active_tets.begin();
+    const auto lo = std::lower_bound(first, active_tets.end(), P.tet_begin),
+               hi = std::lower_bound(first, active_tets.end(), P.tet_end);
+    const std::vector<std::uint32_t> own(lo, hi);
+    compute_boxes(model, own);
+    const auto grow = [](double *b, const double *q) {
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          b[d]     = std::min(b[d], q[d]);
+          b[3 + d] = std::max(b[3 + d], q[3 + d]);
+        }
+    };
+    const auto overlap = [](const double *p, const double *q) {
+      return p[0] <= q[3] && q[0] <= p[3] && p[1] <= q[4] && q[1] <= p[4] &&
+             p[2] <= q[5] && q[2] <= p[5];
+    };
+    // the box around the taking-part tets of each own block of tets: its
+    // number and the box, 7 numbers; own_start: its first tet in own
+    constexpr double          big = std::numeric_limits<double>::max();
+    std::vector<double>       mine;
+    std::vector<unsigned int> own_start;
+    for (std::size_t k = 0; k < own.size(); ++k)
+      {
+        if (k == 0 || own[k] / B != own[k - 1] / B)
+          {
+            own_start.push_back(k);
+            mine.insert(mine.end(),
+                        {double(own[k] / B), big, big, big, -big, -big, -big});
+          }
+        grow(&mine[mine.size() - 6], &box[6 * k]);
+      }
+    own_start.push_back(own.size());
+    const std::vector<double> all = P.all_gather(mine);
+
+    // the others' block boxes in uniform cells as large as the largest box
+    // (own or theirs): a box overlaps only those in the 27 cells around it
+    std::vector<unsigned int> theirs;
+    double                    cell         = 0;
+    double                    lo_corner[3] = {big, big, big};
+    for (std::size_t e = 0; e < all.size(); e += 7)
+      {
+        const bool here = P.owns_tet(static_cast<unsigned int>(all[e]) * B);
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            cell         = std::max(cell, all[e + 4 + d] - all[e + 1 + d]);
+            lo_corner[d] = std::min(lo_corner[d], all[e + 1 + d]);
+          }
+        if (!here)
+          theirs.push_back(e);
+      }
+    std::vector<std::vector<std::uint32_t>> send(P.n_ranks);
+    if (!theirs.empty() && !own.empty())
+      {
+        const auto cell_of = [&](const double *b, const unsigned int d) {
+          return static_cast<std::int64_t>(
+            std::floor((0.5 * (b[d] + b[3 + d]) - lo_corner[d]) / cell));
+        };
+        std::uint64_t n_buckets = 1;
+        while (n_buckets < 2 * theirs.size())
+          n_buckets *= 2;
+        const auto bucket = [&](const std::int64_t i,
+                                const std::int64_t j,
+                                const std::int64_t k) {
+          return cell_hash(i, j, k) & (n_buckets - 1);
+        };
+        std::vector<std::uint32_t> start(n_buckets + 1, 0), entries;
+        std::vector<std::uint64_t> bucket_of(theirs.size());
+        for (std::size_t i = 0; i < theirs.size(); ++i)
+          {
+            const double *b = &all[theirs[i] + 1];
+            bucket_of[i] = bucket(cell_of(b, 0), cell_of(b, 1), cell_of(b, 2));
+            ++start[bucket_of[i] + 1];
+          }
+        for (std::uint64_t b = 0; b < n_buckets; ++b)
+          start[b + 1] += start[b];
+        entries.resize(theirs.size());
+        {
+          std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+          for (std::size_t i = 0; i < theirs.size(); ++i)
+            entries[fill[bucket_of[i]]++] = i;
+        }
+        const auto owner = [&P](const unsigned int t) {
+          return static_cast<unsigned int>(
+            std::upper_bound(P.tet_range.begin(), P.tet_range.end(), t) -
+            P.tet_range.begin() - 1);
+        };
+        for (std::size_t ob = 0; ob + 1 < own_start.size(); ++ob)
+          {
+            const double      *b    = &mine[7 * ob + 1];
+            const std::int64_t c[3] = {cell_of(b, 0),
+                                       cell_of(b, 1),
+                                       cell_of(b, 2)};
+            for (int dx = -1; dx <= 1; ++dx)
+              for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz)
+                  {
+                    const auto h = bucket(c[0] + dx, c[1] + dy, c[2] + dz);
+                    for (auto e = start[h]; e < start[h + 1]; ++e)
+                      {
+                        const double *q = &all[theirs[entries[e]]];
+                        if (!overlap(b, q + 1))
+                          continue;
+                        const unsigned int r =
+                          owner(static_cast<unsigned int>(q[0]) * B);
+                        for (auto k = own_start[ob]; k < own_start[ob + 1]; ++k)
+                          if (overlap(&box[6 * k], q + 1))
+                            send[r].push_back(own[k]);
+                      }
+                  }
+          }
+        for (auto &list : send)
+          {
+            std::sort(list.begin(), list.end());
+            list.erase(std::unique(list.begin(), list.end()), list.end());
+          }
+      }
+    const auto                 received = P.send_tets(send, model);
+    std::vector<std::uint32_t> tets(own.size() + received.size());
+    std::merge(
+      own.begin(), own.end(), received.begin(), received.end(), tets.begin());
+    return tets;
+  }
+
   void
-  ContactSolver::detect(const FDEMModel &model)
+  ContactSolver::detect(FDEMModel &model)
   {
     update_bonds(model);
     active_tets.clear();
     for (unsigned int t = 0; t < model.n_tets; ++t)
       if (takes_part(model, t))
         active_tets.push_back(t);
-    const int n = active_tets.size();
-    compute_boxes(model, active_tets);
+    // With processes: each looks for the pairs of its own tets among its
+    // own and the others' tets that may reach them.
+    const bool shared = partition && partition->distributed();
+    const std::vector<std::uint32_t> tets =
+      shared ? reaching_tets(model) : active_tets;
+    const int n = tets.size();
+    compute_boxes(model, tets);
 
     // Uniform cells as large as the largest box: a box overlaps only boxes
     // whose centres lie in the 27 cells around its own.
@@ -201,7 +334,7 @@ namespace fdem
                       cells[3 * j + 1] != c[1] || cells[3 * j + 2] != c[2] ||
                       !boxes_overlap(i, j))
                     continue;
-                  const auto ta = active_tets[i], tb = active_tets[j];
+                  const auto ta = tets[i], tb = tets[j];
                   if (bonded(model, ta, tb) ||
                       face_gap(&model.x[12 * ta], &model.x[12 * tb]) >
                         gap_limit)
@@ -211,17 +344,14 @@ namespace fdem
             }
     };
     // With processes, each finds the pairs whose tet a is its own (the
-    // tets taking part are in increasing order, so its i are one stretch),
-    // and the lists are joined in process order: the list of one process.
-    const bool shared = partition && partition->distributed();
-    int        i0 = 0, i1 = n;
+    // tets are in increasing order, so its i are one stretch), and the
+    // lists are joined in process order: the list of one process.
+    int i0 = 0, i1 = n;
     if (shared)
       {
-        const auto first = active_tets.begin();
-        i0 = std::lower_bound(first, active_tets.end(), partition->tet_begin) -
-             first;
-        i1 = std::lower_bound(first, active_tets.end(), partition->tet_end) -
-             first;
+        const auto first = tets.begin();
+        i0 = std::lower_bound(first, tets.end(), partition->tet_begin) - first;
+        i1 = std::lower_bound(first, tets.end(), partition->tet_end) - first;
       }
     std::vector<std::uint32_t> count(i1 - i0 + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256)
@@ -238,9 +368,7 @@ namespace fdem
     for (int i = i0; i < i1; ++i)
       {
         auto pos = count[i - i0];
-        visit(i, [&](int j) {
-          new_pairs[pos++] = {{active_tets[i], active_tets[j]}};
-        });
+        visit(i, [&](int j) { new_pairs[pos++] = {{tets[i], tets[j]}}; });
         std::sort(new_pairs.begin() + count[i - i0],
                   new_pairs.begin() + count[i - i0 + 1]);
       }

@@ -80,6 +80,7 @@ namespace fdem
                           0.);
     node_block_work.assign(tet_block_work.size(), 0.);
     thermal_block_work.assign(tet_block_work.size(), 0.);
+    scaling_block_work.assign(tet_block_work.size(), 0.);
 
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (unsigned int n = 0; n < model.n_nodes; ++n)
@@ -164,12 +165,17 @@ namespace fdem
         const double needed = model.mass[n] * node_omega2[n] / target;
         if (needed <= scaled_mass[n])
           continue;
-        double      *v  = &model.v[3 * n];
-        double       v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-        const double r  = scaled_mass[n] / needed;
-        scaling_work += 0.5 * scaled_mass[n] * v2 * (1 - r);
-        for (unsigned int d = 0; d < 3; ++d)
-          v[d] *= r;
+        // the velocity and the work are the node's owner's to change
+        if (parts->owns_node(n))
+          {
+            double      *v  = &model.v[3 * n];
+            double       v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+            const double r  = scaled_mass[n] / needed;
+            scaling_block_work[n / (4 * Partition::block)] +=
+              0.5 * scaled_mass[n] * v2 * (1 - r);
+            for (unsigned int d = 0; d < 3; ++d)
+              v[d] *= r;
+          }
         scaled_mass[n] = needed;
       }
   }
@@ -880,14 +886,18 @@ namespace fdem
     constexpr unsigned int B  = Partition::block;
     const unsigned int     nb = tet_block_work.size();
     std::vector<double>    w;
-    for (const auto *a :
-         {&tet_block_work, &node_block_work, &thermal_block_work})
+    const auto             blocks = {&tet_block_work,
+                                     &node_block_work,
+                                     &thermal_block_work,
+                                     &scaling_block_work};
+    for (const auto *a : blocks)
       for (unsigned int b = 0; b < nb; ++b)
         w.push_back(P.owns_tet(b * B) ? (*a)[b] : 0.);
     P.sum(w);
-    std::copy_n(w.begin(), nb, tet_block_work.begin());
-    std::copy_n(w.begin() + nb, nb, node_block_work.begin());
-    std::copy_n(w.begin() + 2 * nb, nb, thermal_block_work.begin());
+    unsigned int k = 0;
+    for (auto *a : blocks)
+      for (unsigned int b = 0; b < nb; ++b)
+        (*a)[b] = w[k++];
     in_sync = true;
   }
 
@@ -979,7 +989,9 @@ namespace fdem
       }
     e.boundary_work = bcs->work();
     // per block, in block order (the same for any thread or process count)
-    e.damping = scaling_work;
+    e.damping = 0;
+    for (const double w : scaling_block_work)
+      e.damping += w;
     for (const double w : tet_block_work)
       e.damping += w;
     for (const double w : node_block_work)
@@ -1084,7 +1096,7 @@ namespace fdem
     c.item("mechanics.volume_at_load", volume_at_load);
     c.item("mechanics.damping_work.tets", tet_block_work);
     c.item("mechanics.damping_work.nodes", node_block_work);
-    c.item("mechanics.damping_work.mass_scaling", scaling_work);
+    c.item("mechanics.damping_work.mass_scaling_blocks", scaling_block_work);
     c.item("mechanics.handed_to_contact", handed_to_contact);
     // the breaks so far, field by field
     std::vector<std::uint64_t> steps, coupled_steps;

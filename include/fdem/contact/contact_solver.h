@@ -73,12 +73,13 @@ namespace fdem
     /// friction history, by the owner of its tet a (the pairs are sorted by
     /// a, so each process owns one stretch of them). Whether detection is
     /// due is decided from each process's own tets (the largest motion
-    /// over all); a detection all-gathers every node and the owned pairs'
-    /// friction histories, and between detections only the tets across the
-    /// pairs between two processes travel, point to point
-    /// (synchronize_pairs). The work of the forces is kept per block
-    /// of Partition::block tets (of the pairs' tet a) and summed in block
-    /// order when read, the same for any number of processes.
+    /// over all); at a detection the tets that may reach another process's
+    /// travel to it (detect) and the owned pairs' friction histories are
+    /// all-gathered; between detections only the tets across the pairs
+    /// between two processes travel, point to point (synchronize_pairs). The
+    /// work of the forces is kept per block of Partition::block tets (of the
+    /// pairs' tet a) and summed in block order when read, the same for any
+    /// number of processes.
     void
     set_partition(const Partition *p)
     {
@@ -110,10 +111,12 @@ namespace fdem
     void
     finish_step(const FDEMModel &model, double dt);
 
-    /// Re-run the broad phase now (and rebuild the tet map); with more than
-    /// one process collective, with the whole model on every process.
+    /// Re-run the broad phase now (and rebuild the tet map). With more than
+    /// one process collective: each process receives the positions and
+    /// velocities of the others' tets that may reach its own (writing them
+    /// into @p model) and finds the pairs of its own tets.
     void
-    detect(const FDEMModel &model);
+    detect(FDEMModel &model);
 
     /// Candidate pairs (a < b), sorted, of the last detection.
     const std::vector<std::array<std::uint32_t, 2>> &
@@ -165,6 +168,13 @@ namespace fdem
     /// the pairs of each block of tets.
     void
     assign_pairs();
+    /// With processes, at a detection: the taking-part tets this process
+    /// looks at, in increasing order: its own and those of the others that
+    /// may reach them (their boxes overlap the box around the taking-part
+    /// tets of one of its blocks of Partition::block tets), whose positions
+    /// and velocities it receives now (collective).
+    std::vector<std::uint32_t>
+    reaching_tets(FDEMModel &model);
     /// Every pair's state from its owner (with more than one process): all
     /// of it, or (@p all false) the friction history only.
     void

@@ -167,6 +167,12 @@ namespace fdem
     /// Send x and v of this process's tets of @p h, receive the others'.
     void
     exchange(Halo &h, FDEMModel &model_to_fill) const;
+    /// Send x and v of the tets @p send[r] to each process r (none to this
+    /// one) and receive what the others send (collective); returns the
+    /// tets received, in increasing order.
+    std::vector<std::uint32_t>
+    send_tets(const std::vector<std::vector<std::uint32_t>> &send,
+              FDEMModel &model_to_fill) const;
 
   private:
     /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already

@@ -360,9 +360,8 @@ namespace fdem
     std::unique_ptr<BoundaryConditions> bcs;
     /// damping work per block of Partition::block tets and 4 * block
     /// nodes (each block on one process), summed in block order when read;
-    /// and what the mass scaling took (the same on every process)
-    std::vector<double>        tet_block_work, node_block_work;
-    double                     scaling_work = 0;
+    /// and what the mass scaling took, per block of nodes
+    std::vector<double> tet_block_work, node_block_work, scaling_block_work;
     std::unique_ptr<Partition> parts;
     bool                       in_sync = true;
     std::vector<BreakEvent>    pending_events;
