@@ -371,6 +371,11 @@ namespace fdem
     const auto  box      = dealii::GridTools::compute_bounding_box(tria);
     const auto  lo       = box.get_boundary_points().first,
                hi        = box.get_boundary_points().second;
+    // one scale for the three axes (a cube around the mesh): scaled per
+    // axis, a thin disc would be cut first into its top and bottom layers,
+    // and its blocks of tets would stretch across the whole disc
+    const double span =
+      std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
     // the cells with their material ids, and the boundary faces with ids
     std::vector<dealii::CellData<3>> cells;
     std::vector<std::uint64_t>       key;
@@ -386,8 +391,7 @@ namespace fdem
         std::uint64_t k      = 0;
         for (unsigned int d = 0; d < 3; ++d)
           {
-            const double span = hi[d] - lo[d];
-            const double u    = span > 0 ? (centre[d] - lo[d]) / span : 0;
+            const double u = span > 0 ? (centre[d] - lo[d]) / span : 0;
             const auto   q    = static_cast<std::uint64_t>(
               std::min(std::max(u, 0.), 1.) * 2097151.);
             k |= spread_bits(q) << d;
