@@ -1,8 +1,11 @@
 // Verification of heat conduction against closed forms (paper sec. 4.1-4.2,
 // eq 27-28), a conservation law and the order of convergence.
 #include <deal.II/base/mpi.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/tria.h>
 
 #include <fdem/base/parameter_tools.h>
+#include <fdem/mesh/mesh.h>
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
@@ -211,6 +214,38 @@ namespace
       }
   }
 
+  // mesh/spatial order on a thin slab (0.3 x 0.3 x 0.02 m, one layer of
+  // cubes cut into tets, like the cracking cases' discs): the first half of
+  // the renumbered tets is a half of the slab, not its bottom layer (as a
+  // key that scaled each axis by its own extent made it), so the halves of
+  // two threads or processes share only the joints on one cut.
+  void
+  spatial_order_thin_slab()
+  {
+    dealii::Triangulation<3> tria;
+    dealii::GridGenerator::subdivided_hyper_rectangle_with_simplices(
+      tria, {12, 12, 1}, {0, 0, 0}, {0.3, 0.3, 0.02});
+    renumber_spatially(tria);
+    std::vector<dealii::Point<3>> centres;
+    for (const auto &cell : tria.active_cell_iterators())
+      centres.push_back(cell->center());
+    const std::size_t half  = centres.size() / 2;
+    double            lo[3] = {1, 1, 1}, hi[3] = {-1, -1, -1};
+    for (std::size_t c = 0; c < half; ++c)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          lo[d] = std::min(lo[d], centres[c][d]);
+          hi[d] = std::max(hi[d], centres[c][d]);
+        }
+    std::cout << centres.size() << " tets; the first half's centroids span "
+              << hi[0] - lo[0] << " x " << hi[1] - lo[1] << " x "
+              << hi[2] - lo[2] << " m\n";
+    CHECK(centres.size() > 500);
+    // one of the long axes is halved, the height is not
+    CHECK(std::min(hi[0] - lo[0], hi[1] - lo[1]) < 0.16);
+    CHECK(hi[2] - lo[2] > 0.0075);
+  }
+
   // mesh/spatial order on the gmsh-made hollow cylinder: the renumbered
   // mesh is the same mesh (the same vertices, the same boundary ids, hence
   // the same steady temperatures of eq 28 node by node) in another order.
@@ -221,16 +256,17 @@ namespace
     std::array<double, 3>              first_tet[2];
     for (unsigned int k = 0; k < 2; ++k)
       {
-        TestCase sim(cylinder("steady") + "subsection mesh\n set spatial order = " +
+        TestCase sim(cylinder("steady") +
+                     "subsection mesh\n set spatial order = " +
                      (k == 0 ? "false" : "true") + "\nend\n" +
                      output("order_" + std::to_string(k)));
-        auto &h = sim.heat();
+        auto    &h = sim.heat();
         h.solve_steady();
         for (unsigned int n = 0; n < h.temperature.size(); ++n)
           nodes[k].push_back({{h.node_position[3 * n],
-                              h.node_position[3 * n + 1],
-                              h.node_position[3 * n + 2],
-                              h.temperature[n]}});
+                               h.node_position[3 * n + 1],
+                               h.node_position[3 * n + 2],
+                               h.temperature[n]}});
         for (unsigned int d = 0; d < 3; ++d)
           first_tet[k][d] = h.node_position[3 * h.tet_nodes[0] + d];
         std::sort(nodes[k].begin(), nodes[k].end());
@@ -280,7 +316,7 @@ namespace
                    "convection\n  set function = 5 + 1e-4*t; -20 + 10*y\n"
                    " end\n") +
       output("balance"));
-    auto    &h = sim.heat();
+    auto &h = sim.heat();
     while (h.time < 2e5)
       h.advance();
     std::cout << "stored " << h.stored_heat() << " J, entered "
@@ -309,15 +345,15 @@ namespace
                        "= temperature\n  set function = 20 + 1e-3*t*z\n"
                        " end\n") +
           output("implicit_balance"));
-        auto    &h = sim.heat();
+        auto &h = sim.heat();
         while (h.time < 2e5 * (1 - 1e-12))
           h.advance();
         double by_bc = 0;
         for (const double q : h.boundary_flows())
           by_bc += q;
         std::cout << "theta " << theta << ": stored " << h.stored_heat()
-                  << " J, entered " << h.boundary_heat()
-                  << " J, last flow " << h.boundary_flow() << " W\n";
+                  << " J, entered " << h.boundary_heat() << " J, last flow "
+                  << h.boundary_flow() << " W\n";
         CHECK(std::abs(h.stored_heat()) > 1e6);
         CHECK_CLOSE(h.stored_heat(),
                     h.boundary_heat(),
@@ -349,9 +385,8 @@ namespace
     h.solve_steady();
     const double q  = 2 * (2 * 3) * (100 - 40) / 0.5; // k A dT / L (W)
     const auto  &qb = h.boundary_flows();
-    std::cout << "slab: bc 0 " << qb[0] << " W, bc 1 " << qb[1]
-              << " W, net " << h.boundary_flow() << " W (k A dT / L = " << q
-              << " W)\n";
+    std::cout << "slab: bc 0 " << qb[0] << " W, bc 1 " << qb[1] << " W, net "
+              << h.boundary_flow() << " W (k A dT / L = " << q << " W)\n";
     CHECK_CLOSE(qb[0], q, 1e-8 * q);
     CHECK_CLOSE(qb[1], -q, 1e-8 * q);
     CHECK(std::abs(h.boundary_flow()) < 1e-8 * q);
@@ -493,6 +528,7 @@ main(int argc, char **argv)
     {"convergence", convergence},
     {"energy_balance", energy_balance},
     {"spatial_order_same_answer", spatial_order_same_answer},
+    {"spatial_order_thin_slab", spatial_order_thin_slab},
     {"implicit_energy_balance", implicit_energy_balance},
     {"steady_slab_flow", steady_slab_flow},
     {"lands_on_end_time", lands_on_end_time},
