@@ -222,11 +222,6 @@ namespace fdem
           for (std::size_t i = 0; i < theirs.size(); ++i)
             entries[fill[bucket_of[i]]++] = i;
         }
-        const auto owner = [&P](const unsigned int t) {
-          return static_cast<unsigned int>(
-            std::upper_bound(P.tet_range.begin(), P.tet_range.end(), t) -
-            P.tet_range.begin() - 1);
-        };
         for (std::size_t ob = 0; ob + 1 < own_start.size(); ++ob)
           {
             const double      *b    = &mine[7 * ob + 1];
@@ -244,7 +239,7 @@ namespace fdem
                         if (!overlap(b, q + 1))
                           continue;
                         const unsigned int r =
-                          owner(static_cast<unsigned int>(q[0]) * B);
+                          P.owner(static_cast<unsigned int>(q[0]) * B);
                         for (auto k = own_start[ob]; k < own_start[ob + 1]; ++k)
                           if (overlap(&box[6 * k], q + 1))
                             send[r].push_back(own[k]);

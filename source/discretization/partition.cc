@@ -46,11 +46,6 @@ namespace fdem
     tet_begin = tet_range[rank];
     tet_end   = tet_range[rank + 1];
 
-    const auto owner = [this](const unsigned int t) {
-      return static_cast<unsigned int>(
-        std::upper_bound(tet_range.begin(), tet_range.end(), t) -
-        tet_range.begin() - 1);
-    };
     owned_joint_count.assign(n_ranks, 0);
     std::vector<std::vector<std::uint32_t>> owned(n_ranks);
     for (unsigned int j = 0; j < model.n_joints; ++j)
@@ -238,11 +233,6 @@ namespace fdem
     Halo h;
     if (!distributed())
       return h;
-    const auto owner = [this](const unsigned int t) {
-      return static_cast<unsigned int>(
-        std::upper_bound(tet_range.begin(), tet_range.end(), t) -
-        tet_range.begin() - 1);
-    };
     // per other process: (own tet, its tet) of every link between the two
     std::vector<std::vector<std::uint32_t>> send(n_ranks), receive(n_ranks);
     for (const auto &l : links)

@@ -5,6 +5,7 @@
 
 #include <fdem/discretization/fdem_model.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -72,6 +73,14 @@ namespace fdem
     owns_node(const unsigned int n) const
     {
       return n >= node_begin() && n < node_end();
+    }
+    /// The process that owns tet @p t.
+    unsigned int
+    owner(const unsigned int t) const
+    {
+      return static_cast<unsigned int>(
+        std::upper_bound(tet_range.begin(), tet_range.end(), t) -
+        tet_range.begin() - 1);
     }
     /// Whether this process reports joint @p j (owns its side a).
     bool
