@@ -23,7 +23,8 @@
 // threads per process, the step's wall time (slowest process, median of the
 // repeats), the ghost exchange per step (bytes and messages of the busiest
 // process), the all-gather that makes the state whole (bytes per process,
-// its time) and each process's resident memory.
+// its time) and each process's resident memory; then the contact of the
+// fragmented boxes on the processes (pairs, detection, forces per step).
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
@@ -123,6 +124,13 @@ namespace
     return 0;
   }
 
+  double
+  seconds_since(const std::chrono::steady_clock::time_point &t0)
+  {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+      .count();
+  }
+
   /// The mechanical step of the intact box on the processes of
   /// MPI_COMM_WORLD (the same box as the main table).
   void
@@ -213,13 +221,65 @@ namespace
                         << " |" << std::endl;
           }
       }
-  }
 
-  double
-  seconds_since(const std::chrono::steady_clock::time_point &t0)
-  {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-      .count();
+    // The contact of the fragmented box (the contact table of one
+    // process): every joint broken, every tet grown by 1%, one thread per
+    // process; the detection and the forces of a step (slowest process).
+    if (first)
+      std::cout << "\nContact, every joint broken:\n\n| tets | processes | "
+                   "candidate pairs | active pairs | detection (ms) | forces "
+                   "per step (ms) |\n|---:|---:|---:|---:|---:|---:|\n";
+    omp_set_num_threads(1);
+    for (const double target : sizes)
+      {
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(
+                        box_prm(target) +
+                        "subsection contact\n set enable = true\nend\n"),
+                      log);
+        sim.setup();
+        auto &m = sim.model();
+        for (auto &state : m.joint_state)
+          state = FailureMode::mode_I;
+        for (unsigned int t = 0; t < m.n_tets; ++t)
+          {
+            double c[3] = {0, 0, 0};
+            for (unsigned int v = 0; v < 4; ++v)
+              for (unsigned int d = 0; d < 3; ++d)
+                c[d] += m.x[12 * t + 3 * v + d] / 4;
+            for (unsigned int v = 0; v < 4; ++v)
+              for (unsigned int d = 0; d < 3; ++d)
+                m.x[12 * t + 3 * v + d] =
+                  c[d] + 1.01 * (m.x[12 * t + 3 * v + d] - c[d]);
+          }
+        auto      &contact = *sim.solver().contact();
+        const auto timed   = [&](const auto &work, const unsigned int n) {
+          std::vector<double> times;
+          for (unsigned int r = 0; r < repeat; ++r)
+            {
+              MPI_Barrier(comm);
+              const auto t0 = std::chrono::steady_clock::now();
+              for (unsigned int s = 0; s < n; ++s)
+                work();
+              times.push_back(
+                dealii::Utilities::MPI::max(seconds_since(t0), comm) / n);
+            }
+          std::sort(times.begin(), times.end());
+          return times[times.size() / 2];
+        };
+        const double detection = timed([&] { contact.detect(m); }, 1);
+        const double dt        = sim.solver().time_step();
+        contact.add_forces(m, dt, false); // warm-up
+        const double forces =
+          timed([&] { contact.add_forces(m, dt, false); }, steps);
+        contact.synchronize();
+        const auto cs = contact.statistics_now();
+        if (first)
+          std::cout << "| " << m.n_tets << " | " << P << " | "
+                    << cs.candidate_pairs << " | " << cs.active_pairs << " | "
+                    << 1e3 * detection << " | " << 1e3 * forces << " |"
+                    << std::endl;
+      }
   }
 
   void
