@@ -124,6 +124,26 @@ namespace
     return 0;
   }
 
+  /// The fragmented box of the contact tables: every joint broken, every
+  /// tet grown by 1% about its centroid, so that neighbours overlap.
+  void
+  fragment(FDEMModel &m)
+  {
+    for (auto &state : m.joint_state)
+      state = FailureMode::mode_I;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      {
+        double c[3] = {0, 0, 0};
+        for (unsigned int v = 0; v < 4; ++v)
+          for (unsigned int d = 0; d < 3; ++d)
+            c[d] += m.x[12 * t + 3 * v + d] / 4;
+        for (unsigned int v = 0; v < 4; ++v)
+          for (unsigned int d = 0; d < 3; ++d)
+            m.x[12 * t + 3 * v + d] =
+              c[d] + 1.01 * (m.x[12 * t + 3 * v + d] - c[d]);
+      }
+  }
+
   double
   seconds_since(const std::chrono::steady_clock::time_point &t0)
   {
@@ -239,19 +259,7 @@ namespace
                       log);
         sim.setup();
         auto &m = sim.model();
-        for (auto &state : m.joint_state)
-          state = FailureMode::mode_I;
-        for (unsigned int t = 0; t < m.n_tets; ++t)
-          {
-            double c[3] = {0, 0, 0};
-            for (unsigned int v = 0; v < 4; ++v)
-              for (unsigned int d = 0; d < 3; ++d)
-                c[d] += m.x[12 * t + 3 * v + d] / 4;
-            for (unsigned int v = 0; v < 4; ++v)
-              for (unsigned int d = 0; d < 3; ++d)
-                m.x[12 * t + 3 * v + d] =
-                  c[d] + 1.01 * (m.x[12 * t + 3 * v + d] - c[d]);
-          }
+        fragment(m);
         auto      &contact = *sim.solver().contact();
         const auto timed   = [&](const auto &work, const unsigned int n) {
           std::vector<double> times;
@@ -436,19 +444,7 @@ namespace
         Simulator sim(Parameters::All::from_string(box_prm(target) + on), log);
         sim.setup();
         auto &m = sim.model();
-        for (auto &state : m.joint_state)
-          state = FailureMode::mode_I;
-        for (unsigned int t = 0; t < m.n_tets; ++t)
-          {
-            double c[3] = {0, 0, 0};
-            for (unsigned int v = 0; v < 4; ++v)
-              for (unsigned int d = 0; d < 3; ++d)
-                c[d] += m.x[12 * t + 3 * v + d] / 4;
-            for (unsigned int v = 0; v < 4; ++v)
-              for (unsigned int d = 0; d < 3; ++d)
-                m.x[12 * t + 3 * v + d] =
-                  c[d] + 1.01 * (m.x[12 * t + 3 * v + d] - c[d]);
-          }
+        fragment(m);
         auto               &contact = *sim.solver().contact();
         std::vector<double> td, tf;
         for (unsigned int r = 0; r < repeat; ++r)
