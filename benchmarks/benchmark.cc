@@ -226,7 +226,7 @@ namespace
             const double ghost = dealii::Utilities::MPI::max(
               static_cast<double>(part.ghost_bytes_per_step()), comm);
             const double messages = dealii::Utilities::MPI::max(
-              static_cast<double>(part.neighbours.size()), comm);
+              static_cast<double>(part.ghosts.neighbours.size()), comm);
             const double gathered =
               P > 1 ?
                 8. * (24. * sim.model().n_tets + 28. * sim.model().n_joints) :

@@ -38,6 +38,14 @@ namespace fdem
     }
 
 
+    /// Whether two boxes (min x, y, z, max x, y, z) overlap.
+    bool
+    boxes_meet(const double *p, const double *q)
+    {
+      return p[0] <= q[3] && q[0] <= p[3] && p[1] <= q[4] && q[1] <= p[4] &&
+             p[2] <= q[5] && q[2] <= p[5];
+    }
+
     std::uint64_t
     cell_hash(const std::int64_t i, const std::int64_t j, const std::int64_t k)
     {
@@ -111,9 +119,7 @@ namespace fdem
   bool
   ContactSolver::boxes_overlap(const unsigned int i, const unsigned int j) const
   {
-    const double *p = &box[6 * i], *q = &box[6 * j];
-    return p[0] <= q[3] && q[0] <= p[3] && p[1] <= q[4] && q[1] <= p[4] &&
-           p[2] <= q[5] && q[2] <= p[5];
+    return boxes_meet(&box[6 * i], &box[6 * j]);
   }
 
   void
@@ -152,10 +158,6 @@ namespace fdem
           b[d]     = std::min(b[d], q[d]);
           b[3 + d] = std::max(b[3 + d], q[3 + d]);
         }
-    };
-    const auto overlap = [](const double *p, const double *q) {
-      return p[0] <= q[3] && q[0] <= p[3] && p[1] <= q[4] && q[1] <= p[4] &&
-             p[2] <= q[5] && q[2] <= p[5];
     };
     // the box around the taking-part tets of each own block of tets: its
     // number and the box, 7 numbers; own_start: its first tet in own
@@ -236,12 +238,12 @@ namespace fdem
                     for (auto e = start[h]; e < start[h + 1]; ++e)
                       {
                         const double *q = &all[theirs[entries[e]]];
-                        if (!overlap(b, q + 1))
+                        if (!boxes_meet(b, q + 1))
                           continue;
                         const unsigned int r =
                           P.owner(static_cast<unsigned int>(q[0]) * B);
                         for (auto k = own_start[ob]; k < own_start[ob + 1]; ++k)
-                          if (overlap(&box[6 * k], q + 1))
+                          if (boxes_meet(&box[6 * k], q + 1))
                             send[r].push_back(own[k]);
                       }
                   }

@@ -3,8 +3,6 @@
 #include <fdem/discretization/partition.h>
 
 #include <algorithm>
-#include <map>
-#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -61,88 +59,86 @@ namespace fdem
     if (!distributed())
       return;
 
-    // the joints with a side here; the tets across those that lie elsewhere
-    std::map<unsigned int,
-             std::pair<std::set<std::uint32_t>,  // send
-                       std::set<std::uint32_t>>> // ghosts
-      across;
+    // the joints with a side here; the tets across those that lie
+    // elsewhere are the ghosts
+    std::vector<std::array<std::uint32_t, 2>> links;
     for (unsigned int j = 0; j < model.n_joints; ++j)
       {
         const unsigned int a = model.joint_tets[2 * j],
                            b = model.joint_tets[2 * j + 1];
-        const bool mine_a = owns_tet(a), mine_b = owns_tet(b);
-        if (!mine_a && !mine_b)
+        if (!owns_tet(a) && !owns_tet(b))
           continue;
         joints.push_back(j);
-        if (mine_a != mine_b)
-          {
-            const unsigned int mine = mine_a ? a : b, other = mine_a ? b : a;
-            auto              &n = across[owner(other)];
-            n.first.insert(mine);
-            n.second.insert(other);
-          }
+        links.push_back({{a, b}});
       }
-    for (const auto &[r, sets] : across)
+    ghosts = halo(links, 12, 11);
+  }
+
+  template <typename Pack>
+  void
+  Partition::start_exchange(Halo &h, const Pack &pack, const char *what) const
+  {
+    const unsigned int m = h.per_tet;
+    h.requests.assign(2 * h.neighbours.size(), MPI_REQUEST_NULL);
+    for (unsigned int i = 0; i < h.neighbours.size(); ++i)
       {
-        Neighbour n;
-        n.rank = r;
-        n.send_tets.assign(sets.first.begin(), sets.first.end());
-        n.ghost_tets.assign(sets.second.begin(), sets.second.end());
-        n.send_buffer.resize(12 * n.send_tets.size());
-        n.receive_buffer.resize(12 * n.ghost_tets.size());
-        neighbours.push_back(std::move(n));
+        auto &n = h.neighbours[i];
+        check(MPI_Irecv(n.receive_buffer.data(),
+                        n.receive_buffer.size(),
+                        MPI_DOUBLE,
+                        n.rank,
+                        h.tag,
+                        comm,
+                        &h.requests[2 * i]),
+              what);
+        for (std::size_t k = 0; k < n.send_tets.size(); ++k)
+          pack(n.send_tets[k], &n.send_buffer[m * k]);
+        check(MPI_Isend(n.send_buffer.data(),
+                        n.send_buffer.size(),
+                        MPI_DOUBLE,
+                        n.rank,
+                        h.tag,
+                        comm,
+                        &h.requests[2 * i + 1]),
+              what);
       }
+  }
+
+  template <typename Unpack>
+  void
+  Partition::finish_exchange(Halo         &h,
+                             const Unpack &unpack,
+                             const char   *what) const
+  {
+    if (h.neighbours.empty())
+      return;
+    check(MPI_Waitall(h.requests.size(),
+                      h.requests.data(),
+                      MPI_STATUSES_IGNORE),
+          what);
+    for (const auto &n : h.neighbours)
+      for (std::size_t k = 0; k < n.ghost_tets.size(); ++k)
+        unpack(n.ghost_tets[k], &n.receive_buffer[h.per_tet * k]);
   }
 
   void
   Partition::start_ghost_exchange(const double *x)
   {
-    if (neighbours.empty())
-      return;
-    requests.assign(2 * neighbours.size(), MPI_REQUEST_NULL);
-    for (unsigned int i = 0; i < neighbours.size(); ++i)
-      {
-        auto &n = neighbours[i];
-        check(MPI_Irecv(n.receive_buffer.data(),
-                        n.receive_buffer.size(),
-                        MPI_DOUBLE,
-                        n.rank,
-                        11,
-                        comm,
-                        &requests[2 * i]),
-              "the ghost exchange");
-        for (std::size_t k = 0; k < n.send_tets.size(); ++k)
-          std::copy_n(x + 12 * n.send_tets[k], 12, &n.send_buffer[12 * k]);
-        check(MPI_Isend(n.send_buffer.data(),
-                        n.send_buffer.size(),
-                        MPI_DOUBLE,
-                        n.rank,
-                        11,
-                        comm,
-                        &requests[2 * i + 1]),
-              "the ghost exchange");
-      }
+    start_exchange(
+      ghosts,
+      [x](const unsigned int t, double *p) { std::copy_n(x + 12 * t, 12, p); },
+      "the ghost exchange");
   }
 
   void
   Partition::finish_ghost_exchange(double *x)
   {
-    if (neighbours.empty())
-      return;
-    check(MPI_Waitall(requests.size(), requests.data(), MPI_STATUSES_IGNORE),
-          "the ghost exchange");
-    for (auto &n : neighbours)
-      for (std::size_t k = 0; k < n.ghost_tets.size(); ++k)
-        std::copy_n(&n.receive_buffer[12 * k], 12, x + 12 * n.ghost_tets[k]);
-  }
-
-  std::size_t
-  Partition::ghost_bytes_per_step() const
-  {
-    std::size_t b = 0;
-    for (const auto &n : neighbours)
-      b += sizeof(double) * n.send_buffer.size();
-    return b;
+    finish_exchange(
+      ghosts,
+      [x](const unsigned int t, const double *p) {
+        std::copy_n(p, 12, x + 12 * t);
+      },
+      "the ghost exchange");
   }
 
   void
@@ -228,9 +224,13 @@ namespace fdem
   }
 
   Partition::Halo
-  Partition::halo(const std::vector<std::array<std::uint32_t, 2>> &links) const
+  Partition::halo(const std::vector<std::array<std::uint32_t, 2>> &links,
+                  const unsigned int                               per_tet,
+                  const int                                        tag) const
   {
     Halo h;
+    h.per_tet = per_tet;
+    h.tag     = tag;
     if (!distributed())
       return h;
     // per other process: (own tet, its tet) of every link between the two
@@ -250,7 +250,7 @@ namespace fdem
       {
         if (send[r].empty())
           continue;
-        Neighbour n;
+        Halo::Neighbour n;
         n.rank = r;
         for (auto *list : {&send[r], &receive[r]})
           {
@@ -259,8 +259,8 @@ namespace fdem
           }
         n.send_tets.swap(send[r]);
         n.ghost_tets.swap(receive[r]);
-        n.send_buffer.resize(24 * n.send_tets.size());
-        n.receive_buffer.resize(24 * n.ghost_tets.size());
+        n.send_buffer.resize(per_tet * n.send_tets.size());
+        n.receive_buffer.resize(per_tet * n.ghost_tets.size());
         h.neighbours.push_back(std::move(n));
       }
     return h;
@@ -278,50 +278,20 @@ namespace fdem
   void
   Partition::exchange(Halo &h, FDEMModel &m) const
   {
-    if (h.neighbours.empty())
-      return;
-    h.requests.assign(2 * h.neighbours.size(), MPI_REQUEST_NULL);
-    for (unsigned int i = 0; i < h.neighbours.size(); ++i)
-      {
-        auto &n = h.neighbours[i];
-        check(MPI_Irecv(n.receive_buffer.data(),
-                        n.receive_buffer.size(),
-                        MPI_DOUBLE,
-                        n.rank,
-                        12,
-                        comm,
-                        &h.requests[2 * i]),
-              "the contact's exchange");
-        for (std::size_t k = 0; k < n.send_tets.size(); ++k)
-          {
-            std::copy_n(&m.x[12 * n.send_tets[k]], 12, &n.send_buffer[24 * k]);
-            std::copy_n(&m.v[12 * n.send_tets[k]],
-                        12,
-                        &n.send_buffer[24 * k + 12]);
-          }
-        check(MPI_Isend(n.send_buffer.data(),
-                        n.send_buffer.size(),
-                        MPI_DOUBLE,
-                        n.rank,
-                        12,
-                        comm,
-                        &h.requests[2 * i + 1]),
-              "the contact's exchange");
-      }
-    check(MPI_Waitall(h.requests.size(),
-                      h.requests.data(),
-                      MPI_STATUSES_IGNORE),
-          "the contact's exchange");
-    for (const auto &n : h.neighbours)
-      for (std::size_t k = 0; k < n.ghost_tets.size(); ++k)
-        {
-          std::copy_n(&n.receive_buffer[24 * k],
-                      12,
-                      &m.x[12 * n.ghost_tets[k]]);
-          std::copy_n(&n.receive_buffer[24 * k + 12],
-                      12,
-                      &m.v[12 * n.ghost_tets[k]]);
-        }
+    start_exchange(
+      h,
+      [&m](const unsigned int t, double *p) {
+        std::copy_n(&m.x[12 * t], 12, p);
+        std::copy_n(&m.v[12 * t], 12, p + 12);
+      },
+      "the contact's exchange");
+    finish_exchange(
+      h,
+      [&m](const unsigned int t, const double *p) {
+        std::copy_n(p, 12, &m.x[12 * t]);
+        std::copy_n(p + 12, 12, &m.v[12 * t]);
+      },
+      "the contact's exchange");
   }
 
   std::vector<std::uint32_t>

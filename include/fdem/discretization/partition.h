@@ -144,38 +144,49 @@ namespace fdem
     std::vector<std::uint32_t> owned_joints;
     std::vector<int>           owned_joint_count, owned_joint_offset;
 
-    /// Exchanges per step with the neighbours: tets sent, ghosts received.
-    struct Neighbour
-    {
-      unsigned int               rank;
-      std::vector<std::uint32_t> send_tets, ghost_tets;
-      std::vector<double>        send_buffer, receive_buffer;
-    };
-    std::vector<Neighbour> neighbours;
-
-    /// What the ghost exchange moves per step (bytes sent by this process).
-    std::size_t
-    ghost_bytes_per_step() const;
-
-    /// Tets whose positions and velocities travel point to point: for each
-    /// link between a tet here and a tet elsewhere, each side receives the
-    /// other's tet (the contact's pairs between two processes).
+    /// Tets whose values travel point to point: for each link between a
+    /// tet here and a tet elsewhere, each side receives the other's tet
+    /// (@p per_tet doubles of it).
     struct Halo
     {
+      /// Per process linked to this one: tets sent, tets received.
+      struct Neighbour
+      {
+        unsigned int               rank;
+        std::vector<std::uint32_t> send_tets, ghost_tets;
+        std::vector<double>        send_buffer, receive_buffer;
+      };
       std::vector<Neighbour>   neighbours;
       std::vector<MPI_Request> requests;
+      unsigned int             per_tet = 0;
+      int                      tag     = 0;
       /// bytes this process sends per exchange
       std::size_t
       bytes() const;
     };
     /// The halo of @p links (pairs of tets; those with both tets here or
-    /// both elsewhere are skipped). Every process must build it from the
-    /// same list, so that each receive meets its send.
+    /// both elsewhere are skipped), @p per_tet doubles per tet, messages
+    /// tagged @p tag. Every process must build it from the same list, so
+    /// that each receive meets its send.
     Halo
-    halo(const std::vector<std::array<std::uint32_t, 2>> &links) const;
+    halo(const std::vector<std::array<std::uint32_t, 2>> &links,
+         unsigned int                                     per_tet = 24,
+         int                                              tag     = 12) const;
     /// Send x and v of this process's tets of @p h, receive the others'.
     void
     exchange(Halo &h, FDEMModel &model_to_fill) const;
+
+    /// The ghost tets: the other side of the joints between two processes,
+    /// whose 12 positions travel every step (start_ghost_exchange).
+    Halo ghosts;
+
+    /// What the ghost exchange moves per step (bytes sent by this process).
+    std::size_t
+    ghost_bytes_per_step() const
+    {
+      return ghosts.bytes();
+    }
+
     /// Send x and v of the tets @p send[r] to each process r (none to this
     /// one) and receive what the others send (collective); returns the
     /// tets received, in increasing order.
@@ -200,8 +211,16 @@ namespace fdem
                         const Pack   &pack,
                         const Unpack &unpack) const;
 
-    const FDEMModel         &model;
-    std::vector<MPI_Request> requests;
+    /// Post the receives of @p h and send pack(tet, values) of its tets.
+    template <typename Pack>
+    void
+    start_exchange(Halo &h, const Pack &pack, const char *what) const;
+    /// Wait for @p h's messages and unpack(tet, values) what came.
+    template <typename Unpack>
+    void
+    finish_exchange(Halo &h, const Unpack &unpack, const char *what) const;
+
+    const FDEMModel &model;
   };
 } // namespace fdem
 
