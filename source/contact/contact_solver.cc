@@ -56,6 +56,19 @@ namespace fdem
     assign_pairs();
   }
 
+  std::array<int, 2>
+  ContactSolver::own_active_tets() const
+  {
+    if (!partition || !partition->distributed())
+      return {{0, static_cast<int>(active_tets.size())}};
+    // in increasing order: this process's are one stretch
+    const auto first = active_tets.begin(), last = active_tets.end();
+    return {{static_cast<int>(
+               std::lower_bound(first, last, partition->tet_begin) - first),
+             static_cast<int>(
+               std::lower_bound(first, last, partition->tet_end) - first)}};
+  }
+
   void
   ContactSolver::assign_pairs()
   {
@@ -193,14 +206,12 @@ namespace fdem
       {
         // has a node of a taking-part tet moved more than half the buffer?
         // (with processes: each its own tets, then the largest of all)
-        const int    n     = active_tets.size();
+        const auto   own   = own_active_tets();
         const double limit = 0.25 * search_buffer * search_buffer;
         double       worst = 0;
 #pragma omp parallel for schedule(static) reduction(max : worst)
-        for (int i = 0; i < n; ++i)
+        for (int i = own[0]; i < own[1]; ++i)
           {
-            if (shared && !partition->owns_tet(active_tets[i]))
-              continue;
             const double *x = &model.x[12 * active_tets[i]];
             const double *y = &x_detect[12 * active_tets[i]];
             for (unsigned int k = 0; k < 4; ++k)
@@ -269,14 +280,12 @@ namespace fdem
       }
 
     // Each taking-part tet gathers the forces of its pairs.
-    double   *f  = model.f.data();
-    const int na = active_tets.size();
+    double    *f   = model.f.data();
+    const auto own = own_active_tets();
 #pragma omp parallel for schedule(static)
-    for (int i = 0; i < na; ++i)
+    for (int i = own[0]; i < own[1]; ++i)
       {
         const auto t = active_tets[i];
-        if (shared && !partition->owns_tet(t))
-          continue;
         for (auto e = tet_offset[t]; e < tet_offset[t + 1]; ++e)
           {
             const auto p = tet_entries[e] >> 1, side = tet_entries[e] & 1;

@@ -145,12 +145,11 @@ namespace fdem
   std::vector<std::uint32_t>
   ContactSolver::reaching_tets(FDEMModel &model)
   {
-    const Partition &P     = *partition;
-    constexpr auto   B     = Partition::block;
-    const auto       first = active_tets.begin();
-    const auto lo = std::lower_bound(first, active_tets.end(), P.tet_begin),
-               hi = std::lower_bound(first, active_tets.end(), P.tet_end);
-    const std::vector<std::uint32_t> own(lo, hi);
+    const Partition                 &P       = *partition;
+    constexpr auto                   B       = Partition::block;
+    const auto                       stretch = own_active_tets();
+    const std::vector<std::uint32_t> own(active_tets.begin() + stretch[0],
+                                         active_tets.begin() + stretch[1]);
     compute_boxes(model, own);
     const auto grow = [](double *b, const double *q) {
       for (unsigned int d = 0; d < 3; ++d)

@@ -175,6 +175,10 @@ namespace fdem
     /// and velocities it receives now (collective).
     std::vector<std::uint32_t>
     reaching_tets(FDEMModel &model);
+    /// The stretch [first, second) of active_tets that this process owns
+    /// (all of them with one process).
+    std::array<int, 2>
+    own_active_tets() const;
     /// Every pair's state from its owner (with more than one process): all
     /// of it, or (@p all false) the friction history only.
     void
