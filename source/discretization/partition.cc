@@ -13,22 +13,13 @@ namespace fdem
     /// The per-joint arrays the time loop writes, as doubles (the state as
     /// its number): what synchronize_joints moves.
     constexpr unsigned int joint_values = 28;
-
-    void
-    check(const int error, const char *what)
-    {
-      if (error != MPI_SUCCESS)
-        throw std::runtime_error(std::string("MPI error in ") + what);
-    }
   } // namespace
 
-  Partition::Partition(const FDEMModel &m, const MPI_Comm c)
+  TetRanges::TetRanges(const unsigned int nt, const MPI_Comm c)
     : comm(c)
-    , model(m)
   {
     n_ranks                     = n_processes(comm);
     rank                        = this_process(comm);
-    const unsigned int nt       = model.n_tets;
     const unsigned int n_blocks = (nt + block - 1) / block;
     if (n_ranks > 1 && n_ranks > n_blocks)
       throw InputError(
@@ -43,7 +34,12 @@ namespace fdem
         nt, block * ((static_cast<unsigned long>(n_blocks) * r) / n_ranks));
     tet_begin = tet_range[rank];
     tet_end   = tet_range[rank + 1];
+  }
 
+  Partition::Partition(const FDEMModel &m, const MPI_Comm c)
+    : TetRanges(m.n_tets, c)
+    , model(m)
+  {
     owned_joint_count.assign(n_ranks, 0);
     std::vector<std::vector<std::uint32_t>> owned(n_ranks);
     for (unsigned int j = 0; j < model.n_joints; ++j)
@@ -74,90 +70,39 @@ namespace fdem
     ghosts = halo(links, 12, 11);
   }
 
-  template <typename Pack>
-  void
-  Partition::start_exchange(Halo &h, const Pack &pack, const char *what) const
-  {
-    const unsigned int m = h.per_tet;
-    h.requests.assign(2 * h.neighbours.size(), MPI_REQUEST_NULL);
-    for (unsigned int i = 0; i < h.neighbours.size(); ++i)
-      {
-        auto &n = h.neighbours[i];
-        check(MPI_Irecv(n.receive_buffer.data(),
-                        n.receive_buffer.size(),
-                        MPI_DOUBLE,
-                        n.rank,
-                        h.tag,
-                        comm,
-                        &h.requests[2 * i]),
-              what);
-        for (std::size_t k = 0; k < n.send_tets.size(); ++k)
-          pack(n.send_tets[k], &n.send_buffer[m * k]);
-        check(MPI_Isend(n.send_buffer.data(),
-                        n.send_buffer.size(),
-                        MPI_DOUBLE,
-                        n.rank,
-                        h.tag,
-                        comm,
-                        &h.requests[2 * i + 1]),
-              what);
-      }
-  }
-
-  template <typename Unpack>
-  void
-  Partition::finish_exchange(Halo         &h,
-                             const Unpack &unpack,
-                             const char   *what) const
-  {
-    if (h.neighbours.empty())
-      return;
-    check(MPI_Waitall(h.requests.size(),
-                      h.requests.data(),
-                      MPI_STATUSES_IGNORE),
-          what);
-    for (const auto &n : h.neighbours)
-      for (std::size_t k = 0; k < n.ghost_tets.size(); ++k)
-        unpack(n.ghost_tets[k], &n.receive_buffer[h.per_tet * k]);
-  }
-
   void
   Partition::start_ghost_exchange(const double *x)
   {
-    start_exchange(
-      ghosts,
-      [x](const unsigned int t, double *p) { std::copy_n(x + 12 * t, 12, p); },
-      "the ghost exchange");
+    ghosts.start([x](const unsigned int t,
+                     double            *p) { std::copy_n(x + 12 * t, 12, p); },
+                 "the ghost exchange");
   }
 
   void
   Partition::finish_ghost_exchange(double *x)
   {
-    finish_exchange(
-      ghosts,
-      [x](const unsigned int t, const double *p) {
-        std::copy_n(p, 12, x + 12 * t);
-      },
-      "the ghost exchange");
+    ghosts.finish([x](const unsigned int t,
+                      const double      *p) { std::copy_n(p, 12, x + 12 * t); },
+                  "the ghost exchange");
   }
 
   void
-  Partition::gather(const double           *mine,
+  TetRanges::gather(const double           *mine,
                     double                 *all,
                     const std::vector<int> &count,
                     const std::vector<int> &offset,
                     const char             *what) const
   {
     // mine == nullptr: this process's part is in place in all
-    check(MPI_Allgatherv(mine ? mine : MPI_IN_PLACE,
-                         mine ? count[rank] : 0,
-                         mine ? MPI_DOUBLE : MPI_DATATYPE_NULL,
-                         all,
-                         count.data(),
-                         offset.data(),
-                         MPI_DOUBLE,
-                         comm),
-          what);
+    check_mpi(MPI_Allgatherv(mine ? mine : MPI_IN_PLACE,
+                             mine ? count[rank] : 0,
+                             mine ? MPI_DOUBLE : MPI_DATATYPE_NULL,
+                             all,
+                             count.data(),
+                             offset.data(),
+                             MPI_DOUBLE,
+                             comm),
+              what);
   }
 
   template <typename Pack, typename Unpack>
@@ -183,14 +128,14 @@ namespace fdem
   }
 
   void
-  Partition::synchronize_per_tet(std::vector<double> &a,
+  TetRanges::synchronize_per_tet(std::vector<double> &a,
                                  const unsigned int   per_tet) const
   {
     synchronize_stretches(a, per_tet, tet_range);
   }
 
   void
-  Partition::synchronize_stretches(std::vector<double>             &a,
+  TetRanges::synchronize_stretches(std::vector<double>             &a,
                                    const unsigned int               per_item,
                                    const std::vector<unsigned int> &first) const
   {
@@ -229,8 +174,9 @@ namespace fdem
                   const int                                        tag) const
   {
     Halo h;
-    h.per_tet = per_tet;
-    h.tag     = tag;
+    h.per_item = per_tet;
+    h.tag      = tag;
+    h.comm     = comm;
     if (!distributed())
       return h;
     // per other process: (own tet, its tet) of every link between the two
@@ -250,43 +196,26 @@ namespace fdem
       {
         if (send[r].empty())
           continue;
-        Halo::Neighbour n;
-        n.rank = r;
         for (auto *list : {&send[r], &receive[r]})
           {
             std::sort(list->begin(), list->end());
             list->erase(std::unique(list->begin(), list->end()), list->end());
           }
-        n.send_tets.swap(send[r]);
-        n.ghost_tets.swap(receive[r]);
-        n.send_buffer.resize(per_tet * n.send_tets.size());
-        n.receive_buffer.resize(per_tet * n.ghost_tets.size());
-        h.neighbours.push_back(std::move(n));
+        h.add(r, std::move(send[r]), std::move(receive[r]));
       }
     return h;
-  }
-
-  std::size_t
-  Partition::Halo::bytes() const
-  {
-    std::size_t b = 0;
-    for (const auto &n : neighbours)
-      b += sizeof(double) * n.send_buffer.size();
-    return b;
   }
 
   void
   Partition::exchange(Halo &h, FDEMModel &m) const
   {
-    start_exchange(
-      h,
+    h.start(
       [&m](const unsigned int t, double *p) {
         std::copy_n(&m.x[12 * t], 12, p);
         std::copy_n(&m.v[12 * t], 12, p + 12);
       },
       "the contact's exchange");
-    finish_exchange(
-      h,
+    h.finish(
       [&m](const unsigned int t, const double *p) {
         std::copy_n(p, 12, &m.x[12 * t]);
         std::copy_n(p + 12, 12, &m.v[12 * t]);
@@ -303,9 +232,9 @@ namespace fdem
     for (unsigned int r = 0; r < n_ranks; ++r)
       if (r != rank)
         n_send[r] = send[r].size();
-    check(MPI_Alltoall(
-            n_send.data(), 1, MPI_INT, n_receive.data(), 1, MPI_INT, comm),
-          "the contact's detection");
+    check_mpi(MPI_Alltoall(
+                n_send.data(), 1, MPI_INT, n_receive.data(), 1, MPI_INT, comm),
+              "the contact's detection");
     constexpr unsigned int           per_tet = 25;
     std::vector<std::vector<double>> out(n_ranks), in(n_ranks);
     std::vector<MPI_Request>         r_requests;
@@ -314,14 +243,14 @@ namespace fdem
         {
           in[r].resize(per_tet * n_receive[r]);
           r_requests.emplace_back();
-          check(MPI_Irecv(in[r].data(),
-                          in[r].size(),
-                          MPI_DOUBLE,
-                          r,
-                          13,
-                          comm,
-                          &r_requests.back()),
-                "the contact's detection");
+          check_mpi(MPI_Irecv(in[r].data(),
+                              in[r].size(),
+                              MPI_DOUBLE,
+                              r,
+                              13,
+                              comm,
+                              &r_requests.back()),
+                    "the contact's detection");
         }
     for (unsigned int r = 0; r < n_ranks; ++r)
       if (n_send[r] > 0)
@@ -334,15 +263,15 @@ namespace fdem
               b.insert(b.end(), &m.v[12 * t], &m.v[12 * t] + 12);
             }
           r_requests.emplace_back();
-          check(
+          check_mpi(
             MPI_Isend(
               b.data(), b.size(), MPI_DOUBLE, r, 13, comm, &r_requests.back()),
             "the contact's detection");
         }
-    check(MPI_Waitall(r_requests.size(),
-                      r_requests.data(),
-                      MPI_STATUSES_IGNORE),
-          "the contact's detection");
+    check_mpi(MPI_Waitall(r_requests.size(),
+                          r_requests.data(),
+                          MPI_STATUSES_IGNORE),
+              "the contact's detection");
     std::vector<std::uint32_t> received;
     for (unsigned int r = 0; r < n_ranks; ++r)
       for (int k = 0; k < n_receive[r]; ++k)
@@ -394,24 +323,24 @@ namespace fdem
   }
 
   void
-  Partition::sum(std::vector<double> &v) const
+  TetRanges::sum(std::vector<double> &v) const
   {
     if (!distributed())
       return;
-    check(MPI_Allreduce(
-            MPI_IN_PLACE, v.data(), v.size(), MPI_DOUBLE, MPI_SUM, comm),
-          "a sum over the processes");
+    check_mpi(MPI_Allreduce(
+                MPI_IN_PLACE, v.data(), v.size(), MPI_DOUBLE, MPI_SUM, comm),
+              "a sum over the processes");
   }
 
   std::vector<double>
-  Partition::all_gather(const std::vector<double> &mine) const
+  TetRanges::all_gather(const std::vector<double> &mine) const
   {
     if (!distributed())
       return mine;
     int              n = mine.size();
     std::vector<int> count(n_ranks), offset(n_ranks);
-    check(MPI_Allgather(&n, 1, MPI_INT, count.data(), 1, MPI_INT, comm),
-          "an all-gather");
+    check_mpi(MPI_Allgather(&n, 1, MPI_INT, count.data(), 1, MPI_INT, comm),
+              "an all-gather");
     int total = 0;
     for (unsigned int r = 0; r < n_ranks; ++r)
       {

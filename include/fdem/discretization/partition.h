@@ -3,6 +3,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <fdem/base/halo.h>
 #include <fdem/discretization/fdem_model.h>
 
 #include <algorithm>
@@ -15,64 +16,34 @@
 namespace fdem
 {
   /**
-   * What this MPI process computes of the model, and the exchanges that keep
-   * the processes' copies of it consistent.
-   *
-   * Every process holds the whole model (the mesh is read on each); the
-   * work is split: process r owns the tets of one contiguous range of the
-   * mesh's (Morton, `mesh/spatial order`) numbering, cut at multiples of
-   * `block` tets, and their nodes 4 t + v. It computes its tets' forces,
-   * every joint with a tet of its own (a joint between two processes is
-   * computed by both, from the same positions, so both get the same bits)
-   * and moves its own nodes. Before the joints of a step it receives the
-   * positions of the ghost tets, the other side of its joints
-   * (exchange_ghost_positions); an all-gather (synchronize_*) makes every
-   * copy whole where a global quantity is needed (output, energies,
-   * contact). A joint is owned by the owner of its side a: only the owner
-   * reports its break.
-   *
-   * Sums that accumulate over the steps are kept per item (a block of
-   * tets or nodes, a constraint) and added in the items' order when they
-   * are read, so every total is the same for any number of processes.
+   * The tets of each MPI process: process r owns one contiguous range of
+   * the mesh's (Morton, `mesh/spatial order`) numbering, cut at multiples
+   * of `block` tets, so that every per-block sum is one process's. The
+   * collectives over these ranges (gathers, sums, maxima) are here; the
+   * mechanics' Partition and the heat solver share them.
    */
-  class Partition
+  class TetRanges
   {
   public:
     /// Tets per block: the ranges are cut at multiples of it, and the
-    /// damping power is summed per block.
+    /// sums that accumulate over the steps are kept per block.
     static constexpr unsigned int block = 64;
 
-    /// The partition of @p model over the processes of @p comm
+    /// The ranges of @p n_tets tets over the processes of @p comm
     /// (MPI_COMM_SELF or no MPI: one process owns everything). Refuses
     /// more processes than blocks of tets (InputError).
-    Partition(const FDEMModel &model, MPI_Comm comm = MPI_COMM_SELF);
+    TetRanges(unsigned int n_tets, MPI_Comm comm = MPI_COMM_SELF);
 
     bool
     distributed() const
     {
       return n_ranks > 1;
     }
-
-    /// This process's tets [tet_begin, tet_end) and nodes.
-    unsigned int
-    node_begin() const
-    {
-      return 4 * tet_begin;
-    }
-    unsigned int
-    node_end() const
-    {
-      return 4 * tet_end;
-    }
+    /// Whether tet @p t is in this process's range [tet_begin, tet_end).
     bool
     owns_tet(const unsigned int t) const
     {
       return t >= tet_begin && t < tet_end;
-    }
-    bool
-    owns_node(const unsigned int n) const
-    {
-      return n >= node_begin() && n < node_end();
     }
     /// The process that owns tet @p t.
     unsigned int
@@ -82,24 +53,7 @@ namespace fdem
         std::upper_bound(tet_range.begin(), tet_range.end(), t) -
         tet_range.begin() - 1);
     }
-    /// Whether this process reports joint @p j (owns its side a).
-    bool
-    owns_joint(const unsigned int j) const
-    {
-      return owns_tet(model.joint_tets[2 * j]);
-    }
 
-    /// Send this process's positions of the tets that others hold as
-    /// ghosts and post the receives of its own ghosts; finish_ghost_exchange
-    /// waits for them (the tets' forces run in between).
-    void
-    start_ghost_exchange(const double *x);
-    void
-    finish_ghost_exchange(double *x);
-
-    /// Make x and v whole on every process.
-    void
-    synchronize_nodes(FDEMModel &model_to_fill) const;
     /// Make @p a, @p per_tet values per tet, whole.
     void
     synchronize_per_tet(std::vector<double> &a, unsigned int per_tet) const;
@@ -110,13 +64,6 @@ namespace fdem
     synchronize_stretches(std::vector<double>             &a,
                           unsigned int                     per_item,
                           const std::vector<unsigned int> &first) const;
-    /// Make @p a, one value per joint, whole (from each joint's owner).
-    void
-    synchronize_joint_values(std::vector<double> &a) const;
-    /// Make every joint's state and history whole (all per-joint arrays
-    /// the time loop writes).
-    void
-    synchronize_joints(FDEMModel &model_to_fill) const;
     /// Sum @p v over the processes, element by element (each element has
     /// its one owner's value, the others 0: the sum is that value).
     void
@@ -137,6 +84,86 @@ namespace fdem
     unsigned int tet_begin = 0, tet_end = 0;
     /// first tet of each process, and n_tets at the end
     std::vector<unsigned int> tet_range;
+
+  protected:
+    /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already
+    /// in place in @p all) to every process's @p all.
+    void
+    gather(const double           *mine,
+           double                 *all,
+           const std::vector<int> &count,
+           const std::vector<int> &offset,
+           const char             *what) const;
+  };
+
+  /**
+   * What this MPI process computes of the model, and the exchanges that keep
+   * the processes' copies of it consistent.
+   *
+   * Every process holds the whole model (the mesh is read on each); the
+   * work is split: process r owns the tets of its range (TetRanges) and
+   * their nodes 4 t + v. It computes its tets' forces,
+   * every joint with a tet of its own (a joint between two processes is
+   * computed by both, from the same positions, so both get the same bits)
+   * and moves its own nodes. Before the joints of a step it receives the
+   * positions of the ghost tets, the other side of its joints
+   * (start_ghost_exchange); an all-gather (synchronize_*) makes every
+   * copy whole where a global quantity is needed (output, energies,
+   * contact). A joint is owned by the owner of its side a: only the owner
+   * reports its break.
+   *
+   * Sums that accumulate over the steps are kept per item (a block of
+   * tets or nodes, a constraint) and added in the items' order when they
+   * are read, so every total is the same for any number of processes.
+   */
+  class Partition : public TetRanges
+  {
+  public:
+    /// The partition of @p model over the processes of @p comm.
+    Partition(const FDEMModel &model, MPI_Comm comm = MPI_COMM_SELF);
+
+    /// This process's nodes (those of its tets).
+    unsigned int
+    node_begin() const
+    {
+      return 4 * tet_begin;
+    }
+    unsigned int
+    node_end() const
+    {
+      return 4 * tet_end;
+    }
+    bool
+    owns_node(const unsigned int n) const
+    {
+      return n >= node_begin() && n < node_end();
+    }
+    /// Whether this process reports joint @p j (owns its side a).
+    bool
+    owns_joint(const unsigned int j) const
+    {
+      return owns_tet(model.joint_tets[2 * j]);
+    }
+
+    /// Send this process's positions of the tets that others hold as
+    /// ghosts and post the receives of its own ghosts; finish_ghost_exchange
+    /// waits for them (the tets' forces run in between).
+    void
+    start_ghost_exchange(const double *x);
+    void
+    finish_ghost_exchange(double *x);
+
+    /// Make x and v whole on every process.
+    void
+    synchronize_nodes(FDEMModel &model_to_fill) const;
+    /// Make @p a, one value per joint, whole (from each joint's owner).
+    void
+    synchronize_joint_values(std::vector<double> &a) const;
+    /// Make every joint's state and history whole (all per-joint arrays
+    /// the time loop writes).
+    void
+    synchronize_joints(FDEMModel &model_to_fill) const;
+
     /// the joints this process computes (a tet of its own on a side), in
     /// increasing order; empty when it computes all
     std::vector<std::uint32_t> joints;
@@ -144,26 +171,10 @@ namespace fdem
     std::vector<std::uint32_t> owned_joints;
     std::vector<int>           owned_joint_count, owned_joint_offset;
 
-    /// Tets whose values travel point to point: for each link between a
-    /// tet here and a tet elsewhere, each side receives the other's tet
-    /// (@p per_tet doubles of it).
-    struct Halo
-    {
-      /// Per process linked to this one: tets sent, tets received.
-      struct Neighbour
-      {
-        unsigned int               rank;
-        std::vector<std::uint32_t> send_tets, ghost_tets;
-        std::vector<double>        send_buffer, receive_buffer;
-      };
-      std::vector<Neighbour>   neighbours;
-      std::vector<MPI_Request> requests;
-      unsigned int             per_tet = 0;
-      int                      tag     = 0;
-      /// bytes this process sends per exchange
-      std::size_t
-      bytes() const;
-    };
+    /// Tets whose values travel point to point (base/halo.h): for each
+    /// link between a tet here and a tet elsewhere, each side receives the
+    /// other's tet.
+    using Halo = ::fdem::Halo;
     /// The halo of @p links (pairs of tets; those with both tets here or
     /// both elsewhere are skipped), @p per_tet doubles per tet, messages
     /// tagged @p tag. Every process must build it from the same list, so
@@ -195,14 +206,6 @@ namespace fdem
               FDEMModel &model_to_fill) const;
 
   private:
-    /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already
-    /// in place in @p all) to every process's @p all.
-    void
-    gather(const double           *mine,
-           double                 *all,
-           const std::vector<int> &count,
-           const std::vector<int> &offset,
-           const char             *what) const;
     /// Every joint's @p per_joint values from its owner: @p pack (joint,
     /// values) on the owner, @p unpack (joint, values) on every process.
     template <typename Pack, typename Unpack>
@@ -210,15 +213,6 @@ namespace fdem
     gather_owned_joints(unsigned int  per_joint,
                         const Pack   &pack,
                         const Unpack &unpack) const;
-
-    /// Post the receives of @p h and send pack(tet, values) of its tets.
-    template <typename Pack>
-    void
-    start_exchange(Halo &h, const Pack &pack, const char *what) const;
-    /// Wait for @p h's messages and unpack(tet, values) what came.
-    template <typename Unpack>
-    void
-    finish_exchange(Halo &h, const Unpack &unpack, const char *what) const;
 
     const FDEMModel &model;
   };
