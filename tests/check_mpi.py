@@ -53,15 +53,16 @@ def same(a, b):
     print(f"{b}: all {files} output files bitwise the same as {a}")
 
 
-def across(case, counts, *sets, threads=(1,)):
-    """The case on 1 process, then on each count: the same files."""
-    text = run(case, "np1", 1, *sets)
+def across(case, counts, *sets, threads=(1,), tag=""):
+    """The case on 1 process, then on each count: the same files (in
+    folders named tag + np...)."""
+    text = run(case, tag + "np1", 1, *sets)
     for n in counts:
         for t in threads:
-            name = f"np{n}_threads{t}"
+            name = f"{tag}np{n}_threads{t}"
             more = run(case, name, n, *sets, threads=t)
             assert f"each of {n} processes" in more, more
-            same("np1", name)
+            same(tag + "np1", name)
     return text
 
 
@@ -88,9 +89,14 @@ elif test == "contact":
     # through it (cracks hinder heat), coupled
     across("tests/inputs/crack_heat", (2, 3))
 elif test == "heat":
-    # heat alone (explicit) and the steady solve with Trilinos: the same
-    # on every process, written once
-    across("heat_strip", (2,))
+    # heat alone: the explicit solver in pieces (each process its own
+    # nodes), also with k(T) and C_p(T); the steady solve with Trilinos,
+    # whole on every process: the same files, written once
+    across("heat_strip", (2, 3))
+    variable = ("material 1/conductivity factor = 1 + 0.004 * T",
+                "material 1/specific heat factor = 1 + 0.002 * T")
+    across("heat_strip", (2, 3), *variable, "heat/end time = 2e5",
+           tag="variable_")
     text = run("cylinder_steady_heat", "steady_np1", 1)
     run("cylinder_steady_heat", "steady_np2", 2)
     same("steady_np1", "steady_np2")
@@ -118,6 +124,13 @@ elif test == "bad_input":
                "material 0/young's modulus = -1", expect=1)
     assert text.count("Input error:") == 1, text
     assert "young's modulus" in text, text
+    print(text.strip().splitlines()[-1])
+    # a temperature that turns NaN on one process's node: every process
+    # stops after the same heat step, the message said once, exit 2
+    text = run("tests/bad_input/heat_nan_function", "nan", 2,
+               "mesh/box/subdivisions = 4, 4, 4", expect=2)
+    assert text.count("temperature is not finite") == 1, text
+    assert "after heat step 5" in text, text
     print(text.strip().splitlines()[-1])
 elif test == "too_many":
     # 48 tets: one block, one process at most

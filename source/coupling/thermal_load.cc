@@ -116,13 +116,16 @@ namespace fdem
   void
   ThermalLoad::apply(ExplicitSolver &solver) const
   {
+    // the load of this process's tets (the heat solver holds their
+    // temperatures; the others' come with ExplicitSolver::synchronize)
+    const TetRanges          &P = solver.partition();
     const std::vector<double> T = tet_temperatures(heat.temperature);
-    std::vector<double>       s(T.size());
+    std::vector<double>       s(T.size(), 0.);
     std::vector<double>       f; // E(T) / E, if some material has it
     for (const auto &m : modulus_of)
       if (m)
         f.assign(T.size(), 1.);
-    for (unsigned int t = 0; t < T.size(); ++t)
+    for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
       {
         const auto   m     = model.material[t];
         const double T_ref = coupling.reference_is_initial ?

@@ -882,6 +882,11 @@ namespace fdem
     bcs->synchronize(P);
     if (!volume_at_load.empty())
       P.synchronize_per_tet(volume_at_load, 1);
+    // the thermal load of each tet is set by its owner (ThermalLoad)
+    if (!thermal_stress_of_tet.empty())
+      P.synchronize_per_tet(thermal_stress_of_tet, 1);
+    if (!modulus_factor.empty())
+      P.synchronize_per_tet(modulus_factor, 1);
     // the per-block work: each block's from its own process (the others 0)
     constexpr unsigned int B  = Partition::block;
     const unsigned int     nb = tet_block_work.size();

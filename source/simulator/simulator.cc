@@ -347,7 +347,8 @@ namespace fdem
                                        parameters.thermal_boundaries,
                                        parameters.material_parts(
                                          &Parameters::Material::thermal),
-                                       rho);
+                                       rho,
+                                       MPI_COMM_WORLD);
         print_thermal_summary();
       }
     if (heat_solver && explicit_solver)
@@ -551,7 +552,10 @@ namespace fdem
     else
       log << "Heat: steady (Trilinos CG + AMG)";
     if (n_processes() > 1)
-      log << "; the whole heat on each of " << n_processes() << " processes";
+      log << (solver == HeatSolverType::explicit_nodal ?
+                "; in pieces: its own nodes on each of " :
+                "; the whole heat on each of ")
+          << n_processes() << " processes";
     log << "; output in '" << parameters.output.directory << "'" << std::endl;
   }
 
@@ -738,6 +742,8 @@ namespace fdem
   {
     if (explicit_solver)
       explicit_solver->synchronize();
+    if (heat_solver)
+      heat_solver->synchronize();
   }
 
   void

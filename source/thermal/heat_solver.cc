@@ -56,9 +56,11 @@ namespace fdem
     const Parameters::Heat                         &heat,
     const std::vector<Parameters::ThermalBoundary> &boundaries,
     const std::vector<Parameters::ThermalMaterial> &materials,
-    const std::vector<double>                      &density)
+    const std::vector<double>                      &density,
+    const MPI_Comm                                  comm)
     : dof_handler(dh)
     , prm(heat)
+    , ranges(tria.n_active_cells(), comm)
   {
     n_nodes = dh.n_dofs();
     n_tets  = tria.n_active_cells();
@@ -238,6 +240,25 @@ namespace fdem
 
     build_node_entries();
     tet_heat.assign(4 * n_tets, 0.);
+    // the tets this process computes: those with a vertex of its own tets
+    // (every tet around its nodes, and the other side of every crack link
+    // at them); the mesh's vertices do not change, so neither do they
+    pieces = ranges.distributed() &&
+             prm.solver == Parameters::HeatSolverType::explicit_nodal;
+    if (pieces)
+      {
+        std::vector<char> mine(n_nodes, 0);
+        for (unsigned int c = 4 * ranges.tet_begin; c < 4 * ranges.tet_end; ++c)
+          mine[tet_nodes[c]] = 1;
+        for (unsigned int t = 0; t < n_tets; ++t)
+          if (mine[tet_nodes[4 * t]] || mine[tet_nodes[4 * t + 1]] ||
+              mine[tet_nodes[4 * t + 2]] || mine[tet_nodes[4 * t + 3]])
+            work_tets.push_back(t);
+      }
+    else
+      for (unsigned int t = 0; t < n_tets; ++t)
+        work_tets.push_back(t);
+    build_pieces();
 
     // The boundary functions must be finite where they act, from t = 0.
     for (const auto &face : faces)
@@ -398,13 +419,16 @@ namespace fdem
   double
   HeatSolver::gershgorin_step(const std::vector<CrackLink> &bound) const
   {
+    // the rows of this process's nodes (each in the one order), then the
+    // largest over the processes
     std::vector<double> row(n_nodes, 0.);
-    for (unsigned int t = 0; t < n_tets; ++t)
+    for (const auto t : work_tets)
       for (unsigned int l = 0; l < 4; ++l)
         for (unsigned int m = 0; m < 4; ++m)
           row[tet_nodes[4 * t + l]] += std::abs(conductance[t][sym4(l, m)]);
-    for (const auto &face : faces)
-      if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
+    for (const auto i : own_faces)
+      if (const auto &face = faces[i];
+          bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
         {
           const double h = bc_function[face.bc]->value(face.centre, 0, 0);
           for (const auto n : face.nodes)
@@ -420,8 +444,10 @@ namespace fdem
         row[b] += 2 * l.conductance;
       }
     double lambda = 0;
-    for (unsigned int n = 0; n < n_nodes; ++n)
+    for (const auto n : own_nodes)
       lambda = std::max(lambda, row[n] / capacity[n]);
+    if (pieces)
+      lambda = ranges.max(lambda);
     return 2. / lambda;
   }
 
@@ -460,12 +486,198 @@ namespace fdem
   }
 
   void
-  HeatSolver::sum_capacities()
+  HeatSolver::sum_capacities(const bool work_only)
   {
     capacity.assign(n_nodes, 0.);
-    for (unsigned int t = 0; t < n_tets; ++t)
+    const auto add = [this](const unsigned int t) {
       for (unsigned int v = 0; v < 4; ++v)
         capacity[tet_nodes[4 * t + v]] += tet_capacity[t];
+    };
+    if (work_only)
+      for (const auto t : work_tets)
+        add(t);
+    else
+      for (unsigned int t = 0; t < n_tets; ++t)
+        add(t);
+  }
+
+  void
+  HeatSolver::build_pieces()
+  {
+    own_nodes.clear();
+    own_faces.clear();
+    own_fixed.clear();
+    own_boundary_nodes.clear();
+    gather_order.clear();
+    node_in.resize(n_nodes, 0.);
+    node_step_in.resize(n_nodes, 0.);
+    node_across.resize(n_nodes, 0.);
+    node_stored.resize(n_nodes, 0.);
+    T_before.resize(n_nodes, 0.);
+    if (!pieces)
+      {
+        own_node.assign(n_nodes, 1);
+        for (unsigned int n = 0; n < n_nodes; ++n)
+          own_nodes.push_back(n);
+        for (unsigned int i = 0; i < faces.size(); ++i)
+          own_faces.push_back(i);
+        for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
+          own_fixed.push_back(i);
+        list_boundary_nodes();
+        return;
+      }
+    // a node is owned by the owner of its first tet (its corners in order)
+    const unsigned int        none = ~0u;
+    std::vector<unsigned int> owner(n_nodes, none);
+    for (std::size_t c = 0; c < tet_nodes.size(); ++c)
+      if (owner[tet_nodes[c]] == none)
+        owner[tet_nodes[c]] = ranges.owner(c / 4);
+    own_node.assign(n_nodes, 0);
+    std::vector<std::vector<std::uint32_t>> by_owner(ranges.n_ranks);
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      {
+        by_owner[owner[n]].push_back(n);
+        if (owner[n] == ranges.rank)
+          {
+            own_nodes.push_back(n);
+            own_node[n] = 1;
+          }
+      }
+    for (const auto &list : by_owner)
+      gather_order.insert(gather_order.end(), list.begin(), list.end());
+    for (unsigned int i = 0; i < faces.size(); ++i)
+      {
+        const auto &nd = faces[i].nodes;
+        if (own_node[nd[0]] || own_node[nd[1]] || own_node[nd[2]])
+          own_faces.push_back(i);
+      }
+    for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
+      if (own_node[fixed_nodes[i]])
+        own_fixed.push_back(i);
+    list_boundary_nodes();
+
+    // the others' nodes of the work tets, by owner; each owner is told
+    // which of its nodes to send (one all-to-all of counts, then lists)
+    const unsigned int P = ranges.n_ranks;
+    std::vector<char>  needed(n_nodes, 0);
+    for (const auto t : work_tets)
+      for (unsigned int v = 0; v < 4; ++v)
+        needed[tet_nodes[4 * t + v]] = 1;
+    std::vector<std::vector<std::uint32_t>> receive(P), send(P);
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      if (needed[n] && !own_node[n])
+        receive[owner[n]].push_back(n);
+    std::vector<int> n_receive(P), n_send(P);
+    for (unsigned int r = 0; r < P; ++r)
+      n_receive[r] = receive[r].size();
+    const char *what = "the set-up of the heat's exchange";
+    check_mpi(
+      MPI_Alltoall(
+        n_receive.data(), 1, MPI_INT, n_send.data(), 1, MPI_INT, ranges.comm),
+      what);
+    std::vector<MPI_Request> requests;
+    for (unsigned int r = 0; r < P; ++r)
+      {
+        send[r].resize(n_send[r]);
+        if (n_send[r] > 0)
+          {
+            requests.emplace_back();
+            check_mpi(MPI_Irecv(send[r].data(),
+                                n_send[r],
+                                MPI_UINT32_T,
+                                r,
+                                14,
+                                ranges.comm,
+                                &requests.back()),
+                      what);
+          }
+        if (n_receive[r] > 0)
+          {
+            requests.emplace_back();
+            check_mpi(MPI_Isend(receive[r].data(),
+                                n_receive[r],
+                                MPI_UINT32_T,
+                                r,
+                                14,
+                                ranges.comm,
+                                &requests.back()),
+                      what);
+          }
+      }
+    check_mpi(
+      MPI_Waitall(requests.size(), requests.data(), MPI_STATUSES_IGNORE), what);
+    temperature_halo          = Halo();
+    temperature_halo.per_item = 1;
+    temperature_halo.tag      = 15;
+    temperature_halo.comm     = ranges.comm;
+    for (unsigned int r = 0; r < P; ++r)
+      if (!send[r].empty() || !receive[r].empty())
+        temperature_halo.add(r, std::move(send[r]), std::move(receive[r]));
+  }
+
+  void
+  HeatSolver::list_boundary_nodes()
+  {
+    std::vector<char> on(n_nodes, 0);
+    for (const auto i : own_faces)
+      for (const auto n : faces[i].nodes)
+        on[n] = own_node[n];
+    for (const auto i : own_fixed)
+      on[fixed_nodes[i]] = 1;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      if (on[n])
+        own_boundary_nodes.push_back(n);
+  }
+
+  void
+  HeatSolver::synchronize()
+  {
+    if (!pieces || in_sync)
+      return;
+    // per own node: T and the counters, in node order; then every
+    // process's, unpacked in the gather order
+    const unsigned int  m = 4 + (variable_properties ? 1 : 0);
+    std::vector<double> mine;
+    mine.reserve(m * own_nodes.size());
+    for (const auto n : own_nodes)
+      {
+        mine.push_back(temperature[n]);
+        mine.push_back(node_in[n]);
+        mine.push_back(node_step_in[n]);
+        mine.push_back(node_across[n]);
+        if (variable_properties)
+          mine.push_back(node_stored[n]);
+      }
+    const std::vector<double> all = ranges.all_gather(mine);
+    for (std::size_t k = 0; k < gather_order.size(); ++k)
+      {
+        const auto    n = gather_order[k];
+        const double *v = &all[m * k];
+        temperature[n]  = v[0];
+        node_in[n]      = v[1];
+        node_step_in[n] = v[2];
+        node_across[n]  = v[3];
+        if (variable_properties)
+          node_stored[n] = v[4];
+      }
+    if (variable_properties)
+      {
+        // the conductivities of the last update (the fluxes of the
+        // output), each tet's from the owner of its range
+        ranges.synchronize_per_tet(tet_k_factor, 1);
+        for (unsigned int t = 0; t < n_tets; ++t)
+          for (unsigned int i = 0; i < 9; ++i)
+            conductivity[t][i] = tet_k_factor[t] * conductivity0[t][i];
+      }
+    in_sync = true;
+  }
+
+  void
+  HeatSolver::require_sync(const char *what) const
+  {
+    if (!in_sync)
+      throw std::logic_error(std::string("HeatSolver::") + what +
+                             " needs synchronize() after the last step");
   }
 
   void
@@ -503,6 +715,7 @@ namespace fdem
       for (unsigned int k = 0; k < 3; ++k)
         face.nodes[k] = tet_nodes[4 * face.tet + face.local[k]];
     build_node_entries();
+    build_pieces();
   }
 
   void
@@ -575,37 +788,44 @@ namespace fdem
   HeatSolver::update_properties()
   {
     const double *T = temperature.data();
-    for (unsigned int t = 0; t < n_tets; ++t)
+    tet_k_factor.resize(n_tets, 1.);
+    for (const auto t : work_tets)
       {
         const std::uint32_t *nd = &tet_nodes[4 * t];
         const double Tm = 0.25 * (T[nd[0]] + T[nd[1]] + T[nd[2]] + T[nd[3]]);
         const auto   m  = tet_material[t];
         const double fk = k_factor[m] ? (*k_factor[m])(Tm) : 1.;
         const double fc = c_factor[m] ? (*c_factor[m])(Tm) : 1.;
+        tet_k_factor[t] = fk;
         for (unsigned int i = 0; i < 10; ++i)
           conductance[t][i] = fk * conductance0[t][i];
         for (unsigned int i = 0; i < 9; ++i)
           conductivity[t][i] = fk * conductivity0[t][i];
         tet_capacity[t] = fc * tet_capacity0[t];
       }
-    sum_capacities();
+    sum_capacities(true);
     if (implicit)
       implicit->amg.reset(); // the matrix changes: rebuild it
     set_sub_steps();
   }
 
   void
-  HeatSolver::apply_fixed_temperatures(const double t, const bool count_heat)
+  HeatSolver::apply_fixed_temperatures(const double t, const bool in_step)
   {
-    for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
-      {
-        const unsigned int n = fixed_nodes[i];
-        const double       T =
-          bc_function[fixed_bc[i]]->value(&node_position[3 * n], t, 0);
-        if (count_heat)
-          heat_in += capacity[n] * (T - temperature[n]);
-        temperature[n] = T;
-      }
+    const auto fix = [&](const unsigned int i) {
+      const unsigned int n = fixed_nodes[i];
+      const double       T =
+        bc_function[fixed_bc[i]]->value(&node_position[3 * n], t, 0);
+      if (in_step)
+        node_step_in[n] += capacity[n] * (T - temperature[n]);
+      temperature[n] = T;
+    };
+    if (in_step)
+      for (const auto i : own_fixed)
+        fix(i);
+    else
+      for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
+        fix(i);
   }
 
   void
@@ -616,9 +836,15 @@ namespace fdem
     const double left        = prm.end_time - time;
     const double k           = left > 0 && left < dt * (1 + 1e-6) ? left : dt;
     const double heat_before = heat_in;
+    const bool   explicit_scheme =
+      !prescribed && prm.solver == Parameters::HeatSolverType::explicit_nodal;
     if (variable_properties)
       update_properties();
-    T_before = temperature;
+    if (pieces)
+      for (const auto n : own_nodes)
+        T_before[n] = temperature[n];
+    else
+      std::copy(temperature.begin(), temperature.end(), T_before.begin());
     if (prescribed)
       {
         // the field of the next time; the heat it takes counts as entered
@@ -630,20 +856,49 @@ namespace fdem
             temperature[n] = T;
           }
       }
-    else if (prm.solver == Parameters::HeatSolverType::explicit_nodal)
-      for (unsigned int s = 0; s < n_sub_steps; ++s)
-        explicit_step(k / n_sub_steps);
+    else if (explicit_scheme)
+      {
+        in_sync = !pieces;
+        for (const auto n : own_boundary_nodes)
+          node_step_in[n] = 0;
+        for (unsigned int s = 0; s < n_sub_steps; ++s)
+          explicit_step(k / n_sub_steps);
+        for (const auto n : own_boundary_nodes)
+          node_in[n] += node_step_in[n];
+      }
     else
       assemble_and_solve(prm.theta, k, false);
-    flow          = (heat_in - heat_before) / k;
+    if (!explicit_scheme)
+      flow = (heat_in - heat_before) / k;
+    last_step     = k;
     double change = 0;
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      change = std::max(change, std::abs(temperature[n] - T_before[n]));
-    rate = change / k;
-    if (variable_properties)
+    bool   bad    = false;
+    if (pieces)
+      for (const auto n : own_nodes)
+        {
+          change = std::max(change, std::abs(temperature[n] - T_before[n]));
+          bad |= !std::isfinite(temperature[n]);
+        }
+    else // check_finite() looks at every node
       for (unsigned int n = 0; n < n_nodes; ++n)
-        stored_increment += capacity[n] * (temperature[n] - T_before[n]);
+        change = std::max(change, std::abs(temperature[n] - T_before[n]));
+    if (pieces) // one reduction: the fastest change, a bad value anywhere
+      {
+        double both[2] = {change, bad ? 1. : 0.};
+        check_mpi(MPI_Allreduce(
+                    MPI_IN_PLACE, both, 2, MPI_DOUBLE, MPI_MAX, ranges.comm),
+                  "the heat step's maximum");
+        change = both[0];
+        bad    = both[1] > 0;
+      }
+    rate       = change / k;
+    not_finite = bad;
+    if (variable_properties)
+      for (const auto n : own_nodes)
+        node_stored[n] += capacity[n] * (temperature[n] - T_before[n]);
     ++step;
+    if (not_finite) // check_finite() names the node on every process
+      synchronize();
   }
 
   void
@@ -651,13 +906,15 @@ namespace fdem
   {
     // below this size a step is too short to pay for a parallel region
     constexpr int parallel_threshold = 20000;
-    const int     nt = n_tets, nn = n_nodes;
-    double *const T = temperature.data();
+    const int     nw = work_tets.size(), no = own_nodes.size();
+    const bool    threads = static_cast<int>(n_tets) > parallel_threshold;
+    double *const T       = temperature.data();
 
     // eq 16-18: heat flowing into each node of each tet
-#pragma omp parallel for schedule(static) if (nt > parallel_threshold)
-    for (int t = 0; t < nt; ++t)
+#pragma omp parallel for schedule(static) if (threads)
+    for (int i = 0; i < nw; ++i)
       {
+        const unsigned int   t     = pieces ? work_tets[i] : i;
         const std::uint32_t *nd    = &tet_nodes[4 * t];
         const double         Tl[4] = {T[nd[0]], T[nd[1]], T[nd[2]], T[nd[3]]};
         const auto          &K     = conductance[t];
@@ -667,49 +924,69 @@ namespace fdem
               K[sym4(l, 2)] * Tl[2] + K[sym4(l, 3)] * Tl[3]);
       }
       // eq 19: the sum over the tets around each node, in a fixed order
-#pragma omp parallel for schedule(static) if (nt > parallel_threshold)
-    for (int n = 0; n < nn; ++n)
+#pragma omp parallel for schedule(static) if (threads)
+    for (int i = 0; i < no; ++i)
       {
-        double q = 0;
+        const unsigned int n = pieces ? own_nodes[i] : i;
+        double             q = 0;
         for (unsigned int e = node_entry_start[n]; e < node_entry_start[n + 1];
              ++e)
           q += tet_heat[node_entries[e]];
         node_heat[n] = q;
       }
     // eq 21-22: convection, and prescribed flux (few faces: serial)
-    for (const auto &face : faces)
+    for (const auto i : own_faces)
       {
-        const TimeFunction &fun = *bc_function[face.bc];
+        const Face         &face = faces[i];
+        const TimeFunction &fun  = *bc_function[face.bc];
         const bool          conv =
           bc_type[face.bc] == Parameters::ThermalBoundaryType::convection;
         // h and T_ambient (or the flux) at the face centre, once per face
         const double v0 = fun.value(face.centre, time, 0);
         const double v1 = conv ? fun.value(face.centre, time, 1) : 0;
         for (const auto n : face.nodes)
-          {
-            const double q = (conv ? v0 * (v1 - T[n]) : v0) * face.area / 3.;
-            node_heat[n] += q;
-            heat_in += q * h;
-          }
+          if (own_node[n])
+            {
+              const double q = (conv ? v0 * (v1 - T[n]) : v0) * face.area / 3.;
+              node_heat[n] += q;
+              node_step_in[n] += q * h;
+            }
       }
     // across cracks: the links between nodes that split (serial, in order)
     for (const auto &l : crack_links)
       {
         const std::uint32_t a = tet_nodes[l.corner_a],
                             b = tet_nodes[l.corner_b];
-        if (a == b)
+        if (a == b || !(own_node[a] || own_node[b]))
           continue;
         const double q = l.conductance * (T[b] - T[a]);
-        node_heat[a] += q;
-        node_heat[b] -= q;
-        heat_across -= q * h;
+        if (own_node[a])
+          {
+            node_heat[a] += q;
+            node_across[a] -= q * h;
+          }
+        if (own_node[b])
+          node_heat[b] -= q;
       }
       // eq 20
-#pragma omp parallel for schedule(static) if (nt > parallel_threshold)
-    for (int n = 0; n < nn; ++n)
-      T[n] += h * node_heat[n] / capacity[n];
+#pragma omp parallel for schedule(static) if (threads)
+    for (int i = 0; i < no; ++i)
+      {
+        const unsigned int n = pieces ? own_nodes[i] : i;
+        T[n] += h * node_heat[n] / capacity[n];
+      }
     time += h;
     apply_fixed_temperatures(time, true);
+    // the other processes' nodes of the work tets, from their owners
+    if (pieces)
+      {
+        temperature_halo.start([T](const unsigned int n,
+                                   double            *p) { *p = T[n]; },
+                               "the heat's exchange");
+        temperature_halo.finish([T](const unsigned int n,
+                                    const double      *p) { T[n] = *p; },
+                                "the heat's exchange");
+      }
   }
 
   void
@@ -927,11 +1204,50 @@ namespace fdem
   double
   HeatSolver::stored_heat() const
   {
-    if (variable_properties)
-      return stored_increment;
+    require_sync("stored_heat()");
     double q = 0;
+    if (variable_properties)
+      {
+        for (unsigned int n = 0; n < n_nodes; ++n)
+          q += node_stored[n];
+        return q;
+      }
     for (unsigned int n = 0; n < n_nodes; ++n)
       q += capacity[n] * (temperature[n] - initial_temperature[n]);
+    return q;
+  }
+
+  double
+  HeatSolver::boundary_heat() const
+  {
+    require_sync("boundary_heat()");
+    double q = heat_in;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      q += node_in[n];
+    return q;
+  }
+
+  double
+  HeatSolver::boundary_flow() const
+  {
+    if (prescribed || prm.solver != Parameters::HeatSolverType::explicit_nodal)
+      return flow;
+    require_sync("boundary_flow()");
+    if (!(last_step > 0))
+      return 0;
+    double q = 0;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      q += node_step_in[n];
+    return q / last_step;
+  }
+
+  double
+  HeatSolver::crack_heat() const
+  {
+    require_sync("crack_heat()");
+    double q = 0;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      q += node_across[n];
     return q;
   }
 
@@ -963,26 +1279,39 @@ namespace fdem
   void
   HeatSolver::state(Checkpoint &c)
   {
+    if (c.writing())
+      require_sync("state()");
+    else // every process reads the whole state
+      {
+        in_sync    = true;
+        not_finite = false;
+      }
+    if (splitting)
+      {
+        c.item("heat.tet_nodes", tet_nodes);
+        if (!c.writing())
+          rebuild_topology();
+      }
     c.item("heat.time", time);
     c.item("heat.step", step);
     c.item("heat.temperature", temperature);
     c.item("heat.heat_in", heat_in);
     c.item("heat.flow", flow);
+    c.item("heat.last_step", last_step);
     c.item("heat.rate", rate);
     c.item("heat.iterations", iterations);
+    c.item("heat.boundary_heat_per_node", node_in);
+    c.item("heat.last_step_heat_per_node", node_step_in);
     if (variable_properties)
-      c.item("heat.stored_increment", stored_increment);
+      c.item("heat.stored_heat_per_node", node_stored);
     if (splitting)
-      {
-        c.item("heat.tet_nodes", tet_nodes);
-        c.item("heat.heat_across", heat_across);
-        if (!c.writing())
-          rebuild_topology();
-      }
+      c.item("heat.crack_heat_per_node", node_across);
   }
   void
   HeatSolver::check_finite() const
   {
+    if (pieces && !not_finite) // the step's reduction found none
+      return;
     std::size_t n = 0;
     while (n < temperature.size() && std::isfinite(temperature[n]))
       ++n;

@@ -6,7 +6,9 @@
 
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/geometry.h>
+#include <fdem/base/halo.h>
 #include <fdem/base/time_function.h>
+#include <fdem/discretization/partition.h>
 #include <fdem/thermal/parameters.h>
 
 #include <array>
@@ -36,6 +38,18 @@ namespace fdem
    * - implicit: the theta scheme, Trilinos CG preconditioned by AMG;
    * - steady: the steady state in one solve;
    * - prescribed: no equation, the temperature is a given field T(x, t).
+   *
+   * On several MPI processes the explicit solver runs in pieces: a thermal
+   * node is owned by the process that owns its first tet (the tets' ranges
+   * of TetRanges, as the mechanics'); each process computes the heats of
+   * the tets that share a vertex with one of its own tets, sums and moves
+   * its own nodes, and receives after each (sub-)step the temperatures of
+   * the other nodes of those tets from their owners (a Halo). Each node's
+   * sum is the one process's sum in the same order, so the temperatures
+   * are the same bits for any number of processes. The heat counters are
+   * kept per node and added in node order when read. synchronize() makes
+   * the temperatures and counters whole for output and checkpoints. The
+   * implicit, steady and prescribed solvers run whole on every process.
    */
   class HeatSolver
   {
@@ -45,8 +59,14 @@ namespace fdem
                const Parameters::Heat                         &heat,
                const std::vector<Parameters::ThermalBoundary> &boundaries,
                const std::vector<Parameters::ThermalMaterial> &materials,
-               const std::vector<double>                      &density);
+               const std::vector<double>                      &density,
+               MPI_Comm comm = MPI_COMM_SELF);
     ~HeatSolver();
+
+    /// Make the temperatures and the heat counters whole on every process
+    /// (the explicit solver in pieces; otherwise nothing to do). Collective.
+    void
+    synchronize();
 
     /// Advance by one thermal step (explicit: in stable sub-steps if asked).
     void
@@ -84,7 +104,8 @@ namespace fdem
     }
 
     /// Throws InstabilityError if a temperature is NaN or infinite, naming
-    /// the node, the time and the boundary conditions that act on it.
+    /// the node, the time and the boundary conditions that act on it (on
+    /// every process alike).
     void
     check_finite() const;
 
@@ -97,19 +118,13 @@ namespace fdem
     /// convection, flux and the heat that fixed temperatures put in. For
     /// the steady solver 0 (the steady state has no history).
     double
-    boundary_heat() const
-    {
-      return heat_in;
-    }
+    boundary_heat() const;
 
     /// Net heat flow into the body through the boundaries (W): the mean
     /// over the last step of the transient solvers, the flow in the steady
     /// state for the steady one (0 up to the solver tolerance).
     double
-    boundary_flow() const
-    {
-      return flow;
-    }
+    boundary_flow() const;
 
     /// The fastest change of a node's temperature in the last step (K/s).
     double
@@ -194,10 +209,7 @@ namespace fdem
     /// The heat that crossed cracks through the links since the start (J,
     /// from side a to side b, summed over the links).
     double
-    crack_heat() const
-    {
-      return heat_across;
-    }
+    crack_heat() const;
 
     double        time = 0;
     unsigned long step = 0;
@@ -223,8 +235,22 @@ namespace fdem
 
     void
     explicit_step(double h);
+    /// The fixed temperatures at time @p t: on every node (@p in_step
+    /// false, at the set-up) or, in an explicit step, on this process's
+    /// nodes, with the heat they put in.
     void
-    apply_fixed_temperatures(double t, bool count_heat);
+    apply_fixed_temperatures(double t, bool in_step);
+    /// Which nodes, tets and faces this process computes in the explicit
+    /// scheme, and the halo of the temperatures (all of them on one
+    /// process). Collective; after each change of the nodes.
+    void
+    build_pieces();
+    /// own_boundary_nodes, from own_faces and own_fixed
+    void
+    list_boundary_nodes();
+    /// Throws std::logic_error unless the state is whole (synchronize()).
+    void
+    require_sync(const char *what) const;
     void
     assemble_and_solve(double theta, double step_length, bool steady);
     /// 2 / (Gershgorin bound of C^{-1} (K + H + links)) with the
@@ -234,9 +260,10 @@ namespace fdem
     /// The CSR node -> entries of the per-tet heat buffer (the gather).
     void
     build_node_entries();
-    /// The lumped capacity of each node: the sum of its tets' shares.
+    /// The lumped capacity of each node: the sum of its tets' shares (of
+    /// the tets this process computes, if @p work_only).
     void
-    sum_capacities();
+    sum_capacities(bool work_only = false);
     /// Every array indexed by node, from tet_nodes and the vertex arrays.
     void
     rebuild_topology();
@@ -273,11 +300,14 @@ namespace fdem
     std::vector<std::uint32_t> node_entry_start, node_entries;
     std::vector<double>        tet_heat, node_heat;
     std::vector<double>        T_before; ///< at the start of the step
-    double              dt = 0, critical_step = 0, paper_critical_step = 0;
-    unsigned int        n_sub_steps = 1;
-    double              heat_in     = 0;
-    double              flow        = 0;
-    double              rate        = 0;
+    double       dt = 0, critical_step = 0, paper_critical_step = 0;
+    unsigned int n_sub_steps = 1;
+    /// the heat in of the implicit and prescribed solvers (the explicit
+    /// one's is node_in)
+    double              heat_in   = 0;
+    double              flow      = 0;
+    double              last_step = 0; ///< the length of the last step
+    double              rate      = 0;
     std::vector<double> bc_flow;
     unsigned int        iterations = 0;
 
@@ -295,8 +325,32 @@ namespace fdem
     std::vector<int>       vertex_fixed_slot;
     std::vector<CrackLink> crack_links;
     std::vector<CrackLink> crack_bound; ///< the links at their largest
-    double                 heat_across         = 0;
     unsigned int           n_sub_steps_initial = 1;
+
+    // The explicit solver's pieces (all of the model on one process).
+    TetRanges ranges;
+    bool      pieces  = false; ///< explicit on several processes
+    bool      in_sync = true;  ///< the whole state is here
+    /// the tets sharing a vertex with this process's tets (fixed)
+    std::vector<std::uint32_t> work_tets;
+    /// this process's nodes, in increasing order, and a flag per node
+    std::vector<std::uint32_t> own_nodes;
+    std::vector<char>          own_node;
+    /// the faces with a node of this process, the fixed nodes of it
+    std::vector<std::uint32_t> own_faces, own_fixed;
+    /// its nodes on those faces or fixed (the boundary heat's), in order
+    std::vector<std::uint32_t> own_boundary_nodes;
+    /// all nodes by owner, then number: the order of the gather
+    std::vector<std::uint32_t> gather_order;
+    /// the temperatures of the other nodes of the work tets
+    Halo temperature_halo;
+    /// a temperature is not finite somewhere (after the last step)
+    bool not_finite = false;
+    // Heat counters per node, summed in node order when read: the heat in
+    // through the boundary since the start and in the last step (flux,
+    // convection, fixed temperatures), the heat across cracks (at the
+    // links' side a) and, with C_p(T), sum C dT.
+    std::vector<double> node_in, node_step_in, node_across, node_stored;
 
     // Temperature-dependent properties (material N/conductivity factor,
     // specific heat factor): the factors per material id (null: 1) and the
@@ -307,8 +361,8 @@ namespace fdem
     std::vector<std::array<double, 10>>             conductance0;
     std::vector<Mat3>                               conductivity0;
     std::vector<double>                             tet_capacity0;
-    /// sum over the steps of C (T_new - T_old), with the step's capacities
-    double stored_increment = 0;
+    /// per tet, the conductivity factor of the last update (for fluxes)
+    std::vector<double> tet_k_factor;
   };
 } // namespace fdem
 
