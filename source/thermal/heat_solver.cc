@@ -35,6 +35,29 @@ namespace fdem
                                              {3, 6, 8, 9}};
       return idx[l][m];
     }
+
+    /// f(i) for the items of @p list (nullptr: 0 <= i < n, which the
+    /// compiler can vectorise), threads sharing them if @p threads.
+    template <typename F>
+    inline void
+    for_items(const std::uint32_t *list,
+              const int            n,
+              const bool           threads,
+              const F             &f)
+    {
+      if (list)
+        {
+#pragma omp parallel for schedule(static) if (threads)
+          for (int i = 0; i < n; ++i)
+            f(list[i]);
+        }
+      else
+        {
+#pragma omp parallel for schedule(static) if (threads)
+          for (int i = 0; i < n; ++i)
+            f(static_cast<std::uint32_t>(i));
+        }
+    }
   } // namespace
 
   /// The objects of the implicit and steady solvers (Trilinos).
@@ -910,30 +933,32 @@ namespace fdem
     const bool    threads = static_cast<int>(n_tets) > parallel_threshold;
     double *const T       = temperature.data();
 
+    // on one process every tet and node, in order
+    const std::uint32_t *tets  = pieces ? work_tets.data() : nullptr;
+    const std::uint32_t *nodes = pieces ? own_nodes.data() : nullptr;
+    const std::uint32_t *tn    = tet_nodes.data();
+    const auto          *K     = conductance.data();
+    double *const        tq    = tet_heat.data();
+    double *const        nq    = node_heat.data();
+
     // eq 16-18: heat flowing into each node of each tet
-#pragma omp parallel for schedule(static) if (threads)
-    for (int i = 0; i < nw; ++i)
-      {
-        const unsigned int   t     = pieces ? work_tets[i] : i;
-        const std::uint32_t *nd    = &tet_nodes[4 * t];
-        const double         Tl[4] = {T[nd[0]], T[nd[1]], T[nd[2]], T[nd[3]]};
-        const auto          &K     = conductance[t];
-        for (unsigned int l = 0; l < 4; ++l)
-          tet_heat[4 * t + l] =
-            -(K[sym4(l, 0)] * Tl[0] + K[sym4(l, 1)] * Tl[1] +
-              K[sym4(l, 2)] * Tl[2] + K[sym4(l, 3)] * Tl[3]);
-      }
-      // eq 19: the sum over the tets around each node, in a fixed order
-#pragma omp parallel for schedule(static) if (threads)
-    for (int i = 0; i < no; ++i)
-      {
-        const unsigned int n = pieces ? own_nodes[i] : i;
-        double             q = 0;
-        for (unsigned int e = node_entry_start[n]; e < node_entry_start[n + 1];
-             ++e)
-          q += tet_heat[node_entries[e]];
-        node_heat[n] = q;
-      }
+    for_items(tets, nw, threads, [=](const std::uint32_t t) {
+      const std::uint32_t *nd    = tn + 4 * t;
+      const double         Tl[4] = {T[nd[0]], T[nd[1]], T[nd[2]], T[nd[3]]};
+      const auto          &Kt    = K[t];
+      for (unsigned int l = 0; l < 4; ++l)
+        tq[4 * t + l] = -(Kt[sym4(l, 0)] * Tl[0] + Kt[sym4(l, 1)] * Tl[1] +
+                          Kt[sym4(l, 2)] * Tl[2] + Kt[sym4(l, 3)] * Tl[3]);
+    });
+    // eq 19: the sum over the tets around each node, in a fixed order
+    const std::uint32_t *start = node_entry_start.data(),
+                        *entry = node_entries.data();
+    for_items(nodes, no, threads, [=](const std::uint32_t n) {
+      double q = 0;
+      for (std::uint32_t e = start[n]; e < start[n + 1]; ++e)
+        q += tq[entry[e]];
+      nq[n] = q;
+    });
     // eq 21-22: convection, and prescribed flux (few faces: serial)
     for (const auto i : own_faces)
       {
@@ -945,7 +970,7 @@ namespace fdem
         const double v0 = fun.value(face.centre, time, 0);
         const double v1 = conv ? fun.value(face.centre, time, 1) : 0;
         for (const auto n : face.nodes)
-          if (own_node[n])
+          if (!pieces || own_node[n])
             {
               const double q = (conv ? v0 * (v1 - T[n]) : v0) * face.area / 3.;
               node_heat[n] += q;
@@ -968,13 +993,11 @@ namespace fdem
         if (own_node[b])
           node_heat[b] -= q;
       }
-      // eq 20
-#pragma omp parallel for schedule(static) if (threads)
-    for (int i = 0; i < no; ++i)
-      {
-        const unsigned int n = pieces ? own_nodes[i] : i;
-        T[n] += h * node_heat[n] / capacity[n];
-      }
+    // eq 20
+    const double *C = capacity.data();
+    for_items(nodes, no, threads, [=](const std::uint32_t n) {
+      T[n] += h * nq[n] / C[n];
+    });
     time += h;
     apply_fixed_temperatures(time, true);
     // the other processes' nodes of the work tets, from their owners
