@@ -53,6 +53,25 @@ def same(a, b):
     print(f"{b}: all {files} output files bitwise the same as {a}")
 
 
+def close(a, b, files, rtol, skip=()):
+    """The CSV files of folders a and b agree to rtol (relative to each
+    column's largest value), but for the columns in skip."""
+    import csv
+    for f in files:
+        ra = list(csv.reader(open(os.path.join(out, a, f))))
+        rb = list(csv.reader(open(os.path.join(out, b, f))))
+        assert ra[0] == rb[0] and len(ra) == len(rb), f"{a}/{f}, {b}/{f}"
+        for i, name in enumerate(ra[0]):
+            if name in skip:
+                continue
+            x = [float(r[i]) for r in ra[1:]]
+            y = [float(r[i]) for r in rb[1:]]
+            scale = max(max(map(abs, x)), 1e-300)
+            worst = max(abs(p - q) for p, q in zip(x, y)) / scale
+            assert worst <= rtol, f"{b}/{f} column {name}: {worst:.2e}"
+    print(f"{b}: {', '.join(files)} within {rtol:g} of {a}")
+
+
 def across(case, counts, *sets, threads=(1,), tag=""):
     """The case on 1 process, then on each count: the same files (in
     folders named tag + np...)."""
@@ -97,9 +116,20 @@ elif test == "heat":
                 "material 1/specific heat factor = 1 + 0.002 * T")
     across("heat_strip", (2, 3), *variable, "heat/end time = 2e5",
            tag="variable_")
-    text = run("cylinder_steady_heat", "steady_np1", 1)
-    run("cylinder_steady_heat", "steady_np2", 2)
-    same("steady_np1", "steady_np2")
+    # the implicit and steady solves on Trilinos' distributed matrix (each
+    # process its nodes' rows): the same to the solver's tolerance (1e-10
+    # relative residual; the net flow, zero to it, is left out)
+    implicit = ("heat/solver = implicit", "heat/time step = 1000",
+                "heat/statistics interval = 100")
+    run("heat_strip", "implicit_np1", 1, *implicit)
+    run("cylinder_steady_heat", "steady_np1", 1)
+    for n in (2, 3):
+        run("heat_strip", f"implicit_np{n}", n, *implicit)
+        close("implicit_np1", f"implicit_np{n}", ("heat.csv", "monitors.csv"),
+              1e-8, skip=("boundary_flow",))
+        run("cylinder_steady_heat", f"steady_np{n}", n)
+        close("steady_np1", f"steady_np{n}", ("heat.csv", "monitors.csv"),
+              1e-8, skip=("boundary_flow",))
 elif test == "resume":
     # stopped on 2 processes, resumed on 3: the same as one never stopped
     full = run("uniaxial_tension", "full", 1)

@@ -554,7 +554,9 @@ namespace fdem
     if (n_processes() > 1)
       log << (solver == HeatSolverType::explicit_nodal ?
                 "; in pieces: its own nodes on each of " :
-                "; the whole heat on each of ")
+              solver == HeatSolverType::prescribed ?
+                "; the whole field on each of " :
+                "; the matrix's rows of its own nodes on each of ")
           << n_processes() << " processes";
     log << "; output in '" << parameters.output.directory << "'" << std::endl;
   }

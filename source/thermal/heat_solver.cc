@@ -71,6 +71,10 @@ namespace fdem
     bool                matrix_steady = false;
     double              matrix_step   = -1;
     std::vector<double> matrix_h;
+    /// On several processes: this process's rows (its nodes, as in the
+    /// explicit scheme), and all nodes by owner, the order of the gather
+    /// of the solution.
+    std::vector<std::uint32_t> owned, gather_order;
   };
 
   HeatSolver::HeatSolver(
@@ -422,14 +426,39 @@ namespace fdem
                            std::to_string(prm.end_time / dt) +
                            " implicit steps; that would not end: use a "
                            "larger step.");
-        implicit = std::make_unique<Implicit>();
+        implicit                          = std::make_unique<Implicit>();
+        auto                          &im = *implicit;
         dealii::DynamicSparsityPattern dsp(n_nodes);
         dealii::DoFTools::make_sparsity_pattern(dh, dsp);
-        implicit->sparsity.copy_from(dsp);
-        implicit->matrix.reinit(implicit->sparsity);
-        const dealii::IndexSet all_dofs = dealii::complete_index_set(n_nodes);
-        implicit->rhs.reinit(all_dofs, MPI_COMM_SELF);
-        implicit->solution.reinit(all_dofs, MPI_COMM_SELF);
+        if (ranges.distributed())
+          {
+            // each process its rows of Trilinos' distributed matrix (the
+            // whole pattern is here: it takes its rows from it)
+            const auto                              owner = node_owners();
+            std::vector<std::vector<std::uint32_t>> by_owner(ranges.n_ranks);
+            for (unsigned int n = 0; n < n_nodes; ++n)
+              by_owner[owner[n]].push_back(n);
+            im.owned = by_owner[ranges.rank];
+            for (const auto &list : by_owner)
+              im.gather_order.insert(im.gather_order.end(),
+                                     list.begin(),
+                                     list.end());
+            dealii::IndexSet rows(n_nodes);
+            rows.add_indices(im.owned.begin(), im.owned.end());
+            rows.compress();
+            im.matrix.reinit(rows, rows, dsp, ranges.comm);
+            im.rhs.reinit(rows, ranges.comm);
+            im.solution.reinit(rows, ranges.comm);
+          }
+        else
+          {
+            im.sparsity.copy_from(dsp);
+            im.matrix.reinit(im.sparsity);
+            const dealii::IndexSet all_dofs =
+              dealii::complete_index_set(n_nodes);
+            im.rhs.reinit(all_dofs, MPI_COMM_SELF);
+            im.solution.reinit(all_dofs, MPI_COMM_SELF);
+          }
       }
     n_sub_steps_initial = n_sub_steps;
     // the boundary values hold from the start
@@ -549,12 +578,7 @@ namespace fdem
         list_boundary_nodes();
         return;
       }
-    // a node is owned by the owner of its first tet (its corners in order)
-    const unsigned int        none = ~0u;
-    std::vector<unsigned int> owner(n_nodes, none);
-    for (std::size_t c = 0; c < tet_nodes.size(); ++c)
-      if (owner[tet_nodes[c]] == none)
-        owner[tet_nodes[c]] = ranges.owner(c / 4);
+    const std::vector<unsigned int> owner = node_owners();
     own_node.assign(n_nodes, 0);
     std::vector<std::vector<std::uint32_t>> by_owner(ranges.n_ranks);
     for (unsigned int n = 0; n < n_nodes; ++n)
@@ -636,6 +660,18 @@ namespace fdem
     for (unsigned int r = 0; r < P; ++r)
       if (!send[r].empty() || !receive[r].empty())
         temperature_halo.add(r, std::move(send[r]), std::move(receive[r]));
+  }
+
+  std::vector<unsigned int>
+  HeatSolver::node_owners() const
+  {
+    // a node is owned by the owner of its first tet (its corners in order)
+    const unsigned int        none = ~0u;
+    std::vector<unsigned int> owner(n_nodes, none);
+    for (std::size_t c = 0; c < tet_nodes.size(); ++c)
+      if (owner[tet_nodes[c]] == none)
+        owner[tet_nodes[c]] = ranges.owner(c / 4);
+    return owner;
   }
 
   void
@@ -1117,7 +1153,12 @@ namespace fdem
           }
     };
 
-    for (unsigned int t = 0; t < n_tets; ++t)
+    // each tet assembled once: by the owner of its range
+    const bool parts = ranges.distributed();
+    for (unsigned int t   = parts ? ranges.tet_begin : 0,
+                      end = parts ? ranges.tet_end : n_tets;
+         t < end;
+         ++t)
       {
         local_system(t);
         if (rebuild)
@@ -1139,8 +1180,15 @@ namespace fdem
         im.amg->initialize(im.matrix, data);
       }
 
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      im.solution[n] = temperature[n];
+    if (parts)
+      {
+        for (const auto n : im.owned)
+          im.solution[n] = temperature[n];
+        im.solution.compress(dealii::VectorOperation::insert);
+      }
+    else
+      for (unsigned int n = 0; n < n_nodes; ++n)
+        im.solution[n] = temperature[n];
     dealii::SolverControl                                   control(10000,
                                   prm.solver_tolerance * im.rhs.l2_norm() +
                                     1e-300);
@@ -1156,8 +1204,19 @@ namespace fdem
       }
     im.constraints.distribute(im.solution);
     iterations = control.last_step();
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      temperature[n] = im.solution[n];
+    if (parts) // the whole field on every process
+      {
+        std::vector<double> mine;
+        mine.reserve(im.owned.size());
+        for (const auto n : im.owned)
+          mine.push_back(im.solution[n]);
+        const std::vector<double> all = ranges.all_gather(mine);
+        for (std::size_t k = 0; k < all.size(); ++k)
+          temperature[im.gather_order[k]] = all[k];
+      }
+    else
+      for (unsigned int n = 0; n < n_nodes; ++n)
+        temperature[n] = im.solution[n];
 
     // The heat flow into the body over the step, per boundary condition
     // (W): the flux and convection terms of the scheme, and at the fixed

@@ -245,6 +245,9 @@ namespace fdem
     /// process). Collective; after each change of the nodes.
     void
     build_pieces();
+    /// The process that owns each node: the owner of its first tet.
+    std::vector<unsigned int>
+    node_owners() const;
     /// own_boundary_nodes, from own_faces and own_fixed
     void
     list_boundary_nodes();
