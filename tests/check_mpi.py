@@ -91,6 +91,22 @@ if test == "uniaxial":
     assert "broken joints: 224 mode I" in text, text
     run("uniaxial_tension", "np2_threads2", 2, threads=2)
     same("np1", "np2_threads2")
+    # the snapshots in pieces are compared as one data set: the pieces
+    # listed in the other order are not the same snapshot
+    swapped = os.path.join(out, "swapped")
+    shutil.rmtree(swapped, ignore_errors=True)
+    shutil.copytree(os.path.join(out, "np2_threads2"), swapped)
+    record = os.path.join(swapped, "solution_00001.pvtu")
+    text = open(record).read()
+    assert "solution_00001.0001.vtu" in text, text
+    text = text.replace(".0000.vtu", ".TEMP.vtu").replace(
+        ".0001.vtu", ".0000.vtu").replace(".TEMP.vtu", ".0001.vtu")
+    open(record, "w").write(text)
+    r = subprocess.run([sys.executable, compare, os.path.join(out, "np1"),
+                        swapped], capture_output=True, text=True)
+    assert r.returncode == 1 and "solution_00001.vtu: DIFFERS" in r.stdout, \
+        r.stdout
+    print("pieces in another order: found to differ")
 elif test == "cracking":
     # the small case 1 (contact, mass scaling, coupled) heated 20x faster,
     # so that it breaks from coupled step ~1,640 on; to 1,800

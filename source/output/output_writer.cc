@@ -3,6 +3,7 @@
 #include <deal.II/base/tensor.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/mapping_fe.h>
+#include <deal.II/grid/filtered_iterator.h>
 #include <deal.II/lac/vector.h>
 #include <deal.II/numerics/data_out.h>
 
@@ -32,6 +33,8 @@ namespace fdem
     , recovered_stress(output.recovered_stress)
     , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
     , active(this_process() == 0)
+    , ranges(tria.n_active_cells(),
+             mpi_initialized() ? MPI_COMM_WORLD : MPI_COMM_SELF)
   {
     // with more than one process, process 0 writes every file
     if (!active)
@@ -194,7 +197,7 @@ namespace fdem
                                const ExplicitSolver *solver,
                                const HeatSolver     *heat)
   {
-    if (!active)
+    if (!active && !in_pieces())
       return;
     const std::string suffix = [&] {
       std::ostringstream s;
@@ -202,6 +205,8 @@ namespace fdem
       return s.str();
     }();
     write_fields("solution_" + suffix, true, time, step, model, solver, heat);
+    if (!active) // the cracks (one file): process 0's
+      return;
     if (solver && solver->broken_count[1] + solver->broken_count[2] +
                       solver->broken_count[3] >
                     0)
@@ -317,9 +322,21 @@ namespace fdem
                              const ExplicitSolver *solver,
                              const HeatSolver     *heat)
   {
+    // a snapshot on several processes: each its own tets' piece
+    const bool         pieces  = listed && in_pieces();
+    const unsigned int t_first = pieces ? ranges.tet_begin : 0,
+                       t_end =
+                         pieces ? ranges.tet_end : ranges.tet_range.back();
     dealii::DataOut<3> data_out;
     data_out.attach_dof_handler(mechanics_dofs ? *mechanics_dofs :
                                                  *thermal_dofs);
+    using Cell = dealii::DataOut<3>::cell_iterator;
+    if (pieces)
+      data_out.set_cell_selection(
+        dealii::FilteredIterator<Cell>([t_first, t_end](const Cell &c) {
+          return c->is_active() && c->active_cell_index() >= t_first &&
+                 c->active_cell_index() < t_end;
+        }));
     const std::vector<
       dealii::DataComponentInterpretation::DataComponentInterpretation>
       vector_field(
@@ -360,7 +377,7 @@ namespace fdem
         if (model->sampled_strengths)
           cell_names.push_back("weakest_joint_tensile_strength");
         cell.assign(cell_names.size(), dealii::Vector<float>(n));
-        for (unsigned int t = 0; t < n; ++t)
+        for (unsigned int t = t_first; t < t_end; ++t)
           {
             put_stress(solver->stress(t), cell, t);
             cell[7][t]  = model->material[t];
@@ -438,7 +455,7 @@ namespace fdem
             cell_names.push_back(name);
             cell.emplace_back(n);
           }
-        for (unsigned int t = 0; t < n; ++t)
+        for (unsigned int t = t_first; t < t_end; ++t)
           {
             const Vec3 q = heat->heat_flux(t);
             for (unsigned int d = 0; d < 3; ++d)
@@ -468,6 +485,28 @@ namespace fdem
         3,
         solution_records,
         solution_xdmf);
+    else if (pieces)
+      {
+        const auto piece = [&base](const unsigned int r) {
+          std::ostringstream s;
+          s << base << '.' << std::setw(4) << std::setfill('0') << r << ".vtu";
+          return s.str();
+        };
+        write_atomically(piece(ranges.rank),
+                         [&](std::ostream &out) { data_out.write_vtu(out); });
+        if (active)
+          {
+            std::vector<std::string> names;
+            for (unsigned int r = 0; r < ranges.n_ranks; ++r)
+              names.push_back(piece(r));
+            const std::string name = base + ".pvtu";
+            write_atomically(name, [&](std::ostream &out) {
+              data_out.write_pvtu_record(out, names);
+            });
+            solution_records.emplace_back(time, name);
+            write_pvd_records();
+          }
+      }
     else
       {
         const std::string name = base + ".vtu";
@@ -650,6 +689,8 @@ namespace fdem
   void
   OutputWriter::state(Checkpoint &c)
   {
+    // every process numbers its pieces of the snapshots
+    c.item("output.snapshot", snapshot);
     if (!active)
       return;
     const std::string d = output_directory + "/";
@@ -680,7 +721,6 @@ namespace fdem
       }
     std::uint64_t events = events_written;
     c.item("output.events_written", events);
-    c.item("output.snapshot", snapshot);
     if (c.reading())
       {
         events_written = events;
@@ -690,9 +730,18 @@ namespace fdem
           {
             const std::string n   = f.path().stem().string();
             const std::string ext = f.path().extension().string();
+            // solution_NNNNN.vtu / .pvtu / .h5, a piece solution_NNNNN.RRRR.vtu
             for (const std::string prefix : {"solution_", "cracks_"})
-              if (n.rfind(prefix, 0) == 0 && n.size() == prefix.size() + 5 &&
-                  (ext == ".vtu" || ext == ".h5") &&
+              if (n.rfind(prefix, 0) == 0 &&
+                  (n.size() == prefix.size() + 5 ||
+                   (n.size() == prefix.size() + 10 &&
+                    n[prefix.size() + 5] == '.')) &&
+                  (ext == ".vtu" || ext == ".pvtu" || ext == ".h5") &&
+                  std::all_of(n.begin() + prefix.size(),
+                              n.begin() + prefix.size() + 5,
+                              [](const char ch) {
+                                return ch >= '0' && ch <= '9';
+                              }) &&
                   std::stoul(n.substr(prefix.size(), 5)) >= snapshot)
                 std::filesystem::remove(f.path());
           }

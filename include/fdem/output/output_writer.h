@@ -8,6 +8,7 @@
 
 #include <fdem/base/checkpoint.h>
 #include <fdem/discretization/fdem_model.h>
+#include <fdem/discretization/partition.h>
 #include <fdem/mechanics/explicit_solver.h>
 #include <fdem/output/monitors.h>
 #include <fdem/output/parameters.h>
@@ -116,7 +117,10 @@ namespace fdem
     void
     write_pvd_records() const;
     /// The fields as @p base.vtu or .h5; @p listed: a snapshot of the
-    /// series (in the field format), else a single VTU file.
+    /// series (in the field format), else a single VTU file. A snapshot
+    /// in VTU on several processes is @p base.pvtu, listing the pieces
+    /// @p base.RRRR.vtu that each process writes of its own tets
+    /// (collective).
     void
     write_fields(const std::string    &base,
                  bool                  listed,
@@ -163,7 +167,15 @@ namespace fdem
     std::unique_ptr<MonitorWriter> monitor_writer;
     std::size_t                    events_written = 0;
     /// this process writes the files (process 0)
-    bool         active   = true;
+    bool active = true;
+    /// the tets of each process: on several, every process writes its
+    /// tets' piece of each VTU snapshot and process 0 the .pvtu record
+    TetRanges ranges;
+    bool
+    in_pieces() const
+    {
+      return ranges.distributed() && !hdf5;
+    }
     unsigned int snapshot = 0;
   };
 } // namespace fdem
