@@ -103,11 +103,13 @@ namespace fdem
   }
 
   std::vector<double>
-  ThermalLoad::tet_temperatures(const std::vector<double> &nodal) const
+  ThermalLoad::tet_temperatures(const std::vector<double> &nodal,
+                                const unsigned int         first,
+                                const unsigned int         end) const
   {
     const auto         &n = heat.tet_nodes;
-    std::vector<double> T(n.size() / 4);
-    for (unsigned int t = 0; t < T.size(); ++t)
+    std::vector<double> T(n.size() / 4, 0.);
+    for (unsigned int t = first; t < std::min<std::size_t>(end, T.size()); ++t)
       T[t] = 0.25 * (nodal[n[4 * t]] + nodal[n[4 * t + 1]] +
                      nodal[n[4 * t + 2]] + nodal[n[4 * t + 3]]);
     return T;
@@ -119,9 +121,10 @@ namespace fdem
     // the load of this process's tets (the heat solver holds their
     // temperatures; the others' come with ExplicitSolver::synchronize)
     const TetRanges          &P = solver.partition();
-    const std::vector<double> T = tet_temperatures(heat.temperature);
-    std::vector<double>       s(T.size(), 0.);
-    std::vector<double>       f; // E(T) / E, if some material has it
+    const std::vector<double> T =
+      tet_temperatures(heat.temperature, P.tet_begin, P.tet_end);
+    std::vector<double> s(T.size(), 0.);
+    std::vector<double> f; // E(T) / E, if some material has it
     for (const auto &m : modulus_of)
       if (m)
         f.assign(T.size(), 1.);

@@ -73,9 +73,12 @@ namespace fdem
                 const std::vector<Parameters::MechanicalMaterial> &materials,
                 const std::vector<Parameters::ExpansionMaterial>  &expansion);
 
-    /// Mean over each tet of a nodal temperature field.
+    /// Mean over each tet of a nodal temperature field (of the tets
+    /// first <= t < end; 0 for the others).
     std::vector<double>
-    tet_temperatures(const std::vector<double> &nodal) const;
+    tet_temperatures(const std::vector<double> &nodal,
+                     unsigned int               first = 0,
+                     unsigned int               end   = ~0u) const;
 
     /// Set the thermal stress of @p solver from the temperatures now.
     void
