@@ -49,7 +49,9 @@ namespace fdem
    * are the same bits for any number of processes. The heat counters are
    * kept per node and added in node order when read. synchronize() makes
    * the temperatures and counters whole for output and checkpoints. The
-   * implicit, steady and prescribed solvers run whole on every process.
+   * implicit and steady solvers assemble each process's range of tets into
+   * Trilinos' distributed matrix (its nodes' rows) and gather the solution
+   * whole after each solve; the prescribed field is whole on every process.
    */
   class HeatSolver
   {
