@@ -45,11 +45,10 @@ def decode(array):
     header of 4 uint32: blocks, block size, last block size, compressed
     size; then the base64 of the zlib data, or of the raw data)."""
     kind = TYPES[array.get("type")]
-    text = "".join((array.text or "").split())
     if array.get("format") == "ascii":
-        return tuple(text and (array.text or "").split())
-    header = base64.b64decode(text[:24])
-    blocks, _, _, size = struct.unpack("<4I", header)
+        return tuple((array.text or "").split())
+    text = "".join((array.text or "").split())
+    blocks = struct.unpack("<4I", base64.b64decode(text[:24]))[0]
     assert blocks == 1, "one compressed block per array expected"
     raw = zlib.decompress(base64.b64decode(text[24:]))
     return struct.unpack(f"<{len(raw) // struct.calcsize(kind)}{kind}", raw)

@@ -227,54 +227,22 @@ namespace fdem
   Partition::send_tets(const std::vector<std::vector<std::uint32_t>> &send,
                        FDEMModel                                     &m) const
   {
-    // how many each process sends to each, then the tets (number, x, v)
-    std::vector<int> n_send(n_ranks, 0), n_receive(n_ranks, 0);
+    // the tets (number, x, v) to each process
+    constexpr unsigned int           per_tet = 25;
+    std::vector<std::vector<double>> out(n_ranks);
     for (unsigned int r = 0; r < n_ranks; ++r)
       if (r != rank)
-        n_send[r] = send[r].size();
-    check_mpi(MPI_Alltoall(
-                n_send.data(), 1, MPI_INT, n_receive.data(), 1, MPI_INT, comm),
-              "the contact's detection");
-    constexpr unsigned int           per_tet = 25;
-    std::vector<std::vector<double>> out(n_ranks), in(n_ranks);
-    std::vector<MPI_Request>         r_requests;
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      if (n_receive[r] > 0)
-        {
-          in[r].resize(per_tet * n_receive[r]);
-          r_requests.emplace_back();
-          check_mpi(MPI_Irecv(in[r].data(),
-                              in[r].size(),
-                              MPI_DOUBLE,
-                              r,
-                              13,
-                              comm,
-                              &r_requests.back()),
-                    "the contact's detection");
-        }
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      if (n_send[r] > 0)
-        {
-          auto &b = out[r];
-          for (const auto t : send[r])
-            {
-              b.push_back(t);
-              b.insert(b.end(), &m.x[12 * t], &m.x[12 * t] + 12);
-              b.insert(b.end(), &m.v[12 * t], &m.v[12 * t] + 12);
-            }
-          r_requests.emplace_back();
-          check_mpi(
-            MPI_Isend(
-              b.data(), b.size(), MPI_DOUBLE, r, 13, comm, &r_requests.back()),
-            "the contact's detection");
-        }
-    check_mpi(MPI_Waitall(r_requests.size(),
-                          r_requests.data(),
-                          MPI_STATUSES_IGNORE),
-              "the contact's detection");
+        for (const auto t : send[r])
+          {
+            auto &b = out[r];
+            b.push_back(t);
+            b.insert(b.end(), &m.x[12 * t], &m.x[12 * t] + 12);
+            b.insert(b.end(), &m.v[12 * t], &m.v[12 * t] + 12);
+          }
+    const auto in = all_to_all(out, 13, "the contact's detection");
     std::vector<std::uint32_t> received;
     for (unsigned int r = 0; r < n_ranks; ++r)
-      for (int k = 0; k < n_receive[r]; ++k)
+      for (std::size_t k = 0; k < in[r].size() / per_tet; ++k)
         {
           const double      *b = &in[r][per_tet * k];
           const unsigned int t = static_cast<unsigned int>(b[0]);

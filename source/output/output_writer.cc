@@ -33,8 +33,7 @@ namespace fdem
     , recovered_stress(output.recovered_stress)
     , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
     , active(this_process() == 0)
-    , ranges(tria.n_active_cells(),
-             mpi_initialized() ? MPI_COMM_WORLD : MPI_COMM_SELF)
+    , ranges(tria.n_active_cells(), MPI_COMM_WORLD)
   {
     // with more than one process, process 0 writes every file
     if (!active)

@@ -434,15 +434,7 @@ namespace fdem
           {
             // each process its rows of Trilinos' distributed matrix (the
             // whole pattern is here: it takes its rows from it)
-            const auto                              owner = node_owners();
-            std::vector<std::vector<std::uint32_t>> by_owner(ranges.n_ranks);
-            for (unsigned int n = 0; n < n_nodes; ++n)
-              by_owner[owner[n]].push_back(n);
-            im.owned = by_owner[ranges.rank];
-            for (const auto &list : by_owner)
-              im.gather_order.insert(im.gather_order.end(),
-                                     list.begin(),
-                                     list.end());
+            nodes_by_owner(node_owners(), im.owned, im.gather_order);
             dealii::IndexSet rows(n_nodes);
             rows.add_indices(im.owned.begin(), im.owned.end());
             rows.compress();
@@ -579,19 +571,10 @@ namespace fdem
         return;
       }
     const std::vector<unsigned int> owner = node_owners();
+    nodes_by_owner(owner, own_nodes, gather_order);
     own_node.assign(n_nodes, 0);
-    std::vector<std::vector<std::uint32_t>> by_owner(ranges.n_ranks);
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      {
-        by_owner[owner[n]].push_back(n);
-        if (owner[n] == ranges.rank)
-          {
-            own_nodes.push_back(n);
-            own_node[n] = 1;
-          }
-      }
-    for (const auto &list : by_owner)
-      gather_order.insert(gather_order.end(), list.begin(), list.end());
+    for (const auto n : own_nodes)
+      own_node[n] = 1;
     for (unsigned int i = 0; i < faces.size(); ++i)
       {
         const auto &nd = faces[i].nodes;
@@ -610,49 +593,12 @@ namespace fdem
     for (const auto t : work_tets)
       for (unsigned int v = 0; v < 4; ++v)
         needed[tet_nodes[4 * t + v]] = 1;
-    std::vector<std::vector<std::uint32_t>> receive(P), send(P);
+    std::vector<std::vector<std::uint32_t>> receive(P);
     for (unsigned int n = 0; n < n_nodes; ++n)
       if (needed[n] && !own_node[n])
         receive[owner[n]].push_back(n);
-    std::vector<int> n_receive(P), n_send(P);
-    for (unsigned int r = 0; r < P; ++r)
-      n_receive[r] = receive[r].size();
-    const char *what = "the set-up of the heat's exchange";
-    check_mpi(
-      MPI_Alltoall(
-        n_receive.data(), 1, MPI_INT, n_send.data(), 1, MPI_INT, ranges.comm),
-      what);
-    std::vector<MPI_Request> requests;
-    for (unsigned int r = 0; r < P; ++r)
-      {
-        send[r].resize(n_send[r]);
-        if (n_send[r] > 0)
-          {
-            requests.emplace_back();
-            check_mpi(MPI_Irecv(send[r].data(),
-                                n_send[r],
-                                MPI_UINT32_T,
-                                r,
-                                14,
-                                ranges.comm,
-                                &requests.back()),
-                      what);
-          }
-        if (n_receive[r] > 0)
-          {
-            requests.emplace_back();
-            check_mpi(MPI_Isend(receive[r].data(),
-                                n_receive[r],
-                                MPI_UINT32_T,
-                                r,
-                                14,
-                                ranges.comm,
-                                &requests.back()),
-                      what);
-          }
-      }
-    check_mpi(
-      MPI_Waitall(requests.size(), requests.data(), MPI_STATUSES_IGNORE), what);
+    auto send =
+      ranges.all_to_all(receive, 14, "the set-up of the heat's exchange");
     temperature_halo          = Halo();
     temperature_halo.per_item = 1;
     temperature_halo.tag      = 15;
@@ -672,6 +618,36 @@ namespace fdem
       if (owner[tet_nodes[c]] == none)
         owner[tet_nodes[c]] = ranges.owner(c / 4);
     return owner;
+  }
+
+  void
+  HeatSolver::nodes_by_owner(const std::vector<unsigned int> &owner,
+                             std::vector<std::uint32_t>      &own,
+                             std::vector<std::uint32_t>      &order) const
+  {
+    std::vector<std::vector<std::uint32_t>> by_owner(ranges.n_ranks);
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      by_owner[owner[n]].push_back(n);
+    own = by_owner[ranges.rank];
+    order.clear();
+    for (const auto &list : by_owner)
+      order.insert(order.end(), list.begin(), list.end());
+  }
+
+  template <typename Pack, typename Unpack>
+  void
+  HeatSolver::gather_nodes(const std::vector<std::uint32_t> &own,
+                           const std::vector<std::uint32_t> &order,
+                           const unsigned int                per_node,
+                           const Pack                       &pack,
+                           const Unpack                     &unpack) const
+  {
+    std::vector<double> mine(per_node * own.size());
+    for (std::size_t k = 0; k < own.size(); ++k)
+      pack(own[k], &mine[per_node * k]);
+    const std::vector<double> all = ranges.all_gather(mine);
+    for (std::size_t k = 0; k < order.size(); ++k)
+      unpack(order[k], &all[per_node * k]);
   }
 
   void
@@ -695,30 +671,21 @@ namespace fdem
       return;
     // per own node: T and the counters, in node order; then every
     // process's, unpacked in the gather order
-    const unsigned int  m = 4 + (variable_properties ? 1 : 0);
-    std::vector<double> mine;
-    mine.reserve(m * own_nodes.size());
-    for (const auto n : own_nodes)
-      {
-        mine.push_back(temperature[n]);
-        mine.push_back(node_in[n]);
-        mine.push_back(node_step_in[n]);
-        mine.push_back(node_across[n]);
-        if (variable_properties)
-          mine.push_back(node_stored[n]);
-      }
-    const std::vector<double> all = ranges.all_gather(mine);
-    for (std::size_t k = 0; k < gather_order.size(); ++k)
-      {
-        const auto    n = gather_order[k];
-        const double *v = &all[m * k];
-        temperature[n]  = v[0];
-        node_in[n]      = v[1];
-        node_step_in[n] = v[2];
-        node_across[n]  = v[3];
-        if (variable_properties)
-          node_stored[n] = v[4];
-      }
+    std::vector<double> *const fields[5] = {
+      &temperature, &node_in, &node_step_in, &node_across, &node_stored};
+    const unsigned int m = variable_properties ? 5 : 4;
+    gather_nodes(
+      own_nodes,
+      gather_order,
+      m,
+      [&](const std::uint32_t n, double *v) {
+        for (unsigned int i = 0; i < m; ++i)
+          v[i] = (*fields[i])[n];
+      },
+      [&](const std::uint32_t n, const double *v) {
+        for (unsigned int i = 0; i < m; ++i)
+          (*fields[i])[n] = v[i];
+      });
     if (variable_properties)
       {
         // the conductivities of the last update (the fluxes of the
@@ -1206,13 +1173,12 @@ namespace fdem
     iterations = control.last_step();
     if (parts) // the whole field on every process
       {
-        std::vector<double> mine;
-        mine.reserve(im.owned.size());
-        for (const auto n : im.owned)
-          mine.push_back(im.solution[n]);
-        const std::vector<double> all = ranges.all_gather(mine);
-        for (std::size_t k = 0; k < all.size(); ++k)
-          temperature[im.gather_order[k]] = all[k];
+        gather_nodes(
+          im.owned,
+          im.gather_order,
+          1,
+          [&](const std::uint32_t n, double *v) { *v = im.solution[n]; },
+          [&](const std::uint32_t n, const double *v) { temperature[n] = *v; });
       }
     else
       for (unsigned int n = 0; n < n_nodes; ++n)

@@ -78,6 +78,15 @@ namespace fdem
     {
       return distributed() ? dealii::Utilities::MPI::max(value, comm) : value;
     }
+    /// Send @p out[r] to each process r (nothing to this one) and return
+    /// what each process sent to this one (collective: an all-to-all of
+    /// the sizes, then point to point, tagged @p tag). T: double or
+    /// std::uint32_t.
+    template <typename T>
+    std::vector<std::vector<T>>
+    all_to_all(const std::vector<std::vector<T>> &out,
+               int                                tag,
+               const char                        *what) const;
 
     MPI_Comm     comm;
     unsigned int n_ranks = 1, rank = 0;
@@ -95,6 +104,65 @@ namespace fdem
            const std::vector<int> &offset,
            const char             *what) const;
   };
+
+  namespace internal
+  {
+    inline MPI_Datatype
+    mpi_type(const double *)
+    {
+      return MPI_DOUBLE;
+    }
+    inline MPI_Datatype
+    mpi_type(const std::uint32_t *)
+    {
+      return MPI_UINT32_T;
+    }
+  } // namespace internal
+
+  template <typename T>
+  std::vector<std::vector<T>>
+  TetRanges::all_to_all(const std::vector<std::vector<T>> &out,
+                        const int                          tag,
+                        const char                        *what) const
+  {
+    std::vector<int> n_send(n_ranks, 0), n_receive(n_ranks, 0);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      if (r != rank)
+        n_send[r] = out[r].size();
+    check_mpi(MPI_Alltoall(
+                n_send.data(), 1, MPI_INT, n_receive.data(), 1, MPI_INT, comm),
+              what);
+    const MPI_Datatype          type = internal::mpi_type(static_cast<T *>(0));
+    std::vector<std::vector<T>> in(n_ranks);
+    std::vector<MPI_Request>    requests;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      {
+        if (n_receive[r] > 0)
+          {
+            in[r].resize(n_receive[r]);
+            requests.emplace_back();
+            check_mpi(MPI_Irecv(in[r].data(),
+                                n_receive[r],
+                                type,
+                                r,
+                                tag,
+                                comm,
+                                &requests.back()),
+                      what);
+          }
+        if (n_send[r] > 0)
+          {
+            requests.emplace_back();
+            check_mpi(
+              MPI_Isend(
+                out[r].data(), n_send[r], type, r, tag, comm, &requests.back()),
+              what);
+          }
+      }
+    check_mpi(
+      MPI_Waitall(requests.size(), requests.data(), MPI_STATUSES_IGNORE), what);
+    return in;
+  }
 
   /**
    * What this MPI process computes of the model, and the exchanges that keep

@@ -250,6 +250,21 @@ namespace fdem
     /// The process that owns each node: the owner of its first tet.
     std::vector<unsigned int>
     node_owners() const;
+    /// From @p owner (node_owners()): this process's nodes @p own, and all
+    /// nodes by owner, then number, @p order (the order of gather_nodes).
+    void
+    nodes_by_owner(const std::vector<unsigned int> &owner,
+                   std::vector<std::uint32_t>      &own,
+                   std::vector<std::uint32_t>      &order) const;
+    /// Every process's @p per_node values of its nodes @p own, pack(n,
+    /// values), to every process: unpack(n, values) in @p order.
+    template <typename Pack, typename Unpack>
+    void
+    gather_nodes(const std::vector<std::uint32_t> &own,
+                 const std::vector<std::uint32_t> &order,
+                 unsigned int                      per_node,
+                 const Pack                       &pack,
+                 const Unpack                     &unpack) const;
     /// own_boundary_nodes, from own_faces and own_fixed
     void
     list_boundary_nodes();
