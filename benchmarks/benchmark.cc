@@ -23,7 +23,8 @@
 // threads per process, the step's wall time (slowest process, median of the
 // repeats), the ghost exchange per step (bytes and messages of the busiest
 // process), the all-gather that makes the state whole (bytes per process,
-// its time) and each process's resident memory; then the contact of the
+// its time), the energies of a statistics row without it, and each
+// process's resident memory; then the contact of the
 // fragmented boxes on the processes (pairs, detection, forces per step).
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
@@ -165,9 +166,9 @@ namespace
       std::cout << "| tets | processes | threads each | ms/step (median of "
                 << repeat
                 << ") | ghost bytes/step | ghost messages/step | "
-                   "all-gather bytes | all-gather ms | resident MB per "
-                   "process (max) |\n"
-                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+                   "all-gather bytes | all-gather ms | energies ms | "
+                   "resident MB per process (max) |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const double target : sizes)
       {
         const unsigned int n = std::max(1., std::round(std::cbrt(target / 5.)));
@@ -210,19 +211,26 @@ namespace
               }
             std::sort(times.begin(), times.end());
             const double t = times[times.size() / 2] / steps;
-            // the all-gather of the whole state (output, energies); the
-            // first one also sets up MPI's buffers: the second is timed
+            // after a step, the slowest process's time of @p work
+            const auto after_a_step = [&](const auto &work) {
+              solver.advance();
+              MPI_Barrier(comm);
+              const auto t0 = std::chrono::steady_clock::now();
+              work();
+              return dealii::Utilities::MPI::max(
+                std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                              t0)
+                  .count(),
+                comm);
+            };
+            // the all-gather of the whole state (snapshots, checkpoints);
+            // the first one also sets up MPI's buffers: the second is timed
             solver.synchronize();
-            solver.advance();
-            MPI_Barrier(comm);
-            const auto t0 = std::chrono::steady_clock::now();
-            solver.synchronize();
-            const double sync =
-              dealii::Utilities::MPI::max(std::chrono::duration<double>(
-                                            std::chrono::steady_clock::now() -
-                                            t0)
-                                            .count(),
-                                          comm);
+            const double sync = after_a_step([&]() { solver.synchronize(); });
+            // a statistics row's energies: each process sums its own
+            // blocks, the blocks' sums travel (no whole state)
+            const double energies =
+              after_a_step([&]() { (void)solver.energies(); });
             const double ghost = dealii::Utilities::MPI::max(
               static_cast<double>(part.ghost_bytes_per_step()), comm);
             const double messages = dealii::Utilities::MPI::max(
@@ -237,8 +245,8 @@ namespace
               std::cout << "| " << sim.model().n_tets << " | " << P << " | "
                         << threads << " | " << 1e3 * t << " | " << ghost
                         << " | " << messages << " | " << gathered << " | "
-                        << 1e3 * sync << " | " << std::lround(memory / 1e6)
-                        << " |" << std::endl;
+                        << 1e3 * sync << " | " << 1e3 * energies << " | "
+                        << std::lround(memory / 1e6) << " |" << std::endl;
           }
       }
 

@@ -29,7 +29,8 @@ def prm(name):
     return os.path.join(source, "prm", name + ".prm")
 
 
-def run(case, folder, processes, *sets, threads=1, resume=False, expect=0):
+def run(case, folder, processes, *sets, threads=1, resume=False, expect=0,
+        timeout=600):
     command = ["mpirun", "-np", str(processes), "--oversubscribe",
                "--bind-to", "none", program, prm(case),
                "--threads", str(threads), "--set",
@@ -39,7 +40,7 @@ def run(case, folder, processes, *sets, threads=1, resume=False, expect=0):
     if resume:
         command.append("--resume")
     r = subprocess.run(command, capture_output=True, text=True, env=env,
-                       timeout=600)
+                       timeout=timeout)
     text = r.stdout + r.stderr
     assert r.returncode == expect, f"{command}: exit {r.returncode}\n{text}"
     return text
@@ -177,6 +178,32 @@ elif test == "bad_input":
                "mesh/box/subdivisions = 4, 4, 4", expect=2)
     assert text.count("temperature is not finite") == 1, text
     assert "after heat step 5" in text, text
+    print(text.strip().splitlines()[-1])
+    # a velocity that turns NaN: the last good state (kept by each process
+    # as its own part at every statistics row, gathered when it is written)
+    # is the same as on one process, and so is a run resumed from it
+    nan = ("mesh/box/subdivisions = 4, 4, 4",)
+    for n in (1, 2):
+        text = run("tests/bad_input/velocity_nan_later", f"velocity_np{n}", n,
+                   *nan, expect=2)
+        assert text.count("last good state (step 1") == 1, text
+    same("velocity_np1", "velocity_np2")
+    for n in (1, 2):
+        text = run("tests/bad_input/velocity_nan_later", f"velocity_np{n}", n,
+                   *nan, resume=True, expect=2)
+        assert "Resumed from" in text and "after step 1" in text, text
+    same("velocity_np1", "velocity_np2")
+    print("last good state and a run resumed from it: the same on 2 processes")
+    # alpha(T) undefined above 75 degC, in the top half only (the tets of
+    # process 1): every process stops at the same coupled step, the message
+    # (found on process 1) said once by process 0, exit 2, no process left
+    # waiting
+    text = run("tests/inputs/crack_heat", "alpha", 2,
+               "thermal boundary conditions/bc 0/function = 0",
+               "thermal boundary conditions/bc 1/function = 100",
+               "material 2/thermal expansion = 1e-5 * (T < 75 ? 1 : 1/0)",
+               expect=2, timeout=120)
+    assert text.count("must be finite over the temperatures") == 1, text
     print(text.strip().splitlines()[-1])
 elif test == "too_many":
     # 48 tets: one block, one process at most

@@ -160,10 +160,72 @@ namespace fdem
   double
   ContactSolver::normal_energy() const
   {
-    double w = 0; // in block order
-    for (const double b : normal_block_work)
-      w += b;
-    return -w;
+    std::vector<double> v(values_per_block * n_tet_blocks);
+    block_values(0, n_tet_blocks, v.data(), values_per_block);
+    return totals(v.data(), values_per_block).normal_energy;
+  }
+
+  void
+  ContactSolver::block_values(const unsigned int b0,
+                              const unsigned int b1,
+                              double            *out,
+                              const unsigned int stride) const
+  {
+    for (unsigned int g = b0; g < b1; ++g)
+      {
+        double *o     = out + stride * (g - b0);
+        o[0]          = normal_block_work[g];
+        o[1]          = friction_block_work[g];
+        double stored = 0, active = 0, normal = 0, friction = 0;
+        // the block's pairs (sorted by tet a), in pair order
+        for (std::size_t p = block_pairs[g]; p < block_pairs[g + 1]; ++p)
+          if (pair_active[p])
+            {
+              const double *h = &history[3 * p];
+              if (spring[p] > 0)
+                stored +=
+                  0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) / spring[p];
+              ++active;
+              Vec3 fa = {{0, 0, 0}};
+              for (unsigned int i = 0; i < 4; ++i)
+                for (unsigned int d = 0; d < 3; ++d)
+                  fa[d] += pair_force[24 * p + 3 * i + d];
+              normal += norm(fa);
+              const double *ft = &pair_friction[3 * p];
+              friction +=
+                std::sqrt(ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2]);
+            }
+        o[2] = stored;
+        o[3] = active;
+        o[4] = normal;
+        o[5] = friction;
+      }
+  }
+
+  ContactSolver::Totals
+  ContactSolver::totals(const double *v, const unsigned int stride) const
+  {
+    // each in block order (the same for any number of processes)
+    Totals t;
+    double normal_work = 0, friction_work = 0, stored = 0;
+    double active        = 0;
+    auto  &s             = t.statistics;
+    s                    = statistics;
+    s.total_normal_force = s.total_friction_force = 0;
+    for (unsigned int g = 0; g < n_tet_blocks; ++g)
+      {
+        const double *o = v + stride * g;
+        normal_work += o[0];
+        friction_work += o[1];
+        stored += o[2];
+        active += o[3];
+        s.total_normal_force += o[4];
+        s.total_friction_force += o[5];
+      }
+    s.active_pairs         = static_cast<unsigned int>(active);
+    t.normal_energy        = -normal_work;
+    t.friction_dissipation = -friction_work - stored;
+    return t;
   }
 
   double
@@ -359,25 +421,22 @@ namespace fdem
   double
   ContactSolver::friction_dissipation() const
   {
-    double stored = 0;
-    for (std::size_t p = 0; p < pairs.size(); ++p)
-      if (pair_active[p] && spring[p] > 0)
-        {
-          const double *h = &history[3 * p];
-          stored += 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) / spring[p];
-        }
-    double work = 0; // in block order
-    for (const double b : friction_block_work)
-      work += b;
-    return -work - stored;
+    std::vector<double> v(values_per_block * n_tet_blocks);
+    block_values(0, n_tet_blocks, v.data(), values_per_block);
+    return totals(v.data(), values_per_block).friction_dissipation;
   }
 
   void
   ContactSolver::normal_force_across_joints(const FDEMModel     &model,
                                             std::vector<double> &force) const
   {
+    // each process its own pairs (one stretch of the list); a pair is the
+    // one across its joint, so each force comes from one process
     force.assign(model.n_joints, 0.);
-    for (std::size_t p = 0; p < pairs.size(); ++p)
+    const bool          distributed = partition && partition->distributed();
+    const auto          rank        = distributed ? partition->rank : 0;
+    std::vector<double> mine; // joint, force
+    for (std::size_t p = pair_range[rank]; p < pair_range[rank + 1]; ++p)
       if (pair_active[p])
         {
           const int j = shared_joint(model, pairs[p][0], pairs[p][1]);
@@ -388,32 +447,22 @@ namespace fdem
             for (unsigned int d = 0; d < 3; ++d)
               fa[d] += pair_force[24 * p + 3 * i + d];
           force[j] = norm(fa);
+          if (distributed)
+            mine.insert(mine.end(), {static_cast<double>(j), force[j]});
         }
+    if (!distributed)
+      return;
+    const std::vector<double> all = partition->all_gather(mine);
+    for (std::size_t i = 0; i + 1 < all.size(); i += 2)
+      force[static_cast<unsigned int>(all[i])] = all[i + 1];
   }
 
   ContactStatistics
   ContactSolver::statistics_now() const
   {
-    unsigned int active = 0;
-    double       sum = 0, friction_sum = 0;
-    for (std::size_t p = 0; p < pairs.size(); ++p)
-      if (pair_active[p])
-        {
-          ++active;
-          Vec3 fa = {{0, 0, 0}};
-          for (unsigned int i = 0; i < 4; ++i)
-            for (unsigned int d = 0; d < 3; ++d)
-              fa[d] += pair_force[24 * p + 3 * i + d];
-          sum += norm(fa);
-          const double *ft = &pair_friction[3 * p];
-          friction_sum +=
-            std::sqrt(ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2]);
-        }
-    ContactStatistics s    = statistics;
-    s.active_pairs         = active;
-    s.total_normal_force   = sum;
-    s.total_friction_force = friction_sum;
-    return s;
+    std::vector<double> v(values_per_block * n_tet_blocks);
+    block_values(0, n_tet_blocks, v.data(), values_per_block);
+    return totals(v.data(), values_per_block).statistics;
   }
 
   void

@@ -1,6 +1,7 @@
 #include <deal.II/base/function_parser.h>
 
 #include <fdem/base/exceptions.h>
+#include <fdem/base/mpi_tools.h>
 #include <fdem/coupling/thermal_load.h>
 
 #include <cmath>
@@ -128,23 +129,27 @@ namespace fdem
     for (const auto &m : modulus_of)
       if (m)
         f.assign(T.size(), 1.);
-    for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
-      {
-        const auto   m     = model.material[t];
-        const double T_ref = coupling.reference_is_initial ?
-                               reference[t] :
-                               coupling.reference_temperature;
-        if (const auto &eps = strain_of[m]) // int_{T_ref}^{T} alpha
-          s[t] =
-            thermal_stress(tet_materials[m], 1., (*eps)(T[t]) - (*eps)(T_ref));
-        else
-          s[t] = thermal_stress(tet_materials[m], alpha[m], T[t] - T_ref);
-        if (modulus_of[m])
-          {
-            f[t] = (*modulus_of[m])(T[t]);
-            s[t] *= f[t];
-          }
-      }
+    // alpha(T) or E(T) may fail at one process's tets alone
+    collectively(P.comm, [&]() {
+      for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
+        {
+          const auto   m     = model.material[t];
+          const double T_ref = coupling.reference_is_initial ?
+                                 reference[t] :
+                                 coupling.reference_temperature;
+          if (const auto &eps = strain_of[m]) // int_{T_ref}^{T} alpha
+            s[t] = thermal_stress(tet_materials[m],
+                                  1.,
+                                  (*eps)(T[t]) - (*eps)(T_ref));
+          else
+            s[t] = thermal_stress(tet_materials[m], alpha[m], T[t] - T_ref);
+          if (modulus_of[m])
+            {
+              f[t] = (*modulus_of[m])(T[t]);
+              s[t] *= f[t];
+            }
+        }
+    });
     if (!f.empty())
       solver.set_modulus_factor(f);
     solver.set_thermal_stress(s);

@@ -34,6 +34,8 @@ namespace fdem
         nt, block * ((static_cast<unsigned long>(n_blocks) * r) / n_ranks));
     tet_begin = tet_range[rank];
     tet_end   = tet_range[rank + 1];
+    for (const unsigned int t : tet_range)
+      block_range.push_back((t + block - 1) / block);
   }
 
   Partition::Partition(const FDEMModel &m, const MPI_Comm c)

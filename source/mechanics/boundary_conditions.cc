@@ -259,8 +259,10 @@ namespace fdem
   void
   BoundaryConditions::state(Checkpoint &c)
   {
-    auto &fw = gathered ? all_face_work : face_work;
-    auto &cw = gathered ? all_constraint_work : constraint_work;
+    // each process's own items (checkpoint in pieces), or every item
+    const bool all = gathered && !c.in_pieces();
+    auto      &fw  = all ? all_face_work : face_work;
+    auto      &cw  = all ? all_constraint_work : constraint_work;
     fw.resize(loaded_faces.size(), 0.);
     cw.resize(constraints.size(), 0.);
     c.item("boundary_conditions.face_work", fw);

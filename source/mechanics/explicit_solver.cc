@@ -924,20 +924,36 @@ namespace fdem
   }
 
   Energies
-  ExplicitSolver::energies() const
+  ExplicitSolver::energies(ContactStatistics *contact) const
   {
-    require_sync("energies()");
-    Energies e;
-    for (unsigned int n = 0; n < model.n_nodes; ++n)
+    // Each process adds up its own blocks of 64 tets (their nodes, the
+    // joints of their tet a, the pairs of their tet a); the blocks' values
+    // travel (a few per block) and are added in block order: the same bits
+    // for any number of processes, and no need of the whole state.
+    const Partition   &P      = *parts;
+    constexpr unsigned B      = Partition::block;
+    const unsigned int nb     = tet_block_work.size();
+    constexpr unsigned k_mech = 9;
+    const unsigned int k_contact =
+      contact_solver ? ContactSolver::values_per_block : 0;
+    const unsigned int  K  = k_mech + k_contact;
+    const unsigned int  b0 = P.block_begin(), b1 = P.block_end();
+    std::vector<double> v(K * nb, 0.);
+    // the joints' plastic slip below turns with the positions of both sides
+    update_ghosts();
+    const auto at = [&](const unsigned int t) { return &v[K * (t / B)]; };
+    const unsigned int t0 = P.tet_begin, t1 = P.tet_end;
+    for (unsigned int n = 4 * t0; n < 4 * t1; ++n)
       {
-        const double *v = &model.v[3 * n];
-        e.kinetic +=
-          0.5 * dynamic_mass()[n] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        double       *o = at(n / 4);
+        const double *u = &model.v[3 * n];
+        o[0] +=
+          0.5 * dynamic_mass()[n] * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
         for (unsigned int d = 0; d < 3; ++d)
-          e.gravity_work += model.mass[n] * gravity[d] *
-                            (model.x[3 * n + d] - model.X0[3 * n + d]);
+          o[1] += model.mass[n] * gravity[d] *
+                  (model.x[3 * n + d] - model.X0[3 * n + d]);
       }
-    for (unsigned int t = 0; t < model.n_tets; ++t)
+    for (unsigned int t = t0; t < t1; ++t)
       {
         const double *x   = &model.x[12 * t];
         const Mat3    T   = tet_stress(x,
@@ -949,69 +965,142 @@ namespace fdem
         double        w   = 0;
         for (unsigned int k = 0; k < 9; ++k)
           w += 0.5 * T[k] * eps[k];
-        e.strain += w * model.volume0[t];
+        at(t)[2] += w * model.volume0[t];
       }
-    for (unsigned int j = 0; j < model.n_joints; ++j)
+    const auto own = P.owned_joint_offset[P.rank];
+    for (int k = 0; k < P.owned_joint_count[P.rank]; ++k)
       {
-        // recoverable energy of the secant pair springs:
-        // 1/2 f . (delta - s_pl), the plastic slip being in the joint's plane
-        double elastic = 0;
-        if (model.joint_state[j] == FailureMode::intact)
-          {
-            Vec3 sp{{0, 0, 0}};
-            if (model.joint_plastic_length[j] > 0)
-              {
-                const auto   &jn    = model.joint_nodes[j];
-                const double *x     = model.x.data();
-                const double *xa[3] = {x + 3 * jn[0],
-                                       x + 3 * jn[1],
-                                       x + 3 * jn[2]};
-                const double *xb[3] = {x + 3 * jn[3],
-                                       x + 3 * jn[4],
-                                       x + 3 * jn[5]};
-                JointState    st;
-                st.plastic_slip[0] = model.joint_plastic_slip[2 * j];
-                st.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
-                sp = plastic_slip_vector(joint_kinematics(xa, xb), st);
-              }
-            for (unsigned int p = 0; p < 3; ++p)
-              for (unsigned int d = 0; d < 3; ++d)
-                elastic += 0.5 * model.joint_force[9 * j + 3 * p + d] *
-                           (model.joint_delta[9 * j + 3 * p + d] - sp[d]);
-            // past the tensile peak the normal stress holds z f_t down to
-            // o_p at a fixed D: the recoverable energy is
-            // z (f_t o_p / 2 + f_t (o - o_p)), not the secant z f_t o / 2
-            const JointLaw &law = joint_laws[model.joint_material[j]];
-            const double    f_t = model.joint_tensile_strength[j];
-            const double    o   = model.joint_opening[j];
-            const double    o_p = f_t * model.joint_size[j] / law.penalty;
-            if (o > o_p)
-              elastic += 0.5 * softening(law.law, model.joint_damage[j]) * f_t *
-                         (o - o_p) * model.joint_area0[j];
-          }
-        e.joint_elastic += elastic;
-        e.joint_dissipated += model.joint_work[j] - elastic;
+        const unsigned int j       = P.owned_joints[own + k];
+        double            *o       = at(model.joint_tets[2 * j]);
+        const double       elastic = joint_elastic_energy(j);
+        o[3] += elastic;
+        o[4] += model.joint_work[j] - elastic;
       }
+    const auto since = thermal_work_since_load(B * b0, t1);
+    for (unsigned int g = b0; g < b1; ++g)
+      {
+        double *o = &v[K * g];
+        o[5]      = scaling_block_work[g];
+        o[6]      = tet_block_work[g];
+        o[7]      = node_block_work[g];
+        o[8]      = thermal_block_work[g] + since[g - b0];
+      }
+    if (contact_solver)
+      contact_solver->block_values(b0, b1, &v[K * b0 + k_mech], K);
+    P.synchronize_blocks(v, K);
+
+    Energies e;
+    // damping: the mass scaling's blocks, then the tets', then the nodes'
+    for (const unsigned int k : {5u, 6u, 7u})
+      for (unsigned int g = 0; g < nb; ++g)
+        e.damping += v[K * g + k];
+    for (unsigned int g = 0; g < nb; ++g)
+      {
+        const double *o = &v[K * g];
+        e.kinetic += o[0];
+        e.gravity_work += o[1];
+        e.strain += o[2];
+        e.joint_elastic += o[3];
+        e.joint_dissipated += o[4];
+        e.thermal_work += o[8];
+      }
+    if (P.distributed())
+      bcs->synchronize(P);
     e.boundary_work = bcs->work();
-    // per block, in block order (the same for any thread or process count)
-    e.damping = 0;
-    for (const double w : scaling_block_work)
-      e.damping += w;
-    for (const double w : tet_block_work)
-      e.damping += w;
-    for (const double w : node_block_work)
-      e.damping += w;
-    // per block, in block order
-    const auto since = thermal_work_since_load(0, model.n_tets);
-    e.thermal_work   = 0;
-    for (unsigned int b = 0; b < since.size(); ++b)
-      e.thermal_work += thermal_block_work[b] + since[b];
     if (contact_solver)
       {
-        e.contact  = contact_solver->normal_energy() + handed_to_contact;
-        e.friction = contact_solver->friction_dissipation();
+        const auto t = contact_solver->totals(&v[k_mech], K);
+        e.contact    = t.normal_energy + handed_to_contact;
+        e.friction   = t.friction_dissipation;
+        if (contact)
+          *contact = t.statistics;
       }
     return e;
+  }
+
+  void
+  ExplicitSolver::update_ghosts() const
+  {
+    // after a step the ghost tets' positions are one update behind (they
+    // travel before the joints of a step)
+    if (parts->distributed() && !in_sync)
+      {
+        parts->start_ghost_exchange(model.x.data());
+        parts->finish_ghost_exchange(model.x.data());
+      }
+  }
+
+  std::vector<double>
+  ExplicitSolver::crack_faces() const
+  {
+    const Partition &P      = *parts;
+    const bool       pieces = P.distributed() && !in_sync;
+    update_ghosts();
+    // each break's from the owner of its joint (side a its own, side b a
+    // ghost), the processes one after the other
+    std::vector<double> mine;
+    for (const auto &e : events)
+      if (!pieces || P.owns_joint(e.joint))
+        for (unsigned int k = 0; k < 3; ++k)
+          for (unsigned int d = 0; d < 3; ++d)
+            mine.push_back(0.5 *
+                           (model.x[3 * model.joint_node(e.joint, 0, k) + d] +
+                            model.x[3 * model.joint_node(e.joint, 1, k) + d]));
+    if (!pieces)
+      return mine;
+    const std::vector<double> all = P.all_gather(mine);
+    // into the order of the events
+    std::vector<std::size_t> next(P.n_ranks + 1, 0);
+    for (const auto &e : events)
+      next[P.owner(model.joint_tets[2 * e.joint]) + 1] += 9;
+    for (unsigned int r = 0; r < P.n_ranks; ++r)
+      next[r + 1] += next[r];
+    std::vector<double> faces;
+    faces.reserve(9 * events.size());
+    for (const auto &e : events)
+      {
+        std::size_t &k = next[P.owner(model.joint_tets[2 * e.joint])];
+        faces.insert(faces.end(), &all[k], &all[k] + 9);
+        k += 9;
+      }
+    return faces;
+  }
+
+  double
+  ExplicitSolver::joint_elastic_energy(const unsigned int j) const
+  {
+    // recoverable energy of the secant pair springs:
+    // 1/2 f . (delta - s_pl), the plastic slip being in the joint's plane
+    if (model.joint_state[j] != FailureMode::intact)
+      return 0;
+    double elastic = 0;
+    Vec3   sp{{0, 0, 0}};
+    if (model.joint_plastic_length[j] > 0)
+      {
+        const auto   &jn    = model.joint_nodes[j];
+        const double *x     = model.x.data();
+        const double *xa[3] = {x + 3 * jn[0], x + 3 * jn[1], x + 3 * jn[2]};
+        const double *xb[3] = {x + 3 * jn[3], x + 3 * jn[4], x + 3 * jn[5]};
+        JointState    st;
+        st.plastic_slip[0] = model.joint_plastic_slip[2 * j];
+        st.plastic_slip[1] = model.joint_plastic_slip[2 * j + 1];
+        sp                 = plastic_slip_vector(joint_kinematics(xa, xb), st);
+      }
+    for (unsigned int p = 0; p < 3; ++p)
+      for (unsigned int d = 0; d < 3; ++d)
+        elastic += 0.5 * model.joint_force[9 * j + 3 * p + d] *
+                   (model.joint_delta[9 * j + 3 * p + d] - sp[d]);
+    // past the tensile peak the normal stress holds z f_t down to
+    // o_p at a fixed D: the recoverable energy is
+    // z (f_t o_p / 2 + f_t (o - o_p)), not the secant z f_t o / 2
+    const JointLaw &law = joint_laws[model.joint_material[j]];
+    const double    f_t = model.joint_tensile_strength[j];
+    const double    o   = model.joint_opening[j];
+    const double    o_p = f_t * model.joint_size[j] / law.penalty;
+    if (o > o_p)
+      elastic += 0.5 * softening(law.law, model.joint_damage[j]) * f_t *
+                 (o - o_p) * model.joint_area0[j];
+    return elastic;
   }
 
   void
@@ -1088,7 +1177,18 @@ namespace fdem
   void
   ExplicitSolver::state(Checkpoint &c)
   {
-    require_sync("state()");
+    if (c.in_pieces())
+      {
+        // the own part only: synchronize() makes it whole after reading
+        // (the breaks are merged whenever such a checkpoint is taken)
+        if (c.reading())
+          {
+            in_sync = !parts->distributed();
+            pending_events.clear();
+          }
+      }
+    else
+      require_sync("state()");
     model.state(c);
     c.item("mechanics.time", time);
     c.item("mechanics.step", step);

@@ -12,20 +12,26 @@ namespace fdem
 {
   MonitorWriter::MonitorWriter(const Parameters::Monitors     &mon,
                                const dealii::Triangulation<3> &tria,
+                               const TetRanges                &ranges_in,
                                const std::string              &directory,
                                const bool                      with_mechanics,
                                const bool                      with_heat,
                                const bool                      resume)
+    : ranges(ranges_in)
   {
     // Monitor points: the tet that holds each, by barycentric coordinates.
     recovered = mon.recovered;
     if (mon.names.empty())
       return;
-    monitors.open(directory + "/monitors.csv",
-                  resume ? std::ios::app : std::ios::out);
-    if (!monitors)
-      throw InputError("Cannot write to the output folder '" + directory +
-                       "' (parameter 'output/directory').");
+    const bool writes = ranges.rank == 0;
+    if (writes)
+      {
+        monitors.open(directory + "/monitors.csv",
+                      resume ? std::ios::app : std::ios::out);
+        if (!monitors)
+          throw InputError("Cannot write to the output folder '" + directory +
+                           "' (parameter 'output/directory').");
+      }
     monitors << std::setprecision(12);
     std::ostringstream header;
     header << "time,step";
@@ -39,7 +45,7 @@ namespace fdem
           header << ",radial_stress_" << name << ",tangential_stress_" << name;
       }
     header << "\n";
-    if (!resume)
+    if (!resume && writes)
       monitors << header.str();
     for (unsigned int i = 0; i < mon.points.size(); ++i)
       {
@@ -102,48 +108,74 @@ namespace fdem
 
 
   void
+  MonitorWriter::values(const unsigned int       i,
+                        const ExplicitSolver    *solver,
+                        const HeatSolver        *heat,
+                        const std::vector<Mat3> &nodal,
+                        std::vector<double>     &out) const
+  {
+    const unsigned int t = monitor_tet[i];
+    if (heat)
+      out.push_back(heat->temperature_in_tet(t, monitor_lambda[i]));
+    if (!solver)
+      return;
+    Mat3 T = {{0, 0, 0, 0, 0, 0, 0, 0, 0}};
+    if (recovered)
+      for (unsigned int v = 0; v < 4; ++v)
+        for (unsigned int k = 0; k < 9; ++k)
+          T[k] += monitor_lambda[i][v] * nodal[4 * t + v][k];
+    else
+      T = solver->stress(t);
+    const auto st = symmetric_part(T);
+    out.push_back(dealii::eigenvalues(st)[0]);
+    if (!monitor_frame.empty())
+      {
+        const auto &fr = monitor_frame[i];
+        for (const unsigned int o : {0u, 3u})
+          {
+            double s = 0;
+            for (unsigned int a = 0; a < 3; ++a)
+              for (unsigned int b = 0; b < 3; ++b)
+                s += fr[o + a] * T[3 * a + b] * fr[o + b];
+            out.push_back(s);
+          }
+      }
+  }
+
+  void
   MonitorWriter::write(const double          time,
                        const unsigned long   step,
                        const ExplicitSolver *solver,
                        const HeatSolver     *heat)
   {
-    if (!monitors.is_open())
+    if (monitor_tet.empty())
       return;
-    monitors << time << ',' << step;
     // the recovered stress, once for all the points
     const std::vector<Mat3> nodal =
       solver && recovered ? solver->recovered_stress() : std::vector<Mat3>();
+    // each point's values from the owner of its tet, in the points' order
+    // on each process, the processes one after the other
+    std::vector<double> mine;
     for (unsigned int i = 0; i < monitor_tet.size(); ++i)
+      if (ranges.owns_tet(monitor_tet[i]))
+        values(i, solver, heat, nodal, mine);
+    const std::vector<double> all = ranges.all_gather(mine);
+    if (!monitors.is_open())
+      return;
+    const unsigned int per_point =
+      (heat ? 1 : 0) + (solver ? (monitor_frame.empty() ? 1 : 3) : 0);
+    // where each process's values begin
+    std::vector<std::size_t> next(ranges.n_ranks + 1, 0);
+    for (const unsigned int t : monitor_tet)
+      next[ranges.owner(t) + 1] += per_point;
+    for (unsigned int r = 0; r < ranges.n_ranks; ++r)
+      next[r + 1] += next[r];
+    monitors << time << ',' << step;
+    for (const unsigned int t : monitor_tet)
       {
-        if (heat)
-          monitors << ','
-                   << heat->temperature_in_tet(monitor_tet[i],
-                                               monitor_lambda[i]);
-        if (solver)
-          {
-            const unsigned int t = monitor_tet[i];
-            Mat3               T = {{0, 0, 0, 0, 0, 0, 0, 0, 0}};
-            if (recovered)
-              for (unsigned int v = 0; v < 4; ++v)
-                for (unsigned int k = 0; k < 9; ++k)
-                  T[k] += monitor_lambda[i][v] * nodal[4 * t + v][k];
-            else
-              T = solver->stress(t);
-            const auto st = symmetric_part(T);
-            monitors << ',' << dealii::eigenvalues(st)[0];
-            if (!monitor_frame.empty())
-              {
-                const auto &fr = monitor_frame[i];
-                for (const unsigned int o : {0u, 3u})
-                  {
-                    double s = 0;
-                    for (unsigned int a = 0; a < 3; ++a)
-                      for (unsigned int b = 0; b < 3; ++b)
-                        s += fr[o + a] * T[3 * a + b] * fr[o + b];
-                    monitors << ',' << s;
-                  }
-              }
-          }
+        std::size_t &k = next[ranges.owner(t)];
+        for (unsigned int c = 0; c < per_point; ++c)
+          monitors << ',' << all[k++];
       }
     monitors << '\n';
     monitors.flush();

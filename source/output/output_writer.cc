@@ -35,10 +35,19 @@ namespace fdem
     , active(this_process() == 0)
     , ranges(tria.n_active_cells(), MPI_COMM_WORLD)
   {
-    // with more than one process, process 0 writes every file
+    // with more than one process, process 0 writes every file but the
+    // pieces of the snapshots; every process finds the monitor points
+    if (active)
+      std::filesystem::create_directories(output_directory);
+    monitor_writer = std::make_unique<MonitorWriter>(monitors,
+                                                     tria,
+                                                     ranges,
+                                                     output_directory,
+                                                     mech != nullptr,
+                                                     thermal != nullptr,
+                                                     resume);
     if (!active)
       return;
-    std::filesystem::create_directories(output_directory);
     const std::string dir = output_directory;
     // a resumed run appends to the files (cut back to the checkpoint by
     // state()) and writes no headers
@@ -85,12 +94,6 @@ namespace fdem
                "softening_joints\n";
         coupled_statistics << std::setprecision(10);
       }
-    monitor_writer = std::make_unique<MonitorWriter>(monitors,
-                                                     tria,
-                                                     output_directory,
-                                                     mech != nullptr,
-                                                     thermal != nullptr,
-                                                     resume);
   }
 
   OutputWriter::~OutputWriter() = default;
@@ -101,9 +104,13 @@ namespace fdem
                                const ExplicitSolver *solver,
                                const HeatSolver     *heat)
   {
-    if (!active)
-      return;
-    monitor_writer->write(time, step, solver, heat);
+    monitor_writer->write(time, step, solver, heat); // collective
+  }
+
+  bool
+  OutputWriter::monitors_need_whole_state() const
+  {
+    return monitor_writer->needs_whole_state();
   }
 
   void
@@ -131,19 +138,20 @@ namespace fdem
   void
   OutputWriter::write_statistics(const ExplicitSolver &solver)
   {
+    // with processes: every process takes part in the sums
+    ContactStatistics cs;
+    const Energies    e = solver.energies(&cs);
     if (!active)
       return;
-    const Energies e = solver.energies();
-    const auto    &b = solver.broken_count;
+    const auto &b = solver.broken_count;
     statistics << solver.time << ',' << solver.step << ',' << e.kinetic << ','
                << e.strain << ',' << e.joint_elastic << ','
                << e.joint_dissipated << ',' << e.damping << ','
                << e.boundary_work << ',' << e.gravity_work << ','
                << b[1] + b[2] + b[3] << ',' << b[1] << ',' << b[2] << ','
                << b[3] << ',' << e.contact << ',' << e.friction;
-    if (const auto *c = solver.contact())
+    if (solver.contact())
       {
-        const ContactStatistics cs = c->statistics_now();
         statistics << ',' << cs.candidate_pairs << ',' << cs.active_pairs << ','
                    << cs.total_normal_force << ',' << cs.detections;
       }
@@ -204,12 +212,24 @@ namespace fdem
       return s.str();
     }();
     write_fields("solution_" + suffix, true, time, step, model, solver, heat);
-    if (!active) // the cracks (one file): process 0's
-      return;
-    if (solver && solver->broken_count[1] + solver->broken_count[2] +
-                      solver->broken_count[3] >
-                    0)
-      write_cracks(*model, *solver, "cracks_" + suffix, true);
+    // the cracks (one file, process 0's), their faces from the joints'
+    // owners
+    const bool cracks = solver && solver->broken_count[1] +
+                                      solver->broken_count[2] +
+                                      solver->broken_count[3] >
+                                    0;
+    const std::vector<double> faces =
+      cracks ? solver->crack_faces() : std::vector<double>();
+    if (active && cracks)
+      write_cracks(*model, *solver, faces, "cracks_" + suffix, true);
+  }
+
+  bool
+  OutputWriter::snapshot_needs_whole_state() const
+  {
+    // pieces are written from each process's own tets, but not the
+    // recovered stress (its vertex groups span processes)
+    return !in_pieces() || recovered_stress;
   }
 
   void
@@ -222,8 +242,9 @@ namespace fdem
     if (!active)
       return;
     write_fields("last_good_state", false, time, step, model, solver, heat);
-    if (solver && !solver->events.empty())
-      write_cracks(*model, *solver, "last_good_cracks", false);
+    if (solver && !solver->events.empty()) // the state is whole here
+      write_cracks(
+        *model, *solver, solver->crack_faces(), "last_good_cracks", false);
   }
 
   namespace
@@ -520,22 +541,22 @@ namespace fdem
   }
 
   void
-  OutputWriter::write_cracks(const FDEMModel      &model,
-                             const ExplicitSolver &solver,
-                             const std::string    &base,
-                             const bool            listed)
+  OutputWriter::write_cracks(const FDEMModel           &model,
+                             const ExplicitSolver      &solver,
+                             const std::vector<double> &faces,
+                             const std::string         &base,
+                             const bool                 listed)
   {
     std::vector<dealii::DataOutBase::Patch<2, 3>> patches;
-    for (const auto &e : solver.events)
+    for (std::size_t i = 0; i < solver.events.size(); ++i)
       {
+        const auto                      &e = solver.events[i];
         dealii::DataOutBase::Patch<2, 3> p;
         p.reference_cell = dealii::ReferenceCells::Triangle;
         p.n_subdivisions = 1;
         for (unsigned int k = 0; k < 3; ++k)
           for (unsigned int d = 0; d < 3; ++d)
-            p.vertices[k][d] =
-              0.5 * (model.x[3 * model.joint_node(e.joint, 0, k) + d] +
-                     model.x[3 * model.joint_node(e.joint, 1, k) + d]);
+            p.vertices[k][d] = faces[9 * i + 3 * k + d];
         p.data.reinit(5, 3);
         for (unsigned int k = 0; k < 3; ++k)
           {

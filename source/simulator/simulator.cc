@@ -416,8 +416,7 @@ namespace fdem
     // the energies cost about a mechanical step: checked every 100
     if (l.settled_for < c.settled_steps || l.settled_for % 100 != 0)
       return;
-    explicit_solver->synchronize();
-    const Energies e = s.energies();
+    const Energies e = s.energies(); // collective, whole state not needed
     const double   ratio =
       e.kinetic / std::max(e.strain + e.joint_elastic, 1e-300);
     if (ratio >= c.settled_kinetic_ratio)
@@ -579,8 +578,7 @@ namespace fdem
         ++n;
         if (c.kinetic_tolerance > 0 && n % c.check_interval == 0)
           {
-            s.synchronize();
-            const Energies e = s.energies();
+            const Energies e = s.energies(); // collective
             last_kinetic_ratio =
               e.kinetic / std::max(e.strain + e.joint_elastic, 1e-300);
             if (last_kinetic_ratio < c.kinetic_tolerance)
@@ -697,8 +695,15 @@ namespace fdem
         const bool monitors   = step % p.monitor_interval == 0;
         const bool snapshot =
           p.snapshots.due(p.time(), step, l.next_snapshot_time);
-        if (statistics || monitors || snapshot || checkpoint || stop != 0)
+        // the whole state is gathered for checkpoints: a statistics or
+        // monitor row is summed from each process's part, a snapshot in
+        // pieces is written from it
+        if (checkpoint || stop != 0 ||
+            (snapshot && output->snapshot_needs_whole_state()) ||
+            (monitors && output->monitors_need_whole_state()))
           synchronize();
+        else if (statistics || monitors || snapshot)
+          synchronize_rows();
         if (statistics)
           {
             write(p.write_statistics);
@@ -740,6 +745,15 @@ namespace fdem
   }
 
   void
+  Simulator::synchronize_rows()
+  {
+    if (explicit_solver)
+      explicit_solver->synchronize_breaks();
+    if (heat_solver)
+      heat_solver->synchronize();
+  }
+
+  void
   Simulator::synchronize()
   {
     if (explicit_solver)
@@ -756,6 +770,9 @@ namespace fdem
     std::string mesh = mesh_hash, prm = parameters.parameters_in_effect;
     last_good->item("run.mesh", mesh);
     last_good->item("run.parameters", prm);
+    // with processes: each keeps its own part, gathered only if it is
+    // ever written (write_last_good)
+    last_good->set_in_pieces(n_processes() > 1);
     state(*last_good);
   }
 
@@ -769,7 +786,7 @@ namespace fdem
     std::ostringstream m;
     try
       {
-        if (first_process())
+        if (first_process() && !last_good->in_pieces())
           last_good->write(file);
         // the solvers back to that state (not the output: its files stay)
         last_good->rewind();
@@ -777,6 +794,19 @@ namespace fdem
           explicit_solver->state(*last_good);
         if (heat_solver)
           heat_solver->state(*last_good);
+        if (last_good->in_pieces())
+          {
+            // gathered whole, and the solvers' parts of the file replaced
+            synchronize();
+            last_good->set_in_pieces(false);
+            last_good->rewrite();
+            if (explicit_solver)
+              explicit_solver->state(*last_good);
+            if (heat_solver)
+              heat_solver->state(*last_good);
+            if (first_process())
+              last_good->write(file);
+          }
         const double t =
           heat_solver ? heat_solver->time : explicit_solver->time;
         output->write_last_good_state(t,
@@ -934,12 +964,8 @@ namespace fdem
     };
     p.advance = [&]() {
       timed(0, [&]() {
-        if (crack_conduction)
-          {
-            // it reads the pairs' forces: each pair's from its owner
-            s->contact()->synchronize();
-            crack_conduction->update(fdem_model, *s->contact());
-          }
+        if (crack_conduction) // the pairs' forces: each from its owner
+          crack_conduction->update(fdem_model, *s->contact());
         if (steady)
           h->solve_steady();
         else

@@ -11,6 +11,7 @@
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 
+#include <fdem/base/mpi_tools.h>
 #include <fdem/base/parameter_tools.h>
 #include <fdem/thermal/heat_solver.h>
 
@@ -815,20 +816,23 @@ namespace fdem
   {
     const double *T = temperature.data();
     tet_k_factor.resize(n_tets, 1.);
-    for (const auto t : work_tets)
-      {
-        const std::uint32_t *nd = &tet_nodes[4 * t];
-        const double Tm = 0.25 * (T[nd[0]] + T[nd[1]] + T[nd[2]] + T[nd[3]]);
-        const auto   m  = tet_material[t];
-        const double fk = k_factor[m] ? (*k_factor[m])(Tm) : 1.;
-        const double fc = c_factor[m] ? (*c_factor[m])(Tm) : 1.;
-        tet_k_factor[t] = fk;
-        for (unsigned int i = 0; i < 10; ++i)
-          conductance[t][i] = fk * conductance0[t][i];
-        for (unsigned int i = 0; i < 9; ++i)
-          conductivity[t][i] = fk * conductivity0[t][i];
-        tet_capacity[t] = fc * tet_capacity0[t];
-      }
+    // k(T) or C_p(T) may fail at one process's tets alone
+    collectively(ranges.comm, [&]() {
+      for (const auto t : work_tets)
+        {
+          const std::uint32_t *nd = &tet_nodes[4 * t];
+          const double Tm = 0.25 * (T[nd[0]] + T[nd[1]] + T[nd[2]] + T[nd[3]]);
+          const auto   m  = tet_material[t];
+          const double fk = k_factor[m] ? (*k_factor[m])(Tm) : 1.;
+          const double fc = c_factor[m] ? (*c_factor[m])(Tm) : 1.;
+          tet_k_factor[t] = fk;
+          for (unsigned int i = 0; i < 10; ++i)
+            conductance[t][i] = fk * conductance0[t][i];
+          for (unsigned int i = 0; i < 9; ++i)
+            conductivity[t][i] = fk * conductivity0[t][i];
+          tet_capacity[t] = fc * tet_capacity0[t];
+        }
+    });
     sum_capacities(true);
     if (implicit)
       implicit->amg.reset(); // the matrix changes: rebuild it
@@ -1327,7 +1331,15 @@ namespace fdem
   void
   HeatSolver::state(Checkpoint &c)
   {
-    if (c.writing())
+    if (c.in_pieces()) // the own part: synchronize() makes it whole
+      {
+        if (c.reading())
+          {
+            in_sync    = !pieces;
+            not_finite = false;
+          }
+      }
+    else if (c.writing())
       require_sync("state()");
     else // every process reads the whole state
       {

@@ -81,6 +81,28 @@ namespace fdem
     {
       reading_mode = true;
     }
+    /// Write anew (an item written again replaces the old one).
+    void
+    rewrite()
+    {
+      reading_mode = false;
+    }
+
+    /// A checkpoint of each process's own part of the state, kept in
+    /// memory and never written to a file: the classes save their state
+    /// without gathering it first (with MPI, the parts other processes
+    /// own are stale) and, read back from it, gather it (synchronize())
+    /// before it is used whole.
+    void
+    set_in_pieces(const bool p)
+    {
+      of_pieces = p;
+    }
+    bool
+    in_pieces() const
+    {
+      return of_pieces;
+    }
 
     bool
     writing() const
@@ -188,6 +210,7 @@ namespace fdem
     checksum() const;
 
     bool                         reading_mode = false;
+    bool                         of_pieces    = false;
     std::string                  file_name;
     std::map<std::string, Entry> entries;
   };

@@ -3,6 +3,10 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <fdem/base/exceptions.h>
+
+#include <string>
+
 namespace fdem
 {
   /// Whether MPI runs: deal.II's process queries need it, and a program
@@ -29,6 +33,38 @@ namespace fdem
   {
     return mpi_initialized() ? dealii::Utilities::MPI::this_mpi_process(comm) :
                                0;
+  }
+
+  /// Run @p work, which acts on this process's own part and may find an
+  /// instability there alone, so that the InstabilityError ends every
+  /// process of @p comm alike: if it is thrown on any, it is thrown on
+  /// every one, with the message of the lowest such process (one
+  /// reduction; a broadcast only then). Without it a process would stop
+  /// and the others wait for it.
+  template <typename Work>
+  void
+  collectively(const MPI_Comm comm, const Work &work)
+  {
+    const unsigned int n = n_processes(comm);
+    if (n == 1)
+      return work();
+    std::string message;
+    bool        failed = false;
+    try
+      {
+        work();
+      }
+    catch (const InstabilityError &e)
+      {
+        message = e.what();
+        failed  = true;
+      }
+    const unsigned int first =
+      dealii::Utilities::MPI::min(failed ? this_process(comm) : n, comm);
+    if (first == n)
+      return;
+    throw InstabilityError(
+      dealii::Utilities::MPI::broadcast(comm, message, first));
   }
 } // namespace fdem
 

@@ -130,13 +130,36 @@ namespace fdem
     brute_force_candidates(const FDEMModel &model) const;
 
     /// Energy stored in the normal penalty: minus the work of the normal
-    /// forces (J).
+    /// forces (J). Needs the whole state (synchronize()), as do
+    /// friction_dissipation() and statistics_now().
     double
     normal_energy() const;
     /// Energy dissipated by friction: minus the work of the tangential
     /// forces less what their springs store (J).
     double
     friction_dissipation() const;
+
+    /// What the energies and the statistics add up, per 64-tet block of the
+    /// pairs' tet a: the normal and friction work, the friction springs'
+    /// stored energy, the active pairs, their normal and friction forces.
+    static constexpr unsigned int values_per_block = 6;
+    /// Write the values of the blocks b0 <= b < b1 to @p out[(b - b0)
+    /// stride + k]: from the state of their pairs' owner, so a process
+    /// gives those of its own blocks without the whole state.
+    void
+    block_values(unsigned int b0,
+                 unsigned int b1,
+                 double      *out,
+                 unsigned int stride) const;
+    /// The energies and statistics from the values of every block (as
+    /// block_values() gives them, at @p stride), added in block order.
+    struct Totals
+    {
+      double            normal_energy = 0, friction_dissipation = 0;
+      ContactStatistics statistics;
+    };
+    Totals
+    totals(const double *all_blocks, unsigned int stride) const;
 
     double
     buffer() const
@@ -152,7 +175,8 @@ namespace fdem
 
     /// The normal contact force (N) of the last step between the two tets
     /// across each broken joint: @p force[j], 0 where their faces do not
-    /// touch (and for intact joints).
+    /// touch (and for intact joints). With processes: collective, each
+    /// force from the owner of its pair (the whole state not needed).
     void
     normal_force_across_joints(const FDEMModel     &model,
                                std::vector<double> &force) const;

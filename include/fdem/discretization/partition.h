@@ -54,9 +54,30 @@ namespace fdem
         tet_range.begin() - 1);
     }
 
+    /// This process's blocks of tets [block_begin, block_end) (the last
+    /// block of the mesh may be short).
+    unsigned int
+    block_begin() const
+    {
+      return block_range[rank];
+    }
+    unsigned int
+    block_end() const
+    {
+      return block_range[rank + 1];
+    }
+
     /// Make @p a, @p per_tet values per tet, whole.
     void
     synchronize_per_tet(std::vector<double> &a, unsigned int per_tet) const;
+    /// Make @p a, @p per_block values per block of tets, whole (each
+    /// block's from its process): what per-block partial sums need before
+    /// they are added in block order, the same bits for any process count.
+    void
+    synchronize_blocks(std::vector<double> &a, unsigned int per_block) const
+    {
+      synchronize_stretches(a, per_block, block_range);
+    }
     /// Make @p a, @p per_item values per item, whole, where process r
     /// holds the items first[r] <= i < first[r + 1] (first: n_ranks + 1
     /// entries).
@@ -93,6 +114,8 @@ namespace fdem
     unsigned int tet_begin = 0, tet_end = 0;
     /// first tet of each process, and n_tets at the end
     std::vector<unsigned int> tet_range;
+    /// first block of each process, and the number of blocks at the end
+    std::vector<unsigned int> block_range;
 
   protected:
     /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already

@@ -156,9 +156,20 @@ namespace fdem
       return mass_scaling ? scaled_mass.data() : model.mass.data();
     }
 
-    /// Energies now (one pass over tets and joints).
+    /// Energies now (one pass over tets and joints), and with contact its
+    /// statistics in @p contact. With processes: collective, from each
+    /// process's own tets, joints and pairs (the whole state not needed);
+    /// every sum is added in the order of the 64-tet blocks, the same bits
+    /// for any number of processes.
     Energies
-    energies() const;
+    energies(ContactStatistics *contact = nullptr) const;
+
+    /// The crack faces of the breaks: for each event, in order, the three
+    /// midpoints of the joint's node pairs (9 doubles). With processes:
+    /// collective, each from the owner of its joint (the whole state not
+    /// needed).
+    std::vector<double>
+    crack_faces() const;
 
     /// Throws InstabilityError if the state holds NaN or has run away (with
     /// processes: collective, whole state not needed).
@@ -306,6 +317,15 @@ namespace fdem
     /// joints; returns whether there were any anywhere.
     bool
     merge_events();
+
+    /// The recoverable energy of joint @p j (0 unless intact).
+    double
+    joint_elastic_energy(unsigned int j) const;
+
+    /// Bring the ghost tets' positions up to date (with processes, after
+    /// a step; collective): what a reader of both sides of a joint needs.
+    void
+    update_ghosts() const;
 
     /// Throws std::logic_error unless synchronize() has run since the last
     /// step: a reader of the whole state was called without it.

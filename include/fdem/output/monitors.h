@@ -4,6 +4,7 @@
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/grid/tria.h>
 
+#include <fdem/discretization/partition.h>
 #include <fdem/mechanics/explicit_solver.h>
 #include <fdem/output/parameters.h>
 #include <fdem/thermal/heat_solver.h>
@@ -35,20 +36,34 @@ namespace fdem
   {
   public:
     /// Finds the tet of each point (InputError if one lies outside the
-    /// mesh) and writes the header; no file without monitor points.
+    /// mesh) on every process (@p ranges: whose tet it is) and writes the
+    /// header on process 0, the one that writes the file; no file without
+    /// monitor points.
     MonitorWriter(const Parameters::Monitors     &monitors,
                   const dealii::Triangulation<3> &tria,
+                  const TetRanges                &ranges,
                   const std::string              &directory,
                   bool                            with_mechanics,
                   bool                            with_heat,
                   bool                            resume = false);
 
-    /// A row of the fields now; @p solver or @p heat may be nullptr.
+    /// A row of the fields now; @p solver or @p heat may be nullptr. With
+    /// processes: collective, each point's values from the owner of its
+    /// tet, which holds that tet's state (the recovered stress needs the
+    /// whole state: needs_whole_state()).
     void
     write(double                time,
           unsigned long         step,
           const ExplicitSolver *solver,
           const HeatSolver     *heat);
+
+    /// Whether a row needs the whole state on every process (the recovered
+    /// stress averages the tets around a vertex, which processes share).
+    bool
+    needs_whole_state() const
+    {
+      return recovered && !monitor_tet.empty();
+    }
 
     /// The file (closed if there are no monitor points).
     std::ofstream &
@@ -58,7 +73,17 @@ namespace fdem
     }
 
   private:
-    std::ofstream monitors;
+    /// The values of point @p i (T, max principal stress, radial and
+    /// tangential stress, as its columns have them), appended to @p out.
+    void
+    values(unsigned int             i,
+           const ExplicitSolver    *solver,
+           const HeatSolver        *heat,
+           const std::vector<Mat3> &nodal,
+           std::vector<double>     &out) const;
+
+    const TetRanges &ranges;
+    std::ofstream    monitors;
     /// per monitor point: its tet and barycentric coordinates
     std::vector<unsigned int>          monitor_tet;
     std::vector<std::array<double, 4>> monitor_lambda;

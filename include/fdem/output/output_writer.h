@@ -77,6 +77,8 @@ namespace fdem
                           const ExplicitSolver *solver,
                           const HeatSolver     *heat);
 
+    /// A row of statistics.csv (collective with processes: the energies
+    /// are sums over every process's blocks, the whole state not needed).
     void
     write_statistics(const ExplicitSolver &solver);
 
@@ -88,6 +90,19 @@ namespace fdem
                    unsigned long         step,
                    const ExplicitSolver *solver,
                    const HeatSolver     *heat);
+
+    /// Whether a snapshot needs the whole state on every process (not if
+    /// each writes its own tets' piece of a VTU snapshot, unless that has
+    /// the recovered stress).
+    bool
+    snapshot_needs_whole_state() const;
+
+    /// Whether a monitor row needs the whole state on every process
+    /// (ExplicitSolver::synchronize()); if not, and for a statistics row,
+    /// the breaks, the joints' damage and the heat's state are enough
+    /// (Simulator::synchronize_rows()).
+    bool
+    monitors_need_whole_state() const;
 
     /// A row of coupled.csv.
     void
@@ -129,11 +144,14 @@ namespace fdem
                  const FDEMModel      *model,
                  const ExplicitSolver *solver,
                  const HeatSolver     *heat);
+    /// The cracks: a triangle per break at @p faces
+    /// (ExplicitSolver::crack_faces()).
     void
-    write_cracks(const FDEMModel      &model,
-                 const ExplicitSolver &solver,
-                 const std::string    &base,
-                 bool                  listed);
+    write_cracks(const FDEMModel           &model,
+                 const ExplicitSolver      &solver,
+                 const std::vector<double> &faces,
+                 const std::string         &base,
+                 bool                       listed);
     /// Write @p name (HDF5) through @p write, a temporary file and a
     /// rename, and list it in the series of @p records and @p xdmf.
     void

@@ -111,6 +111,10 @@ namespace fdem
     /// (ExplicitSolver::synchronize) before anything reads them.
     void
     synchronize();
+    /// What a statistics or monitor row reads besides what each process
+    /// sums of its own part: the breaks, the joints' damage, the heat.
+    void
+    synchronize_rows();
     /// Keep a copy of the state after @p step (checked as stable) in memory.
     void
     keep_last_good(std::uint64_t step);
