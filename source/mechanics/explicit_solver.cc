@@ -876,6 +876,8 @@ namespace fdem
       return;
     P.synchronize_nodes(model);
     P.synchronize_joints(model);
+    if (!damage_seen.empty())
+      P.synchronize_joint_values(damage_seen);
     merge_events();
     if (contact_solver)
       contact_solver->synchronize();
@@ -911,8 +913,7 @@ namespace fdem
   {
     if (!parts->distributed() || in_sync)
       return;
-    merge_events();
-    parts->synchronize_joint_values(model.joint_damage);
+    merge_events(); // the damage stays with the joints' processes
   }
 
   void
@@ -1016,6 +1017,38 @@ namespace fdem
           *contact = t.statistics;
       }
     return e;
+  }
+
+  bool
+  ExplicitSolver::damage_grew()
+  {
+    const Partition &P = *parts;
+    damage_seen.resize(model.n_joints, 0.);
+    int        grew = 0;
+    const auto own  = P.owned_joint_offset[P.rank];
+    for (int k = 0; k < P.owned_joint_count[P.rank]; ++k)
+      {
+        const unsigned int j = P.owned_joints[own + k];
+        grew |= model.joint_damage[j] != damage_seen[j];
+        damage_seen[j] = model.joint_damage[j];
+      }
+    return P.max(grew) != 0;
+  }
+
+  unsigned int
+  ExplicitSolver::softening_joints() const
+  {
+    const Partition &P         = *parts;
+    unsigned int     softening = 0;
+    const auto       own       = P.owned_joint_offset[P.rank];
+    for (int k = 0; k < P.owned_joint_count[P.rank]; ++k)
+      {
+        const unsigned int j = P.owned_joints[own + k];
+        softening += model.joint_damage[j] > 0 &&
+                     model.joint_state[j] == FailureMode::intact;
+      }
+    return P.distributed() ? dealii::Utilities::MPI::sum(softening, P.comm) :
+                             softening;
   }
 
   void
@@ -1203,6 +1236,8 @@ namespace fdem
     c.item("mechanics.damping_work.nodes", node_block_work);
     c.item("mechanics.damping_work.mass_scaling_blocks", scaling_block_work);
     c.item("mechanics.handed_to_contact", handed_to_contact);
+    damage_seen.resize(model.n_joints, 0.);
+    c.item("mechanics.damage_seen", damage_seen);
     // the breaks so far, field by field
     std::vector<std::uint64_t> steps, coupled_steps;
     std::vector<std::uint32_t> joints;

@@ -118,16 +118,11 @@ namespace fdem
                                    const double          time,
                                    const unsigned int    mechanical_steps,
                                    const double          kinetic_ratio,
-                                   const FDEMModel      &model,
+                                   const unsigned int    softening,
                                    const ExplicitSolver &solver)
   {
     if (!active)
       return;
-    // softening: past the peak of the cohesive law, not yet broken
-    unsigned int softening = 0;
-    for (unsigned int j = 0; j < model.n_joints; ++j)
-      softening += model.joint_damage[j] > 0 &&
-                   model.joint_state[j] == FailureMode::intact;
     const auto &b = solver.broken_count;
     coupled_statistics << coupled_step << ',' << time << ',' << mechanical_steps
                        << ',' << kinetic_ratio << ',' << solver.time_step()

@@ -395,20 +395,16 @@ namespace fdem
   void
   Simulator::check_settled()
   {
-    const auto &c      = parameters.coupling;
-    const auto &s      = *explicit_solver;
-    const auto &m      = fdem_model;
-    double      damage = 0; // in joint order: the same for any thread count
-    for (unsigned int j = 0; j < m.n_joints; ++j)
-      damage += m.joint_damage[j];
+    const auto         &c = parameters.coupling;
+    auto               &s = *explicit_solver;
     const std::uint64_t broken =
       s.broken_count[1] + s.broken_count[2] + s.broken_count[3];
-    auto &l = loop;
-    if (damage != l.damage_seen || broken != l.broken_seen ||
+    auto      &l      = loop;
+    const bool softer = s.damage_grew(); // collective
+    if (softer || broken != l.broken_seen ||
         heat_solver->temperature_rate() > c.settled_temperature_rate)
       {
         l.settled_for = 0;
-        l.damage_seen = damage;
         l.broken_seen = broken;
         return;
       }
@@ -585,8 +581,9 @@ namespace fdem
               break;
           }
       }
-    // what the heat, the thermal load and the settled check read: the
-    // breaks and the damage (the output makes the whole state whole)
+    // what the heat and the crack conduction read: the breaks (the damage
+    // stays with each joint's processes; a checkpoint makes the whole state
+    // whole)
     s.synchronize_breaks();
     return n;
   }
@@ -1000,8 +997,12 @@ namespace fdem
                                    parameters.coupling.output_interval);
     p.write_statistics    = [&]() {
       if (n_coupled > 0)
-        output->write_coupled_step(
-          p.step(), h->time, n_mech_last, last_kinetic_ratio, fdem_model, *s);
+        output->write_coupled_step(p.step(),
+                                   h->time,
+                                   n_mech_last,
+                                   last_kinetic_ratio,
+                                   s->softening_joints(), // collective
+                                   *s);
       output->write_heat_statistics(*h);
       output->write_statistics(*s);
     };
@@ -1046,7 +1047,6 @@ namespace fdem
     c.item("run.last_kinetic_ratio", last_kinetic_ratio);
     c.item("run.settled_for", loop.settled_for);
     c.item("run.broken_seen", loop.broken_seen);
-    c.item("run.damage_seen", loop.damage_seen);
     c.item("run.settled", loop.settled);
     if (explicit_solver)
       explicit_solver->state(c);

@@ -87,16 +87,16 @@ namespace fdem
     /// With more than one process: make every process's copy of the model
     /// whole (positions, velocities, every joint), merge the breaks of all
     /// processes in the order of steps and joints, and sum the work
-    /// accumulators. Everything that reads the whole state (energies,
-    /// stress, output, checkpoints) needs it after advance(); it does
-    /// nothing with one process or when nothing changed since.
+    /// accumulators. What reads the whole state (checkpoints, snapshots
+    /// written whole, the recovered stress) needs it after advance(); it
+    /// does nothing with one process or when nothing changed since.
     void
     synchronize();
 
-    /// With more than one process, the lighter exchange of a coupled step:
-    /// every process's breaks merged (and so every joint's state) and
-    /// every joint's damage whole; what the heat, the thermal load and the
-    /// settled check read.
+    /// With more than one process, the lighter exchange of a coupled step
+    /// and of a statistics row: every process's breaks merged (and so
+    /// every joint's state), what the heat and the crack conduction read.
+    /// The damage stays with the processes that compute each joint.
     void
     synchronize_breaks();
 
@@ -163,6 +163,15 @@ namespace fdem
     /// for any number of processes.
     Energies
     energies(ContactStatistics *contact = nullptr) const;
+
+    /// Whether any joint's damage grew since the last call (with
+    /// processes: collective, each process looks at the joints it owns).
+    bool
+    damage_grew();
+    /// The joints past their peak and not broken (with processes:
+    /// collective, each counts the joints it owns).
+    unsigned int
+    softening_joints() const;
 
     /// The crack faces of the breaks: for each event, in order, the three
     /// midpoints of the joint's node pairs (9 doubles). With processes:
@@ -385,6 +394,8 @@ namespace fdem
     std::unique_ptr<Partition> parts;
     bool                       in_sync = true;
     std::vector<BreakEvent>    pending_events;
+    /// each joint's damage at the last damage_grew()
+    std::vector<double> damage_seen;
     double handed_to_contact = 0; ///< sum of BreakEvent::handed_to_contact
     /// Mass scaling: on; the dynamic masses; the squared highest frequency
     /// (with the physical mass) and viscous ratio mu / M of each node; the

@@ -104,13 +104,14 @@ namespace fdem
     bool
     monitors_need_whole_state() const;
 
-    /// A row of coupled.csv.
+    /// A row of coupled.csv (@p softening: joints past their peak, not
+    /// broken).
     void
     write_coupled_step(unsigned long         coupled_step,
                        double                time,
                        unsigned int          mechanical_steps,
                        double                kinetic_ratio,
-                       const FDEMModel      &model,
+                       unsigned int          softening,
                        const ExplicitSolver &solver);
 
     /// Append the breaks that happened since the last call, with the broken

@@ -143,8 +143,7 @@ namespace fdem
       /// the settled check of coupled runs: coupled steps without change,
       /// the damage and breaks they compare with, whether it has settled
       std::uint64_t settled_for = 0, broken_seen = 0;
-      double        damage_seen = 0;
-      unsigned int  settled     = 0;
+      unsigned int  settled = 0;
     };
     LoopState   loop;
     std::string mesh_hash;
