@@ -324,4 +324,30 @@ namespace fdem
     return all;
   }
 
+  std::vector<double>
+  TetRanges::gather_in_order(const std::vector<unsigned int> &owner,
+                             const unsigned int               per_item,
+                             const std::vector<double>       &mine) const
+  {
+    if (!distributed())
+      return mine;
+    const std::vector<double> all = all_gather(mine);
+    // where each process's values begin
+    std::vector<std::size_t> next(n_ranks + 1, 0);
+    for (const unsigned int r : owner)
+      next[r + 1] += per_item;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      next[r + 1] += next[r];
+    std::vector<double> ordered;
+    ordered.reserve(per_item * owner.size());
+    for (const unsigned int r : owner)
+      {
+        ordered.insert(ordered.end(),
+                       all.begin() + next[r],
+                       all.begin() + next[r] + per_item);
+        next[r] += per_item;
+      }
+    return ordered;
+  }
+
 } // namespace fdem

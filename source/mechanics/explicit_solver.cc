@@ -1070,33 +1070,20 @@ namespace fdem
     const bool       pieces = P.distributed() && !in_sync;
     update_ghosts();
     // each break's from the owner of its joint (side a its own, side b a
-    // ghost), the processes one after the other
-    std::vector<double> mine;
-    for (const auto &e : events)
-      if (!pieces || P.owns_joint(e.joint))
-        for (unsigned int k = 0; k < 3; ++k)
-          for (unsigned int d = 0; d < 3; ++d)
-            mine.push_back(0.5 *
-                           (model.x[3 * model.joint_node(e.joint, 0, k) + d] +
-                            model.x[3 * model.joint_node(e.joint, 1, k) + d]));
-    if (!pieces)
-      return mine;
-    const std::vector<double> all = P.all_gather(mine);
-    // into the order of the events
-    std::vector<std::size_t> next(P.n_ranks + 1, 0);
-    for (const auto &e : events)
-      next[P.owner(model.joint_tets[2 * e.joint]) + 1] += 9;
-    for (unsigned int r = 0; r < P.n_ranks; ++r)
-      next[r + 1] += next[r];
-    std::vector<double> faces;
-    faces.reserve(9 * events.size());
+    // ghost)
+    std::vector<double>       mine;
+    std::vector<unsigned int> owner;
     for (const auto &e : events)
       {
-        std::size_t &k = next[P.owner(model.joint_tets[2 * e.joint])];
-        faces.insert(faces.end(), &all[k], &all[k] + 9);
-        k += 9;
+        owner.push_back(P.owner(model.joint_tets[2 * e.joint]));
+        if (!pieces || P.owns_joint(e.joint))
+          for (unsigned int k = 0; k < 3; ++k)
+            for (unsigned int d = 0; d < 3; ++d)
+              mine.push_back(
+                0.5 * (model.x[3 * model.joint_node(e.joint, 0, k) + d] +
+                       model.x[3 * model.joint_node(e.joint, 1, k) + d]));
       }
-    return faces;
+    return pieces ? P.gather_in_order(owner, 9, mine) : mine;
   }
 
   double

@@ -153,30 +153,24 @@ namespace fdem
     // the recovered stress, once for all the points
     const std::vector<Mat3> nodal =
       solver && recovered ? solver->recovered_stress() : std::vector<Mat3>();
-    // each point's values from the owner of its tet, in the points' order
-    // on each process, the processes one after the other
-    std::vector<double> mine;
+    // each point's values from the owner of its tet
+    std::vector<double>       mine;
+    std::vector<unsigned int> owner;
     for (unsigned int i = 0; i < monitor_tet.size(); ++i)
-      if (ranges.owns_tet(monitor_tet[i]))
-        values(i, solver, heat, nodal, mine);
-    const std::vector<double> all = ranges.all_gather(mine);
-    if (!monitors.is_open())
-      return;
+      {
+        owner.push_back(ranges.owner(monitor_tet[i]));
+        if (ranges.owns_tet(monitor_tet[i]))
+          values(i, solver, heat, nodal, mine);
+      }
     const unsigned int per_point =
       (heat ? 1 : 0) + (solver ? (monitor_frame.empty() ? 1 : 3) : 0);
-    // where each process's values begin
-    std::vector<std::size_t> next(ranges.n_ranks + 1, 0);
-    for (const unsigned int t : monitor_tet)
-      next[ranges.owner(t) + 1] += per_point;
-    for (unsigned int r = 0; r < ranges.n_ranks; ++r)
-      next[r + 1] += next[r];
+    const std::vector<double> all =
+      ranges.gather_in_order(owner, per_point, mine);
+    if (!monitors.is_open())
+      return;
     monitors << time << ',' << step;
-    for (const unsigned int t : monitor_tet)
-      {
-        std::size_t &k = next[ranges.owner(t)];
-        for (unsigned int c = 0; c < per_point; ++c)
-          monitors << ',' << all[k++];
-      }
+    for (const double x : all)
+      monitors << ',' << x;
     monitors << '\n';
     monitors.flush();
   }

@@ -92,6 +92,14 @@ namespace fdem
     /// All processes' items of @p mine, concatenated in process order.
     std::vector<double>
     all_gather(const std::vector<double> &mine) const;
+    /// Items computed by their owners: item i (@p per_item values) is
+    /// process @p owner[i]'s, which puts the values of its items in item
+    /// order into @p mine; returns every item's values in item order, on
+    /// every process (collective).
+    std::vector<double>
+    gather_in_order(const std::vector<unsigned int> &owner,
+                    unsigned int                     per_item,
+                    const std::vector<double>       &mine) const;
     /// The largest of @p value over the processes.
     template <typename T>
     T
