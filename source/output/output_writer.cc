@@ -181,14 +181,12 @@ namespace fdem
   void
   OutputWriter::write_heat_statistics(const HeatSolver &heat)
   {
+    const HeatSolver::Totals q = heat.totals(); // collective in pieces
     if (!active)
       return;
-    const auto mm =
-      std::minmax_element(heat.temperature.begin(), heat.temperature.end());
-    heat_statistics << heat.time << ',' << heat.step << ',' << *mm.first << ','
-                    << *mm.second << ',' << heat.stored_heat() << ','
-                    << heat.boundary_heat() << ',' << heat.boundary_flow()
-                    << '\n';
+    heat_statistics << heat.time << ',' << heat.step << ',' << q.min_temperature
+                    << ',' << q.max_temperature << ',' << q.stored << ','
+                    << q.boundary << ',' << q.flow << '\n';
     heat_statistics.flush();
   }
 

@@ -744,10 +744,9 @@ namespace fdem
   void
   Simulator::synchronize_rows()
   {
+    // the heat's rows are summed from each process's nodes (totals())
     if (explicit_solver)
       explicit_solver->synchronize_breaks();
-    if (heat_solver)
-      heat_solver->synchronize();
   }
 
   void

@@ -559,6 +559,10 @@ namespace fdem
     node_across.resize(n_nodes, 0.);
     node_stored.resize(n_nodes, 0.);
     T_before.resize(n_nodes, 0.);
+    node_block.assign(n_nodes, ~0u);
+    for (std::size_t c = 0; c < tet_nodes.size(); ++c)
+      if (node_block[tet_nodes[c]] == ~0u)
+        node_block[tet_nodes[c]] = c / 4 / TetRanges::block;
     if (!pieces)
       {
         own_node.assign(n_nodes, 1);
@@ -1253,54 +1257,73 @@ namespace fdem
     return iterations;
   }
 
+  HeatSolver::Totals
+  HeatSolver::totals() const
+  {
+    // per block of each node's first tet, its own nodes in node order
+    constexpr unsigned int K  = 4;
+    const unsigned int     nb = ranges.block_range.back();
+    std::vector<double>    v(K * nb, 0.);
+    Totals                 t;
+    t.min_temperature = std::numeric_limits<double>::infinity();
+    t.max_temperature = -t.min_temperature;
+    for (const auto n : own_nodes)
+      {
+        double *o = &v[K * node_block[n]];
+        o[0] += variable_properties ?
+                  node_stored[n] :
+                  capacity[n] * (temperature[n] - initial_temperature[n]);
+        o[1] += node_in[n];
+        o[2] += node_step_in[n];
+        o[3] += node_across[n];
+        t.min_temperature = std::min(t.min_temperature, temperature[n]);
+        t.max_temperature = std::max(t.max_temperature, temperature[n]);
+      }
+    if (pieces)
+      {
+        ranges.synchronize_blocks(v, K);
+        t.min_temperature =
+          dealii::Utilities::MPI::min(t.min_temperature, ranges.comm);
+        t.max_temperature = ranges.max(t.max_temperature);
+      }
+    double step_in = 0;
+    t.boundary     = heat_in;
+    for (unsigned int g = 0; g < nb; ++g)
+      {
+        t.stored += v[K * g];
+        t.boundary += v[K * g + 1];
+        step_in += v[K * g + 2];
+        t.crack += v[K * g + 3];
+      }
+    if (prescribed || prm.solver != Parameters::HeatSolverType::explicit_nodal)
+      t.flow = flow;
+    else
+      t.flow = last_step > 0 ? step_in / last_step : 0;
+    return t;
+  }
+
   double
   HeatSolver::stored_heat() const
   {
-    require_sync("stored_heat()");
-    double q = 0;
-    if (variable_properties)
-      {
-        for (unsigned int n = 0; n < n_nodes; ++n)
-          q += node_stored[n];
-        return q;
-      }
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      q += capacity[n] * (temperature[n] - initial_temperature[n]);
-    return q;
+    return totals().stored;
   }
 
   double
   HeatSolver::boundary_heat() const
   {
-    require_sync("boundary_heat()");
-    double q = heat_in;
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      q += node_in[n];
-    return q;
+    return totals().boundary;
   }
 
   double
   HeatSolver::boundary_flow() const
   {
-    if (prescribed || prm.solver != Parameters::HeatSolverType::explicit_nodal)
-      return flow;
-    require_sync("boundary_flow()");
-    if (!(last_step > 0))
-      return 0;
-    double q = 0;
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      q += node_step_in[n];
-    return q / last_step;
+    return totals().flow;
   }
 
   double
   HeatSolver::crack_heat() const
   {
-    require_sync("crack_heat()");
-    double q = 0;
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      q += node_across[n];
-    return q;
+    return totals().crack;
   }
 
   Vec3

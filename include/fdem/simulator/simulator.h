@@ -111,8 +111,9 @@ namespace fdem
     /// (ExplicitSolver::synchronize) before anything reads them.
     void
     synchronize();
-    /// What a statistics or monitor row reads besides what each process
-    /// sums of its own part: the breaks, the joints' damage, the heat.
+    /// What a statistics or monitor row or a snapshot in pieces reads
+    /// besides what each process sums or writes of its own part: the
+    /// breaks.
     void
     synchronize_rows();
     /// Keep a copy of the state after @p step (checked as stable) in memory.

@@ -111,8 +111,22 @@ namespace fdem
     void
     check_finite() const;
 
+    /// The sums and extremes of the nodes, as heat.csv has them. With the
+    /// explicit solver in pieces: collective, from each process's own
+    /// nodes (the whole state not needed); every sum is added per 64-tet
+    /// block of the nodes' first tets and then in block order, the same
+    /// bits for any number of processes.
+    struct Totals
+    {
+      double min_temperature = 0, max_temperature = 0;
+      double stored = 0, boundary = 0, flow = 0, crack = 0;
+    };
+    Totals
+    totals() const;
+
     /// Heat stored since the start, sum C_n (T_n - T_n(0)) (J); with
-    /// C_p(T) the sum over the steps of C_n(T) dT_n.
+    /// C_p(T) the sum over the steps of C_n(T) dT_n. Collective as
+    /// totals(), as are boundary_heat(), boundary_flow() and crack_heat().
     double
     stored_heat() const;
 
@@ -356,6 +370,8 @@ namespace fdem
     /// this process's nodes, in increasing order, and a flag per node
     std::vector<std::uint32_t> own_nodes;
     std::vector<char>          own_node;
+    /// the 64-tet block of each node's first tet (its sums' block)
+    std::vector<std::uint32_t> node_block;
     /// the faces with a node of this process, the fixed nodes of it
     std::vector<std::uint32_t> own_faces, own_fixed;
     /// its nodes on those faces or fixed (the boundary heat's), in order
