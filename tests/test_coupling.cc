@@ -146,6 +146,35 @@ namespace
       }
   }
 
+  // What the settled check reads of the joints: damage_grew() says whether a
+  // joint softened further since it was last asked (once), and
+  // softening_joints() counts the joints past their peak, not broken.
+  void
+  settled_damage()
+  {
+    Simulator sim(Parameters::All::from_string(
+                    "subsection mesh\n set source = box\nend\n"
+                    "subsection output\n set directory = "
+                    "output_coupling_settled_damage\nend\n"),
+                  std::cout);
+    sim.setup();
+    auto &s = sim.solver();
+    auto &m = sim.model();
+    CHECK(m.n_joints > 2);
+    CHECK(!s.damage_grew());
+    CHECK(s.softening_joints() == 0);
+    m.joint_damage[1] = 0.25;
+    CHECK(s.damage_grew());
+    CHECK(!s.damage_grew()); // seen
+    CHECK(s.softening_joints() == 1);
+    m.joint_damage[1] = 0.5;
+    m.joint_damage[2] = 1e-300; // the least growth counts
+    CHECK(s.damage_grew());
+    CHECK(s.softening_joints() == 2);
+    m.joint_state[2] = FailureMode::mode_I; // broken: no longer softening
+    CHECK(s.softening_joints() == 1);
+  }
+
   // coupling/stop when settled: a box whose face is heated by 10 degC over
   // 10 s and then held stops once its temperature is stationary and its
   // mechanics at rest, not before the heating is over plus the settled
@@ -746,6 +775,7 @@ main(int argc, char **argv)
   const std::map<std::string, std::function<void()>> tests = {
     {"free_expansion", free_expansion},
     {"stop_when_settled", stop_when_settled},
+    {"settled_damage", settled_damage},
     {"constrained_bar", constrained_bar},
     {"cylinder_plane_strain", cylinder_plane_strain},
     {"cracking_outer_heating", cracking_outer_heating},

@@ -157,14 +157,6 @@ namespace fdem
     std::copy_n(w.begin() + nb, nb, friction_block_work.begin());
   }
 
-  double
-  ContactSolver::normal_energy() const
-  {
-    std::vector<double> v(values_per_block * n_tet_blocks);
-    block_values(0, n_tet_blocks, v.data(), values_per_block);
-    return totals(v.data(), values_per_block).normal_energy;
-  }
-
   void
   ContactSolver::block_values(const unsigned int b0,
                               const unsigned int b1,
@@ -416,14 +408,6 @@ namespace fdem
         normal_block_work[g] += 0.5 * dt * normal;
         friction_block_work[g] += 0.5 * dt * tangential;
       }
-  }
-
-  double
-  ContactSolver::friction_dissipation() const
-  {
-    std::vector<double> v(values_per_block * n_tet_blocks);
-    block_values(0, n_tet_blocks, v.data(), values_per_block);
-    return totals(v.data(), values_per_block).friction_dissipation;
   }
 
   void

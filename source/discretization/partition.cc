@@ -113,11 +113,11 @@ namespace fdem
                                  const Pack        &pack,
                                  const Unpack      &unpack) const
   {
-    const int           n = owned_joint_count[rank];
-    std::vector<double> mine(per_joint * n),
+    std::vector<double> mine(per_joint * owned_joint_count[rank]),
       all(per_joint * owned_joints.size());
-    for (int k = 0; k < n; ++k)
-      pack(owned_joints[owned_joint_offset[rank] + k], &mine[per_joint * k]);
+    std::size_t k = 0;
+    for (const auto j : own_joints())
+      pack(j, &mine[per_joint * k++]);
     std::vector<int> count(n_ranks), offset(n_ranks);
     for (unsigned int r = 0; r < n_ranks; ++r)
       {

@@ -968,12 +968,10 @@ namespace fdem
           w += 0.5 * T[k] * eps[k];
         at(t)[2] += w * model.volume0[t];
       }
-    const auto own = P.owned_joint_offset[P.rank];
-    for (int k = 0; k < P.owned_joint_count[P.rank]; ++k)
+    for (const unsigned int j : P.own_joints())
       {
-        const unsigned int j       = P.owned_joints[own + k];
-        double            *o       = at(model.joint_tets[2 * j]);
-        const double       elastic = joint_elastic_energy(j);
+        double      *o       = at(model.joint_tets[2 * j]);
+        const double elastic = joint_elastic_energy(j);
         o[3] += elastic;
         o[4] += model.joint_work[j] - elastic;
       }
@@ -1005,8 +1003,7 @@ namespace fdem
         e.joint_dissipated += o[4];
         e.thermal_work += o[8];
       }
-    if (P.distributed())
-      bcs->synchronize(P);
+    bcs->synchronize(P); // (nothing on one process)
     e.boundary_work = bcs->work();
     if (contact_solver)
       {
@@ -1024,11 +1021,9 @@ namespace fdem
   {
     const Partition &P = *parts;
     damage_seen.resize(model.n_joints, 0.);
-    int        grew = 0;
-    const auto own  = P.owned_joint_offset[P.rank];
-    for (int k = 0; k < P.owned_joint_count[P.rank]; ++k)
+    int grew = 0;
+    for (const unsigned int j : P.own_joints())
       {
-        const unsigned int j = P.owned_joints[own + k];
         grew |= model.joint_damage[j] != damage_seen[j];
         damage_seen[j] = model.joint_damage[j];
       }
@@ -1040,13 +1035,9 @@ namespace fdem
   {
     const Partition &P         = *parts;
     unsigned int     softening = 0;
-    const auto       own       = P.owned_joint_offset[P.rank];
-    for (int k = 0; k < P.owned_joint_count[P.rank]; ++k)
-      {
-        const unsigned int j = P.owned_joints[own + k];
-        softening += model.joint_damage[j] > 0 &&
-                     model.joint_state[j] == FailureMode::intact;
-      }
+    for (const unsigned int j : P.own_joints())
+      softening += model.joint_damage[j] > 0 &&
+                   model.joint_state[j] == FailureMode::intact;
     return P.distributed() ? dealii::Utilities::MPI::sum(softening, P.comm) :
                              softening;
   }

@@ -786,20 +786,14 @@ namespace fdem
           last_good->write(file);
         // the solvers back to that state (not the output: its files stay)
         last_good->rewind();
-        if (explicit_solver)
-          explicit_solver->state(*last_good);
-        if (heat_solver)
-          heat_solver->state(*last_good);
+        solvers_state(*last_good);
         if (last_good->in_pieces())
           {
             // gathered whole, and the solvers' parts of the file replaced
             synchronize();
             last_good->set_in_pieces(false);
             last_good->rewrite();
-            if (explicit_solver)
-              explicit_solver->state(*last_good);
-            if (heat_solver)
-              heat_solver->state(*last_good);
+            solvers_state(*last_good);
             if (first_process())
               last_good->write(file);
           }
@@ -1047,11 +1041,17 @@ namespace fdem
     c.item("run.settled_for", loop.settled_for);
     c.item("run.broken_seen", loop.broken_seen);
     c.item("run.settled", loop.settled);
+    solvers_state(c);
+    output->state(c);
+  }
+
+  void
+  Simulator::solvers_state(Checkpoint &c)
+  {
     if (explicit_solver)
       explicit_solver->state(c);
     if (heat_solver)
       heat_solver->state(c);
-    output->state(c);
   }
 
   void

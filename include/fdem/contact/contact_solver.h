@@ -129,16 +129,6 @@ namespace fdem
     std::vector<std::array<std::uint32_t, 2>>
     brute_force_candidates(const FDEMModel &model) const;
 
-    /// Energy stored in the normal penalty: minus the work of the normal
-    /// forces (J). Needs the whole state (synchronize()), as do
-    /// friction_dissipation() and statistics_now().
-    double
-    normal_energy() const;
-    /// Energy dissipated by friction: minus the work of the tangential
-    /// forces less what their springs store (J).
-    double
-    friction_dissipation() const;
-
     /// What the energies and the statistics add up, per 64-tet block of the
     /// pairs' tet a: the normal and friction work, the friction springs'
     /// stored energy, the active pairs, their normal and friction forces.
@@ -152,7 +142,10 @@ namespace fdem
                  double      *out,
                  unsigned int stride) const;
     /// The energies and statistics from the values of every block (as
-    /// block_values() gives them, at @p stride), added in block order.
+    /// block_values() gives them, at @p stride), added in block order: the
+    /// energy stored in the normal penalty (minus the work of the normal
+    /// forces, J), the energy dissipated by friction (minus the work of the
+    /// tangential forces less what their springs store, J).
     struct Totals
     {
       double            normal_energy = 0, friction_dissipation = 0;
@@ -167,7 +160,8 @@ namespace fdem
       return search_buffer;
     }
 
-    /// The counters, with the pairs in contact and their normal force now.
+    /// The counters, with the pairs in contact and their normal force now
+    /// (from every pair: the whole state, synchronize()).
     ContactStatistics
     statistics_now() const;
 

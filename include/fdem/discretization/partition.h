@@ -270,6 +270,29 @@ namespace fdem
     std::vector<std::uint32_t> owned_joints;
     std::vector<int>           owned_joint_count, owned_joint_offset;
 
+    /// The joints this process owns (side a its own), in increasing order:
+    /// those whose values it gives to the sums.
+    struct JointRange
+    {
+      const std::uint32_t *first, *last;
+      const std::uint32_t *
+      begin() const
+      {
+        return first;
+      }
+      const std::uint32_t *
+      end() const
+      {
+        return last;
+      }
+    };
+    JointRange
+    own_joints() const
+    {
+      const std::uint32_t *p = owned_joints.data() + owned_joint_offset[rank];
+      return {p, p + owned_joint_count[rank]};
+    }
+
     /// Tets whose values travel point to point (base/halo.h): for each
     /// link between a tet here and a tet elsewhere, each side receives the
     /// other's tet.

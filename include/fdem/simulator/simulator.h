@@ -127,6 +127,9 @@ namespace fdem
     /// Save or restore the whole state of the run.
     void
     state(Checkpoint &c);
+    /// Save or restore the solvers' part of it (mechanics, heat).
+    void
+    solvers_state(Checkpoint &c);
     void
     write_checkpoint(std::uint64_t step);
     void
