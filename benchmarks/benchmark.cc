@@ -256,7 +256,8 @@ namespace
     if (first)
       std::cout << "\nContact, every joint broken:\n\n| tets | processes | "
                    "candidate pairs | active pairs | detection (ms) | forces "
-                   "per step (ms) |\n|---:|---:|---:|---:|---:|---:|\n";
+                   "per step (ms) | pairs held (MB, largest) | resident (MB, "
+                   "largest) |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     omp_set_num_threads(1);
     for (const double target : sizes)
       {
@@ -289,11 +290,17 @@ namespace
         const double forces =
           timed([&] { contact.add_forces(m, dt, false); }, steps);
         contact.synchronize();
-        const auto cs = contact.statistics_now();
+        const auto   cs = contact.statistics_now();
+        const double held =
+          dealii::Utilities::MPI::max(static_cast<double>(contact.pair_bytes()),
+                                      comm);
+        const double memory =
+          dealii::Utilities::MPI::max(resident_bytes(), comm);
         if (first)
           std::cout << "| " << m.n_tets << " | " << P << " | "
                     << cs.candidate_pairs << " | " << cs.active_pairs << " | "
-                    << 1e3 * detection << " | " << 1e3 * forces << " |"
+                    << 1e3 * detection << " | " << 1e3 * forces << " | "
+                    << held / 1e6 << " | " << std::lround(memory / 1e6) << " |"
                     << std::endl;
       }
   }

@@ -50,6 +50,7 @@ namespace fdem
         search_buffer = 0.2 * sum / (6. * std::max(1u, model.n_tets));
       }
     x_detect.assign(3 * model.n_nodes, 0.);
+    n_tets       = model.n_tets;
     n_tet_blocks = (model.n_tets + Partition::block - 1) / Partition::block;
     normal_block_work.assign(n_tet_blocks, 0.);
     friction_block_work.assign(n_tet_blocks, 0.);
@@ -79,60 +80,50 @@ namespace fdem
       block_pairs[pairs[p][0] / B] = p;
     for (unsigned int g = n_tet_blocks; g-- > 0;)
       block_pairs[g] = std::min(block_pairs[g], block_pairs[g + 1]);
-    computed_pairs.clear();
-    pair_range.assign(2, 0);
-    pair_range[1] = np;
-    pair_halo     = Partition::Halo();
+    own_first  = 0;
+    own_last   = np;
+    pair_range = {0, static_cast<unsigned int>(np)};
+    pair_halo  = Partition::Halo();
     if (!partition || !partition->distributed())
       return;
-    const Partition &P = *partition;
-    pair_halo          = P.halo(pairs);
-    pair_range.resize(P.n_ranks + 1);
-    for (unsigned int r = 0; r <= P.n_ranks; ++r)
-      pair_range[r] =
+    const Partition &P    = *partition;
+    const auto       from = [&](const unsigned int t) {
+      return static_cast<std::size_t>(
         std::lower_bound(pairs.begin(),
                          pairs.end(),
-                         std::array<std::uint32_t, 2>{{P.tet_range[r], 0}}) -
-        pairs.begin();
-    for (std::size_t p = 0; p < np; ++p)
-      if (P.owns_tet(pairs[p][0]) || P.owns_tet(pairs[p][1]))
-        computed_pairs.push_back(p);
+                         std::array<std::uint32_t, 2>{{t, 0}}) -
+        pairs.begin());
+    };
+    own_first = from(P.tet_begin);
+    own_last  = from(P.tet_end);
+    pair_halo = P.halo(pairs);
+    // every process's number of owned pairs: the stretches of the list
+    const std::vector<double> counts =
+      P.all_gather({static_cast<double>(own_last - own_first)});
+    pair_range.assign(P.n_ranks + 1, 0);
+    for (unsigned int r = 0; r < P.n_ranks; ++r)
+      pair_range[r + 1] = pair_range[r] + static_cast<unsigned int>(counts[r]);
   }
 
   void
-  ContactSolver::gather_pair_state(const bool all)
+  ContactSolver::build_tet_map()
   {
-    const Partition &P = *partition;
-    if (!all)
+    // CSR map tet -> pair entries (2 p + side), in pair order
+    const std::size_t np = pairs.size();
+    tet_offset.assign(n_tets + 1, 0);
+    for (const auto &p : pairs)
       {
-        // each process's pairs are one stretch of the list
-        P.synchronize_stretches(history, 3, pair_range);
-        return;
+        ++tet_offset[p[0] + 1];
+        ++tet_offset[p[1] + 1];
       }
-    // history 3, spring 1, forces 24, friction 3, weights 8, active 1
-    constexpr unsigned int per_pair = 40;
-    pair_buffer.resize(per_pair * pairs.size());
-    double *b = pair_buffer.data();
-    for (unsigned int p = pair_range[P.rank]; p < pair_range[P.rank + 1]; ++p)
+    for (unsigned int t = 0; t < n_tets; ++t)
+      tet_offset[t + 1] += tet_offset[t];
+    tet_entries.resize(2 * np);
+    std::vector<std::uint32_t> fill(tet_offset.begin(), tet_offset.end() - 1);
+    for (std::size_t p = 0; p < np; ++p)
       {
-        double *q = b + per_pair * p;
-        std::copy_n(&history[3 * p], 3, q);
-        q[3] = spring[p];
-        std::copy_n(&pair_force[24 * p], 24, q + 4);
-        std::copy_n(&pair_friction[3 * p], 3, q + 28);
-        std::copy_n(&pair_weights[8 * p], 8, q + 31);
-        q[39] = pair_active[p];
-      }
-    P.synchronize_stretches(pair_buffer, per_pair, pair_range);
-    for (std::size_t p = 0; p < pairs.size(); ++p)
-      {
-        const double *q = b + per_pair * p;
-        std::copy_n(q, 3, &history[3 * p]);
-        spring[p] = q[3];
-        std::copy_n(q + 4, 24, &pair_force[24 * p]);
-        std::copy_n(q + 28, 3, &pair_friction[3 * p]);
-        std::copy_n(q + 31, 8, &pair_weights[8 * p]);
-        pair_active[p] = q[39] != 0;
+        tet_entries[fill[pairs[p][0]]++] = 2 * p;
+        tet_entries[fill[pairs[p][1]]++] = 2 * p + 1;
       }
   }
 
@@ -142,7 +133,6 @@ namespace fdem
     if (!partition || !partition->distributed())
       return;
     const Partition &P = *partition;
-    gather_pair_state();
     // each block's work from its own process (the others 0), then one sum
     const unsigned int  nb = n_tet_blocks;
     std::vector<double> w(2 * nb, 0.);
@@ -281,21 +271,18 @@ namespace fdem
         redo = worst > limit;
       }
     if (redo)
-      {
-        if (shared) // the friction histories the detection carries over
-          gather_pair_state(false);
-        detect(model);
-      }
+      detect(model);
 
-    // the pairs with a tet of this process's (all with one process)
-    const int          np = shared ? computed_pairs.size() : pairs.size();
+    // the pairs held here: all with one process, else those with a tet of
+    // this process's
+    const int          np = pairs.size();
     const unsigned int nm = n_materials;
     const double      *x  = model.x.data();
     const double      *v  = model.v.data();
 #pragma omp parallel for schedule(dynamic, 64)
     for (int i = 0; i < np; ++i)
       {
-        const int              p = shared ? computed_pairs[i] : i;
+        const int              p = i;
         const auto             a = pairs[p][0], b = pairs[p][1];
         const auto             mp = model.material[a] * nm + model.material[b];
         const PotentialContact c =
@@ -418,9 +405,8 @@ namespace fdem
     // one across its joint, so each force comes from one process
     force.assign(model.n_joints, 0.);
     const bool          distributed = partition && partition->distributed();
-    const auto          rank        = distributed ? partition->rank : 0;
     std::vector<double> mine; // joint, force
-    for (std::size_t p = pair_range[rank]; p < pair_range[rank + 1]; ++p)
+    for (std::size_t p = own_first; p < own_last; ++p)
       if (pair_active[p])
         {
           const int j = shared_joint(model, pairs[p][0], pairs[p][1]);
@@ -444,9 +430,83 @@ namespace fdem
   ContactStatistics
   ContactSolver::statistics_now() const
   {
-    std::vector<double> v(values_per_block * n_tet_blocks);
-    block_values(0, n_tet_blocks, v.data(), values_per_block);
+    std::vector<double> v(values_per_block * n_tet_blocks, 0.);
+    if (!partition || !partition->distributed())
+      block_values(0, n_tet_blocks, v.data(), values_per_block);
+    else
+      {
+        const Partition &P = *partition;
+        block_values(P.block_begin(),
+                     P.block_end(),
+                     &v[values_per_block * P.block_begin()],
+                     values_per_block);
+        P.synchronize_blocks(v, values_per_block);
+      }
     return totals(v.data(), values_per_block).statistics;
+  }
+
+  std::vector<std::uint32_t>
+  ContactSolver::pair_tets_in_order() const
+  {
+    // each process the tets of the pairs it owns, in the order met
+    std::vector<std::uint8_t>  seen(n_tets, 0);
+    std::vector<std::uint32_t> order;
+    for (std::size_t p = own_first; p < own_last; ++p)
+      for (const auto t : pairs[p])
+        if (!seen[t])
+          {
+            seen[t] = 1;
+            order.push_back(t);
+          }
+    if (!partition || !partition->distributed())
+      return order;
+    // the processes' lists in process order (the order of the whole list),
+    // each tet where it is met first
+    const std::vector<double> all =
+      partition->all_gather(std::vector<double>(order.begin(), order.end()));
+    std::fill(seen.begin(), seen.end(), 0);
+    order.clear();
+    for (const double d : all)
+      {
+        const auto t = static_cast<std::uint32_t>(d);
+        if (!seen[t])
+          {
+            seen[t] = 1;
+            order.push_back(t);
+          }
+      }
+    return order;
+  }
+
+  void
+  ContactSolver::keep_computed_pairs()
+  {
+    const Partition &P = *partition;
+    std::size_t      n = 0;
+    for (std::size_t p = 0; p < pairs.size(); ++p)
+      if (P.owns_tet(pairs[p][0]) || P.owns_tet(pairs[p][1]))
+        {
+          if (n != p)
+            {
+              pairs[n]         = pairs[p];
+              penalty_scale[n] = penalty_scale[p];
+              spring[n]        = spring[p];
+              pair_active[n]   = pair_active[p];
+              std::copy_n(&history[3 * p], 3, &history[3 * n]);
+              std::copy_n(&pair_force[24 * p], 24, &pair_force[24 * n]);
+              std::copy_n(&pair_friction[3 * p], 3, &pair_friction[3 * n]);
+              std::copy_n(&pair_weights[8 * p], 8, &pair_weights[8 * n]);
+            }
+          ++n;
+        }
+    pairs.resize(n);
+    penalty_scale.resize(n);
+    spring.resize(n);
+    pair_active.resize(n);
+    history.resize(3 * n);
+    pair_force.resize(24 * n);
+    pair_friction.resize(3 * n);
+    pair_weights.resize(8 * n);
   }
 
   void
@@ -455,19 +515,87 @@ namespace fdem
     c.item("contact.bond_root", bond_root);
     c.item("contact.bonds_broken", bonds_broken);
     c.item("contact.active_tets", active_tets);
-    c.item("contact.x_detect", x_detect);
-    c.item("contact.pairs", pairs);
-    if (c.reading())
-      assign_pairs();
-    c.item("contact.penalty_scale", penalty_scale);
-    c.item("contact.history", history);
-    c.item("contact.spring", spring);
-    c.item("contact.pair_force", pair_force);
-    c.item("contact.pair_friction", pair_friction);
-    c.item("contact.pair_weights", pair_weights);
-    c.item("contact.pair_active", pair_active);
-    c.item("contact.tet_offset", tet_offset);
-    c.item("contact.tet_entries", tet_entries);
+    // with processes, a whole checkpoint: each tet's positions at
+    // detection and each pair's state from its owner, and read back, this
+    // process's pairs kept
+    const bool whole = partition && partition->distributed() && !c.in_pieces();
+    if (whole && c.writing())
+      {
+        const Partition &P = *partition;
+        // each pair: a, b, scale, history 3, spring, forces 24, friction 3,
+        // weights 8, active
+        constexpr unsigned int per_pair = 43;
+        std::vector<double>    mine;
+        mine.reserve(per_pair * (own_last - own_first));
+        for (std::size_t p = own_first; p < own_last; ++p)
+          {
+            mine.insert(mine.end(),
+                        {double(pairs[p][0]),
+                         double(pairs[p][1]),
+                         penalty_scale[p]});
+            mine.insert(mine.end(), &history[3 * p], &history[3 * p + 3]);
+            mine.push_back(spring[p]);
+            mine.insert(mine.end(),
+                        &pair_force[24 * p],
+                        &pair_force[24 * p + 24]);
+            mine.insert(mine.end(),
+                        &pair_friction[3 * p],
+                        &pair_friction[3 * p + 3]);
+            mine.insert(mine.end(),
+                        &pair_weights[8 * p],
+                        &pair_weights[8 * p + 8]);
+            mine.push_back(pair_active[p]);
+          }
+        const std::vector<double>                 all = P.all_gather(mine);
+        const std::size_t                         n   = all.size() / per_pair;
+        std::vector<std::array<std::uint32_t, 2>> w_pairs(n);
+        std::vector<double> w_scale(n), w_history(3 * n), w_spring(n),
+          w_force(24 * n), w_friction(3 * n), w_weights(8 * n);
+        std::vector<std::uint8_t> w_active(n);
+        for (std::size_t p = 0; p < n; ++p)
+          {
+            const double *q = &all[per_pair * p];
+            w_pairs[p]      = {{static_cast<std::uint32_t>(q[0]),
+                                static_cast<std::uint32_t>(q[1])}};
+            w_scale[p]      = q[2];
+            std::copy_n(q + 3, 3, &w_history[3 * p]);
+            w_spring[p] = q[6];
+            std::copy_n(q + 7, 24, &w_force[24 * p]);
+            std::copy_n(q + 31, 3, &w_friction[3 * p]);
+            std::copy_n(q + 34, 8, &w_weights[8 * p]);
+            w_active[p] = q[42] != 0;
+          }
+        std::vector<double> xd = x_detect;
+        P.synchronize_per_tet(xd, 12);
+        c.item("contact.x_detect", xd);
+        c.item("contact.pairs", w_pairs);
+        c.item("contact.penalty_scale", w_scale);
+        c.item("contact.history", w_history);
+        c.item("contact.spring", w_spring);
+        c.item("contact.pair_force", w_force);
+        c.item("contact.pair_friction", w_friction);
+        c.item("contact.pair_weights", w_weights);
+        c.item("contact.pair_active", w_active);
+      }
+    else
+      {
+        c.item("contact.x_detect", x_detect);
+        c.item("contact.pairs", pairs);
+        c.item("contact.penalty_scale", penalty_scale);
+        c.item("contact.history", history);
+        c.item("contact.spring", spring);
+        c.item("contact.pair_force", pair_force);
+        c.item("contact.pair_friction", pair_friction);
+        c.item("contact.pair_weights", pair_weights);
+        c.item("contact.pair_active", pair_active);
+        if (c.reading())
+          {
+            if (whole)
+              keep_computed_pairs();
+            assign_pairs();
+            build_tet_map();
+          }
+      }
     c.item("contact.normal_block_work", normal_block_work);
     c.item("contact.friction_block_work", friction_block_work);
     c.item("contact.candidate_pairs", statistics.candidate_pairs);

@@ -340,8 +340,7 @@ namespace fdem
             }
     };
     // With processes, each finds the pairs whose tet a is its own (the
-    // tets are in increasing order, so its i are one stretch), and the
-    // lists are joined in process order: the list of one process.
+    // tets are in increasing order, so its i are one stretch).
     int i0 = 0, i1 = n;
     if (shared)
       {
@@ -391,28 +390,9 @@ namespace fdem
                                 fracture_penalty[model.joint_material[j]] /
                                   (4 * pn * model.joint_size[j] * inv_heights));
       }
-    if (shared)
-      {
-        // (a, b, scale) of each pair, every process's in process order
-        std::vector<double> mine(3 * new_pairs.size());
-        for (std::size_t p = 0; p < new_pairs.size(); ++p)
-          {
-            mine[3 * p]     = new_pairs[p][0];
-            mine[3 * p + 1] = new_pairs[p][1];
-            mine[3 * p + 2] = new_scale[p];
-          }
-        const std::vector<double> all = partition->all_gather(mine);
-        new_pairs.resize(all.size() / 3);
-        new_scale.resize(all.size() / 3);
-        for (std::size_t p = 0; p < new_pairs.size(); ++p)
-          {
-            new_pairs[p] = {{static_cast<std::uint32_t>(all[3 * p]),
-                             static_cast<std::uint32_t>(all[3 * p + 1])}};
-            new_scale[p] = all[3 * p + 2];
-          }
-      }
-
-    // Carry the friction history of pairs that stay candidates.
+    // Carry the friction history of pairs that stay candidates (with
+    // processes: the pairs of this process's tets a, whose histories are
+    // its own).
     std::vector<double> new_history(3 * new_pairs.size(), 0.);
     for (std::size_t p = 0, q = 0; p < new_pairs.size() && q < pairs.size();)
       {
@@ -429,6 +409,56 @@ namespace fdem
             ++q;
           }
       }
+    if (shared)
+      {
+        // A pair whose tet b is another process's goes to it too, with
+        // its scale and history (a, b, scale, history: 6 numbers). What a
+        // process receives from the others, in process order around its
+        // own pairs, is its stretch of the whole list (sorted by a, and
+        // the processes' tets a come in process order).
+        const Partition                 &P = *partition;
+        std::vector<std::vector<double>> out(P.n_ranks);
+        for (std::size_t p = 0; p < new_pairs.size(); ++p)
+          {
+            const unsigned int r = P.owner(new_pairs[p][1]);
+            if (r == P.rank)
+              continue;
+            const double *h = &new_history[3 * p];
+            out[r].insert(out[r].end(),
+                          {double(new_pairs[p][0]),
+                           double(new_pairs[p][1]),
+                           new_scale[p],
+                           h[0],
+                           h[1],
+                           h[2]});
+          }
+        const auto in = P.all_to_all(out, 16, "the contact's detection");
+        std::vector<std::array<std::uint32_t, 2>> held;
+        std::vector<double>                       held_scale, held_history;
+        const auto take = [&](const std::vector<double> &from) {
+          for (std::size_t k = 0; k + 5 < from.size(); k += 6)
+            {
+              held.push_back({{static_cast<std::uint32_t>(from[k]),
+                               static_cast<std::uint32_t>(from[k + 1])}});
+              held_scale.push_back(from[k + 2]);
+              held_history.insert(held_history.end(),
+                                  &from[k + 3],
+                                  &from[k + 6]);
+            }
+        };
+        for (unsigned int r = 0; r < P.rank; ++r)
+          take(in[r]);
+        held.insert(held.end(), new_pairs.begin(), new_pairs.end());
+        held_scale.insert(held_scale.end(), new_scale.begin(), new_scale.end());
+        held_history.insert(held_history.end(),
+                            new_history.begin(),
+                            new_history.end());
+        for (unsigned int r = P.rank + 1; r < P.n_ranks; ++r)
+          take(in[r]);
+        new_pairs.swap(held);
+        new_scale.swap(held_scale);
+        new_history.swap(held_history);
+      }
     pairs.swap(new_pairs);
     history.swap(new_history);
     const std::size_t np = pairs.size();
@@ -438,28 +468,10 @@ namespace fdem
     pair_active.assign(np, 0);
     spring.assign(np, 0.);
     penalty_scale.swap(new_scale);
-
-    // CSR map tet -> pair entries (2 p + side), in pair order.
-    tet_offset.assign(model.n_tets + 1, 0);
-    for (const auto &p : pairs)
-      {
-        ++tet_offset[p[0] + 1];
-        ++tet_offset[p[1] + 1];
-      }
-    for (unsigned int t = 0; t < model.n_tets; ++t)
-      tet_offset[t + 1] += tet_offset[t];
-    tet_entries.resize(2 * np);
-    {
-      std::vector<std::uint32_t> fill(tet_offset.begin(), tet_offset.end() - 1);
-      for (std::size_t p = 0; p < np; ++p)
-        {
-          tet_entries[fill[pairs[p][0]]++] = 2 * p;
-          tet_entries[fill[pairs[p][1]]++] = 2 * p + 1;
-        }
-    }
+    build_tet_map();
     x_detect = model.x;
     assign_pairs();
-    statistics.candidate_pairs = np;
+    statistics.candidate_pairs = pair_range.back();
     ++statistics.detections;
   }
 

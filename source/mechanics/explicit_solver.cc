@@ -153,11 +153,10 @@ namespace fdem
             }
         }
     };
-    for (const auto &pair : contact_solver->candidates())
-      {
-        mark(pair[0]);
-        mark(pair[1]);
-      }
+    // the candidates' tets in the order of the pairs (with processes
+    // collective: the same order as on one process)
+    for (const auto t : contact_solver->pair_tets_in_order())
+      mark(t);
     const double dc = dt / safety_factor;
     for (const unsigned int n : changed)
       {
@@ -764,9 +763,9 @@ namespace fdem
     gather_joint_forces(t0, t1);
 
     // 4. Contact between tets that broke apart (eq 2-8). With processes,
-    //    the breaks of all (and so every joint's state) are merged now; the
-    //    detection is whole on every process, the pairs' forces are
-    //    computed where one of their tets is (ContactSolver::set_partition).
+    //    the breaks of all (and so every joint's state) are merged now; a
+    //    process holds the pairs with a tet of its own and computes their
+    //    forces (ContactSolver::set_partition).
     bool broke = false;
     if (contact_solver)
       {

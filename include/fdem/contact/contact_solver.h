@@ -66,20 +66,22 @@ namespace fdem
                    unsigned int     t,
                    unsigned int     o) const;
 
-    /// With more than one process: the detection is whole on every
-    /// process; the forces of a pair are computed by the processes that own
-    /// one of its tets (a pair between two processes by both, from the same
-    /// positions, so both get the same bits), and a pair is owned, with its
-    /// friction history, by the owner of its tet a (the pairs are sorted by
-    /// a, so each process owns one stretch of them). Whether detection is
-    /// due is decided from each process's own tets (the largest motion
-    /// over all); at a detection the tets that may reach another process's
-    /// travel to it (detect) and the owned pairs' friction histories are
-    /// all-gathered; between detections only the tets across the pairs
-    /// between two processes travel, point to point (synchronize_pairs). The
-    /// work of the forces is kept per block of Partition::block tets (of the
-    /// pairs' tet a) and summed in block order when read, the same for any
-    /// number of processes.
+    /// With more than one process: each process holds the candidate pairs
+    /// it computes, those with a tet of its own (in the order of the whole
+    /// list, a stretch of it), and computes their forces (a pair between
+    /// two processes by both, from the same positions, so both get the
+    /// same bits). A pair is owned, with its friction history, by the
+    /// owner of its tet a (the pairs are sorted by a, so each process owns
+    /// one stretch of the whole list). Whether detection is due is decided
+    /// from each process's own tets (the largest motion over all); at a
+    /// detection the tets that may reach another process's travel to it,
+    /// each process finds the pairs of its own tets a and hands those whose
+    /// tet b is elsewhere, with their friction histories, to b's owner
+    /// (point to point); between detections only the tets across the pairs
+    /// between two processes travel (synchronize_pairs). The work of the
+    /// forces is kept per block of Partition::block tets (of the pairs'
+    /// tet a) and summed in block order when read, the same for any number
+    /// of processes.
     void
     set_partition(const Partition *p)
     {
@@ -87,10 +89,9 @@ namespace fdem
       assign_pairs();
     }
 
-    /// With more than one process: every pair's state from its owner and
-    /// the work of every block of pairs, as one process would have them
-    /// (what the energies, the statistics, the output, the checkpoints and
-    /// the crack conduction read).
+    /// With more than one process: the work of every block of pairs, as
+    /// one process would have it (before a checkpoint; the pairs' state
+    /// is gathered from their owners by state() itself).
     void
     synchronize();
 
@@ -118,12 +119,19 @@ namespace fdem
     void
     detect(FDEMModel &model);
 
-    /// Candidate pairs (a < b), sorted, of the last detection.
+    /// Candidate pairs (a < b), sorted, of the last detection: all of them
+    /// with one process, with more this process's (a tet of its own).
     const std::vector<std::array<std::uint32_t, 2>> &
     candidates() const
     {
       return pairs;
     }
+
+    /// Every tet of a candidate pair, in the order one process meets them
+    /// first (tet a, then b, of each pair in the order of the whole list;
+    /// with processes collective: each its own stretch, all-gathered).
+    std::vector<std::uint32_t>
+    pair_tets_in_order() const;
 
     /// The same candidates by testing all pairs (O(n^2), for tests).
     std::vector<std::array<std::uint32_t, 2>>
@@ -160,8 +168,18 @@ namespace fdem
       return search_buffer;
     }
 
+    /// The bytes of the candidate pairs held here: the pairs, their state
+    /// and the tet map's entries (with processes: this process's pairs).
+    std::size_t
+    pair_bytes() const
+    {
+      return pairs.size() * (2 * sizeof(std::uint32_t) +
+                             (1 + 3 + 1 + 24 + 3 + 8) * sizeof(double) + 1) +
+             tet_entries.size() * sizeof(std::uint32_t);
+    }
+
     /// The counters, with the pairs in contact and their normal force now
-    /// (from every pair: the whole state, synchronize()).
+    /// (with processes collective: each its own blocks, block_values()).
     ContactStatistics
     statistics_now() const;
 
@@ -178,14 +196,25 @@ namespace fdem
     /// Save or restore the contact's state: bonds, the candidate pairs of
     /// the last detection with their friction histories and force buffers,
     /// the positions at detection, the work of the forces and the counters.
+    /// With processes, a whole checkpoint is written (collectively) from
+    /// each pair's and tet's owner and read by keeping this process's
+    /// pairs; one in pieces holds this process's pairs as they are.
     void
     state(Checkpoint &c);
 
   private:
-    /// After the pairs changed: which this process computes and owns, and
-    /// the pairs of each block of tets.
+    /// After the pairs changed: the stretch this process owns, the pairs
+    /// of each block of tets, the halo of the pairs between two processes
+    /// and every process's number of owned pairs (collective).
     void
     assign_pairs();
+    /// The CSR map tet -> (pair, side) of the pairs held here.
+    void
+    build_tet_map();
+    /// Keep only the pairs with a tet of this process's (after a whole
+    /// list was read).
+    void
+    keep_computed_pairs();
     /// With processes, at a detection: the taking-part tets this process
     /// looks at, in increasing order: its own and those of the others that
     /// may reach them (their boxes overlap the box around the taking-part
@@ -197,10 +226,6 @@ namespace fdem
     /// (all of them with one process).
     std::array<int, 2>
     own_active_tets() const;
-    /// Every pair's state from its owner (with more than one process): all
-    /// of it, or (@p all false) the friction history only.
-    void
-    gather_pair_state(bool all = true);
     void
     update_bonds(const FDEMModel &model);
     bool
@@ -245,10 +270,10 @@ namespace fdem
     // CSR map tet -> (pair, side) for the gather
     std::vector<std::uint32_t> tet_offset, tet_entries;
 
-    /// the pairs this process computes (a tet of its own), ascending;
-    /// empty when it computes all
-    std::vector<std::uint32_t> computed_pairs;
-    /// the first pair each process owns, and the number of pairs at the end
+    /// the pairs this process owns (its tet a): [own_first, own_last)
+    std::size_t own_first = 0, own_last = 0;
+    /// the first pair of the whole list each process owns, and the number
+    /// of pairs at the end
     std::vector<unsigned int> pair_range;
     /// the first pair of each block of Partition::block tets (by tet a),
     /// and the number of pairs at the end
@@ -256,9 +281,7 @@ namespace fdem
     /// the work of the normal and the friction forces since the start, per
     /// block of tets (each on its own process), summed in block order
     std::vector<double> normal_block_work, friction_block_work;
-    unsigned int        n_tet_blocks = 0;
-    /// gather_pair_state's buffer
-    std::vector<double> pair_buffer;
+    unsigned int        n_tet_blocks = 0, n_tets = 0;
   };
 } // namespace fdem
 
