@@ -165,6 +165,27 @@ elif test == "resume":
                resume=True)
     assert "after step 60" in text, text
     same("crack_full", "crack_stopped")
+    # the settled check across a resume: the small case 1 heated 20x
+    # breaks until coupled step ~4,800, softens until ~11,100 and settles
+    # 5,000 coupled steps later; stopped on 2 processes at 12,000, inside
+    # that window, and resumed on 3, it settles at the same step as one
+    # never stopped (a resumed run that forgot the damage it had seen would
+    # start the window again)
+    heated = ("thermal boundary conditions/bc 1/function = "
+              "min(25 + 0.2*step, 500)", "heat/end time = 30000",
+              "heat/statistics interval = 100",
+              "coupling/output interval = 5000")
+    full = run("cylinder_cracking_outer_heating_small", "settled_full", 1,
+               *heated)
+    run("cylinder_cracking_outer_heating_small", "settled_stopped", 2,
+        *heated, "checkpoint/interval = 12000", "heat/end time = 12500")
+    text = run("cylinder_cracking_outer_heating_small", "settled_stopped", 3,
+               *heated, "checkpoint/interval = 12000", resume=True)
+    assert "after step 12000" in text, text
+    settled = [l for l in full.splitlines() if l.startswith("Settled at")]
+    assert settled and settled[0].split(":")[0] in text, (settled, text)
+    same("settled_full", "settled_stopped")
+    print(settled[0].split(":")[0] + " in both")
 elif test == "bad_input":
     # refused the same way on every process, said once, no process left
     text = run("uniaxial_tension", "bad", 2,
