@@ -487,7 +487,7 @@ namespace
 
     // An intact body: the step with contact off and on.
     const double target = sizes.size() > 1 ? sizes[1] : sizes[0];
-    double       t_step[2];
+    double       t_step[2], t_break = 0;
     unsigned int n_tets = 0, pairs = 0;
     for (const bool enabled : {false, true})
       {
@@ -508,12 +508,29 @@ namespace
           }
         t_step[enabled] = median(times);
         if (enabled)
-          pairs = sim.solver().contact()->statistics_now().candidate_pairs;
+          {
+            pairs = sim.solver().contact()->statistics_now().candidate_pairs;
+            // what a break costs the contact: a new detection with the
+            // bonds of one more broken joint (an interior one each time)
+            auto               &m       = sim.model();
+            auto               &contact = *sim.solver().contact();
+            std::vector<double> td;
+            for (unsigned int r = 0; r < repeat; ++r)
+              {
+                m.joint_state[(2 * r + 1) * m.n_joints / (2 * repeat)] =
+                  FailureMode::mode_I;
+                const auto t0 = std::chrono::steady_clock::now();
+                contact.detect(m);
+                td.push_back(seconds_since(t0));
+              }
+            t_break = median(td);
+          }
       }
     std::cout << "\nIntact box of " << n_tets << " tets: " << 1e3 * t_step[0]
               << " ms per step without contact, " << 1e3 * t_step[1]
               << " ms with contact on (" << pairs << " candidate pairs): ratio "
-              << t_step[1] / t_step[0] << std::endl;
+              << t_step[1] / t_step[0] << "; a detection after a break "
+              << 1e3 * t_break << " ms" << std::endl;
   }
 } // namespace
 

@@ -1,5 +1,6 @@
 // Unit tests of the physics kernels against closed forms: the tet stress of
 // eq 9 and forces of eq 10, and the joint cohesive law of sec. 2.4.
+#include <fdem/base/halo.h>
 #include <fdem/mechanics/cohesive_law.h>
 #include <fdem/mechanics/tet_kernels.h>
 
@@ -783,6 +784,32 @@ namespace
     CHECK(differ == 0);
   }
 
+  // The count of an MPI call is an int: mpi_count passes what fits and
+  // refuses, naming the exchange, what does not (a whole-state gather of a
+  // large model would otherwise move garbage).
+  void
+  mpi_count_limit()
+  {
+    const std::size_t largest = std::numeric_limits<int>::max();
+    CHECK(fdem::mpi_count(0, "x") == 0);
+    CHECK(fdem::mpi_count(largest, "x") == std::numeric_limits<int>::max());
+    for (const std::size_t n : {largest + 1, std::size_t(1) << 33})
+      {
+        bool refused = false;
+        try
+          {
+            fdem::mpi_count(n, "the joint exchange");
+          }
+        catch (const std::runtime_error &e)
+          {
+            const std::string m = e.what();
+            refused = m.find("the joint exchange") != std::string::npos &&
+                      m.find(std::to_string(n)) != std::string::npos;
+          }
+        CHECK(refused);
+      }
+  }
+
   // The lane operations themselves, on the values where a vector operation
   // could choose differently from the double one: ties, NaN, signed zeros,
   // infinities. min, max and select give the bits of std::min, std::max and
@@ -859,6 +886,7 @@ main(int argc, char **argv)
     {"joint_geometry", joint_geometry},
     {"munjiza_curve", munjiza_curve},
     {"lanes_same_bits", lanes_same_bits},
-    {"lane_operations", lane_operations}};
+    {"lane_operations", lane_operations},
+    {"mpi_count_limit", mpi_count_limit}};
   return run_tests(tests, argc, argv);
 }

@@ -6,6 +6,7 @@
 #include <fdem/base/exceptions.h>
 #include <fdem/base/mpi_tools.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -290,7 +291,14 @@ namespace fdem
     std::uint64_t n = bytes.size();
     MPI_Bcast(&n, 1, MPI_UINT64_T, 0, comm);
     bytes.resize(n);
-    MPI_Bcast(bytes.data(), n, MPI_CHAR, 0, comm);
+    // in pieces of at most 1 GiB: an MPI count is an int
+    constexpr std::uint64_t piece = std::uint64_t(1) << 30;
+    for (std::uint64_t at = 0; at < n; at += piece)
+      MPI_Bcast(bytes.data() + at,
+                static_cast<int>(std::min(piece, n - at)),
+                MPI_CHAR,
+                0,
+                comm);
     if (rank != 0)
       {
         c.reading_mode = true;

@@ -89,19 +89,26 @@ namespace fdem
   }
 
   void
-  TetRanges::gather(const double           *mine,
-                    double                 *all,
-                    const std::vector<int> &count,
-                    const std::vector<int> &offset,
-                    const char             *what) const
+  TetRanges::gather(const double                   *mine,
+                    double                         *all,
+                    const std::vector<std::size_t> &count,
+                    const std::vector<std::size_t> &offset,
+                    const char                     *what) const
   {
+    // every process has the same counts: all stop alike if one is too large
+    std::vector<int> n(n_ranks), at(n_ranks);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      {
+        n[r]  = mpi_count(count[r], what);
+        at[r] = mpi_count(offset[r], what);
+      }
     // mine == nullptr: this process's part is in place in all
     check_mpi(MPI_Allgatherv(mine ? mine : MPI_IN_PLACE,
-                             mine ? count[rank] : 0,
+                             mine ? n[rank] : 0,
                              mine ? MPI_DOUBLE : MPI_DATATYPE_NULL,
                              all,
-                             count.data(),
-                             offset.data(),
+                             n.data(),
+                             at.data(),
                              MPI_DOUBLE,
                              comm),
               what);
@@ -118,11 +125,11 @@ namespace fdem
     std::size_t k = 0;
     for (const auto j : own_joints())
       pack(j, &mine[per_joint * k++]);
-    std::vector<int> count(n_ranks), offset(n_ranks);
+    std::vector<std::size_t> count(n_ranks), offset(n_ranks);
     for (unsigned int r = 0; r < n_ranks; ++r)
       {
-        count[r]  = per_joint * owned_joint_count[r];
-        offset[r] = per_joint * owned_joint_offset[r];
+        count[r]  = std::size_t(per_joint) * owned_joint_count[r];
+        offset[r] = std::size_t(per_joint) * owned_joint_offset[r];
       }
     gather(mine.data(), all.data(), count, offset, "the joint exchange");
     for (std::size_t k = 0; k < owned_joints.size(); ++k)
@@ -143,11 +150,11 @@ namespace fdem
   {
     if (!distributed())
       return;
-    std::vector<int> count(n_ranks), offset(n_ranks);
+    std::vector<std::size_t> count(n_ranks), offset(n_ranks);
     for (unsigned int r = 0; r < n_ranks; ++r)
       {
-        offset[r] = per_item * first[r];
-        count[r]  = per_item * (first[r + 1] - first[r]);
+        offset[r] = std::size_t(per_item) * first[r];
+        count[r]  = std::size_t(per_item) * (first[r + 1] - first[r]);
       }
     gather(nullptr, a.data(), count, offset, "the exchange of owned items");
   }
@@ -307,11 +314,13 @@ namespace fdem
   {
     if (!distributed())
       return mine;
-    int              n = mine.size();
-    std::vector<int> count(n_ranks), offset(n_ranks);
-    check_mpi(MPI_Allgather(&n, 1, MPI_INT, count.data(), 1, MPI_INT, comm),
-              "an all-gather");
-    int total = 0;
+    const std::uint64_t        n = mine.size();
+    std::vector<std::uint64_t> sizes(n_ranks);
+    check_mpi(
+      MPI_Allgather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, comm),
+      "an all-gather");
+    std::vector<std::size_t> count(sizes.begin(), sizes.end()), offset(n_ranks);
+    std::size_t              total = 0;
     for (unsigned int r = 0; r < n_ranks; ++r)
       {
         offset[r] = total;

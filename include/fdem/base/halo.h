@@ -2,6 +2,7 @@
 #define fdem_base_halo_h
 
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,6 +17,25 @@ namespace fdem
   {
     if (error != MPI_SUCCESS)
       throw std::runtime_error(std::string("MPI error in ") + what);
+  }
+
+  /// @p n as the int count of an MPI call, or std::runtime_error naming
+  /// @p what where it is more than an int holds (2^31 - 1): MPI would
+  /// move garbage or fail. Call it with counts that every process of the
+  /// call knows alike, so that all of them stop together.
+  inline int
+  mpi_count(const std::size_t n, const char *what)
+  {
+    if (n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw std::runtime_error(
+        std::string("MPI exchange too large in ") + what + ": " +
+        std::to_string(n) +
+        " values in one call, more than the 2147483647 an MPI count can "
+        "hold. The model is too large for this exchange on several "
+        "processes; run it on fewer tets per exchange (a coarser mesh), or "
+        "turn off what needs the whole state (checkpoints, HDF5 snapshots, "
+        "the recovered stress).");
+    return static_cast<int>(n);
   }
 
   /**

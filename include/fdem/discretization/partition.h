@@ -128,12 +128,13 @@ namespace fdem
   protected:
     /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already
     /// in place in @p all) to every process's @p all.
+    /// The counts and offsets (in doubles) are checked to fit MPI's int.
     void
-    gather(const double           *mine,
-           double                 *all,
-           const std::vector<int> &count,
-           const std::vector<int> &offset,
-           const char             *what) const;
+    gather(const double                   *mine,
+           double                         *all,
+           const std::vector<std::size_t> &count,
+           const std::vector<std::size_t> &offset,
+           const char                     *what) const;
   };
 
   namespace internal
@@ -157,6 +158,12 @@ namespace fdem
                         const char                        *what) const
   {
     std::vector<int> n_send(n_ranks, 0), n_receive(n_ranks, 0);
+    // a message too large for MPI's count stops every process alike
+    std::size_t largest = 0;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      if (r != rank)
+        largest = std::max(largest, out[r].size());
+    mpi_count(dealii::Utilities::MPI::max(largest, comm), what);
     for (unsigned int r = 0; r < n_ranks; ++r)
       if (r != rank)
         n_send[r] = out[r].size();
