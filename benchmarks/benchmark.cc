@@ -25,7 +25,9 @@
 // process), the all-gather that makes the state whole (bytes per process,
 // its time), the energies of a statistics row without it, and each
 // process's resident memory; then the contact of the
-// fragmented boxes on the processes (pairs, detection, forces per step).
+// fragmented boxes on the processes (pairs, detection, forces per step,
+// the pairs' bytes and the memory of the largest process) and a detection
+// after a break on the intact boxes.
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
@@ -302,6 +304,39 @@ namespace
                     << 1e3 * detection << " | " << 1e3 * forces << " | "
                     << held / 1e6 << " | " << std::lround(memory / 1e6) << " |"
                     << std::endl;
+      }
+
+    // What a break costs the contact on the intact box: a new detection
+    // with one more broken joint (an interior one each time; slowest
+    // process, median).
+    if (first)
+      std::cout << "\nIntact box with contact, a detection after a break:\n\n"
+                   "| tets | processes | detection (ms) |\n|---:|---:|---:|\n";
+    for (const double target : sizes)
+      {
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(
+                        box_prm(target) +
+                        "subsection contact\n set enable = true\nend\n"),
+                      log);
+        sim.setup();
+        sim.solver().advance();
+        auto               &m       = sim.model();
+        auto               &contact = *sim.solver().contact();
+        std::vector<double> td;
+        for (unsigned int r = 0; r < repeat; ++r)
+          {
+            m.joint_state[(2 * r + 1) * m.n_joints / (2 * repeat)] =
+              FailureMode::mode_I;
+            MPI_Barrier(comm);
+            const auto t0 = std::chrono::steady_clock::now();
+            contact.detect(m);
+            td.push_back(dealii::Utilities::MPI::max(seconds_since(t0), comm));
+          }
+        std::sort(td.begin(), td.end());
+        if (first)
+          std::cout << "| " << m.n_tets << " | " << P << " | "
+                    << 1e3 * td[td.size() / 2] << " |" << std::endl;
       }
   }
 

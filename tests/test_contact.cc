@@ -231,6 +231,57 @@ namespace
   }
 
   // ------------------------------------------------------------------
+  // The bonds kept from detection to detection (only the mesh vertices of
+  // the joints that changed found anew) are those found from scratch,
+  // FDEMModel::bonded_roots, after every round of breaks: few, many, one
+  // joint at a time, and a joint made intact again (a state read back).
+  void
+  incremental_bonds()
+  {
+    std::ostringstream s;
+    s << "subsection mesh\n set source = box\n subsection box\n"
+         "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
+         "  set subdivisions = 4, 4, 4\n end\nend\n"
+      << "subsection contact\n set enable = true\nend\n"
+      << "subsection output\n set directory = output_contact_bonds\nend\n";
+    TestCase                               sim(s.str());
+    auto                                  &m       = sim.model();
+    auto                                  &contact = *sim.solver().contact();
+    std::mt19937                           rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    contact.detect(m);
+    CHECK(contact.bonds() == m.bonded_roots());
+    unsigned int rounds = 0, differ_from_start = 0;
+    const auto   start = m.bonded_roots();
+    for (const double fraction : {0.002, 0.01, 0.05, 0.2, 0.6})
+      for (unsigned int round = 0; round < 3; ++round)
+        {
+          for (unsigned int j = 0; j < m.n_joints; ++j)
+            if (m.joint_state[j] == FailureMode::intact && u(rng) < fraction)
+              m.joint_state[j] = FailureMode::mode_I;
+          contact.detect(m);
+          ++rounds;
+          CHECK(contact.bonds() == m.bonded_roots());
+        }
+    differ_from_start = contact.bonds() != start;
+    CHECK(differ_from_start);
+    // one joint at a time, then one healed
+    for (unsigned int j = 0; j < m.n_joints; j += m.n_joints / 7)
+      {
+        m.joint_state[j] = FailureMode::mode_II;
+        contact.detect(m);
+        CHECK(contact.bonds() == m.bonded_roots());
+      }
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      if (m.joint_state[j] != FailureMode::intact && u(rng) < 0.3)
+        m.joint_state[j] = FailureMode::intact;
+    contact.detect(m);
+    CHECK(contact.bonds() == m.bonded_roots());
+    std::cout << rounds << " rounds of breaks, the bonds as found from scratch"
+              << std::endl;
+  }
+
+  // ------------------------------------------------------------------
   // The work of the potential contact force round closed paths of two
   // overlapping tets: zero for rigid motions of one tet (translation in a
   // plane, out of it, with a rotation), as for a conservative force; for a
@@ -1015,6 +1066,7 @@ main(int argc, char **argv)
   const std::map<std::string, std::function<void()>> tests = {
     {"potential_volume_integral", potential_volume_integral},
     {"detection_brute_force", detection_brute_force},
+    {"incremental_bonds", incremental_bonds},
     {"broken_face_inside_a_body", broken_face_inside_a_body},
     {"compressive_break_hand_over", compressive_break_hand_over},
     {"closed_loop_work", closed_loop_work},

@@ -49,25 +49,27 @@ namespace fdem
           }
         search_buffer = 0.2 * sum / (6. * std::max(1u, model.n_tets));
       }
-    x_detect.assign(3 * model.n_nodes, 0.);
-    n_tets       = model.n_tets;
+    n_tets = model.n_tets;
+    // the nodes of each mesh vertex, for the bonds
+    unsigned int n_vertices = 0;
+    for (const auto v : model.tet_vertex)
+      n_vertices = std::max(n_vertices, v + 1);
+    vertex_offset.assign(n_vertices + 1, 0);
+    for (const auto v : model.tet_vertex)
+      ++vertex_offset[v + 1];
+    for (unsigned int v = 0; v < n_vertices; ++v)
+      vertex_offset[v + 1] += vertex_offset[v];
+    vertex_nodes.resize(model.tet_vertex.size());
+    {
+      std::vector<std::uint32_t> fill(vertex_offset.begin(),
+                                      vertex_offset.end() - 1);
+      for (std::size_t n = 0; n < model.tet_vertex.size(); ++n)
+        vertex_nodes[fill[model.tet_vertex[n]]++] = n;
+    }
     n_tet_blocks = (model.n_tets + Partition::block - 1) / Partition::block;
     normal_block_work.assign(n_tet_blocks, 0.);
     friction_block_work.assign(n_tet_blocks, 0.);
     assign_pairs();
-  }
-
-  std::array<int, 2>
-  ContactSolver::own_active_tets() const
-  {
-    if (!partition || !partition->distributed())
-      return {{0, static_cast<int>(active_tets.size())}};
-    // in increasing order: this process's are one stretch
-    const auto first = active_tets.begin(), last = active_tets.end();
-    return {{static_cast<int>(
-               std::lower_bound(first, last, partition->tet_begin) - first),
-             static_cast<int>(
-               std::lower_bound(first, last, partition->tet_end) - first)}};
   }
 
   void
@@ -108,23 +110,29 @@ namespace fdem
   void
   ContactSolver::build_tet_map()
   {
-    // CSR map tet -> pair entries (2 p + side), in pair order
+    // CSR map of this process's tets -> pair entries (2 p + side), in pair
+    // order
+    const bool shared = partition && partition->distributed();
+    map_first         = shared ? partition->tet_begin : 0;
+    const unsigned int n_map =
+      (shared ? partition->tet_end : n_tets) - map_first;
+    const auto here = [&](const std::uint32_t t) {
+      return t >= map_first && t - map_first < n_map;
+    };
     const std::size_t np = pairs.size();
-    tet_offset.assign(n_tets + 1, 0);
+    tet_offset.assign(n_map + 1, 0);
     for (const auto &p : pairs)
-      {
-        ++tet_offset[p[0] + 1];
-        ++tet_offset[p[1] + 1];
-      }
-    for (unsigned int t = 0; t < n_tets; ++t)
+      for (const auto t : p)
+        if (here(t))
+          ++tet_offset[t - map_first + 1];
+    for (unsigned int t = 0; t < n_map; ++t)
       tet_offset[t + 1] += tet_offset[t];
-    tet_entries.resize(2 * np);
+    tet_entries.resize(tet_offset[n_map]);
     std::vector<std::uint32_t> fill(tet_offset.begin(), tet_offset.end() - 1);
     for (std::size_t p = 0; p < np; ++p)
-      {
-        tet_entries[fill[pairs[p][0]]++] = 2 * p;
-        tet_entries[fill[pairs[p][1]]++] = 2 * p + 1;
-      }
+      for (unsigned int side = 0; side < 2; ++side)
+        if (here(pairs[p][side]))
+          tet_entries[fill[pairs[p][side] - map_first]++] = 2 * p + side;
   }
 
   void
@@ -250,14 +258,14 @@ namespace fdem
       {
         // has a node of a taking-part tet moved more than half the buffer?
         // (with processes: each its own tets, then the largest of all)
-        const auto   own   = own_active_tets();
+        const int    n     = active_tets.size();
         const double limit = 0.25 * search_buffer * search_buffer;
         double       worst = 0;
 #pragma omp parallel for schedule(static) reduction(max : worst)
-        for (int i = own[0]; i < own[1]; ++i)
+        for (int i = 0; i < n; ++i)
           {
             const double *x = &model.x[12 * active_tets[i]];
-            const double *y = &x_detect[12 * active_tets[i]];
+            const double *y = &x_detect[12 * i];
             for (unsigned int k = 0; k < 4; ++k)
               {
                 const double d0 = x[3 * k] - y[3 * k],
@@ -321,13 +329,14 @@ namespace fdem
       }
 
     // Each taking-part tet gathers the forces of its pairs.
-    double    *f   = model.f.data();
-    const auto own = own_active_tets();
+    double   *f  = model.f.data();
+    const int na = active_tets.size();
 #pragma omp parallel for schedule(static)
-    for (int i = own[0]; i < own[1]; ++i)
+    for (int i = 0; i < na; ++i)
       {
         const auto t = active_tets[i];
-        for (auto e = tet_offset[t]; e < tet_offset[t + 1]; ++e)
+        const auto k = t - map_first;
+        for (auto e = tet_offset[k]; e < tet_offset[k + 1]; ++e)
           {
             const auto p = tet_entries[e] >> 1, side = tet_entries[e] & 1;
             if (!pair_active[p])
@@ -512,9 +521,10 @@ namespace fdem
   void
   ContactSolver::state(Checkpoint &c)
   {
-    c.item("contact.bond_root", bond_root);
-    c.item("contact.bonds_broken", bonds_broken);
-    c.item("contact.active_tets", active_tets);
+    // the bonds are built anew at the next detection (from the joints'
+    // states, the same roots)
+    if (c.reading())
+      bond_root.clear();
     // with processes, a whole checkpoint: each tet's positions at
     // detection and each pair's state from its owner, and read back, this
     // process's pairs kept
@@ -565,9 +575,25 @@ namespace fdem
             std::copy_n(q + 34, 8, &w_weights[8 * p]);
             w_active[p] = q[42] != 0;
           }
-        std::vector<double> xd = x_detect;
-        P.synchronize_per_tet(xd, 12);
-        c.item("contact.x_detect", xd);
+        // the taking-part tets of all processes and their positions at the
+        // detection, in process order (the tets' order)
+        std::vector<double> tx;
+        tx.reserve(13 * active_tets.size());
+        for (std::size_t i = 0; i < active_tets.size(); ++i)
+          {
+            tx.push_back(active_tets[i]);
+            tx.insert(tx.end(), &x_detect[12 * i], &x_detect[12 * i + 12]);
+          }
+        const std::vector<double>  all_tx = P.all_gather(tx);
+        std::vector<std::uint32_t> w_active_tets(all_tx.size() / 13);
+        std::vector<double>        w_x(12 * w_active_tets.size());
+        for (std::size_t i = 0; i < w_active_tets.size(); ++i)
+          {
+            w_active_tets[i] = static_cast<std::uint32_t>(all_tx[13 * i]);
+            std::copy_n(&all_tx[13 * i + 1], 12, &w_x[12 * i]);
+          }
+        c.item("contact.active_tets", w_active_tets);
+        c.item("contact.x_at_detection", w_x);
         c.item("contact.pairs", w_pairs);
         c.item("contact.penalty_scale", w_scale);
         c.item("contact.history", w_history);
@@ -579,7 +605,8 @@ namespace fdem
       }
     else
       {
-        c.item("contact.x_detect", x_detect);
+        c.item("contact.active_tets", active_tets);
+        c.item("contact.x_at_detection", x_detect);
         c.item("contact.pairs", pairs);
         c.item("contact.penalty_scale", penalty_scale);
         c.item("contact.history", history);
@@ -591,7 +618,21 @@ namespace fdem
         if (c.reading())
           {
             if (whole)
-              keep_computed_pairs();
+              {
+                // this process's taking-part tets, and its pairs
+                const Partition &P = *partition;
+                std::size_t      n = 0;
+                for (std::size_t i = 0; i < active_tets.size(); ++i)
+                  if (P.owns_tet(active_tets[i]))
+                    {
+                      active_tets[n] = active_tets[i];
+                      std::copy_n(&x_detect[12 * i], 12, &x_detect[12 * n]);
+                      ++n;
+                    }
+                active_tets.resize(n);
+                x_detect.resize(12 * n);
+                keep_computed_pairs();
+              }
             assign_pairs();
             build_tet_map();
           }

@@ -70,13 +70,70 @@ namespace fdem
   void
   ContactSolver::update_bonds(const FDEMModel &model)
   {
-    unsigned int broken = 0;
-    for (const auto s : model.joint_state)
-      broken += s != FailureMode::intact;
-    if (broken == bonds_broken && bond_root.size() == model.n_nodes)
+    if (bond_root.size() != model.n_nodes)
+      {
+        bond_root  = model.bonded_roots();
+        bond_state = model.joint_state;
+        return;
+      }
+    // A joint ties the nodes of its two tets at each of its 3 mesh
+    // vertices, so the bonds (chains of intact joints) never leave a mesh
+    // vertex: only the vertices of the joints that changed are found anew.
+    std::vector<std::uint32_t> vertices;
+    for (unsigned int j = 0; j < model.n_joints; ++j)
+      if (model.joint_state[j] != bond_state[j])
+        {
+          bond_state[j] = model.joint_state[j];
+          for (unsigned int k = 0; k < 3; ++k)
+            vertices.push_back(model.tet_vertex[model.joint_nodes[j][k]]);
+        }
+    if (vertices.empty())
       return;
-    bonds_broken = broken;
-    bond_root    = model.bonded_roots();
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()),
+                   vertices.end());
+    auto      &root = bond_root;
+    const auto find = [&root](std::uint32_t i) {
+      while (root[i] != i)
+        {
+          root[i] = root[root[i]];
+          i       = root[i];
+        }
+      return i;
+    };
+    for (const auto vertex : vertices)
+      {
+        const auto first = vertex_nodes.begin() + vertex_offset[vertex],
+                   last  = vertex_nodes.begin() + vertex_offset[vertex + 1];
+        for (auto n = first; n != last; ++n)
+          root[*n] = *n;
+        // each intact joint on a face of the node's tet through this
+        // vertex ties it to the other tet's node there (the union keeps
+        // the smallest node as the root, as bonded_roots)
+        for (auto n = first; n != last; ++n)
+          {
+            const unsigned int t = *n / 4;
+            for (unsigned int o = 0; o < 4; ++o)
+              {
+                const int code = model.face_joint[4 * t + o];
+                if (code < 0 ||
+                    model.joint_state[code >> 1] != FailureMode::intact)
+                  continue;
+                const auto  &jn   = model.joint_nodes[code >> 1];
+                const auto   side = code & 1;
+                unsigned int k    = 0;
+                while (k < 3 && jn[3 * side + k] != *n)
+                  ++k;
+                if (k == 3) // the face does not hold this vertex
+                  continue;
+                const auto ra = find(*n), rb = find(jn[3 * (1 - side) + k]);
+                if (ra != rb)
+                  root[std::max(ra, rb)] = std::min(ra, rb);
+              }
+          }
+        for (auto n = first; n != last; ++n)
+          root[*n] = find(*n);
+      }
   }
 
   int
@@ -145,11 +202,9 @@ namespace fdem
   std::vector<std::uint32_t>
   ContactSolver::reaching_tets(FDEMModel &model)
   {
-    const Partition                 &P       = *partition;
-    constexpr auto                   B       = Partition::block;
-    const auto                       stretch = own_active_tets();
-    const std::vector<std::uint32_t> own(active_tets.begin() + stretch[0],
-                                         active_tets.begin() + stretch[1]);
+    const Partition                  &P   = *partition;
+    constexpr auto                    B   = Partition::block;
+    const std::vector<std::uint32_t> &own = active_tets;
     compute_boxes(model, own);
     const auto grow = [](double *b, const double *q) {
       for (unsigned int d = 0; d < 3; ++d)
@@ -264,13 +319,16 @@ namespace fdem
   ContactSolver::detect(FDEMModel &model)
   {
     update_bonds(model);
-    active_tets.clear();
-    for (unsigned int t = 0; t < model.n_tets; ++t)
-      if (takes_part(model, t))
-        active_tets.push_back(t);
     // With processes: each looks for the pairs of its own tets among its
     // own and the others' tets that may reach them.
     const bool shared = partition && partition->distributed();
+    active_tets.clear();
+    for (unsigned int t   = shared ? partition->tet_begin : 0,
+                      end = shared ? partition->tet_end : model.n_tets;
+         t < end;
+         ++t)
+      if (takes_part(model, t))
+        active_tets.push_back(t);
     const std::vector<std::uint32_t> tets =
       shared ? reaching_tets(model) : active_tets;
     const int n = tets.size();
@@ -469,7 +527,9 @@ namespace fdem
     spring.assign(np, 0.);
     penalty_scale.swap(new_scale);
     build_tet_map();
-    x_detect = model.x;
+    x_detect.resize(12 * active_tets.size());
+    for (std::size_t i = 0; i < active_tets.size(); ++i)
+      std::copy_n(&model.x[12 * active_tets[i]], 12, &x_detect[12 * i]);
     assign_pairs();
     statistics.candidate_pairs = pair_range.back();
     ++statistics.detections;

@@ -133,6 +133,15 @@ namespace fdem
     std::vector<std::uint32_t>
     pair_tets_in_order() const;
 
+    /// Per node the smallest node it is bonded to at its mesh vertex, as
+    /// the last detection found them (for tests: FDEMModel::bonded_roots
+    /// gives the same from scratch).
+    const std::vector<std::uint32_t> &
+    bonds() const
+    {
+      return bond_root;
+    }
+
     /// The same candidates by testing all pairs (O(n^2), for tests).
     std::vector<std::array<std::uint32_t, 2>>
     brute_force_candidates(const FDEMModel &model) const;
@@ -222,10 +231,9 @@ namespace fdem
     /// and velocities it receives now (collective).
     std::vector<std::uint32_t>
     reaching_tets(FDEMModel &model);
-    /// The stretch [first, second) of active_tets that this process owns
-    /// (all of them with one process).
-    std::array<int, 2>
-    own_active_tets() const;
+    /// The bonds after joints broke: the nodes at the mesh vertices of
+    /// the joints whose state changed since the last call (all of them
+    /// the first time), with the same roots as FDEMModel::bonded_roots.
     void
     update_bonds(const FDEMModel &model);
     bool
@@ -249,11 +257,18 @@ namespace fdem
     std::vector<double> penalty_scale; ///< per pair: < 1 across a broken joint
     std::vector<double> tangential_penalty;
     std::vector<double> friction; ///< tan of the fracture friction angle
-    std::vector<std::uint32_t> bond_root; ///< per node: union-find root
-    unsigned int               bonds_broken = ~0u; ///< broken joints seen
-    std::vector<std::uint32_t> active_tets;        ///< tets with a free face
-    std::vector<double>        box;                ///< 6 per tet (min, max)
-    std::vector<double>        x_detect; ///< node positions at detection
+    /// per node: the smallest node it is bonded to (a chain of intact
+    /// joints at its mesh vertex); empty: to be built whole
+    std::vector<std::uint32_t> bond_root;
+    /// the joints' states the bonds were found for
+    std::vector<FailureMode> bond_state;
+    /// the mechanical nodes at each mesh vertex (CSR)
+    std::vector<std::uint32_t> vertex_offset, vertex_nodes;
+    /// the tets with a free face (with processes: this process's)
+    std::vector<std::uint32_t> active_tets;
+    std::vector<double>        box; ///< 6 per tet (min, max)
+    /// 12 per active tet: its node positions at the detection
+    std::vector<double> x_detect;
 
     // Pairs of the last detection and their state.
     std::vector<std::array<std::uint32_t, 2>> pairs;
@@ -267,8 +282,10 @@ namespace fdem
     std::vector<double>       pair_friction; ///< 3 per pair: on a
     std::vector<double>       pair_weights;  ///< 8 per pair: la, lb
     std::vector<std::uint8_t> pair_active;
-    // CSR map tet -> (pair, side) for the gather
+    // CSR map tet -> (pair, side) for the gather, of this process's tets
+    // (from map_first on)
     std::vector<std::uint32_t> tet_offset, tet_entries;
+    unsigned int               map_first = 0;
 
     /// the pairs this process owns (its tet a): [own_first, own_last)
     std::size_t own_first = 0, own_last = 0;
