@@ -13,7 +13,7 @@ namespace fdem
   }
 
   void
-  CrackConduction::update(const FDEMModel &model, const ContactSolver &contact)
+  CrackConduction::update(const FDEMModel &model, ContactSolver &contact)
   {
     unsigned int n_broken = 0;
     for (const auto s : model.joint_state)
@@ -23,7 +23,7 @@ namespace fdem
         broken_seen = n_broken;
         broken.clear();
         // the corners (mechanical nodes 4 t + v) that intact joints tie
-        const std::vector<std::uint32_t> root = model.bonded_roots();
+        const std::vector<std::uint32_t> &root = contact.bonds_now(model);
         for (unsigned int j = 0; j < model.n_joints; ++j)
           if (model.joint_state[j] != FailureMode::intact)
             broken.push_back(j);

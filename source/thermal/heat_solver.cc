@@ -755,23 +755,31 @@ namespace fdem
   {
     AssertThrow(splitting && corner_root.size() == tet_nodes.size(),
                 dealii::ExcInternalError());
-    // (node, group) -> node; the first group of a node keeps its number
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> piece;
+    // group (its root, a corner of it) -> node; the first group of a node
+    // in corner order keeps its number. A group lies in one node: the
+    // groups only split as joints break, and a node is one group or the
+    // piece of one.
+    constexpr std::uint32_t    none = ~0u;
+    std::vector<std::uint32_t> piece(tet_nodes.size(), none),
+      piece_of(tet_nodes.size(), none);
     std::vector<char>          kept(n_nodes, 0);
     std::vector<std::uint32_t> nodes(tet_nodes.size());
     std::uint32_t              next = n_nodes;
     for (std::size_t c = 0; c < tet_nodes.size(); ++c)
       {
-        const std::uint32_t n   = tet_nodes[c];
-        const auto          key = std::make_pair(n, corner_root[c]);
-        const auto          it  = piece.find(key);
-        if (it != piece.end())
-          nodes[c] = it->second;
+        const std::uint32_t n = tet_nodes[c], r = corner_root[c];
+        AssertThrow(r < piece.size(), dealii::ExcInternalError());
+        if (piece[r] != none)
+          {
+            AssertThrow(piece_of[r] == n, dealii::ExcInternalError());
+            nodes[c] = piece[r];
+          }
         else
           {
-            nodes[c] = kept[n] ? next++ : n;
-            kept[n]  = 1;
-            piece.emplace(key, nodes[c]);
+            nodes[c]    = kept[n] ? next++ : n;
+            kept[n]     = 1;
+            piece[r]    = nodes[c];
+            piece_of[r] = n;
           }
       }
     if (next > n_nodes)

@@ -141,6 +141,15 @@ namespace fdem
     {
       return bond_root;
     }
+    /// The same for the joints' states now (found anew at the mesh
+    /// vertices of the joints that changed since; the whole model on every
+    /// process, without communication).
+    const std::vector<std::uint32_t> &
+    bonds_now(const FDEMModel &model)
+    {
+      update_bonds(model);
+      return bond_root;
+    }
 
     /// The same candidates by testing all pairs (O(n^2), for tests).
     std::vector<std::array<std::uint32_t, 2>>

@@ -30,7 +30,7 @@ namespace fdem
     /// Split the nodes if joints broke since the last call and set the
     /// links of the next heat step from the contact forces now.
     void
-    update(const FDEMModel &model, const ContactSolver &contact);
+    update(const FDEMModel &model, ContactSolver &contact);
 
     /// Broken joints whose faces touch now (the links carrying heat).
     unsigned int
