@@ -487,6 +487,17 @@ namespace fdem
     return order;
   }
 
+  std::array<std::pair<std::vector<double> *, unsigned int>, 6>
+  ContactSolver::pair_arrays()
+  {
+    return {{{&penalty_scale, 1},
+             {&history, 3},
+             {&spring, 1},
+             {&pair_force, 24},
+             {&pair_friction, 3},
+             {&pair_weights, 8}}};
+  }
+
   void
   ContactSolver::keep_computed_pairs()
   {
@@ -497,25 +508,17 @@ namespace fdem
         {
           if (n != p)
             {
-              pairs[n]         = pairs[p];
-              penalty_scale[n] = penalty_scale[p];
-              spring[n]        = spring[p];
-              pair_active[n]   = pair_active[p];
-              std::copy_n(&history[3 * p], 3, &history[3 * n]);
-              std::copy_n(&pair_force[24 * p], 24, &pair_force[24 * n]);
-              std::copy_n(&pair_friction[3 * p], 3, &pair_friction[3 * n]);
-              std::copy_n(&pair_weights[8 * p], 8, &pair_weights[8 * n]);
+              pairs[n]       = pairs[p];
+              pair_active[n] = pair_active[p];
+              for (const auto &[a, w] : pair_arrays())
+                std::copy_n(&(*a)[w * p], w, &(*a)[w * n]);
             }
           ++n;
         }
     pairs.resize(n);
-    penalty_scale.resize(n);
-    spring.resize(n);
     pair_active.resize(n);
-    history.resize(3 * n);
-    pair_force.resize(24 * n);
-    pair_friction.resize(3 * n);
-    pair_weights.resize(8 * n);
+    for (const auto &[a, w] : pair_arrays())
+      a->resize(w * n);
   }
 
   void
@@ -525,117 +528,116 @@ namespace fdem
     // states, the same roots)
     if (c.reading())
       bond_root.clear();
-    // with processes, a whole checkpoint: each tet's positions at
-    // detection and each pair's state from its owner, and read back, this
-    // process's pairs kept
+    // With processes, a whole checkpoint: each pair's state and each
+    // taking-part tet's positions at the detection from its owner, in the
+    // order of the whole list (process order), and read back, this
+    // process's kept. Written whole, the members hold the whole list for
+    // the items and are given back their own part after.
     const bool whole = partition && partition->distributed() && !c.in_pieces();
-    if (whole && c.writing())
+    const bool gathered = whole && c.writing();
+    std::vector<std::array<std::uint32_t, 2>> own_pairs;
+    std::vector<std::uint8_t>                 own_active;
+    std::vector<std::vector<double>>          own_arrays;
+    std::vector<std::uint32_t>                own_tets;
+    std::vector<double>                       own_x;
+    if (gathered)
       {
         const Partition &P = *partition;
-        // each pair: a, b, scale, history 3, spring, forces 24, friction 3,
-        // weights 8, active
-        constexpr unsigned int per_pair = 43;
-        std::vector<double>    mine;
+        // each pair: a, b, its arrays' values, active
+        unsigned int per_pair = 3;
+        for (const auto &[a, w] : pair_arrays())
+          per_pair += w;
+        std::vector<double> mine;
         mine.reserve(per_pair * (own_last - own_first));
         for (std::size_t p = own_first; p < own_last; ++p)
           {
-            mine.insert(mine.end(),
-                        {double(pairs[p][0]),
-                         double(pairs[p][1]),
-                         penalty_scale[p]});
-            mine.insert(mine.end(), &history[3 * p], &history[3 * p + 3]);
-            mine.push_back(spring[p]);
-            mine.insert(mine.end(),
-                        &pair_force[24 * p],
-                        &pair_force[24 * p + 24]);
-            mine.insert(mine.end(),
-                        &pair_friction[3 * p],
-                        &pair_friction[3 * p + 3]);
-            mine.insert(mine.end(),
-                        &pair_weights[8 * p],
-                        &pair_weights[8 * p + 8]);
+            mine.insert(mine.end(), {double(pairs[p][0]), double(pairs[p][1])});
+            for (const auto &[a, w] : pair_arrays())
+              mine.insert(mine.end(), &(*a)[w * p], &(*a)[w * p + w]);
             mine.push_back(pair_active[p]);
           }
-        const std::vector<double>                 all = P.all_gather(mine);
-        const std::size_t                         n   = all.size() / per_pair;
-        std::vector<std::array<std::uint32_t, 2>> w_pairs(n);
-        std::vector<double> w_scale(n), w_history(3 * n), w_spring(n),
-          w_force(24 * n), w_friction(3 * n), w_weights(8 * n);
-        std::vector<std::uint8_t> w_active(n);
-        for (std::size_t p = 0; p < n; ++p)
-          {
-            const double *q = &all[per_pair * p];
-            w_pairs[p]      = {{static_cast<std::uint32_t>(q[0]),
-                                static_cast<std::uint32_t>(q[1])}};
-            w_scale[p]      = q[2];
-            std::copy_n(q + 3, 3, &w_history[3 * p]);
-            w_spring[p] = q[6];
-            std::copy_n(q + 7, 24, &w_force[24 * p]);
-            std::copy_n(q + 31, 3, &w_friction[3 * p]);
-            std::copy_n(q + 34, 8, &w_weights[8 * p]);
-            w_active[p] = q[42] != 0;
-          }
-        // the taking-part tets of all processes and their positions at the
-        // detection, in process order (the tets' order)
-        std::vector<double> tx;
+        std::vector<double> tx; // tet, 12 positions
         tx.reserve(13 * active_tets.size());
         for (std::size_t i = 0; i < active_tets.size(); ++i)
           {
             tx.push_back(active_tets[i]);
             tx.insert(tx.end(), &x_detect[12 * i], &x_detect[12 * i + 12]);
           }
-        const std::vector<double>  all_tx = P.all_gather(tx);
-        std::vector<std::uint32_t> w_active_tets(all_tx.size() / 13);
-        std::vector<double>        w_x(12 * w_active_tets.size());
-        for (std::size_t i = 0; i < w_active_tets.size(); ++i)
+        own_pairs.swap(pairs);
+        own_active.swap(pair_active);
+        for (const auto &[a, w] : pair_arrays())
+          own_arrays.emplace_back().swap(*a);
+        own_tets.swap(active_tets);
+        own_x.swap(x_detect);
+
+        const std::vector<double> all = P.all_gather(mine);
+        const std::size_t         n   = all.size() / per_pair;
+        pairs.resize(n);
+        pair_active.resize(n);
+        for (const auto &[a, w] : pair_arrays())
+          a->resize(w * n);
+        for (std::size_t p = 0; p < n; ++p)
           {
-            w_active_tets[i] = static_cast<std::uint32_t>(all_tx[13 * i]);
-            std::copy_n(&all_tx[13 * i + 1], 12, &w_x[12 * i]);
-          }
-        c.item("contact.active_tets", w_active_tets);
-        c.item("contact.x_at_detection", w_x);
-        c.item("contact.pairs", w_pairs);
-        c.item("contact.penalty_scale", w_scale);
-        c.item("contact.history", w_history);
-        c.item("contact.spring", w_spring);
-        c.item("contact.pair_force", w_force);
-        c.item("contact.pair_friction", w_friction);
-        c.item("contact.pair_weights", w_weights);
-        c.item("contact.pair_active", w_active);
-      }
-    else
-      {
-        c.item("contact.active_tets", active_tets);
-        c.item("contact.x_at_detection", x_detect);
-        c.item("contact.pairs", pairs);
-        c.item("contact.penalty_scale", penalty_scale);
-        c.item("contact.history", history);
-        c.item("contact.spring", spring);
-        c.item("contact.pair_force", pair_force);
-        c.item("contact.pair_friction", pair_friction);
-        c.item("contact.pair_weights", pair_weights);
-        c.item("contact.pair_active", pair_active);
-        if (c.reading())
-          {
-            if (whole)
+            const double *q = &all[per_pair * p];
+            pairs[p]        = {{static_cast<std::uint32_t>(q[0]),
+                                static_cast<std::uint32_t>(q[1])}};
+            q += 2;
+            for (const auto &[a, w] : pair_arrays())
               {
-                // this process's taking-part tets, and its pairs
-                const Partition &P = *partition;
-                std::size_t      n = 0;
-                for (std::size_t i = 0; i < active_tets.size(); ++i)
-                  if (P.owns_tet(active_tets[i]))
-                    {
-                      active_tets[n] = active_tets[i];
-                      std::copy_n(&x_detect[12 * i], 12, &x_detect[12 * n]);
-                      ++n;
-                    }
-                active_tets.resize(n);
-                x_detect.resize(12 * n);
-                keep_computed_pairs();
+                std::copy_n(q, w, &(*a)[w * p]);
+                q += w;
               }
-            assign_pairs();
-            build_tet_map();
+            pair_active[p] = *q != 0;
           }
+        const std::vector<double> all_tx = P.all_gather(tx);
+        active_tets.resize(all_tx.size() / 13);
+        x_detect.resize(12 * active_tets.size());
+        for (std::size_t i = 0; i < active_tets.size(); ++i)
+          {
+            active_tets[i] = static_cast<std::uint32_t>(all_tx[13 * i]);
+            std::copy_n(&all_tx[13 * i + 1], 12, &x_detect[12 * i]);
+          }
+      }
+    c.item("contact.active_tets", active_tets);
+    c.item("contact.x_at_detection", x_detect);
+    c.item("contact.pairs", pairs);
+    c.item("contact.penalty_scale", penalty_scale);
+    c.item("contact.history", history);
+    c.item("contact.spring", spring);
+    c.item("contact.pair_force", pair_force);
+    c.item("contact.pair_friction", pair_friction);
+    c.item("contact.pair_weights", pair_weights);
+    c.item("contact.pair_active", pair_active);
+    if (gathered)
+      {
+        pairs.swap(own_pairs);
+        pair_active.swap(own_active);
+        std::size_t k = 0;
+        for (const auto &[a, w] : pair_arrays())
+          a->swap(own_arrays[k++]);
+        active_tets.swap(own_tets);
+        x_detect.swap(own_x);
+      }
+    if (c.reading())
+      {
+        if (whole)
+          {
+            // this process's taking-part tets, and its pairs
+            const Partition &P = *partition;
+            std::size_t      n = 0;
+            for (std::size_t i = 0; i < active_tets.size(); ++i)
+              if (P.owns_tet(active_tets[i]))
+                {
+                  active_tets[n] = active_tets[i];
+                  std::copy_n(&x_detect[12 * i], 12, &x_detect[12 * n]);
+                  ++n;
+                }
+            active_tets.resize(n);
+            x_detect.resize(12 * n);
+            keep_computed_pairs();
+          }
+        assign_pairs();
+        build_tet_map();
       }
     c.item("contact.normal_block_work", normal_block_work);
     c.item("contact.friction_block_work", friction_block_work);

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace fdem
@@ -233,6 +234,11 @@ namespace fdem
     /// list was read).
     void
     keep_computed_pairs();
+    /// The per-pair arrays of doubles and their values per pair (the
+    /// pairs and pair_active aside): what keep_computed_pairs and a whole
+    /// checkpoint move together.
+    std::array<std::pair<std::vector<double> *, unsigned int>, 6>
+    pair_arrays();
     /// With processes, at a detection: the taking-part tets this process
     /// looks at, in increasing order: its own and those of the others that
     /// may reach them (their boxes overlap the box around the taking-part
