@@ -169,8 +169,9 @@ namespace
                 << repeat
                 << ") | ghost bytes/step | ghost messages/step | "
                    "all-gather bytes | all-gather ms | energies ms | "
-                   "resident MB per process (max) |\n"
-                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+                   "checkpoint ms | resident MB per process (max) |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+                   "\n";
     for (const double target : sizes)
       {
         const unsigned int n = std::max(1., std::round(std::cbrt(target / 5.)));
@@ -233,6 +234,11 @@ namespace
             // blocks, the blocks' sums travel (no whole state)
             const double energies =
               after_a_step([&]() { (void)solver.energies(); });
+            // a checkpoint: each process writes its own part (parallel
+            // HDF5), with no all-gather; the second one is timed
+            sim.write_checkpoint(1);
+            const double checkpoint =
+              after_a_step([&]() { sim.write_checkpoint(2); });
             const double ghost = dealii::Utilities::MPI::max(
               static_cast<double>(part.ghost_bytes_per_step()), comm);
             const double messages = dealii::Utilities::MPI::max(
@@ -248,6 +254,7 @@ namespace
                         << threads << " | " << 1e3 * t << " | " << ghost
                         << " | " << messages << " | " << gathered << " | "
                         << 1e3 * sync << " | " << 1e3 * energies << " | "
+                        << 1e3 * checkpoint << " | "
                         << std::lround(memory / 1e6) << " |" << std::endl;
           }
       }

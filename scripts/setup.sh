@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(libdeal.ii-dev openmpi-bin gmsh numdiff cmake g++ make ccache python3-matplotlib python3-numpy)
+packages=(libdeal.ii-dev openmpi-bin gmsh numdiff hdf5-tools cmake g++ make ccache python3-matplotlib python3-numpy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -5,7 +5,8 @@ processes (and threads) as for one process (scripts/compare_outputs.py).
 
     check_mpi.py PROGRAM SOURCE_DIR TEST
 
-TEST: uniaxial | cracking | contact | heat | resume | bad_input | too_many
+TEST: uniaxial | cracking | contact | heat | resume | checkpoint | bad_input |
+      too_many
 """
 import os
 import shutil
@@ -186,6 +187,44 @@ elif test == "resume":
     assert settled and settled[0].split(":")[0] in text, (settled, text)
     same("settled_full", "settled_stopped")
     print(settled[0].split(":")[0] + " in both")
+elif test == "checkpoint":
+    # a checkpoint written in pieces (each process its own part, parallel
+    # HDF5) is the file one process writes whole: the same datasets (h5diff)
+    # for 1, 2 and 3 processes, the same file for 2 and 3 (there the
+    # snapshots' names in it are .pvtu too)
+    def datasets(f):
+        r = subprocess.run(["h5ls", f], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        return [l.split()[0] for l in r.stdout.splitlines()]
+
+    def h5diff(a, b, *paths):
+        r = subprocess.run(["h5diff", a, b, *paths], capture_output=True,
+                           text=True)
+        assert r.returncode == 0, f"{a} and {b} differ {paths}:\n{r.stdout}"
+
+    cases = (("uniaxial_tension", ("time/end time = 2e-4",
+                                   "checkpoint/interval = 2000"),
+              (2000, 4000)),
+             ("tests/inputs/crack_heat", ("heat/end time = 1.3",
+                                          "checkpoint/interval = 30"),
+              (30, 60)))
+    for case, sets, steps in cases:
+        name = os.path.basename(case)
+        for n in (1, 2, 3):
+            # the same folder name: the parameters in the file name it
+            run(case, "written", n, *sets, "checkpoint/keep = 5")
+            shutil.move(os.path.join(out, "written"),
+                        os.path.join(out, f"{name}_np{n}"))
+        for step in steps:
+            f = [os.path.join(out, f"{name}_np{n}",
+                              f"checkpoint_{step:09d}.h5") for n in (1, 2, 3)]
+            keys = datasets(f[0])
+            assert keys == datasets(f[1]) == datasets(f[2]) and len(keys) > 20
+            for k in keys:
+                h5diff(f[0], f[1], "/" + k, "/" + k)
+            h5diff(f[1], f[2])
+            print(f"{name}: checkpoint {step}: {len(keys)} datasets the same "
+                  "on 1, 2 and 3 processes; the files of 2 and 3 the same")
 elif test == "bad_input":
     # refused the same way on every process, said once, no process left
     text = run("uniaxial_tension", "bad", 2,

@@ -18,7 +18,59 @@ namespace fdem
 {
   namespace
   {
-    constexpr const char *format_name = "fdem-tm3d checkpoint 1";
+    constexpr const char *format_name = "fdem-tm3d checkpoint 2";
+
+    /// SplitMix64's finaliser: the checksum's hash of one value.
+    std::uint64_t
+    mix(std::uint64_t z)
+    {
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+      return z ^ (z >> 31);
+    }
+
+    /// The hash of an entry's name and type, to which its values' places
+    /// and bits are added.
+    std::uint64_t
+    name_hash(const std::string &name, const unsigned int type)
+    {
+      Fingerprint f;
+      f.add(name.data(), name.size());
+      f.add(type);
+      return f.value();
+    }
+
+    /// One value's share of the checksum: of its entry, place and bits.
+    inline std::uint64_t
+    value_hash(const std::uint64_t entry,
+               const std::uint64_t place,
+               const std::uint64_t bits)
+    {
+      return mix(mix(entry ^ place) ^ bits);
+    }
+
+    inline std::uint64_t
+    bits_of(const double x)
+    {
+      std::uint64_t b;
+      std::memcpy(&b, &x, sizeof(b));
+      return b;
+    }
+    inline std::uint64_t
+    bits_of(const unsigned int x)
+    {
+      return x;
+    }
+
+    /// An HDF5 call's result checked (negative: failed).
+    template <typename Id>
+    Id
+    h5(const Id id, const char *what)
+    {
+      if (id < 0)
+        throw std::runtime_error(std::string("HDF5 failed to ") + what);
+      return id;
+    }
 
     /// HDF5 reports its errors to us as exceptions; its own printing of
     /// the error stack is switched off.
@@ -184,19 +236,197 @@ namespace fdem
     return s.str();
   }
 
+  std::uint64_t
+  Checkpoint::entry_checksum(const std::string &name, const Entry &e)
+  {
+    const std::uint64_t h = name_hash(name, static_cast<unsigned>(e.type));
+    if (e.type == Type::text)
+      {
+        Fingerprint f;
+        f.add(e.text.data(), e.text.size());
+        return mix(h ^ e.text.size()) + value_hash(h, 0, f.value());
+      }
+    const std::size_t n =
+      e.type == Type::doubles ? e.doubles.size() : e.integers.size();
+    std::uint64_t sum = mix(h ^ n);
+    for (std::size_t i = 0; i < n; ++i)
+      sum += value_hash(h,
+                        i,
+                        e.type == Type::doubles ? bits_of(e.doubles[i]) :
+                                                  bits_of(e.integers[i]));
+    return sum;
+  }
+
   std::string
   Checkpoint::checksum() const
   {
-    Fingerprint f;
+    std::uint64_t sum = 0;
+    for (const auto &[name, e] : entries)
+      sum += entry_checksum(name, e);
+    std::ostringstream s;
+    s << std::hex << sum;
+    return s.str();
+  }
+
+  std::uint64_t
+  Checkpoint::checksum_part(
+    const bool                                  first,
+    const std::map<std::string, std::uint64_t> &offsets) const
+  {
+    // process 0 adds the entries it writes whole and every entry's size
+    // term; each process the values of its runs
+    std::uint64_t sum = 0;
     for (const auto &[name, e] : entries)
       {
-        f.add(name.data(), name.size());
-        f.add(static_cast<unsigned int>(e.type));
-        f.add(e.doubles.data(), e.doubles.size() * sizeof(double));
-        f.add(e.integers.data(), e.integers.size() * sizeof(unsigned int));
-        f.add(e.text.data(), e.text.size());
+        if (!e.pieces)
+          {
+            if (first)
+              sum += entry_checksum(name, e);
+            continue;
+          }
+        const std::uint64_t h = name_hash(name, static_cast<unsigned>(e.type));
+        const Pieces       &p = *e.pieces;
+        const std::uint64_t w = e.width;
+        if (first)
+          sum += mix(h ^ (offsets.at(name + "\t n") * w));
+        const std::uint64_t shift = p.concatenation ? offsets.at(name) : 0;
+        for (const auto &[local, whole, count] : p.runs)
+          for (std::uint64_t i = 0; i < count * w; ++i)
+            {
+              const std::uint64_t l = local * w + i,
+                                  g = (whole + shift) * w + i;
+              sum +=
+                value_hash(h,
+                           g,
+                           e.type == Type::doubles ? bits_of(e.doubles[l]) :
+                                                     bits_of(e.integers[l]));
+            }
       }
-    return f.hex();
+    return sum;
+  }
+
+  void
+  Checkpoint::own_part(const std::string &name,
+                       const Pieces      &pieces,
+                       const unsigned int width)
+  {
+    if (!writing() || !of_pieces)
+      return;
+    auto &e  = entries.at(name);
+    e.pieces = std::make_shared<const Pieces>(pieces);
+    e.width  = width;
+  }
+
+  Checkpoint::Pieces
+  Checkpoint::Pieces::of(const std::uint64_t               n_items,
+                         const std::vector<std::uint32_t> &items)
+  {
+    Pieces p;
+    p.n_items = n_items;
+    for (const auto i : items)
+      if (!p.runs.empty() && p.runs.back()[0] + p.runs.back()[2] == i)
+        ++p.runs.back()[2];
+      else
+        p.runs.push_back({{i, i, 1}});
+    return p;
+  }
+
+  Checkpoint::Pieces
+  Checkpoint::Pieces::range(const std::uint64_t n_items,
+                            const std::uint64_t first,
+                            const std::uint64_t last)
+  {
+    Pieces p;
+    p.n_items = n_items;
+    if (last > first)
+      p.runs.push_back({{first, first, last - first}});
+    return p;
+  }
+
+  Checkpoint::Pieces
+  Checkpoint::Pieces::concatenated(const std::uint64_t first,
+                                   const std::uint64_t count)
+  {
+    Pieces p;
+    p.concatenation = true;
+    p.runs.push_back({{first, 0, count}});
+    return p;
+  }
+
+  void
+  Checkpoint::write_file(const std::string                          &file,
+                         const std::map<std::string, std::uint64_t> &sizes,
+                         const std::map<std::string, bool>          &in_parts,
+                         const std::string                          &index,
+                         const std::string                          &sum) const
+  {
+    // the datasets, allocated in the file (the other processes write their
+    // parts into them), and those written whole
+    {
+      const hid_t f =
+        h5(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+           "create the file");
+      std::string  error;
+      unsigned int k = 0;
+      try
+        {
+          for (const auto &[name, e] : entries)
+            {
+              const std::string key = "e" + std::to_string(k++);
+              const auto        s   = sizes.find(name);
+              const hsize_t     n   = s != sizes.end()        ? s->second :
+                                      e.type == Type::doubles ? e.doubles.size() :
+                                                                e.integers.size();
+              if (e.type == Type::text || n == 0)
+                continue;
+              const hid_t type =
+                e.type == Type::doubles ? H5T_NATIVE_DOUBLE : H5T_NATIVE_UINT;
+              const hid_t space =
+                h5(H5Screate_simple(1, &n, nullptr), "make a dataspace");
+              const hid_t dcpl = h5(H5Pcreate(H5P_DATASET_CREATE), "create");
+              H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY);
+              H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
+              const hid_t d = H5Dcreate2(
+                f, key.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+              H5Pclose(dcpl);
+              H5Sclose(space);
+              h5(d, "create a dataset");
+              const auto part = in_parts.find(name);
+              herr_t     ok   = 0;
+              if (part == in_parts.end() || !part->second)
+                ok = H5Dwrite(d,
+                              type,
+                              H5S_ALL,
+                              H5S_ALL,
+                              H5P_DEFAULT,
+                              e.type == Type::doubles ?
+                                static_cast<const void *>(e.doubles.data()) :
+                                static_cast<const void *>(e.integers.data()));
+              H5Dclose(d);
+              h5(ok, "write a dataset");
+            }
+        }
+      catch (const std::exception &x)
+        {
+          error = x.what();
+        }
+      if (H5Fclose(f) < 0 && error.empty())
+        error = "HDF5 failed to close the file";
+      if (!error.empty())
+        throw std::runtime_error(error);
+    }
+    // the texts and the index as attributes (deal.II's strings)
+    dealii::HDF5::File df(file, dealii::HDF5::File::FileAccessMode::open);
+    unsigned int       k = 0;
+    for (const auto &[name, e] : entries)
+      {
+        const std::string key = "e" + std::to_string(k++);
+        if (e.type == Type::text && !e.text.empty())
+          df.set_attribute(key, e.text);
+      }
+    df.set_attribute("format", std::string(format_name));
+    df.set_attribute("index", index);
+    df.set_attribute("checksum", sum);
   }
 
   void
@@ -204,45 +434,25 @@ namespace fdem
   {
     quiet_hdf5();
     const std::string tmp = name + ".tmp";
+    std::string       index;
+    for (const auto &[entry_name, e] : entries)
+      index += entry_name + '\t' +
+               std::to_string(static_cast<unsigned int>(e.type)) + '\t' +
+               std::to_string(e.type == Type::doubles ? e.doubles.size() :
+                              e.type == Type::text    ? e.text.size() :
+                                                        e.integers.size()) +
+               '\n';
     // the file is closed with no exception in flight (deal.II's HDF5
     // objects end an MPI job if they are destroyed during one)
     std::string error;
-    {
-      std::unique_ptr<dealii::HDF5::File> file;
-      try
-        {
-          file = std::make_unique<dealii::HDF5::File>(
-            tmp, dealii::HDF5::File::FileAccessMode::create);
-          std::string  index;
-          unsigned int k = 0;
-          for (const auto &[entry_name, e] : entries)
-            {
-              // dataset k holds the entry; the index maps names to them
-              const std::string key = "e" + std::to_string(k++);
-              const std::size_t n = e.type == Type::doubles ? e.doubles.size() :
-                                    e.type == Type::text    ? e.text.size() :
-                                                              e.integers.size();
-              index += entry_name + '\t' +
-                       std::to_string(static_cast<unsigned int>(e.type)) +
-                       '\t' + std::to_string(n) + '\n';
-              if (n == 0)
-                continue;
-              if (e.type == Type::doubles)
-                file->write_dataset(key, e.doubles);
-              else if (e.type == Type::text)
-                file->set_attribute(key, e.text);
-              else
-                file->write_dataset(key, e.integers);
-            }
-          file->set_attribute("format", std::string(format_name));
-          file->set_attribute("index", index);
-          file->set_attribute("checksum", checksum());
-        }
-      catch (const std::exception &e)
-        {
-          error = deal_ii_message(e);
-        }
-    }
+    try
+      {
+        write_file(tmp, {}, {}, index, checksum());
+      }
+    catch (const std::exception &e)
+      {
+        error = deal_ii_message(e);
+      }
     if (!error.empty())
       {
         std::filesystem::remove(tmp);
@@ -250,6 +460,210 @@ namespace fdem
                          "': " + error);
       }
     std::filesystem::rename(tmp, name);
+  }
+
+  void
+  Checkpoint::write(const std::string &name, const MPI_Comm comm) const
+  {
+    const unsigned int n_ranks = n_processes(comm), rank = this_process(comm);
+    if (!of_pieces || n_ranks == 1)
+      {
+        if (rank == 0)
+          write(name);
+        return;
+      }
+    quiet_hdf5();
+    // the entries in pieces: the same names, widths and sizes everywhere
+    Fingerprint                mine;
+    std::vector<std::uint64_t> counts; // of the concatenations
+    bool                       fits = true;
+    for (const auto &[entry_name, e] : entries)
+      if (e.pieces)
+        {
+          const Pieces &p = *e.pieces;
+          mine.add(entry_name.data(), entry_name.size());
+          mine.add(static_cast<unsigned int>(e.type));
+          mine.add(e.width);
+          mine.add(p.concatenation);
+          mine.add(p.concatenation ? 0 : p.n_items);
+          if (p.concatenation)
+            counts.push_back(p.runs[0][2]);
+          const std::size_t n =
+            e.type == Type::doubles ? e.doubles.size() : e.integers.size();
+          for (const auto &run : p.runs)
+            fits = fits && (run[0] + run[2]) * e.width <= n &&
+                   (p.concatenation || run[1] + run[2] <= p.n_items);
+        }
+    std::uint64_t h[3] = {mine.value(), ~mine.value(), fits ? 0u : 1u};
+    MPI_Allreduce(MPI_IN_PLACE, h, 3, MPI_UINT64_T, MPI_MAX, comm);
+    if (h[0] != ~h[1] || h[2] != 0)
+      throw std::logic_error("Checkpoint::write: the processes' pieces of '" +
+                             name + "' do not fit together");
+    // where each concatenation's part goes, and its size
+    std::vector<std::uint64_t> all(counts.size() * n_ranks);
+    MPI_Allgather(counts.data(),
+                  counts.size(),
+                  MPI_UINT64_T,
+                  all.data(),
+                  counts.size(),
+                  MPI_UINT64_T,
+                  comm);
+    std::map<std::string, std::uint64_t> offsets, sizes;
+    std::map<std::string, bool>          in_parts;
+    {
+      std::size_t c = 0;
+      for (const auto &[entry_name, e] : entries)
+        if (e.pieces)
+          {
+            std::uint64_t n = e.pieces->n_items;
+            if (e.pieces->concatenation)
+              {
+                std::uint64_t before = 0;
+                n                    = 0;
+                for (unsigned int r = 0; r < n_ranks; ++r)
+                  {
+                    before += r < rank ? all[r * counts.size() + c] : 0;
+                    n += all[r * counts.size() + c];
+                  }
+                offsets[entry_name] = before;
+                ++c;
+              }
+            offsets[entry_name + "\t n"] = n;
+            sizes[entry_name]            = n * e.width;
+            in_parts[entry_name]         = true;
+          }
+    }
+    std::uint64_t sum = checksum_part(rank == 0, offsets);
+    MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_UINT64_T, MPI_SUM, comm);
+    const std::string tmp = name + ".tmp";
+    // process 0: the file, the entries it writes whole, the attributes
+    std::string error;
+    if (rank == 0)
+      try
+        {
+          std::string index;
+          for (const auto &[entry_name, e] : entries)
+            {
+              const auto s = sizes.find(entry_name);
+              index +=
+                entry_name + '\t' +
+                std::to_string(static_cast<unsigned int>(e.type)) + '\t' +
+                std::to_string(s != sizes.end()        ? s->second :
+                               e.type == Type::doubles ? e.doubles.size() :
+                               e.type == Type::text    ? e.text.size() :
+                                                         e.integers.size()) +
+                '\n';
+            }
+          std::ostringstream hex;
+          hex << std::hex << sum;
+          write_file(tmp, sizes, in_parts, index, hex.str());
+        }
+      catch (const std::exception &e)
+        {
+          error = deal_ii_message(e);
+        }
+    // each process its parts, into the datasets process 0 made
+    std::vector<unsigned int> keys;
+    if (rank == 0)
+      {
+        unsigned int k = 0;
+        for (const auto &[entry_name, e] : entries)
+          {
+            if (e.pieces && sizes[entry_name] > 0)
+              keys.push_back(k);
+            ++k;
+          }
+      }
+    keys       = dealii::Utilities::MPI::broadcast(comm, keys, 0);
+    error      = dealii::Utilities::MPI::broadcast(comm, error, 0);
+    int failed = 0;
+    if (error.empty())
+      {
+        const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+        H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL);
+        const hid_t f = H5Fopen(tmp.c_str(), H5F_ACC_RDWR, fapl);
+        H5Pclose(fapl);
+        if (f < 0)
+          failed = 1;
+        else
+          {
+            const hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
+            H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE);
+            std::size_t           next = 0;
+            std::vector<double>   doubles;
+            std::vector<unsigned> integers;
+            for (const auto &[entry_name, e] : entries)
+              {
+                if (!e.pieces || sizes[entry_name] == 0)
+                  continue;
+                const std::string key = "e" + std::to_string(keys.at(next++));
+                const hsize_t     w   = e.width;
+                const hsize_t     shift =
+                  e.pieces->concatenation ? offsets[entry_name] : 0;
+                const hid_t d     = H5Dopen2(f, key.c_str(), H5P_DEFAULT);
+                const hid_t space = H5Dget_space(d);
+                H5Sselect_none(space);
+                hsize_t m = 0;
+                doubles.clear();
+                integers.clear();
+                for (const auto &[local, whole, count] : e.pieces->runs)
+                  {
+                    if (count == 0)
+                      continue;
+                    const hsize_t start = (whole + shift) * w, n = count * w;
+                    H5Sselect_hyperslab(
+                      space, H5S_SELECT_OR, &start, nullptr, &n, nullptr);
+                    if (e.type == Type::doubles)
+                      doubles.insert(doubles.end(),
+                                     e.doubles.begin() + local * w,
+                                     e.doubles.begin() + local * w + n);
+                    else
+                      integers.insert(integers.end(),
+                                      e.integers.begin() + local * w,
+                                      e.integers.begin() + local * w + n);
+                    m += n;
+                  }
+                const hsize_t one    = std::max<hsize_t>(m, 1);
+                const hid_t   memory = H5Screate_simple(1, &one, nullptr);
+                if (m == 0)
+                  H5Sselect_none(memory);
+                const double   dummy  = 0;
+                const unsigned idummy = 0;
+                const herr_t   ok     = e.type == Type::doubles ?
+                                          H5Dwrite(d,
+                                             H5T_NATIVE_DOUBLE,
+                                             memory,
+                                             space,
+                                             dxpl,
+                                             m > 0 ? doubles.data() : &dummy) :
+                                          H5Dwrite(d,
+                                             H5T_NATIVE_UINT,
+                                             memory,
+                                             space,
+                                             dxpl,
+                                             m > 0 ? integers.data() : &idummy);
+                failed |= d < 0 || space < 0 || ok < 0;
+                H5Sclose(memory);
+                H5Sclose(space);
+                H5Dclose(d);
+              }
+            H5Pclose(dxpl);
+            failed |= H5Fclose(f) < 0;
+          }
+        MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm);
+        if (failed)
+          error = "a process could not write its part (parallel HDF5)";
+      }
+    if (!error.empty())
+      {
+        if (rank == 0)
+          std::filesystem::remove(tmp);
+        throw InputError("Cannot write the checkpoint '" + name +
+                         "': " + error);
+      }
+    if (rank == 0)
+      std::filesystem::rename(tmp, name);
+    MPI_Barrier(comm);
   }
 
   Checkpoint
@@ -355,7 +769,14 @@ namespace fdem
         {
           file = std::make_unique<dealii::HDF5::File>(
             name, dealii::HDF5::File::FileAccessMode::open);
-          if (file->get_attribute<std::string>("format") != format_name)
+          const std::string format = file->get_attribute<std::string>("format");
+          if (format.rfind("fdem-tm3d checkpoint ", 0) == 0 &&
+              format != format_name)
+            throw InputError(
+              "written by an earlier version of the program ('" + format +
+              "', this one reads '" + format_name +
+              "'): resume it with that version, or start the run anew");
+          if (format != format_name)
             throw InputError("not a checkpoint of this program");
           std::istringstream index(file->get_attribute<std::string>("index"));
           std::string        line;

@@ -487,15 +487,15 @@ namespace fdem
     return order;
   }
 
-  std::array<std::pair<std::vector<double> *, unsigned int>, 6>
+  std::array<ContactSolver::PairArray, 6>
   ContactSolver::pair_arrays()
   {
-    return {{{&penalty_scale, 1},
-             {&history, 3},
-             {&spring, 1},
-             {&pair_force, 24},
-             {&pair_friction, 3},
-             {&pair_weights, 8}}};
+    return {{{&penalty_scale, 1, "contact.penalty_scale"},
+             {&history, 3, "contact.history"},
+             {&spring, 1, "contact.spring"},
+             {&pair_force, 24, "contact.pair_force"},
+             {&pair_friction, 3, "contact.pair_friction"},
+             {&pair_weights, 8, "contact.pair_weights"}}};
   }
 
   void
@@ -510,14 +510,14 @@ namespace fdem
             {
               pairs[n]       = pairs[p];
               pair_active[n] = pair_active[p];
-              for (const auto &[a, w] : pair_arrays())
+              for (const auto &[a, w, name] : pair_arrays())
                 std::copy_n(&(*a)[w * p], w, &(*a)[w * n]);
             }
           ++n;
         }
     pairs.resize(n);
     pair_active.resize(n);
-    for (const auto &[a, w] : pair_arrays())
+    for (const auto &[a, w, name] : pair_arrays())
       a->resize(w * n);
   }
 
@@ -528,96 +528,24 @@ namespace fdem
     // states, the same roots)
     if (c.reading())
       bond_root.clear();
-    // With processes, a whole checkpoint: each pair's state and each
-    // taking-part tet's positions at the detection from its owner, in the
-    // order of the whole list (process order), and read back, this
-    // process's kept. Written whole, the members hold the whole list for
-    // the items and are given back their own part after.
+    // With processes, a checkpoint is written in pieces: each process its
+    // own pairs (a stretch of the whole list, the stretches in process
+    // order) and its taking-part tets with their positions at the
+    // detection; read back whole, this process's are kept.
     const bool whole = partition && partition->distributed() && !c.in_pieces();
-    const bool gathered = whole && c.writing();
-    std::vector<std::array<std::uint32_t, 2>> own_pairs;
-    std::vector<std::uint8_t>                 own_active;
-    std::vector<std::vector<double>>          own_arrays;
-    std::vector<std::uint32_t>                own_tets;
-    std::vector<double>                       own_x;
-    if (gathered)
-      {
-        const Partition &P = *partition;
-        // each pair: a, b, its arrays' values, active
-        unsigned int per_pair = 3;
-        for (const auto &[a, w] : pair_arrays())
-          per_pair += w;
-        std::vector<double> mine;
-        mine.reserve(per_pair * (own_last - own_first));
-        for (std::size_t p = own_first; p < own_last; ++p)
-          {
-            mine.insert(mine.end(), {double(pairs[p][0]), double(pairs[p][1])});
-            for (const auto &[a, w] : pair_arrays())
-              mine.insert(mine.end(), &(*a)[w * p], &(*a)[w * p + w]);
-            mine.push_back(pair_active[p]);
-          }
-        std::vector<double> tx; // tet, 12 positions
-        tx.reserve(13 * active_tets.size());
-        for (std::size_t i = 0; i < active_tets.size(); ++i)
-          {
-            tx.push_back(active_tets[i]);
-            tx.insert(tx.end(), &x_detect[12 * i], &x_detect[12 * i + 12]);
-          }
-        own_pairs.swap(pairs);
-        own_active.swap(pair_active);
-        for (const auto &[a, w] : pair_arrays())
-          own_arrays.emplace_back().swap(*a);
-        own_tets.swap(active_tets);
-        own_x.swap(x_detect);
-
-        const std::vector<double> all = P.all_gather(mine);
-        const std::size_t         n   = all.size() / per_pair;
-        pairs.resize(n);
-        pair_active.resize(n);
-        for (const auto &[a, w] : pair_arrays())
-          a->resize(w * n);
-        for (std::size_t p = 0; p < n; ++p)
-          {
-            const double *q = &all[per_pair * p];
-            pairs[p]        = {{static_cast<std::uint32_t>(q[0]),
-                                static_cast<std::uint32_t>(q[1])}};
-            q += 2;
-            for (const auto &[a, w] : pair_arrays())
-              {
-                std::copy_n(q, w, &(*a)[w * p]);
-                q += w;
-              }
-            pair_active[p] = *q != 0;
-          }
-        const std::vector<double> all_tx = P.all_gather(tx);
-        active_tets.resize(all_tx.size() / 13);
-        x_detect.resize(12 * active_tets.size());
-        for (std::size_t i = 0; i < active_tets.size(); ++i)
-          {
-            active_tets[i] = static_cast<std::uint32_t>(all_tx[13 * i]);
-            std::copy_n(&all_tx[13 * i + 1], 12, &x_detect[12 * i]);
-          }
-      }
-    c.item("contact.active_tets", active_tets);
-    c.item("contact.x_at_detection", x_detect);
-    c.item("contact.pairs", pairs);
-    c.item("contact.penalty_scale", penalty_scale);
-    c.item("contact.history", history);
-    c.item("contact.spring", spring);
-    c.item("contact.pair_force", pair_force);
-    c.item("contact.pair_friction", pair_friction);
-    c.item("contact.pair_weights", pair_weights);
-    c.item("contact.pair_active", pair_active);
-    if (gathered)
-      {
-        pairs.swap(own_pairs);
-        pair_active.swap(own_active);
-        std::size_t k = 0;
-        for (const auto &[a, w] : pair_arrays())
-          a->swap(own_arrays[k++]);
-        active_tets.swap(own_tets);
-        x_detect.swap(own_x);
-      }
+    if (whole && c.writing())
+      throw std::logic_error("ContactSolver::state: with processes, a "
+                             "checkpoint is written in pieces");
+    const auto own =
+      Checkpoint::Pieces::concatenated(own_first, own_last - own_first);
+    const auto taking_part =
+      Checkpoint::Pieces::concatenated(0, active_tets.size());
+    c.item("contact.active_tets", active_tets, taking_part, 1);
+    c.item("contact.x_at_detection", x_detect, taking_part, 12);
+    c.item("contact.pairs", pairs, own, 1);
+    c.item("contact.pair_active", pair_active, own, 1);
+    for (const auto &[a, w, name] : pair_arrays())
+      c.item(name, *a, own, w);
     if (c.reading())
       {
         if (whole)
@@ -639,8 +567,13 @@ namespace fdem
         assign_pairs();
         build_tet_map();
       }
-    c.item("contact.normal_block_work", normal_block_work);
-    c.item("contact.friction_block_work", friction_block_work);
+    const Checkpoint::Pieces blocks =
+      partition ? Checkpoint::Pieces::range(n_tet_blocks,
+                                            partition->block_begin(),
+                                            partition->block_end()) :
+                  Checkpoint::Pieces::range(n_tet_blocks, 0, n_tet_blocks);
+    c.item("contact.normal_block_work", normal_block_work, blocks, 1);
+    c.item("contact.friction_block_work", friction_block_work, blocks, 1);
     c.item("contact.candidate_pairs", statistics.candidate_pairs);
     c.item("contact.active_pairs", statistics.active_pairs);
     std::uint64_t detections = statistics.detections;

@@ -257,7 +257,7 @@ namespace fdem
   }
 
   void
-  BoundaryConditions::state(Checkpoint &c)
+  BoundaryConditions::state(Checkpoint &c, const Partition &partition)
   {
     // each process's own items (checkpoint in pieces), or every item
     const bool all = gathered && !c.in_pieces();
@@ -265,8 +265,21 @@ namespace fdem
     auto      &cw  = all ? all_constraint_work : constraint_work;
     fw.resize(loaded_faces.size(), 0.);
     cw.resize(constraints.size(), 0.);
-    c.item("boundary_conditions.face_work", fw);
-    c.item("boundary_conditions.constraint_work", cw);
+    std::vector<std::uint32_t> own_faces, own_constraints;
+    for (unsigned int i = 0; i < loaded_faces.size(); ++i)
+      if (partition.owns_tet(loaded_faces[i].tet))
+        own_faces.push_back(i);
+    for (unsigned int k = 0; k < constraints.size(); ++k)
+      if (partition.owns_node(constraints[k].node))
+        own_constraints.push_back(k);
+    c.item("boundary_conditions.face_work",
+           fw,
+           Checkpoint::Pieces::of(fw.size(), own_faces),
+           1);
+    c.item("boundary_conditions.constraint_work",
+           cw,
+           Checkpoint::Pieces::of(cw.size(), own_constraints),
+           1);
     if (c.reading())
       {
         face_work           = fw;

@@ -1199,22 +1199,47 @@ namespace fdem
       }
     else
       require_sync("state()");
-    model.state(c);
+    // written in pieces, each process its own nodes, joints, tets and
+    // blocks of tets (the breaks are merged: every process has them all)
+    const Partition &P = *parts;
+    const auto       nodes =
+      Checkpoint::Pieces::range(model.n_nodes, P.node_begin(), P.node_end());
+    const auto own_joints =
+      Checkpoint::Pieces::of(model.n_joints,
+                             std::vector<std::uint32_t>(P.own_joints().begin(),
+                                                        P.own_joints().end()));
+    const auto tets =
+      Checkpoint::Pieces::range(model.n_tets, P.tet_begin, P.tet_end);
+    const auto blocks = Checkpoint::Pieces::range(P.block_range.back(),
+                                                  P.block_begin(),
+                                                  P.block_end());
+    // an array per tet or block, or empty
+    const auto item = [&c](const char               *name,
+                           std::vector<double>      &v,
+                           const Checkpoint::Pieces &p) {
+      if (v.empty())
+        c.item(name, v);
+      else
+        c.item(name, v, p, 1);
+    };
+    model.state(c, &nodes, &own_joints);
     c.item("mechanics.time", time);
     c.item("mechanics.step", step);
     c.item("mechanics.coupled_step", coupled_step);
     c.item("mechanics.broken_count", broken_count);
-    c.item("mechanics.thermal_stress", thermal_stress_of_tet);
+    item("mechanics.thermal_stress", thermal_stress_of_tet, tets);
     if (modulus_varies)
-      c.item("mechanics.modulus_factor", modulus_factor);
-    c.item("mechanics.thermal_work", thermal_block_work);
-    c.item("mechanics.volume_at_load", volume_at_load);
-    c.item("mechanics.damping_work.tets", tet_block_work);
-    c.item("mechanics.damping_work.nodes", node_block_work);
-    c.item("mechanics.damping_work.mass_scaling_blocks", scaling_block_work);
+      item("mechanics.modulus_factor", modulus_factor, tets);
+    item("mechanics.thermal_work", thermal_block_work, blocks);
+    item("mechanics.volume_at_load", volume_at_load, tets);
+    item("mechanics.damping_work.tets", tet_block_work, blocks);
+    item("mechanics.damping_work.nodes", node_block_work, blocks);
+    item("mechanics.damping_work.mass_scaling_blocks",
+         scaling_block_work,
+         blocks);
     c.item("mechanics.handed_to_contact", handed_to_contact);
     damage_seen.resize(model.n_joints, 0.);
-    c.item("mechanics.damage_seen", damage_seen);
+    c.item("mechanics.damage_seen", damage_seen, own_joints, 1);
     // the breaks so far, field by field
     std::vector<std::uint64_t> steps, coupled_steps;
     std::vector<std::uint32_t> joints;
@@ -1259,7 +1284,7 @@ namespace fdem
         c.item("mechanics.seen_detections", seen);
         seen_detections = seen;
       }
-    bcs->state(c);
+    bcs->state(c, P);
     if (contact_solver)
       contact_solver->state(c);
   }

@@ -692,11 +692,11 @@ namespace fdem
         const bool monitors   = step % p.monitor_interval == 0;
         const bool snapshot =
           p.snapshots.due(p.time(), step, l.next_snapshot_time);
-        // the whole state is gathered for checkpoints: a statistics or
-        // monitor row is summed from each process's part, a snapshot in
-        // pieces is written from it
-        if (checkpoint || stop != 0 ||
-            (snapshot && output->snapshot_needs_whole_state()) ||
+        // a checkpoint is written in pieces, a statistics or monitor row
+        // summed from each process's part, a snapshot in pieces written
+        // from it: only an HDF5 snapshot or the recovered stress needs the
+        // whole state
+        if ((snapshot && output->snapshot_needs_whole_state()) ||
             (monitors && output->monitors_need_whole_state()))
           synchronize();
         else if (statistics || monitors || snapshot)
@@ -782,21 +782,13 @@ namespace fdem
     std::ostringstream m;
     try
       {
-        if (first_process() && !last_good->in_pieces())
-          last_good->write(file);
-        // the solvers back to that state (not the output: its files stay)
+        // each process its part (collective)
+        last_good->write(file, MPI_COMM_WORLD);
+        // the solvers back to that state (not the output: its files stay),
+        // whole for the snapshot of it
         last_good->rewind();
         solvers_state(*last_good);
-        if (last_good->in_pieces())
-          {
-            // gathered whole, and the solvers' parts of the file replaced
-            synchronize();
-            last_good->set_in_pieces(false);
-            last_good->rewrite();
-            solvers_state(*last_good);
-            if (first_process())
-              last_good->write(file);
-          }
+        synchronize();
         const double t =
           heat_solver ? heat_solver->time : explicit_solver->time;
         output->write_last_good_state(t,
@@ -1067,13 +1059,17 @@ namespace fdem
     std::string  mesh = mesh_hash, prm = parameters.parameters_in_effect;
     c.item("run.mesh", mesh);
     c.item("run.parameters", prm);
+    // with processes, each writes its own part (parallel HDF5); the
+    // breaks are merged first (every process writes them)
+    synchronize_rows();
+    c.set_in_pieces(n_processes() > 1);
     state(c);
     namespace fs           = std::filesystem;
     const std::string dir  = parameters.output.directory;
     const std::string name = checkpoint_name(dir, step);
-    if (!first_process()) // the state is the same on every process
+    c.write(name, MPI_COMM_WORLD);
+    if (!first_process())
       return;
-    c.write(name);
     // keep the newest ones
     const auto all = checkpoint_files(dir);
     for (std::size_t i = 0; i + parameters.checkpoint.keep < all.size(); ++i)

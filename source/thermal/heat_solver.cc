@@ -1385,18 +1385,27 @@ namespace fdem
       }
     c.item("heat.time", time);
     c.item("heat.step", step);
-    c.item("heat.temperature", temperature);
     c.item("heat.heat_in", heat_in);
     c.item("heat.flow", flow);
     c.item("heat.last_step", last_step);
     c.item("heat.rate", rate);
     c.item("heat.iterations", iterations);
-    c.item("heat.boundary_heat_per_node", node_in);
-    c.item("heat.last_step_heat_per_node", node_step_in);
+    // in pieces (the explicit scheme on several processes), each process
+    // writes its own nodes' values
+    const auto own      = Checkpoint::Pieces::of(temperature.size(), own_nodes);
+    const auto per_node = [&](const char *name, std::vector<double> &v) {
+      if (pieces)
+        c.item(name, v, own, 1);
+      else
+        c.item(name, v);
+    };
+    per_node("heat.temperature", temperature);
+    per_node("heat.boundary_heat_per_node", node_in);
+    per_node("heat.last_step_heat_per_node", node_step_in);
     if (variable_properties)
-      c.item("heat.stored_heat_per_node", node_stored);
+      per_node("heat.stored_heat_per_node", node_stored);
     if (splitting)
-      c.item("heat.crack_heat_per_node", node_across);
+      per_node("heat.crack_heat_per_node", node_across);
   }
   void
   HeatSolver::check_finite() const

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ namespace fdem
     /// The fingerprint as hexadecimal digits.
     std::string
     hex() const;
+    std::uint64_t
+    value() const
+    {
+      return h;
+    }
 
   private:
     std::uint64_t h = 14695981039346656037ull;
@@ -52,10 +58,45 @@ namespace fdem
    * over all entries is stored with them and checked on reading, the file is
    * written under a temporary name and renamed, so that a torn or changed
    * file is refused rather than half read.
+   *
+   * With MPI processes a checkpoint is taken in pieces: each class gives,
+   * with an entry, the items of it that are this process's own (Pieces),
+   * and write(name, comm) has every process write those into the whole
+   * entry of the one file (parallel HDF5), process 0 the entries without
+   * pieces; nothing is gathered. The file is the one a single process
+   * would write of the same state, and read() reads it whole.
    */
   class Checkpoint
   {
   public:
+    /**
+     * Where one process's part of an entry lies in the whole entry (a
+     * checkpoint in pieces, written by every process at once): runs of
+     * items (an item: `width` values), each a first item in this
+     * process's array, a first item in the whole entry and a count.
+     */
+    struct Pieces
+    {
+      /// items of the whole entry (the same on every process); of a
+      /// concatenation, found when the checkpoint is written
+      std::uint64_t n_items = 0;
+      /// the whole entry is every process's one run, in process order
+      bool                                      concatenation = false;
+      std::vector<std::array<std::uint64_t, 3>> runs;
+
+      /// This process's array is whole-sized (@p n_items items) and its
+      /// own are @p items (increasing): they are what it writes.
+      static Pieces
+      of(std::uint64_t n_items, const std::vector<std::uint32_t> &items);
+      /// Whole-sized, its own the items [@p first, @p last).
+      static Pieces
+      range(std::uint64_t n_items, std::uint64_t first, std::uint64_t last);
+      /// This process's items [@p first, @p first + @p count) of its array
+      /// follow those of the processes before it in the whole entry.
+      static Pieces
+      concatenated(std::uint64_t first, std::uint64_t count);
+    };
+
     /// An empty checkpoint to fill with item() calls and write().
     Checkpoint();
 
@@ -73,6 +114,16 @@ namespace fdem
     /// file and a rename).
     void
     write(const std::string &file_name) const;
+
+    /// A checkpoint in pieces (in_pieces()) written by every process of
+    /// @p comm at once (collective; parallel HDF5): process 0 writes the
+    /// entries without pieces, its own, and each process its part of the
+    /// others. The file is the one a whole checkpoint of the same state
+    /// would be, read back by read() on any number of processes. An error
+    /// on any process is thrown on all (InputError). Not in pieces, or on
+    /// one process: process 0 write()s.
+    void
+    write(const std::string &file_name, MPI_Comm comm) const;
 
     /// Turn a filled checkpoint into one that restores what it holds (an
     /// in-memory copy of a state).
@@ -113,6 +164,31 @@ namespace fdem
     reading() const
     {
       return reading_mode;
+    }
+
+    /// Save or restore one entry, of which this process writes @p pieces
+    /// (@p width values per item) when the checkpoint is in pieces; read,
+    /// or not in pieces, the entry is the whole array.
+    template <typename T>
+    void
+    item(const std::string &name,
+         std::vector<T>    &v,
+         const Pieces      &pieces,
+         const unsigned int width)
+    {
+      item(name, v);
+      own_part(name, pieces, width);
+    }
+    /// (each group of N a value of the item's width)
+    template <typename T, std::size_t N>
+    void
+    item(const std::string             &name,
+         std::vector<std::array<T, N>> &v,
+         const Pieces                  &pieces,
+         const unsigned int             width)
+    {
+      item(name, v);
+      own_part(name, pieces, width * N);
     }
 
     /// Save or restore one entry.
@@ -194,6 +270,10 @@ namespace fdem
       std::vector<double>       doubles;
       std::vector<unsigned int> integers;
       std::string               text;
+      /// this process's part, in a checkpoint in pieces (null: process
+      /// 0's whole array is written)
+      std::shared_ptr<const Pieces> pieces;
+      unsigned int                  width = 1;
     };
 
     Entry &
@@ -206,8 +286,32 @@ namespace fdem
     scalar(const std::string &name, Number &x);
     [[noreturn]] void
     refuse(const std::string &name, const std::string &what) const;
+    /// The checksum of the entries (a sum of one hash per value, of the
+    /// entry's name, the value's place in it and its bits: the parts of
+    /// the processes add up to the whole's).
     std::string
     checksum() const;
+    /// Written in pieces: the entry @p name just saved is this process's
+    /// @p pieces, @p width values per item.
+    void
+    own_part(const std::string &name, const Pieces &pieces, unsigned int width);
+    /// An entry's share of checksum().
+    static std::uint64_t
+    entry_checksum(const std::string &name, const Entry &e);
+    /// This process's share of the checksum of a checkpoint in pieces
+    /// (@p offsets: each concatenated entry's first item on this process).
+    std::uint64_t
+    checksum_part(bool                                        first,
+                  const std::map<std::string, std::uint64_t> &offsets) const;
+    /// Write the entries that process 0 writes whole, allocate the others
+    /// (@p sizes: values of each entry, @p pieces: whether written in
+    /// pieces) and the attributes (@p index, @p sum).
+    void
+    write_file(const std::string                          &file,
+               const std::map<std::string, std::uint64_t> &sizes,
+               const std::map<std::string, bool>          &in_parts,
+               const std::string                          &index,
+               const std::string                          &sum) const;
 
     bool                         reading_mode = false;
     bool                         of_pieces    = false;

@@ -234,10 +234,16 @@ namespace fdem
     /// list was read).
     void
     keep_computed_pairs();
-    /// The per-pair arrays of doubles and their values per pair (the
-    /// pairs and pair_active aside): what keep_computed_pairs and a whole
-    /// checkpoint move together.
-    std::array<std::pair<std::vector<double> *, unsigned int>, 6>
+    /// The per-pair arrays of doubles, their values per pair and their
+    /// checkpoint entries (the pairs and pair_active aside): what
+    /// keep_computed_pairs and state() move together.
+    struct PairArray
+    {
+      std::vector<double> *values;
+      unsigned int         width; ///< values per pair
+      const char          *name;  ///< its checkpoint entry
+    };
+    std::array<PairArray, 6>
     pair_arrays();
     /// With processes, at a detection: the taking-part tets this process
     /// looks at, in increasing order: its own and those of the others that

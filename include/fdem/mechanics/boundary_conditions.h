@@ -68,9 +68,10 @@ namespace fdem
     double
     work() const;
 
-    /// Save or restore the work done so far (after synchronize()).
+    /// Save or restore the work done so far (after synchronize(), or in a
+    /// checkpoint in pieces each process its own items of @p partition).
     void
-    state(Checkpoint &c);
+    state(Checkpoint &c, const Partition &partition);
 
   private:
     /// Coordinate d of the centre of boundary face @p face (reference).

@@ -55,6 +55,11 @@ namespace fdem
     void
     run(bool resume = false);
 
+    /// Write the checkpoint after @p step into the output folder, as the
+    /// run loop does (collective: with processes, each writes its part).
+    void
+    write_checkpoint(std::uint64_t step);
+
     FDEMModel &
     model()
     {
@@ -130,8 +135,6 @@ namespace fdem
     /// Save or restore the solvers' part of it (mechanics, heat).
     void
     solvers_state(Checkpoint &c);
-    void
-    write_checkpoint(std::uint64_t step);
     void
     load_checkpoint();
 
