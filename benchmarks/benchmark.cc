@@ -37,6 +37,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -239,6 +240,11 @@ namespace
             sim.write_checkpoint(1);
             const double checkpoint =
               after_a_step([&]() { sim.write_checkpoint(2); });
+            MPI_Barrier(comm);
+            if (first) // they are large
+              for (const char *f : {"output_benchmark/checkpoint_000000001.h5",
+                                    "output_benchmark/checkpoint_000000002.h5"})
+                std::filesystem::remove(f);
             const double ghost = dealii::Utilities::MPI::max(
               static_cast<double>(part.ghost_bytes_per_step()), comm);
             const double messages = dealii::Utilities::MPI::max(

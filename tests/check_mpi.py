@@ -225,6 +225,31 @@ elif test == "checkpoint":
             h5diff(f[1], f[2])
             print(f"{name}: checkpoint {step}: {len(keys)} datasets the same "
                   "on 1, 2 and 3 processes; the files of 2 and 3 the same")
+    # HDF5 snapshots, each process writing its own tets' part: the same
+    # files (and XDMF lists) as one process's
+    # (the small case 1 heated 20x: breaks from coupled step ~1,000)
+    for n in (1, 2, 3):
+        run("cylinder_cracking_outer_heating_small", "hdf5", n,
+            "thermal boundary conditions/bc 1/function = "
+            "min(25 + 0.2*step, 500)", "heat/end time = 2000",
+            "heat/statistics interval = 100",
+            "coupling/output interval = 500", "output/field format = hdf5")
+        shutil.move(os.path.join(out, "hdf5"), os.path.join(out, f"hdf5_np{n}"))
+    same("hdf5_np1", "hdf5_np2")
+    same("hdf5_np1", "hdf5_np3")
+    snapshots = sorted(f for f in os.listdir(os.path.join(out, "hdf5_np1"))
+                       if f.endswith(".h5"))
+    assert len([f for f in snapshots if f.startswith("solution_")]) >= 4 and \
+        any(f.startswith("cracks_") for f in snapshots), snapshots
+    for n in (2, 3):
+        assert snapshots == sorted(
+            f for f in os.listdir(os.path.join(out, f"hdf5_np{n}"))
+            if f.endswith(".h5")), n
+        for f in snapshots:
+            h5diff(os.path.join(out, "hdf5_np1", f),
+                   os.path.join(out, f"hdf5_np{n}", f))
+    print(f"HDF5 snapshots: {len(snapshots)} files the same on 1, 2 and 3 "
+          "processes")
 elif test == "bad_input":
     # refused the same way on every process, said once, no process left
     text = run("uniaxial_tension", "bad", 2,
@@ -240,7 +265,7 @@ elif test == "bad_input":
     assert "after heat step 5" in text, text
     print(text.strip().splitlines()[-1])
     # a velocity that turns NaN: the last good state (kept by each process
-    # as its own part at every statistics row, gathered when it is written)
+    # as its own part at every statistics row, written in pieces)
     # is the same as on one process, and so is a run resumed from it
     nan = ("mesh/box/subdivisions = 4, 4, 4",)
     for n in (1, 2):

@@ -286,16 +286,29 @@ namespace fdem
     const dealii::ReferenceCell                    &cell,
     const unsigned int                              dim,
     std::vector<std::pair<double, std::string>>    &records,
-    std::vector<std::string>                       &xdmf)
+    std::vector<std::string>                       &xdmf,
+    const MPI_Comm                                  comm)
   {
     // per-tet nodes: vertices at the same place stay apart
     dealii::DataOutBase::DataOutFilter filter(
       dealii::DataOutBase::DataOutFilterFlags(false, true));
     const std::string path = output_directory + "/" + name;
+    // with processes, each writes its own tets' part (collective on comm)
     write(filter, path + ".tmp");
+    const std::uint64_t counts[2] = {filter.n_nodes(), filter.n_cells()};
+    std::uint64_t       total[2]  = {counts[0], counts[1]};
+    if (comm != MPI_COMM_SELF)
+      MPI_Allreduce(counts, total, 2, MPI_UINT64_T, MPI_SUM, comm);
+    if (!active)
+      return;
     std::filesystem::rename(path + ".tmp", path);
-    dealii::XDMFEntry entry(
-      name, name, time, filter.n_nodes(), filter.n_cells(), dim, 3);
+    dealii::XDMFEntry entry(name,
+                            name,
+                            time,
+                            static_cast<unsigned int>(total[0]),
+                            static_cast<unsigned int>(total[1]),
+                            dim,
+                            3);
     for (unsigned int i = 0; i < filter.n_data_sets(); ++i)
       entry.add_attribute(filter.get_data_set_name(i),
                           filter.get_data_set_dim(i));
@@ -492,12 +505,15 @@ namespace fdem
         [&](dealii::DataOutBase::DataOutFilter &filter,
             const std::string                  &path) {
           data_out.write_filtered_data(filter);
-          data_out.write_hdf5_parallel(filter, path, MPI_COMM_SELF);
+          data_out.write_hdf5_parallel(filter,
+                                       path,
+                                       pieces ? ranges.comm : MPI_COMM_SELF);
         },
         dealii::ReferenceCells::Tetrahedron,
         3,
         solution_records,
-        solution_xdmf);
+        solution_xdmf,
+        pieces ? ranges.comm : MPI_COMM_SELF);
     else if (pieces)
       {
         const auto piece = [&base](const unsigned int r) {
@@ -586,7 +602,8 @@ namespace fdem
           dealii::ReferenceCells::Triangle,
           2,
           crack_records,
-          crack_xdmf);
+          crack_xdmf,
+          MPI_COMM_SELF);
         return;
       }
     const std::string name = base + ".vtu";

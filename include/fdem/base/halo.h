@@ -33,8 +33,7 @@ namespace fdem
         " values in one call, more than the 2147483647 an MPI count can "
         "hold. The model is too large for this exchange on several "
         "processes; run it on fewer tets per exchange (a coarser mesh), or "
-        "turn off what needs the whole state (checkpoints, HDF5 snapshots, "
-        "the recovered stress).");
+        "turn off what needs the whole state (the recovered stress).");
     return static_cast<int>(n);
   }
 

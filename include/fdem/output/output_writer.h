@@ -163,7 +163,8 @@ namespace fdem
                const dealii::ReferenceCell                    &cell,
                unsigned int                                    dim,
                std::vector<std::pair<double, std::string>>    &records,
-               std::vector<std::string>                       &xdmf);
+               std::vector<std::string>                       &xdmf,
+               MPI_Comm                                        comm);
 
     std::string                  output_directory;
     const dealii::DoFHandler<3> *mechanics_dofs;
@@ -193,7 +194,7 @@ namespace fdem
     bool
     in_pieces() const
     {
-      return ranges.distributed() && !hdf5;
+      return ranges.distributed();
     }
     unsigned int snapshot = 0;
   };
