@@ -669,80 +669,38 @@ namespace fdem
   Checkpoint
   Checkpoint::read(const std::string &name, const MPI_Comm comm)
   {
-    const unsigned int rank = this_process(comm);
-    if (n_processes(comm) == 1)
+    const unsigned int n = n_processes(comm);
+    if (n == 1)
       return read(name);
-    // process 0 reads; the entries (or its error) go to every process
-    std::string bytes, error;
+    // every process reads the whole file (parallel HDF5, collective
+    // reads); an error on any is thrown on all, with the message of the
+    // lowest process that met it
     Checkpoint  c;
-    if (rank == 0)
-      try
-        {
-          c = read(name);
-          for (const auto &[entry_name, e] : c.entries)
-            {
-              const std::uint64_t head[5] = {entry_name.size(),
-                                             static_cast<std::uint64_t>(e.type),
-                                             e.doubles.size(),
-                                             e.integers.size(),
-                                             e.text.size()};
-              bytes.append(reinterpret_cast<const char *>(head), sizeof(head));
-              bytes += entry_name;
-              bytes.append(reinterpret_cast<const char *>(e.doubles.data()),
-                           e.doubles.size() * sizeof(double));
-              bytes.append(reinterpret_cast<const char *>(e.integers.data()),
-                           e.integers.size() * sizeof(unsigned int));
-              bytes += e.text;
-            }
-        }
-      catch (const InputError &e)
-        {
-          error = e.what();
-        }
-    error = dealii::Utilities::MPI::broadcast(comm, error, 0);
-    if (!error.empty())
-      throw InputError(error);
-    std::uint64_t n = bytes.size();
-    MPI_Bcast(&n, 1, MPI_UINT64_T, 0, comm);
-    bytes.resize(n);
-    // in pieces of at most 1 GiB: an MPI count is an int
-    constexpr std::uint64_t piece = std::uint64_t(1) << 30;
-    for (std::uint64_t at = 0; at < n; at += piece)
-      MPI_Bcast(bytes.data() + at,
-                static_cast<int>(std::min(piece, n - at)),
-                MPI_CHAR,
-                0,
-                comm);
-    if (rank != 0)
+    std::string message;
+    try
       {
-        c.reading_mode = true;
-        c.file_name    = name;
-        std::size_t at = 0;
-        while (at < bytes.size())
-          {
-            std::uint64_t head[5];
-            std::memcpy(head, bytes.data() + at, sizeof(head));
-            at += sizeof(head);
-            Entry &e = c.entries[bytes.substr(at, head[0])];
-            at += head[0];
-            e.type = static_cast<Type>(head[1]);
-            e.doubles.resize(head[2]);
-            std::memcpy(e.doubles.data(), bytes.data() + at, head[2] * 8);
-            at += head[2] * sizeof(double);
-            e.integers.resize(head[3]);
-            std::memcpy(e.integers.data(),
-                        bytes.data() + at,
-                        head[3] * sizeof(unsigned int));
-            at += head[3] * sizeof(unsigned int);
-            e.text = bytes.substr(at, head[4]);
-            at += head[4];
-          }
+        c = read_from(name, &comm);
       }
+    catch (const InputError &e)
+      {
+        message = e.what();
+      }
+    const unsigned int first =
+      dealii::Utilities::MPI::min(message.empty() ? n : this_process(comm),
+                                  comm);
+    if (first < n)
+      throw InputError(dealii::Utilities::MPI::broadcast(comm, message, first));
     return c;
   }
 
   Checkpoint
   Checkpoint::read(const std::string &name)
+  {
+    return read_from(name, nullptr);
+  }
+
+  Checkpoint
+  Checkpoint::read_from(const std::string &name, const MPI_Comm *comm)
   {
     quiet_hdf5();
     Checkpoint c;
@@ -767,8 +725,11 @@ namespace fdem
       std::unique_ptr<dealii::HDF5::File> file;
       try
         {
-          file = std::make_unique<dealii::HDF5::File>(
-            name, dealii::HDF5::File::FileAccessMode::open);
+          file                     = comm ?
+                                       std::make_unique<dealii::HDF5::File>(
+                     name, dealii::HDF5::File::FileAccessMode::open, *comm) :
+                                       std::make_unique<dealii::HDF5::File>(
+                     name, dealii::HDF5::File::FileAccessMode::open);
           const std::string format = file->get_attribute<std::string>("format");
           if (format.rfind("fdem-tm3d checkpoint ", 0) == 0 &&
               format != format_name)

@@ -105,8 +105,9 @@ namespace fdem
     static Checkpoint
     read(const std::string &file_name);
 
-    /// read() on process 0 of @p comm, the entries (or the InputError)
-    /// handed to every process: one process opens the file.
+    /// read() on every process of @p comm at once (parallel HDF5,
+    /// collective reads of every entry); an InputError on any process is
+    /// thrown on all.
     static Checkpoint
     read(const std::string &file_name, MPI_Comm comm);
 
@@ -295,6 +296,10 @@ namespace fdem
     /// @p pieces, @p width values per item.
     void
     own_part(const std::string &name, const Pieces &pieces, unsigned int width);
+    /// read(), through a file opened on the processes of @p comm (null:
+    /// this process alone).
+    static Checkpoint
+    read_from(const std::string &file_name, const MPI_Comm *comm);
     /// An entry's share of checksum().
     static std::uint64_t
     entry_checksum(const std::string &name, const Entry &e);
