@@ -269,9 +269,8 @@ namespace fdem
   }
 
   std::uint64_t
-  Checkpoint::checksum_part(
-    const bool                                  first,
-    const std::map<std::string, std::uint64_t> &offsets) const
+  Checkpoint::checksum_part(const bool                           first,
+                            const std::map<std::string, Placed> &placed) const
   {
     // process 0 adds the entries it writes whole and every entry's size
     // term; each process the values of its runs
@@ -284,12 +283,13 @@ namespace fdem
               sum += entry_checksum(name, e);
             continue;
           }
-        const std::uint64_t h = name_hash(name, static_cast<unsigned>(e.type));
-        const Pieces       &p = *e.pieces;
-        const std::uint64_t w = e.width;
+        const std::uint64_t h  = name_hash(name, static_cast<unsigned>(e.type));
+        const Pieces       &p  = *e.pieces;
+        const std::uint64_t w  = e.width;
+        const Placed       &at = placed.at(name);
         if (first)
-          sum += mix(h ^ (offsets.at(name + "\t n") * w));
-        const std::uint64_t shift = p.concatenation ? offsets.at(name) : 0;
+          sum += mix(h ^ (at.n_items * w));
+        const std::uint64_t shift = at.shift;
         for (const auto &[local, whole, count] : p.runs)
           for (std::uint64_t i = 0; i < count * w; ++i)
             {
@@ -353,12 +353,33 @@ namespace fdem
     return p;
   }
 
+  std::uint64_t
+  Checkpoint::size_in_file(const std::string                   &name,
+                           const Entry                         &e,
+                           const std::map<std::string, Placed> &placed)
+  {
+    const auto p = placed.find(name);
+    return p != placed.end()       ? p->second.n_items * e.width :
+           e.type == Type::doubles ? e.doubles.size() :
+           e.type == Type::text    ? e.text.size() :
+                                     e.integers.size();
+  }
+
+  std::string
+  Checkpoint::index(const std::map<std::string, Placed> &placed) const
+  {
+    // a line per entry: its name, type and number of values
+    std::string s;
+    for (const auto &[name, e] : entries)
+      s += name + '\t' + std::to_string(static_cast<unsigned int>(e.type)) +
+           '\t' + std::to_string(size_in_file(name, e, placed)) + '\n';
+    return s;
+  }
+
   void
-  Checkpoint::write_file(const std::string                          &file,
-                         const std::map<std::string, std::uint64_t> &sizes,
-                         const std::map<std::string, bool>          &in_parts,
-                         const std::string                          &index,
-                         const std::string                          &sum) const
+  Checkpoint::write_file(const std::string                   &file,
+                         const std::map<std::string, Placed> &placed,
+                         const std::string                   &sum) const
   {
     // the datasets, allocated in the file (the other processes write their
     // parts into them), and those written whole
@@ -373,10 +394,7 @@ namespace fdem
           for (const auto &[name, e] : entries)
             {
               const std::string key = "e" + std::to_string(k++);
-              const auto        s   = sizes.find(name);
-              const hsize_t     n   = s != sizes.end()        ? s->second :
-                                      e.type == Type::doubles ? e.doubles.size() :
-                                                                e.integers.size();
+              const hsize_t     n   = size_in_file(name, e, placed);
               if (e.type == Type::text || n == 0)
                 continue;
               const hid_t type =
@@ -391,9 +409,8 @@ namespace fdem
               H5Pclose(dcpl);
               H5Sclose(space);
               h5(d, "create a dataset");
-              const auto part = in_parts.find(name);
-              herr_t     ok   = 0;
-              if (part == in_parts.end() || !part->second)
+              herr_t ok = 0;
+              if (placed.count(name) == 0)
                 ok = H5Dwrite(d,
                               type,
                               H5S_ALL,
@@ -425,7 +442,7 @@ namespace fdem
           df.set_attribute(key, e.text);
       }
     df.set_attribute("format", std::string(format_name));
-    df.set_attribute("index", index);
+    df.set_attribute("index", index(placed));
     df.set_attribute("checksum", sum);
   }
 
@@ -434,20 +451,12 @@ namespace fdem
   {
     quiet_hdf5();
     const std::string tmp = name + ".tmp";
-    std::string       index;
-    for (const auto &[entry_name, e] : entries)
-      index += entry_name + '\t' +
-               std::to_string(static_cast<unsigned int>(e.type)) + '\t' +
-               std::to_string(e.type == Type::doubles ? e.doubles.size() :
-                              e.type == Type::text    ? e.text.size() :
-                                                        e.integers.size()) +
-               '\n';
     // the file is closed with no exception in flight (deal.II's HDF5
     // objects end an MPI job if they are destroyed during one)
     std::string error;
     try
       {
-        write_file(tmp, {}, {}, index, checksum());
+        write_file(tmp, {}, checksum());
       }
     catch (const std::exception &e)
       {
@@ -508,8 +517,7 @@ namespace fdem
                   counts.size(),
                   MPI_UINT64_T,
                   comm);
-    std::map<std::string, std::uint64_t> offsets, sizes;
-    std::map<std::string, bool>          in_parts;
+    std::map<std::string, Placed> placed;
     {
       std::size_t c = 0;
       for (const auto &[entry_name, e] : entries)
@@ -525,15 +533,13 @@ namespace fdem
                     before += r < rank ? all[r * counts.size() + c] : 0;
                     n += all[r * counts.size() + c];
                   }
-                offsets[entry_name] = before;
+                placed[entry_name].shift = before;
                 ++c;
               }
-            offsets[entry_name + "\t n"] = n;
-            sizes[entry_name]            = n * e.width;
-            in_parts[entry_name]         = true;
+            placed[entry_name].n_items = n;
           }
     }
-    std::uint64_t sum = checksum_part(rank == 0, offsets);
+    std::uint64_t sum = checksum_part(rank == 0, placed);
     MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_UINT64_T, MPI_SUM, comm);
     const std::string tmp = name + ".tmp";
     // process 0: the file, the entries it writes whole, the attributes
@@ -541,22 +547,9 @@ namespace fdem
     if (rank == 0)
       try
         {
-          std::string index;
-          for (const auto &[entry_name, e] : entries)
-            {
-              const auto s = sizes.find(entry_name);
-              index +=
-                entry_name + '\t' +
-                std::to_string(static_cast<unsigned int>(e.type)) + '\t' +
-                std::to_string(s != sizes.end()        ? s->second :
-                               e.type == Type::doubles ? e.doubles.size() :
-                               e.type == Type::text    ? e.text.size() :
-                                                         e.integers.size()) +
-                '\n';
-            }
           std::ostringstream hex;
           hex << std::hex << sum;
-          write_file(tmp, sizes, in_parts, index, hex.str());
+          write_file(tmp, placed, hex.str());
         }
       catch (const std::exception &e)
         {
@@ -569,7 +562,7 @@ namespace fdem
         unsigned int k = 0;
         for (const auto &[entry_name, e] : entries)
           {
-            if (e.pieces && sizes[entry_name] > 0)
+            if (e.pieces && size_in_file(entry_name, e, placed) > 0)
               keys.push_back(k);
             ++k;
           }
@@ -594,14 +587,13 @@ namespace fdem
             std::vector<unsigned> integers;
             for (const auto &[entry_name, e] : entries)
               {
-                if (!e.pieces || sizes[entry_name] == 0)
+                if (!e.pieces || size_in_file(entry_name, e, placed) == 0)
                   continue;
-                const std::string key = "e" + std::to_string(keys.at(next++));
-                const hsize_t     w   = e.width;
-                const hsize_t     shift =
-                  e.pieces->concatenation ? offsets[entry_name] : 0;
-                const hid_t d     = H5Dopen2(f, key.c_str(), H5P_DEFAULT);
-                const hid_t space = H5Dget_space(d);
+                const std::string key   = "e" + std::to_string(keys.at(next++));
+                const hsize_t     w     = e.width;
+                const hsize_t     shift = placed.at(entry_name).shift;
+                const hid_t       d     = H5Dopen2(f, key.c_str(), H5P_DEFAULT);
+                const hid_t       space = H5Dget_space(d);
                 H5Sselect_none(space);
                 hsize_t m = 0;
                 doubles.clear();

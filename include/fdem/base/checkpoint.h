@@ -303,20 +303,34 @@ namespace fdem
     /// An entry's share of checksum().
     static std::uint64_t
     entry_checksum(const std::string &name, const Entry &e);
-    /// This process's share of the checksum of a checkpoint in pieces
-    /// (@p offsets: each concatenated entry's first item on this process).
+    /// Where an entry written in pieces lies: its items in the whole
+    /// entry, and the first of this process's (of a concatenation; the
+    /// runs' own places otherwise: 0).
+    struct Placed
+    {
+      std::uint64_t n_items = 0, shift = 0;
+    };
+    /// This process's share of the checksum of a checkpoint in pieces,
+    /// its entries in pieces @p placed.
     std::uint64_t
-    checksum_part(bool                                        first,
-                  const std::map<std::string, std::uint64_t> &offsets) const;
-    /// Write the entries that process 0 writes whole, allocate the others
-    /// (@p sizes: values of each entry, @p pieces: whether written in
-    /// pieces) and the attributes (@p index, @p sum).
+    checksum_part(bool                                 first,
+                  const std::map<std::string, Placed> &placed) const;
+    /// Write the entries that process 0 writes whole, allocate those
+    /// written in pieces (@p placed), and the attributes (the index, the
+    /// checksum @p sum).
     void
-    write_file(const std::string                          &file,
-               const std::map<std::string, std::uint64_t> &sizes,
-               const std::map<std::string, bool>          &in_parts,
-               const std::string                          &index,
-               const std::string                          &sum) const;
+    write_file(const std::string                   &file,
+               const std::map<std::string, Placed> &placed,
+               const std::string                   &sum) const;
+    /// The values of entry @p name in the file (@p placed: the entries
+    /// written in pieces).
+    static std::uint64_t
+    size_in_file(const std::string                   &name,
+                 const Entry                         &e,
+                 const std::map<std::string, Placed> &placed);
+    /// The file's index: a line per entry, its name, type and values.
+    std::string
+    index(const std::map<std::string, Placed> &placed) const;
 
     bool                         reading_mode = false;
     bool                         of_pieces    = false;
