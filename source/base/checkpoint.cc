@@ -580,8 +580,12 @@ namespace fdem
           failed = 1;
         else
           {
+            // independent writes (measured on one node: a checkpoint of
+            // 98,415 tets on 2 processes in 28-29 ms against 56-58 ms with
+            // collective ones; doc/benchmark.md); opening and closing the
+            // datasets stays collective, in the same order everywhere
             const hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
-            H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE);
+            H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_INDEPENDENT);
             std::size_t           next = 0;
             std::vector<double>   doubles;
             std::vector<unsigned> integers;
