@@ -766,7 +766,7 @@ namespace fdem
     std::string mesh = mesh_hash, prm = parameters.parameters_in_effect;
     last_good->item("run.mesh", mesh);
     last_good->item("run.parameters", prm);
-    // with processes: each keeps its own part, gathered only if it is
+    // with processes: each keeps its own part, written in pieces if it is
     // ever written (write_last_good)
     last_good->set_in_pieces(n_processes() > 1);
     state(*last_good);

@@ -140,11 +140,12 @@ namespace fdem
       reading_mode = false;
     }
 
-    /// A checkpoint of each process's own part of the state, kept in
-    /// memory and never written to a file: the classes save their state
-    /// without gathering it first (with MPI, the parts other processes
-    /// own are stale) and, read back from it, gather it (synchronize())
-    /// before it is used whole.
+    /// A checkpoint of each process's own part of the state (with MPI):
+    /// the classes save their state without gathering it first (the parts
+    /// other processes own are stale), naming their own items (Pieces).
+    /// Written to a file, by write(name, comm), the file is whole; kept in
+    /// memory and read back, the classes gather it (synchronize()) before
+    /// it is used whole.
     void
     set_in_pieces(const bool p)
     {

@@ -215,9 +215,10 @@ namespace fdem
     /// Save or restore the contact's state: bonds, the candidate pairs of
     /// the last detection with their friction histories and force buffers,
     /// the positions at detection, the work of the forces and the counters.
-    /// With processes, a whole checkpoint is written (collectively) from
-    /// each pair's and tet's owner and read by keeping this process's
-    /// pairs; one in pieces holds this process's pairs as they are.
+    /// With processes, the checkpoint is in pieces: each process writes its
+    /// own pairs (a stretch of the whole list) and taking-part tets; a
+    /// whole one is read by keeping this process's pairs, one in pieces
+    /// kept in memory holds this process's pairs as they are.
     void
     state(Checkpoint &c);
 
