@@ -49,6 +49,14 @@ namespace fdem
       return mix(mix(entry ^ place) ^ bits);
     }
 
+    std::string
+    hex_of(const std::uint64_t x)
+    {
+      std::ostringstream s;
+      s << std::hex << x;
+      return s.str();
+    }
+
     inline std::uint64_t
     bits_of(const double x)
     {
@@ -248,12 +256,23 @@ namespace fdem
       }
     const std::size_t n =
       e.type == Type::doubles ? e.doubles.size() : e.integers.size();
-    std::uint64_t sum = mix(h ^ n);
-    for (std::size_t i = 0; i < n; ++i)
-      sum += value_hash(h,
-                        i,
-                        e.type == Type::doubles ? bits_of(e.doubles[i]) :
-                                                  bits_of(e.integers[i]));
+    return mix(h ^ n) + values_checksum(h, e, 0, 0, n);
+  }
+
+  std::uint64_t
+  Checkpoint::values_checksum(const std::uint64_t h,
+                              const Entry        &e,
+                              const std::uint64_t first,
+                              const std::uint64_t place,
+                              const std::uint64_t count)
+  {
+    std::uint64_t sum = 0;
+    for (std::uint64_t i = 0; i < count; ++i)
+      sum +=
+        value_hash(h,
+                   place + i,
+                   e.type == Type::doubles ? bits_of(e.doubles[first + i]) :
+                                             bits_of(e.integers[first + i]));
     return sum;
   }
 
@@ -263,9 +282,7 @@ namespace fdem
     std::uint64_t sum = 0;
     for (const auto &[name, e] : entries)
       sum += entry_checksum(name, e);
-    std::ostringstream s;
-    s << std::hex << sum;
-    return s.str();
+    return hex_of(sum);
   }
 
   std::uint64_t
@@ -289,18 +306,9 @@ namespace fdem
         const Placed       &at = placed.at(name);
         if (first)
           sum += mix(h ^ (at.n_items * w));
-        const std::uint64_t shift = at.shift;
         for (const auto &[local, whole, count] : p.runs)
-          for (std::uint64_t i = 0; i < count * w; ++i)
-            {
-              const std::uint64_t l = local * w + i,
-                                  g = (whole + shift) * w + i;
-              sum +=
-                value_hash(h,
-                           g,
-                           e.type == Type::doubles ? bits_of(e.doubles[l]) :
-                                                     bits_of(e.integers[l]));
-            }
+          sum +=
+            values_checksum(h, e, local * w, (whole + at.shift) * w, count * w);
       }
     return sum;
   }
@@ -315,20 +323,6 @@ namespace fdem
     auto &e  = entries.at(name);
     e.pieces = std::make_shared<const Pieces>(pieces);
     e.width  = width;
-  }
-
-  Checkpoint::Pieces
-  Checkpoint::Pieces::of(const std::uint64_t               n_items,
-                         const std::vector<std::uint32_t> &items)
-  {
-    Pieces p;
-    p.n_items = n_items;
-    for (const auto i : items)
-      if (!p.runs.empty() && p.runs.back()[0] + p.runs.back()[2] == i)
-        ++p.runs.back()[2];
-      else
-        p.runs.push_back({{i, i, 1}});
-    return p;
   }
 
   Checkpoint::Pieces
@@ -547,9 +541,7 @@ namespace fdem
     if (rank == 0)
       try
         {
-          std::ostringstream hex;
-          hex << std::hex << sum;
-          write_file(tmp, placed, hex.str());
+          write_file(tmp, placed, hex_of(sum));
         }
       catch (const std::exception &e)
         {
@@ -665,27 +657,12 @@ namespace fdem
   Checkpoint
   Checkpoint::read(const std::string &name, const MPI_Comm comm)
   {
-    const unsigned int n = n_processes(comm);
-    if (n == 1)
+    if (n_processes(comm) == 1)
       return read(name);
     // every process reads the whole file (parallel HDF5, collective
-    // reads); an error on any is thrown on all, with the message of the
-    // lowest process that met it
-    Checkpoint  c;
-    std::string message;
-    try
-      {
-        c = read_from(name, &comm);
-      }
-    catch (const InputError &e)
-      {
-        message = e.what();
-      }
-    const unsigned int first =
-      dealii::Utilities::MPI::min(message.empty() ? n : this_process(comm),
-                                  comm);
-    if (first < n)
-      throw InputError(dealii::Utilities::MPI::broadcast(comm, message, first));
+    // reads); an error on any is thrown on all
+    Checkpoint c;
+    collectively<InputError>(comm, [&]() { c = read_from(name, &comm); });
     return c;
   }
 

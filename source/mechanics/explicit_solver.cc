@@ -1205,9 +1205,7 @@ namespace fdem
     const auto       nodes =
       Checkpoint::Pieces::range(model.n_nodes, P.node_begin(), P.node_end());
     const auto own_joints =
-      Checkpoint::Pieces::of(model.n_joints,
-                             std::vector<std::uint32_t>(P.own_joints().begin(),
-                                                        P.own_joints().end()));
+      Checkpoint::Pieces::of(model.n_joints, P.own_joints());
     const auto tets =
       Checkpoint::Pieces::range(model.n_tets, P.tet_begin, P.tet_end);
     const auto blocks = Checkpoint::Pieces::range(P.block_range.back(),

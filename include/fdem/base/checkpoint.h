@@ -86,8 +86,20 @@ namespace fdem
 
       /// This process's array is whole-sized (@p n_items items) and its
       /// own are @p items (increasing): they are what it writes.
+      /// (@p items: any range of item numbers, e.g. a std::vector)
+      template <typename Items>
       static Pieces
-      of(std::uint64_t n_items, const std::vector<std::uint32_t> &items);
+      of(const std::uint64_t n_items, const Items &items)
+      {
+        Pieces p;
+        p.n_items = n_items;
+        for (const std::uint64_t i : items)
+          if (!p.runs.empty() && p.runs.back()[0] + p.runs.back()[2] == i)
+            ++p.runs.back()[2];
+          else
+            p.runs.push_back({{i, i, 1}});
+        return p;
+      }
       /// Whole-sized, its own the items [@p first, @p last).
       static Pieces
       range(std::uint64_t n_items, std::uint64_t first, std::uint64_t last);
@@ -304,6 +316,14 @@ namespace fdem
     /// An entry's share of checksum().
     static std::uint64_t
     entry_checksum(const std::string &name, const Entry &e);
+    /// The hashes (entry hash @p h) of @p count values of @p e from value
+    /// @p first, at the places from @p place in the whole entry.
+    static std::uint64_t
+    values_checksum(std::uint64_t h,
+                    const Entry  &e,
+                    std::uint64_t first,
+                    std::uint64_t place,
+                    std::uint64_t count);
     /// Where an entry written in pieces lies: its items in the whole
     /// entry, and the first of this process's (of a concatenation; the
     /// runs' own places otherwise: 0).

@@ -36,12 +36,12 @@ namespace fdem
   }
 
   /// Run @p work, which acts on this process's own part and may find an
-  /// instability there alone, so that the InstabilityError ends every
-  /// process of @p comm alike: if it is thrown on any, it is thrown on
-  /// every one, with the message of the lowest such process (one
-  /// reduction; a broadcast only then). Without it a process would stop
-  /// and the others wait for it.
-  template <typename Work>
+  /// instability (or, with Error = InputError, bad input) there alone, so
+  /// that the Error ends every process of @p comm alike: if it is thrown
+  /// on any, it is thrown on every one, with the message of the lowest
+  /// such process (one reduction; a broadcast only then). Without it a
+  /// process would stop and the others wait for it.
+  template <typename Error = InstabilityError, typename Work>
   void
   collectively(const MPI_Comm comm, const Work &work)
   {
@@ -54,7 +54,7 @@ namespace fdem
       {
         work();
       }
-    catch (const InstabilityError &e)
+    catch (const Error &e)
       {
         message = e.what();
         failed  = true;
@@ -63,8 +63,7 @@ namespace fdem
       dealii::Utilities::MPI::min(failed ? this_process(comm) : n, comm);
     if (first == n)
       return;
-    throw InstabilityError(
-      dealii::Utilities::MPI::broadcast(comm, message, first));
+    throw Error(dealii::Utilities::MPI::broadcast(comm, message, first));
   }
 } // namespace fdem
 
