@@ -540,16 +540,18 @@ namespace
       CHECK_CLOSE(momentum(d), p0[d], 1e-12 * scale);
   }
 
-  // The same breaking run on 1 and on 2 threads is bitwise identical.
+  // The same breaking run on 1 and on 2 threads is bitwise identical:
+  // with the threads' shares as measured, and with shares that change at
+  // every step (from 5% / 95% to 95% / 5% of the items).
   void
   thread_determinism()
   {
-    std::vector<double> x[2];
-    std::size_t         n_events[2];
-    for (unsigned int k = 0; k < 2; ++k)
+    std::vector<double> x[3];
+    std::size_t         n_events[3];
+    for (unsigned int k = 0; k < 3; ++k)
       {
         std::ostringstream s;
-        s << "set number of threads = " << k + 1 << "\n"
+        s << "set number of threads = " << std::min(k + 1, 2u) << "\n"
           << box("0.02, 0.02, 0.04", "3, 3, 6") << common("threads", 1, 1e4)
           << "subsection material 0\n set fracture penalty = 200e9\nend\n"
           << bc(0, 4, "fixed", "x, y, z")
@@ -559,17 +561,91 @@ namespace
                 "x, y, z",
                 "0.05*min(t/2e-5,1); 0; 0.2*min(t/2e-5, 1)");
         TestCase sim(s.str());
-        CHECK(omp_get_max_threads() == int(k + 1));
-        while (sim.solver().time < 3e-4)
-          sim.solver().advance();
+        CHECK(omp_get_max_threads() == int(std::min(k + 1, 2u)));
+        for (unsigned int i = 0; sim.solver().time < 3e-4; ++i)
+          {
+            if (k == 2)
+              {
+                const double a = 0.05 + 0.9 * ((i * 37) % 101) / 100.;
+                sim.solver().fix_thread_shares({a, 1 - a});
+              }
+            sim.solver().advance();
+          }
         x[k]        = sim.model().x;
         n_events[k] = sim.solver().events.size();
+        std::cout << "shares of the tets:";
+        for (const double a : sim.solver().tet_thread_shares().shares())
+          std::cout << " " << a;
+        std::cout << "\n";
       }
     std::cout << n_events[0] << " breaks\n";
     CHECK(n_events[0] > 10);
-    CHECK(n_events[0] == n_events[1]);
-    CHECK(x[0] == x[1]);
+    for (unsigned int k = 1; k < 3; ++k)
+      {
+        CHECK(n_events[0] == n_events[k]);
+        CHECK(x[0] == x[k]);
+      }
   }
+  // The threads' shares follow their speeds: thread 1 twice as fast as
+  // thread 0 (busy times share / speed, as a loop split by the shares
+  // takes) ends with shares 1/3 and 2/3; a team of one takes everything.
+  void
+  thread_shares()
+  {
+    ThreadShares shares(2);
+    const double speed[2] = {1, 2};
+    for (unsigned int step = 0; step < 400; ++step)
+      {
+        for (int i = 0; i < 2; ++i)
+          shares.end_stretch(
+            {0, 0, i, omp_get_wtime() - 1e-3 * shares.shares()[i] / speed[i]});
+        shares.after_step();
+      }
+    std::cout << "shares " << shares.shares()[0] << " " << shares.shares()[1]
+              << "\n";
+    CHECK_CLOSE(shares.shares()[0], 1. / 3, 1e-3);
+    CHECK_CLOSE(shares.shares()[1], 2. / 3, 1e-3);
+    // equal cores, one of them taken by another process now and then
+    // (one step in 5 waits 5 ms): the shares stay even
+    ThreadShares taken(2);
+    for (unsigned int step = 0; step < 400; ++step)
+      {
+        const double wait = step % 5 == 0 ? 5e-3 : 0;
+        taken.end_stretch({0, 0, 0, omp_get_wtime() - 1e-3 - wait});
+        taken.end_stretch({0, 0, 1, omp_get_wtime() - 1e-3});
+        taken.after_step();
+      }
+    std::cout << "shares with waits " << taken.shares()[0] << "\n";
+    CHECK_CLOSE(taken.shares()[0], 0.5, 0.01);
+    // the stretches cut the items in thread order, with nothing left out
+    ThreadShares::Stretch st[2] = {};
+    int                   team  = 0;
+#pragma omp parallel num_threads(2)
+    {
+      st[omp_get_thread_num()] = shares.begin_stretch(10, 310);
+      team                     = omp_get_num_threads();
+    }
+    if (team == 2)
+      {
+        std::cout << "stretches [" << st[0].begin << ", " << st[0].end << ") ["
+                  << st[1].begin << ", " << st[1].end << ")\n";
+        CHECK(st[0].begin == 10 && st[0].end == st[1].begin &&
+              st[1].end == 310);
+        CHECK(st[0].end == 110);
+      }
+    // a thread that takes 20x longer is held at the smallest share (10% of
+    // an even one), not starved
+    ThreadShares slow(2);
+    for (unsigned int step = 0; step < 400; ++step)
+      {
+        slow.end_stretch({0, 0, 0, omp_get_wtime() - 2e-2});
+        slow.end_stretch({0, 0, 1, omp_get_wtime() - 1e-3});
+        slow.after_step();
+      }
+    std::cout << "slow thread's share " << slow.shares()[0] << "\n";
+    CHECK(slow.shares()[0] > 0.04 && slow.shares()[0] < 0.06);
+  }
+
   // Energy balance of a damped pull to failure: the work of the boundary
   // equals kinetic + strain + joint elastic + joint dissipated + damping.
   void
@@ -755,6 +831,7 @@ main(int argc, char **argv)
     {"energy_balance", energy_balance},
     {"mesh_sources", mesh_sources},
     {"numbered_blocks", numbered_blocks},
-    {"thread_determinism", thread_determinism}};
+    {"thread_determinism", thread_determinism},
+    {"thread_shares", thread_shares}};
   return run_tests(tests, argc, argv);
 }

@@ -569,27 +569,34 @@ namespace fdem
   ExplicitSolver::gather_joint_forces(const int t0, const int t1)
   {
     double *const f = model.f.data();
-#pragma omp parallel for schedule(static)
-    for (int t = t0; t < t1; ++t)
-      for (unsigned int fc = 0; fc < 4; ++fc)
-        {
-          const int code = model.face_joint[4 * t + fc];
-          if (code < 0)
-            continue;
-          const unsigned int j = code >> 1, side = code & 1;
-          if (model.joint_state[j] != FailureMode::intact)
-            continue;
-          const double       sign     = side == 0 ? 1. : -1.;
-          const double      *fj       = &model.joint_force[9 * j];
-          const unsigned int vertices = face_pair_vertices[4 * t + fc];
-          for (unsigned int p = 0; p < 3; ++p)
-            {
-              const unsigned int n = 4 * t + ((vertices >> (2 * p)) & 3);
-              f[3 * n] += sign * fj[3 * p];
-              f[3 * n + 1] += sign * fj[3 * p + 1];
-              f[3 * n + 2] += sign * fj[3 * p + 2];
-            }
-        }
+    constexpr int B = Partition::block;
+#pragma omp parallel
+    {
+      // the tets' blocks as in the tets' loop (the same thread's nodes)
+      const ThreadShares::Stretch s =
+        tet_shares.begin_stretch(t0 / B, (t1 + B - 1) / B);
+      for (int t = std::max(t0, s.begin * B); t < std::min(t1, s.end * B); ++t)
+        for (unsigned int fc = 0; fc < 4; ++fc)
+          {
+            const int code = model.face_joint[4 * t + fc];
+            if (code < 0)
+              continue;
+            const unsigned int j = code >> 1, side = code & 1;
+            if (model.joint_state[j] != FailureMode::intact)
+              continue;
+            const double       sign     = side == 0 ? 1. : -1.;
+            const double      *fj       = &model.joint_force[9 * j];
+            const unsigned int vertices = face_pair_vertices[4 * t + fc];
+            for (unsigned int p = 0; p < 3; ++p)
+              {
+                const unsigned int n = 4 * t + ((vertices >> (2 * p)) & 3);
+                f[3 * n] += sign * fj[3 * p];
+                f[3 * n + 1] += sign * fj[3 * p + 1];
+                f[3 * n + 2] += sign * fj[3 * p + 2];
+              }
+          }
+      tet_shares.end_stretch(s);
+    }
   }
 
   bool
@@ -708,21 +715,30 @@ namespace fdem
     //    The viscous work is kept per block of tets, so that its total does
     //    not depend on the number of threads or processes.
     tet_block_work.resize((model.n_tets + B - 1) / B, 0.);
-#pragma omp parallel for schedule(static)
-    for (int blk = t0 / B; blk < (t1 + B - 1) / B; ++blk)
-      {
-        double    power = 0;
-        const int end   = std::min(t1, (blk + 1) * B);
-        int       t     = blk * B;
-        // four tets at a time where they agree on being viscous
-        for (; t + tet_lanes <= end; t += tet_lanes)
-          if (!advance_tets(t, power))
-            for (int l = 0; l < tet_lanes; ++l)
-              power += advance_tet(t + l);
-        for (; t < end; ++t)
-          power += advance_tet(t);
-        tet_block_work[blk] += power * dt;
-      }
+    tet_shares.team_of(omp_get_max_threads());
+    joint_shares.team_of(omp_get_max_threads());
+#pragma omp parallel
+    {
+      // each thread one stretch of blocks, as long as its speed allows
+      // (ThreadShares); the same stretches for the gather and the update
+      const ThreadShares::Stretch s =
+        tet_shares.begin_stretch(t0 / B, (t1 + B - 1) / B);
+      for (int blk = s.begin; blk < s.end; ++blk)
+        {
+          double    power = 0;
+          const int end   = std::min(t1, (blk + 1) * B);
+          int       t     = blk * B;
+          // four tets at a time where they agree on being viscous
+          for (; t + tet_lanes <= end; t += tet_lanes)
+            if (!advance_tets(t, power))
+              for (int l = 0; l < tet_lanes; ++l)
+                power += advance_tet(t + l);
+          for (; t < end; ++t)
+            power += advance_tet(t);
+          tet_block_work[blk] += power * dt;
+        }
+      tet_shares.end_stretch(s);
+    }
     if (P.distributed())
       parts->finish_ghost_exchange(x);
 
@@ -739,9 +755,10 @@ namespace fdem
     {
       auto &my_events = thread_events[omp_get_thread_num()];
       my_events.clear();
-      constexpr int L = joint_lanes;
-#pragma omp for schedule(static)
-      for (int b = 0; b < (nj + L - 1) / L; ++b)
+      constexpr int               L = joint_lanes;
+      const ThreadShares::Stretch s =
+        joint_shares.begin_stretch(0, (nj + L - 1) / L);
+      for (int b = s.begin; b < s.end; ++b)
         {
           const int    i0 = b * L, i1 = std::min(nj, i0 + L);
           unsigned int j[L];
@@ -753,9 +770,10 @@ namespace fdem
             if (model.joint_state[j[l]] == FailureMode::intact)
               advance_joint(j[l], x, all || P.owns_joint(j[l]), my_events);
         }
+      joint_shares.end_stretch(s);
     }
-    // static schedule: thread i holds the i-th block of joints, so the
-    // concatenation is in joint order whatever the number of threads
+    // thread i holds the i-th stretch of joints, so the concatenation is
+    // in joint order whatever the number of threads and their shares
     for (auto &te : thread_events)
       pending_events.insert(pending_events.end(), te.begin(), te.end());
 
@@ -787,24 +805,30 @@ namespace fdem
     const double a  = 0.5 * mass_damping * dt;
     const double c1 = (1 - a) / (1 + a), c2 = dt / (1 + a);
     node_block_work.resize((model.n_nodes + 4 * B - 1) / (4 * B), 0.);
-#pragma omp parallel for schedule(static)
-    for (int blk = n0 / (4 * B); blk < (n1 + 4 * B - 1) / (4 * B); ++blk)
-      {
-        double power = 0;
-        for (int n = blk * 4 * B; n < std::min(n1, (blk + 1) * 4 * B); ++n)
-          {
-            const double im = c2 / m[n];
-            for (unsigned int d = 0; d < 3; ++d)
-              {
-                const double v_old = v[3 * n + d];
-                v[3 * n + d]       = c1 * v_old + im * f[3 * n + d];
-                const double v_mid = 0.5 * (v_old + v[3 * n + d]);
-                power += mass_damping * m[n] * v_mid * v_mid;
-                x[3 * n + d] += dt * v[3 * n + d];
-              }
-          }
-        node_block_work[blk] += power * dt;
-      }
+#pragma omp parallel
+    {
+      // block k of nodes is the nodes of block k of tets
+      const ThreadShares::Stretch s =
+        tet_shares.begin_stretch(n0 / (4 * B), (n1 + 4 * B - 1) / (4 * B));
+      for (int blk = s.begin; blk < s.end; ++blk)
+        {
+          double power = 0;
+          for (int n = blk * 4 * B; n < std::min(n1, (blk + 1) * 4 * B); ++n)
+            {
+              const double im = c2 / m[n];
+              for (unsigned int d = 0; d < 3; ++d)
+                {
+                  const double v_old = v[3 * n + d];
+                  v[3 * n + d]       = c1 * v_old + im * f[3 * n + d];
+                  const double v_mid = 0.5 * (v_old + v[3 * n + d]);
+                  power += mass_damping * m[n] * v_mid * v_mid;
+                  x[3 * n + d] += dt * v[3 * n + d];
+                }
+            }
+          node_block_work[blk] += power * dt;
+        }
+      tet_shares.end_stretch(s);
+    }
 
     bcs->apply_constraints(model, time, dt, m, P);
     if (contact_solver)
@@ -812,6 +836,8 @@ namespace fdem
         contact_solver->synchronize_pairs(model);
         contact_solver->finish_step(model, dt);
       }
+    tet_shares.after_step();
+    joint_shares.after_step();
     time += dt;
     ++step;
   }
@@ -1168,19 +1194,23 @@ namespace fdem
     // (clang-format 14 misreads the reduction clauses and the rest of the
     // file)
     // clang-format off
-#pragma omp parallel for schedule(static) reduction(+:bad)
+#pragma omp parallel reduction(+:bad)
     // clang-format on
-    for (int blk = 0; blk < (int(i1 - i0) + B - 1) / B; ++blk)
-      {
-        const int e = std::min<int>(i1, i0 + (blk + 1) * B);
-        int       b = 0;
-        // clang-format off
+    {
+      const ThreadShares::Stretch s =
+        tet_shares.begin_stretch(0, (int(i1 - i0) + B - 1) / B);
+      for (int blk = s.begin; blk < s.end; ++blk)
+        {
+          const int e = std::min<int>(i1, i0 + (blk + 1) * B);
+          int       b = 0;
+          // clang-format off
 #pragma omp simd reduction(+:b)
-        // clang-format on
-        for (int i = i0 + blk * B; i < e; ++i)
-          b += !(std::abs(x[i] - X0[i]) <= far) | !(std::abs(v[i]) <= huge);
-        bad += b;
-      }
+          // clang-format on
+          for (int i = i0 + blk * B; i < e; ++i)
+            b += !(std::abs(x[i] - X0[i]) <= far) | !(std::abs(v[i]) <= huge);
+          bad += b;
+        }
+    }
     return bad != 0;
   }
 

@@ -652,6 +652,15 @@ namespace fdem
       log << "; " << parameters.n_threads << " threads in "
           << std::lround(100 * thread_share)
           << "% of the steps, 1 in the others (the faster, as measured)";
+    if (explicit_solver &&
+        explicit_solver->tet_thread_shares().shares().size() > 1)
+      {
+        std::ostringstream shares;
+        shares << std::fixed << std::setprecision(2);
+        for (const double s : explicit_solver->tet_thread_shares().shares())
+          shares << " " << s;
+        log << "; the threads' shares of the tets" << shares.str();
+      }
     log << std::endl;
   }
 

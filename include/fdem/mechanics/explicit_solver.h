@@ -1,6 +1,7 @@
 #ifndef fdem_mechanics_explicit_solver_h
 #define fdem_mechanics_explicit_solver_h
 
+#include <fdem/base/thread_balancer.h>
 #include <fdem/contact/contact_solver.h>
 #include <fdem/discretization/fdem_model.h>
 #include <fdem/discretization/partition.h>
@@ -115,6 +116,22 @@ namespace fdem
     /// The constructor calls it; call it again after changing the slots.
     void
     assign_joint_strengths();
+
+    /// How the threads share the step's loops over the tets and their
+    /// nodes (ThreadShares: as the threads' measured speeds ask).
+    const ThreadShares &
+    tet_thread_shares() const
+    {
+      return tet_shares;
+    }
+    /// Fixed shares @p s of every loop, one per thread, which no longer
+    /// follow the times (for tests: no result depends on them).
+    void
+    fix_thread_shares(const std::vector<double> &s)
+    {
+      tet_shares.fix(s);
+      joint_shares.fix(s);
+    }
 
     /// Set the step; refuses one above the stable limit (InputError).
     void
@@ -407,6 +424,9 @@ namespace fdem
     unsigned long                        seen_detections = 0;
     double                               safety_factor   = 1;
     std::vector<std::vector<BreakEvent>> thread_events;
+    /// How the threads share the step's loops over tets (and their nodes)
+    /// and over joints, by their measured speeds
+    ThreadShares tet_shares, joint_shares;
     /// For each tet face with a joint: which of the tet's own nodes take
     /// the joint's pair forces 0, 1, 2 (2 bits each), so that the gather
     /// reads no node numbers
