@@ -628,16 +628,16 @@ namespace
           softening_integral(SofteningLaw::munjiza) < 0.5);
   }
 
-  // The kernels on Lanes<4> (four elements side by side, as the time loop
-  // runs them) give every lane the bits of the kernel on that element alone:
-  // tet stress (with and without viscosity), tet forces, joint kinematics,
-  // elastic tractions and pair forces, on random elements over several
-  // orders of magnitude.
+  // The kernels on Lanes<L> (L elements side by side, as the time loop
+  // runs them: 4, or 8 in a build with AVX-512) give every lane the bits of
+  // the kernel on that element alone: tet stress (with and without
+  // viscosity), tet forces, joint kinematics, elastic tractions and pair
+  // forces, on random elements over several orders of magnitude.
+  template <int L>
   void
   lanes_same_bits()
   {
-    constexpr int L = 4;
-    using T         = Lanes<L>;
+    using T = Lanes<L>;
     std::mt19937_64                        gen(7);
     std::uniform_real_distribution<double> u(-1, 1);
     unsigned int                           differ = 0, compared = 0;
@@ -885,7 +885,8 @@ main(int argc, char **argv)
     {"rocking_joint_is_elastic", rocking_joint_is_elastic},
     {"joint_geometry", joint_geometry},
     {"munjiza_curve", munjiza_curve},
-    {"lanes_same_bits", lanes_same_bits},
+    {"lanes_same_bits", lanes_same_bits<4>},
+    {"lanes_same_bits_8", lanes_same_bits<8>},
     {"lane_operations", lane_operations},
     {"mpi_count_limit", mpi_count_limit}};
   return run_tests(tests, argc, argv);

@@ -289,8 +289,16 @@ namespace fdem
     bool
     ran_away(unsigned int i0, unsigned int i1) const;
 
-    /// Tets a step evaluates side by side (base/lanes.h).
-    static constexpr int tet_lanes = 4;
+    /// Elements a step evaluates side by side (base/lanes.h): 8 where a
+    /// register holds 8 doubles (a build with AVX-512), else 4.
+#if defined(__AVX512F__)
+    static constexpr int lanes = 8;
+#else
+    static constexpr int lanes = 4;
+#endif
+
+    /// Tets a step evaluates side by side.
+    static constexpr int tet_lanes = lanes;
 
     /// One tet's step: its stress (eq 9, with the thermal stress) and the
     /// forces on its nodes (eq 10) with gravity; returns its viscous power.
@@ -304,8 +312,8 @@ namespace fdem
     bool
     advance_tets(unsigned int t, double &power);
 
-    /// Joints a step evaluates side by side (base/lanes.h).
-    static constexpr int joint_lanes = 4;
+    /// Joints a step evaluates side by side.
+    static constexpr int joint_lanes = lanes;
 
     /// One joint's step: kinematics, cohesive law, pair forces, work, its
     /// break into @p events (if @p report).
