@@ -113,7 +113,7 @@ namespace fdem
     /// a trial: this many blocks of at least block_time each (s)
     static constexpr int    n_blocks          = 4;
     static constexpr double block_time        = 0.02;
-    static constexpr double first_trial_after = 0.2;  ///< s of wall time
+    static constexpr double first_trial_after = 0.02; ///< s of wall time
     static constexpr double shortest_period   = 1.0;  ///< s of wall time
     static constexpr double longest_period    = 32.0; ///< s of wall time
 
