@@ -71,6 +71,9 @@ namespace fdem
       n.receive_items.swap(receive);
       n.send_buffer.resize(per_item * n.send_items.size());
       n.receive_buffer.resize(per_item * n.receive_items.size());
+      // each message's count is an int (both sides of a link know it)
+      mpi_count(n.send_buffer.size(), "a ghost exchange's send");
+      mpi_count(n.receive_buffer.size(), "a ghost exchange's receive");
       neighbours.push_back(std::move(n));
     }
 
