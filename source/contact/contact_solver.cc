@@ -568,9 +568,7 @@ namespace fdem
         build_tet_map();
       }
     const Checkpoint::Pieces blocks =
-      partition ? Checkpoint::Pieces::range(n_tet_blocks,
-                                            partition->block_begin(),
-                                            partition->block_end()) :
+      partition ? partition->own_blocks() :
                   Checkpoint::Pieces::range(n_tet_blocks, 0, n_tet_blocks);
     c.item("contact.normal_block_work", normal_block_work, blocks, 1);
     c.item("contact.friction_block_work", friction_block_work, blocks, 1);

@@ -255,35 +255,26 @@ namespace fdem
 
   void
   FDEMModel::state(Checkpoint               &c,
-                   const Checkpoint::Pieces *nodes,
-                   const Checkpoint::Pieces *joints)
+                   const Checkpoint::Pieces &nodes,
+                   const Checkpoint::Pieces &joints)
   {
-    // an entry of @p w values per node or joint
-    const auto item = [&c](const char               *name,
-                           auto                     &v,
-                           const Checkpoint::Pieces *p,
-                           const unsigned int        w) {
-      if (p)
-        c.item(name, v, *p, w);
-      else
-        c.item(name, v);
-    };
-    item("model.x", x, nodes, 3);
-    item("model.v", v, nodes, 3);
-    item("model.joint_damage", joint_damage, joints, 1);
-    item("model.joint_plastic_slip", joint_plastic_slip, joints, 2);
-    item("model.joint_plastic_length", joint_plastic_length, joints, 1);
-    item("model.joint_normal_stress", joint_normal_stress, joints, 1);
-    item("model.joint_shear_stress", joint_shear_stress, joints, 1);
-    item("model.joint_opening", joint_opening, joints, 1);
-    item("model.joint_slip", joint_slip, joints, 1);
-    item("model.joint_work", joint_work, joints, 1);
-    item("model.joint_delta", joint_delta, joints, 9);
-    item("model.joint_force", joint_force, joints, 9);
+    // values per node or joint
+    c.item("model.x", x, nodes, 3);
+    c.item("model.v", v, nodes, 3);
+    c.item("model.joint_damage", joint_damage, joints, 1);
+    c.item("model.joint_plastic_slip", joint_plastic_slip, joints, 2);
+    c.item("model.joint_plastic_length", joint_plastic_length, joints, 1);
+    c.item("model.joint_normal_stress", joint_normal_stress, joints, 1);
+    c.item("model.joint_shear_stress", joint_shear_stress, joints, 1);
+    c.item("model.joint_opening", joint_opening, joints, 1);
+    c.item("model.joint_slip", joint_slip, joints, 1);
+    c.item("model.joint_work", joint_work, joints, 1);
+    c.item("model.joint_delta", joint_delta, joints, 9);
+    c.item("model.joint_force", joint_force, joints, 9);
     std::vector<std::uint8_t> states(joint_state.size());
     for (std::size_t j = 0; j < states.size(); ++j)
       states[j] = static_cast<std::uint8_t>(joint_state[j]);
-    item("model.joint_state", states, joints, 1);
+    c.item("model.joint_state", states, joints, 1);
     for (std::size_t j = 0; j < states.size(); ++j)
       joint_state[j] = static_cast<FailureMode>(states[j]);
   }

@@ -1238,9 +1238,7 @@ namespace fdem
       Checkpoint::Pieces::of(model.n_joints, P.own_joints());
     const auto tets =
       Checkpoint::Pieces::range(model.n_tets, P.tet_begin, P.tet_end);
-    const auto blocks = Checkpoint::Pieces::range(P.block_range.back(),
-                                                  P.block_begin(),
-                                                  P.block_end());
+    const auto blocks = P.own_blocks();
     // an array per tet or block, or empty
     const auto item = [&c](const char               *name,
                            std::vector<double>      &v,
@@ -1250,7 +1248,7 @@ namespace fdem
       else
         c.item(name, v, p, 1);
     };
-    model.state(c, &nodes, &own_joints);
+    model.state(c, nodes, own_joints);
     c.item("mechanics.time", time);
     c.item("mechanics.step", step);
     c.item("mechanics.coupled_step", coupled_step);

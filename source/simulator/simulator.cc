@@ -701,10 +701,10 @@ namespace fdem
         const bool monitors   = step % p.monitor_interval == 0;
         const bool snapshot =
           p.snapshots.due(p.time(), step, l.next_snapshot_time);
-        // a checkpoint is written in pieces, a statistics or monitor row
-        // summed from each process's part, a snapshot in pieces written
-        // from it: only an HDF5 snapshot or the recovered stress needs the
-        // whole state
+        // a checkpoint and a snapshot (VTU or HDF5) are written in pieces,
+        // a statistics or monitor row summed from each process's part: only
+        // the recovered stress (of a snapshot or a monitor) needs the whole
+        // state
         if ((snapshot && output->snapshot_needs_whole_state()) ||
             (monitors && output->monitors_need_whole_state()))
           synchronize();

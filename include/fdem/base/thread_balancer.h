@@ -221,20 +221,18 @@ namespace fdem
       if (!timed || ++steps < period)
         return;
       steps = 0;
-      std::vector<double> rate(share.size());
-      double              total = 0;
+      // the speeds, items per second (no allocation: this is in the step)
+      double total = 0;
       for (std::size_t i = 0; i < share.size(); ++i)
-        {
-          rate[i] = share[i] / busy[i].quickest;
-          total += rate[i];
-          busy[i].quickest = std::numeric_limits<double>::max();
-        }
+        total += share[i] / busy[i].quickest;
       double sum = 0;
       for (std::size_t i = 0; i < share.size(); ++i)
         {
-          share[i] = std::max(0.5 * (share[i] + rate[i] / total),
-                              smallest / share.size());
+          const double rate = share[i] / busy[i].quickest;
+          share[i] =
+            std::max(0.5 * (share[i] + rate / total), smallest / share.size());
           sum += share[i];
+          busy[i].quickest = std::numeric_limits<double>::max();
         }
       for (double &x : share)
         x /= sum;

@@ -108,12 +108,11 @@ namespace fdem
     /// Save or restore what the time loop carries from step to step: node
     /// positions and velocities and the state of every joint (the nodal
     /// forces are computed anew in every step). In a checkpoint in pieces
-    /// this process writes the @p nodes and @p joints that are its own
-    /// (none given: all).
+    /// this process writes the @p nodes and @p joints that are its own.
     void
     state(Checkpoint               &c,
-          const Checkpoint::Pieces *nodes  = nullptr,
-          const Checkpoint::Pieces *joints = nullptr);
+          const Checkpoint::Pieces &nodes,
+          const Checkpoint::Pieces &joints);
 
     /// For each node, the smallest node that a chain of intact joints ties
     /// it to (a union-find over the intact joints' node pairs): the nodes

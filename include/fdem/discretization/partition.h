@@ -67,6 +67,15 @@ namespace fdem
       return block_range[rank + 1];
     }
 
+    /// This process's blocks as the pieces of a checkpoint entry per block.
+    Checkpoint::Pieces
+    own_blocks() const
+    {
+      return Checkpoint::Pieces::range(block_range.back(),
+                                       block_begin(),
+                                       block_end());
+    }
+
     /// Make @p a, @p per_tet values per tet, whole.
     void
     synchronize_per_tet(std::vector<double> &a, unsigned int per_tet) const;
