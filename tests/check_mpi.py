@@ -109,6 +109,13 @@ if test == "uniaxial":
     assert r.returncode == 1 and "solution_00001.vtu: DIFFERS" in r.stdout, \
         r.stdout
     print("pieces in another order: found to differ")
+    # the recovered stress (snapshots and monitors) in pieces: each process
+    # its own nodes' groups, the other processes' tets at its vertices
+    # received, the bits of one process's
+    across("uniaxial_tension", (2, 3), "output/recovered stress = true",
+           "monitors/stress = recovered", "monitors/interval = 200",
+           "monitors/points = a: 0.01, 0.01, 0.02; b: 0.005, 0.015, 0.0301; "
+           "c: 0.0101, 0.0099, 0.005", tag="recovered_")
 elif test == "cracking":
     # the small case 1 (contact, mass scaling, coupled) heated 20x faster,
     # so that it breaks from coupled step ~1,640 on; to 1,800
@@ -123,8 +130,12 @@ elif test == "cracking":
     print(f"{len(rows) - 1} breaks, the first in coupled step {first}")
 elif test == "contact":
     # a split cube: contact across a pre-existing crack and the heat
-    # through it (cracks hinder heat), coupled
-    across("tests/inputs/crack_heat", (2, 3))
+    # through it (cracks hinder heat), coupled; the recovered stress on
+    # each side of the crack, at monitors on it and beside it
+    across("tests/inputs/crack_heat", (2, 3), "output/recovered stress = true",
+           "monitors/stress = recovered", "monitors/interval = 10",
+           "monitors/points = a: 0.5, 0.5, 0.5; b: 0.3, 0.6, 0.49; "
+           "c: 0.7, 0.2, 0.51")
 elif test == "heat":
     # heat alone: the explicit solver in pieces (each process its own
     # nodes), also with k(T) and C_p(T); the steady solve with Trilinos,

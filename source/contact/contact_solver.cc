@@ -51,20 +51,10 @@ namespace fdem
       }
     n_tets = model.n_tets;
     // the nodes of each mesh vertex, for the bonds
-    unsigned int n_vertices = 0;
-    for (const auto v : model.tet_vertex)
-      n_vertices = std::max(n_vertices, v + 1);
-    vertex_offset.assign(n_vertices + 1, 0);
-    for (const auto v : model.tet_vertex)
-      ++vertex_offset[v + 1];
-    for (unsigned int v = 0; v < n_vertices; ++v)
-      vertex_offset[v + 1] += vertex_offset[v];
-    vertex_nodes.resize(model.tet_vertex.size());
     {
-      std::vector<std::uint32_t> fill(vertex_offset.begin(),
-                                      vertex_offset.end() - 1);
-      for (std::size_t n = 0; n < model.tet_vertex.size(); ++n)
-        vertex_nodes[fill[model.tet_vertex[n]]++] = n;
+      FDEMModel::VertexNodes vn = model.vertex_nodes();
+      vertex_offset.swap(vn.offset);
+      vertex_nodes.swap(vn.nodes);
     }
     n_tet_blocks = (model.n_tets + Partition::block - 1) / Partition::block;
     normal_block_work.assign(n_tet_blocks, 0.);

@@ -201,6 +201,25 @@ namespace fdem
     return root;
   }
 
+  FDEMModel::VertexNodes
+  FDEMModel::vertex_nodes() const
+  {
+    VertexNodes  vn;
+    unsigned int n_vertices = 0;
+    for (const auto w : tet_vertex)
+      n_vertices = std::max(n_vertices, w + 1);
+    vn.offset.assign(n_vertices + 1, 0);
+    for (const auto w : tet_vertex)
+      ++vn.offset[w + 1];
+    for (unsigned int w = 0; w < n_vertices; ++w)
+      vn.offset[w + 1] += vn.offset[w];
+    vn.nodes.resize(tet_vertex.size());
+    std::vector<std::uint32_t> fill(vn.offset.begin(), vn.offset.end() - 1);
+    for (std::size_t n = 0; n < tet_vertex.size(); ++n)
+      vn.nodes[fill[tet_vertex[n]]++] = n;
+    return vn;
+  }
+
   std::string
   FDEMModel::summary() const
   {

@@ -182,12 +182,8 @@ namespace fdem
                   const unsigned int                               per_tet,
                   const int                                        tag) const
   {
-    Halo h;
-    h.per_item = per_tet;
-    h.tag      = tag;
-    h.comm     = comm;
     if (!distributed())
-      return h;
+      return halo_of({}, {}, per_tet, tag);
     // per other process: (own tet, its tet) of every link between the two
     std::vector<std::vector<std::uint32_t>> send(n_ranks), receive(n_ranks);
     for (const auto &l : links)
@@ -201,7 +197,20 @@ namespace fdem
         send[r].push_back(mine);
         receive[r].push_back(other);
       }
-    for (unsigned int r = 0; r < n_ranks; ++r)
+    return halo_of(std::move(send), std::move(receive), per_tet, tag);
+  }
+
+  Partition::Halo
+  Partition::halo_of(std::vector<std::vector<std::uint32_t>> send,
+                     std::vector<std::vector<std::uint32_t>> receive,
+                     const unsigned int                      per_tet,
+                     const int                               tag) const
+  {
+    Halo h;
+    h.per_item = per_tet;
+    h.tag      = tag;
+    h.comm     = comm;
+    for (unsigned int r = 0; r < send.size(); ++r)
       {
         if (send[r].empty())
           continue;
@@ -213,6 +222,39 @@ namespace fdem
         h.add(r, std::move(send[r]), std::move(receive[r]));
       }
     return h;
+  }
+
+  Partition::Halo
+  Partition::vertex_halo(const unsigned int per_tet, const int tag) const
+  {
+    if (!distributed())
+      return halo_of({}, {}, per_tet, tag);
+    const FDEMModel::VertexNodes            vn = model.vertex_nodes();
+    std::vector<std::vector<std::uint32_t>> send(n_ranks), receive(n_ranks);
+    std::vector<unsigned int>               owners;
+    for (std::size_t w = 0; w + 1 < vn.offset.size(); ++w)
+      {
+        const auto first = vn.nodes.begin() + vn.offset[w],
+                   last  = vn.nodes.begin() + vn.offset[w + 1];
+        // the owners of the vertex's tets, in increasing order (the tets
+        // are, and the ranges follow each other)
+        owners.clear();
+        for (auto n = first; n != last; ++n)
+          if (const unsigned int r = owner(*n / 4);
+              owners.empty() || owners.back() != r)
+            owners.push_back(r);
+        if (owners.size() < 2 ||
+            !std::binary_search(owners.begin(), owners.end(), rank))
+          continue;
+        for (auto n = first; n != last; ++n)
+          if (const unsigned int t = *n / 4, r = owner(t); r != rank)
+            receive[r].push_back(t);
+          else
+            for (const unsigned int q : owners)
+              if (q != rank)
+                send[q].push_back(t);
+      }
+    return halo_of(std::move(send), std::move(receive), per_tet, tag);
   }
 
   void

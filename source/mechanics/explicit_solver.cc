@@ -311,24 +311,69 @@ namespace fdem
   std::vector<Mat3>
   ExplicitSolver::recovered_stress() const
   {
-    require_sync("recovered_stress()");
+    // Each node's group (its root) sums V S over the tets with a node in
+    // it, in tet order. In pieces a process computes the groups of its own
+    // nodes: their tets are its own and the others' tets at the same mesh
+    // vertices, whose stresses its owners send (stress_halo); summed in
+    // the same order, the values are the bits of the whole state's.
+    const Partition &P      = *parts;
+    const bool       pieces = P.distributed() && !in_sync;
+    if (pieces && !pending_events.empty())
+      throw std::logic_error("ExplicitSolver::recovered_stress() in pieces "
+                             "needs the breaks merged (synchronize_breaks())");
     const std::vector<std::uint32_t> root = model.bonded_roots();
     std::vector<Mat3>   sum(model.n_nodes, Mat3{{0, 0, 0, 0, 0, 0, 0, 0, 0}});
     std::vector<double> weight(model.n_nodes, 0.);
-    for (unsigned int t = 0; t < model.n_tets; ++t)
+    const auto          add = [&](const unsigned int t, const Mat3 &S) {
+      const double V = model.volume0[t];
+      for (unsigned int v = 0; v < 4; ++v)
+        {
+          const auto r = root[4 * t + v];
+          for (unsigned int k = 0; k < 9; ++k)
+            sum[r][k] += V * S[k];
+          weight[r] += V;
+        }
+    };
+    if (!pieces)
+      for (unsigned int t = 0; t < model.n_tets; ++t)
+        add(t, stress(t));
+    else
       {
-        const Mat3   S = stress(t);
-        const double V = model.volume0[t];
-        for (unsigned int v = 0; v < 4; ++v)
-          {
-            const auto r = root[4 * t + v];
-            for (unsigned int k = 0; k < 9; ++k)
-              sum[r][k] += V * S[k];
-            weight[r] += V;
-          }
+        if (!stress_halo)
+          stress_halo = std::make_unique<Partition::Halo>(P.vertex_halo(9, 17));
+        std::vector<std::pair<std::uint32_t, Mat3>> others;
+        stress_halo->start(
+          [this](const unsigned int t, double *p) {
+            const Mat3 S = stress(t);
+            std::copy(S.begin(), S.end(), p);
+          },
+          "the recovered stress");
+        stress_halo->finish(
+          [&others](const unsigned int t, const double *p) {
+            Mat3 S;
+            std::copy_n(p, 9, S.begin());
+            others.emplace_back(t, S);
+          },
+          "the recovered stress");
+        std::sort(others.begin(),
+                  others.end(),
+                  [](const auto &a, const auto &b) {
+                    return a.first < b.first;
+                  });
+        // in tet order: the others' below this process's range, its own,
+        // the others' above
+        auto g = others.begin();
+        for (; g != others.end() && g->first < P.tet_begin; ++g)
+          add(g->first, g->second);
+        for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
+          add(t, stress(t));
+        for (; g != others.end(); ++g)
+          add(g->first, g->second);
       }
-    std::vector<Mat3> out(model.n_nodes);
-    for (unsigned int n = 0; n < model.n_nodes; ++n)
+    std::vector<Mat3>  out(model.n_nodes, Mat3{{0, 0, 0, 0, 0, 0, 0, 0, 0}});
+    const unsigned int n0 = pieces ? P.node_begin() : 0,
+                       n1 = pieces ? P.node_end() : model.n_nodes;
+    for (unsigned int n = n0; n < n1; ++n)
       for (unsigned int k = 0; k < 9; ++k)
         out[n][k] = sum[root[n]][k] / weight[root[n]];
     return out;

@@ -107,12 +107,6 @@ namespace fdem
     monitor_writer->write(time, step, solver, heat); // collective
   }
 
-  bool
-  OutputWriter::monitors_need_whole_state() const
-  {
-    return monitor_writer->needs_whole_state();
-  }
-
   void
   OutputWriter::write_coupled_step(const unsigned long   coupled_step,
                                    const double          time,
@@ -215,14 +209,6 @@ namespace fdem
       cracks ? solver->crack_faces() : std::vector<double>();
     if (active && cracks)
       write_cracks(*model, *solver, faces, "cracks_" + suffix, true);
-  }
-
-  bool
-  OutputWriter::snapshot_needs_whole_state() const
-  {
-    // pieces are written from each process's own tets, but not the
-    // recovered stress (its vertex groups span processes)
-    return !in_pieces() || recovered_stress;
   }
 
   void
@@ -439,7 +425,7 @@ namespace fdem
         const std::vector<Mat3> R  = solver->recovered_stress();
         for (auto &r : recovered)
           r.reinit(dh.n_dofs());
-        for (unsigned int c = 0; c < R.size(); ++c)
+        for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
           put_stress(R[c], recovered, corner_dof[c]);
         const char *names[7] = {"recovered_stress_xx",
                                 "recovered_stress_yy",

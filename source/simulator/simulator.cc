@@ -702,13 +702,10 @@ namespace fdem
         const bool snapshot =
           p.snapshots.due(p.time(), step, l.next_snapshot_time);
         // a checkpoint and a snapshot (VTU or HDF5) are written in pieces,
-        // a statistics or monitor row summed from each process's part: only
-        // the recovered stress (of a snapshot or a monitor) needs the whole
-        // state
-        if ((snapshot && output->snapshot_needs_whole_state()) ||
-            (monitors && output->monitors_need_whole_state()))
-          synchronize();
-        else if (statistics || monitors || snapshot)
+        // a statistics or monitor row summed from each process's part (the
+        // recovered stress from the groups of its own nodes): none needs
+        // the whole state, only the breaks merged
+        if (statistics || monitors || snapshot)
           synchronize_rows();
         if (statistics)
           {

@@ -120,6 +120,16 @@ namespace fdem
     std::vector<std::uint32_t>
     bonded_roots() const;
 
+    /// The nodes at each mesh vertex (CSR): those of vertex w are
+    /// nodes[offset[w]] .. nodes[offset[w + 1] - 1], in increasing order
+    /// (so their tets, node / 4, too).
+    struct VertexNodes
+    {
+      std::vector<std::uint32_t> offset, nodes;
+    };
+    VertexNodes
+    vertex_nodes() const;
+
     /// Whether joint j lies between two grains.
     bool
     grain_boundary(const unsigned int j) const

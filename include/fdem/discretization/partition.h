@@ -321,6 +321,13 @@ namespace fdem
     halo(const std::vector<std::array<std::uint32_t, 2>> &links,
          unsigned int                                     per_tet = 24,
          int                                              tag     = 12) const;
+    /// The halo of the tets at a mesh vertex that tets of several processes
+    /// share (each process receives the others' tets at the vertices of
+    /// its own), @p per_tet doubles per tet, tagged @p tag: what a value
+    /// averaged over the tets around a vertex (the recovered stress) needs
+    /// from the other processes.
+    Halo
+    vertex_halo(unsigned int per_tet, int tag) const;
     /// Send x and v of this process's tets of @p h, receive the others'.
     void
     exchange(Halo &h, FDEMModel &model_to_fill) const;
@@ -344,6 +351,14 @@ namespace fdem
               FDEMModel &model_to_fill) const;
 
   private:
+    /// The halo of the tets @p send[r] to and @p receive[r] from each
+    /// process r (each list sorted and without repeats here).
+    Halo
+    halo_of(std::vector<std::vector<std::uint32_t>> send,
+            std::vector<std::vector<std::uint32_t>> receive,
+            unsigned int                            per_tet,
+            int                                     tag) const;
+
     /// Every joint's @p per_joint values from its owner: @p pack (joint,
     /// values) on the owner, @p unpack (joint, values) on every process.
     template <typename Pack, typename Unpack>

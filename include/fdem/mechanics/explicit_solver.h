@@ -232,7 +232,12 @@ namespace fdem
     /// The recovered nodal stress, per node (tet corner 4 t + v): the
     /// mean, weighted by the tets' volumes, of the stress of the tets
     /// bonded to the node at its mesh vertex (FDEMModel::bonded_roots), so
-    /// continuous in intact rock and not averaged across a crack.
+    /// continuous in intact rock and not averaged across a crack. With
+    /// processes and the state in pieces (no synchronize() since the last
+    /// step, the breaks merged): collective, the values of this process's
+    /// own nodes (the others' 0), with the bits of the whole state's; the
+    /// stresses of the other processes' tets at its vertices travel point
+    /// to point (Partition::vertex_halo).
     std::vector<Mat3>
     recovered_stress() const;
 
@@ -438,8 +443,11 @@ namespace fdem
     /// For each tet face with a joint: which of the tet's own nodes take
     /// the joint's pair forces 0, 1, 2 (2 bits each), so that the gather
     /// reads no node numbers
-    std::vector<std::uint8_t>      face_pair_vertices;
-    std::unique_ptr<ContactSolver> contact_solver;
+    std::vector<std::uint8_t> face_pair_vertices;
+    /// the other processes' tets at this process's vertices, for the
+    /// recovered stress in pieces (built at its first use)
+    mutable std::unique_ptr<Partition::Halo> stress_halo;
+    std::unique_ptr<ContactSolver>           contact_solver;
   };
 } // namespace fdem
 

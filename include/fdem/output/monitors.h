@@ -49,21 +49,13 @@ namespace fdem
 
     /// A row of the fields now; @p solver or @p heat may be nullptr. With
     /// processes: collective, each point's values from the owner of its
-    /// tet, which holds that tet's state (the recovered stress needs the
-    /// whole state: needs_whole_state()).
+    /// tet, which holds that tet's state (and, with the recovered stress,
+    /// the groups of its nodes: ExplicitSolver::recovered_stress()).
     void
     write(double                time,
           unsigned long         step,
           const ExplicitSolver *solver,
           const HeatSolver     *heat);
-
-    /// Whether a row needs the whole state on every process (the recovered
-    /// stress averages the tets around a vertex, which processes share).
-    bool
-    needs_whole_state() const
-    {
-      return recovered && !monitor_tet.empty();
-    }
 
     /// The file (closed if there are no monitor points).
     std::ofstream &

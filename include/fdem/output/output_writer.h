@@ -91,19 +91,6 @@ namespace fdem
                    const ExplicitSolver *solver,
                    const HeatSolver     *heat);
 
-    /// Whether a snapshot needs the whole state on every process (not if
-    /// each writes its own tets' piece of a VTU snapshot, unless that has
-    /// the recovered stress).
-    bool
-    snapshot_needs_whole_state() const;
-
-    /// Whether a monitor row needs the whole state on every process
-    /// (ExplicitSolver::synchronize()); if not, and for a statistics row,
-    /// the breaks, the joints' damage and the heat's state are enough
-    /// (Simulator::synchronize_rows()).
-    bool
-    monitors_need_whole_state() const;
-
     /// A row of coupled.csv (@p softening: joints past their peak, not
     /// broken).
     void
