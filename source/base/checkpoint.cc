@@ -396,10 +396,18 @@ namespace fdem
               const hid_t space =
                 h5(H5Screate_simple(1, &n, nullptr), "make a dataspace");
               const hid_t dcpl = h5(H5Pcreate(H5P_DATASET_CREATE), "create");
-              H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY);
-              H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
-              const hid_t d = H5Dcreate2(
-                f, key.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+              // allocated now (the other processes write into it), unfilled
+              const bool set =
+                H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY) >= 0 &&
+                H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER) >= 0;
+              const hid_t d = set ? H5Dcreate2(f,
+                                               key.c_str(),
+                                               type,
+                                               space,
+                                               H5P_DEFAULT,
+                                               dcpl,
+                                               H5P_DEFAULT) :
+                                    -1;
               H5Pclose(dcpl);
               H5Sclose(space);
               h5(d, "create a dataset");
@@ -564,10 +572,15 @@ namespace fdem
     int failed = 0;
     if (error.empty())
       {
+        // the file opened by all processes or by none (a collective call)
         const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-        H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL);
-        const hid_t f = H5Fopen(tmp.c_str(), H5F_ACC_RDWR, fapl);
-        H5Pclose(fapl);
+        int         ready =
+          fapl >= 0 && H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL) >= 0;
+        MPI_Allreduce(MPI_IN_PLACE, &ready, 1, MPI_INT, MPI_MIN, comm);
+        const hid_t f =
+          ready ? H5Fopen(tmp.c_str(), H5F_ACC_RDWR, fapl) : hid_t(-1);
+        if (fapl >= 0)
+          H5Pclose(fapl);
         if (f < 0)
           failed = 1;
         else
@@ -577,7 +590,8 @@ namespace fdem
             // collective ones; doc/benchmark.md); opening and closing the
             // datasets stays collective, in the same order everywhere
             const hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
-            H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_INDEPENDENT);
+            failed |=
+              dxpl < 0 || H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_INDEPENDENT) < 0;
             std::size_t           next = 0;
             std::vector<double>   doubles;
             std::vector<unsigned> integers;
@@ -590,7 +604,9 @@ namespace fdem
                 const hsize_t     shift = placed.at(entry_name).shift;
                 const hid_t       d     = H5Dopen2(f, key.c_str(), H5P_DEFAULT);
                 const hid_t       space = H5Dget_space(d);
-                H5Sselect_none(space);
+                // a failed selection would put values in the wrong places:
+                // the file is then refused (failed) and removed
+                failed |= H5Sselect_none(space) < 0;
                 hsize_t m = 0;
                 doubles.clear();
                 integers.clear();
@@ -599,8 +615,9 @@ namespace fdem
                     if (count == 0)
                       continue;
                     const hsize_t start = (whole + shift) * w, n = count * w;
-                    H5Sselect_hyperslab(
-                      space, H5S_SELECT_OR, &start, nullptr, &n, nullptr);
+                    failed |=
+                      H5Sselect_hyperslab(
+                        space, H5S_SELECT_OR, &start, nullptr, &n, nullptr) < 0;
                     if (e.type == Type::doubles)
                       doubles.insert(doubles.end(),
                                      e.doubles.begin() + local * w,
@@ -614,7 +631,7 @@ namespace fdem
                 const hsize_t one    = std::max<hsize_t>(m, 1);
                 const hid_t   memory = H5Screate_simple(1, &one, nullptr);
                 if (m == 0)
-                  H5Sselect_none(memory);
+                  failed |= H5Sselect_none(memory) < 0;
                 const double   dummy  = 0;
                 const unsigned idummy = 0;
                 const herr_t   ok     = e.type == Type::doubles ?
@@ -635,7 +652,8 @@ namespace fdem
                 H5Sclose(space);
                 H5Dclose(d);
               }
-            H5Pclose(dxpl);
+            if (dxpl >= 0)
+              H5Pclose(dxpl);
             failed |= H5Fclose(f) < 0;
           }
         MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm);

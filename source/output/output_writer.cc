@@ -15,7 +15,9 @@
 #include <filesystem>
 #include <functional>
 #include <iomanip>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace fdem
 {
@@ -35,6 +37,16 @@ namespace fdem
     , active(this_process() == 0)
     , ranges(tria.n_active_cells(), MPI_COMM_WORLD)
   {
+    // the XDMF records of HDF5 snapshots count nodes in 32 bits (deal.II's
+    // XDMFEntry): a solution snapshot has 4 per tet, a cracks snapshot 3
+    // per broken joint (at most 2 joints per tet)
+    if (hdf5 &&
+        6. * tria.n_active_cells() > std::numeric_limits<unsigned int>::max())
+      throw InputError(
+        "The mesh has " + std::to_string(tria.n_active_cells()) +
+        " tets: more than the 715,827,882 whose HDF5 snapshots an XDMF "
+        "record can list (their node counts are 32-bit numbers); set "
+        "'output/field format = vtu'.");
     // with more than one process, process 0 writes every file but the
     // pieces of the snapshots; every process finds the monitor points
     if (active)
@@ -285,6 +297,9 @@ namespace fdem
     std::uint64_t       total[2]  = {counts[0], counts[1]};
     if (comm != MPI_COMM_SELF)
       MPI_Allreduce(counts, total, 2, MPI_UINT64_T, MPI_SUM, comm);
+    // (the mesh's size was checked against the 32-bit counts at set-up)
+    if (std::max(total[0], total[1]) > std::numeric_limits<unsigned int>::max())
+      throw std::logic_error("an HDF5 snapshot too large for its XDMF record");
     if (!active)
       return;
     std::filesystem::rename(path + ".tmp", path);
