@@ -138,8 +138,7 @@ elif test == "contact":
            "c: 0.7, 0.2, 0.51")
 elif test == "heat":
     # heat alone: the explicit solver in pieces (each process its own
-    # nodes), also with k(T) and C_p(T); the steady solve with Trilinos,
-    # whole on every process: the same files, written once
+    # nodes), also with k(T) and C_p(T): the same files, written once
     across("heat_strip", (2, 3))
     variable = ("material 1/conductivity factor = 1 + 0.004 * T",
                 "material 1/specific heat factor = 1 + 0.002 * T")

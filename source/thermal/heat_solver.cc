@@ -73,9 +73,8 @@ namespace fdem
     double              matrix_step   = -1;
     std::vector<double> matrix_h;
     /// On several processes: this process's rows (its nodes, as in the
-    /// explicit scheme), and all nodes by owner, the order of the gather
-    /// of the solution.
-    std::vector<std::uint32_t> owned, gather_order;
+    /// explicit scheme).
+    std::vector<std::uint32_t> owned;
   };
 
   HeatSolver::HeatSolver(
@@ -272,7 +271,7 @@ namespace fdem
     // (every tet around its nodes, and the other side of every crack link
     // at them); the mesh's vertices do not change, so neither do they
     pieces = ranges.distributed() &&
-             prm.solver == Parameters::HeatSolverType::explicit_nodal;
+             prm.solver != Parameters::HeatSolverType::prescribed;
     if (pieces)
       {
         std::vector<char> mine(n_nodes, 0);
@@ -435,7 +434,7 @@ namespace fdem
           {
             // each process its rows of Trilinos' distributed matrix (the
             // whole pattern is here: it takes its rows from it)
-            nodes_by_owner(node_owners(), im.owned, im.gather_order);
+            im.owned = own_nodes;
             dealii::IndexSet rows(n_nodes);
             rows.add_indices(im.owned.begin(), im.owned.end());
             rows.compress();
@@ -909,7 +908,10 @@ namespace fdem
           node_in[n] += node_step_in[n];
       }
     else
-      assemble_and_solve(prm.theta, k, false);
+      {
+        in_sync = !pieces;
+        assemble_and_solve(prm.theta, k, false);
+      }
     if (!explicit_scheme)
       flow = (heat_in - heat_before) / k;
     last_step     = k;
@@ -1019,16 +1021,20 @@ namespace fdem
     });
     time += h;
     apply_fixed_temperatures(time, true);
-    // the other processes' nodes of the work tets, from their owners
     if (pieces)
-      {
-        temperature_halo.start([T](const unsigned int n,
-                                   double            *p) { *p = T[n]; },
-                               "the heat's exchange");
-        temperature_halo.finish([T](const unsigned int n,
-                                    const double      *p) { T[n] = *p; },
-                                "the heat's exchange");
-      }
+      receive_temperatures();
+  }
+
+  void
+  HeatSolver::receive_temperatures()
+  {
+    // the other processes' nodes of the work tets, from their owners
+    double *const T = temperature.data();
+    temperature_halo.start([T](const unsigned int n, double *p) { *p = T[n]; },
+                           "the heat's exchange");
+    temperature_halo.finish([T](const unsigned int n,
+                                const double      *p) { T[n] = *p; },
+                            "the heat's exchange");
   }
 
   void
@@ -1187,14 +1193,11 @@ namespace fdem
       }
     im.constraints.distribute(im.solution);
     iterations = control.last_step();
-    if (parts) // the whole field on every process
+    if (parts) // its own nodes, and the others' of its work tets
       {
-        gather_nodes(
-          im.owned,
-          im.gather_order,
-          1,
-          [&](const std::uint32_t n, double *v) { *v = im.solution[n]; },
-          [&](const std::uint32_t n, const double *v) { temperature[n] = *v; });
+        for (const auto n : im.owned)
+          temperature[n] = im.solution[n];
+        receive_temperatures();
       }
     else
       for (unsigned int n = 0; n < n_nodes; ++n)
@@ -1204,32 +1207,37 @@ namespace fdem
     // (W): the flux and convection terms of the scheme, and at the fixed
     // nodes their reactions, the residuals A T - b of their unconstrained
     // rows. Sum C dT = k (sum of the flows) is the discrete heat balance.
+    // Each node's terms are its owner's (with processes, the own faces' own
+    // nodes and the residuals of the own fixed nodes, from the work tets);
+    // the processes' sums are added in process order.
     bc_flow.assign(bc_type.size(), 0.);
-    for (const auto &face : faces)
+    for (const auto i : own_faces)
       {
-        const TimeFunction &fun = *bc_function[face.bc];
+        const Face         &face = faces[i];
+        const TimeFunction &fun  = *bc_function[face.bc];
         const bool          conv =
           bc_type[face.bc] == Parameters::ThermalBoundaryType::convection;
         const double a3 = face.area / 3.;
         for (const auto n : face.nodes)
-          {
-            const double q1 =
-              conv ? fun.value(face.centre, t_new, 0) *
-                       (fun.value(face.centre, t_new, 1) - temperature[n]) :
-                     fun.value(face.centre, t_new, 0);
-            const double q0 =
-              steady ? 0 :
-              conv   ? fun.value(face.centre, time, 0) *
-                       (fun.value(face.centre, time, 1) - T_old[n]) :
-                     fun.value(face.centre, time, 0);
-            bc_flow[face.bc] +=
-              a3 * (steady ? q1 : theta * q1 + (1 - theta) * q0);
-          }
+          if (own_node[n])
+            {
+              const double q1 =
+                conv ? fun.value(face.centre, t_new, 0) *
+                         (fun.value(face.centre, t_new, 1) - temperature[n]) :
+                       fun.value(face.centre, t_new, 0);
+              const double q0 =
+                steady ? 0 :
+                conv   ? fun.value(face.centre, time, 0) *
+                         (fun.value(face.centre, time, 1) - T_old[n]) :
+                       fun.value(face.centre, time, 0);
+              bc_flow[face.bc] +=
+                a3 * (steady ? q1 : theta * q1 + (1 - theta) * q0);
+            }
       }
     if (!fixed_nodes.empty())
       {
         const auto &slot = fixed_slot;
-        for (unsigned int t = 0; t < n_tets; ++t)
+        for (const auto t : work_tets)
           {
             const std::uint32_t *nd = &tet_nodes[4 * t];
             if (slot[nd[0]] < 0 && slot[nd[1]] < 0 && slot[nd[2]] < 0 &&
@@ -1237,7 +1245,7 @@ namespace fdem
               continue;
             local_system(t);
             for (unsigned int l = 0; l < 4; ++l)
-              if (slot[nd[l]] >= 0)
+              if (slot[nd[l]] >= 0 && own_node[nd[l]])
                 {
                   double r = -b(l);
                   for (unsigned int m = 0; m < 4; ++m)
@@ -1245,6 +1253,13 @@ namespace fdem
                   bc_flow[slot[nd[l]]] += r;
                 }
           }
+      }
+    if (parts)
+      {
+        const std::vector<double> all = ranges.all_gather(bc_flow);
+        std::fill(bc_flow.begin(), bc_flow.end(), 0.);
+        for (std::size_t i = 0; i < all.size(); ++i)
+          bc_flow[i % bc_flow.size()] += all[i];
       }
     flow = 0;
     for (const double q : bc_flow)
@@ -1261,6 +1276,7 @@ namespace fdem
   {
     if (!implicit)
       throw InputError("The steady solve needs 'heat/solver = steady'.");
+    in_sync = !pieces;
     assemble_and_solve(1, 0, true);
     return iterations;
   }

@@ -256,11 +256,16 @@ namespace fdem
     /// nodes, with the heat they put in.
     void
     apply_fixed_temperatures(double t, bool in_step);
-    /// Which nodes, tets and faces this process computes in the explicit
-    /// scheme, and the halo of the temperatures (all of them on one
-    /// process). Collective; after each change of the nodes.
+    /// Which nodes, tets and faces this process computes (the explicit
+    /// scheme's, the implicit's rows and boundary flows), and the halo of
+    /// the temperatures (all of them on one process). Collective; after
+    /// each change of the nodes.
     void
     build_pieces();
+    /// The other processes' nodes of this process's work tets, from their
+    /// owners (temperature_halo).
+    void
+    receive_temperatures();
     /// The process that owns each node: the owner of its first tet.
     std::vector<unsigned int>
     node_owners() const;
@@ -361,9 +366,9 @@ namespace fdem
     std::vector<CrackLink> crack_bound; ///< the links at their largest
     unsigned int           n_sub_steps_initial = 1;
 
-    // The explicit solver's pieces (all of the model on one process).
+    // The solver's pieces (all of the model on one process).
     TetRanges ranges;
-    bool      pieces  = false; ///< explicit on several processes
+    bool      pieces  = false; ///< solved, not prescribed, on several processes
     bool      in_sync = true;  ///< the whole state is here
     /// the tets sharing a vertex with this process's tets (fixed)
     std::vector<std::uint32_t> work_tets;
