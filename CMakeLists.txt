@@ -28,14 +28,17 @@ target_link_libraries(fdem OpenMP::OpenMP_CXX)
 
 # Code generation that leaves every result bitwise the same. The math
 # functions set no errno (nothing reads it): a square root is then one
-# instruction, also on the lanes of base/lanes.h. FDEM_NATIVE compiles for the
-# instruction set of the machine that builds (AVX2, AVX-512 where it has them),
-# without contracting a*b+c into FMA, whose single rounding would change the
-# results; such a binary runs only on machines with the same instructions.
+# instruction, also on the lanes of base/lanes.h. FDEM_NATIVE (on by default)
+# compiles for the instruction set of the machine that builds (AVX2, AVX-512
+# where it has them; the time loop's lanes are then as wide as its
+# registers), without contracting a*b+c into FMA, whose single rounding would
+# change the results: the same results as a portable build (OFF), faster,
+# in a binary that runs only on processors with the same instructions
+# (fdem-tm3d says so and stops on others).
 target_compile_options(fdem PUBLIC -fno-math-errno)
 option(FDEM_NATIVE
   "Compile for this machine's instruction set (the same results, a binary for machines like it)"
-  OFF)
+  ON)
 if(FDEM_NATIVE)
   target_compile_options(fdem PUBLIC -march=native -ffp-contract=off)
 endif()

@@ -2,6 +2,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <fdem/base/exceptions.h>
+#include <fdem/base/instruction_set.h>
 #include <fdem/simulator/parameters.h>
 #include <fdem/simulator/simulator.h>
 
@@ -43,6 +44,17 @@ namespace
 int
 main(int argc, char **argv)
 {
+  if (const char *missing = fdem::missing_instruction_set())
+    {
+      std::cerr << "This fdem-tm3d was compiled for the instruction set of "
+                   "the machine that built it (cmake option FDEM_NATIVE, on "
+                   "by default), which has "
+                << missing
+                << "; this processor lacks it. Build it on this machine, or "
+                   "with 'cmake -DFDEM_NATIVE=OFF' for a binary that runs on "
+                   "any x86-64 processor (the same results, slower).\n";
+      return 3;
+    }
   std::string              prm_file;
   unsigned int             threads = 0;
   std::vector<std::string> overrides;
