@@ -289,6 +289,19 @@ elif test == "bad_input":
         assert "Resumed from" in text and "after step 1" in text, text
     same("velocity_np1", "velocity_np2")
     print("last good state and a run resumed from it: the same on 2 processes")
+    # the top pulled away at 1e9 m/s: the first node that ran away lies on
+    # the last process; every process count names it the same, found by
+    # reductions over the processes' own nodes
+    away = ("boundary conditions/bc 1/function = "
+            "0; 0; 0.1*min(t/2e-5, 1) + (t > 3e-5 ? 1e9 : 0)",)
+    said = set()
+    for n in (1, 2, 3):
+        text = run("uniaxial_tension", f"away_np{n}", n, *away, expect=2)
+        said |= {l[l.index("The run became unstable"):l.index(". Lower")]
+                 for l in text.splitlines() if "The run became unstable" in l}
+    assert len(said) == 1 and "moved more than 10 domain sizes" in min(said), \
+        said
+    print(min(said))
     # alpha(T) undefined above 75 degC, in the top half only (the tets of
     # process 1): every process stops at the same coupled step, the message
     # (found on process 1) said once by process 0, exit 2, no process left

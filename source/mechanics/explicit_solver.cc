@@ -1187,39 +1187,50 @@ namespace fdem
   void
   ExplicitSolver::check_stability()
   {
-    // with processes, each looks at its own nodes; only if one of them has
-    // run away is the whole state gathered, for the same message on all
-    if (parts->distributed() && !in_sync)
+    // with processes, each looks at its own nodes (the whole state when it
+    // is here); the first coordinate that ran away, and whether it moved
+    // too far or is not finite, by two reductions: the same message on all
+    const bool         pieces = parts->distributed() && !in_sync;
+    const unsigned int i0     = pieces ? 3 * parts->node_begin() : 0,
+                       i1 = pieces ? 3 * parts->node_end() : 3 * model.n_nodes;
+    if (pieces)
       {
-        if (parts->max(int(
-              ran_away(3 * parts->node_begin(), 3 * parts->node_end()))) == 0)
+        if (parts->max(int(ran_away(i0, i1))) == 0)
           return;
-        synchronize();
       }
-    if (!ran_away(0, 3 * model.n_nodes))
+    else if (!ran_away(i0, i1))
       return;
-    for (unsigned int i = 0; i < 3 * model.n_nodes; ++i)
+    const auto gone = [&](const unsigned int i) {
+      const double u = model.x[i] - model.X0[i];
+      return !std::isfinite(u) || !std::isfinite(model.v[i]) ||
+             std::abs(u) > 10 * domain_size;
+    };
+    unsigned int first = ~0u;
+    for (unsigned int i = i0; i < i1 && first == ~0u; ++i)
+      if (gone(i))
+        first = i;
+    int far = first != ~0u && std::isfinite(model.x[first] - model.X0[first]);
+    if (pieces)
       {
-        const double u = model.x[i] - model.X0[i];
-        if (!std::isfinite(u) || !std::isfinite(model.v[i]) ||
-            std::abs(u) > 10 * domain_size)
-          {
-            std::ostringstream s;
-            s << "The run became unstable at step " << step << " (t = " << time
-              << " s): node " << i / 3
-              << (std::isfinite(u) ? " moved more than 10 domain sizes" :
-                                     " has a NaN/inf state");
-            const std::string bad = bcs->non_finite_function(model, time);
-            if (!bad.empty())
-              s << ": parameter '" << bad
-                << "' is not finite at this time where it acts (a division "
-                   "by zero, or log or sqrt outside their range?).";
-            else
-              s << ". Lower 'time/time step' or 'time/safety factor', or "
-                   "check the loads and boundary conditions.";
-            throw InstabilityError(s.str());
-          }
+        first = dealii::Utilities::MPI::min(first, parts->comm);
+        far   = parts->owns_node(first / 3) ? far : 0;
+        far   = parts->max(far);
       }
+    if (first == ~0u) // at exactly 10 domain sizes: not yet
+      return;
+    std::ostringstream s;
+    s << "The run became unstable at step " << step << " (t = " << time
+      << " s): node " << first / 3
+      << (far ? " moved more than 10 domain sizes" : " has a NaN/inf state");
+    const std::string bad = bcs->non_finite_function(model, time);
+    if (!bad.empty())
+      s << ": parameter '" << bad
+        << "' is not finite at this time where it acts (a division "
+           "by zero, or log or sqrt outside their range?).";
+    else
+      s << ". Lower 'time/time step' or 'time/safety factor', or "
+           "check the loads and boundary conditions.";
+    throw InstabilityError(s.str());
   }
 
   bool

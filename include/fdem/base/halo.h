@@ -32,8 +32,9 @@ namespace fdem
         std::to_string(n) +
         " values in one call, more than the 2147483647 an MPI count can "
         "hold. The model is too large for this exchange on several "
-        "processes; run it on fewer tets per exchange (a coarser mesh), or "
-        "turn off what needs the whole state (the recovered stress).");
+        "processes (each holds the whole model, and a few steps gather it "
+        "whole: a resume, the last good state, the end of a run); run it "
+        "on a coarser mesh.");
     return static_cast<int>(n);
   }
 
