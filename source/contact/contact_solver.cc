@@ -51,11 +51,7 @@ namespace fdem
       }
     n_tets = model.n_tets;
     // the nodes of each mesh vertex, for the bonds
-    {
-      FDEMModel::VertexNodes vn = model.vertex_nodes();
-      vertex_offset.swap(vn.offset);
-      vertex_nodes.swap(vn.nodes);
-    }
+    vertex_nodes = model.vertex_nodes();
     n_tet_blocks = (model.n_tets + Partition::block - 1) / Partition::block;
     normal_block_work.assign(n_tet_blocks, 0.);
     friction_block_work.assign(n_tet_blocks, 0.);

@@ -103,8 +103,10 @@ namespace fdem
     };
     for (const auto vertex : vertices)
       {
-        const auto first = vertex_nodes.begin() + vertex_offset[vertex],
-                   last  = vertex_nodes.begin() + vertex_offset[vertex + 1];
+        const auto first =
+                     vertex_nodes.nodes.begin() + vertex_nodes.offset[vertex],
+                   last = vertex_nodes.nodes.begin() +
+                          vertex_nodes.offset[vertex + 1];
         for (auto n = first; n != last; ++n)
           root[*n] = *n;
         // each intact joint on a face of the node's tet through this

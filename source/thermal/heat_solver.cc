@@ -72,9 +72,6 @@ namespace fdem
     bool                matrix_steady = false;
     double              matrix_step   = -1;
     std::vector<double> matrix_h;
-    /// On several processes: this process's rows (its nodes, as in the
-    /// explicit scheme).
-    std::vector<std::uint32_t> owned;
   };
 
   HeatSolver::HeatSolver(
@@ -434,9 +431,8 @@ namespace fdem
           {
             // each process its rows of Trilinos' distributed matrix (the
             // whole pattern is here: it takes its rows from it)
-            im.owned = own_nodes;
             dealii::IndexSet rows(n_nodes);
-            rows.add_indices(im.owned.begin(), im.owned.end());
+            rows.add_indices(own_nodes.begin(), own_nodes.end());
             rows.compress();
             im.matrix.reinit(rows, rows, dsp, ranges.comm);
             im.rhs.reinit(rows, ranges.comm);
@@ -908,10 +904,7 @@ namespace fdem
           node_in[n] += node_step_in[n];
       }
     else
-      {
-        in_sync = !pieces;
-        assemble_and_solve(prm.theta, k, false);
-      }
+      assemble_and_solve(prm.theta, k, false);
     if (!explicit_scheme)
       flow = (heat_in - heat_before) / k;
     last_step     = k;
@@ -1044,6 +1037,7 @@ namespace fdem
   {
     auto        &im    = *implicit;
     const double t_new = steady ? time : time + k_step;
+    in_sync            = !pieces; // each process its own nodes and ring
 
     im.constraints.clear();
     for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
@@ -1143,9 +1137,8 @@ namespace fdem
     };
 
     // each tet assembled once: by the owner of its range
-    const bool parts = ranges.distributed();
-    for (unsigned int t   = parts ? ranges.tet_begin : 0,
-                      end = parts ? ranges.tet_end : n_tets;
+    for (unsigned int t   = pieces ? ranges.tet_begin : 0,
+                      end = pieces ? ranges.tet_end : n_tets;
          t < end;
          ++t)
       {
@@ -1169,9 +1162,9 @@ namespace fdem
         im.amg->initialize(im.matrix, data);
       }
 
-    if (parts)
+    if (pieces)
       {
-        for (const auto n : im.owned)
+        for (const auto n : own_nodes)
           im.solution[n] = temperature[n];
         im.solution.compress(dealii::VectorOperation::insert);
       }
@@ -1193,9 +1186,9 @@ namespace fdem
       }
     im.constraints.distribute(im.solution);
     iterations = control.last_step();
-    if (parts) // its own nodes, and the others' of its work tets
+    if (pieces) // its own nodes, and the others' of its work tets
       {
-        for (const auto n : im.owned)
+        for (const auto n : own_nodes)
           temperature[n] = im.solution[n];
         receive_temperatures();
       }
@@ -1254,7 +1247,7 @@ namespace fdem
                 }
           }
       }
-    if (parts)
+    if (pieces)
       {
         const std::vector<double> all = ranges.all_gather(bc_flow);
         std::fill(bc_flow.begin(), bc_flow.end(), 0.);
@@ -1276,7 +1269,6 @@ namespace fdem
   {
     if (!implicit)
       throw InputError("The steady solve needs 'heat/solver = steady'.");
-    in_sync = !pieces;
     assemble_and_solve(1, 0, true);
     return iterations;
   }

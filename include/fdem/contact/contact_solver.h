@@ -285,7 +285,7 @@ namespace fdem
     /// the joints' states the bonds were found for
     std::vector<FailureMode> bond_state;
     /// the mechanical nodes at each mesh vertex (CSR)
-    std::vector<std::uint32_t> vertex_offset, vertex_nodes;
+    FDEMModel::VertexNodes vertex_nodes;
     /// the tets with a free face (with processes: this process's)
     std::vector<std::uint32_t> active_tets;
     std::vector<double>        box; ///< 6 per tet (min, max)
