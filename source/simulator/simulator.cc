@@ -743,7 +743,9 @@ namespace fdem
               "'; continue with 'fdem-tm3d " + "<case>.prm --resume'.");
           }
       }
-    synchronize();
+    // the last rows and snapshot, like every other, need only the breaks
+    // merged (each process keeps its part of the state)
+    synchronize_rows();
     thread_share = threads.share_with_threads();
   }
 
