@@ -165,9 +165,11 @@ namespace fdem
     joint_opening.assign(n_joints, 0.);
     joint_slip.assign(n_joints, 0.);
     joint_work.assign(n_joints, 0.);
-    joint_delta.assign(9 * n_joints, 0.);
+    const std::size_t n_pair_values =
+      std::size_t(9) * pair_group * ((n_joints + pair_group - 1) / pair_group);
+    joint_delta.assign(n_pair_values, 0.);
     joint_state.assign(n_joints, FailureMode::intact);
-    joint_force.assign(9 * n_joints, 0.);
+    joint_force.assign(n_pair_values, 0.);
 
     x = X0;
     v.assign(3 * n_nodes, 0.);
@@ -288,8 +290,21 @@ namespace fdem
     c.item("model.joint_opening", joint_opening, joints, 1);
     c.item("model.joint_slip", joint_slip, joints, 1);
     c.item("model.joint_work", joint_work, joints, 1);
-    c.item("model.joint_delta", joint_delta, joints, 9);
-    c.item("model.joint_force", joint_force, joints, 9);
+    // the pair values joint by joint (pair_value())
+    for (auto *a : {&joint_delta, &joint_force})
+      {
+        std::vector<double> natural(9 * std::size_t(n_joints));
+        for (unsigned int j = 0; j < n_joints; ++j)
+          for (unsigned int k = 0; k < 9; ++k)
+            natural[9 * std::size_t(j) + k] = (*a)[pair_value(j, k)];
+        c.item(a == &joint_delta ? "model.joint_delta" : "model.joint_force",
+               natural,
+               joints,
+               9);
+        for (unsigned int j = 0; j < n_joints; ++j)
+          for (unsigned int k = 0; k < 9; ++k)
+            (*a)[pair_value(j, k)] = natural[9 * std::size_t(j) + k];
+      }
     std::vector<std::uint8_t> states(joint_state.size());
     for (std::size_t j = 0; j < states.size(); ++j)
       states[j] = static_cast<std::uint8_t>(joint_state[j]);

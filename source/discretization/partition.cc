@@ -321,8 +321,11 @@ namespace fdem
       p[7] = m.joint_slip[j];
       p[8] = m.joint_work[j];
       p[9] = static_cast<double>(m.joint_state[j]);
-      std::copy_n(&m.joint_delta[9 * j], 9, p + 10);
-      std::copy_n(&m.joint_force[9 * j], 9, p + 19);
+      for (unsigned int k = 0; k < 9; ++k)
+        {
+          p[10 + k] = m.joint_delta[FDEMModel::pair_value(j, k)];
+          p[19 + k] = m.joint_force[FDEMModel::pair_value(j, k)];
+        }
     };
     const auto unpack = [&m](const unsigned int j, const double *p) {
       m.joint_damage[j]               = p[0];
@@ -335,8 +338,11 @@ namespace fdem
       m.joint_slip[j]                 = p[7];
       m.joint_work[j]                 = p[8];
       m.joint_state[j] = static_cast<FailureMode>(static_cast<int>(p[9]));
-      std::copy_n(p + 10, 9, &m.joint_delta[9 * j]);
-      std::copy_n(p + 19, 9, &m.joint_force[9 * j]);
+      for (unsigned int k = 0; k < 9; ++k)
+        {
+          m.joint_delta[FDEMModel::pair_value(j, k)] = p[10 + k];
+          m.joint_force[FDEMModel::pair_value(j, k)] = p[19 + k];
+        }
     };
     gather_owned_joints(joint_values, pack, unpack);
   }

@@ -11,6 +11,10 @@
 
 #include <omp.h>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 namespace fdem
 {
   ExplicitSolver::ExplicitSolver(
@@ -556,11 +560,13 @@ namespace fdem
                       Vec3{{0, 0, 0}};
     // pair forces of the secant law and the work done on the joint:
     // trapezoidal, per node pair, from the last step's state
-    const double k    = law.penalty / h;
-    double      *fj   = &model.joint_force[9 * j];
-    double      *dj   = &model.joint_delta[9 * j];
-    const bool   gone = r.broken != FailureMode::intact;
-    double       work = 0;
+    const double k = law.penalty / h;
+    // value k of the joint's pair forces and deltas: fj[S * k], dj[S * k]
+    constexpr unsigned int S  = FDEMModel::pair_group;
+    double                *fj = &model.joint_force[FDEMModel::pair_value(j, 0)];
+    double                *dj = &model.joint_delta[FDEMModel::pair_value(j, 0)];
+    const bool             gone = r.broken != FailureMode::intact;
+    double                 work = 0;
     // a joint that breaks in compression hands its elastic energy to
     // the contact across it (whose penalty there equals the joint's
     // stiffness): that part is not dissipated
@@ -568,17 +574,17 @@ namespace fdem
     if (gone && jk.opening < 0 && contact_solver)
       for (unsigned int p = 0; p < 3; ++p)
         for (unsigned int d = 0; d < 3; ++d)
-          handed += 0.5 * fj[3 * p + d] * (dj[3 * p + d] - sp[d]);
+          handed += 0.5 * fj[S * (3 * p + d)] * (dj[S * (3 * p + d)] - sp[d]);
     for (unsigned int p = 0; p < 3; ++p)
       {
         const Vec3 fp =
           gone ? Vec3{{0, 0, 0}} : joint_pair_force(jk, r, sp, k, p);
         for (unsigned int d = 0; d < 3; ++d)
           {
-            work +=
-              0.5 * (fp[d] + fj[3 * p + d]) * (jk.delta[p][d] - dj[3 * p + d]);
-            fj[3 * p + d] = fp[d];
-            dj[3 * p + d] = jk.delta[p][d];
+            const unsigned int i = S * (3 * p + d);
+            work += 0.5 * (fp[d] + fj[i]) * (jk.delta[p][d] - dj[i]);
+            fj[i] = fp[d];
+            dj[i] = jk.delta[p][d];
           }
       }
     model.joint_work[j] += work - handed;
@@ -629,15 +635,16 @@ namespace fdem
             const unsigned int j = code >> 1, side = code & 1;
             if (model.joint_state[j] != FailureMode::intact)
               continue;
-            const double       sign     = side == 0 ? 1. : -1.;
-            const double      *fj       = &model.joint_force[9 * j];
-            const unsigned int vertices = face_pair_vertices[4 * t + fc];
+            const double  sign = side == 0 ? 1. : -1.;
+            const double *fj = &model.joint_force[FDEMModel::pair_value(j, 0)];
+            constexpr unsigned int S        = FDEMModel::pair_group;
+            const unsigned int     vertices = face_pair_vertices[4 * t + fc];
             for (unsigned int p = 0; p < 3; ++p)
               {
                 const unsigned int n = 4 * t + ((vertices >> (2 * p)) & 3);
-                f[3 * n] += sign * fj[3 * p];
-                f[3 * n + 1] += sign * fj[3 * p + 1];
-                f[3 * n + 2] += sign * fj[3 * p + 2];
+                f[3 * n] += sign * fj[S * (3 * p)];
+                f[3 * n + 1] += sign * fj[S * (3 * p + 1)];
+                f[3 * n + 2] += sign * fj[S * (3 * p + 2)];
               }
           }
       tet_shares.end_stretch(s);
@@ -649,37 +656,134 @@ namespace fdem
   {
     constexpr int L = joint_lanes;
     using T         = Lanes<L>;
-    for (int l = 0; l < L; ++l)
-      if (model.joint_state[j[l]] != FailureMode::intact ||
-          model.joint_damage[j[l]] != 0 ||
-          model.joint_plastic_length[j[l]] != 0)
-        return false;
-
-    // the nodes of faces a and b, and each joint's law
+    using V         = typename T::Vector;
+    // L consecutive joints from a multiple of L (one process: always)
+    const bool consecutive = j[0] % L == 0 && j[L - 1] == j[0] + L - 1;
+    const auto load        = [&j](const std::vector<double> &a, T &to) {
+      __builtin_memcpy(&to.v, &a[j[0]], sizeof(V));
+    };
     T xa[3][3], xb[3][3];
     T penalty, h, f_t, c, tan_phi, z, slip_pl[2], sigma_before;
-    for (int l = 0; l < L; ++l)
+    if (consecutive)
       {
-        const auto &jn = model.joint_nodes[j[l]];
-        for (unsigned int p = 0; p < 3; ++p)
-          for (unsigned int d = 0; d < 3; ++d)
+        // the same values as in the loop below, read as vectors where the
+        // joints are consecutive, and one law if they share it
+        std::uint64_t states[L / 8 + (L % 8 != 0)] = {};
+        __builtin_memcpy(states, &model.joint_state[j[0]], L);
+        for (const auto s : states)
+          if (s != 0) // FailureMode::intact is 0
+            return false;
+        T damage, length;
+        load(model.joint_damage, damage);
+        load(model.joint_plastic_length, length);
+        bool elastic = true;
+        for (int l = 0; l < L; ++l)
+          elastic = elastic && damage[l] == 0 && length[l] == 0;
+        if (!elastic)
+          return false;
+        const std::uint8_t m    = model.joint_material[j[0]];
+        bool               same = true;
+        for (int l = 1; l < L; ++l)
+          same = same && model.joint_material[j[l]] == m;
+        const bool own = model.sampled_strengths;
+        if (same)
+          {
+            const JointLaw &law = joint_laws[m];
+            penalty             = law.penalty;
+            tan_phi             = law.tan_friction;
+            z                   = softening(law.law, 0.0);
+            if (!own)
+              {
+                f_t = law.tensile_strength;
+                c   = law.cohesion;
+              }
+          }
+        else
+          for (int l = 0; l < L; ++l)
             {
-              xa[p][d][l] = x[3 * jn[p] + d];
-              xb[p][d][l] = x[3 * jn[3 + p] + d];
+              const JointLaw &law = joint_laws[model.joint_material[j[l]]];
+              penalty[l]          = law.penalty;
+              tan_phi[l]          = law.tan_friction;
+              z[l]                = softening(law.law, 0.0);
+              f_t[l]              = law.tensile_strength;
+              c[l]                = law.cohesion;
             }
-        const JointLaw &law = joint_laws[model.joint_material[j[l]]];
-        const bool      own = model.sampled_strengths;
-        penalty[l]          = law.penalty;
-        h[l]                = model.joint_size[j[l]];
-        f_t[l] =
-          own ? model.joint_tensile_strength[j[l]] : law.tensile_strength;
-        c[l]            = own ? model.joint_cohesion[j[l]] : law.cohesion;
-        tan_phi[l]      = law.tan_friction;
-        sigma_before[l] = model.joint_normal_stress[j[l]];
-        z[l]            = softening(law.law, 0.0);
-        slip_pl[0][l]   = model.joint_plastic_slip[2 * j[l]];
-        slip_pl[1][l]   = model.joint_plastic_slip[2 * j[l] + 1];
+        if (own)
+          {
+            load(model.joint_tensile_strength, f_t);
+            load(model.joint_cohesion, c);
+          }
+        load(model.joint_size, h);
+        load(model.joint_normal_stress, sigma_before);
+        for (int l = 0; l < L; ++l)
+          {
+            slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
+            slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
+          }
       }
+    else
+      {
+        for (int l = 0; l < L; ++l)
+          if (model.joint_state[j[l]] != FailureMode::intact ||
+              model.joint_damage[j[l]] != 0 ||
+              model.joint_plastic_length[j[l]] != 0)
+            return false;
+        for (int l = 0; l < L; ++l)
+          {
+            const JointLaw &law = joint_laws[model.joint_material[j[l]]];
+            const bool      own = model.sampled_strengths;
+            penalty[l]          = law.penalty;
+            h[l]                = model.joint_size[j[l]];
+            f_t[l] =
+              own ? model.joint_tensile_strength[j[l]] : law.tensile_strength;
+            c[l]            = own ? model.joint_cohesion[j[l]] : law.cohesion;
+            tan_phi[l]      = law.tan_friction;
+            sigma_before[l] = model.joint_normal_stress[j[l]];
+            z[l]            = softening(law.law, 0.0);
+            slip_pl[0][l]   = model.joint_plastic_slip[2 * j[l]];
+            slip_pl[1][l]   = model.joint_plastic_slip[2 * j[l] + 1];
+          }
+      }
+      // the nodes of faces a and b
+#if defined(__AVX512F__)
+    if constexpr (L == 8)
+      for (unsigned int p = 0; p < 6; ++p)
+        {
+          // node p of the 8 joints: each one's x, y, z (and a zero) in a
+          // quarter, lanes l and l + 4 in one register, then x, y, z of all
+          __m512d A[4];
+          for (int l = 0; l < 4; ++l)
+            {
+              const __m256d lo =
+                _mm256_maskz_loadu_pd(0x7, x + 3 * model.joint_nodes[j[l]][p]);
+              const __m256d hi =
+                _mm256_maskz_loadu_pd(0x7,
+                                      x + 3 * model.joint_nodes[j[l + 4]][p]);
+              A[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(lo), hi, 1);
+            }
+          const __m512d l01  = _mm512_unpacklo_pd(A[0], A[1]),
+                        h01  = _mm512_unpackhi_pd(A[0], A[1]),
+                        l23  = _mm512_unpacklo_pd(A[2], A[3]),
+                        h23  = _mm512_unpackhi_pd(A[2], A[3]);
+          const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13),
+                        odd  = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+          auto &n            = p < 3 ? xa[p] : xb[p - 3];
+          n[0].v             = (V)_mm512_permutex2var_pd(l01, even, l23);
+          n[1].v             = (V)_mm512_permutex2var_pd(h01, even, h23);
+          n[2].v             = (V)_mm512_permutex2var_pd(l01, odd, l23);
+        }
+    else
+#endif
+      for (int l = 0; l < L; ++l)
+        {
+          const auto &jn = model.joint_nodes[j[l]];
+          for (unsigned int p = 0; p < 3; ++p)
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                xa[p][d][l] = x[3 * jn[p] + d];
+                xb[p][d][l] = x[3 * jn[3 + p] + d];
+              }
+        }
     const JointKinematicsOf<T>  jk = joint_kinematics_of<T>(xa, xb);
     const JointElasticLimits<T> lim =
       joint_elastic_limits(penalty, h, f_t, c, tan_phi, sigma_before);
@@ -714,18 +818,50 @@ namespace fdem
         for (unsigned int d = 0; d < 3; ++d)
           fp[p][d] = f[d];
       }
+    constexpr unsigned int S = FDEMModel::pair_group;
+    static_assert(S % L == 0, "a group holds whole lanes of joints");
+    if (consecutive)
+      {
+        // L consecutive joints in one group (the common case): their
+        // values as vectors, each lane the operations of the loop below
+        double *F = &model.joint_force[FDEMModel::pair_value(j[0], 0)];
+        double *D = &model.joint_delta[FDEMModel::pair_value(j[0], 0)];
+        T       work(0.);
+        for (unsigned int p = 0; p < 3; ++p)
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              const unsigned int i = S * (3 * p + d);
+              T                  f_old, d_old;
+              __builtin_memcpy(&f_old.v, F + i, sizeof(V));
+              __builtin_memcpy(&d_old.v, D + i, sizeof(V));
+              work += 0.5 * (fp[p][d] + f_old) * (jk.delta[p][d] - d_old);
+              __builtin_memcpy(F + i, &fp[p][d].v, sizeof(V));
+              __builtin_memcpy(D + i, &jk.delta[p][d].v, sizeof(V));
+            }
+        const auto store = [&j](std::vector<double> &a, const T &value) {
+          __builtin_memcpy(&a[j[0]], &value.v, sizeof(V));
+        };
+        T w;
+        __builtin_memcpy(&w.v, &model.joint_work[j[0]], sizeof(V));
+        store(model.joint_work, w + (work - 0.)); // - handed, as below
+        store(model.joint_normal_stress, normal_stress);
+        store(model.joint_shear_stress, shear_stress);
+        store(model.joint_opening, jk.opening);
+        store(model.joint_slip, jk.slip);
+        return true;
+      }
     for (int l = 0; l < L; ++l)
       {
-        double *fj   = &model.joint_force[9 * j[l]];
-        double *dj   = &model.joint_delta[9 * j[l]];
+        double *fj   = &model.joint_force[FDEMModel::pair_value(j[l], 0)];
+        double *dj   = &model.joint_delta[FDEMModel::pair_value(j[l], 0)];
         double  work = 0;
         for (unsigned int p = 0; p < 3; ++p)
           for (unsigned int d = 0; d < 3; ++d)
             {
-              work += 0.5 * (fp[p][d][l] + fj[3 * p + d]) *
-                      (jk.delta[p][d][l] - dj[3 * p + d]);
-              fj[3 * p + d] = fp[p][d][l];
-              dj[3 * p + d] = jk.delta[p][d][l];
+              const unsigned int i = S * (3 * p + d);
+              work += 0.5 * (fp[p][d][l] + fj[i]) * (jk.delta[p][d][l] - dj[i]);
+              fj[i] = fp[p][d][l];
+              dj[i] = jk.delta[p][d][l];
             }
         const double handed = 0; // as advance_joint: none, nothing broke
         model.joint_work[j[l]] += work - handed;
@@ -1169,8 +1305,9 @@ namespace fdem
       }
     for (unsigned int p = 0; p < 3; ++p)
       for (unsigned int d = 0; d < 3; ++d)
-        elastic += 0.5 * model.joint_force[9 * j + 3 * p + d] *
-                   (model.joint_delta[9 * j + 3 * p + d] - sp[d]);
+        elastic +=
+          0.5 * model.joint_force[FDEMModel::pair_value(j, 3 * p + d)] *
+          (model.joint_delta[FDEMModel::pair_value(j, 3 * p + d)] - sp[d]);
     // past the tensile peak the normal stress holds z f_t down to
     // o_p at a fixed D: the recoverable energy is
     // z (f_t o_p / 2 + f_t (o - o_p)), not the secant z f_t o / 2

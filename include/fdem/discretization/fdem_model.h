@@ -73,10 +73,29 @@ namespace fdem
     std::vector<double> joint_normal_stress;  ///< sigma of the last step
     std::vector<double> joint_shear_stress;   ///< tau of the last step
     std::vector<double> joint_opening, joint_slip;
-    std::vector<double> joint_work;  ///< work done on the joint (J)
-    std::vector<double> joint_delta; ///< 9 per joint: pair deltas, last step
+    std::vector<double> joint_work; ///< work done on the joint (J)
+    /// 9 per joint: pair deltas of the last step (pair_value())
+    std::vector<double>      joint_delta;
     std::vector<FailureMode> joint_state;
-    std::vector<double>      joint_force; ///< 9 per joint: pair forces on a
+    /// 9 per joint: pair forces on face a (pair_value())
+    std::vector<double> joint_force;
+
+    /// Joints per group of joint_force and joint_delta.
+    static constexpr unsigned int pair_group = 8;
+
+    /**
+     * Where value k (3 p + d: component d of node pair p) of joint @p j is
+     * in joint_force and joint_delta: they are kept in groups of pair_group
+     * joints, value by value (value k of joint j is pair_group entries after
+     * value k - 1), so that the time loop reads and writes them for 4 or 8
+     * consecutive joints as vectors. A checkpoint has them joint by joint.
+     */
+    static std::size_t
+    pair_value(const unsigned int j, const unsigned int k)
+    {
+      return std::size_t(j / pair_group) * 9 * pair_group + k * pair_group +
+             j % pair_group;
+    }
 
     std::vector<BoundaryFace> boundary_faces;
 
