@@ -17,6 +17,73 @@
 
 namespace fdem
 {
+#if defined(__AVX512F__)
+  namespace
+  {
+    // Rows of 4 doubles to lanes and back with AVX-512 (shuffles of the
+    // vector extension: unpacks and two-source permutes), instead of one
+    // insert per double.
+    using Quad  = double __attribute__((vector_size(32)));
+    using Eight = Lanes<8>::Vector;
+
+    /// 4 values at each of @p row[0 .. 7] (the first 3 where @p mask is 7;
+    /// the 4th is then 0 and nothing past the 3rd is read) as 4 vectors of
+    /// 8 lanes: @p column[c] holds value c of every row.
+    inline void
+    rows_to_lanes(const double *const row[8],
+                  Eight               column[4],
+                  const __mmask8      mask = 0xF)
+    {
+      Eight a[4]; // rows l and l + 4
+      for (int l = 0; l < 4; ++l)
+        {
+          const Quad lo = (Quad)_mm256_maskz_loadu_pd(mask, row[l]),
+                     hi = (Quad)_mm256_maskz_loadu_pd(mask, row[l + 4]);
+          a[l] = __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7);
+        }
+      // rows 0 1 (2 3) interleaved: values 0 and 2, values 1 and 3
+      const Eight
+        l01 = __builtin_shufflevector(a[0], a[1], 0, 8, 2, 10, 4, 12, 6, 14),
+        h01 = __builtin_shufflevector(a[0], a[1], 1, 9, 3, 11, 5, 13, 7, 15),
+        l23 = __builtin_shufflevector(a[2], a[3], 0, 8, 2, 10, 4, 12, 6, 14),
+        h23 = __builtin_shufflevector(a[2], a[3], 1, 9, 3, 11, 5, 13, 7, 15);
+      column[0] = __builtin_shufflevector(l01, l23, 0, 1, 8, 9, 4, 5, 12, 13);
+      column[1] = __builtin_shufflevector(h01, h23, 0, 1, 8, 9, 4, 5, 12, 13);
+      column[2] = __builtin_shufflevector(l01, l23, 2, 3, 10, 11, 6, 7, 14, 15);
+      column[3] = __builtin_shufflevector(h01, h23, 2, 3, 10, 11, 6, 7, 14, 15);
+    }
+
+    /// The inverse of rows_to_lanes(): lane l of @p column[0 .. 3] to the 4
+    /// values at @p row[l].
+    inline void
+    lanes_to_rows(const Eight column[4], double *const row[8])
+    {
+      const Eight l01 = __builtin_shufflevector(
+                    column[0], column[1], 0, 8, 2, 10, 4, 12, 6, 14),
+                  h01 = __builtin_shufflevector(
+                    column[0], column[1], 1, 9, 3, 11, 5, 13, 7, 15),
+                  l23 = __builtin_shufflevector(
+                    column[2], column[3], 0, 8, 2, 10, 4, 12, 6, 14),
+                  h23 = __builtin_shufflevector(
+                    column[2], column[3], 1, 9, 3, 11, 5, 13, 7, 15);
+      // rows 0 and 2, 4 and 6, 1 and 3, 5 and 7
+      const Eight r[4] = {
+        __builtin_shufflevector(l01, l23, 0, 1, 8, 9, 2, 3, 10, 11),
+        __builtin_shufflevector(l01, l23, 4, 5, 12, 13, 6, 7, 14, 15),
+        __builtin_shufflevector(h01, h23, 0, 1, 8, 9, 2, 3, 10, 11),
+        __builtin_shufflevector(h01, h23, 4, 5, 12, 13, 6, 7, 14, 15)};
+      const int first[4] = {0, 4, 1, 5};
+      for (int i = 0; i < 4; ++i)
+        {
+          const Quad lo = __builtin_shufflevector(r[i], r[i], 0, 1, 2, 3),
+                     hi = __builtin_shufflevector(r[i], r[i], 4, 5, 6, 7);
+          __builtin_memcpy(row[first[i]], &lo, sizeof(Quad));
+          __builtin_memcpy(row[first[i] + 2], &hi, sizeof(Quad));
+        }
+    }
+  } // namespace
+#endif
+
   ExplicitSolver::ExplicitSolver(
     FDEMModel                                         &m,
     const Parameters::Time                            &time_stepping,
@@ -488,16 +555,50 @@ namespace fdem
         mat.viscosity[l]    = m.viscosity;
         if ((m.viscosity > 0) != (mat.viscosity[0] > 0))
           return false;
-        const double *xt = model.x.data() + 12 * (t + l);
-        const double *vt = model.v.data() + 12 * (t + l);
-        for (unsigned int k = 0; k < 12; ++k)
-          {
-            x[k][l] = xt[k];
-            v[k][l] = vt[k];
-          }
-        for (unsigned int k = 0; k < 9; ++k)
-          R[k][l] = model.reference_inverse[t + l][k];
       }
+#if defined(__AVX512F__)
+    if constexpr (L == 8)
+      {
+        // the tets' 12 positions, 12 velocities and 9 entries of R, 4 at a
+        // time, to lanes
+        const auto to_lanes = [t](const double      *a,
+                                  const unsigned int per_tet,
+                                  const unsigned int k0,
+                                  T                 *out) {
+          const double *row[8];
+          for (int l = 0; l < 8; ++l)
+            row[l] = a + per_tet * (t + l) + k0;
+          Eight c[4];
+          rows_to_lanes(row, c);
+          for (unsigned int i = 0; i < 4; ++i)
+            out[i].v = c[i];
+        };
+        for (unsigned int k0 = 0; k0 < 12; k0 += 4)
+          {
+            to_lanes(model.x.data(), 12, k0, x + k0);
+            to_lanes(model.v.data(), 12, k0, v + k0);
+          }
+        static_assert(sizeof(Mat3) == 9 * sizeof(double), "9 per tet");
+        const double *r = model.reference_inverse[0].data();
+        to_lanes(r, 9, 0, R.data());
+        to_lanes(r, 9, 4, R.data() + 4);
+        for (int l = 0; l < L; ++l)
+          R[8][l] = model.reference_inverse[t + l][8];
+      }
+    else
+#endif
+      for (int l = 0; l < L; ++l)
+        {
+          const double *xt = model.x.data() + 12 * (t + l);
+          const double *vt = model.v.data() + 12 * (t + l);
+          for (unsigned int k = 0; k < 12; ++k)
+            {
+              x[k][l] = xt[k];
+              v[k][l] = vt[k];
+            }
+          for (unsigned int k = 0; k < 9; ++k)
+            R[k][l] = model.reference_inverse[t + l][k];
+        }
     T                p_visc;
     std::array<T, 9> S = tet_stress(x, v, R, mat, false, &p_visc);
     if (!thermal_stress_of_tet.empty())
@@ -513,6 +614,38 @@ namespace fdem
       c = 0.;
     add_tet_forces(x, S, ft);
     const T work = p_visc * tet_volume(x);
+#if defined(__AVX512F__)
+    if constexpr (L == 8)
+      {
+        // with gravity on each node's physical mass, as below; to the rows
+        // of the tets' forces, 4 values at a time
+        using V = typename T::Vector;
+        const double *mass[8];
+        for (int l = 0; l < L; ++l)
+          {
+            power += work[l];
+            mass[l] = model.mass.data() + 4 * (t + l);
+          }
+        Eight m[4];
+        rows_to_lanes(mass, m);
+        T out[12];
+        for (unsigned int i = 0; i < 4; ++i)
+          for (unsigned int d = 0; d < 3; ++d)
+            out[3 * i + d] = ft[3 * i + d] + T(m[i]) * gravity[d];
+        for (unsigned int k0 = 0; k0 < 12; k0 += 4)
+          {
+            double *row[8];
+            for (int l = 0; l < L; ++l)
+              row[l] = model.f.data() + 12 * (t + l) + k0;
+            const Eight c[4] = {out[k0].v,
+                                out[k0 + 1].v,
+                                out[k0 + 2].v,
+                                out[k0 + 3].v};
+            lanes_to_rows(c, row);
+          }
+        return true;
+      }
+#endif
     for (int l = 0; l < L; ++l)
       {
         power += work[l];
@@ -749,28 +882,15 @@ namespace fdem
     if constexpr (L == 8)
       for (unsigned int p = 0; p < 6; ++p)
         {
-          // node p of the 8 joints: each one's x, y, z (and a zero) in a
-          // quarter, lanes l and l + 4 in one register, then x, y, z of all
-          __m512d A[4];
-          for (int l = 0; l < 4; ++l)
-            {
-              const __m256d lo =
-                _mm256_maskz_loadu_pd(0x7, x + 3 * model.joint_nodes[j[l]][p]);
-              const __m256d hi =
-                _mm256_maskz_loadu_pd(0x7,
-                                      x + 3 * model.joint_nodes[j[l + 4]][p]);
-              A[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(lo), hi, 1);
-            }
-          const __m512d l01  = _mm512_unpacklo_pd(A[0], A[1]),
-                        h01  = _mm512_unpackhi_pd(A[0], A[1]),
-                        l23  = _mm512_unpacklo_pd(A[2], A[3]),
-                        h23  = _mm512_unpackhi_pd(A[2], A[3]);
-          const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13),
-                        odd  = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
-          auto &n            = p < 3 ? xa[p] : xb[p - 3];
-          n[0].v             = (V)_mm512_permutex2var_pd(l01, even, l23);
-          n[1].v             = (V)_mm512_permutex2var_pd(h01, even, h23);
-          n[2].v             = (V)_mm512_permutex2var_pd(l01, odd, l23);
+          // node p of the 8 joints: x, y, z of each to lanes
+          const double *row[8];
+          for (int l = 0; l < 8; ++l)
+            row[l] = x + 3 * model.joint_nodes[j[l]][p];
+          Eight c[4];
+          rows_to_lanes(row, c, 0x7);
+          auto &n = p < 3 ? xa[p] : xb[p - 3];
+          for (unsigned int d = 0; d < 3; ++d)
+            n[d].v = c[d];
         }
     else
 #endif
