@@ -6,7 +6,9 @@
 
 #include "check.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <functional>
 #include <iostream>
@@ -860,6 +862,98 @@ namespace
               << std::endl;
     CHECK(differ == 0);
   }
+
+  // cube_root (base/lanes.h), the |det F|^(2/3) of every tet's step: r^3
+  // within a few units of 2^-53 of x (GNU libm's cbrt: 15), the bits of
+  // std::cbrt where it hands the value over (zero, subnormal, infinite, NaN),
+  // each lane the bits of the double version (also next to a lane that is
+  // handed over), and with GNU libm, whose method it follows, the bits of its
+  // cbrt everywhere.
+  void
+  cube_root_bits()
+  {
+    std::mt19937_64 gen(11);
+    unsigned int    compared = 0, differ = 0, from_libm = 0, worst_ulps = 0;
+    const auto      bits_of = [](const double a) {
+      std::uint64_t b;
+      std::memcpy(&b, &a, sizeof(double));
+      return b;
+    };
+    const auto same = [&](const double a, const double b) {
+      ++compared;
+      if (bits_of(a) != bits_of(b) && !(std::isnan(a) && std::isnan(b)))
+        ++differ;
+    };
+    std::vector<double>                    x = {0.,
+                                                -0.,
+                                                1.,
+                                                -1.,
+                                                8.,
+                                                -27.,
+                                                0.125,
+                                                1e-310,
+                                                -1e-320,
+                                                std::numeric_limits<double>::min(),
+                                                std::numeric_limits<double>::max(),
+                                                std::numeric_limits<double>::infinity(),
+                                                -std::numeric_limits<double>::infinity(),
+                                                std::numeric_limits<double>::quiet_NaN()};
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (unsigned int i = 0; i < 200000; ++i)
+      {
+        const std::uint64_t b = gen(); // any bits: every exponent
+        double              r;
+        std::memcpy(&r, &b, sizeof(double));
+        x.push_back(r);
+        // and the |det F|^2 of a step: near 1
+        x.push_back(1 + 1e-3 * u(gen));
+      }
+    for (const double v : x)
+      {
+        const double r = cube_root(v);
+        if (!std::isfinite(v) || v == 0 || std::fpclassify(v) == FP_SUBNORMAL)
+          same(r, std::cbrt(v));
+        else
+          {
+            // r^3 against v in long double, in units of 2^-53 (3x the
+            // relative error of r)
+            const long double c = (long double)r * r * r;
+            const double      e =
+              std::abs(static_cast<double>((c - v) / v)) / 1.1102230246e-16;
+            worst_ulps =
+              std::max(worst_ulps, static_cast<unsigned int>(std::min(e, 1e9)));
+          }
+        from_libm += bits_of(r) != bits_of(std::cbrt(v)) &&
+                     !(std::isnan(r) && std::isnan(v));
+      }
+    // lanes, with a value handed over in some of them
+    for (std::size_t i = 0; i + 8 <= x.size(); i += 8)
+      {
+        Lanes<8> a;
+        Lanes<4> b;
+        for (int l = 0; l < 8; ++l)
+          a[l] = x[i + l];
+        for (int l = 0; l < 4; ++l)
+          b[l] = x[i + 4 + l];
+        const Lanes<8> ra = cube_root(a);
+        const Lanes<4> rb = cube_root(b);
+        for (int l = 0; l < 8; ++l)
+          same(ra[l], cube_root(x[i + l]));
+        for (int l = 0; l < 4; ++l)
+          same(rb[l], cube_root(x[i + 4 + l]));
+      }
+    std::cout << compared << " values compared, " << differ
+              << " differ; r^3 within " << worst_ulps << " x 2^-53 of x; "
+              << from_libm << " of " << x.size()
+              << " differ from the library's cbrt" << std::endl;
+    CHECK(compared > 100000);
+    CHECK(differ == 0);
+    CHECK(worst_ulps <= 32);
+#if defined(__GLIBC__) && __GLIBC__ == 2 && __GLIBC_MINOR__ <= 40
+    // Debian 12's glibc 2.36: the method of cube_root, so the same bits
+    CHECK(from_libm == 0);
+#endif
+  }
 } // namespace
 
 int
@@ -888,6 +982,7 @@ main(int argc, char **argv)
     {"lanes_same_bits", lanes_same_bits<4>},
     {"lanes_same_bits_8", lanes_same_bits<8>},
     {"lane_operations", lane_operations},
+    {"cube_root", cube_root_bits},
     {"mpi_count_limit", mpi_count_limit}};
   return run_tests(tests, argc, argv);
 }

@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace fdem
 {
@@ -180,6 +181,109 @@ namespace fdem
   FDEM_LANES_FUNCTION(sqrt, std::sqrt)
   FDEM_LANES_FUNCTION(cbrt, std::cbrt)
 #undef FDEM_LANES_FUNCTION
+
+  /**
+   * The cube root by the method of GNU libm's `cbrt` (sysdeps/ieee754/dbl-64):
+   * |x| = m 2^e with m in [0.5, 1); a degree-6 polynomial in m as the first
+   * guess u; one Halley step u (u^3 + 2 m) / (2 u^3 + m); times 2^(r/3) for
+   * the remainder r = e - 3 q (C's truncating division) and 2^q; the sign of
+   * x. Each operation is the one of that code in its order, so a normal,
+   * finite x gets the bits of glibc's cbrt (test kernels.cube_root); zero,
+   * subnormal, infinite and NaN x go to std::cbrt. One formula for doubles
+   * and lanes: the time loop's tets need no library call per lane, and a
+   * lane has the bits of the double version.
+   */
+  namespace internal
+  {
+    /// 2^(r/3) for r = -2 .. 2, as glibc's table (1/cbrt(2)^2 .. cbrt(2)^2)
+    constexpr double cbrt2     = 1.2599210498948731648;
+    constexpr double sqr_cbrt2 = 1.5874010519681994748;
+
+    /// the first guess and the Halley step on m in [0.5, 1), times @p f
+    template <typename T>
+    FDEM_KERNEL T
+    cube_root_of_mantissa(const T &m, const T &f)
+    {
+      const T u = 0.354895765043919860 +
+                  (1.50819193781584896 +
+                   (-2.11499494167371287 +
+                    (2.44693122563534430 +
+                     (-1.83469277483613086 +
+                      (0.784932344976639262 - 0.145263899385486377 * m) * m) *
+                       m) *
+                      m) *
+                     m) *
+                    m;
+      const T t2 = u * u * u;
+      return u * (t2 + 2.0 * m) / (2.0 * t2 + m) * f;
+    }
+  } // namespace internal
+
+  FDEM_KERNEL double
+  cube_root(const double x)
+  {
+    std::uint64_t bits;
+    __builtin_memcpy(&bits, &x, sizeof(double));
+    const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+    if (biased == 0 || biased == 0x7ff)
+      return std::cbrt(x);
+    const std::uint64_t mbits =
+      (bits & 0x000fffffffffffffULL) | 0x3fe0000000000000ULL;
+    double m;
+    __builtin_memcpy(&m, &mbits, sizeof(double));
+    const int    e = biased - 1022, q = e / 3, r = e % 3;
+    const double f[5] = {1.0 / internal::sqr_cbrt2,
+                         1.0 / internal::cbrt2,
+                         1.0,
+                         internal::cbrt2,
+                         internal::sqr_cbrt2};
+    const double y    = internal::cube_root_of_mantissa(m, f[2 + r]);
+    // 2^q (|q| <= 341: a normal power of two), so the product is exact
+    const std::uint64_t pbits = static_cast<std::uint64_t>(q + 1023) << 52;
+    double              p;
+    __builtin_memcpy(&p, &pbits, sizeof(double));
+    return (x > 0.0 ? y : -y) * p;
+  }
+
+  template <int W>
+  FDEM_KERNEL Lanes<W>
+              cube_root(const Lanes<W> &x)
+  {
+    using V = typename Lanes<W>::Vector;
+    using M = typename Lanes<W>::Mask;
+    M bits;
+    __builtin_memcpy(&bits, &x.v, sizeof(V));
+    const M biased = (bits >> 52) & 0x7ff;
+    bool    normal = true;
+    for (int l = 0; l < W; ++l)
+      normal = normal && biased[l] != 0 && biased[l] != 0x7ff;
+    if (!normal)
+      {
+        Lanes<W> r;
+        for (int l = 0; l < W; ++l)
+          r.v[l] = cube_root(x.v[l]);
+        return r;
+      }
+    const M mbits = (bits & 0x000fffffffffffffLL) | 0x3fe0000000000000LL;
+    V       m;
+    __builtin_memcpy(&m, &mbits, sizeof(V));
+    const M e = biased - 1022;
+    // C's truncating e / 3 and e % 3 (|e| <= 1024: the division of the
+    // doubles, truncated, is exact for these)
+    const M q = __builtin_convertvector(__builtin_convertvector(e, V) / 3.0, M);
+    const M r = e - 3 * q;
+    const V f = r == -2 ? V{} + 1.0 / internal::sqr_cbrt2 :
+                r == -1 ? V{} + 1.0 / internal::cbrt2 :
+                r == 0  ? V{} + 1.0 :
+                r == 1  ? V{} + internal::cbrt2 :
+                          V{} + internal::sqr_cbrt2;
+    const Lanes<W> y =
+      internal::cube_root_of_mantissa(Lanes<W>(m), Lanes<W>(f));
+    const M pbits = (q + 1023) << 52;
+    V       p;
+    __builtin_memcpy(&p, &pbits, sizeof(V));
+    return Lanes<W>((x.v > 0.0 ? y.v : -y.v) * p);
+  }
 
   // the same names for plain doubles, so that a kernel template reads the
   // same for both

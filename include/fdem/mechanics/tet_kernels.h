@@ -80,7 +80,6 @@ namespace fdem
                          const bool              elastic_only  = false,
                          T                      *viscous_power = nullptr)
   {
-    using std::cbrt;
     const std::array<T, 9> F   = multiply(edge_matrix(x), reference_inverse);
     const T                J   = determinant(F);
     const std::array<T, 9> e   = green_strain(F);
@@ -94,7 +93,7 @@ namespace fdem
     S[4] += diag;
     S[8] += diag;
 
-    const T scale = 1.0 / cbrt(J * J);
+    const T scale = 1.0 / cube_root(J * J);
     if (viscous_power)
       *viscous_power = 0.;
     // (lanes of tets agree on whether they are viscous: the caller's part)
