@@ -1065,6 +1065,15 @@ namespace fdem
           unsigned int j[L];
           for (int i = i0; i < i1; ++i)
             j[i - i0] = all ? i : jlist[i];
+          // the nodes of the joints a few lanes ahead, on their way from
+          // memory while these are computed (no effect on any value)
+          constexpr int ahead = 4 * L;
+          for (int i = i0 + ahead; i < std::min(nj, i1 + ahead); ++i)
+            {
+              const auto &jn = model.joint_nodes[all ? i : jlist[i]];
+              for (unsigned int p = 0; p < 6; ++p)
+                __builtin_prefetch(x + 3 * jn[p]);
+            }
           if (i1 - i0 == L && advance_elastic_joints(j, x))
             continue;
           for (int l = 0; l < i1 - i0; ++l)
