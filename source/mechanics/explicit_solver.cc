@@ -619,7 +619,6 @@ namespace fdem
       {
         // with gravity on each node's physical mass, as below; to the rows
         // of the tets' forces, 4 values at a time
-        using V = typename T::Vector;
         const double *mass[8];
         for (int l = 0; l < L; ++l)
           {
@@ -797,10 +796,20 @@ namespace fdem
     };
     T xa[3][3], xb[3][3];
     T penalty, h, f_t, c, tan_phi, z, slip_pl[2], sigma_before;
+    // lane l's law (its strengths the law's; Weibull draws are read below)
+    const auto lane_law = [&](const int l) {
+      const JointLaw &law = joint_laws[model.joint_material[j[l]]];
+      penalty[l]          = law.penalty;
+      tan_phi[l]          = law.tan_friction;
+      z[l]                = softening(law.law, 0.0);
+      f_t[l]              = law.tensile_strength;
+      c[l]                = law.cohesion;
+    };
+    const bool own = model.sampled_strengths;
     if (consecutive)
       {
-        // the same values as in the loop below, read as vectors where the
-        // joints are consecutive, and one law if they share it
+        // the same values as one lane at a time (below), read as vectors,
+        // and one law if the joints share it
         std::uint64_t states[L / 8 + (L % 8 != 0)] = {};
         __builtin_memcpy(states, &model.joint_state[j[0]], L);
         for (const auto s : states)
@@ -814,33 +823,22 @@ namespace fdem
           elastic = elastic && damage[l] == 0 && length[l] == 0;
         if (!elastic)
           return false;
-        const std::uint8_t m    = model.joint_material[j[0]];
-        bool               same = true;
+        bool same = true;
         for (int l = 1; l < L; ++l)
-          same = same && model.joint_material[j[l]] == m;
-        const bool own = model.sampled_strengths;
+          same =
+            same && model.joint_material[j[l]] == model.joint_material[j[0]];
         if (same)
           {
-            const JointLaw &law = joint_laws[m];
+            const JointLaw &law = joint_laws[model.joint_material[j[0]]];
             penalty             = law.penalty;
             tan_phi             = law.tan_friction;
             z                   = softening(law.law, 0.0);
-            if (!own)
-              {
-                f_t = law.tensile_strength;
-                c   = law.cohesion;
-              }
+            f_t                 = law.tensile_strength;
+            c                   = law.cohesion;
           }
         else
           for (int l = 0; l < L; ++l)
-            {
-              const JointLaw &law = joint_laws[model.joint_material[j[l]]];
-              penalty[l]          = law.penalty;
-              tan_phi[l]          = law.tan_friction;
-              z[l]                = softening(law.law, 0.0);
-              f_t[l]              = law.tensile_strength;
-              c[l]                = law.cohesion;
-            }
+            lane_law(l);
         if (own)
           {
             load(model.joint_tensile_strength, f_t);
@@ -848,11 +846,6 @@ namespace fdem
           }
         load(model.joint_size, h);
         load(model.joint_normal_stress, sigma_before);
-        for (int l = 0; l < L; ++l)
-          {
-            slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
-            slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
-          }
       }
     else
       {
@@ -863,19 +856,20 @@ namespace fdem
             return false;
         for (int l = 0; l < L; ++l)
           {
-            const JointLaw &law = joint_laws[model.joint_material[j[l]]];
-            const bool      own = model.sampled_strengths;
-            penalty[l]          = law.penalty;
-            h[l]                = model.joint_size[j[l]];
-            f_t[l] =
-              own ? model.joint_tensile_strength[j[l]] : law.tensile_strength;
-            c[l]            = own ? model.joint_cohesion[j[l]] : law.cohesion;
-            tan_phi[l]      = law.tan_friction;
+            lane_law(l);
+            if (own)
+              {
+                f_t[l] = model.joint_tensile_strength[j[l]];
+                c[l]   = model.joint_cohesion[j[l]];
+              }
+            h[l]            = model.joint_size[j[l]];
             sigma_before[l] = model.joint_normal_stress[j[l]];
-            z[l]            = softening(law.law, 0.0);
-            slip_pl[0][l]   = model.joint_plastic_slip[2 * j[l]];
-            slip_pl[1][l]   = model.joint_plastic_slip[2 * j[l] + 1];
           }
+      }
+    for (int l = 0; l < L; ++l)
+      {
+        slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
+        slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
       }
       // the nodes of faces a and b
 #if defined(__AVX512F__)

@@ -14,22 +14,39 @@ namespace fdem
   {
 #if defined(__x86_64__) && defined(__GNUC__)
     __builtin_cpu_init();
+// each instruction set the compiler may use in this build (-march=native
+// turns on all the machine has), the one with the widest registers first
+#define FDEM_NEEDS(feature, name)       \
+  if (!__builtin_cpu_supports(feature)) \
+    return name;
 #if defined(__AVX512F__)
-    if (!__builtin_cpu_supports("avx512f"))
-      return "AVX-512";
+    FDEM_NEEDS("avx512f", "AVX-512F")
+#endif
+#if defined(__AVX512DQ__)
+    FDEM_NEEDS("avx512dq", "AVX-512DQ")
+#endif
+#if defined(__AVX512BW__)
+    FDEM_NEEDS("avx512bw", "AVX-512BW")
+#endif
+#if defined(__AVX512VL__)
+    FDEM_NEEDS("avx512vl", "AVX-512VL")
 #endif
 #if defined(__AVX2__)
-    if (!__builtin_cpu_supports("avx2"))
-      return "AVX2";
+    FDEM_NEEDS("avx2", "AVX2")
+#endif
+#if defined(__FMA__)
+    FDEM_NEEDS("fma", "FMA")
+#endif
+#if defined(__BMI2__)
+    FDEM_NEEDS("bmi2", "BMI2")
 #endif
 #if defined(__AVX__)
-    if (!__builtin_cpu_supports("avx"))
-      return "AVX";
+    FDEM_NEEDS("avx", "AVX")
 #endif
 #if defined(__SSE4_2__)
-    if (!__builtin_cpu_supports("sse4.2"))
-      return "SSE4.2";
+    FDEM_NEEDS("sse4.2", "SSE4.2")
 #endif
+#undef FDEM_NEEDS
 #endif
     return nullptr;
   }

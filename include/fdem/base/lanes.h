@@ -231,13 +231,13 @@ namespace fdem
       (bits & 0x000fffffffffffffULL) | 0x3fe0000000000000ULL;
     double m;
     __builtin_memcpy(&m, &mbits, sizeof(double));
-    const int    e = biased - 1022, q = e / 3, r = e % 3;
-    const double f[5] = {1.0 / internal::sqr_cbrt2,
-                         1.0 / internal::cbrt2,
-                         1.0,
-                         internal::cbrt2,
-                         internal::sqr_cbrt2};
-    const double y    = internal::cube_root_of_mantissa(m, f[2 + r]);
+    const int               e = biased - 1022, q = e / 3, r = e % 3;
+    static constexpr double f[5] = {1.0 / internal::sqr_cbrt2,
+                                    1.0 / internal::cbrt2,
+                                    1.0,
+                                    internal::cbrt2,
+                                    internal::sqr_cbrt2};
+    const double            y    = internal::cube_root_of_mantissa(m, f[2 + r]);
     // 2^q (|q| <= 341: a normal power of two), so the product is exact
     const std::uint64_t pbits = static_cast<std::uint64_t>(q + 1023) << 52;
     double              p;
