@@ -30,8 +30,12 @@
 // after a break on the intact boxes.
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_system.h>
 
 #include <fdem/base/parameter_tools.h>
+#include <fdem/discretization/local_model.h>
+#include <fdem/mesh/mesh.h>
 #include <fdem/simulator/simulator.h>
 
 #include <algorithm>
@@ -350,6 +354,49 @@ namespace
         if (first)
           std::cout << "| " << m.n_tets << " | " << P << " | "
                     << 1e3 * td[td.size() / 2] << " |" << std::endl;
+      }
+
+    // Each process's part of the mesh on deal.II's fully distributed
+    // triangulation (LocalModel: own tets and a ghost layer) against the
+    // whole model every process holds today: tets and bytes (model arrays,
+    // triangulation, DoFs) of the largest part, and its set-up time.
+    if (first)
+      std::cout << "\nThe part of each process (LocalModel):\n\n| tets | "
+                   "processes | tets held (largest part) | of which ghosts | "
+                   "bytes held (MB, largest part) | whole model and mesh (MB) "
+                   "| set-up of the parts (s) |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const double target : sizes)
+      {
+        const Parameters::All prm =
+          Parameters::All::from_string(box_prm(target));
+        dealii::Triangulation<3> serial;
+        create_mesh(prm.mesh, "output_benchmark", serial);
+        dealii::FESystem<3>   fe(dealii::FE_SimplexDGP<3>(1), 3);
+        dealii::DoFHandler<3> dh(serial);
+        dh.distribute_dofs(fe);
+        double whole = 0;
+        {
+          FDEMModel m;
+          m.build(serial, dh);
+          whole = m.memory_consumption() + serial.memory_consumption() +
+                  dh.memory_consumption();
+        }
+        MPI_Barrier(comm);
+        const auto       t0 = std::chrono::steady_clock::now();
+        const LocalModel part(serial, comm);
+        const double     setup =
+          dealii::Utilities::MPI::max(seconds_since(t0), comm);
+        const double held =
+          dealii::Utilities::MPI::max(double(part.model.n_tets), comm);
+        const double ghosts = dealii::Utilities::MPI::max(
+          double(part.model.n_tets - (part.own_end - part.own_begin)), comm);
+        const double bytes =
+          dealii::Utilities::MPI::max(double(part.memory_consumption()), comm);
+        if (first)
+          std::cout << "| " << serial.n_active_cells() << " | " << P << " | "
+                    << held << " | " << ghosts << " | " << bytes / 1e6 << " | "
+                    << whole / 1e6 << " | " << setup << " |" << std::endl;
       }
   }
 

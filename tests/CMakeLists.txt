@@ -11,6 +11,9 @@ function(fdem_test_program program prefix)
     FDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
                ${CMAKE_CURRENT_SOURCE_DIR}/${program}.cc)
+  if(ARGN STREQUAL "NO_TESTS")
+    return() # the caller registers them (under mpirun)
+  endif()
   file(STRINGS ${program}.cc entries REGEX "^    {\"[A-Za-z0-9_]+\",")
   foreach(entry ${entries})
     if(entry MATCHES "^    {\"([A-Za-z0-9_]+)\",")
@@ -213,6 +216,23 @@ foreach(t uniaxial cracking contact heat resume checkpoint bad_input too_many)
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
 set_tests_properties(mpi.uniaxial mpi.cracking PROPERTIES TIMEOUT 900)
+
+# Each process's part of the mesh (LocalModel) against the whole model, on
+# 1 to 4 processes.
+fdem_test_program(test_distributed distributed NO_TESTS)
+file(STRINGS test_distributed.cc entries REGEX "^    {\"[A-Za-z0-9_]+\",")
+foreach(entry ${entries})
+  if(entry MATCHES "^    {\"([A-Za-z0-9_]+)\",")
+    foreach(np 1 2 3 4)
+      add_test(NAME mpi.${CMAKE_MATCH_1}_np${np}
+        COMMAND mpirun -np ${np} --oversubscribe --bind-to none
+                $<TARGET_FILE:test_distributed> ${CMAKE_MATCH_1}
+        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+      set_tests_properties(mpi.${CMAKE_MATCH_1}_np${np} PROPERTIES ENVIRONMENT
+        "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+    endforeach()
+  endif()
+endforeach()
 
 # The command line and the parameter file as a user may get them wrong.
 add_program_test(args.threads_not_a_number

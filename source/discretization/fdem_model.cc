@@ -8,6 +8,7 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
 
 namespace fdem
 {
@@ -35,6 +36,9 @@ namespace fdem
 
     for (const auto &cell : dh.active_cell_iterators())
       {
+        // a fully distributed triangulation holds its own and ghost tets
+        if (cell->is_artificial())
+          throw std::logic_error("FDEMModel::build: an artificial cell");
         const unsigned int t = cell->active_cell_index();
         // ids above 255 are refused by the set-up (Simulator::setup)
         material[t] = cell->material_id();
@@ -122,6 +126,11 @@ namespace fdem
 
             if (cell->at_boundary(f))
               {
+                // a ghost tet's face at the edge of a process's layer of
+                // ghosts (LocalModel) is no outer face: the owners of the
+                // tets of the outer faces keep them
+                if (!cell->is_locally_owned())
+                  continue;
                 boundary_faces.push_back(
                   {a,
                    {{4 * a + la[0], 4 * a + la[1], 4 * a + la[2]}},
@@ -174,6 +183,37 @@ namespace fdem
     x = X0;
     v.assign(3 * n_nodes, 0.);
     f.assign(3 * n_nodes, 0.);
+  }
+
+  std::size_t
+  FDEMModel::memory_consumption() const
+  {
+    const auto bytes = [](const auto &...a) {
+      return ((a.capacity() * sizeof(a[0])) + ...);
+    };
+    return bytes(X0, x, v, f, mass, dof) +
+           bytes(reference_inverse,
+                 volume0,
+                 material,
+                 face_joint,
+                 tet_vertex,
+                 grain) +
+           bytes(joint_nodes,
+                 joint_tets,
+                 joint_size,
+                 joint_area0,
+                 joint_material,
+                 joint_tensile_strength,
+                 joint_cohesion) +
+           bytes(joint_damage,
+                 joint_plastic_slip,
+                 joint_plastic_length,
+                 joint_normal_stress,
+                 joint_shear_stress,
+                 joint_opening,
+                 joint_slip,
+                 joint_work) +
+           bytes(joint_delta, joint_state, joint_force, boundary_faces);
   }
 
   std::vector<std::uint32_t>

@@ -102,10 +102,17 @@ namespace fdem
     // Mesh measures.
     double min_edge = 0, max_edge = 0, min_height = 0;
 
-    /// Build from a tet triangulation and the DG DoFHandler on it.
+    /// Build from a tet triangulation and the DG DoFHandler on it. On a
+    /// fully distributed triangulation (LocalModel) the tets are its own
+    /// and ghost cells, the joints every face between two of them, the
+    /// boundary faces those of its own cells.
     void
     build(const dealii::Triangulation<3> &tria,
           const dealii::DoFHandler<3>    &dh);
+
+    /// Bytes held by the arrays.
+    std::size_t
+    memory_consumption() const;
 
     /// One more than the largest material id of the tets.
     unsigned int

@@ -1,0 +1,140 @@
+#include <deal.II/base/mpi.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria_description.h>
+
+#include <fdem/base/exceptions.h>
+#include <fdem/base/mpi_tools.h>
+#include <fdem/discretization/local_model.h>
+#include <fdem/discretization/partition.h>
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace fdem
+{
+  LocalModel::LocalModel(const dealii::Triangulation<3> &serial,
+                         const MPI_Comm                  comm)
+  {
+    n_global_tets = serial.n_active_cells();
+    const TetRanges ranges(n_global_tets, comm);
+
+    // the owners as subdomain ids of a copy of the serial mesh's cells
+    // (the description reads them there), then this process's part
+    dealii::Triangulation<3> partitioned;
+    partitioned.copy_triangulation(serial);
+    for (const auto &cell : partitioned.active_cell_iterators())
+      cell->set_subdomain_id(ranges.owner(cell->active_cell_index()));
+    const auto description = dealii::TriangulationDescription::Utilities::
+      create_description_from_triangulation(partitioned, comm);
+    partitioned.clear();
+    triangulation =
+      std::make_unique<dealii::parallel::fullydistributed::Triangulation<3>>(
+        comm);
+    triangulation->create_triangulation(description);
+
+    // per-tet nodes: the DoFs of a discontinuous linear vector element
+    fe = std::make_unique<dealii::FESystem<3>>(dealii::FE_SimplexDGP<3>(1), 3);
+    dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
+    dof_handler->distribute_dofs(*fe);
+    model.build(*triangulation, *dof_handler);
+
+    // the tets' global ids: the serial mesh's cell numbers (one coarse
+    // level, so a cell's coarse id is its number there)
+    global_tet.assign(model.n_tets, 0);
+    own_begin = model.n_tets;
+    for (const auto &cell : triangulation->active_cell_iterators())
+      {
+        const unsigned int t = cell->active_cell_index();
+        global_tet[t]        = cell->id().get_coarse_cell_id();
+        if (cell->is_locally_owned())
+          {
+            own_begin = std::min(own_begin, t);
+            own_end   = std::max(own_end, t + 1);
+          }
+      }
+    for (unsigned int t = 1; t < model.n_tets; ++t)
+      if (global_tet[t] <= global_tet[t - 1])
+        throw std::logic_error("LocalModel: the tets are not in the order "
+                               "of their global ids");
+    if (own_end - own_begin != ranges.tet_end - ranges.tet_begin ||
+        (own_end > own_begin && global_tet[own_begin] != ranges.tet_begin))
+      throw std::logic_error("LocalModel: the own tets are not the range of "
+                             "the tets' ranges");
+
+    // Each own tet's first joint and the faces on which it is tet a (the
+    // neighbour's global id the larger), then the same for the ghosts from
+    // their owners: a joint's global id is its tet a's first joint plus
+    // the joints of tet a's faces before its own.
+    std::vector<std::uint64_t> first(model.n_tets, 0);
+    std::vector<std::uint8_t>  upper(model.n_tets, 0);
+    std::uint64_t              own_joints = 0;
+    for (const auto &cell : triangulation->active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          const unsigned int t = cell->active_cell_index();
+          for (unsigned int f = 0; f < 4; ++f)
+            if (!cell->at_boundary(f) &&
+                global_tet[cell->neighbor(f)->active_cell_index()] >
+                  global_tet[t])
+              upper[t] |= 1u << f;
+          first[t] = own_joints;
+          own_joints += __builtin_popcount(upper[t]);
+        }
+    std::uint64_t offset = 0;
+    MPI_Exscan(&own_joints, &offset, 1, MPI_UINT64_T, MPI_SUM, comm);
+    if (this_process(comm) == 0)
+      offset = 0; // MPI_Exscan leaves process 0's result undefined
+    for (unsigned int t = own_begin; t < own_end; ++t)
+      first[t] += offset;
+    const std::uint64_t total = dealii::Utilities::MPI::sum(own_joints, comm);
+    if (total > std::numeric_limits<std::uint32_t>::max())
+      throw InputError("The mesh has " + std::to_string(total) +
+                       " joints, more than the 2^32 - 1 the joints' numbers "
+                       "can hold: use a coarser mesh.");
+    n_global_joints = total;
+    using Cell      = dealii::parallel::fullydistributed::Triangulation<
+      3>::active_cell_iterator;
+    dealii::GridTools::exchange_cell_data_to_ghosts<
+      std::uint64_t,
+      dealii::parallel::fullydistributed::Triangulation<3>>(
+      *triangulation,
+      [&](const Cell &cell) -> dealii::std_cxx17::optional<std::uint64_t> {
+        const unsigned int t = cell->active_cell_index();
+        return (first[t] << 4) | upper[t];
+      },
+      [&](const Cell &cell, const std::uint64_t &data) {
+        const unsigned int t = cell->active_cell_index();
+        first[t]             = data >> 4;
+        upper[t]             = data & 15;
+      });
+
+    global_joint.assign(model.n_joints, 0);
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      for (unsigned int f = 0; f < 4; ++f)
+        if (const int code = model.face_joint[4 * t + f];
+            code >= 0 && (code & 1) == 0)
+          {
+            if (!(upper[t] & (1u << f)))
+              throw std::logic_error("LocalModel: a joint's tet a is not "
+                                     "the lower of its two");
+            global_joint[code >> 1] =
+              first[t] + __builtin_popcount(upper[t] & ((1u << f) - 1));
+          }
+    for (unsigned int j = 1; j < model.n_joints; ++j)
+      if (global_joint[j] <= global_joint[j - 1])
+        throw std::logic_error("LocalModel: the joints are not in the order "
+                               "of their global ids");
+  }
+
+  std::size_t
+  LocalModel::memory_consumption() const
+  {
+    return model.memory_consumption() + triangulation->memory_consumption() +
+           dof_handler->memory_consumption() +
+           sizeof(std::uint32_t) *
+             (global_tet.capacity() + global_joint.capacity());
+  }
+} // namespace fdem

@@ -1,0 +1,214 @@
+// The distributed model: each MPI process's part of the mesh
+// (LocalModel, on deal.II's fully distributed triangulation) against the
+// whole model of the same mesh, value by value through the global ids.
+// Run by ctest under mpirun with 1 to 4 processes.
+#include <deal.II/base/mpi.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_system.h>
+
+#include <fdem/base/mpi_tools.h>
+#include <fdem/discretization/local_model.h>
+#include <fdem/discretization/partition.h>
+#include <fdem/mesh/mesh.h>
+
+#include "check.h"
+
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <string>
+
+using namespace fdem;
+
+namespace
+{
+  template <typename T>
+  bool
+  same_bits(const T &a, const T &b)
+  {
+    return std::memcmp(&a, &b, sizeof(T)) == 0;
+  }
+
+  /// Every array of @p part against @p whole through the global ids.
+  void
+  compare(const LocalModel &part, FDEMModel &whole, const MPI_Comm comm)
+  {
+    const FDEMModel &m = part.model;
+    const TetRanges  ranges(whole.n_tets, comm);
+    CHECK(part.n_global_tets == whole.n_tets);
+    CHECK(part.n_global_joints == whole.n_joints);
+    CHECK(part.own_end - part.own_begin == ranges.tet_end - ranges.tet_begin);
+    CHECK(part.global_tet[part.own_begin] == ranges.tet_begin);
+    if (n_processes(comm) > 1)
+      CHECK(m.n_tets < whole.n_tets);
+    unsigned int bad_tets = 0, bad_faces = 0, bad_joints = 0;
+    for (unsigned int t = 0; t < m.n_tets; ++t)
+      {
+        const unsigned int g  = part.global_tet[t];
+        bool               ok = m.material[t] == whole.material[g] &&
+                  same_bits(m.volume0[t], whole.volume0[g]) &&
+                  same_bits(m.reference_inverse[t], whole.reference_inverse[g]);
+        for (unsigned int i = 0; i < 12; ++i)
+          ok = ok && same_bits(m.X0[12 * t + i], whole.X0[12 * g + i]) &&
+               m.dof[12 * t + i] == whole.dof[12 * g + i];
+        for (unsigned int v = 0; v < 4; ++v)
+          ok = ok && same_bits(m.mass[4 * t + v], whole.mass[4 * g + v]);
+        bad_tets += !ok;
+        // a face's joint: the same (global) joint and side; a ghost's face
+        // may lack its joint where the other tet is outside the part
+        const bool own = t >= part.own_begin && t < part.own_end;
+        for (unsigned int fc = 0; fc < 4; ++fc)
+          {
+            const int code = m.face_joint[4 * t + fc];
+            const int want = whole.face_joint[4 * g + fc];
+            if (code < 0)
+              bad_faces += own && want >= 0;
+            else
+              bad_faces +=
+                int(2 * part.global_joint[code >> 1] + (code & 1)) != want;
+          }
+      }
+    std::set<unsigned int> held;
+    for (unsigned int j = 0; j < m.n_joints; ++j)
+      {
+        const unsigned int G = part.global_joint[j];
+        held.insert(G);
+        bool ok = same_bits(m.joint_size[j], whole.joint_size[G]) &&
+                  same_bits(m.joint_area0[j], whole.joint_area0[G]) &&
+                  m.joint_material[j] == whole.joint_material[G] &&
+                  m.joint_state[j] == whole.joint_state[G];
+        for (unsigned int s = 0; s < 2; ++s)
+          ok = ok && part.global_tet[m.joint_tets[2 * j + s]] ==
+                       whole.joint_tets[2 * G + s];
+        for (unsigned int p = 0; p < 6; ++p)
+          ok = ok &&
+               part.global_node(m.joint_nodes[j][p]) == whole.joint_nodes[G][p];
+        bad_joints += !ok;
+      }
+    // every joint with a tet of this process's is here
+    unsigned int missing = 0;
+    for (unsigned int j = 0; j < whole.n_joints; ++j)
+      if ((ranges.owns_tet(whole.joint_tets[2 * j]) ||
+           ranges.owns_tet(whole.joint_tets[2 * j + 1])) &&
+          held.count(j) == 0)
+        ++missing;
+    // the outer faces of the own tets, in the whole model's order
+    std::vector<const BoundaryFace *> own_faces;
+    for (const auto &bf : whole.boundary_faces)
+      if (ranges.owns_tet(bf.tet))
+        own_faces.push_back(&bf);
+    CHECK(m.boundary_faces.size() == own_faces.size());
+    unsigned int bad_boundary = 0;
+    for (std::size_t i = 0;
+         i < std::min(m.boundary_faces.size(), own_faces.size());
+         ++i)
+      {
+        const BoundaryFace &a = m.boundary_faces[i], &b = *own_faces[i];
+        bool                ok = part.global_tet[a.tet] == b.tet &&
+                  a.boundary_id == b.boundary_id &&
+                  same_bits(a.reference_area, b.reference_area);
+        for (unsigned int k = 0; k < 3; ++k)
+          ok = ok && part.global_node(a.nodes[k]) == b.nodes[k];
+        bad_boundary += !ok;
+      }
+    std::cout << "process " << this_process(comm) << ": " << m.n_tets
+              << " tets (" << part.own_end - part.own_begin << " own) of "
+              << whole.n_tets << ", " << m.n_joints << " joints of "
+              << whole.n_joints << "; " << part.memory_consumption() / 1024
+              << " KiB; differing: tets " << bad_tets << ", faces " << bad_faces
+              << ", joints " << bad_joints << ", missing joints " << missing
+              << ", outer faces " << bad_boundary << std::endl;
+    CHECK(bad_tets == 0);
+    CHECK(bad_faces == 0);
+    CHECK(bad_joints == 0);
+    CHECK(missing == 0);
+    CHECK(bad_boundary == 0);
+  }
+
+  void
+  check_mesh(dealii::Triangulation<3> &serial)
+  {
+    const MPI_Comm comm = MPI_COMM_WORLD;
+    renumber_spatially(serial);
+    // two materials, so that the joints' weaker side and the masses differ
+    for (const auto &cell : serial.active_cell_iterators())
+      cell->set_material_id(cell->center()[0] > cell->center()[1] ? 1 : 0);
+    const std::vector<double> density = {2600, 2900}, strength = {5e6, 3e6};
+
+    dealii::FESystem<3>   fe(dealii::FE_SimplexDGP<3>(1), 3);
+    dealii::DoFHandler<3> dh(serial);
+    dh.distribute_dofs(fe);
+    FDEMModel whole;
+    whole.build(serial, dh);
+    whole.assign_materials(density, strength, true);
+
+    LocalModel part(serial, comm);
+    part.model.assign_materials(density, strength, true);
+    compare(part, whole, comm);
+    const std::size_t all =
+      dealii::Utilities::MPI::sum(part.model.n_tets - 0ul, comm);
+    if (this_process(comm) == 0)
+      std::cout << "tets held over all processes: " << all << " for "
+                << whole.n_tets << " (" << double(all) / whole.n_tets
+                << "x); the whole model " << whole.memory_consumption() / 1024
+                << " KiB, with its mesh "
+                << (whole.memory_consumption() + serial.memory_consumption() +
+                    dh.memory_consumption()) /
+                     1024
+                << " KiB" << std::endl;
+  }
+
+  void
+  local_model_box()
+  {
+    dealii::Triangulation<3> serial;
+    Parameters::Mesh         prm;
+    prm.source           = Parameters::MeshSource::box;
+    prm.box_lower        = dealii::Point<3>(0, 0, 0);
+    prm.box_upper        = dealii::Point<3>(0.3, 0.2, 0.1);
+    prm.box_subdivisions = {{9, 6, 3}};
+    prm.spatial_order    = false;
+    create_mesh(prm, ".", serial);
+    check_mesh(serial);
+  }
+
+  void
+  local_model_cylinder()
+  {
+    // an unstructured mesh (gmsh), meshed by process 0 and read by all
+    const MPI_Comm    comm = MPI_COMM_WORLD;
+    const std::string dir =
+      "local_model_cylinder_np" + std::to_string(n_processes(comm));
+    Parameters::Mesh prm;
+    prm.source                   = Parameters::MeshSource::hollow_cylinder;
+    prm.cylinder_inner_radius    = 0.01;
+    prm.cylinder_outer_radius    = 0.05;
+    prm.cylinder_height          = 0.02;
+    prm.cylinder_mesh_size       = 0.008;
+    prm.cylinder_inner_mesh_size = 0;
+    prm.spatial_order            = false;
+    dealii::Triangulation<3> serial;
+    if (this_process(comm) == 0)
+      {
+        std::filesystem::create_directories(dir);
+        create_mesh(prm, dir, serial);
+      }
+    MPI_Barrier(comm);
+    if (this_process(comm) != 0)
+      create_mesh(prm, dir, serial, false);
+    check_mesh(serial);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize           mpi(argc, argv, 1);
+  const std::map<std::string, std::function<void()>> tests = {
+    {"local_model_box", local_model_box},
+    {"local_model_cylinder", local_model_cylinder}};
+  const int failed = run_tests(tests, argc, argv);
+  // every process's checks count
+  return dealii::Utilities::MPI::max(failed, MPI_COMM_WORLD);
+}
