@@ -9,14 +9,17 @@
 #include <fdem/base/mpi_tools.h>
 #include <fdem/discretization/local_model.h>
 #include <fdem/discretization/partition.h>
+#include <fdem/mechanics/explicit_solver.h>
 #include <fdem/mesh/mesh.h>
 
 #include "check.h"
+#include "test_case.h"
 
 #include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <set>
+#include <sstream>
 #include <string>
 
 using namespace fdem;
@@ -199,6 +202,104 @@ namespace
       create_mesh(prm, dir, serial, false);
     check_mesh(serial);
   }
+
+  // The mechanical step on the parts (LocalModel, each process its own
+  // tets and the ghosts' positions from their owners) against the step on
+  // the whole model that every process holds today: a box pulled until it
+  // breaks, with viscous damping, gravity and Weibull strengths (drawn by
+  // the joints' global numbers); after every step the own nodes' positions
+  // and velocities, and the joints' states and damage, bit for bit, and the
+  // merged breaks the same list.
+  void
+  mechanics_step()
+  {
+    const MPI_Comm     comm = MPI_COMM_WORLD;
+    std::ostringstream text;
+    text << "set number of threads = 1\n"
+         << "subsection mesh\n set source = box\n subsection box\n"
+         << "  set upper corner = 0.02, 0.02, 0.04\n"
+         << "  set subdivisions = 4, 4, 8\n end\nend\n"
+         << "subsection time\n set end time = 1\nend\n"
+         << "subsection mechanics\n set mass damping = 1e4\n"
+         << " set gravity = 0, 0, -9.81\nend\n"
+         << "subsection material 0\n set fracture penalty = 200e9\n"
+         << " set viscous damping = 0.5\n set weibull modulus = 6\nend\n"
+         << "subsection output\n set directory = output_mechanics_step_np"
+         << n_processes(comm) << "\nend\n"
+         << "subsection boundary conditions\n subsection bc 0\n"
+         << "  set boundary id = 4\n  set type = fixed\n end\n"
+         << " subsection bc 1\n  set boundary id = 5\n  set type = velocity\n"
+         << "  set function = 0.05*min(t/2e-5,1); 0; 0.2*min(t/2e-5, 1)\n"
+         << " end\nend\n";
+    TestCase        whole(text.str());
+    ExplicitSolver &ref = whole.solver();
+
+    Parameters::All          prm = Parameters::All::from_string(text.str());
+    dealii::Triangulation<3> serial;
+    create_mesh(prm.mesh, ".", serial);
+    prm.cover_material_ids(1);
+    LocalModel          part(serial, comm);
+    std::vector<double> rho, strength;
+    for (const auto &b : prm.material_parts(&Parameters::Material::body))
+      rho.push_back(b.density);
+    const auto mechanics = prm.material_parts(&Parameters::Material::mechanics);
+    for (const auto &m : mechanics)
+      strength.push_back(m.tensile_strength);
+    part.model.assign_materials(rho,
+                                strength,
+                                prm.mechanics.broken_material_interfaces);
+    ExplicitSolver solver(part.model,
+                          prm.time,
+                          prm.mechanics,
+                          mechanics,
+                          rho,
+                          prm.boundaries,
+                          nullptr,
+                          &prm.grain_boundary,
+                          comm,
+                          &part);
+    CHECK(same_bits(solver.time_step(), ref.time_step()));
+
+    const FDEMModel &m = part.model, &w = whole.model();
+    const Partition &P         = solver.partition();
+    unsigned int     bad_steps = 0, steps = 0;
+    while (ref.time < 3e-4)
+      {
+        ref.advance();
+        solver.advance();
+        ++steps;
+        bool ok = true;
+        for (unsigned int n = P.node_begin(); n < P.node_end(); ++n)
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              const std::uint64_t g = 3 * part.global_node(n) + d;
+              ok                    = ok && same_bits(m.x[3 * n + d], w.x[g]) &&
+                   same_bits(m.v[3 * n + d], w.v[g]);
+            }
+        for (unsigned int j = 0; j < m.n_joints; ++j)
+          if (P.owns_tet(m.joint_tets[2 * j]) ||
+              P.owns_tet(m.joint_tets[2 * j + 1]))
+            {
+              const unsigned int g = part.global_joint[j];
+              ok = ok && m.joint_state[j] == w.joint_state[g] &&
+                   same_bits(m.joint_damage[j], w.joint_damage[g]);
+            }
+        bad_steps += !ok;
+      }
+    solver.synchronize_breaks();
+    ref.synchronize_breaks();
+    bool same_breaks = solver.events.size() == ref.events.size();
+    for (std::size_t i = 0; same_breaks && i < solver.events.size(); ++i)
+      same_breaks = solver.events[i].step == ref.events[i].step &&
+                    solver.events[i].joint == ref.events[i].joint &&
+                    solver.events[i].mode == ref.events[i].mode;
+    if (this_process(comm) == 0)
+      std::cout << steps << " steps, " << ref.events.size() << " breaks; "
+                << "steps with a difference: " << bad_steps << std::endl;
+    CHECK(ref.events.size() > 10);
+    CHECK(same_breaks);
+    CHECK(dealii::Utilities::MPI::sum(bad_steps, comm) == 0);
+  }
 } // namespace
 
 int
@@ -207,7 +308,8 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize           mpi(argc, argv, 1);
   const std::map<std::string, std::function<void()>> tests = {
     {"local_model_box", local_model_box},
-    {"local_model_cylinder", local_model_cylinder}};
+    {"local_model_cylinder", local_model_cylinder},
+    {"mechanics_step", mechanics_step}};
   const int failed = run_tests(tests, argc, argv);
   // every process's checks count
   return dealii::Utilities::MPI::max(failed, MPI_COMM_WORLD);

@@ -44,11 +44,13 @@ namespace fdem
     // the tets' global ids: the serial mesh's cell numbers (one coarse
     // level, so a cell's coarse id is its number there)
     global_tet.assign(model.n_tets, 0);
+    tet_owner.assign(model.n_tets, 0);
     own_begin = model.n_tets;
     for (const auto &cell : triangulation->active_cell_iterators())
       {
         const unsigned int t = cell->active_cell_index();
         global_tet[t]        = cell->id().get_coarse_cell_id();
+        tet_owner[t]         = cell->subdomain_id();
         if (cell->is_locally_owned())
           {
             own_begin = std::min(own_begin, t);
@@ -63,6 +65,19 @@ namespace fdem
         (own_end > own_begin && global_tet[own_begin] != ranges.tet_begin))
       throw std::logic_error("LocalModel: the own tets are not the range of "
                              "the tets' ranges");
+
+    // the outer faces' ids of all processes
+    {
+      std::vector<unsigned int> mine;
+      for (const auto &bf : model.boundary_faces)
+        if (std::find(mine.begin(), mine.end(), bf.boundary_id) == mine.end())
+          mine.push_back(bf.boundary_id);
+      for (const auto &ids : dealii::Utilities::MPI::all_gather(comm, mine))
+        boundary_ids.insert(boundary_ids.end(), ids.begin(), ids.end());
+      std::sort(boundary_ids.begin(), boundary_ids.end());
+      boundary_ids.erase(std::unique(boundary_ids.begin(), boundary_ids.end()),
+                         boundary_ids.end());
+    }
 
     // Each own tet's first joint and the faces on which it is tet a (the
     // neighbour's global id the larger), then the same for the ghosts from

@@ -38,10 +38,41 @@ namespace fdem
       block_range.push_back((t + block - 1) / block);
   }
 
-  Partition::Partition(const FDEMModel &m, const MPI_Comm c)
-    : TetRanges(m.n_tets, c)
-    , model(m)
+  Partition::Partition(const LocalModel &p, const MPI_Comm c)
+    : Partition(p.model, c, &p)
   {
+  }
+
+  Partition::Partition(const FDEMModel &m, const MPI_Comm c)
+    : Partition(m, c, nullptr)
+  {
+  }
+
+  int
+  Partition::local_joint(const unsigned int g) const
+  {
+    if (!part)
+      return g < model.n_joints ? int(g) : -1;
+    const auto &ids = part->global_joint;
+    const auto  it  = std::lower_bound(ids.begin(), ids.end(), g);
+    return it != ids.end() && *it == g ? int(it - ids.begin()) : -1;
+  }
+
+  Partition::Partition(const FDEMModel  &m,
+                       const MPI_Comm    c,
+                       const LocalModel *p)
+    : TetRanges(p ? p->n_global_tets : m.n_tets, c)
+    , model(m)
+    , part(p)
+  {
+    if (part)
+      {
+        // the same own tets, in the part's numbering
+        own_shift = int(tet_begin) - int(part->own_begin);
+        tet_begin = part->own_begin;
+        tet_end   = part->own_end;
+        tet_owner = part->tet_owner;
+      }
     owned_joint_count.assign(n_ranks, 0);
     std::vector<std::vector<std::uint32_t>> owned(n_ranks);
     for (unsigned int j = 0; j < model.n_joints; ++j)

@@ -8,12 +8,16 @@ namespace fdem
   BoundaryConditions::BoundaryConditions(
     const FDEMModel                                   &model,
     const std::vector<Parameters::Boundary>           &boundaries,
-    const std::vector<Parameters::MechanicalMaterial> &materials)
+    const std::vector<Parameters::MechanicalMaterial> &materials,
+    const std::vector<unsigned int>                   *mesh_ids)
   {
     // Boundary conditions.
     std::map<unsigned int, bool> ids_in_mesh;
     for (const auto &bf : model.boundary_faces)
       ids_in_mesh[bf.boundary_id] = true;
+    if (mesh_ids)
+      for (const unsigned int id : *mesh_ids)
+        ids_in_mesh[id] = true;
     std::map<std::pair<std::uint32_t, unsigned int>, std::uint8_t> constrained;
     for (unsigned int b = 0; b < boundaries.size(); ++b)
       {

@@ -93,11 +93,20 @@ namespace fdem
     const std::vector<Parameters::Boundary>           &boundaries,
     std::unique_ptr<ContactSolver>                     contact,
     const Parameters::GrainBoundary                   *grain_boundary,
-    const MPI_Comm                                     comm)
+    const MPI_Comm                                     comm,
+    const LocalModel                                  *part)
     : model(m)
     , mass_damping(mechanics.mass_damping)
     , contact_solver(std::move(contact))
   {
+    if (part && &part->model != &model)
+      throw std::logic_error(
+        "ExplicitSolver: a part's solver on another model");
+    if (part && (contact_solver || mechanics.mass_scaling))
+      throw std::logic_error("ExplicitSolver: contact and mass scaling are "
+                             "not yet done on a part of the mesh");
+    parts = part ? std::make_unique<Partition>(*part, comm) :
+                   std::make_unique<Partition>(model, comm);
     for (const auto &mat : materials)
       {
         tet_materials.push_back(mat.tet_material());
@@ -142,13 +151,11 @@ namespace fdem
               face_pair_vertices[4 * t + fc] |= v << (2 * p);
             }
 
-    bcs   = std::make_unique<BoundaryConditions>(model, boundaries, materials);
-    parts = std::make_unique<Partition>(model, comm);
+    bcs = std::make_unique<BoundaryConditions>(
+      model, boundaries, materials, part ? &part->boundary_ids : nullptr);
     if (contact_solver)
       contact_solver->set_partition(parts.get());
-    tet_block_work.assign((model.n_tets + Partition::block - 1) /
-                            Partition::block,
-                          0.);
+    tet_block_work.assign(parts->n_blocks(), 0.);
     node_block_work.assign(tet_block_work.size(), 0.);
     thermal_block_work.assign(tet_block_work.size(), 0.);
     scaling_block_work.assign(tet_block_work.size(), 0.);
@@ -159,6 +166,12 @@ namespace fdem
         {
           lo[d] = std::min(lo[d], model.X0[3 * n + d]);
           hi[d] = std::max(hi[d], model.X0[3 * n + d]);
+        }
+    if (part) // the whole mesh's box
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          lo[d] = dealii::Utilities::MPI::min(lo[d], comm);
+          hi[d] = dealii::Utilities::MPI::max(hi[d], comm);
         }
     domain_size = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) +
                             (hi[1] - lo[1]) * (hi[1] - lo[1]) +
@@ -279,17 +292,18 @@ namespace fdem
     for (unsigned int j = 0; j < model.n_joints; ++j)
       {
         const unsigned int slot = model.joint_material[j];
+        const unsigned int g    = parts->global_joint(j);
         const JointLaw    &law  = joint_laws.at(slot);
         const double       m    = weibull_modulus[slot];
         model.sampled_strengths |= m > 0;
         model.joint_tensile_strength[j] =
           m > 0 ? weibull_draw(law.tensile_strength,
                                m,
-                               uniform_draw(strength_seed, j, 3)) :
+                               uniform_draw(strength_seed, g, 3)) :
                   law.tensile_strength;
         model.joint_cohesion[j] =
           m > 0 ?
-            weibull_draw(law.cohesion, m, uniform_draw(strength_seed, j, 4)) :
+            weibull_draw(law.cohesion, m, uniform_draw(strength_seed, g, 4)) :
             law.cohesion;
       }
   }
@@ -336,10 +350,17 @@ namespace fdem
         node_xi_rate = xi_rate;
         face_touching.assign(4 * model.n_tets, 0);
       }
-    critical_step = std::numeric_limits<double>::max();
-    for (unsigned int n = 0; n < model.n_nodes; ++n)
+    // a part of the mesh: its own nodes (a ghost's node may lack joints
+    // here), the smallest over the processes
+    const bool         part = parts->is_part();
+    const unsigned int n0   = part ? parts->node_begin() : 0,
+                       n1   = part ? parts->node_end() : model.n_nodes;
+    critical_step           = std::numeric_limits<double>::max();
+    for (unsigned int n = n0; n < n1; ++n)
       critical_step =
         std::min(critical_step, damped_limit(omega2[n], xi_rate[n]));
+    if (part)
+      critical_step = dealii::Utilities::MPI::min(critical_step, parts->comm);
     if (!(critical_step > 0) || !std::isfinite(critical_step))
       {
         std::ostringstream s;
@@ -456,15 +477,16 @@ namespace fdem
     // the work of the load so far, then the new load from this volume on
     // (this process's tets: the work per block of them); one volume per tet
     const Partition &P      = *parts;
-    constexpr int    B      = Partition::block;
     const bool       loaded = !thermal_stress_of_tet.empty();
     const int        t0 = P.tet_begin, t1 = P.tet_end;
     volume_at_load.resize(model.n_tets);
 #pragma omp parallel for schedule(static)
-    for (int blk = t0 / B; blk < (t1 + B - 1) / B; ++blk)
+    for (int blk = P.block_begin(); blk < int(P.block_end()); ++blk)
       {
         double w = 0;
-        for (int t = blk * B; t < std::min(t1, (blk + 1) * B); ++t)
+        for (int t = std::max(t0, P.block_first_tet(blk));
+             t < std::min(t1, P.block_first_tet(blk + 1));
+             ++t)
           {
             const double V = std::abs(tet_volume(&model.x[12 * t]));
             if (loaded)
@@ -752,13 +774,14 @@ namespace fdem
   ExplicitSolver::gather_joint_forces(const int t0, const int t1)
   {
     double *const f = model.f.data();
-    constexpr int B = Partition::block;
 #pragma omp parallel
     {
       // the tets' blocks as in the tets' loop (the same thread's nodes)
       const ThreadShares::Stretch s =
-        tet_shares.begin_stretch(t0 / B, (t1 + B - 1) / B);
-      for (int t = std::max(t0, s.begin * B); t < std::min(t1, s.end * B); ++t)
+        tet_shares.begin_stretch(parts->block_begin(), parts->block_end());
+      for (int t = std::max(t0, parts->block_first_tet(s.begin));
+           t < std::min(t1, parts->block_first_tet(s.end));
+           ++t)
         for (unsigned int fc = 0; fc < 4; ++fc)
           {
             const int code = model.face_joint[4 * t + fc];
@@ -995,7 +1018,6 @@ namespace fdem
     double *const       f  = model.f.data();
     const double *const m  = dynamic_mass();
     const Partition    &P  = *parts;
-    constexpr int       B  = Partition::block;
     const int           t0 = P.tet_begin, t1 = P.tet_end;
     const int           n0 = P.node_begin(), n1 = P.node_end();
     if (P.distributed())
@@ -1009,7 +1031,7 @@ namespace fdem
     // 1. Tet forces (eq 9-10) and gravity: each tet writes its own 4 nodes.
     //    The viscous work is kept per block of tets, so that its total does
     //    not depend on the number of threads or processes.
-    tet_block_work.resize((model.n_tets + B - 1) / B, 0.);
+    tet_block_work.resize(P.n_blocks(), 0.);
     tet_shares.team_of(omp_get_max_threads());
     joint_shares.team_of(omp_get_max_threads());
 #pragma omp parallel
@@ -1017,12 +1039,12 @@ namespace fdem
       // each thread one stretch of blocks, as long as its speed allows
       // (ThreadShares); the same stretches for the gather and the update
       const ThreadShares::Stretch s =
-        tet_shares.begin_stretch(t0 / B, (t1 + B - 1) / B);
+        tet_shares.begin_stretch(P.block_begin(), P.block_end());
       for (int blk = s.begin; blk < s.end; ++blk)
         {
           double    power = 0;
-          const int end   = std::min(t1, (blk + 1) * B);
-          int       t     = blk * B;
+          const int end   = std::min(t1, P.block_first_tet(blk + 1));
+          int       t     = std::max(t0, P.block_first_tet(blk));
           // four tets at a time where they agree on being viscous
           for (; t + tet_lanes <= end; t += tet_lanes)
             if (!advance_tets(t, power))
@@ -1108,16 +1130,18 @@ namespace fdem
     //    of the damping force eta m v (at the mid-step velocity) per block.
     const double a  = 0.5 * mass_damping * dt;
     const double c1 = (1 - a) / (1 + a), c2 = dt / (1 + a);
-    node_block_work.resize((model.n_nodes + 4 * B - 1) / (4 * B), 0.);
+    node_block_work.resize(P.n_blocks(), 0.);
 #pragma omp parallel
     {
       // block k of nodes is the nodes of block k of tets
       const ThreadShares::Stretch s =
-        tet_shares.begin_stretch(n0 / (4 * B), (n1 + 4 * B - 1) / (4 * B));
+        tet_shares.begin_stretch(P.block_begin(), P.block_end());
       for (int blk = s.begin; blk < s.end; ++blk)
         {
           double power = 0;
-          for (int n = blk * 4 * B; n < std::min(n1, (blk + 1) * 4 * B); ++n)
+          for (int n = std::max(n0, 4 * P.block_first_tet(blk));
+               n < std::min(n1, 4 * P.block_first_tet(blk + 1));
+               ++n)
             {
               const double im = c2 / m[n];
               for (unsigned int d = 0; d < 3; ++d)
@@ -1161,7 +1185,7 @@ namespace fdem
                       {static_cast<double>(e.step),
                        static_cast<double>(e.coupled_step),
                        e.time,
-                       static_cast<double>(e.joint),
+                       static_cast<double>(parts->global_joint(e.joint)),
                        static_cast<double>(e.mode),
                        e.position[0],
                        e.position[1],
@@ -1186,10 +1210,18 @@ namespace fdem
                                                      a.joint < b.joint;
                          });
       }
-    for (const auto &e : merged)
+    for (auto &e : merged)
       {
-        // a joint broken on another process breaks in this copy too
-        model.joint_state[e.joint] = e.mode;
+        // a joint broken on another process breaks in this copy too (a
+        // part of the mesh: if it has the joint; the event keeps the
+        // global number)
+        if (parts->distributed())
+          {
+            if (const int j = parts->local_joint(e.joint); j >= 0)
+              model.joint_state[j] = e.mode;
+          }
+        else
+          model.joint_state[e.joint] = e.mode;
         events.push_back(e);
         handed_to_contact += e.handed_to_contact;
         ++broken_count[static_cast<unsigned int>(e.mode)];

@@ -51,6 +51,10 @@ namespace fdem
     std::vector<std::uint32_t> global_tet;
     /// the local joint's global id
     std::vector<std::uint32_t> global_joint;
+    /// the process that owns the local tet
+    std::vector<unsigned int> tet_owner;
+    /// the boundary ids of the whole mesh's outer faces, in increasing order
+    std::vector<unsigned int> boundary_ids;
     /// this process's own tets: local [own_begin, own_end), global
     /// [global_tet[own_begin], global_tet[own_begin] + own_end - own_begin)
     unsigned int own_begin = 0, own_end = 0;

@@ -5,6 +5,7 @@
 
 #include <fdem/base/halo.h>
 #include <fdem/discretization/fdem_model.h>
+#include <fdem/discretization/local_model.h>
 
 #include <algorithm>
 #include <array>
@@ -49,9 +50,31 @@ namespace fdem
     unsigned int
     owner(const unsigned int t) const
     {
+      if (!tet_owner.empty())
+        return tet_owner[t];
       return static_cast<unsigned int>(
         std::upper_bound(tet_range.begin(), tet_range.end(), t) -
         tet_range.begin() - 1);
+    }
+
+    /// The number of blocks of the whole mesh.
+    unsigned int
+    n_blocks() const
+    {
+      return block_range.back();
+    }
+    /// The first tet of this process's block @p blk (a block of the whole
+    /// mesh's numbering), in this process's numbering.
+    int
+    block_first_tet(const unsigned int blk) const
+    {
+      return int(blk * block) - own_shift;
+    }
+    /// The block of the whole mesh that this process's tet @p t is in.
+    unsigned int
+    block_of(const unsigned int t) const
+    {
+      return (t + own_shift) / block;
     }
 
     /// This process's blocks of tets [block_begin, block_end) (the last
@@ -133,6 +156,11 @@ namespace fdem
     std::vector<unsigned int> tet_range;
     /// first block of each process, and the number of blocks at the end
     std::vector<unsigned int> block_range;
+    /// In a part of the mesh (LocalModel): the owner of each of its tets,
+    /// and the global number less the local one of its own tets (the whole
+    /// model: empty and 0).
+    std::vector<unsigned int> tet_owner;
+    int                       own_shift = 0;
 
   protected:
     /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already
@@ -236,6 +264,25 @@ namespace fdem
   public:
     /// The partition of @p model over the processes of @p comm.
     Partition(const FDEMModel &model, MPI_Comm comm = MPI_COMM_SELF);
+    /// The partition of this process's part of the mesh (@p part.model
+    /// is the model): the same own tets, in its numbering.
+    Partition(const LocalModel &part, MPI_Comm comm);
+
+    /// Whether the model is a part of the mesh (LocalModel).
+    bool
+    is_part() const
+    {
+      return part != nullptr;
+    }
+    /// The global number of joint @p j of the model.
+    unsigned int
+    global_joint(const unsigned int j) const
+    {
+      return part ? part->global_joint[j] : j;
+    }
+    /// The model's joint of global number @p g, or -1 if it has none.
+    int
+    local_joint(const unsigned int g) const;
 
     /// This process's nodes (those of its tets).
     unsigned int
@@ -351,6 +398,8 @@ namespace fdem
               FDEMModel &model_to_fill) const;
 
   private:
+    Partition(const FDEMModel &model, MPI_Comm comm, const LocalModel *part);
+
     /// The halo of the tets @p send[r] to and @p receive[r] from each
     /// process r (each list sorted and without repeats here).
     Halo
@@ -367,7 +416,8 @@ namespace fdem
                         const Pack   &pack,
                         const Unpack &unpack) const;
 
-    const FDEMModel &model;
+    const FDEMModel  &model;
+    const LocalModel *part = nullptr;
   };
 } // namespace fdem
 

@@ -25,11 +25,13 @@ namespace fdem
   {
   public:
     /// Refuses a condition on a boundary id the mesh does not have, and a
-    /// function that is not finite where it acts at t = 0.
+    /// function that is not finite where it acts at t = 0. A part of the
+    /// mesh (LocalModel) gives the whole mesh's ids in @p mesh_ids.
     BoundaryConditions(
       const FDEMModel                                   &model,
       const std::vector<Parameters::Boundary>           &boundaries,
-      const std::vector<Parameters::MechanicalMaterial> &materials);
+      const std::vector<Parameters::MechanicalMaterial> &materials,
+      const std::vector<unsigned int>                   *mesh_ids = nullptr);
     ~BoundaryConditions();
 
     /// Add the tractions and pressures at @p time to model.f, on the faces

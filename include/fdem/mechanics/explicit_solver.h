@@ -75,7 +75,8 @@ namespace fdem
                    const std::vector<Parameters::Boundary> &boundaries,
                    std::unique_ptr<ContactSolver>           contact,
                    const Parameters::GrainBoundary *grain_boundary = nullptr,
-                   MPI_Comm                         comm = MPI_COMM_SELF);
+                   MPI_Comm                         comm = MPI_COMM_SELF,
+                   const LocalModel                *part = nullptr);
     ~ExplicitSolver();
 
     /// What this process computes of the model.
