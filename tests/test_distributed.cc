@@ -209,7 +209,8 @@ namespace
   // breaks, with viscous damping, gravity and Weibull strengths (drawn by
   // the joints' global numbers); after every step the own nodes' positions
   // and velocities, and the joints' states and damage, bit for bit, and the
-  // merged breaks the same list.
+  // merged breaks the same list, and every 100 steps the energies of a
+  // statistics row.
   void
   mechanics_step()
   {
@@ -262,7 +263,7 @@ namespace
 
     const FDEMModel &m = part.model, &w = whole.model();
     const Partition &P         = solver.partition();
-    unsigned int     bad_steps = 0, steps = 0;
+    unsigned int     bad_steps = 0, steps = 0, bad_energies = 0;
     while (ref.time < 3e-4)
       {
         ref.advance();
@@ -285,6 +286,17 @@ namespace
                    same_bits(m.joint_damage[j], w.joint_damage[g]);
             }
         bad_steps += !ok;
+        // a statistics row's energies (collective), every 100 steps
+        if (steps % 100 == 0)
+          {
+            const Energies a = solver.energies(), b = ref.energies();
+            bad_energies += !same_bits(a, b);
+            if (steps == 2800 && this_process(comm) == 0)
+              std::cout << "energies at step 2800: kinetic " << a.kinetic
+                        << " J, joints dissipated " << a.joint_dissipated
+                        << " J, boundary work " << a.boundary_work
+                        << " J, damping " << a.damping << " J" << std::endl;
+          }
       }
     solver.synchronize_breaks();
     ref.synchronize_breaks();
@@ -295,9 +307,11 @@ namespace
                     solver.events[i].mode == ref.events[i].mode;
     if (this_process(comm) == 0)
       std::cout << steps << " steps, " << ref.events.size() << " breaks; "
-                << "steps with a difference: " << bad_steps << std::endl;
+                << "steps with a difference: " << bad_steps
+                << ", energies that differ: " << bad_energies << std::endl;
     CHECK(ref.events.size() > 10);
     CHECK(same_breaks);
+    CHECK(bad_energies == 0);
     CHECK(dealii::Utilities::MPI::sum(bad_steps, comm) == 0);
   }
 } // namespace

@@ -233,6 +233,24 @@ namespace fdem
       return;
     face_work.resize(loaded_faces.size(), 0.);
     constraint_work.resize(constraints.size(), 0.);
+    if (partition.is_part())
+      {
+        // a part of the mesh: its own faces and constraints follow each
+        // other in the whole mesh's lists (by tet, by node), in process
+        // order, so the own items of all processes in process order are
+        // the whole lists
+        std::vector<double> faces, nodes;
+        for (unsigned int i = 0; i < loaded_faces.size(); ++i)
+          if (partition.owns_tet(loaded_faces[i].tet))
+            faces.push_back(face_work[i]);
+        for (unsigned int k = 0; k < constraints.size(); ++k)
+          if (partition.owns_node(constraints[k].node))
+            nodes.push_back(constraint_work[k]);
+        all_face_work       = partition.all_gather(faces);
+        all_constraint_work = partition.all_gather(nodes);
+        gathered            = true;
+        return;
+      }
     // each item's own process gives its value, the others 0
     all_face_work = face_work;
     for (unsigned int i = 0; i < loaded_faces.size(); ++i)

@@ -1293,7 +1293,6 @@ namespace fdem
     // travel (a few per block) and are added in block order: the same bits
     // for any number of processes, and no need of the whole state.
     const Partition   &P      = *parts;
-    constexpr unsigned B      = Partition::block;
     const unsigned int nb     = tet_block_work.size();
     constexpr unsigned k_mech = 9;
     const unsigned int k_contact =
@@ -1303,7 +1302,7 @@ namespace fdem
     std::vector<double> v(K * nb, 0.);
     // the joints' plastic slip below turns with the positions of both sides
     update_ghosts();
-    const auto at = [&](const unsigned int t) { return &v[K * (t / B)]; };
+    const auto at = [&](const unsigned int t) { return &v[K * P.block_of(t)]; };
     const unsigned int t0 = P.tet_begin, t1 = P.tet_end;
     for (unsigned int n = 4 * t0; n < 4 * t1; ++n)
       {
@@ -1336,7 +1335,7 @@ namespace fdem
         o[3] += elastic;
         o[4] += model.joint_work[j] - elastic;
       }
-    const auto since = thermal_work_since_load(B * b0, t1);
+    const auto since = thermal_work_since_load(P.block_first_tet(b0), t1);
     for (unsigned int g = b0; g < b1; ++g)
       {
         double *o = &v[K * g];
