@@ -18,7 +18,8 @@
 // active pair on fragmented boxes, and the step of an intact body with
 // contact off and on (--contact-tets 0 skips it).
 //
-// --mpi on prints only the distributed table: run it as
+// --mpi parts prints only the table of the processes' parts of the mesh
+// (LocalModel); --mpi on prints only the distributed tables: run it as
 // mpirun -np P benchmark --mpi on --tets ...; per box, the processes, the
 // threads per process, the step's wall time (slowest process, median of the
 // repeats), the ghost exchange per step (bytes and messages of the busiest
@@ -355,7 +356,16 @@ namespace
           std::cout << "| " << m.n_tets << " | " << P << " | "
                     << 1e3 * td[td.size() / 2] << " |" << std::endl;
       }
+  }
 
+  /// Each process's part of the mesh (LocalModel) of the intact box on
+  /// the processes of MPI_COMM_WORLD.
+  void
+  parts_benchmark(const std::vector<double> &sizes)
+  {
+    const MPI_Comm     comm = MPI_COMM_WORLD;
+    const unsigned int P    = dealii::Utilities::MPI::n_mpi_processes(comm);
+    const bool first = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
     // Each process's part of the mesh on deal.II's fully distributed
     // triangulation (LocalModel: own tets and a ghost layer) against the
     // whole model every process holds today: tets and bytes (model arrays,
@@ -639,13 +649,14 @@ main(int argc, char **argv)
   bool                                     coupled       = true;
   bool                                     spatial_order = true;
   bool                                     distributed   = false;
+  bool                                     parts_only    = false;
   unsigned int                             steps = 20, repeat = 3;
   const auto                               usage = []() {
     std::cerr
       << "usage: benchmark [--tets N1,N2,...] [--steps S] [--repeat R]\n"
                                        "                 [--heat-tets N1,...] [--contact-tets N1,...]"
                                        " [--coupled on|off]\n"
-                                       "                 [--order spatial|source] [--mpi on|off]\n"
+                                       "                 [--order spatial|source] [--mpi on|off|parts]\n"
                                        "(defaults: 1e4,1e5,1e6 tets, 20 steps, 3 repeats, coupled "
                                        "on; the 1e6 cases need about 17 GB)\n";
   };
@@ -677,8 +688,11 @@ main(int argc, char **argv)
             heat_sizes = sizes_of();
           else if (a == "--order" && (v == "spatial" || v == "source"))
             spatial_order = v == "spatial";
-          else if (a == "--mpi" && (v == "on" || v == "off"))
-            distributed = v == "on";
+          else if (a == "--mpi" && (v == "on" || v == "off" || v == "parts"))
+            {
+              distributed = v != "off";
+              parts_only  = v == "parts";
+            }
           else
             throw std::invalid_argument(a);
         }
@@ -693,7 +707,9 @@ main(int argc, char **argv)
     }
   if (distributed)
     {
-      mpi_benchmark(sizes, steps, repeat);
+      if (!parts_only)
+        mpi_benchmark(sizes, steps, repeat);
+      parts_benchmark(sizes);
       return 0;
     }
   const int all_threads = omp_get_num_procs();
