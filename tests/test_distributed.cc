@@ -22,6 +22,8 @@
 #include <sstream>
 #include <string>
 
+#include <omp.h>
+
 using namespace fdem;
 
 namespace
@@ -207,10 +209,10 @@ namespace
   // tets and the ghosts' positions from their owners) against the step on
   // the whole model that every process holds today: a box pulled until it
   // breaks, with viscous damping, gravity and Weibull strengths (drawn by
-  // the joints' global numbers); after every step the own nodes' positions
-  // and velocities, and the joints' states and damage, bit for bit, and the
-  // merged breaks the same list, and every 100 steps the energies of a
-  // statistics row.
+  // the joints' global numbers), on 2 threads with one process; after
+  // every step the own nodes' positions and velocities, and the joints'
+  // states and damage, bit for bit, the merged breaks the same list, and
+  // every 100 steps the energies of a statistics row.
   void
   mechanics_step()
   {
@@ -234,6 +236,9 @@ namespace
          << " end\nend\n";
     TestCase        whole(text.str());
     ExplicitSolver &ref = whole.solver();
+    // two threads on one process (more would oversubscribe the cores of a
+    // small machine; the bits do not depend on them)
+    omp_set_num_threads(n_processes(comm) == 1 ? 2 : 1);
 
     Parameters::All          prm = Parameters::All::from_string(text.str());
     dealii::Triangulation<3> serial;
