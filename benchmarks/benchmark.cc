@@ -369,7 +369,8 @@ namespace
     // Each process's part of the mesh on deal.II's fully distributed
     // triangulation (LocalModel: own tets and a ghost layer) against the
     // whole model every process holds today: tets and bytes (model arrays,
-    // triangulation, DoFs) of the largest part, and its set-up time.
+    // triangulation, DoFs) of the largest part, and its set-up time (the
+    // mesh made on process 0, the parts sent from there).
     if (first)
       std::cout << "\nThe part of each process (LocalModel):\n\n| tets | "
                    "processes | tets held (largest part) | of which ghosts | "
@@ -393,9 +394,14 @@ namespace
                   dh.memory_consumption();
         }
         MPI_Barrier(comm);
-        const auto       t0 = std::chrono::steady_clock::now();
-        const LocalModel part(serial, comm);
-        const double     setup =
+        const auto t0 = std::chrono::steady_clock::now();
+        // the mesh made on process 0 only, the parts sent from there
+        const LocalModel part(
+          [&](dealii::Triangulation<3> &tria) {
+            create_mesh(prm.mesh, "output_benchmark", tria);
+          },
+          comm);
+        const double setup =
           dealii::Utilities::MPI::max(seconds_since(t0), comm);
         const double held =
           dealii::Utilities::MPI::max(double(part.model.n_tets), comm);

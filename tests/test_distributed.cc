@@ -148,9 +148,19 @@ namespace
     whole.build(serial, dh);
     whole.assign_materials(density, strength, true);
 
-    LocalModel part(serial, comm);
-    part.model.assign_materials(density, strength, true);
-    compare(part, whole, comm);
+    // from the mesh on every process, and from the mesh on the first
+    // process only (its copy of the serial mesh)
+    for (const bool in_groups : {false, true})
+      {
+        const auto make = [&serial](dealii::Triangulation<3> &tria) {
+          tria.copy_triangulation(serial);
+        };
+        LocalModel part =
+          in_groups ? LocalModel(make, comm) : LocalModel(serial, comm);
+        part.model.assign_materials(density, strength, true);
+        compare(part, whole, comm);
+      }
+    LocalModel        part(serial, comm);
     const std::size_t all =
       dealii::Utilities::MPI::sum(part.model.n_tets - 0ul, comm);
     if (this_process(comm) == 0)

@@ -9,31 +9,68 @@
 #include <fdem/discretization/partition.h>
 
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 namespace fdem
 {
+  namespace
+  {
+    /// The owners (TetRanges of its tets) as the subdomain ids of @p tria.
+    void
+    set_owners(dealii::Triangulation<3> &tria, const MPI_Comm comm)
+    {
+      const TetRanges ranges(tria.n_active_cells(), comm);
+      for (const auto &cell : tria.active_cell_iterators())
+        cell->set_subdomain_id(ranges.owner(cell->active_cell_index()));
+    }
+  } // namespace
+
   LocalModel::LocalModel(const dealii::Triangulation<3> &serial,
                          const MPI_Comm                  comm)
   {
-    n_global_tets = serial.n_active_cells();
-    const TetRanges ranges(n_global_tets, comm);
-
     // the owners as subdomain ids of a copy of the serial mesh's cells
     // (the description reads them there), then this process's part
     dealii::Triangulation<3> partitioned;
     partitioned.copy_triangulation(serial);
-    for (const auto &cell : partitioned.active_cell_iterators())
-      cell->set_subdomain_id(ranges.owner(cell->active_cell_index()));
+    set_owners(partitioned, comm);
     const auto description = dealii::TriangulationDescription::Utilities::
       create_description_from_triangulation(partitioned, comm);
     partitioned.clear();
+    build(description, comm);
+  }
+
+  LocalModel::LocalModel(
+    const std::function<void(dealii::Triangulation<3> &)> &make_mesh,
+    const MPI_Comm                                         comm,
+    const unsigned int                                     group_size)
+  {
+    // the serial mesh on the first process of each group only
+    const unsigned int n = n_processes(comm);
+    build(dealii::TriangulationDescription::Utilities::
+            create_description_from_triangulation_in_groups<3, 3>(
+              make_mesh,
+              [](dealii::Triangulation<3> &tria,
+                 const MPI_Comm           &c,
+                 const unsigned int) { set_owners(tria, c); },
+              comm,
+              group_size == 0 ? n : std::min(group_size, n)),
+          comm);
+  }
+
+  void
+  LocalModel::build(
+    const dealii::TriangulationDescription::Description<3, 3> &description,
+    const MPI_Comm                                             comm)
+  {
     triangulation =
       std::make_unique<dealii::parallel::fullydistributed::Triangulation<3>>(
         comm);
     triangulation->create_triangulation(description);
+    n_global_tets = triangulation->n_global_active_cells();
+    const TetRanges ranges(n_global_tets, comm);
 
     // per-tet nodes: the DoFs of a discontinuous linear vector element
     fe = std::make_unique<dealii::FESystem<3>>(dealii::FE_SimplexDGP<3>(1), 3);

@@ -4,10 +4,12 @@
 #include <deal.II/distributed/fully_distributed_tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
+#include <deal.II/grid/tria_description.h>
 
 #include <fdem/discretization/fdem_model.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -32,15 +34,22 @@ namespace fdem
    * order), found from each tet's first joint and the faces on which it is
    * tet a, which the owners send to the ghosts' copies.
    *
-   * The set-up's limit: the serial mesh is made whole on every process and
-   * then distributed, so the mesh (not the model) is still held whole
-   * once during the set-up.
+   * The set-up's limit: the serial mesh is made whole on one process (per
+   * group) or on every process, and then distributed, so that process
+   * still holds the whole mesh (not the model) once during the set-up.
    */
   struct LocalModel
   {
     /// Distribute @p serial (the whole mesh, the same on every process of
     /// @p comm) and build this process's part (collective).
     LocalModel(const dealii::Triangulation<3> &serial, MPI_Comm comm);
+    /// The same from the mesh that @p make_mesh fills on the first process
+    /// of each group of @p group_size processes (0: one group), which
+    /// sends the others their parts: the other processes never hold the
+    /// whole mesh (collective).
+    LocalModel(const std::function<void(dealii::Triangulation<3> &)> &make_mesh,
+               MPI_Comm                                               comm,
+               unsigned int group_size = 0);
 
     std::unique_ptr<dealii::parallel::fullydistributed::Triangulation<3>>
                                            triangulation;
@@ -71,6 +80,13 @@ namespace fdem
     /// Bytes held by the model's arrays and the triangulation.
     std::size_t
     memory_consumption() const;
+
+  private:
+    /// This process's part from its @p description.
+    void
+    build(
+      const dealii::TriangulationDescription::Description<3, 3> &description,
+      MPI_Comm                                                   comm);
   };
 } // namespace fdem
 
