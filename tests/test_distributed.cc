@@ -6,6 +6,7 @@
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 
+#include <fdem/base/exceptions.h>
 #include <fdem/base/mpi_tools.h>
 #include <fdem/discretization/local_model.h>
 #include <fdem/discretization/partition.h>
@@ -215,6 +216,47 @@ namespace
     check_mesh(serial);
   }
 
+  // A mesh that fails on the process that makes it, and a mesh of fewer
+  // blocks than processes, stop every process with the same InputError
+  // (none waits for the others).
+  void
+  local_model_refusals()
+  {
+    const MPI_Comm comm    = MPI_COMM_WORLD;
+    const auto     refused = [&](const auto &make_mesh) -> std::string {
+      try
+        {
+          LocalModel part(make_mesh, comm);
+        }
+      catch (const InputError &e)
+        {
+          return e.what();
+        }
+      return "";
+    };
+    const std::string bad = refused([](dealii::Triangulation<3> &) {
+      throw InputError("no such mesh here");
+    });
+    std::cout << "process " << this_process(comm) << ": '" << bad << "'\n";
+    CHECK(bad == "no such mesh here");
+    // one cube of 5 or 6 tets: one block
+    const std::string tiny = refused([](dealii::Triangulation<3> &tria) {
+      Parameters::Mesh prm;
+      prm.source           = Parameters::MeshSource::box;
+      prm.box_lower        = dealii::Point<3>(0, 0, 0);
+      prm.box_upper        = dealii::Point<3>(1, 1, 1);
+      prm.box_subdivisions = {{1, 1, 1}};
+      prm.spatial_order    = false;
+      create_mesh(prm, ".", tria);
+    });
+    std::cout << "process " << this_process(comm) << ": '" << tiny << "'\n";
+    if (n_processes(comm) > 1)
+      CHECK(tiny.find("it can be shared by at most 1 processes") !=
+            std::string::npos);
+    else
+      CHECK(tiny.empty());
+  }
+
   // The mechanical step on the parts (LocalModel, each process its own
   // tets and the ghosts' positions from their owners) against the step on
   // the whole model that every process holds today: a box pulled until it
@@ -338,6 +380,7 @@ main(int argc, char **argv)
   const std::map<std::string, std::function<void()>> tests = {
     {"local_model_box", local_model_box},
     {"local_model_cylinder", local_model_cylinder},
+    {"local_model_refusals", local_model_refusals},
     {"mechanics_step", mechanics_step}};
   const int failed = run_tests(tests, argc, argv);
   // every process's checks count

@@ -47,17 +47,34 @@ namespace fdem
     const MPI_Comm                                         comm,
     const unsigned int                                     group_size)
   {
-    // the serial mesh on the first process of each group only
-    const unsigned int n = n_processes(comm);
-    build(dealii::TriangulationDescription::Utilities::
-            create_description_from_triangulation_in_groups<3, 3>(
-              make_mesh,
-              [](dealii::Triangulation<3> &tria,
-                 const MPI_Comm           &c,
-                 const unsigned int) { set_owners(tria, c); },
-              comm,
-              group_size == 0 ? n : std::min(group_size, n)),
-          comm);
+    // the serial mesh on the first process of each group only; a mesh
+    // that fails there, or more processes than its blocks, stop every
+    // process alike (InputError) before the parts travel
+    const unsigned int n     = n_processes(comm);
+    const unsigned int group = group_size == 0 ? n : std::min(group_size, n);
+    dealii::Triangulation<3> serial;
+    collectively<InputError>(comm, [&]() {
+      if (this_process(comm) % group == 0)
+        make_mesh(serial);
+    });
+    const std::uint64_t n_tets =
+      dealii::Utilities::MPI::broadcast(comm,
+                                        std::uint64_t(serial.n_active_cells()),
+                                        0);
+    if (n_tets > std::numeric_limits<std::uint32_t>::max())
+      throw InputError("The mesh has " + std::to_string(n_tets) +
+                       " tets, more than the 2^32 - 1 the tets' numbers "
+                       "can hold: use a coarser mesh.");
+    (void)TetRanges(n_tets, comm); // refuses more processes than blocks
+    const auto description = dealii::TriangulationDescription::Utilities::
+      create_description_from_triangulation_in_groups<3, 3>(
+        [&serial](dealii::Triangulation<3> &tria) { tria = std::move(serial); },
+        [](dealii::Triangulation<3> &tria,
+           const MPI_Comm           &c,
+           const unsigned int) { set_owners(tria, c); },
+        comm,
+        group);
+    build(description, comm);
   }
 
   void
