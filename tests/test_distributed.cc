@@ -12,9 +12,9 @@
 #include <fdem/discretization/partition.h>
 #include <fdem/mechanics/explicit_solver.h>
 #include <fdem/mesh/mesh.h>
+#include <fdem/simulator/parameters.h>
 
 #include "check.h"
-#include "test_case.h"
 
 #include <cstring>
 #include <filesystem>
@@ -259,19 +259,19 @@ namespace
 
   // The mechanical step on the parts (LocalModel, each process its own
   // tets and the ghosts' positions from their owners) against the step on
-  // the whole model that every process holds today: a box pulled until it
-  // breaks, with viscous damping, gravity and Weibull strengths (drawn by
+  // the whole model on one process (on each, MPI_COMM_SELF): a box pulled until
+  // it breaks, with viscous damping, gravity and Weibull strengths (drawn by
   // the joints' global numbers), on 2 threads with one process; after
   // every step the own nodes' positions and velocities, and the joints'
   // states and damage, bit for bit, the merged breaks the same list, and
-  // every 100 steps the energies of a statistics row.
+  // every 100 steps the energies of a statistics row and the recovered
+  // stress of the own nodes.
   void
   mechanics_step()
   {
     const MPI_Comm     comm = MPI_COMM_WORLD;
     std::ostringstream text;
-    text << "set number of threads = 1\n"
-         << "subsection mesh\n set source = box\n subsection box\n"
+    text << "subsection mesh\n set source = box\n subsection box\n"
          << "  set upper corner = 0.02, 0.02, 0.04\n"
          << "  set subdivisions = 4, 4, 8\n end\nend\n"
          << "subsection time\n set end time = 1\nend\n"
@@ -279,48 +279,58 @@ namespace
          << " set gravity = 0, 0, -9.81\nend\n"
          << "subsection material 0\n set fracture penalty = 200e9\n"
          << " set viscous damping = 0.5\n set weibull modulus = 6\nend\n"
-         << "subsection output\n set directory = output_mechanics_step_np"
-         << n_processes(comm) << "\nend\n"
          << "subsection boundary conditions\n subsection bc 0\n"
          << "  set boundary id = 4\n  set type = fixed\n end\n"
          << " subsection bc 1\n  set boundary id = 5\n  set type = velocity\n"
-         << "  set function = 0.05*min(t/2e-5,1); 0; 0.2*min(t/2e-5, 1)\n"
+         << "  set function = 0.5*min(t/2e-5,1); 0; 2*min(t/2e-5, 1)\n"
          << " end\nend\n";
-    TestCase        whole(text.str());
-    ExplicitSolver &ref = whole.solver();
-    // two threads on one process (more would oversubscribe the cores of a
-    // small machine; the bits do not depend on them)
-    omp_set_num_threads(n_processes(comm) == 1 ? 2 : 1);
-
     Parameters::All          prm = Parameters::All::from_string(text.str());
     dealii::Triangulation<3> serial;
     create_mesh(prm.mesh, ".", serial);
     prm.cover_material_ids(1);
-    LocalModel          part(serial, comm);
     std::vector<double> rho, strength;
     for (const auto &b : prm.material_parts(&Parameters::Material::body))
       rho.push_back(b.density);
     const auto mechanics = prm.material_parts(&Parameters::Material::mechanics);
     for (const auto &m : mechanics)
       strength.push_back(m.tensile_strength);
-    part.model.assign_materials(rho,
-                                strength,
-                                prm.mechanics.broken_material_interfaces);
-    ExplicitSolver solver(part.model,
-                          prm.time,
-                          prm.mechanics,
-                          mechanics,
-                          rho,
-                          prm.boundaries,
-                          nullptr,
-                          &prm.grain_boundary,
-                          comm,
-                          &part);
+    const auto solver_of =
+      [&](FDEMModel &model, const MPI_Comm c, const LocalModel *p) {
+        model.assign_materials(rho,
+                               strength,
+                               prm.mechanics.broken_material_interfaces);
+        return std::make_unique<ExplicitSolver>(model,
+                                                prm.time,
+                                                prm.mechanics,
+                                                mechanics,
+                                                rho,
+                                                prm.boundaries,
+                                                nullptr,
+                                                &prm.grain_boundary,
+                                                c,
+                                                p);
+      };
+    // the reference: the whole model on this process alone
+    dealii::FESystem<3>   fe(dealii::FE_SimplexDGP<3>(1), 3);
+    dealii::DoFHandler<3> dh(serial);
+    dh.distribute_dofs(fe);
+    FDEMModel whole;
+    whole.build(serial, dh);
+    const auto      whole_solver = solver_of(whole, MPI_COMM_SELF, nullptr);
+    ExplicitSolver &ref          = *whole_solver;
+    // the parts
+    LocalModel      part(serial, comm);
+    const auto      part_solver = solver_of(part.model, comm, &part);
+    ExplicitSolver &solver      = *part_solver;
+    // two threads on one process (more would oversubscribe the cores of a
+    // small machine; the bits do not depend on them)
+    omp_set_num_threads(n_processes(comm) == 1 ? 2 : 1);
     CHECK(same_bits(solver.time_step(), ref.time_step()));
 
-    const FDEMModel &m = part.model, &w = whole.model();
+    const FDEMModel &m = part.model, &w = whole;
     const Partition &P         = solver.partition();
-    unsigned int     bad_steps = 0, steps = 0, bad_energies = 0;
+    unsigned int     bad_steps = 0, steps = 0, bad_energies = 0, bad_stress = 0,
+                 bad_states = 0;
     while (ref.time < 3e-4)
       {
         ref.advance();
@@ -348,6 +358,19 @@ namespace
           {
             const Energies a = solver.energies(), b = ref.energies();
             bad_energies += !same_bits(a, b);
+            // the recovered stress of the own nodes (their bonded groups'
+            // tets from the owners of the tets at their mesh vertices),
+            // with the breaks merged
+            solver.synchronize_breaks();
+            const std::vector<Mat3> ra = solver.recovered_stress(),
+                                    rb = ref.recovered_stress();
+            for (unsigned int n = P.node_begin(); n < P.node_end(); ++n)
+              bad_stress += !same_bits(ra[n], rb[part.global_node(n)]);
+            // with the breaks merged, every joint of the part has the
+            // state of the whole model's, those between two ghosts too
+            for (unsigned int j = 0; j < m.n_joints; ++j)
+              bad_states +=
+                m.joint_state[j] != w.joint_state[part.global_joint[j]];
             if (steps == 2800 && this_process(comm) == 0)
               std::cout << "energies at step 2800: kinetic " << a.kinetic
                         << " J, joints dissipated " << a.joint_dissipated
@@ -356,7 +379,6 @@ namespace
           }
       }
     solver.synchronize_breaks();
-    ref.synchronize_breaks();
     bool same_breaks = solver.events.size() == ref.events.size();
     for (std::size_t i = 0; same_breaks && i < solver.events.size(); ++i)
       same_breaks = solver.events[i].step == ref.events[i].step &&
@@ -365,10 +387,14 @@ namespace
     if (this_process(comm) == 0)
       std::cout << steps << " steps, " << ref.events.size() << " breaks; "
                 << "steps with a difference: " << bad_steps
-                << ", energies that differ: " << bad_energies << std::endl;
+                << ", energies that differ: " << bad_energies
+                << ", recovered stresses that differ here: " << bad_stress
+                << ", joint states after a merge: " << bad_states << std::endl;
     CHECK(ref.events.size() > 10);
     CHECK(same_breaks);
     CHECK(bad_energies == 0);
+    CHECK(dealii::Utilities::MPI::sum(bad_stress, comm) == 0);
+    CHECK(dealii::Utilities::MPI::sum(bad_states, comm) == 0);
     CHECK(dealii::Utilities::MPI::sum(bad_steps, comm) == 0);
   }
 } // namespace
