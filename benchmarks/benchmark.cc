@@ -109,6 +109,22 @@ namespace
 namespace
 {
   std::string
+  box_prm(const double target);
+
+  /// The intact box of box_prm() with viscous tets, its bottom fixed and its
+  /// top moved up: what the distributed tables step.
+  std::string
+  pulled_box_prm(const double target)
+  {
+    return box_prm(target) +
+           "subsection material 0\n set viscous damping = 1000\nend\n"
+           "subsection boundary conditions\n subsection bc 0\n  set "
+           "boundary id = 4\n  set type = fixed\n end\n subsection bc "
+           "1\n  set boundary id = 5\n  set type = velocity\n  set "
+           "components = z\n  set function = 0; 0; 1\n end\nend\n";
+  }
+
+  std::string
   box_prm(const double target)
   {
     // 5 tets per cube, cubes as close to a cube as the count allows
@@ -180,19 +196,9 @@ namespace
                    "\n";
     for (const double target : sizes)
       {
-        const unsigned int n = std::max(1., std::round(std::cbrt(target / 5.)));
-        std::ostringstream prm;
-        prm << "subsection mesh\n set source = box\n subsection box\n"
-            << "  set upper corner = 1, 1, 1\n  set subdivisions = " << n
-            << ", " << n << ", " << n << "\n end\nend\n"
-            << "subsection material 0\n set viscous damping = 1000\nend\n"
-            << "subsection boundary conditions\n subsection bc 0\n  set "
-               "boundary id = 4\n  set type = fixed\n end\n subsection bc "
-               "1\n  set boundary id = 5\n  set type = velocity\n  set "
-               "components = z\n  set function = 0; 0; 1\n end\nend\n"
-            << "subsection output\n set directory = output_benchmark\nend\n";
         std::ostringstream log;
-        Simulator          sim(Parameters::All::from_string(prm.str()), log);
+        Simulator sim(Parameters::All::from_string(pulled_box_prm(target)),
+                      log);
         sim.setup();
         auto       &solver = sim.solver();
         const auto &part   = solver.partition();
@@ -361,7 +367,9 @@ namespace
   /// Each process's part of the mesh (LocalModel) of the intact box on
   /// the processes of MPI_COMM_WORLD.
   void
-  parts_benchmark(const std::vector<double> &sizes)
+  parts_benchmark(const std::vector<double> &sizes,
+                  const unsigned int         steps,
+                  const unsigned int         repeat)
   {
     const MPI_Comm     comm = MPI_COMM_WORLD;
     const unsigned int P    = dealii::Utilities::MPI::n_mpi_processes(comm);
@@ -369,34 +377,37 @@ namespace
     // Each process's part of the mesh on deal.II's fully distributed
     // triangulation (LocalModel: own tets and a ghost layer) against the
     // whole model every process holds today: tets and bytes (model arrays,
-    // triangulation, DoFs) of the largest part, and its set-up time (the
-    // mesh made on process 0, the parts sent from there).
+    // triangulation, DoFs) of the largest part, its set-up time (the mesh
+    // made on process 0, the parts sent from there), and the mechanical
+    // step of the pulled box on the parts and on the whole model (one
+    // thread per process, slowest process, median of the repeats).
     if (first)
       std::cout << "\nThe part of each process (LocalModel):\n\n| tets | "
                    "processes | tets held (largest part) | of which ghosts | "
                    "bytes held (MB, largest part) | whole model and mesh (MB) "
-                   "| set-up of the parts (s) |\n"
-                   "|---:|---:|---:|---:|---:|---:|---:|\n";
+                   "| set-up of the parts (s) | ms/step, parts | ms/step, "
+                   "whole model |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    omp_set_num_threads(1);
     for (const double target : sizes)
       {
-        const Parameters::All prm =
-          Parameters::All::from_string(box_prm(target));
+        Parameters::All prm =
+          Parameters::All::from_string(pulled_box_prm(target));
+        prm.cover_material_ids(1);
         dealii::Triangulation<3> serial;
         create_mesh(prm.mesh, "output_benchmark", serial);
         dealii::FESystem<3>   fe(dealii::FE_SimplexDGP<3>(1), 3);
         dealii::DoFHandler<3> dh(serial);
         dh.distribute_dofs(fe);
-        double whole = 0;
-        {
-          FDEMModel m;
-          m.build(serial, dh);
-          whole = m.memory_consumption() + serial.memory_consumption() +
-                  dh.memory_consumption();
-        }
+        FDEMModel m;
+        m.build(serial, dh);
+        const double whole = m.memory_consumption() +
+                             serial.memory_consumption() +
+                             dh.memory_consumption();
         MPI_Barrier(comm);
         const auto t0 = std::chrono::steady_clock::now();
         // the mesh made on process 0 only, the parts sent from there
-        const LocalModel part(
+        LocalModel part(
           [&](dealii::Triangulation<3> &tria) {
             create_mesh(prm.mesh, "output_benchmark", tria);
           },
@@ -409,10 +420,50 @@ namespace
           double(part.model.n_tets - (part.own_end - part.own_begin)), comm);
         const double bytes =
           dealii::Utilities::MPI::max(double(part.memory_consumption()), comm);
+        // the step on the parts and on the whole model
+        std::vector<double> rho, strength;
+        for (const auto &b : prm.material_parts(&Parameters::Material::body))
+          rho.push_back(b.density);
+        const auto mechanics =
+          prm.material_parts(&Parameters::Material::mechanics);
+        for (const auto &mat : mechanics)
+          strength.push_back(mat.tensile_strength);
+        const auto step_ms = [&](FDEMModel &model, const LocalModel *p) {
+          model.assign_materials(rho, strength, false);
+          ExplicitSolver solver(model,
+                                prm.time,
+                                prm.mechanics,
+                                mechanics,
+                                rho,
+                                prm.boundaries,
+                                nullptr,
+                                &prm.grain_boundary,
+                                comm,
+                                p);
+          solver.advance(); // warm-up
+          std::vector<double> times;
+          for (unsigned int r = 0; r < repeat; ++r)
+            {
+              MPI_Barrier(comm);
+              const auto ts = std::chrono::steady_clock::now();
+              for (unsigned int k = 0; k < steps; ++k)
+                solver.advance();
+              times.push_back(
+                dealii::Utilities::MPI::max(seconds_since(ts), comm) / steps);
+            }
+          std::sort(times.begin(), times.end());
+          return 1e3 * times[times.size() / 2];
+        };
+        // alternated, the faster of two runs each
+        double on_parts = step_ms(part.model, &part);
+        double on_whole = step_ms(m, nullptr);
+        on_parts        = std::min(on_parts, step_ms(part.model, &part));
+        on_whole        = std::min(on_whole, step_ms(m, nullptr));
         if (first)
           std::cout << "| " << serial.n_active_cells() << " | " << P << " | "
                     << held << " | " << ghosts << " | " << bytes / 1e6 << " | "
-                    << whole / 1e6 << " | " << setup << " |" << std::endl;
+                    << whole / 1e6 << " | " << setup << " | " << on_parts
+                    << " | " << on_whole << " |" << std::endl;
       }
   }
 
@@ -715,7 +766,7 @@ main(int argc, char **argv)
     {
       if (!parts_only)
         mpi_benchmark(sizes, steps, repeat);
-      parts_benchmark(sizes);
+      parts_benchmark(sizes, steps, repeat);
       return 0;
     }
   const int all_threads = omp_get_num_procs();

@@ -1075,9 +1075,19 @@ namespace fdem
       constexpr int               L = joint_lanes;
       const ThreadShares::Stretch s =
         joint_shares.begin_stretch(0, (nj + L - 1) / L);
-      for (int b = s.begin; b < s.end; ++b)
+      const int ie = std::min(nj, s.end * L);
+      for (int i0 = s.begin * L, i1; i0 < ie; i0 = i1)
         {
-          const int    i0 = b * L, i1 = std::min(nj, i0 + L);
+          // L joints at a time; a run of consecutive joints of the list
+          // (a process's own joints) that starts off a multiple of L
+          // first takes the joints up to one alone, so that the rest of
+          // the run is read and written as vectors (each joint's bits do
+          // not depend on its group)
+          i1                       = std::min(ie, i0 + L);
+          const unsigned int first = all ? i0 : jlist[i0];
+          if (!all && first % L != 0 && i0 + 1 < ie &&
+              jlist[i0 + 1] == first + 1)
+            i1 = std::min<int>(i1, i0 + L - first % L);
           unsigned int j[L];
           for (int i = i0; i < i1; ++i)
             j[i - i0] = all ? i : jlist[i];
@@ -1235,6 +1245,9 @@ namespace fdem
     const Partition &P = *parts;
     if (!P.distributed() || in_sync)
       return;
+    if (P.is_part())
+      throw std::logic_error("ExplicitSolver::synchronize(): a part of the "
+                             "mesh cannot be made whole");
     P.synchronize_nodes(model);
     P.synchronize_joints(model);
     if (!damage_seen.empty())
@@ -1564,6 +1577,9 @@ namespace fdem
   void
   ExplicitSolver::state(Checkpoint &c)
   {
+    if (parts->is_part())
+      throw std::logic_error("ExplicitSolver::state(): checkpoints of a part "
+                             "of the mesh are not done yet");
     if (c.in_pieces())
       {
         // the own part only: synchronize() makes it whole after reading
