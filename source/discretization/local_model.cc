@@ -93,7 +93,11 @@ namespace fdem
     fe = std::make_unique<dealii::FESystem<3>>(dealii::FE_SimplexDGP<3>(1), 3);
     dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
     dof_handler->distribute_dofs(*fe);
-    model.build(*triangulation, *dof_handler);
+    // a degenerate or inverted tet is refused on every process alike (the
+    // message names its number in the part)
+    collectively<InputError>(comm, [&]() {
+      model.build(*triangulation, *dof_handler);
+    });
 
     // the tets' global ids: the serial mesh's cell numbers (one coarse
     // level, so a cell's coarse id is its number there)
