@@ -133,13 +133,22 @@ namespace
   }
 
   void
-  check_mesh(dealii::Triangulation<3> &serial)
+  prepare(dealii::Triangulation<3> &tria)
+  {
+    renumber_spatially(tria);
+    // two materials, so that the joints' weaker side and the masses differ
+    for (const auto &cell : tria.active_cell_iterators())
+      cell->set_material_id(cell->center()[0] > cell->center()[1] ? 1 : 0);
+  }
+
+  /// The parts of @p serial (prepare()d here) against its whole model, and
+  /// @p made_on_first, the parts of the same mesh made on process 0 alone.
+  void
+  check_mesh(dealii::Triangulation<3> &serial,
+             LocalModel               *made_on_first = nullptr)
   {
     const MPI_Comm comm = MPI_COMM_WORLD;
-    renumber_spatially(serial);
-    // two materials, so that the joints' weaker side and the masses differ
-    for (const auto &cell : serial.active_cell_iterators())
-      cell->set_material_id(cell->center()[0] > cell->center()[1] ? 1 : 0);
+    prepare(serial);
     const std::vector<double> density = {2600, 2900}, strength = {5e6, 3e6};
 
     dealii::FESystem<3>   fe(dealii::FE_SimplexDGP<3>(1), 3);
@@ -160,6 +169,11 @@ namespace
           in_groups ? LocalModel(make, comm) : LocalModel(serial, comm);
         part.model.assign_materials(density, strength, true);
         compare(part, whole, comm);
+      }
+    if (made_on_first)
+      {
+        made_on_first->model.assign_materials(density, strength, true);
+        compare(*made_on_first, whole, comm);
       }
     LocalModel        part(serial, comm);
     const std::size_t all =
@@ -192,7 +206,7 @@ namespace
   void
   local_model_cylinder()
   {
-    // an unstructured mesh (gmsh), meshed by process 0 and read by all
+    // an unstructured mesh (gmsh), meshed by process 0
     const MPI_Comm    comm = MPI_COMM_WORLD;
     const std::string dir =
       "local_model_cylinder_np" + std::to_string(n_processes(comm));
@@ -204,16 +218,18 @@ namespace
     prm.cylinder_mesh_size       = 0.008;
     prm.cylinder_inner_mesh_size = 0;
     prm.spatial_order            = false;
-    dealii::Triangulation<3> serial;
-    if (this_process(comm) == 0)
-      {
+    // the parts from the mesh that gmsh makes on process 0 alone
+    LocalModel on_first(
+      [&](dealii::Triangulation<3> &tria) {
         std::filesystem::create_directories(dir);
-        create_mesh(prm, dir, serial);
-      }
-    MPI_Barrier(comm);
-    if (this_process(comm) != 0)
-      create_mesh(prm, dir, serial, false);
-    check_mesh(serial);
+        create_mesh(prm, dir, tria);
+        prepare(tria);
+      },
+      comm);
+    // the whole mesh for the reference: every process reads the .msh
+    dealii::Triangulation<3> serial;
+    create_mesh(prm, dir, serial, false);
+    check_mesh(serial, &on_first);
   }
 
   // A mesh that fails on the process that makes it, and a mesh of fewer
