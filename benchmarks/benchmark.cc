@@ -176,6 +176,29 @@ namespace
       .count();
   }
 
+  /// The median over @p repeat runs of the slowest process's time of
+  /// @p n calls of @p work, per call (s; collective).
+  template <typename Work>
+  double
+  median_time(const MPI_Comm     comm,
+              const unsigned int repeat,
+              const unsigned int n,
+              const Work        &work)
+  {
+    std::vector<double> times;
+    for (unsigned int r = 0; r < repeat; ++r)
+      {
+        MPI_Barrier(comm);
+        const auto t0 = std::chrono::steady_clock::now();
+        for (unsigned int k = 0; k < n; ++k)
+          work();
+        times.push_back(dealii::Utilities::MPI::max(seconds_since(t0), comm) /
+                        n);
+      }
+    std::sort(times.begin(), times.end());
+    return times[times.size() / 2];
+  }
+
   /// The mechanical step of the intact box on the processes of
   /// MPI_COMM_WORLD (the same box as the main table).
   void
@@ -211,21 +234,8 @@ namespace
           {
             omp_set_num_threads(threads);
             solver.advance(); // warm-up
-            std::vector<double> times;
-            for (unsigned int r = 0; r < repeat; ++r)
-              {
-                MPI_Barrier(comm);
-                const auto t0 = std::chrono::steady_clock::now();
-                for (unsigned int s = 0; s < steps; ++s)
-                  solver.advance();
-                times.push_back(dealii::Utilities::MPI::max(
-                  std::chrono::duration<double>(
-                    std::chrono::steady_clock::now() - t0)
-                    .count(),
-                  comm));
-              }
-            std::sort(times.begin(), times.end());
-            const double t = times[times.size() / 2] / steps;
+            const double t =
+              median_time(comm, repeat, steps, [&] { solver.advance(); });
             // after a step, the slowest process's time of @p work
             const auto after_a_step = [&](const auto &work) {
               solver.advance();
@@ -295,26 +305,14 @@ namespace
         sim.setup();
         auto &m = sim.model();
         fragment(m);
-        auto      &contact = *sim.solver().contact();
-        const auto timed   = [&](const auto &work, const unsigned int n) {
-          std::vector<double> times;
-          for (unsigned int r = 0; r < repeat; ++r)
-            {
-              MPI_Barrier(comm);
-              const auto t0 = std::chrono::steady_clock::now();
-              for (unsigned int s = 0; s < n; ++s)
-                work();
-              times.push_back(
-                dealii::Utilities::MPI::max(seconds_since(t0), comm) / n);
-            }
-          std::sort(times.begin(), times.end());
-          return times[times.size() / 2];
-        };
-        const double detection = timed([&] { contact.detect(m); }, 1);
-        const double dt        = sim.solver().time_step();
+        auto        &contact = *sim.solver().contact();
+        const double detection =
+          median_time(comm, repeat, 1, [&] { contact.detect(m); });
+        const double dt = sim.solver().time_step();
         contact.add_forces(m, dt, false); // warm-up
-        const double forces =
-          timed([&] { contact.add_forces(m, dt, false); }, steps);
+        const double forces = median_time(comm, repeat, steps, [&] {
+          contact.add_forces(m, dt, false);
+        });
         contact.synchronize();
         const auto   cs = contact.statistics_now();
         const double held =
@@ -421,38 +419,11 @@ namespace
         const double bytes =
           dealii::Utilities::MPI::max(double(part.memory_consumption()), comm);
         // the step on the parts and on the whole model
-        std::vector<double> rho, strength;
-        for (const auto &b : prm.material_parts(&Parameters::Material::body))
-          rho.push_back(b.density);
-        const auto mechanics =
-          prm.material_parts(&Parameters::Material::mechanics);
-        for (const auto &mat : mechanics)
-          strength.push_back(mat.tensile_strength);
         const auto step_ms = [&](FDEMModel &model, const LocalModel *p) {
-          model.assign_materials(rho, strength, false);
-          ExplicitSolver solver(model,
-                                prm.time,
-                                prm.mechanics,
-                                mechanics,
-                                rho,
-                                prm.boundaries,
-                                nullptr,
-                                &prm.grain_boundary,
-                                comm,
-                                p);
-          solver.advance(); // warm-up
-          std::vector<double> times;
-          for (unsigned int r = 0; r < repeat; ++r)
-            {
-              MPI_Barrier(comm);
-              const auto ts = std::chrono::steady_clock::now();
-              for (unsigned int k = 0; k < steps; ++k)
-                solver.advance();
-              times.push_back(
-                dealii::Utilities::MPI::max(seconds_since(ts), comm) / steps);
-            }
-          std::sort(times.begin(), times.end());
-          return 1e3 * times[times.size() / 2];
+          const auto solver = make_mechanics(model, prm, comm, p);
+          solver->advance(); // warm-up
+          return 1e3 *
+                 median_time(comm, repeat, steps, [&] { solver->advance(); });
         };
         // alternated, the faster of two runs each
         double on_parts = step_ms(part.model, &part);

@@ -3,19 +3,17 @@
 // whole model of the same mesh, value by value through the global ids.
 // Run by ctest under mpirun with 1 to 4 processes.
 #include <deal.II/base/mpi.h>
-#include <deal.II/fe/fe_simplex_p.h>
-#include <deal.II/fe/fe_system.h>
 
 #include <fdem/base/exceptions.h>
 #include <fdem/base/mpi_tools.h>
 #include <fdem/discretization/local_model.h>
 #include <fdem/discretization/partition.h>
-#include <fdem/mechanics/explicit_solver.h>
 #include <fdem/mesh/mesh.h>
-#include <fdem/simulator/parameters.h>
+#include <fdem/simulator/simulator.h>
 
 #include "check.h"
 
+#include <array>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -151,11 +149,8 @@ namespace
     prepare(serial);
     const std::vector<double> density = {2600, 2900}, strength = {5e6, 3e6};
 
-    dealii::FESystem<3>   fe(dealii::FE_SimplexDGP<3>(1), 3);
-    dealii::DoFHandler<3> dh(serial);
-    dh.distribute_dofs(fe);
     FDEMModel whole;
-    whole.build(serial, dh);
+    whole.build(serial);
     whole.assign_materials(density, strength, true);
 
     // from the mesh on every process, and from the mesh on the first
@@ -182,24 +177,32 @@ namespace
       std::cout << "tets held over all processes: " << all << " for "
                 << whole.n_tets << " (" << double(all) / whole.n_tets
                 << "x); the whole model " << whole.memory_consumption() / 1024
-                << " KiB, with its mesh "
-                << (whole.memory_consumption() + serial.memory_consumption() +
-                    dh.memory_consumption()) /
+                << " KiB, with its triangulation "
+                << (whole.memory_consumption() + serial.memory_consumption()) /
                      1024
                 << " KiB" << std::endl;
+  }
+
+  /// The built-in box from the origin to @p upper, @p n cubes a side.
+  void
+  make_box(dealii::Triangulation<3>          &tria,
+           const dealii::Point<3>            &upper,
+           const std::array<unsigned int, 3> &n)
+  {
+    Parameters::Mesh prm;
+    prm.source           = Parameters::MeshSource::box;
+    prm.box_lower        = dealii::Point<3>(0, 0, 0);
+    prm.box_upper        = upper;
+    prm.box_subdivisions = n;
+    prm.spatial_order    = false;
+    create_mesh(prm, ".", tria);
   }
 
   void
   local_model_box()
   {
     dealii::Triangulation<3> serial;
-    Parameters::Mesh         prm;
-    prm.source           = Parameters::MeshSource::box;
-    prm.box_lower        = dealii::Point<3>(0, 0, 0);
-    prm.box_upper        = dealii::Point<3>(0.3, 0.2, 0.1);
-    prm.box_subdivisions = {{9, 6, 3}};
-    prm.spatial_order    = false;
-    create_mesh(prm, ".", serial);
+    make_box(serial, dealii::Point<3>(0.3, 0.2, 0.1), {{9, 6, 3}});
     check_mesh(serial);
   }
 
@@ -257,13 +260,7 @@ namespace
     CHECK(bad == "no such mesh here");
     // one cube of 5 or 6 tets: one block
     const std::string tiny = refused([](dealii::Triangulation<3> &tria) {
-      Parameters::Mesh prm;
-      prm.source           = Parameters::MeshSource::box;
-      prm.box_lower        = dealii::Point<3>(0, 0, 0);
-      prm.box_upper        = dealii::Point<3>(1, 1, 1);
-      prm.box_subdivisions = {{1, 1, 1}};
-      prm.spatial_order    = false;
-      create_mesh(prm, ".", tria);
+      make_box(tria, dealii::Point<3>(1, 1, 1), {{1, 1, 1}});
     });
     std::cout << "process " << this_process(comm) << ": '" << tiny << "'\n";
     if (n_processes(comm) > 1)
@@ -304,39 +301,14 @@ namespace
     dealii::Triangulation<3> serial;
     create_mesh(prm.mesh, ".", serial);
     prm.cover_material_ids(1);
-    std::vector<double> rho, strength;
-    for (const auto &b : prm.material_parts(&Parameters::Material::body))
-      rho.push_back(b.density);
-    const auto mechanics = prm.material_parts(&Parameters::Material::mechanics);
-    for (const auto &m : mechanics)
-      strength.push_back(m.tensile_strength);
-    const auto solver_of =
-      [&](FDEMModel &model, const MPI_Comm c, const LocalModel *p) {
-        model.assign_materials(rho,
-                               strength,
-                               prm.mechanics.broken_material_interfaces);
-        return std::make_unique<ExplicitSolver>(model,
-                                                prm.time,
-                                                prm.mechanics,
-                                                mechanics,
-                                                rho,
-                                                prm.boundaries,
-                                                nullptr,
-                                                &prm.grain_boundary,
-                                                c,
-                                                p);
-      };
     // the reference: the whole model on this process alone
-    dealii::FESystem<3>   fe(dealii::FE_SimplexDGP<3>(1), 3);
-    dealii::DoFHandler<3> dh(serial);
-    dh.distribute_dofs(fe);
     FDEMModel whole;
-    whole.build(serial, dh);
-    const auto      whole_solver = solver_of(whole, MPI_COMM_SELF, nullptr);
+    whole.build(serial);
+    const auto      whole_solver = make_mechanics(whole, prm, MPI_COMM_SELF);
     ExplicitSolver &ref          = *whole_solver;
     // the parts
     LocalModel      part(serial, comm);
-    const auto      part_solver = solver_of(part.model, comm, &part);
+    const auto      part_solver = make_mechanics(part.model, prm, comm, &part);
     ExplicitSolver &solver      = *part_solver;
     // two threads on one process (more would oversubscribe the cores of a
     // small machine; the bits do not depend on them)

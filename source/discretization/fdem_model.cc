@@ -1,4 +1,6 @@
 #include <deal.II/fe/fe.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_system.h>
 
 #include <fdem/base/exceptions.h>
 #include <fdem/discretization/fdem_model.h>
@@ -183,6 +185,15 @@ namespace fdem
     x = X0;
     v.assign(3 * n_nodes, 0.);
     f.assign(3 * n_nodes, 0.);
+  }
+
+  void
+  FDEMModel::build(const dealii::Triangulation<3> &tria)
+  {
+    const dealii::FESystem<3> fe(dealii::FE_SimplexDGP<3>(1), 3);
+    dealii::DoFHandler<3>     dh(tria);
+    dh.distribute_dofs(fe);
+    build(tria, dh);
   }
 
   std::size_t

@@ -1,5 +1,6 @@
 #include <fdem/base/exceptions.h>
 #include <fdem/base/mpi_tools.h>
+#include <fdem/discretization/local_model.h>
 #include <fdem/discretization/partition.h>
 
 #include <algorithm>
@@ -48,6 +49,12 @@ namespace fdem
   {
   }
 
+  unsigned int
+  Partition::global_joint(const unsigned int j) const
+  {
+    return part ? part->global_joint[j] : j;
+  }
+
   int
   Partition::local_joint(const unsigned int g) const
   {
@@ -71,7 +78,7 @@ namespace fdem
         own_shift = int(tet_begin) - int(part->own_begin);
         tet_begin = part->own_begin;
         tet_end   = part->own_end;
-        tet_owner = part->tet_owner;
+        tet_owner = &part->tet_owner;
       }
     owned_joint_count.assign(n_ranks, 0);
     std::vector<std::vector<std::uint32_t>> owned(n_ranks);

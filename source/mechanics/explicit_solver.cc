@@ -1,5 +1,6 @@
 #include <fdem/base/exceptions.h>
 #include <fdem/base/random.h>
+#include <fdem/discretization/local_model.h>
 #include <fdem/mechanics/explicit_solver.h>
 
 #include <algorithm>

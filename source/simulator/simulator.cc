@@ -212,6 +212,47 @@ namespace fdem
     std::vector<std::pair<std::string, double>> parts;
   };
 
+  std::unique_ptr<ExplicitSolver>
+  make_mechanics(FDEMModel             &model,
+                 const Parameters::All &prm,
+                 const MPI_Comm         comm,
+                 const LocalModel      *part)
+  {
+    std::vector<double> rho, strength, penalty;
+    for (const auto &b : prm.material_parts(&Parameters::Material::body))
+      rho.push_back(b.density);
+    const auto mechanics = prm.material_parts(&Parameters::Material::mechanics);
+    for (const auto &m : mechanics)
+      {
+        strength.push_back(m.tensile_strength);
+        penalty.push_back(m.fracture_penalty);
+      }
+    model.assign_materials(rho,
+                           strength,
+                           prm.mechanics.broken_material_interfaces);
+    if (!model.grain.empty()) // the grain boundaries' slots
+      for (unsigned int m = 0, n = penalty.size(); m < n; ++m)
+        penalty.push_back(penalty[m]);
+    std::unique_ptr<ContactSolver> contact;
+    if (prm.contact.enabled)
+      contact =
+        std::make_unique<ContactSolver>(model,
+                                        prm.contact,
+                                        prm.material_parts(
+                                          &Parameters::Material::contact),
+                                        penalty);
+    return std::make_unique<ExplicitSolver>(model,
+                                            prm.time,
+                                            prm.mechanics,
+                                            mechanics,
+                                            rho,
+                                            prm.boundaries,
+                                            std::move(contact),
+                                            &prm.grain_boundary,
+                                            comm,
+                                            part);
+  }
+
   Simulator::Simulator(const Parameters::All &prm, std::ostream &log_stream)
     : parameters(prm)
     , log(log_stream)
@@ -299,37 +340,8 @@ namespace fdem
         dof_handler->distribute_dofs(*fe);
         fdem_model.build(*triangulation, *dof_handler);
         fdem_model.grain = grains.grain_of_cell;
-        const auto mechanics =
-          parameters.material_parts(&Parameters::Material::mechanics);
-        std::vector<double> strength, penalty;
-        for (const auto &m : mechanics)
-          {
-            strength.push_back(m.tensile_strength);
-            penalty.push_back(m.fracture_penalty);
-          }
-        fdem_model.assign_materials(
-          rho, strength, parameters.mechanics.broken_material_interfaces);
-        if (!fdem_model.grain.empty()) // the grain boundaries' slots
-          for (unsigned int m = 0, n = penalty.size(); m < n; ++m)
-            penalty.push_back(penalty[m]);
-        std::unique_ptr<ContactSolver> contact;
-        if (parameters.contact.enabled)
-          contact =
-            std::make_unique<ContactSolver>(fdem_model,
-                                            parameters.contact,
-                                            parameters.material_parts(
-                                              &Parameters::Material::contact),
-                                            penalty);
         explicit_solver =
-          std::make_unique<ExplicitSolver>(fdem_model,
-                                           parameters.time,
-                                           parameters.mechanics,
-                                           mechanics,
-                                           rho,
-                                           parameters.boundaries,
-                                           std::move(contact),
-                                           &parameters.grain_boundary,
-                                           MPI_COMM_WORLD);
+          make_mechanics(fdem_model, parameters, MPI_COMM_WORLD);
         check_step_count();
         print_summary();
       }

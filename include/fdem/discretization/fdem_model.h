@@ -109,6 +109,10 @@ namespace fdem
     void
     build(const dealii::Triangulation<3> &tria,
           const dealii::DoFHandler<3>    &dh);
+    /// The same with a DG DoFHandler of its own (for a model that needs
+    /// no output through deal.II: tests, the benchmark).
+    void
+    build(const dealii::Triangulation<3> &tria);
 
     /// Bytes held by the arrays.
     std::size_t

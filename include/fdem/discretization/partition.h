@@ -5,7 +5,6 @@
 
 #include <fdem/base/halo.h>
 #include <fdem/discretization/fdem_model.h>
-#include <fdem/discretization/local_model.h>
 
 #include <algorithm>
 #include <array>
@@ -16,6 +15,8 @@
 
 namespace fdem
 {
+  struct LocalModel;
+
   /**
    * The tets of each MPI process: process r owns one contiguous range of
    * the mesh's (Morton, `mesh/spatial order`) numbering, cut at multiples
@@ -50,8 +51,8 @@ namespace fdem
     unsigned int
     owner(const unsigned int t) const
     {
-      if (!tet_owner.empty())
-        return tet_owner[t];
+      if (tet_owner)
+        return (*tet_owner)[t];
       return static_cast<unsigned int>(
         std::upper_bound(tet_range.begin(), tet_range.end(), t) -
         tet_range.begin() - 1);
@@ -156,11 +157,11 @@ namespace fdem
     std::vector<unsigned int> tet_range;
     /// first block of each process, and the number of blocks at the end
     std::vector<unsigned int> block_range;
-    /// In a part of the mesh (LocalModel): the owner of each of its tets,
-    /// and the global number less the local one of its own tets (the whole
-    /// model: empty and 0).
-    std::vector<unsigned int> tet_owner;
-    int                       own_shift = 0;
+    /// In a part of the mesh (LocalModel): the owner of each of its tets
+    /// (LocalModel::tet_owner), and the global number less the local one
+    /// of its own tets (the whole model: nullptr and 0).
+    const std::vector<unsigned int> *tet_owner = nullptr;
+    int                              own_shift = 0;
 
   protected:
     /// MPI_Allgatherv of doubles: this process's @p mine (nullptr: already
@@ -276,10 +277,7 @@ namespace fdem
     }
     /// The global number of joint @p j of the model.
     unsigned int
-    global_joint(const unsigned int j) const
-    {
-      return part ? part->global_joint[j] : j;
-    }
+    global_joint(unsigned int j) const;
     /// The model's joint of global number @p g, or -1 if it has none.
     int
     local_joint(const unsigned int g) const;

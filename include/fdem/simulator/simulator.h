@@ -30,6 +30,19 @@ namespace fdem
   class OutputWriter;
 
   /**
+   * The mechanics of @p model as a run sets them up from @p prm: the
+   * materials' masses and joint laws (FDEMModel::assign_materials; a grain
+   * structure, model.grain, set before), the contact if enabled, and the
+   * solver on the processes of @p comm (on this process's @p part of the
+   * mesh if given, whose model @p model is).
+   */
+  std::unique_ptr<ExplicitSolver>
+  make_mechanics(FDEMModel             &model,
+                 const Parameters::All &prm,
+                 MPI_Comm               comm,
+                 const LocalModel      *part = nullptr);
+
+  /**
    * The top-level program: builds the mesh and the modules the physics
    * needs, then runs the time loop and writes the output. run() reads like
    * the algorithm; the three physics (mechanical, thermal, coupled) share
