@@ -767,7 +767,9 @@ namespace fdem
                           static_cast<unsigned int>(j),
                           r.broken,
                           c,
-                          handed});
+                          handed,
+                          model.joint_tensile_strength[j],
+                          model.grain_boundary(j)});
       }
   }
 
@@ -1189,7 +1191,7 @@ namespace fdem
       merged.swap(pending_events);
     else
       {
-        // every process's breaks, as 9 numbers each
+        // every process's breaks, as 11 numbers each
         std::vector<double> mine;
         for (const auto &e : pending_events)
           mine.insert(mine.end(),
@@ -1201,10 +1203,12 @@ namespace fdem
                        e.position[0],
                        e.position[1],
                        e.position[2],
-                       e.handed_to_contact});
+                       e.handed_to_contact,
+                       e.tensile_strength,
+                       static_cast<double>(e.grain_boundary)});
         pending_events.clear();
         const std::vector<double> all = parts->all_gather(mine);
-        for (std::size_t i = 0; i + 9 <= all.size(); i += 9)
+        for (std::size_t i = 0; i + 11 <= all.size(); i += 11)
           merged.push_back(
             {static_cast<unsigned long>(all[i]),
              static_cast<unsigned long>(all[i + 1]),
@@ -1212,7 +1216,9 @@ namespace fdem
              static_cast<unsigned int>(all[i + 3]),
              static_cast<FailureMode>(static_cast<int>(all[i + 4])),
              {{all[i + 5], all[i + 6], all[i + 7]}},
-             all[i + 8]});
+             all[i + 8],
+             all[i + 9],
+             all[i + 10] != 0});
         // the order of one process: by step, then by joint
         std::stable_sort(merged.begin(),
                          merged.end(),
@@ -1438,15 +1444,39 @@ namespace fdem
     // ghost)
     std::vector<double>       mine;
     std::vector<unsigned int> owner;
+    const auto                add = [&](const unsigned int j) {
+      for (unsigned int k = 0; k < 3; ++k)
+        for (unsigned int d = 0; d < 3; ++d)
+          mine.push_back(0.5 * (model.x[3 * model.joint_node(j, 0, k) + d] +
+                                model.x[3 * model.joint_node(j, 1, k) + d]));
+    };
+    if (P.is_part())
+      {
+        // a part may lack a break's joint: the owner is the process that
+        // has it with side a its own (one reduction finds it for all)
+        for (const auto &e : events)
+          {
+            const int j = P.local_joint(e.joint);
+            owner.push_back(j >= 0 && P.owns_joint(j) ? P.rank : 0);
+            if (j >= 0 && P.owns_joint(j))
+              add(j);
+          }
+        if (!P.distributed())
+          return mine;
+        check_mpi(MPI_Allreduce(MPI_IN_PLACE,
+                                owner.data(),
+                                owner.size(),
+                                MPI_UNSIGNED,
+                                MPI_MAX,
+                                P.comm),
+                  "the cracks' owners");
+        return P.gather_in_order(owner, 9, mine);
+      }
     for (const auto &e : events)
       {
         owner.push_back(P.owner(model.joint_tets[2 * e.joint]));
         if (!pieces || P.owns_joint(e.joint))
-          for (unsigned int k = 0; k < 3; ++k)
-            for (unsigned int d = 0; d < 3; ++d)
-              mine.push_back(
-                0.5 * (model.x[3 * model.joint_node(e.joint, 0, k) + d] +
-                       model.x[3 * model.joint_node(e.joint, 1, k) + d]));
+          add(e.joint);
       }
     return pieces ? P.gather_in_order(owner, 9, mine) : mine;
   }
@@ -1663,7 +1693,9 @@ namespace fdem
             joints[i],
             static_cast<FailureMode>(modes[i]),
             {{positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]}},
-            handed[i]};
+            handed[i],
+            model.joint_tensile_strength[joints[i]],
+            model.grain_boundary(joints[i])};
       }
     if (mass_scaling)
       {

@@ -54,6 +54,20 @@ namespace fdem
                         "in another order. The box keeps its own order (its "
                         "cubes in lexicographic order, faster still). false "
                         "keeps the order of the source.");
+      prm.declare_entry(
+        "distributed",
+        "false",
+        Patterns::Bool(),
+        "With MPI processes (mpirun -np N): true gives each process only "
+        "its own part of the mesh (its contiguous range of the tets, cut at "
+        "blocks of 64, and a layer of ghost tets around it, on deal.II's "
+        "fully distributed triangulation), so that the memory per process "
+        "falls with the number of processes; process 0 makes the mesh and "
+        "sends the others their parts. false: every process holds the "
+        "whole model and computes its own range of it. The results are the "
+        "same bits either way. For now a distributed mesh runs the "
+        "mechanics alone (physics = mechanical), without contact or mass "
+        "scaling, and writes no checkpoints.");
       prm.enter_subsection("box");
       prm.declare_entry("lower corner",
                         "0, 0, 0",
@@ -110,6 +124,7 @@ namespace fdem
         file = (std::filesystem::path(input_directory) / file).string();
       gmsh_mesh_size = prm.get_double("gmsh mesh size");
       spatial_order  = prm.get_bool("spatial order");
+      distributed    = prm.get_bool("distributed");
       prm.enter_subsection("box");
       const auto lo =
         parse_doubles(prm.get("lower corner"), 3, "mesh/box/lower corner");

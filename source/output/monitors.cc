@@ -23,16 +23,6 @@ namespace fdem
     recovered = mon.recovered;
     if (mon.names.empty())
       return;
-    const bool writes = ranges.rank == 0;
-    if (writes)
-      {
-        monitors.open(directory + "/monitors.csv",
-                      resume ? std::ios::app : std::ios::out);
-        if (!monitors)
-          throw InputError("Cannot write to the output folder '" + directory +
-                           "' (parameter 'output/directory').");
-      }
-    monitors << std::setprecision(12);
     std::ostringstream header;
     header << "time,step";
     for (const auto &name : mon.names)
@@ -45,15 +35,19 @@ namespace fdem
           header << ",radial_stress_" << name << ",tangential_stress_" << name;
       }
     header << "\n";
-    if (!resume && writes)
-      monitors << header.str();
     for (unsigned int i = 0; i < mon.points.size(); ++i)
       {
         double                best     = -1e300;
         unsigned int          best_tet = 0;
         std::array<double, 4> best_lambda{};
+        // a part of the mesh (LocalModel): its own tets only, then the
+        // best of all processes' (ties: the lowest process, whose tets
+        // come first, as on one process)
+        const bool part = ranges.tet_owner != nullptr;
         for (const auto &cell : tria.active_cell_iterators())
           {
+            if (part && !ranges.owns_tet(cell->active_cell_index()))
+              continue;
             double x[12];
             for (unsigned int v = 0; v < 4; ++v)
               for (unsigned int d = 0; d < 3; ++d)
@@ -78,6 +72,20 @@ namespace fdem
                 best_lambda = l;
               }
           }
+        unsigned int owner = ranges.owner(best_tet);
+        if (part && ranges.distributed())
+          {
+            struct
+            {
+              double value;
+              int    rank;
+            } mine{best, static_cast<int>(ranges.rank)}, all;
+            check_mpi(MPI_Allreduce(
+                        &mine, &all, 1, MPI_DOUBLE_INT, MPI_MAXLOC, ranges.comm),
+                      "the monitor points' tets");
+            best  = all.value;
+            owner = all.rank;
+          }
         if (best < -1e-6)
           {
             std::ostringstream s;
@@ -86,6 +94,7 @@ namespace fdem
             throw InputError(s.str());
           }
         monitor_tet.push_back(best_tet);
+        monitor_owner.push_back(owner);
         monitor_lambda.push_back(best_lambda);
         if (mon.cylindrical)
           {
@@ -103,6 +112,18 @@ namespace fdem
             monitor_frame.push_back(
               {{er[0], er[1], er[2], et[0], et[1], et[2]}});
           }
+      }
+    // the file last: the search above is collective on a part of the mesh
+    if (ranges.rank == 0)
+      {
+        monitors.open(directory + "/monitors.csv",
+                      resume ? std::ios::app : std::ios::out);
+        if (!monitors)
+          throw InputError("Cannot write to the output folder '" + directory +
+                           "' (parameter 'output/directory').");
+        monitors << std::setprecision(12);
+        if (!resume)
+          monitors << header.str();
       }
   }
 
@@ -158,8 +179,8 @@ namespace fdem
     std::vector<unsigned int> owner;
     for (unsigned int i = 0; i < monitor_tet.size(); ++i)
       {
-        owner.push_back(ranges.owner(monitor_tet[i]));
-        if (ranges.owns_tet(monitor_tet[i]))
+        owner.push_back(monitor_owner[i]);
+        if (monitor_owner[i] == ranges.rank)
           values(i, solver, heat, nodal, mine);
       }
     const unsigned int per_point =

@@ -4,6 +4,7 @@
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/mapping_fe.h>
 #include <deal.II/grid/filtered_iterator.h>
+#include <deal.II/lac/la_parallel_vector.h>
 #include <deal.II/lac/vector.h>
 #include <deal.II/numerics/data_out.h>
 
@@ -28,22 +29,24 @@ namespace fdem
                              const dealii::DoFHandler<3>    *thermal,
                              const bool                      coupled,
                              const bool                      resume,
-                             const bool                      mass_scaling)
+                             const bool                      mass_scaling,
+                             const TetRanges                *part_tets)
     : output_directory(output.directory)
     , mechanics_dofs(mech)
     , thermal_dofs(thermal)
     , recovered_stress(output.recovered_stress)
     , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
     , active(this_process() == 0)
-    , ranges(tria.n_active_cells(), MPI_COMM_WORLD)
+    , ranges(part_tets ? *part_tets :
+                         TetRanges(tria.n_active_cells(), MPI_COMM_WORLD))
   {
     // the XDMF records of HDF5 snapshots count nodes in 32 bits (deal.II's
     // XDMFEntry): a solution snapshot has 4 per tet, a cracks snapshot 3
     // per broken joint (at most 2 joints per tet)
-    if (hdf5 &&
-        6. * tria.n_active_cells() > std::numeric_limits<unsigned int>::max())
+    const unsigned int n_tets = ranges.tet_range.back();
+    if (hdf5 && 6. * n_tets > std::numeric_limits<unsigned int>::max())
       throw InputError(
-        "The mesh has " + std::to_string(tria.n_active_cells()) +
+        "The mesh has " + std::to_string(n_tets) +
         " tets: more than the 715,827,882 whose HDF5 snapshots an XDMF "
         "record can list (their node counts are 32-bit numbers); set "
         "'output/field format = vtu'.");
@@ -166,8 +169,7 @@ namespace fdem
   }
 
   void
-  OutputWriter::write_new_events(const FDEMModel      &model,
-                                 const ExplicitSolver &solver)
+  OutputWriter::write_new_events(const ExplicitSolver &solver)
   {
     if (!active)
       return;
@@ -178,8 +180,8 @@ namespace fdem
         breaks << e.step << ',' << e.coupled_step << ',' << e.time << ','
                << e.joint << ',' << names[static_cast<unsigned int>(e.mode)]
                << ',' << e.position[0] << ',' << e.position[1] << ','
-               << e.position[2] << ',' << model.joint_tensile_strength[e.joint]
-               << ',' << model.grain_boundary(e.joint) << '\n';
+               << e.position[2] << ',' << e.tensile_strength << ','
+               << e.grain_boundary << '\n';
       }
     breaks.flush();
   }
@@ -220,7 +222,7 @@ namespace fdem
     const std::vector<double> faces =
       cracks ? solver->crack_faces() : std::vector<double>();
     if (active && cracks)
-      write_cracks(*model, *solver, faces, "cracks_" + suffix, true);
+      write_cracks(*solver, faces, "cracks_" + suffix, true);
   }
 
   void
@@ -235,7 +237,7 @@ namespace fdem
     write_fields("last_good_state", false, time, step, model, solver, heat);
     if (solver && !solver->events.empty()) // the state is whole here
       write_cracks(
-        *model, *solver, solver->crack_faces(), "last_good_cracks", false);
+        *solver, solver->crack_faces(), "last_good_cracks", false);
   }
 
   namespace
@@ -368,15 +370,22 @@ namespace fdem
       dealii::DataComponentInterpretation::DataComponentInterpretation>
       vector_field(
         3, dealii::DataComponentInterpretation::component_is_part_of_vector);
-    dealii::Vector<double>             displacement, velocity, temperature;
+    // the DoF values of the own tets (a part of the mesh numbers its DoFs
+    // globally; each process has those of its own tets)
+    using DofVector = dealii::LinearAlgebra::distributed::Vector<double>;
+    const auto dof_vector = [](DofVector &v, const dealii::DoFHandler<3> &dh) {
+      v.reinit(dh.locally_owned_dofs(), dh.get_communicator());
+    };
+    DofVector                          displacement, velocity;
+    dealii::Vector<double>             temperature;
     std::vector<dealii::Vector<float>> cell;
     std::vector<std::string>           cell_names;
     if (model && solver)
       {
         // nodal fields through the DoFs of FESystem(FE_SimplexDGP(1), 3)
-        displacement.reinit(mechanics_dofs->n_dofs());
-        velocity.reinit(mechanics_dofs->n_dofs());
-        for (unsigned int i = 0; i < 3 * model->n_nodes; ++i)
+        dof_vector(displacement, *mechanics_dofs);
+        dof_vector(velocity, *mechanics_dofs);
+        for (unsigned int i = 12 * t_first; i < 12 * t_end; ++i)
           {
             displacement[model->dof[i]] = model->x[i] - model->X0[i];
             velocity[model->dof[i]]     = model->v[i];
@@ -431,7 +440,7 @@ namespace fdem
               }
           }
       }
-    std::vector<dealii::Vector<double>> recovered(
+    std::vector<DofVector> recovered(
       recovered_stress && model && solver ? 7 : 0);
     if (!recovered.empty())
       {
@@ -439,7 +448,7 @@ namespace fdem
         const auto             &dh = corner_handler();
         const std::vector<Mat3> R  = solver->recovered_stress();
         for (auto &r : recovered)
-          r.reinit(dh.n_dofs());
+          dof_vector(r, dh);
         for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
           put_stress(R[c], recovered, corner_dof[c]);
         const char *names[7] = {"recovered_stress_xx",
@@ -551,8 +560,7 @@ namespace fdem
   }
 
   void
-  OutputWriter::write_cracks(const FDEMModel           &model,
-                             const ExplicitSolver      &solver,
+  OutputWriter::write_cracks(const ExplicitSolver      &solver,
                              const std::vector<double> &faces,
                              const std::string         &base,
                              const bool                 listed)
@@ -573,8 +581,8 @@ namespace fdem
             p.data(0, k) = static_cast<float>(e.mode);
             p.data(1, k) = e.time;
             p.data(2, k) = e.step;
-            p.data(3, k) = model.joint_tensile_strength[e.joint];
-            p.data(4, k) = model.grain_boundary(e.joint);
+            p.data(3, k) = e.tensile_strength;
+            p.data(4, k) = e.grain_boundary;
           }
         p.patch_index = patches.size();
         patches.push_back(p);

@@ -8,6 +8,7 @@
 #include <fdem/base/mpi_tools.h>
 #include <fdem/base/parameter_tools.h>
 #include <fdem/base/thread_balancer.h>
+#include <fdem/discretization/local_model.h>
 #include <fdem/mesh/mesh.h>
 #include <fdem/output/output_writer.h>
 #include <fdem/simulator/simulator.h>
@@ -263,6 +264,18 @@ namespace fdem
 
   Simulator::~Simulator() = default;
 
+  FDEMModel &
+  Simulator::model()
+  {
+    return part ? part->model : fdem_model;
+  }
+
+  const FDEMModel &
+  Simulator::model() const
+  {
+    return part ? part->model : fdem_model;
+  }
+
   void
   Simulator::setup(const bool resume)
   {
@@ -286,31 +299,72 @@ namespace fdem
     for (const auto &o : parameters.overrides)
       log << "--set " << o << "\n";
 
-    // process 0 meshes (gmsh writes the .msh to the output folder), the
-    // others read what it wrote: every process holds the same mesh
-    triangulation = std::make_unique<dealii::Triangulation<3>>();
-    on_first_process(
-      [&]() { create_mesh(parameters.mesh, dir, *triangulation); });
-    if (!first_process())
-      create_mesh(parameters.mesh, dir, *triangulation, false);
-    mesh_hash = mesh_fingerprint(*triangulation);
-    grains    = assign_grains(parameters.grains, *triangulation);
+    // the material ids of a mesh: in every physics stored in a byte
+    const auto material_ids = [](const dealii::Triangulation<3> &tria) {
+      unsigned int n = 1;
+      for (const auto &cell : tria.active_cell_iterators())
+        {
+          if (cell->material_id() > 255)
+            throw InputError("The mesh has material id " +
+                             std::to_string(cell->material_id()) +
+                             ": only ids 0 to 255 are supported (renumber the "
+                             "gmsh physical volumes).");
+          n = std::max<unsigned int>(n, cell->material_id() + 1);
+        }
+      return n;
+    };
+    // material ids that no block sets take the defaults
+    unsigned int n_ids = 1;
+    if (parameters.mesh.distributed)
+      {
+        check_distributed(resume);
+        // process 0 meshes and lays the grains, then sends the others
+        // their parts of the mesh and what they need of the rest
+        part = std::make_unique<LocalModel>(
+          [&](dealii::Triangulation<3> &serial) {
+            create_mesh(parameters.mesh, dir, serial);
+            mesh_hash = mesh_fingerprint(serial);
+            grains    = assign_grains(parameters.grains, serial);
+            n_ids     = material_ids(serial);
+          },
+          MPI_COMM_WORLD);
+        if (n_processes() > 1)
+          {
+            mesh_hash = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
+                                                          mesh_hash,
+                                                          0);
+            n_ids = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, n_ids, 0);
+            auto &g = grains;
+            g.grain_of_cell =
+              dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
+                                                g.grain_of_cell,
+                                                0);
+            g.mineral_of_grain =
+              dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
+                                                g.mineral_of_grain,
+                                                0);
+            g.grain_volume = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
+                                                               g.grain_volume,
+                                                               0);
+          }
+      }
+    else
+      {
+        // process 0 meshes (gmsh writes the .msh to the output folder),
+        // the others read what it wrote: every process holds the same mesh
+        triangulation = std::make_unique<dealii::Triangulation<3>>();
+        on_first_process(
+          [&]() { create_mesh(parameters.mesh, dir, *triangulation); });
+        if (!first_process())
+          create_mesh(parameters.mesh, dir, *triangulation, false);
+        mesh_hash = mesh_fingerprint(*triangulation);
+        grains    = assign_grains(parameters.grains, *triangulation);
+        n_ids     = material_ids(*triangulation);
+      }
     if (!grains.grain_of_cell.empty())
       log << grains.summary(parameters.grains) << "\n";
     // set after meshing: the gmsh library resets the OpenMP thread count
     omp_set_num_threads(parameters.n_threads);
-    // material ids that no block sets take the defaults
-    unsigned int n_ids = 1;
-    for (const auto &cell : triangulation->active_cell_iterators())
-      {
-        // in every physics: the ids are stored in a byte
-        if (cell->material_id() > 255)
-          throw InputError("The mesh has material id " +
-                           std::to_string(cell->material_id()) +
-                           ": only ids 0 to 255 are supported (renumber the "
-                           "gmsh physical volumes).");
-        n_ids = std::max<unsigned int>(n_ids, cell->material_id() + 1);
-      }
     parameters.cover_material_ids(n_ids);
     if (!grains.grain_of_cell.empty() && parameters.materials.size() > 128)
       throw InputError("With grains, at most 128 material ids (0 to 127) are "
@@ -333,15 +387,26 @@ namespace fdem
     if (parameters.physics != Physics::thermal)
       {
         // Per-tet nodes: the DoFs of a discontinuous linear vector element.
-        fe =
-          std::make_unique<dealii::FESystem<3, 3>>(dealii::FE_SimplexDGP<3>(1),
-                                                   3);
-        dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
-        dof_handler->distribute_dofs(*fe);
-        fdem_model.build(*triangulation, *dof_handler);
-        fdem_model.grain = grains.grain_of_cell;
+        if (part) // (the part's model is built: LocalModel)
+          {
+            auto &g = part->model.grain;
+            if (!grains.grain_of_cell.empty())
+              for (const unsigned int t : part->global_tet)
+                g.push_back(grains.grain_of_cell[t]);
+            grains.grain_of_cell.clear();
+          }
+        else
+          {
+            fe = std::make_unique<dealii::FESystem<3, 3>>(
+              dealii::FE_SimplexDGP<3>(1), 3);
+            dof_handler =
+              std::make_unique<dealii::DoFHandler<3>>(*triangulation);
+            dof_handler->distribute_dofs(*fe);
+            fdem_model.build(*triangulation, *dof_handler);
+            fdem_model.grain = grains.grain_of_cell;
+          }
         explicit_solver =
-          make_mechanics(fdem_model, parameters, MPI_COMM_WORLD);
+          make_mechanics(model(), parameters, MPI_COMM_WORLD, part.get());
         check_step_count();
         print_summary();
       }
@@ -387,19 +452,36 @@ namespace fdem
     check_step_count();
     // process 0 opens the files; the others' writer writes nothing
     const auto make_output = [&]() {
-      output = std::make_unique<OutputWriter>(parameters.output,
-                                              parameters.monitors,
-                                              *triangulation,
-                                              dof_handler.get(),
-                                              thermal_dof_handler.get(),
-                                              thermal_load != nullptr,
-                                              resume,
-                                              explicit_solver &&
-                                                explicit_solver->mass_scaled());
+      if (part)
+        output =
+          std::make_unique<OutputWriter>(parameters.output,
+                                         parameters.monitors,
+                                         *part->triangulation,
+                                         part->dof_handler.get(),
+                                         nullptr,
+                                         false,
+                                         resume,
+                                         false,
+                                         &explicit_solver->partition());
+      else
+        output = std::make_unique<OutputWriter>(
+          parameters.output,
+          parameters.monitors,
+          *triangulation,
+          dof_handler.get(),
+          thermal_dof_handler.get(),
+          thermal_load != nullptr,
+          resume,
+          explicit_solver && explicit_solver->mass_scaled());
     };
-    on_first_process(make_output);
-    if (!first_process())
-      make_output();
+    if (part) // at once: finding the monitor points is collective there
+      collectively<InputError>(MPI_COMM_WORLD, make_output);
+    else
+      {
+        on_first_process(make_output);
+        if (!first_process())
+          make_output();
+      }
     if (resume)
       load_checkpoint();
   }
@@ -437,6 +519,27 @@ namespace fdem
         << heat_solver->temperature_rate() << " degC/s and kinetic / elastic "
         << "energy is " << ratio
         << "; stopping here ('coupling/stop when settled')." << std::endl;
+  }
+
+  void
+  Simulator::check_distributed(const bool resume) const
+  {
+    const auto &p = parameters;
+    const auto  refuse = [](const std::string &what) {
+      throw InputError("'mesh/distributed = true' " + what +
+                       " (or set 'mesh/distributed = false': every process "
+                       "then holds the whole model).");
+    };
+    if (p.physics != Parameters::Physics::mechanical)
+      refuse("runs the mechanics alone for now: set 'physics = mechanical'");
+    if (p.contact.enabled)
+      refuse("has no contact yet: set 'contact/enable = false'");
+    if (p.mechanics.mass_scaling)
+      refuse("has no mass scaling yet: set 'mechanics/mass scaling = false'");
+    if (resume || p.checkpoint.interval > 0 || p.checkpoint.wall_interval > 0)
+      refuse("writes and reads no checkpoints yet: set 'checkpoint/interval "
+             "= 0' and 'checkpoint/wall interval = 0', and run without "
+             "--resume");
   }
 
   void
@@ -482,10 +585,51 @@ namespace fdem
   void
   Simulator::print_summary() const
   {
-    log << fdem_model.summary() << "\n";
-    std::map<unsigned int, unsigned int> per_material;
-    for (const auto m : fdem_model.material)
-      ++per_material[m];
+    const FDEMModel &m = model();
+    const Partition &P = explicit_solver->partition();
+    // the whole mesh's counts: on parts of it, sums of the processes'
+    // own tets and joints (collective)
+    const auto sum = [&](const unsigned long n) {
+      return part ? dealii::Utilities::MPI::sum(n, MPI_COMM_WORLD) : n;
+    };
+    if (!part)
+      log << m.summary() << "\n";
+    else
+      {
+        double min[2] = {-m.min_edge, -m.min_height}, hi = m.max_edge;
+        MPI_Allreduce(MPI_IN_PLACE, min, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+        const unsigned long held =
+          dealii::Utilities::MPI::max<unsigned long>(m.n_tets, MPI_COMM_WORLD);
+        const double megabytes =
+          dealii::Utilities::MPI::max(1e-6 * part->memory_consumption(),
+                                      MPI_COMM_WORLD);
+        log << "Mesh: " << part->n_global_tets << " tetrahedra, "
+            << part->n_global_joints << " joint elements, "
+            << sum(m.boundary_faces.size()) << " boundary faces, "
+            << 4ul * part->n_global_tets << " FDEM nodes\n"
+            << "      edge length " << -min[0] << " .. "
+            << dealii::Utilities::MPI::max(hi, MPI_COMM_WORLD)
+            << " m, smallest element height " << -min[1] << " m\n"
+            << "Distributed mesh: " << P.n_ranks
+            << " parts; the largest holds " << held
+            << " tets (its own and the ghosts around them), " << megabytes
+            << " MB\n";
+      }
+    std::vector<unsigned long> count(256, 0);
+    for (unsigned int t = part ? P.tet_begin : 0; t < (part ? P.tet_end : m.n_tets);
+         ++t)
+      ++count[m.material[t]];
+    if (part)
+      MPI_Allreduce(MPI_IN_PLACE,
+                    count.data(),
+                    count.size(),
+                    MPI_UNSIGNED_LONG,
+                    MPI_SUM,
+                    MPI_COMM_WORLD);
+    std::map<unsigned int, unsigned long> per_material;
+    for (unsigned int id = 0; id < count.size(); ++id)
+      if (count[id] > 0)
+        per_material[id] = count[id];
     for (const auto &pm : per_material)
       {
         const auto &mat = parameters.materials[pm.first];
@@ -503,11 +647,12 @@ namespace fdem
               << " (f_t, c: scales)";
         log << "\n";
       }
-    if (!fdem_model.grain.empty())
+    if (!m.grain.empty())
       {
-        unsigned int n = 0;
-        for (unsigned int j = 0; j < fdem_model.n_joints; ++j)
-          n += fdem_model.grain_boundary(j);
+        unsigned long n = 0;
+        for (unsigned int j = 0; j < m.n_joints; ++j)
+          n += m.grain_boundary(j) && (!part || P.owns_joint(j));
+        n = sum(n);
         const auto &g = parameters.grain_boundary;
         log << "Grain boundaries (" << n
             << " joints): f_t = " << g.tensile_strength
@@ -737,7 +882,7 @@ namespace fdem
           }
         if (now - last_progress > parameters.output.progress_interval)
           progress();
-        if (checkpoint || stop != 0)
+        if ((checkpoint || stop != 0) && !part) // (parts: none yet)
           {
             write_checkpoint(step);
             last_checkpoint = wall_time();
@@ -748,9 +893,15 @@ namespace fdem
             if (l.statistics_at != l.n_steps)
               write(p.write_statistics);
             progress();
+            const std::string signal = stop == SIGINT ? "SIGINT" : "SIGTERM";
+            if (part)
+              throw StoppedBySignal(
+                signal + " after " + p.step_name + " " + std::to_string(step) +
+                ": stopped without a checkpoint (a distributed mesh writes "
+                "none yet); the output so far is in '" +
+                parameters.output.directory + "'.");
             throw StoppedBySignal(
-              std::string(stop == SIGINT ? "SIGINT" : "SIGTERM") + " after " +
-              p.step_name + " " + std::to_string(step) +
+              signal + " after " + p.step_name + " " + std::to_string(step) +
               ": checkpoint written to '" + parameters.output.directory +
               "'; continue with 'fdem-tm3d " + "<case>.prm --resume'.");
           }
@@ -781,6 +932,8 @@ namespace fdem
   void
   Simulator::keep_last_good(const std::uint64_t step)
   {
+    if (part) // (a part's state is not saved yet)
+      return;
     last_good        = std::make_unique<Checkpoint>();
     last_good_step   = step;
     std::string mesh = mesh_hash, prm = parameters.parameters_in_effect;
@@ -795,6 +948,8 @@ namespace fdem
   std::string
   Simulator::write_last_good()
   {
+    if (part)
+      return " (A distributed mesh keeps no last good state yet.)";
     if (!last_good)
       return "";
     const std::string  dir  = parameters.output.directory;
@@ -813,7 +968,7 @@ namespace fdem
           heat_solver ? heat_solver->time : explicit_solver->time;
         output->write_last_good_state(t,
                                       last_good_step,
-                                      explicit_solver ? &fdem_model : nullptr,
+                                      explicit_solver ? &model() : nullptr,
                                       explicit_solver.get(),
                                       heat_solver.get());
         m << " The last good state (step " << last_good_step << ", t = " << t
@@ -876,7 +1031,7 @@ namespace fdem
         p.write_statistics = [this, s]() {
           s->check_stability();
           output->write_statistics(*s);
-          output->write_new_events(fdem_model, *s);
+          output->write_new_events(*s);
         };
         // no monitor row or snapshot of an unstable state
         p.write_monitors = [this, s]() {
@@ -885,7 +1040,7 @@ namespace fdem
         };
         p.write_snapshot = [this, s]() {
           s->check_stability();
-          output->write_snapshot(s->time, s->step, &fdem_model, s, nullptr);
+          output->write_snapshot(s->time, s->step, &model(), s, nullptr);
         };
         p.broken  = b;
         p.summary = [this, s, broken_text]() {
@@ -982,7 +1137,7 @@ namespace fdem
       });
       n_mech_total += n_mech_last;
       ++n_coupled;
-      output->write_new_events(fdem_model, *s);
+      output->write_new_events(*s);
       if (parameters.coupling.stop_when_settled && !steady)
         check_settled();
     };

@@ -28,6 +28,10 @@ namespace fdem
     /// elastic energy of a joint broken in compression, which the contact
     /// across it takes over (J); 0 for a break in tension
     double handed_to_contact = 0;
+    /// the joint's tensile strength and whether it lies between two grains
+    /// (for the output, which may not hold the joint)
+    double tensile_strength = 0;
+    bool   grain_boundary   = false;
   };
 
   /// Energies of the mechanical system (J).

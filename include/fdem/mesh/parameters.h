@@ -28,6 +28,8 @@ namespace fdem
       double      gmsh_mesh_size;
       /// renumber the tets in the Morton order of their centroids
       bool spatial_order;
+      /// each MPI process holds only its own part of the mesh (LocalModel)
+      bool distributed;
       // box
       dealii::Point<3>            box_lower, box_upper;
       std::array<unsigned int, 3> box_subdivisions;

@@ -76,7 +76,9 @@ namespace fdem
 
     const TetRanges &ranges;
     std::ofstream    monitors;
-    /// per monitor point: its tet and barycentric coordinates
+    /// per monitor point: the process that owns its tet, the tet (in that
+    /// process's numbering) and the barycentric coordinates in it
+    std::vector<unsigned int>          monitor_owner;
     std::vector<unsigned int>          monitor_tet;
     std::vector<std::array<double, 4>> monitor_lambda;
     /// per monitor point, for a cylindrical frame: e_r and e_theta

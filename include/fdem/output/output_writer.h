@@ -41,8 +41,9 @@ namespace fdem
    *   kinetic energy ratio, broken and softening joints.
    * The mechanical parts are written when a mechanical solver is given, the
    * thermal ones when a heat solver is. With more than one MPI process,
-   * process 0 writes everything (the others' writers do nothing): the
-   * solvers' copies of the state are whole when the output is written.
+   * process 0 writes every file but the pieces of the snapshots, which
+   * each process writes of its own tets; the rows are sums and values
+   * that the processes send it (collective calls).
    */
   class OutputWriter
   {
@@ -50,7 +51,10 @@ namespace fdem
     /// @p coupled: a thermo-mechanical run (coupled.csv); @p resume: a run
     /// that continues from a checkpoint appends to the files, which state()
     /// then cuts back to the checkpoint; @p mass_scaling: statistics.csv
-    /// gets the added mass fraction.
+    /// gets the added mass fraction. @p part_tets: where @p tria is this
+    /// process's part of the mesh (LocalModel), the processes' tets
+    /// (ExplicitSolver::partition()); the snapshots are then in pieces,
+    /// each process its own tets'.
     OutputWriter(const Parameters::Output       &output,
                  const Parameters::Monitors     &monitors,
                  const dealii::Triangulation<3> &tria,
@@ -58,7 +62,8 @@ namespace fdem
                  const dealii::DoFHandler<3>    *thermal_dofs,
                  bool                            coupled,
                  bool                            resume       = false,
-                 bool                            mass_scaling = false);
+                 bool                            mass_scaling = false,
+                 const TetRanges                *part_tets    = nullptr);
     ~OutputWriter();
 
     void
@@ -104,7 +109,7 @@ namespace fdem
     /// Append the breaks that happened since the last call, with the broken
     /// joint's tensile strength and whether it lay between two grains.
     void
-    write_new_events(const FDEMModel &model, const ExplicitSolver &solver);
+    write_new_events(const ExplicitSolver &solver);
 
     /// Save the output's state (the length of every CSV file, the
     /// snapshots so far), or restore it: cut the files back to it, list
@@ -135,8 +140,7 @@ namespace fdem
     /// The cracks: a triangle per break at @p faces
     /// (ExplicitSolver::crack_faces()).
     void
-    write_cracks(const FDEMModel           &model,
-                 const ExplicitSolver      &solver,
+    write_cracks(const ExplicitSolver      &solver,
                  const std::vector<double> &faces,
                  const std::string         &base,
                  bool                       listed);

@@ -28,6 +28,7 @@ namespace dealii
 namespace fdem
 {
   class OutputWriter;
+  struct LocalModel;
 
   /**
    * The mechanics of @p model as a run sets them up from @p prm: the
@@ -73,11 +74,12 @@ namespace fdem
     void
     write_checkpoint(std::uint64_t step);
 
+    /// The mechanics' model: the whole mesh's, or this process's part's
+    /// (mesh/distributed).
     FDEMModel &
-    model()
-    {
-      return fdem_model;
-    }
+    model();
+    const FDEMModel &
+    model() const;
     ExplicitSolver &
     solver()
     {
@@ -109,6 +111,9 @@ namespace fdem
     /// settled)? Says so once it has.
     void
     check_settled();
+    /// Refuses what a distributed mesh (mesh/distributed) cannot run yet.
+    void
+    check_distributed(bool resume) const;
     /// Refuses a run of more steps than could ever end.
     void
     check_step_count() const;
@@ -176,6 +181,9 @@ namespace fdem
     std::unique_ptr<dealii::FESystem<3, 3>>      fe;
     std::unique_ptr<dealii::DoFHandler<3>>       dof_handler;
     FDEMModel                                    fdem_model;
+    /// with mesh/distributed: this process's part of the mesh, whose
+    /// model the mechanics run on (no triangulation, dof_handler then)
+    std::unique_ptr<LocalModel> part;
     std::unique_ptr<ExplicitSolver>              explicit_solver;
     std::unique_ptr<OutputWriter>                output;
     std::unique_ptr<dealii::FiniteElement<3, 3>> thermal_fe;
