@@ -209,7 +209,8 @@ set_tests_properties(resume.coupled PROPERTIES TIMEOUT 900)
 
 # Distributed runs: mpirun -np 1 to 4 (oversubscribed on a small machine)
 # write the same files, bit for bit; bad input is refused once, by all.
-foreach(t uniaxial cracking contact heat resume checkpoint bad_input too_many)
+foreach(t uniaxial cracking contact heat resume checkpoint bad_input too_many
+          parts)
   add_test(NAME mpi.${t}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.py
             $<TARGET_FILE:fdem-tm3d> ${CMAKE_SOURCE_DIR} ${t}

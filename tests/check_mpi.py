@@ -6,7 +6,7 @@ processes (and threads) as for one process (scripts/compare_outputs.py).
     check_mpi.py PROGRAM SOURCE_DIR TEST
 
 TEST: uniaxial | cracking | contact | heat | resume | checkpoint | bad_input |
-      too_many
+      too_many | parts
 """
 import os
 import shutil
@@ -313,6 +313,70 @@ elif test == "bad_input":
                expect=2, timeout=120)
     assert text.count("must be finite over the temperatures") == 1, text
     print(text.strip().splitlines()[-1])
+elif test == "parts":
+    # each process holds only its own part of the mesh (mesh/distributed):
+    # the same files as the whole model on one process
+    part = "mesh/distributed = true"
+    run("uniaxial_tension", "np1", 1)
+    for n, t in ((1, 1), (2, 1), (3, 1), (4, 1), (2, 2)):
+        name = f"parts_np{n}_threads{t}"
+        text = run("uniaxial_tension", name, n, part, threads=t)
+        assert f"Distributed mesh: {n} parts" in text, text
+        assert "Mesh: 640 tetrahedra, 1120 joint elements" in text, text
+        same("np1", name)
+    # the recovered stress at monitor points and in the snapshots, grains
+    # and Weibull strengths (breaks on grain boundaries: their strength and
+    # flag in breaks.csv come from the joints' owners)
+    extra = ("output/recovered stress = true", "monitors/stress = recovered",
+             "monitors/interval = 200",
+             "monitors/points = a: 0.01, 0.01, 0.02; b: 0.005, 0.015, 0.0301;"
+             " c: 0.0101, 0.0099, 0.005",
+             "grains/number of grains = 12", "grains/minerals = 0",
+             "grains/volume fractions = 1",
+             "grains/boundary tensile strength = 6e6",
+             "material 0/weibull modulus = 6")
+    run("uniaxial_tension", "extra_np1", 1, *extra)
+    rows = open(os.path.join(out, "extra_np1", "breaks.csv")).read()
+    assert rows.count(",1\n") >= 3, rows  # grain-boundary breaks
+    for n in (2, 3):
+        run("uniaxial_tension", f"extra_parts_np{n}", n, part, *extra)
+        same("extra_np1", f"extra_parts_np{n}")
+    # HDF5 snapshots, each process its own tets': the same datasets
+    hdf5 = "output/field format = hdf5"
+    run("uniaxial_tension", "hdf5_np1", 1, hdf5)
+    run("uniaxial_tension", "hdf5_parts_np3", 3, part, hdf5)
+    same("hdf5_np1", "hdf5_parts_np3")
+    h5 = sorted(f for f in os.listdir(os.path.join(out, "hdf5_np1"))
+                if f.endswith(".h5"))
+    assert any(f.startswith("cracks_") for f in h5), h5
+    for f in h5:
+        r = subprocess.run(["h5diff", os.path.join(out, "hdf5_np1", f),
+                            os.path.join(out, "hdf5_parts_np3", f)],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, f"{f}: {r.stdout}{r.stderr}"
+    print(f"{len(h5)} HDF5 snapshots the same")
+    # an instability found on one process's part: every process stops, the
+    # same message as the whole model's, said once
+    away = ("boundary conditions/bc 1/function = "
+            "0; 0; 0.1*min(t/2e-5, 1) + (t > 3e-5 ? 1e9 : 0)",)
+    said = []
+    for n, sets in ((1, away), (3, (part,) + away)):
+        text = run("uniaxial_tension", f"away_{n}", n, *sets, expect=2)
+        assert text.count("The run became unstable") == 1, text
+        line = [l for l in text.splitlines() if "became unstable" in l][0]
+        said.append(line[line.index("The run"):line.index(". Lower")])
+    assert said[0] == said[1], said
+    print(said[1])
+    # what a distributed mesh cannot run yet: refused clearly, exit 1
+    for case, sets, what in (
+            ("uniaxial_tension", ("contact/enable = true",),
+             "has no contact yet"),
+            ("tests/inputs/crack_heat", (), "runs the mechanics alone"),
+            ("uniaxial_tension", ("checkpoint/interval = 1000",),
+             "writes and reads no checkpoints yet")):
+        text = run(case, "refused", 2, part, *sets, expect=1)
+        assert text.count("Input error:") == 1 and what in text, text
+        print(text.strip().splitlines()[-1])
 elif test == "too_many":
     # 48 tets: one block, one process at most
     text = run("uniaxial_tension", "small", 2,

@@ -1545,19 +1545,37 @@ namespace fdem
       if (gone(i))
         first = i;
     int far = first != ~0u && std::isfinite(model.x[first] - model.X0[first]);
+    // the coordinate's number in the whole model (a part's own nodes are
+    // the global ones less 4 own_shift)
+    constexpr std::uint64_t none  = ~std::uint64_t(0);
+    const std::int64_t      shift = 12 * std::int64_t(parts->own_shift);
+    std::uint64_t           g     = first == ~0u ? none : first + shift;
     if (pieces)
       {
-        first = dealii::Utilities::MPI::min(first, parts->comm);
-        far   = parts->owns_node(first / 3) ? far : 0;
-        far   = parts->max(far);
+        check_mpi(MPI_Allreduce(
+                    MPI_IN_PLACE, &g, 1, MPI_UINT64_T, MPI_MIN, parts->comm),
+                  "the stability check");
+        far = g != none && std::int64_t(g) >= i0 + shift &&
+                  std::int64_t(g) < i1 + shift ?
+                far :
+                0;
+        far = parts->max(far);
       }
-    if (first == ~0u) // at exactly 10 domain sizes: not yet
+    if (g == none) // at exactly 10 domain sizes: not yet
       return;
     std::ostringstream s;
     s << "The run became unstable at step " << step << " (t = " << time
-      << " s): node " << first / 3
+      << " s): node " << g / 3
       << (far ? " moved more than 10 domain sizes" : " has a NaN/inf state");
-    const std::string bad = bcs->non_finite_function(model, time);
+    std::string bad = bcs->non_finite_function(model, time);
+    if (pieces && parts->is_part()) // each part has its own faces: the
+      {                             // lowest process's finding for all
+        const unsigned int n = parts->n_ranks,
+                           r = dealii::Utilities::MPI::min(
+                             bad.empty() ? n : parts->rank, parts->comm);
+        bad =
+          r == n ? "" : dealii::Utilities::MPI::broadcast(parts->comm, bad, r);
+      }
     if (!bad.empty())
       s << ": parameter '" << bad
         << "' is not finite at this time where it acts (a division "

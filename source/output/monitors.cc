@@ -80,9 +80,10 @@ namespace fdem
               double value;
               int    rank;
             } mine{best, static_cast<int>(ranges.rank)}, all;
-            check_mpi(MPI_Allreduce(
-                        &mine, &all, 1, MPI_DOUBLE_INT, MPI_MAXLOC, ranges.comm),
-                      "the monitor points' tets");
+            check_mpi(
+              MPI_Allreduce(
+                &mine, &all, 1, MPI_DOUBLE_INT, MPI_MAXLOC, ranges.comm),
+              "the monitor points' tets");
             best  = all.value;
             owner = all.rank;
           }

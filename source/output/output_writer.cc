@@ -236,8 +236,7 @@ namespace fdem
       return;
     write_fields("last_good_state", false, time, step, model, solver, heat);
     if (solver && !solver->events.empty()) // the state is whole here
-      write_cracks(
-        *solver, solver->crack_faces(), "last_good_cracks", false);
+      write_cracks(*solver, solver->crack_faces(), "last_good_cracks", false);
   }
 
   namespace
@@ -372,7 +371,7 @@ namespace fdem
         3, dealii::DataComponentInterpretation::component_is_part_of_vector);
     // the DoF values of the own tets (a part of the mesh numbers its DoFs
     // globally; each process has those of its own tets)
-    using DofVector = dealii::LinearAlgebra::distributed::Vector<double>;
+    using DofVector       = dealii::LinearAlgebra::distributed::Vector<double>;
     const auto dof_vector = [](DofVector &v, const dealii::DoFHandler<3> &dh) {
       v.reinit(dh.locally_owned_dofs(), dh.get_communicator());
     };
@@ -440,8 +439,8 @@ namespace fdem
               }
           }
       }
-    std::vector<DofVector> recovered(
-      recovered_stress && model && solver ? 7 : 0);
+    std::vector<DofVector> recovered(recovered_stress && model && solver ? 7 :
+                                                                           0);
     if (!recovered.empty())
       {
         // the recovered nodal stress, per tet corner (FE_SimplexDGP(1))

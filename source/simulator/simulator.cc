@@ -330,15 +330,13 @@ namespace fdem
           MPI_COMM_WORLD);
         if (n_processes() > 1)
           {
-            mesh_hash = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
-                                                          mesh_hash,
-                                                          0);
+            mesh_hash =
+              dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, mesh_hash, 0);
             n_ids = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, n_ids, 0);
-            auto &g = grains;
-            g.grain_of_cell =
-              dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
-                                                g.grain_of_cell,
-                                                0);
+            auto &g         = grains;
+            g.grain_of_cell = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
+                                                                g.grain_of_cell,
+                                                                0);
             g.mineral_of_grain =
               dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
                                                 g.mineral_of_grain,
@@ -453,26 +451,26 @@ namespace fdem
     // process 0 opens the files; the others' writer writes nothing
     const auto make_output = [&]() {
       if (part)
+        output = std::make_unique<OutputWriter>(parameters.output,
+                                                parameters.monitors,
+                                                *part->triangulation,
+                                                part->dof_handler.get(),
+                                                nullptr,
+                                                false,
+                                                resume,
+                                                false,
+                                                &explicit_solver->partition());
+      else
         output =
           std::make_unique<OutputWriter>(parameters.output,
                                          parameters.monitors,
-                                         *part->triangulation,
-                                         part->dof_handler.get(),
-                                         nullptr,
-                                         false,
+                                         *triangulation,
+                                         dof_handler.get(),
+                                         thermal_dof_handler.get(),
+                                         thermal_load != nullptr,
                                          resume,
-                                         false,
-                                         &explicit_solver->partition());
-      else
-        output = std::make_unique<OutputWriter>(
-          parameters.output,
-          parameters.monitors,
-          *triangulation,
-          dof_handler.get(),
-          thermal_dof_handler.get(),
-          thermal_load != nullptr,
-          resume,
-          explicit_solver && explicit_solver->mass_scaled());
+                                         explicit_solver &&
+                                           explicit_solver->mass_scaled());
     };
     if (part) // at once: finding the monitor points is collective there
       collectively<InputError>(MPI_COMM_WORLD, make_output);
@@ -524,11 +522,11 @@ namespace fdem
   void
   Simulator::check_distributed(const bool resume) const
   {
-    const auto &p = parameters;
+    const auto &p      = parameters;
     const auto  refuse = [](const std::string &what) {
       throw InputError("'mesh/distributed = true' " + what +
                        " (or set 'mesh/distributed = false': every process "
-                       "then holds the whole model).");
+                        "then holds the whole model).");
     };
     if (p.physics != Parameters::Physics::mechanical)
       refuse("runs the mechanics alone for now: set 'physics = mechanical'");
@@ -597,7 +595,8 @@ namespace fdem
     else
       {
         double min[2] = {-m.min_edge, -m.min_height}, hi = m.max_edge;
-        MPI_Allreduce(MPI_IN_PLACE, min, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+        MPI_Allreduce(
+          MPI_IN_PLACE, min, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
         const unsigned long held =
           dealii::Utilities::MPI::max<unsigned long>(m.n_tets, MPI_COMM_WORLD);
         const double megabytes =
@@ -610,13 +609,13 @@ namespace fdem
             << "      edge length " << -min[0] << " .. "
             << dealii::Utilities::MPI::max(hi, MPI_COMM_WORLD)
             << " m, smallest element height " << -min[1] << " m\n"
-            << "Distributed mesh: " << P.n_ranks
-            << " parts; the largest holds " << held
-            << " tets (its own and the ghosts around them), " << megabytes
-            << " MB\n";
+            << "Distributed mesh: " << P.n_ranks << " parts; the largest holds "
+            << held << " tets (its own and the ghosts around them), "
+            << megabytes << " MB\n";
       }
     std::vector<unsigned long> count(256, 0);
-    for (unsigned int t = part ? P.tet_begin : 0; t < (part ? P.tet_end : m.n_tets);
+    for (unsigned int t = part ? P.tet_begin : 0;
+         t < (part ? P.tet_end : m.n_tets);
          ++t)
       ++count[m.material[t]];
     if (part)
@@ -652,7 +651,7 @@ namespace fdem
         unsigned long n = 0;
         for (unsigned int j = 0; j < m.n_joints; ++j)
           n += m.grain_boundary(j) && (!part || P.owns_joint(j));
-        n = sum(n);
+        n             = sum(n);
         const auto &g = parameters.grain_boundary;
         log << "Grain boundaries (" << n
             << " joints): f_t = " << g.tensile_strength

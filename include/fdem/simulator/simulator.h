@@ -175,15 +175,15 @@ namespace fdem
     /// the grains laid over the mesh (empty without 'grains')
     GrainStructure grains;
 
-    Parameters::All                              parameters;
-    std::ostream                                &log;
-    std::unique_ptr<dealii::Triangulation<3>>    triangulation;
-    std::unique_ptr<dealii::FESystem<3, 3>>      fe;
-    std::unique_ptr<dealii::DoFHandler<3>>       dof_handler;
-    FDEMModel                                    fdem_model;
+    Parameters::All                           parameters;
+    std::ostream                             &log;
+    std::unique_ptr<dealii::Triangulation<3>> triangulation;
+    std::unique_ptr<dealii::FESystem<3, 3>>   fe;
+    std::unique_ptr<dealii::DoFHandler<3>>    dof_handler;
+    FDEMModel                                 fdem_model;
     /// with mesh/distributed: this process's part of the mesh, whose
     /// model the mechanics run on (no triangulation, dof_handler then)
-    std::unique_ptr<LocalModel> part;
+    std::unique_ptr<LocalModel>                  part;
     std::unique_ptr<ExplicitSolver>              explicit_solver;
     std::unique_ptr<OutputWriter>                output;
     std::unique_ptr<dealii::FiniteElement<3, 3>> thermal_fe;
