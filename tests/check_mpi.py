@@ -355,6 +355,32 @@ elif test == "parts":
                            capture_output=True, text=True)
         assert r.returncode == 0, f"{f}: {r.stdout}{r.stderr}"
     print(f"{len(h5)} HDF5 snapshots the same")
+    # checkpoints of the parts (each process its own nodes, joints and
+    # tets at their places in the whole entries): the whole model's
+    # datasets; stopped on 2 processes' parts and resumed on 3, or stopped
+    # on the whole model and resumed on parts: the files of a run never
+    # stopped
+    every = ("checkpoint/interval = 1000", "checkpoint/keep = 5")
+    stop = "time/end time = 2e-4"
+    run("uniaxial_tension", "whole_stopped", 1, *every, stop)
+    run("uniaxial_tension", "parts_stopped", 2, part, *every, stop)
+    for step in (1000, 2000, 3000, 4000):
+        f = [os.path.join(out, d, f"checkpoint_{step:09d}.h5")
+             for d in ("whole_stopped", "parts_stopped")]
+        keys = [l.split()[0] for l in subprocess.run(
+            ["h5ls", f[0]], capture_output=True, text=True).stdout.splitlines()]
+        assert len(keys) > 20, keys
+        for k in keys:
+            r = subprocess.run(["h5diff", f[0], f[1], "/" + k, "/" + k],
+                               capture_output=True, text=True)
+            assert r.returncode == 0, f"{f[1]}: {k} differs\n{r.stdout}"
+    print(f"checkpoints of the parts: {len(keys)} datasets the same")
+    text = run("uniaxial_tension", "parts_stopped", 3, part, *every,
+               resume=True)
+    assert "after step 4000" in text, text
+    same("np1", "parts_stopped")
+    run("uniaxial_tension", "whole_stopped", 3, part, *every, resume=True)
+    same("np1", "whole_stopped")
     # an instability found on one process's part: every process stops, the
     # same message as the whole model's, said once
     away = ("boundary conditions/bc 1/function = "
@@ -372,8 +398,8 @@ elif test == "parts":
             ("uniaxial_tension", ("contact/enable = true",),
              "has no contact yet"),
             ("tests/inputs/crack_heat", (), "runs the mechanics alone"),
-            ("uniaxial_tension", ("checkpoint/interval = 1000",),
-             "writes and reads no checkpoints yet")):
+            ("uniaxial_tension", ("mechanics/mass scaling = true",),
+             "has no mass scaling yet")):
         text = run(case, "refused", 2, part, *sets, expect=1)
         assert text.count("Input error:") == 1 and what in text, text
         print(text.strip().splitlines()[-1])

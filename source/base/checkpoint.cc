@@ -347,6 +347,26 @@ namespace fdem
     return p;
   }
 
+  Checkpoint::Pieces
+  Checkpoint::Pieces::part(const std::uint64_t               n_items,
+                           std::vector<std::uint64_t>        whole_item,
+                           const std::vector<std::uint32_t> &own)
+  {
+    Pieces p;
+    p.n_items = n_items;
+    for (const std::uint64_t i : own)
+      {
+        auto *r = p.runs.empty() ? nullptr : &p.runs.back();
+        if (r && (*r)[0] + (*r)[2] == i && (*r)[1] + (*r)[2] == whole_item[i])
+          ++(*r)[2];
+        else
+          p.runs.push_back({{i, whole_item[i], 1}});
+      }
+    p.whole_item =
+      std::make_shared<const std::vector<std::uint64_t>>(std::move(whole_item));
+    return p;
+  }
+
   std::uint64_t
   Checkpoint::size_in_file(const std::string                   &name,
                            const Entry                         &e,

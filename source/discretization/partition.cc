@@ -4,6 +4,7 @@
 #include <fdem/discretization/partition.h>
 
 #include <algorithm>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -53,6 +54,41 @@ namespace fdem
   Partition::global_joint(const unsigned int j) const
   {
     return part ? part->global_joint[j] : j;
+  }
+
+  Checkpoint::Pieces
+  Partition::part_nodes() const
+  {
+    std::vector<std::uint64_t> whole(model.n_nodes);
+    for (unsigned int n = 0; n < model.n_nodes; ++n)
+      whole[n] = part->global_node(n);
+    std::vector<std::uint32_t> own(node_end() - node_begin());
+    std::iota(own.begin(), own.end(), node_begin());
+    return Checkpoint::Pieces::part(4 * std::uint64_t(part->n_global_tets),
+                                    std::move(whole),
+                                    own);
+  }
+
+  Checkpoint::Pieces
+  Partition::part_joints() const
+  {
+    const auto                 r = own_joints();
+    std::vector<std::uint64_t> whole(part->global_joint.begin(),
+                                     part->global_joint.end());
+    return Checkpoint::Pieces::part(part->n_global_joints,
+                                    std::move(whole),
+                                    std::vector<std::uint32_t>(r.begin(),
+                                                               r.end()));
+  }
+
+  Checkpoint::Pieces
+  Partition::part_tets() const
+  {
+    std::vector<std::uint64_t> whole(part->global_tet.begin(),
+                                     part->global_tet.end());
+    std::vector<std::uint32_t> own(tet_end - tet_begin);
+    std::iota(own.begin(), own.end(), tet_begin);
+    return Checkpoint::Pieces::part(part->n_global_tets, std::move(whole), own);
   }
 
   int

@@ -294,13 +294,31 @@ namespace fdem
     for (unsigned int k = 0; k < constraints.size(); ++k)
       if (partition.owns_node(constraints[k].node))
         own_constraints.push_back(k);
-    c.item("boundary_conditions.face_work",
-           fw,
-           Checkpoint::Pieces::of(fw.size(), own_faces),
-           1);
+    // a part of the mesh: the whole lists are the processes' own items in
+    // process order (synchronize())
+    const bool part  = partition.is_part() && partition.distributed();
+    const auto piece = [&](const std::vector<std::uint32_t> &own,
+                           const std::size_t                 n) {
+      if (!part)
+        return Checkpoint::Pieces::of(n, own);
+      std::uint64_t count = own.size(), first = 0, total = 0;
+      check_mpi(
+        MPI_Exscan(&count, &first, 1, MPI_UINT64_T, MPI_SUM, partition.comm),
+        "the boundary conditions' checkpoint");
+      check_mpi(
+        MPI_Allreduce(&count, &total, 1, MPI_UINT64_T, MPI_SUM, partition.comm),
+        "the boundary conditions' checkpoint");
+      if (partition.rank == 0)
+        first = 0;
+      std::vector<std::uint64_t> whole(n, 0); // (others' items: not read)
+      for (std::size_t k = 0; k < own.size(); ++k)
+        whole[own[k]] = first + k;
+      return Checkpoint::Pieces::part(total, std::move(whole), own);
+    };
+    c.item("boundary_conditions.face_work", fw, piece(own_faces, fw.size()), 1);
     c.item("boundary_conditions.constraint_work",
            cw,
-           Checkpoint::Pieces::of(cw.size(), own_constraints),
+           piece(own_constraints, cw.size()),
            1);
     if (c.reading())
       {

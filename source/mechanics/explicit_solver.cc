@@ -1626,9 +1626,6 @@ namespace fdem
   void
   ExplicitSolver::state(Checkpoint &c)
   {
-    if (parts->is_part())
-      throw std::logic_error("ExplicitSolver::state(): checkpoints of a part "
-                             "of the mesh are not done yet");
     if (c.in_pieces())
       {
         // the own part only: synchronize() makes it whole after reading
@@ -1643,13 +1640,20 @@ namespace fdem
       require_sync("state()");
     // written in pieces, each process its own nodes, joints, tets and
     // blocks of tets (the breaks are merged: every process has them all)
-    const Partition &P = *parts;
+    // (a part of the mesh: the own items at their places in the whole
+    // entries, every item of the part read from there)
+    const Partition &P     = *parts;
+    const bool       whole = !P.is_part();
     const auto       nodes =
-      Checkpoint::Pieces::range(model.n_nodes, P.node_begin(), P.node_end());
+      whole ?
+              Checkpoint::Pieces::range(model.n_nodes, P.node_begin(), P.node_end()) :
+              P.part_nodes();
     const auto own_joints =
-      Checkpoint::Pieces::of(model.n_joints, P.own_joints());
+      whole ? Checkpoint::Pieces::of(model.n_joints, P.own_joints()) :
+              P.part_joints();
     const auto tets =
-      Checkpoint::Pieces::range(model.n_tets, P.tet_begin, P.tet_end);
+      whole ? Checkpoint::Pieces::range(model.n_tets, P.tet_begin, P.tet_end) :
+              P.part_tets();
     const auto blocks = P.own_blocks();
     // an array per tet or block, or empty
     const auto item = [&c](const char               *name,

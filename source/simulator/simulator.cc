@@ -171,15 +171,16 @@ namespace fdem
     }
 
     /// The parameters in effect without the entries a resumed run may
-    /// change: end times, step limit, threads, progress and checkpoints;
-    /// one 'path/entry = value' line each.
+    /// change: end times, step limit, threads, progress, checkpoints and
+    /// whether the mesh is distributed; one 'path/entry = value' line each.
     std::string
     resumable_parameters(const std::string &in_effect)
     {
       std::string out;
       for (const auto &[entry, value] : Parameters::entries_of(in_effect))
         if (entry.rfind("checkpoint/", 0) != 0 &&
-            entry != "number of threads" && entry != "time/end time" &&
+            entry != "number of threads" && entry != "mesh/distributed" &&
+            entry != "time/end time" &&
             entry != "time/maximum number of steps" &&
             entry != "heat/end time" && entry != "output/progress interval")
           out += entry + " = " + value + "\n";
@@ -317,7 +318,7 @@ namespace fdem
     unsigned int n_ids = 1;
     if (parameters.mesh.distributed)
       {
-        check_distributed(resume);
+        check_distributed();
         // process 0 meshes and lays the grains, then sends the others
         // their parts of the mesh and what they need of the rest
         part = std::make_unique<LocalModel>(
@@ -520,7 +521,7 @@ namespace fdem
   }
 
   void
-  Simulator::check_distributed(const bool resume) const
+  Simulator::check_distributed() const
   {
     const auto &p      = parameters;
     const auto  refuse = [](const std::string &what) {
@@ -534,10 +535,6 @@ namespace fdem
       refuse("has no contact yet: set 'contact/enable = false'");
     if (p.mechanics.mass_scaling)
       refuse("has no mass scaling yet: set 'mechanics/mass scaling = false'");
-    if (resume || p.checkpoint.interval > 0 || p.checkpoint.wall_interval > 0)
-      refuse("writes and reads no checkpoints yet: set 'checkpoint/interval "
-             "= 0' and 'checkpoint/wall interval = 0', and run without "
-             "--resume");
   }
 
   void
@@ -881,7 +878,7 @@ namespace fdem
           }
         if (now - last_progress > parameters.output.progress_interval)
           progress();
-        if ((checkpoint || stop != 0) && !part) // (parts: none yet)
+        if (checkpoint || stop != 0)
           {
             write_checkpoint(step);
             last_checkpoint = wall_time();
@@ -893,12 +890,6 @@ namespace fdem
               write(p.write_statistics);
             progress();
             const std::string signal = stop == SIGINT ? "SIGINT" : "SIGTERM";
-            if (part)
-              throw StoppedBySignal(
-                signal + " after " + p.step_name + " " + std::to_string(step) +
-                ": stopped without a checkpoint (a distributed mesh writes "
-                "none yet); the output so far is in '" +
-                parameters.output.directory + "'.");
             throw StoppedBySignal(
               signal + " after " + p.step_name + " " + std::to_string(step) +
               ": checkpoint written to '" + parameters.output.directory +
@@ -931,8 +922,6 @@ namespace fdem
   void
   Simulator::keep_last_good(const std::uint64_t step)
   {
-    if (part) // (a part's state is not saved yet)
-      return;
     last_good        = std::make_unique<Checkpoint>();
     last_good_step   = step;
     std::string mesh = mesh_hash, prm = parameters.parameters_in_effect;
@@ -947,8 +936,6 @@ namespace fdem
   std::string
   Simulator::write_last_good()
   {
-    if (part)
-      return " (A distributed mesh keeps no last good state yet.)";
     if (!last_good)
       return "";
     const std::string  dir  = parameters.output.directory;
@@ -958,6 +945,13 @@ namespace fdem
       {
         // each process its part (collective)
         last_good->write(file, MPI_COMM_WORLD);
+        if (part) // (a part's state is not made whole for a VTU file)
+          {
+            m << " The last good state (step " << last_good_step << ") is in '"
+              << file << "', to resume from.";
+            last_good.reset();
+            return m.str();
+          }
         // the solvers back to that state (not the output: its files stay),
         // whole for the snapshot of it
         last_good->rewind();
@@ -1302,7 +1296,8 @@ namespace fdem
                          "' was written with other parameters ('" + la +
                          "'; now '" + lb +
                          "'). Only end times, the step limit, threads, "
-                         "progress and checkpoint entries may change.");
+                         "progress, checkpoint entries and 'mesh/distributed' "
+                         "may change.");
       }
     state(*c);
     log << "Resumed from '" << c->file() << "' after step " << loop.n_steps

@@ -1,6 +1,7 @@
 #ifndef fdem_base_checkpoint_h
 #define fdem_base_checkpoint_h
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <map>
@@ -107,6 +108,18 @@ namespace fdem
       /// follow those of the processes before it in the whole entry.
       static Pieces
       concatenated(std::uint64_t first, std::uint64_t count);
+
+      /// A part of the mesh (LocalModel): item i of this process's array
+      /// is item whole_item[i] of the whole entry; those in @p own
+      /// (increasing) are what it writes. Read, every item of the array
+      /// (own or a ghost's copy) comes from its place in the whole entry.
+      static Pieces
+      part(std::uint64_t                     n_items,
+           std::vector<std::uint64_t>        whole_item,
+           const std::vector<std::uint32_t> &own);
+      /// Read into a part: item i of this process's array is this item of
+      /// the whole entry (none: the array is whole, as written).
+      std::shared_ptr<const std::vector<std::uint64_t>> whole_item;
     };
 
     /// An empty checkpoint to fill with item() calls and write().
@@ -190,6 +203,23 @@ namespace fdem
          const Pieces      &pieces,
          const unsigned int width)
     {
+      if (reading() && pieces.whole_item)
+        {
+          // a part of the mesh: its items from the whole entry
+          std::vector<T> whole;
+          item(name, whole);
+          const auto &w = *pieces.whole_item;
+          v.resize(w.size() * width);
+          for (std::size_t i = 0; i < w.size(); ++i)
+            {
+              if ((w[i] + 1) * width > whole.size())
+                refuse(name,
+                       "has " + std::to_string(whole.size()) +
+                         " values, too few for this mesh");
+              std::copy_n(&whole[w[i] * width], width, &v[i * width]);
+            }
+          return;
+        }
       item(name, v);
       own_part(name, pieces, width);
     }

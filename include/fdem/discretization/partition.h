@@ -282,6 +282,17 @@ namespace fdem
     int
     local_joint(const unsigned int g) const;
 
+    /// A part of the mesh's checkpoint entries per node, joint and tet:
+    /// the own items written at their places in the whole entry, every
+    /// item (own or a ghost's copy) read from its place there
+    /// (Checkpoint::Pieces::part).
+    Checkpoint::Pieces
+    part_nodes() const;
+    Checkpoint::Pieces
+    part_joints() const;
+    Checkpoint::Pieces
+    part_tets() const;
+
     /// This process's nodes (those of its tets).
     unsigned int
     node_begin() const

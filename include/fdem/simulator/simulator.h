@@ -113,7 +113,7 @@ namespace fdem
     check_settled();
     /// Refuses what a distributed mesh (mesh/distributed) cannot run yet.
     void
-    check_distributed(bool resume) const;
+    check_distributed() const;
     /// Refuses a run of more steps than could ever end.
     void
     check_step_count() const;
