@@ -341,6 +341,20 @@ elif test == "parts":
     for n in (2, 3):
         run("uniaxial_tension", f"extra_parts_np{n}", n, part, *extra)
         same("extra_np1", f"extra_parts_np{n}")
+    # the hollow cylinder (gmsh on process 0 alone, the Morton order), a
+    # pressure on the bore (loaded faces of the parts), monitors in the
+    # cylinder's frame: cracks from the bore, the same files on 3 parts
+    bore = ("physics = mechanical", "boundary conditions/bc 2/boundary id = 0",
+            "boundary conditions/bc 2/type = pressure",
+            "boundary conditions/bc 2/function = 3e7*min(t/1e-4,1)",
+            "time/end time = 1.5e-4", "material 0/tensile strength = 3e6",
+            "output/vtu interval = 5e-5", "output/statistics interval = 200",
+            "monitors/interval = 200")
+    run("cylinder_thermal_stress", "bore_np1", 1, *bore)
+    rows = open(os.path.join(out, "bore_np1", "breaks.csv")).readlines()
+    assert len(rows) > 50, len(rows)
+    run("cylinder_thermal_stress", "bore_parts_np3", 3, part, *bore)
+    same("bore_np1", "bore_parts_np3")
     # HDF5 snapshots, each process its own tets': the same datasets
     hdf5 = "output/field format = hdf5"
     run("uniaxial_tension", "hdf5_np1", 1, hdf5)
