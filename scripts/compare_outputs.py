@@ -6,8 +6,8 @@
 CSV files (statistics, breaks, heat, monitors, coupled) must be bitwise the
 same; VTU and PVD files are compared without the line in which deal.II
 writes the date of writing. A snapshot written in pieces by several
-processes (NAME.pvtu and its pieces NAME.RRRR.vtu) is compared as one
-data set: its pieces' points, cells and fields joined in process order must
+processes (NAME.pvtu and its pieces NAME.RRRR.vtu, or NAME.RRRR.KKKK.vtu
+where a process wrote several) is compared as one data set: its pieces' points, cells and fields joined in process order must
 be the same bits as the other run's NAME.vtu (or joined pieces); a .pvd
 that lists .pvtu files is compared as if it listed the .vtu files. parameters.prm, checkpoints (.h5) and the .msh
 a .geo case meshes are not compared. For a CSV file that differs the first differing row is
@@ -37,7 +37,7 @@ def lines(path):
 
 TYPES = {"Float32": "f", "Float64": "d", "Int32": "i", "UInt32": "I",
          "Int64": "q", "UInt64": "Q", "UInt8": "B", "Int8": "b"}
-PIECE = re.compile(r"^(.*)\.(\d{4})\.vtu$")
+PIECE = re.compile(r"^(.*?)\.(\d{4})(\.\d{4})?\.vtu$")
 
 
 def decode(array):

@@ -355,6 +355,18 @@ elif test == "parts":
     assert len(rows) > 50, len(rows)
     run("cylinder_thermal_stress", "bore_parts_np3", 3, part, *bore)
     same("bore_np1", "bore_parts_np3")
+    # more than 65,536 own tets a process: its VTU piece in several files
+    # (at most 65,536 tets each; the .pvtu lists them in process order)
+    big = ("mesh/box/subdivisions = 20, 20, 70",
+           "time/maximum number of steps = 30", "output/vtu interval = 0",
+           "output/statistics interval = 10", "output/recovered stress = true")
+    run("uniaxial_tension", "big_np1", 1, *big)
+    for n, sets in ((2, (part,)), (2, ())):
+        name = f"big_np{n}" + ("_parts" if sets else "")
+        run("uniaxial_tension", name, n, *sets, *big)
+        assert os.path.exists(os.path.join(out, name,
+                                           "solution_00001.0001.0001.vtu"))
+        same("big_np1", name)
     # HDF5 snapshots, each process its own tets': the same datasets
     hdf5 = "output/field format = hdf5"
     run("uniaxial_tension", "hdf5_np1", 1, hdf5)

@@ -355,16 +355,9 @@ namespace fdem
     const unsigned int t_first = pieces ? ranges.tet_begin : 0,
                        t_end =
                          pieces ? ranges.tet_end : ranges.tet_range.back();
-    dealii::DataOut<3> data_out;
-    data_out.attach_dof_handler(mechanics_dofs ? *mechanics_dofs :
-                                                 *thermal_dofs);
-    using Cell = dealii::DataOut<3>::cell_iterator;
-    if (pieces)
-      data_out.set_cell_selection(
-        dealii::FilteredIterator<Cell>([t_first, t_end](const Cell &c) {
-          return c->is_active() && c->active_cell_index() >= t_first &&
-                 c->active_cell_index() < t_end;
-        }));
+    // the fields, added to each DataOut the snapshot is written from
+    using Out = dealii::DataOut<3>;
+    std::vector<std::function<void(Out &)>> fields;
     const std::vector<
       dealii::DataComponentInterpretation::DataComponentInterpretation>
       vector_field(
@@ -389,14 +382,16 @@ namespace fdem
             displacement[model->dof[i]] = model->x[i] - model->X0[i];
             velocity[model->dof[i]]     = model->v[i];
           }
-        data_out.add_data_vector(displacement,
-                                 std::vector<std::string>(3, "displacement"),
-                                 dealii::DataOut<3>::type_dof_data,
-                                 vector_field);
-        data_out.add_data_vector(velocity,
-                                 std::vector<std::string>(3, "velocity"),
-                                 dealii::DataOut<3>::type_dof_data,
-                                 vector_field);
+        for (auto *v : {&displacement, &velocity})
+          fields.push_back([&, v](Out &d) {
+            d.add_data_vector(*v,
+                              std::vector<std::string>(3,
+                                                       v == &velocity ?
+                                                         "velocity" :
+                                                         "displacement"),
+                              Out::type_dof_data,
+                              vector_field);
+          });
         const unsigned int n = model->n_tets;
         cell_names           = {"stress_xx",
                                 "stress_yy",
@@ -450,15 +445,17 @@ namespace fdem
           dof_vector(r, dh);
         for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
           put_stress(R[c], recovered, corner_dof[c]);
-        const char *names[7] = {"recovered_stress_xx",
-                                "recovered_stress_yy",
-                                "recovered_stress_zz",
-                                "recovered_stress_xy",
-                                "recovered_stress_yz",
-                                "recovered_stress_xz",
-                                "recovered_max_principal_stress"};
+        static const char *names[7] = {"recovered_stress_xx",
+                                       "recovered_stress_yy",
+                                       "recovered_stress_zz",
+                                       "recovered_stress_xy",
+                                       "recovered_stress_yz",
+                                       "recovered_stress_xz",
+                                       "recovered_max_principal_stress"};
         for (unsigned int k = 0; k < 7; ++k)
-          data_out.add_data_vector(*corner_dofs, recovered[k], names[k]);
+          fields.push_back([&, k](Out &d) {
+            d.add_data_vector(*corner_dofs, recovered[k], names[k]);
+          });
       }
     if (heat)
       {
@@ -470,19 +467,21 @@ namespace fdem
             for (unsigned int c = 0; c < corner_dof.size(); ++c)
               temperature[corner_dof[c]] =
                 heat->temperature[heat->tet_nodes[c]];
-            data_out.add_data_vector(*corner_dofs, temperature, "temperature");
+            fields.push_back([&](Out &d) {
+              d.add_data_vector(*corner_dofs, temperature, "temperature");
+            });
           }
         else
           {
             temperature.reinit(thermal_dofs->n_dofs());
             for (unsigned int i = 0; i < temperature.size(); ++i)
               temperature[i] = heat->temperature[i];
-            if (mechanics_dofs)
-              data_out.add_data_vector(*thermal_dofs,
-                                       temperature,
-                                       "temperature");
-            else
-              data_out.add_data_vector(temperature, "temperature");
+            fields.push_back([&](Out &d) {
+              if (mechanics_dofs)
+                d.add_data_vector(*thermal_dofs, temperature, "temperature");
+              else
+                d.add_data_vector(temperature, "temperature");
+            });
           }
         const unsigned int n = heat->tet_nodes.size() / 4;
         for (const char *name : {"heat_flux_x", "heat_flux_y", "heat_flux_z"})
@@ -498,25 +497,41 @@ namespace fdem
           }
       }
     for (unsigned int k = 0; k < cell.size(); ++k)
-      data_out.add_data_vector(cell[k],
-                               cell_names[k],
-                               dealii::DataOut<3>::type_cell_data);
-    const dealii::MappingFE<3> mapping(dealii::FE_SimplexP<3>(1));
-    data_out.build_patches(mapping, 1);
+      fields.push_back([&, k](Out &d) {
+        d.add_data_vector(cell[k], cell_names[k], Out::type_cell_data);
+      });
+    // the patches of the tets [first, last) (a piece: of this process's)
+    const dealii::MappingFE<3>    mapping(dealii::FE_SimplexP<3>(1));
     dealii::DataOutBase::VtkFlags flags;
-    flags.time  = time;
-    flags.cycle = step;
-    data_out.set_flags(flags);
+    flags.time     = time;
+    flags.cycle    = step;
+    const auto out = [&](const unsigned int first, const unsigned int last) {
+      auto d = std::make_unique<Out>();
+      d->attach_dof_handler(mechanics_dofs ? *mechanics_dofs : *thermal_dofs);
+      using Cell = Out::cell_iterator;
+      if (pieces)
+        d->set_cell_selection(
+          dealii::FilteredIterator<Cell>([first, last](const Cell &c) {
+            return c->is_active() && c->active_cell_index() >= first &&
+                   c->active_cell_index() < last;
+          }));
+      for (const auto &f : fields)
+        f(*d);
+      d->build_patches(mapping, 1);
+      d->set_flags(flags);
+      return d;
+    };
     if (listed && hdf5)
       write_hdf5(
         base + ".h5",
         time,
         [&](dealii::DataOutBase::DataOutFilter &filter,
             const std::string                  &path) {
-          data_out.write_filtered_data(filter);
-          data_out.write_hdf5_parallel(filter,
-                                       path,
-                                       pieces ? ranges.comm : MPI_COMM_SELF);
+          const auto d = out(t_first, t_end);
+          d->write_filtered_data(filter);
+          d->write_hdf5_parallel(filter,
+                                 path,
+                                 pieces ? ranges.comm : MPI_COMM_SELF);
         },
         dealii::ReferenceCells::Tetrahedron,
         3,
@@ -525,21 +540,55 @@ namespace fdem
         pieces ? ranges.comm : MPI_COMM_SELF);
     else if (pieces)
       {
-        const auto piece = [&base](const unsigned int r) {
+        // at most cells_per_piece tets a piece, so that the patches of
+        // one piece at a time are in memory: process r writes
+        // base.RRRR.vtu, or base.RRRR.KKKK.vtu if it has several pieces
+        const unsigned int n =
+          (t_end - t_first + cells_per_piece - 1) / cells_per_piece;
+        std::vector<unsigned int> n_pieces(ranges.n_ranks, 0);
+        check_mpi(MPI_Gather(&n,
+                             1,
+                             MPI_UNSIGNED,
+                             n_pieces.data(),
+                             1,
+                             MPI_UNSIGNED,
+                             0,
+                             ranges.comm),
+                  "the snapshot's pieces");
+        const auto piece = [&base](const unsigned int r,
+                                   const unsigned int k,
+                                   const unsigned int of) {
           std::ostringstream s;
-          s << base << '.' << std::setw(4) << std::setfill('0') << r << ".vtu";
+          s << base << '.' << std::setw(4) << std::setfill('0') << r;
+          if (of > 1)
+            s << '.' << std::setw(4) << std::setfill('0') << k;
+          s << ".vtu";
           return s.str();
         };
-        write_atomically(piece(ranges.rank),
-                         [&](std::ostream &out) { data_out.write_vtu(out); });
+        // (adding a vector of a part of the mesh to a DataOut is
+        // collective: every process makes as many as the most pieces)
+        const unsigned int most = dealii::Utilities::MPI::broadcast(
+          ranges.comm, *std::max_element(n_pieces.begin(), n_pieces.end()), 0);
+        std::unique_ptr<Out> d;
+        for (unsigned int k = 0; k < most; ++k)
+          {
+            d.reset();
+            const unsigned int first =
+              std::min(t_end, t_first + k * cells_per_piece);
+            d = out(first, std::min(t_end, first + cells_per_piece));
+            if (k < n)
+              write_atomically(piece(ranges.rank, k, n),
+                               [&](std::ostream &o) { d->write_vtu(o); });
+          }
         if (active)
           {
             std::vector<std::string> names;
             for (unsigned int r = 0; r < ranges.n_ranks; ++r)
-              names.push_back(piece(r));
+              for (unsigned int k = 0; k < n_pieces[r]; ++k)
+                names.push_back(piece(r, k, n_pieces[r]));
             const std::string name = base + ".pvtu";
-            write_atomically(name, [&](std::ostream &out) {
-              data_out.write_pvtu_record(out, names);
+            write_atomically(name, [&](std::ostream &o) {
+              d->write_pvtu_record(o, names);
             });
             solution_records.emplace_back(time, name);
             write_pvd_records();
@@ -548,8 +597,8 @@ namespace fdem
     else
       {
         const std::string name = base + ".vtu";
-        write_atomically(name,
-                         [&](std::ostream &out) { data_out.write_vtu(out); });
+        const auto        d    = out(t_first, t_end);
+        write_atomically(name, [&](std::ostream &o) { d->write_vtu(o); });
         if (listed)
           {
             solution_records.emplace_back(time, name);

@@ -187,7 +187,10 @@ namespace fdem
     {
       return ranges.distributed();
     }
-    unsigned int snapshot = 0;
+    /// A VTU snapshot in pieces: at most this many of a process's tets in
+    /// one piece file (the patches of one piece at a time are in memory).
+    static constexpr unsigned int cells_per_piece = 1u << 16;
+    unsigned int                  snapshot        = 0;
   };
 } // namespace fdem
 
