@@ -5,7 +5,9 @@
 
 CSV files (statistics, breaks, heat, monitors, coupled) must be bitwise the
 same; VTU and PVD files are compared without the line in which deal.II
-writes the date of writing. A snapshot written in pieces by several
+writes the date of writing, and a VTU file that differs then is compared
+as a data set (its decoded points, cells and fields: the same values
+written at another compression level are the same). A snapshot written in pieces by several
 processes (NAME.pvtu and its pieces NAME.RRRR.vtu, or NAME.RRRR.KKKK.vtu
 where a process wrote several) is compared as one data set: its pieces' points, cells and fields joined in process order must
 be the same bits as the other run's NAME.vtu (or joined pieces); a .pvd
@@ -146,6 +148,10 @@ def main():
             lb = [l.replace(b".pvtu", b".vtu") for l in lb]
         if la == lb:
             print(f"{name}: identical")
+            continue
+        if name.endswith(".vtu") and dataset([pa]) == dataset([pb]):
+            # the same values, written otherwise (output/vtu compression)
+            print(f"{name}: identical (as a data set)")
             continue
         same = False
         first = next((i for i, (x, y) in enumerate(zip(la, lb)) if x != y),

@@ -207,6 +207,12 @@ foreach(t mechanical mechanical_twice sigterm hdf5 heat coupled cracks mass_scal
 endforeach()
 set_tests_properties(resume.coupled PROPERTIES TIMEOUT 900)
 
+# The VTU files' compression level: the same values, other sizes.
+add_test(NAME output.vtu_compression
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_compression.py
+          $<TARGET_FILE:fdem-tm3d> ${CMAKE_SOURCE_DIR}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
 # Distributed runs: mpirun -np 1 to 4 (oversubscribed on a small machine)
 # write the same files, bit for bit; bad input is refused once, by all.
 foreach(t uniaxial cracking contact heat resume checkpoint bad_input too_many

@@ -36,6 +36,11 @@ namespace fdem
     , thermal_dofs(thermal)
     , recovered_stress(output.recovered_stress)
     , hdf5(output.field_format == Parameters::FieldFormat::hdf5)
+    , compression(output.vtu_compression == Parameters::VtuCompression::fast ?
+                    dealii::DataOutBase::VtkFlags::best_speed :
+                  output.vtu_compression == Parameters::VtuCompression::small ?
+                    dealii::DataOutBase::VtkFlags::best_compression :
+                    dealii::DataOutBase::VtkFlags::default_compression)
     , active(this_process() == 0)
     , ranges(part_tets ? *part_tets :
                          TetRanges(tria.n_active_cells(), MPI_COMM_WORLD))
@@ -503,8 +508,9 @@ namespace fdem
     // the patches of the tets [first, last) (a piece: of this process's)
     const dealii::MappingFE<3>    mapping(dealii::FE_SimplexP<3>(1));
     dealii::DataOutBase::VtkFlags flags;
-    flags.time     = time;
-    flags.cycle    = step;
+    flags.compression_level = compression;
+    flags.time              = time;
+    flags.cycle             = step;
     const auto out = [&](const unsigned int first, const unsigned int last) {
       auto d = std::make_unique<Out>();
       d->attach_dof_handler(mechanics_dofs ? *mechanics_dofs : *thermal_dofs);
@@ -638,8 +644,9 @@ namespace fdem
     const std::vector<std::string> names = {
       "mode", "break_time", "break_step", "tensile_strength", "grain_boundary"};
     dealii::DataOutBase::VtkFlags flags;
-    flags.time  = solver.time;
-    flags.cycle = solver.step;
+    flags.compression_level = compression;
+    flags.time              = solver.time;
+    flags.cycle             = solver.step;
     if (listed && hdf5)
       {
         write_hdf5(

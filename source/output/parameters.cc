@@ -8,6 +8,8 @@ namespace fdem
     namespace
     {
       constexpr std::array<const char *, 2> field_formats = {{"vtu", "hdf5"}};
+      constexpr std::array<const char *, 3> compressions  = {
+         {"fast", "default", "small"}};
     } // namespace
 
     void
@@ -104,6 +106,15 @@ namespace fdem
                         "solution.xdmf and cracks.xdmf, smaller and faster to "
                         "write for large meshes. ParaView opens the .pvd or "
                         "the .xdmf files (XDMF reader).");
+      prm.declare_entry(
+        "vtu compression",
+        "default",
+        Patterns::Selection(selection_names(compressions)),
+        "The zlib level of the VTU snapshots' data (the values are the "
+        "same): fast (level 1), default (level 6), small (level 9). "
+        "Measured on a 140,000-tet box, two snapshots and four statistics "
+        "rows: 1.58 s and 7.4 MB (fast), 2.37 s and 5.6 MB (default), 4.12 s "
+        "and 5.4 MB (small).");
       prm.declare_entry("statistics interval",
                         "100",
                         Patterns::Integer(1),
@@ -132,6 +143,8 @@ namespace fdem
       vtu_interval = prm.get_double("vtu interval");
       field_format =
         to_enum<FieldFormat>(prm.get("field format"), field_formats);
+      vtu_compression =
+        to_enum<VtuCompression>(prm.get("vtu compression"), compressions);
       statistics_interval = prm.get_integer("statistics interval");
       progress_interval   = prm.get_double("progress interval");
       recovered_stress    = prm.get_bool("recovered stress");

@@ -174,6 +174,8 @@ namespace fdem
     /// HDF5 output: the XDMF entries of the snapshots so far
     std::vector<std::string> solution_xdmf, crack_xdmf;
     bool                     hdf5 = false;
+    /// the zlib level of the VTU files (output/vtu compression)
+    dealii::DataOutBase::VtkFlags::ZlibCompressionLevel compression;
     std::ofstream statistics, breaks, heat_statistics, coupled_statistics;
     std::unique_ptr<MonitorWriter> monitor_writer;
     std::size_t                    events_written = 0;

@@ -38,15 +38,24 @@ namespace fdem
       hdf5, ///< one .h5 per snapshot, listed in an .xdmf
     };
 
+    /// The zlib level of the VTU snapshots.
+    enum class VtuCompression
+    {
+      fast,     ///< level 1
+      standard, ///< level 6 ("default")
+      small     ///< level 9
+    };
+
     /// Output (subsection "output").
     struct Output
     {
-      std::string  directory;
-      FieldFormat  field_format;
-      double       vtu_interval;        ///< s; 0: first and last step only
-      unsigned int statistics_interval; ///< steps
-      double       progress_interval;   ///< wall-clock seconds
-      bool         recovered_stress;    ///< write the recovered nodal stress
+      std::string    directory;
+      FieldFormat    field_format;
+      VtuCompression vtu_compression;
+      double         vtu_interval;        ///< s; 0: first and last step only
+      unsigned int   statistics_interval; ///< steps
+      double         progress_interval;   ///< wall-clock seconds
+      bool           recovered_stress;    ///< write the recovered nodal stress
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
