@@ -355,6 +355,19 @@ elif test == "parts":
     assert len(rows) > 50, len(rows)
     run("cylinder_thermal_stress", "bore_parts_np3", 3, part, *bore)
     same("bore_np1", "bore_parts_np3")
+    # with Weibull strengths, stopped on 2 processes' parts after breaks
+    # all round the bore (joints of every part) and resumed on 3: the
+    # breaks so far keep their strengths (in the checkpoint: process 0,
+    # which writes the cracks, lacks most of those joints)
+    weibull = bore + ("material 0/weibull modulus = 6",
+                      "checkpoint/interval = 1000")
+    run("cylinder_thermal_stress", "bore_weibull", 1, *weibull)
+    run("cylinder_thermal_stress", "bore_weibull_parts", 2, part, *weibull,
+        "time/end time = 1e-4")
+    text = run("cylinder_thermal_stress", "bore_weibull_parts", 3, part,
+               *weibull, resume=True)
+    assert "after step 2000" in text, text
+    same("bore_weibull", "bore_weibull_parts")
     # more than 65,536 own tets a process: its VTU piece in several files
     # (at most 65,536 tets each; the .pvtu lists them in process order)
     big = ("mesh/box/subdivisions = 20, 20, 70",
@@ -386,11 +399,14 @@ elif test == "parts":
     # datasets; stopped on 2 processes' parts and resumed on 3, or stopped
     # on the whole model and resumed on parts: the files of a run never
     # stopped
-    every = ("checkpoint/interval = 1000", "checkpoint/keep = 5")
-    stop = "time/end time = 2e-4"
+    # (with grains and Weibull strengths, stopped after the first breaks,
+    # from step 3,110: the breaks so far, with their joints' strengths,
+    # travel in the checkpoint)
+    every = extra + ("checkpoint/interval = 1000", "checkpoint/keep = 10")
+    stop = "time/end time = 3e-4"
     run("uniaxial_tension", "whole_stopped", 1, *every, stop)
     run("uniaxial_tension", "parts_stopped", 2, part, *every, stop)
-    for step in (1000, 2000, 3000, 4000):
+    for step in (1000, 3000, 6000):
         f = [os.path.join(out, d, f"checkpoint_{step:09d}.h5")
              for d in ("whole_stopped", "parts_stopped")]
         keys = [l.split()[0] for l in subprocess.run(
@@ -403,10 +419,10 @@ elif test == "parts":
     print(f"checkpoints of the parts: {len(keys)} datasets the same")
     text = run("uniaxial_tension", "parts_stopped", 3, part, *every,
                resume=True)
-    assert "after step 4000" in text, text
-    same("np1", "parts_stopped")
+    assert "after step 6000" in text, text
+    same("extra_np1", "parts_stopped")
     run("uniaxial_tension", "whole_stopped", 3, part, *every, resume=True)
-    same("np1", "whole_stopped")
+    same("extra_np1", "whole_stopped")
     # an instability found on one process's part: every process stops, the
     # same message as the whole model's, said once
     away = ("boundary conditions/bc 1/function = "

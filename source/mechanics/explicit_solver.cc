@@ -1685,10 +1685,12 @@ namespace fdem
     // the breaks so far, field by field
     std::vector<std::uint64_t> steps, coupled_steps;
     std::vector<std::uint32_t> joints;
-    std::vector<std::uint8_t>  modes;
-    std::vector<double>        times, positions, handed;
+    std::vector<std::uint8_t>  modes, grain_boundaries;
+    std::vector<double>        times, positions, handed, strengths;
     for (const auto &e : events)
       {
+        strengths.push_back(e.tensile_strength);
+        grain_boundaries.push_back(e.grain_boundary);
         steps.push_back(e.step);
         coupled_steps.push_back(e.coupled_step);
         joints.push_back(e.joint);
@@ -1704,6 +1706,9 @@ namespace fdem
     c.item("mechanics.events.time", times);
     c.item("mechanics.events.position", positions);
     c.item("mechanics.events.handed_to_contact", handed);
+    // (a part of the mesh may not hold a break's joint)
+    c.item("mechanics.events.tensile_strength", strengths);
+    c.item("mechanics.events.grain_boundary", grain_boundaries);
     if (c.reading())
       {
         events.resize(steps.size());
@@ -1716,8 +1721,8 @@ namespace fdem
             static_cast<FailureMode>(modes[i]),
             {{positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]}},
             handed[i],
-            model.joint_tensile_strength[joints[i]],
-            model.grain_boundary(joints[i])};
+            strengths[i],
+            grain_boundaries[i] != 0};
       }
     if (mass_scaling)
       {
