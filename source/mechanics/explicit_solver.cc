@@ -1440,8 +1440,6 @@ namespace fdem
     const Partition &P      = *parts;
     const bool       pieces = P.distributed() && !in_sync;
     update_ghosts();
-    // each break's from the owner of its joint (side a its own, side b a
-    // ghost)
     std::vector<double>       mine;
     std::vector<unsigned int> owner;
     const auto                add = [&](const unsigned int j) {
@@ -1450,35 +1448,27 @@ namespace fdem
           mine.push_back(0.5 * (model.x[3 * model.joint_node(j, 0, k) + d] +
                                 model.x[3 * model.joint_node(j, 1, k) + d]));
     };
-    if (P.is_part())
-      {
-        // a part may lack a break's joint: the owner is the process that
-        // has it with side a its own (one reduction finds it for all)
-        for (const auto &e : events)
-          {
-            const int j = P.local_joint(e.joint);
-            owner.push_back(j >= 0 && P.owns_joint(j) ? P.rank : 0);
-            if (j >= 0 && P.owns_joint(j))
-              add(j);
-          }
-        if (!P.distributed())
-          return mine;
-        check_mpi(MPI_Allreduce(MPI_IN_PLACE,
-                                owner.data(),
-                                owner.size(),
-                                MPI_UNSIGNED,
-                                MPI_MAX,
-                                P.comm),
-                  "the cracks' owners");
-        return P.gather_in_order(owner, 9, mine);
-      }
+    // each break's from the process that has its joint with side a of its
+    // own (a part of the mesh may lack the joint: one reduction names
+    // that process for all)
     for (const auto &e : events)
       {
-        owner.push_back(P.owner(model.joint_tets[2 * e.joint]));
-        if (!pieces || P.owns_joint(e.joint))
-          add(e.joint);
+        const int  j    = P.local_joint(e.joint);
+        const bool here = j >= 0 && (!pieces || P.owns_joint(j));
+        owner.push_back(here ? P.rank : 0);
+        if (here)
+          add(j);
       }
-    return pieces ? P.gather_in_order(owner, 9, mine) : mine;
+    if (!pieces)
+      return mine;
+    check_mpi(MPI_Allreduce(MPI_IN_PLACE,
+                            owner.data(),
+                            owner.size(),
+                            MPI_UNSIGNED,
+                            MPI_MAX,
+                            P.comm),
+              "the cracks' owners");
+    return P.gather_in_order(owner, 9, mine);
   }
 
   double
@@ -1568,8 +1558,8 @@ namespace fdem
       << " s): node " << g / 3
       << (far ? " moved more than 10 domain sizes" : " has a NaN/inf state");
     std::string bad = bcs->non_finite_function(model, time);
-    if (pieces && parts->is_part()) // each part has its own faces: the
-      {                             // lowest process's finding for all
+    if (pieces) // each process looks at its own faces: the lowest
+      {         // process's finding for all
         const unsigned int n = parts->n_ranks,
                            r = dealii::Utilities::MPI::min(
                              bad.empty() ? n : parts->rank, parts->comm);

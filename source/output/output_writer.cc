@@ -552,15 +552,10 @@ namespace fdem
         const unsigned int n =
           (t_end - t_first + cells_per_piece - 1) / cells_per_piece;
         std::vector<unsigned int> n_pieces(ranges.n_ranks, 0);
-        check_mpi(MPI_Gather(&n,
-                             1,
-                             MPI_UNSIGNED,
-                             n_pieces.data(),
-                             1,
-                             MPI_UNSIGNED,
-                             0,
-                             ranges.comm),
-                  "the snapshot's pieces");
+        check_mpi(
+          MPI_Allgather(
+            &n, 1, MPI_UNSIGNED, n_pieces.data(), 1, MPI_UNSIGNED, ranges.comm),
+          "the snapshot's pieces");
         const auto piece = [&base](const unsigned int r,
                                    const unsigned int k,
                                    const unsigned int of) {
@@ -573,8 +568,8 @@ namespace fdem
         };
         // (adding a vector of a part of the mesh to a DataOut is
         // collective: every process makes as many as the most pieces)
-        const unsigned int most = dealii::Utilities::MPI::broadcast(
-          ranges.comm, *std::max_element(n_pieces.begin(), n_pieces.end()), 0);
+        const unsigned int most =
+          *std::max_element(n_pieces.begin(), n_pieces.end());
         std::unique_ptr<Out> d;
         for (unsigned int k = 0; k < most; ++k)
           {

@@ -889,9 +889,9 @@ namespace fdem
             if (l.statistics_at != l.n_steps)
               write(p.write_statistics);
             progress();
-            const std::string signal = stop == SIGINT ? "SIGINT" : "SIGTERM";
             throw StoppedBySignal(
-              signal + " after " + p.step_name + " " + std::to_string(step) +
+              std::string(stop == SIGINT ? "SIGINT" : "SIGTERM") + " after " +
+              p.step_name + " " + std::to_string(step) +
               ": checkpoint written to '" + parameters.output.directory +
               "'; continue with 'fdem-tm3d " + "<case>.prm --resume'.");
           }
