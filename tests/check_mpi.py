@@ -6,7 +6,7 @@ processes (and threads) as for one process (scripts/compare_outputs.py).
     check_mpi.py PROGRAM SOURCE_DIR TEST
 
 TEST: uniaxial | cracking | contact | heat | resume | checkpoint | bad_input |
-      too_many | parts
+      too_many | parts | heat_parts
 """
 import os
 import shutil
@@ -439,9 +439,77 @@ elif test == "parts":
     for case, sets, what in (
             ("uniaxial_tension", ("contact/enable = true",),
              "has no contact yet"),
-            ("tests/inputs/crack_heat", (), "runs the mechanics alone"),
+            ("tests/inputs/crack_heat", (),
+             "runs the mechanics or the heat alone"),
             ("uniaxial_tension", ("mechanics/mass scaling = true",),
              "has no mass scaling yet")):
+        text = run(case, "refused", 2, part, *sets, expect=1)
+        assert text.count("Input error:") == 1 and what in text, text
+        print(text.strip().splitlines()[-1])
+elif test == "heat_parts":
+    # the heat alone on the processes' parts of the mesh (mesh/distributed):
+    # the same files as the whole model on one process
+    part = "mesh/distributed = true"
+    strip = ("heat/end time = 2e5", "heat/output interval = 5000")
+    run("heat_strip", "strip_np1", 1, *strip)
+    for n, t in ((1, 1), (2, 1), (3, 1), (2, 2)):
+        name = f"strip_parts_np{n}_threads{t}"
+        text = run("heat_strip", name, n, part, *strip, threads=t)
+        assert f"on the parts of the mesh of {n} process" in text, text
+        same("strip_np1", name)
+    # the small case 1's disc heated by a fixed-temperature ramp on its
+    # outer face, the conductivity and the specific heat depending on the
+    # temperature (per tet, at the tets of the ghost layer too)
+    disc = ("physics = thermal", "heat/end time = 3000",
+            "heat/output interval = 1000", "heat/statistics interval = 100",
+            "material 0/conductivity factor = 1 / (1 + 1.5e-3 * T)",
+            "material 0/specific heat factor = 1 + 1e-3 * T")
+    case = "cylinder_cracking_outer_heating_small"
+    run(case, "disc_np1", 1, *disc)
+    for n in (3, 4):
+        run(case, f"disc_parts_np{n}", n, part, *disc)
+        same("disc_np1", f"disc_parts_np{n}")
+    # checkpoints: each process its own nodes at their places in the whole
+    # entries (the whole model's datasets); stopped on 2 processes' parts
+    # and resumed on 3, stopped whole and resumed on parts: the files of a
+    # run never stopped
+    every = disc + ("checkpoint/interval = 500", "checkpoint/keep = 10")
+    stop = "heat/end time = 1500"
+    run(case, "whole_stopped", 1, *every, stop)
+    run(case, "parts_stopped", 2, part, *every, stop)
+    f = [os.path.join(out, d, "checkpoint_000001000.h5")
+         for d in ("whole_stopped", "parts_stopped")]
+    keys = [l.split()[0] for l in subprocess.run(
+        ["h5ls", f[0]], capture_output=True, text=True).stdout.splitlines()]
+    assert len(keys) > 10, keys
+    for k in keys:
+        r = subprocess.run(["h5diff", f[0], f[1], "/" + k, "/" + k],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, f"{f[1]}: {k} differs\n{r.stdout}"
+    print(f"checkpoints of the heat's parts: {len(keys)} datasets the same")
+    text = run(case, "parts_stopped", 3, part, *every, resume=True)
+    assert "after step 1500" in text, text
+    same("disc_np1", "parts_stopped")
+    run(case, "whole_stopped", 2, part, *every, resume=True)
+    same("disc_np1", "whole_stopped")
+    # a temperature that becomes infinite at some process's nodes: every
+    # process stops with the whole model's message (its node), said once
+    hot = ("physics = thermal", "heat/end time = 400",
+           "thermal boundary conditions/bc 1/function = "
+           "25 + (t > 200 ? 1/0 : 0)")
+    said = []
+    for n, sets in ((1, hot), (3, (part,) + hot)):
+        text = run(case, f"hot_{n}", n, *sets, expect=2)
+        assert text.count("The temperature is not finite") == 1, text
+        line = [l for l in text.splitlines() if "not finite" in l][0]
+        said.append(line[line.index("The temperature"):
+                         line.index(" The last good")])
+    assert said[0] == said[1], said
+    print(said[1])
+    # what the heat on parts cannot run yet: refused clearly, exit 1
+    for sets, what in ((("physics = thermal", "heat/solver = implicit"),
+                        "explicit solver only"),
+                       ((), "runs the mechanics or the heat alone")):
         text = run(case, "refused", 2, part, *sets, expect=1)
         assert text.count("Input error:") == 1 and what in text, text
         print(text.strip().splitlines()[-1])

@@ -373,7 +373,7 @@ namespace fdem
     const auto dof_vector = [](DofVector &v, const dealii::DoFHandler<3> &dh) {
       v.reinit(dh.locally_owned_dofs(), dh.get_communicator());
     };
-    DofVector                          displacement, velocity;
+    DofVector                          displacement, velocity, part_temperature;
     dealii::Vector<double>             temperature;
     std::vector<dealii::Vector<float>> cell;
     std::vector<std::string>           cell_names;
@@ -474,6 +474,28 @@ namespace fdem
                 heat->temperature[heat->tet_nodes[c]];
             fields.push_back([&](Out &d) {
               d.add_data_vector(*corner_dofs, temperature, "temperature");
+            });
+          }
+        else if (!heat->node_dof.empty())
+          {
+            // a part of the mesh: the values of the DoFs it owns, which
+            // are at its own tets (deal.II numbers the DoFs otherwise
+            // than the heat its nodes)
+            dof_vector(part_temperature, *thermal_dofs);
+            const auto &own = thermal_dofs->locally_owned_dofs();
+            std::vector<dealii::types::global_dof_index> dofs(4);
+            for (const auto &c : thermal_dofs->active_cell_iterators())
+              if (const unsigned int t = c->active_cell_index();
+                  t >= ranges.tet_begin && t < ranges.tet_end)
+                {
+                  c->get_dof_indices(dofs);
+                  for (unsigned int v = 0; v < 4; ++v)
+                    if (own.is_element(dofs[v]))
+                      part_temperature[dofs[v]] =
+                        heat->temperature[heat->tet_nodes[4 * t + v]];
+                }
+            fields.push_back([&](Out &d) {
+              d.add_data_vector(*thermal_dofs, part_temperature, "temperature");
             });
           }
         else

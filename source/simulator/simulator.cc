@@ -412,19 +412,37 @@ namespace fdem
     if (parameters.physics != Physics::mechanical)
       {
         // Temperatures on the mesh vertices: the DoFs of FE_SimplexP(1).
-        thermal_fe = std::make_unique<dealii::FE_SimplexP<3>>(1);
-        thermal_dof_handler =
-          std::make_unique<dealii::DoFHandler<3>>(*triangulation);
+        // (on a part of the mesh, deal.II numbers them as on the whole)
+        thermal_fe          = std::make_unique<dealii::FE_SimplexP<3>>(1);
+        thermal_dof_handler = std::make_unique<dealii::DoFHandler<3>>(
+          part ? *part->triangulation : *triangulation);
         thermal_dof_handler->distribute_dofs(*thermal_fe);
-        heat_solver =
-          std::make_unique<HeatSolver>(*triangulation,
-                                       *thermal_dof_handler,
-                                       parameters.heat,
-                                       parameters.thermal_boundaries,
-                                       parameters.material_parts(
-                                         &Parameters::Material::thermal),
-                                       rho,
-                                       MPI_COMM_WORLD);
+        const auto thermal =
+          parameters.material_parts(&Parameters::Material::thermal);
+        if (part)
+          {
+            if (!explicit_solver)
+              heat_partition =
+                std::make_unique<Partition>(*part, MPI_COMM_WORLD);
+            heat_solver =
+              std::make_unique<HeatSolver>(*part->triangulation,
+                                           *thermal_dof_handler,
+                                           parameters.heat,
+                                           parameters.thermal_boundaries,
+                                           thermal,
+                                           rho,
+                                           part_tets(),
+                                           part->boundary_ids);
+          }
+        else
+          heat_solver =
+            std::make_unique<HeatSolver>(*triangulation,
+                                         *thermal_dof_handler,
+                                         parameters.heat,
+                                         parameters.thermal_boundaries,
+                                         thermal,
+                                         rho,
+                                         MPI_COMM_WORLD);
         print_thermal_summary();
       }
     if (heat_solver && explicit_solver)
@@ -455,12 +473,14 @@ namespace fdem
         output = std::make_unique<OutputWriter>(parameters.output,
                                                 parameters.monitors,
                                                 *part->triangulation,
-                                                part->dof_handler.get(),
-                                                nullptr,
-                                                false,
+                                                explicit_solver ?
+                                                  part->dof_handler.get() :
+                                                  nullptr,
+                                                thermal_dof_handler.get(),
+                                                thermal_load != nullptr,
                                                 resume,
                                                 false,
-                                                &explicit_solver->partition());
+                                                &part_tets());
       else
         output =
           std::make_unique<OutputWriter>(parameters.output,
@@ -529,8 +549,16 @@ namespace fdem
                        " (or set 'mesh/distributed = false': every process "
                         "then holds the whole model).");
     };
+    if (p.physics == Parameters::Physics::thermal)
+      {
+        if (p.heat.solver != Parameters::HeatSolverType::explicit_nodal)
+          refuse("runs the heat with the explicit solver only for now: set "
+                 "'heat/solver = explicit'");
+        return;
+      }
     if (p.physics != Parameters::Physics::mechanical)
-      refuse("runs the mechanics alone for now: set 'physics = mechanical'");
+      refuse("runs the mechanics or the heat alone for now: set 'physics = "
+             "mechanical' or 'physics = thermal'");
     if (p.contact.enabled)
       refuse("has no contact yet: set 'contact/enable = false'");
     if (p.mechanics.mass_scaling)
@@ -575,6 +603,12 @@ namespace fdem
              "materials and the step.";
         throw InputError(m.str());
       }
+  }
+
+  const TetRanges &
+  Simulator::part_tets() const
+  {
+    return explicit_solver ? explicit_solver->partition() : *heat_partition;
   }
 
   void
@@ -682,8 +716,10 @@ namespace fdem
   Simulator::print_thermal_summary() const
   {
     const auto &h = *heat_solver;
-    log << "Mesh: " << triangulation->n_active_cells() << " tetrahedra, "
-        << thermal_dof_handler->n_dofs() << " temperature nodes\n";
+    log << "Mesh: "
+        << (part ? part->n_global_tets : triangulation->n_active_cells())
+        << " tetrahedra, " << thermal_dof_handler->n_dofs()
+        << " temperature nodes\n";
     using Parameters::HeatSolverType;
     const auto solver = parameters.heat.solver;
     if (solver == HeatSolverType::explicit_nodal)
@@ -699,7 +735,10 @@ namespace fdem
           << "', step " << h.time_step() << " s";
     else
       log << "Heat: steady (Trilinos CG + AMG)";
-    if (n_processes() > 1)
+    if (part)
+      log << "; on the parts of the mesh of " << n_processes()
+          << " process(es)";
+    else if (n_processes() > 1)
       log << (solver == HeatSolverType::explicit_nodal ?
                 "; in pieces: its own nodes on each of " :
               solver == HeatSolverType::prescribed ?

@@ -1,6 +1,8 @@
 #include <deal.II/base/index_set.h>
+#include <deal.II/distributed/tria_base.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe.h>
+#include <deal.II/grid/grid_tools.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/full_matrix.h>
@@ -19,6 +21,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -86,8 +89,140 @@ namespace fdem
     , prm(heat)
     , ranges(tria.n_active_cells(), comm)
   {
-    n_nodes = dh.n_dofs();
-    n_tets  = tria.n_active_cells();
+    set_up(tria, boundaries, materials, density, nullptr);
+  }
+
+  HeatSolver::HeatSolver(
+    const dealii::Triangulation<3>                 &tria,
+    const dealii::DoFHandler<3>                    &dh,
+    const Parameters::Heat                         &heat,
+    const std::vector<Parameters::ThermalBoundary> &boundaries,
+    const std::vector<Parameters::ThermalMaterial> &materials,
+    const std::vector<double>                      &density,
+    const TetRanges                                &part,
+    const std::vector<unsigned int>                &mesh_boundary_ids)
+    : dof_handler(dh)
+    , prm(heat)
+    , ranges(part)
+    , on_part(true)
+  {
+    if (prm.solver != Parameters::HeatSolverType::explicit_nodal)
+      throw InputError(
+        "'mesh/distributed = true' runs the heat with 'heat/solver = "
+        "explicit' only: choose it, or set 'mesh/distributed = false' "
+        "for the implicit, steady and prescribed solvers.");
+    // The part's nodes: its locally relevant DoFs. deal.II numbers them
+    // by its own rule for the owner of a DoF between processes; the heat
+    // numbers them as the whole mesh's DoFs on one process (by their first
+    // tet, then its corners), which the sums, the exchange and the
+    // checkpoints need: a node is its first tet's owner's.
+    dealii::DoFTools::extract_locally_relevant_dofs(dh, relevant);
+    if (dh.n_dofs() > std::numeric_limits<std::uint32_t>::max())
+      throw InputError("The mesh has more than 2^32 temperature nodes, more "
+                       "than the heat's exchange numbers: use a coarser "
+                       "mesh.");
+    const unsigned int n_rel                          = relevant.n_elements(),
+                       nt                             = tria.n_active_cells();
+    constexpr std::uint64_t                      none = ~std::uint64_t(0);
+    std::vector<std::uint32_t>                   corner(4 * nt);
+    std::vector<dealii::types::global_dof_index> dofs(4);
+    for (const auto &cell : dh.active_cell_iterators())
+      {
+        cell->get_dof_indices(dofs);
+        for (unsigned int v = 0; v < 4; ++v)
+          corner[4 * cell->active_cell_index() + v] =
+            relevant.index_within_set(dofs[v]);
+      }
+    // each own node numbered at its first tet, after the processes before
+    std::vector<std::uint32_t> first(n_rel, ~0u);
+    for (unsigned int c = 0; c < 4 * nt; ++c)
+      first[corner[c]] = std::min(first[corner[c]], c / 4);
+    std::vector<std::uint64_t> global(n_rel, none);
+    std::uint64_t              n_own = 0;
+    for (unsigned int c = 4 * part.tet_begin; c < 4 * part.tet_end; ++c)
+      if (first[corner[c]] == c / 4 && global[corner[c]] == none)
+        global[corner[c]] = n_own++;
+    std::uint64_t offset = 0;
+    check_mpi(MPI_Exscan(&n_own, &offset, 1, MPI_UINT64_T, MPI_SUM, part.comm),
+              "the heat nodes' numbers");
+    if (part.rank == 0)
+      offset = 0;
+    for (auto &g : global)
+      if (g != none)
+        g += offset;
+    first_own_number = n_own ? offset : dh.n_dofs();
+    // the owners send their tets' numbers to the ghosts' copies: first
+    // those they own (which gives every node of an own tet its number:
+    // its first tet is in the part), then all
+    using Cell = dealii::DoFHandler<3>::active_cell_iterator;
+    const auto *pt =
+      dynamic_cast<const dealii::parallel::TriangulationBase<3> *>(&tria);
+    for (unsigned int round = 0; round < 2 && pt; ++round)
+      dealii::GridTools::exchange_cell_data_to_ghosts<
+        std::array<std::uint64_t, 4>,
+        dealii::DoFHandler<3>>(
+        dh,
+        [&](const Cell &cell)
+          -> dealii::std_cxx17::optional<std::array<std::uint64_t, 4>> {
+          const unsigned int           t = cell->active_cell_index();
+          std::array<std::uint64_t, 4> a;
+          for (unsigned int v = 0; v < 4; ++v)
+            a[v] = global[corner[4 * t + v]];
+          return a;
+        },
+        [&](const Cell &cell, const std::array<std::uint64_t, 4> &a) {
+          const unsigned int t = cell->active_cell_index();
+          for (unsigned int v = 0; v < 4; ++v)
+            if (a[v] != none)
+              global[corner[4 * t + v]] = a[v];
+        });
+    const std::uint64_t total =
+      dealii::Utilities::MPI::sum<unsigned long long>(n_own, part.comm);
+    for (const auto g : global)
+      AssertThrow(g != none && total == dh.n_dofs(),
+                  dealii::ExcMessage("The heat's nodes on a part: a node "
+                                     "has no number of the whole mesh."));
+    // local nodes in the order of their numbers
+    std::vector<std::uint32_t> order(n_rel);
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](const auto a, const auto b) {
+      return global[a] < global[b];
+    });
+    relevant_node.resize(n_rel);
+    node_dof.resize(n_rel);
+    for (unsigned int k = 0; k < n_rel; ++k)
+      {
+        relevant_node[order[k]] = k;
+        node_dof[k]             = global[order[k]];
+      }
+    set_up(tria, boundaries, materials, density, &mesh_boundary_ids);
+  }
+
+  unsigned int
+  HeatSolver::local_node(const dealii::types::global_dof_index dof) const
+  {
+    return on_part ? relevant_node[relevant.index_within_set(dof)] : dof;
+  }
+
+  unsigned int
+  HeatSolver::node_of_number(const std::uint64_t number) const
+  {
+    const auto i = std::lower_bound(node_dof.begin(), node_dof.end(), number);
+    AssertThrow(i != node_dof.end() && *i == number,
+                dealii::ExcInternalError());
+    return i - node_dof.begin();
+  }
+
+  void
+  HeatSolver::set_up(const dealii::Triangulation<3>                 &tria,
+                     const std::vector<Parameters::ThermalBoundary> &boundaries,
+                     const std::vector<Parameters::ThermalMaterial> &materials,
+                     const std::vector<double>                      &density,
+                     const std::vector<unsigned int> *mesh_boundary_ids)
+  {
+    const dealii::DoFHandler<3> &dh = dof_handler;
+    n_nodes                         = on_part ? node_dof.size() : dh.n_dofs();
+    n_tets                          = tria.n_active_cells();
     tet_nodes.resize(4 * n_tets);
     node_position.assign(3 * n_nodes, 0.);
     conductance.resize(n_tets);
@@ -103,6 +238,8 @@ namespace fdem
       {
         const unsigned int t = cell->active_cell_index();
         cell->get_dof_indices(dofs);
+        for (auto &d : dofs)
+          d = local_node(d);
         double x[12];
         for (unsigned int v = 0; v < 4; ++v)
           {
@@ -192,12 +329,26 @@ namespace fdem
 
     // Boundary conditions.
     std::map<unsigned int, bool> ids_in_mesh;
-    for (const auto &cell : tria.active_cell_iterators())
-      for (unsigned int f = 0; f < 4; ++f)
-        if (cell->at_boundary(f))
-          ids_in_mesh[cell->face(f)->boundary_id()] = true;
+    if (mesh_boundary_ids)
+      for (const auto id : *mesh_boundary_ids)
+        ids_in_mesh[id] = true;
+    else
+      for (const auto &cell : tria.active_cell_iterators())
+        for (unsigned int f = 0; f < 4; ++f)
+          if (cell->at_boundary(f))
+            ids_in_mesh[cell->face(f)->boundary_id()] = true;
     const double     step_length = prm.time_step > 0 ? prm.time_step : 0;
     std::vector<int> node_fixed(n_nodes, -1);
+    // A part's tria has a boundary also where its ghost layer ends. The
+    // faces of the mesh's boundary that matter to a part are those with a
+    // node at its own tets: across each of their edges, the tets around
+    // such a node are all in the part, so they are the mesh's (the ghost
+    // layer's end has no such node). Other nodes' values come from their
+    // owners.
+    std::vector<char> at_own(n_nodes, !on_part);
+    if (on_part)
+      for (unsigned int c = 4 * ranges.tet_begin; c < 4 * ranges.tet_end; ++c)
+        at_own[tet_nodes[c]] = 1;
     for (unsigned int b = 0; b < boundaries.size(); ++b)
       {
         const auto &bc  = boundaries[b];
@@ -220,6 +371,8 @@ namespace fdem
                   static_cast<unsigned int>(bc.boundary_id))
               {
                 cell->get_dof_indices(dofs);
+                for (auto &d : dofs)
+                  d = local_node(d);
                 Face face;
                 face.tet  = cell->active_cell_index();
                 face.area = cell->face(f)->measure();
@@ -234,6 +387,9 @@ namespace fdem
                           face.nodes[k] = dofs[v];
                         }
                   }
+                if (!at_own[face.nodes[0]] && !at_own[face.nodes[1]] &&
+                    !at_own[face.nodes[2]])
+                  continue;
                 const auto c = cell->face(f)->center();
                 for (unsigned int d = 0; d < 3; ++d)
                   face.centre[d] = c[d];
@@ -267,8 +423,8 @@ namespace fdem
     // the tets this process computes: those with a vertex of its own tets
     // (every tet around its nodes, and the other side of every crack link
     // at them); the mesh's vertices do not change, so neither do they
-    pieces = ranges.distributed() &&
-             prm.solver != Parameters::HeatSolverType::prescribed;
+    pieces = on_part || (ranges.distributed() &&
+                         prm.solver != Parameters::HeatSolverType::prescribed);
     if (pieces)
       {
         std::vector<char> mine(n_nodes, 0);
@@ -284,25 +440,28 @@ namespace fdem
         work_tets.push_back(t);
     build_pieces();
 
-    // The boundary functions must be finite where they act, from t = 0.
-    for (const auto &face : faces)
-      bc_function[face.bc]->require_finite_at(face.centre, 0);
-    for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
-      bc_function[fixed_bc[i]]->require_finite_at(
-        &node_position[3 * fixed_nodes[i]], 0);
+    // The boundary functions must be finite where they act, from t = 0
+    // (a part's faces are its own: refused on every process alike).
+    std::vector<double> h_tet(n_tets, 0.);
+    collectively<InputError>(ranges.comm, [&]() {
+      for (const auto &face : faces)
+        bc_function[face.bc]->require_finite_at(face.centre, 0);
+      for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
+        bc_function[fixed_bc[i]]->require_finite_at(
+          &node_position[3 * fixed_nodes[i]], 0);
+      for (const auto &face : faces)
+        if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
+          {
+            const double h = bc_function[face.bc]->value(face.centre, 0, 0);
+            if (h < 0)
+              throw InputError(
+                "Thermal boundary condition bc " + std::to_string(face.bc) +
+                ": the heat transfer coefficient h must be >= 0.");
+            h_tet[face.tet] = std::max(h_tet[face.tet], h);
+          }
+    });
 
     // Stable explicit step: Gershgorin bound of C^{-1} (K + H).
-    std::vector<double> h_tet(n_tets, 0.);
-    for (const auto &face : faces)
-      if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
-        {
-          const double h = bc_function[face.bc]->value(face.centre, 0, 0);
-          if (h < 0)
-            throw InputError("Thermal boundary condition bc " +
-                             std::to_string(face.bc) +
-                             ": the heat transfer coefficient h must be >= 0.");
-          h_tet[face.tet] = std::max(h_tet[face.tet], h);
-        }
     critical_step       = gershgorin_step({});
     const double lambda = 2. / critical_step;
     if (!std::isfinite(lambda) || !(critical_step > 0))
@@ -320,8 +479,10 @@ namespace fdem
     paper_critical_step = std::numeric_limits<double>::max();
     for (const auto &cell : tria.active_cell_iterators())
       {
-        const unsigned int t   = cell->active_cell_index();
-        const auto        &mat = materials[cell->material_id()];
+        const unsigned int t = cell->active_cell_index();
+        if (on_part && !ranges.owns_tet(t))
+          continue;
+        const auto  &mat  = materials[cell->material_id()];
         const double rc   = density[cell->material_id()] * mat.specific_heat;
         const double kmax = std::max(
           {conductivity[t][0], conductivity[t][4], conductivity[t][8]});
@@ -330,6 +491,8 @@ namespace fdem
           std::min(paper_critical_step,
                    1. / (kmax / rc / (L * L) + h_tet[t] / (rc * L)));
       }
+    if (on_part) // the smallest of the whole mesh
+      paper_critical_step = -ranges.max(-paper_critical_step);
 
     // Initial temperature (the prescribed field at t = 0 for that solver).
     const bool given = prm.solver == Parameters::HeatSolverType::prescribed;
@@ -343,12 +506,14 @@ namespace fdem
                                "heat/initial temperature");
     const TimeFunction &start = given ? *prescribed : initial;
     temperature.resize(n_nodes);
-    for (unsigned int n = 0; n < n_nodes; ++n)
-      {
-        temperature[n] = start.value(&node_position[3 * n], 0, 0);
-        if (!std::isfinite(temperature[n]))
-          start.require_finite_at(&node_position[3 * n], 0);
-      }
+    collectively<InputError>(ranges.comm, [&]() {
+      for (unsigned int n = 0; n < n_nodes; ++n)
+        {
+          temperature[n] = start.value(&node_position[3 * n], 0, 0);
+          if (!std::isfinite(temperature[n]))
+            start.require_finite_at(&node_position[3 * n], 0);
+        }
+    });
     initial_condition = temperature;
 
     if (given)
@@ -451,6 +616,8 @@ namespace fdem
     n_sub_steps_initial = n_sub_steps;
     // the boundary values hold from the start
     apply_fixed_temperatures(0, false);
+    if (on_part) // the others' nodes from their owners
+      receive_temperatures();
     initial_temperature = temperature;
   }
 
@@ -494,6 +661,11 @@ namespace fdem
   void
   HeatSolver::enable_splitting()
   {
+    if (on_part)
+      throw InputError(
+        "'coupling/cracks hinder heat = true' splits the thermal nodes, "
+        "which 'mesh/distributed = true' does not do yet: set one of them "
+        "to false.");
     if (prm.solver != Parameters::HeatSolverType::explicit_nodal)
       throw InputError(
         "'coupling/cracks hinder heat = true' splits the thermal nodes where "
@@ -557,7 +729,7 @@ namespace fdem
     node_block.assign(n_nodes, ~0u);
     for (std::size_t c = 0; c < tet_nodes.size(); ++c)
       if (node_block[tet_nodes[c]] == ~0u)
-        node_block[tet_nodes[c]] = c / 4 / TetRanges::block;
+        node_block[tet_nodes[c]] = ranges.block_of(c / 4);
     if (!pieces)
       {
         own_node.assign(n_nodes, 1);
@@ -597,8 +769,19 @@ namespace fdem
     for (unsigned int n = 0; n < n_nodes; ++n)
       if (needed[n] && !own_node[n])
         receive[owner[n]].push_back(n);
+    // (a part's nodes are asked for by their DoFs, its own numbers)
+    const auto number = [this](std::vector<std::vector<std::uint32_t>> &lists,
+                               const bool to_dof) {
+      if (on_part)
+        for (auto &list : lists)
+          for (auto &n : list)
+            n = to_dof ? node_dof[n] : node_of_number(n);
+    };
+    number(receive, true);
     auto send =
       ranges.all_to_all(receive, 14, "the set-up of the heat's exchange");
+    number(receive, false);
+    number(send, false);
     temperature_halo          = Halo();
     temperature_halo.per_item = 1;
     temperature_halo.tag      = 15;
@@ -614,6 +797,29 @@ namespace fdem
     // a node is owned by the owner of its first tet (its corners in order)
     const unsigned int        none = ~0u;
     std::vector<unsigned int> owner(n_nodes, none);
+    if (on_part)
+      {
+        // the numbers of each process's own nodes are one range, in
+        // process order: the first number of each (the last one's end, if
+        // it has none)
+        const std::uint64_t        first = first_own_number;
+        std::vector<std::uint64_t> starts(ranges.n_ranks);
+        check_mpi(MPI_Allgather(&first,
+                                1,
+                                MPI_UINT64_T,
+                                starts.data(),
+                                1,
+                                MPI_UINT64_T,
+                                ranges.comm),
+                  "the heat nodes' owners");
+        for (unsigned int r = ranges.n_ranks - 1; r > 0; --r)
+          starts[r - 1] = std::min(starts[r - 1], starts[r]);
+        for (unsigned int n = 0; n < n_nodes; ++n)
+          owner[n] =
+            std::upper_bound(starts.begin(), starts.end(), node_dof[n]) -
+            starts.begin() - 1;
+        return owner;
+      }
     for (std::size_t c = 0; c < tet_nodes.size(); ++c)
       if (owner[tet_nodes[c]] == none)
         owner[tet_nodes[c]] = ranges.owner(c / 4);
@@ -667,7 +873,7 @@ namespace fdem
   void
   HeatSolver::synchronize()
   {
-    if (!pieces || in_sync)
+    if (!pieces || in_sync || on_part)
       return;
     // per own node: T and the counters, in node order; then every
     // process's, unpacked in the gather order
@@ -895,7 +1101,7 @@ namespace fdem
       }
     else if (explicit_scheme)
       {
-        in_sync = !pieces;
+        in_sync = !pieces || on_part; // a part is never made whole
         for (const auto n : own_boundary_nodes)
           node_step_in[n] = 0;
         for (unsigned int s = 0; s < n_sub_steps; ++s)
@@ -1374,7 +1580,7 @@ namespace fdem
       {
         if (c.reading())
           {
-            in_sync    = !pieces;
+            in_sync    = !pieces || on_part;
             not_finite = false;
           }
       }
@@ -1400,7 +1606,14 @@ namespace fdem
     c.item("heat.iterations", iterations);
     // in pieces (the explicit scheme on several processes), each process
     // writes its own nodes' values
-    const auto own      = Checkpoint::Pieces::of(temperature.size(), own_nodes);
+    // (a part: its own nodes at their DoFs; read, every node of the part)
+    const auto own =
+      on_part ?
+        Checkpoint::Pieces::part(dof_handler.n_dofs(),
+                                 std::vector<std::uint64_t>(node_dof.begin(),
+                                                            node_dof.end()),
+                                 own_nodes) :
+        Checkpoint::Pieces::of(temperature.size(), own_nodes);
     const auto per_node = [&](const char *name, std::vector<double> &v) {
       if (pieces)
         c.item(name, v, own, 1);
@@ -1420,11 +1633,23 @@ namespace fdem
   {
     if (pieces && !not_finite) // the step's reduction found none
       return;
+    if (on_part) // the first own node: that of the lowest process
+      return collectively(ranges.comm, [this]() {
+        for (const auto n : own_nodes)
+          if (!std::isfinite(temperature[n]))
+            report_not_finite(n);
+      });
     std::size_t n = 0;
     while (n < temperature.size() && std::isfinite(temperature[n]))
       ++n;
     if (n == temperature.size())
       return;
+    report_not_finite(n);
+  }
+
+  void
+  HeatSolver::report_not_finite(const unsigned int n) const
+  {
     // the conditions that act on the node, by their slots
     std::set<unsigned int> slots;
     for (std::size_t i = 0; i < fixed_nodes.size(); ++i)
@@ -1436,7 +1661,7 @@ namespace fdem
           slots.insert(face.bc);
     std::ostringstream s;
     s << "The temperature is not finite (" << temperature[n] << ") at node "
-      << n << " (x = " << node_position[3 * n] << ", "
+      << (on_part ? node_dof[n] : n) << " (x = " << node_position[3 * n] << ", "
       << node_position[3 * n + 1] << ", " << node_position[3 * n + 2]
       << ") after heat step " << step << " (t = " << time << " s)";
     if (slots.empty())

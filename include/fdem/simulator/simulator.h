@@ -121,6 +121,10 @@ namespace fdem
     print_summary() const;
     void
     print_thermal_summary() const;
+    /// On a part of the mesh: its tets by process (the mechanics' or,
+    /// with the heat alone, heat_partition).
+    const TetRanges &
+    part_tets() const;
     void
     run_loop(Stepping &stepping);
     /// The steps of run_loop, with its output and checkpoints.
@@ -183,7 +187,10 @@ namespace fdem
     FDEMModel                                 fdem_model;
     /// with mesh/distributed: this process's part of the mesh, whose
     /// model the mechanics run on (no triangulation, dof_handler then)
-    std::unique_ptr<LocalModel>                  part;
+    std::unique_ptr<LocalModel> part;
+    /// the part's tets by process when no mechanics has them (the heat
+    /// alone on a part)
+    std::unique_ptr<Partition>                   heat_partition;
     std::unique_ptr<ExplicitSolver>              explicit_solver;
     std::unique_ptr<OutputWriter>                output;
     std::unique_ptr<dealii::FiniteElement<3, 3>> thermal_fe;

@@ -1,6 +1,7 @@
 #ifndef fdem_thermal_heat_solver_h
 #define fdem_thermal_heat_solver_h
 
+#include <deal.II/base/index_set.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
 
@@ -52,6 +53,18 @@ namespace fdem
    * implicit and steady solvers assemble each process's range of tets into
    * Trilinos' distributed matrix (its nodes' rows) and gather the solution
    * whole after each solve; the prescribed field is whole on every process.
+   *
+   * On a part of the mesh (LocalModel, `mesh/distributed`; explicit solver
+   * only) the tria and DoF handler are the part's: its tets are the own
+   * tets and the ghosts that share a vertex with them (every tet the
+   * pieces above compute), its nodes the part's vertices, numbered
+   * locally in the order of their DoFs (node_dof), which deal.II numbers
+   * as the whole mesh's on one process: each process its own nodes, those
+   * whose first tet it owns, in the order of those tets. So the own nodes,
+   * their sums and the halo are those of the whole model's pieces. The
+   * state is never made whole there: synchronize() does nothing, the
+   * output writes each process's own nodes, a checkpoint each process's
+   * nodes at their DoFs.
    */
   class HeatSolver
   {
@@ -63,6 +76,19 @@ namespace fdem
                const std::vector<Parameters::ThermalMaterial> &materials,
                const std::vector<double>                      &density,
                MPI_Comm comm = MPI_COMM_SELF);
+    /// The heat on a part of the mesh: @p tria and @p dof_handler are the
+    /// part's, @p part its tets' ranges (the mechanics' Partition of the
+    /// part), @p mesh_boundary_ids the whole mesh's boundary ids
+    /// (LocalModel::boundary_ids). Collective; bad input is refused on
+    /// every process alike.
+    HeatSolver(const dealii::Triangulation<3>                 &tria,
+               const dealii::DoFHandler<3>                    &dof_handler,
+               const Parameters::Heat                         &heat,
+               const std::vector<Parameters::ThermalBoundary> &boundaries,
+               const std::vector<Parameters::ThermalMaterial> &materials,
+               const std::vector<double>                      &density,
+               const TetRanges                                &part,
+               const std::vector<unsigned int> &mesh_boundary_ids);
     ~HeatSolver();
 
     /// Make the temperatures and the heat counters whole on every process
@@ -229,8 +255,13 @@ namespace fdem
 
     double        time = 0;
     unsigned long step = 0;
-    /// Nodal temperatures, indexed by the DoFs of FE_SimplexP(1).
+    /// Nodal temperatures, indexed by the DoFs of FE_SimplexP(1) (on a
+    /// part: by the local node, whose DoF is node_dof).
     std::vector<double> temperature;
+    /// On a part of the mesh: the number of each local node, increasing:
+    /// its DoF in the whole mesh on one process (empty otherwise: the node
+    /// is its DoF). deal.II's DoFs of the part's handler differ.
+    std::vector<std::uint64_t> node_dof;
     /// The initial temperature field, before boundary values were imposed.
     std::vector<double> initial_condition;
     /// DoF of vertex v of tet t: tet_nodes[4 t + v].
@@ -239,6 +270,24 @@ namespace fdem
     std::vector<double> node_position;
 
   private:
+    /// The set-up of both constructors (@p mesh_boundary_ids: the whole
+    /// mesh's, on a part; nullptr: those of @p tria).
+    void
+    set_up(const dealii::Triangulation<3>                 &tria,
+           const std::vector<Parameters::ThermalBoundary> &boundaries,
+           const std::vector<Parameters::ThermalMaterial> &materials,
+           const std::vector<double>                      &density,
+           const std::vector<unsigned int>                *mesh_boundary_ids);
+    /// The local node of DoF @p dof (the DoF itself but on a part).
+    unsigned int
+    local_node(dealii::types::global_dof_index dof) const;
+    /// The local node of number @p number (node_dof) on a part.
+    unsigned int
+    node_of_number(std::uint64_t number) const;
+    /// Throws the InstabilityError of check_finite() for node @p n.
+    [[noreturn]] void
+    report_not_finite(unsigned int n) const;
+
     struct Face
     {
       std::array<std::uint32_t, 3> nodes; ///< DoFs
@@ -368,8 +417,15 @@ namespace fdem
 
     // The solver's pieces (all of the model on one process).
     TetRanges ranges;
-    bool      pieces  = false; ///< solved, not prescribed, on several processes
-    bool      in_sync = true;  ///< the whole state is here
+    /// on a part of the mesh (LocalModel): the part's nodes are local
+    bool on_part = false;
+    /// the part's DoFs (deal.II's numbers) and the local node of each
+    dealii::IndexSet           relevant;
+    std::vector<std::uint32_t> relevant_node;
+    /// the number of this process's first own node (none: the node count)
+    std::uint64_t first_own_number = 0;
+    bool pieces  = false; ///< solved, not prescribed, on several processes
+    bool in_sync = true;  ///< the whole state is here
     /// the tets sharing a vertex with this process's tets (fixed)
     std::vector<std::uint32_t> work_tets;
     /// this process's nodes, in increasing order, and a flag per node
