@@ -439,8 +439,7 @@ elif test == "parts":
     for case, sets, what in (
             ("uniaxial_tension", ("contact/enable = true",),
              "has no contact yet"),
-            ("tests/inputs/crack_heat", (),
-             "runs the mechanics or the heat alone"),
+            ("tests/inputs/crack_heat", (), "has no contact yet"),
             ("uniaxial_tension", ("mechanics/mass scaling = true",),
              "has no mass scaling yet")):
         text = run(case, "refused", 2, part, *sets, expect=1)
@@ -506,10 +505,35 @@ elif test == "heat_parts":
                          line.index(" The last good")])
     assert said[0] == said[1], said
     print(said[1])
+    # the coupled loop (Fig. 8) on parts, without contact: the disc heated
+    # fast on its outer face cracks from coupled step 128 on (the thermal
+    # load of the parts' own tets with E(T), the breaks merged, coupled.csv)
+    coupled = ("contact/enable = false", "mechanics/mass scaling = false",
+               "heat/end time = 300", "material 0/tensile strength = 2e6",
+               "thermal boundary conditions/bc 1/function = "
+               "min(25 + 1*t, 500)",
+               "coupling/mechanical steps per coupled step = 20",
+               "material 0/young's modulus factor = 1 - 2e-4 * T",
+               "coupling/output interval = 100",
+               "heat/statistics interval = 20", "monitors/interval = 20")
+    run(case, "coupled_np1", 1, *coupled)
+    rows = open(os.path.join(out, "coupled_np1", "breaks.csv")).readlines()
+    assert len(rows) > 100, len(rows)
+    for n, t in ((2, 1), (3, 1), (2, 2)):
+        name = f"coupled_parts_np{n}_threads{t}"
+        run(case, name, n, part, *coupled, threads=t)
+        same("coupled_np1", name)
+    # stopped after the first breaks on 2 parts, resumed on 3
+    run(case, "coupled_stopped", 2, part, *coupled,
+        "checkpoint/interval = 50", "heat/end time = 200")
+    text = run(case, "coupled_stopped", 3, part, *coupled,
+               "checkpoint/interval = 50", resume=True)
+    assert "after step 200" in text, text
+    same("coupled_np1", "coupled_stopped")
     # what the heat on parts cannot run yet: refused clearly, exit 1
     for sets, what in ((("physics = thermal", "heat/solver = implicit"),
                         "explicit solver only"),
-                       ((), "runs the mechanics or the heat alone")):
+                       ((), "has no contact yet")):
         text = run(case, "refused", 2, part, *sets, expect=1)
         assert text.count("Input error:") == 1 and what in text, text
         print(text.strip().splitlines()[-1])

@@ -519,7 +519,7 @@ namespace fdem
         double        w   = 0;
         for (unsigned int k = 0; k < 9; ++k)
           w += 0.5 * T[k] * eps[k];
-        thermal_block_work[t / Partition::block] +=
+        thermal_block_work[P.block_of(t)] +=
           (f[t] - old) * w * model.volume0[t];
       }
     modulus_factor = f;
@@ -1646,10 +1646,11 @@ namespace fdem
               P.part_tets();
     const auto blocks = P.own_blocks();
     // an array per tet or block, or empty
-    const auto item = [&c](const char               *name,
-                           std::vector<double>      &v,
-                           const Checkpoint::Pieces &p) {
-      if (v.empty())
+    // (a part reads its items of a whole entry that is not empty)
+    const auto item = [&c, whole](const char               *name,
+                                  std::vector<double>      &v,
+                                  const Checkpoint::Pieces &p) {
+      if (v.empty() && (whole || c.writing()))
         c.item(name, v);
       else
         c.item(name, v, p, 1);

@@ -447,7 +447,7 @@ namespace fdem
       }
     if (heat_solver && explicit_solver)
       thermal_load = std::make_unique<ThermalLoad>(
-        fdem_model,
+        model(),
         *heat_solver,
         parameters.coupling,
         parameters.material_parts(&Parameters::Material::mechanics),
@@ -549,16 +549,12 @@ namespace fdem
                        " (or set 'mesh/distributed = false': every process "
                         "then holds the whole model).");
     };
+    if (p.physics != Parameters::Physics::mechanical &&
+        p.heat.solver != Parameters::HeatSolverType::explicit_nodal)
+      refuse("runs the heat with the explicit solver only for now: set "
+             "'heat/solver = explicit'");
     if (p.physics == Parameters::Physics::thermal)
-      {
-        if (p.heat.solver != Parameters::HeatSolverType::explicit_nodal)
-          refuse("runs the heat with the explicit solver only for now: set "
-                 "'heat/solver = explicit'");
-        return;
-      }
-    if (p.physics != Parameters::Physics::mechanical)
-      refuse("runs the mechanics or the heat alone for now: set 'physics = "
-             "mechanical' or 'physics = thermal'");
+      return;
     if (p.contact.enabled)
       refuse("has no contact yet: set 'contact/enable = false'");
     if (p.mechanics.mass_scaling)
@@ -1202,7 +1198,7 @@ namespace fdem
       output->write_monitors(h->time, p.step(), s, h);
     };
     p.write_snapshot = [&]() {
-      output->write_snapshot(h->time, p.step(), &fdem_model, s, h);
+      output->write_snapshot(h->time, p.step(), &model(), s, h);
     };
     p.broken  = b;
     p.summary = [&]() {

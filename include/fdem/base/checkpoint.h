@@ -208,6 +208,11 @@ namespace fdem
           // a part of the mesh: its items from the whole entry
           std::vector<T> whole;
           item(name, whole);
+          if (whole.empty()) // (an array not yet in use)
+            {
+              v.clear();
+              return;
+            }
           const auto &w = *pieces.whole_item;
           v.resize(w.size() * width);
           for (std::size_t i = 0; i < w.size(); ++i)
