@@ -530,9 +530,32 @@ elif test == "heat_parts":
                "checkpoint/interval = 50", resume=True)
     assert "after step 200" in text, text
     same("coupled_np1", "coupled_stopped")
+    # the implicit and steady solves on parts: Trilinos' distributed
+    # matrix, each process its own nodes' rows in the nodes' numbers; the
+    # same as the whole model to the solver's tolerance (1e-10 relative
+    # residual; the net flow, zero to it, is left out), the same number of
+    # nodes and a steady state that is the conduction's (the flows of the
+    # two faces cancel)
+    implicit = ("heat/solver = implicit", "heat/time step = 1000",
+                "heat/statistics interval = 100")
+    run("heat_strip", "implicit_np1", 1, *implicit)
+    steady = run("cylinder_steady_heat", "steady_np1", 1)
+    flows = lambda text: [float(w.rstrip(",")) for w in text.split(
+        "heat flow into the body (W):")[1].split("net")[0].split()[2::3]]
+    for n in (2, 3):
+        run("heat_strip", f"implicit_parts_np{n}", n, part, *implicit)
+        close("implicit_np1", f"implicit_parts_np{n}",
+              ("heat.csv", "monitors.csv"), 1e-8, skip=("boundary_flow",))
+        text = run("cylinder_steady_heat", f"steady_parts_np{n}", n, part)
+        close("steady_np1", f"steady_parts_np{n}",
+              ("heat.csv", "monitors.csv"), 1e-8, skip=("boundary_flow",))
+        q, q1 = flows(text), flows(steady)
+        assert len(q) == 2 and abs(q[0] + q[1]) < 1e-6 * abs(q[0]), text
+        assert all(abs(a - b) < 1e-7 * abs(q1[0]) for a, b in zip(q, q1)), \
+            (q, q1)
     # what the heat on parts cannot run yet: refused clearly, exit 1
-    for sets, what in ((("physics = thermal", "heat/solver = implicit"),
-                        "explicit solver only"),
+    for sets, what in ((("physics = thermal", "heat/solver = prescribed"),
+                        "has no prescribed temperature field yet"),
                        ((), "has no contact yet")):
         text = run(case, "refused", 2, part, *sets, expect=1)
         assert text.count("Input error:") == 1 and what in text, text

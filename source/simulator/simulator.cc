@@ -550,9 +550,9 @@ namespace fdem
                         "then holds the whole model).");
     };
     if (p.physics != Parameters::Physics::mechanical &&
-        p.heat.solver != Parameters::HeatSolverType::explicit_nodal)
-      refuse("runs the heat with the explicit solver only for now: set "
-             "'heat/solver = explicit'");
+        p.heat.solver == Parameters::HeatSolverType::prescribed)
+      refuse("has no prescribed temperature field yet: choose another "
+             "'heat/solver'");
     if (p.physics == Parameters::Physics::thermal)
       return;
     if (p.contact.enabled)

@@ -106,11 +106,10 @@ namespace fdem
     , ranges(part)
     , on_part(true)
   {
-    if (prm.solver != Parameters::HeatSolverType::explicit_nodal)
-      throw InputError(
-        "'mesh/distributed = true' runs the heat with 'heat/solver = "
-        "explicit' only: choose it, or set 'mesh/distributed = false' "
-        "for the implicit, steady and prescribed solvers.");
+    if (prm.solver == Parameters::HeatSolverType::prescribed)
+      throw InputError("'mesh/distributed = true' does not run 'heat/solver = "
+                       "prescribed' yet: choose another solver, or set "
+                       "'mesh/distributed = false'.");
     // The part's nodes: its locally relevant DoFs. deal.II numbers them
     // by its own rule for the owner of a DoF between processes; the heat
     // numbers them as the whole mesh's DoFs on one process (by their first
@@ -588,32 +587,38 @@ namespace fdem
                            std::to_string(prm.end_time / dt) +
                            " implicit steps; that would not end: use a "
                            "larger step.");
-        implicit                          = std::make_unique<Implicit>();
-        auto                          &im = *implicit;
-        dealii::DynamicSparsityPattern dsp(n_nodes);
-        dealii::DoFTools::make_sparsity_pattern(dh, dsp);
-        if (ranges.distributed())
+        implicit = std::make_unique<Implicit>();
+        auto &im = *implicit;
+        if (on_part)
           {
-            // each process its rows of Trilinos' distributed matrix (the
-            // whole pattern is here: it takes its rows from it)
-            dealii::IndexSet rows(n_nodes);
-            rows.add_indices(own_nodes.begin(), own_nodes.end());
+            // the rows of its own nodes, in the nodes' numbers: every tet
+            // at them is in the part
+            const dealii::types::global_dof_index N = dh.n_dofs();
+            dealii::IndexSet                      rows(N), part_nodes(N);
+            for (const auto n : own_nodes)
+              rows.add_index(node_dof[n]);
+            part_nodes.add_indices(node_dof.begin(), node_dof.end());
             rows.compress();
+            part_nodes.compress();
+            dealii::DynamicSparsityPattern dsp(N, N, part_nodes);
+            for (unsigned int t = 0; t < n_tets; ++t)
+              for (unsigned int l = 0; l < 4; ++l)
+                for (unsigned int m = 0; m < 4; ++m)
+                  dsp.add(node_dof[tet_nodes[4 * t + l]],
+                          node_dof[tet_nodes[4 * t + m]]);
             im.matrix.reinit(rows, rows, dsp, ranges.comm);
             im.rhs.reinit(rows, ranges.comm);
             im.solution.reinit(rows, ranges.comm);
           }
         else
           {
-            im.sparsity.copy_from(dsp);
-            im.matrix.reinit(im.sparsity);
-            const dealii::IndexSet all_dofs =
-              dealii::complete_index_set(n_nodes);
-            im.rhs.reinit(all_dofs, MPI_COMM_SELF);
-            im.solution.reinit(all_dofs, MPI_COMM_SELF);
+            dealii::DynamicSparsityPattern dsp(n_nodes);
+            dealii::DoFTools::make_sparsity_pattern(dh, dsp);
+            set_up_matrix(dsp);
           }
       }
     n_sub_steps_initial = n_sub_steps;
+
     // the boundary values hold from the start
     apply_fixed_temperatures(0, false);
     if (on_part) // the others' nodes from their owners
@@ -622,6 +627,31 @@ namespace fdem
   }
 
   HeatSolver::~HeatSolver() = default;
+
+  void
+  HeatSolver::set_up_matrix(const dealii::DynamicSparsityPattern &dsp)
+  {
+    auto &im = *implicit;
+    if (ranges.distributed())
+      {
+        // each process its rows of Trilinos' distributed matrix (the
+        // whole pattern is here: it takes its rows from it)
+        dealii::IndexSet rows(n_nodes);
+        rows.add_indices(own_nodes.begin(), own_nodes.end());
+        rows.compress();
+        im.matrix.reinit(rows, rows, dsp, ranges.comm);
+        im.rhs.reinit(rows, ranges.comm);
+        im.solution.reinit(rows, ranges.comm);
+      }
+    else
+      {
+        im.sparsity.copy_from(dsp);
+        im.matrix.reinit(im.sparsity);
+        const dealii::IndexSet all_dofs = dealii::complete_index_set(n_nodes);
+        im.rhs.reinit(all_dofs, MPI_COMM_SELF);
+        im.solution.reinit(all_dofs, MPI_COMM_SELF);
+      }
+  }
 
   double
   HeatSolver::gershgorin_step(const std::vector<CrackLink> &bound) const
@@ -1243,15 +1273,21 @@ namespace fdem
   {
     auto        &im    = *implicit;
     const double t_new = steady ? time : time + k_step;
-    in_sync            = !pieces; // each process its own nodes and ring
+    in_sync = !pieces || on_part; // each process its own nodes and ring
 
+    // (the matrix's rows and columns: the nodes' numbers, node_dof on a
+    // part)
+    const auto number = [this](const unsigned int n) -> std::uint64_t {
+      return on_part ? node_dof[n] : n;
+    };
     im.constraints.clear();
     for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
       {
         const unsigned int n = fixed_nodes[i];
-        im.constraints.add_line(n);
+        im.constraints.add_line(number(n));
         im.constraints.set_inhomogeneity(
-          n, bc_function[fixed_bc[i]]->value(&node_position[3 * n], t_new, 0));
+          number(n),
+          bc_function[fixed_bc[i]]->value(&node_position[3 * n], t_new, 0));
       }
     im.constraints.close();
 
@@ -1262,8 +1298,10 @@ namespace fdem
     for (const auto &face : faces)
       if (bc_type[face.bc] == Parameters::ThermalBoundaryType::convection)
         h_now.push_back(bc_function[face.bc]->value(face.centre, t_new, 0));
-    const bool rebuild = !im.amg || im.matrix_steady != steady ||
-                         im.matrix_step != k_step || im.matrix_h != h_now;
+    bool rebuild = !im.amg || im.matrix_steady != steady ||
+                   im.matrix_step != k_step || im.matrix_h != h_now;
+    if (on_part) // (each part has its faces; the rebuild is collective)
+      rebuild = ranges.max(int(rebuild)) != 0;
     if (rebuild)
       {
         im.matrix        = 0;
@@ -1285,8 +1323,8 @@ namespace fdem
       double Tl[4];
       for (unsigned int l = 0; l < 4; ++l)
         {
-          dofs[l] = tet_nodes[4 * t + l];
-          Tl[l]   = T_old[dofs[l]];
+          dofs[l] = number(tet_nodes[4 * t + l]);
+          Tl[l]   = T_old[tet_nodes[4 * t + l]];
         }
       for (unsigned int l = 0; l < 4; ++l)
         for (unsigned int m = 0; m < 4; ++m)
@@ -1371,7 +1409,7 @@ namespace fdem
     if (pieces)
       {
         for (const auto n : own_nodes)
-          im.solution[n] = temperature[n];
+          im.solution[number(n)] = temperature[n];
         im.solution.compress(dealii::VectorOperation::insert);
       }
     else
@@ -1395,7 +1433,7 @@ namespace fdem
     if (pieces) // its own nodes, and the others' of its work tets
       {
         for (const auto n : own_nodes)
-          temperature[n] = im.solution[n];
+          temperature[n] = im.solution[number(n)];
         receive_temperatures();
       }
     else

@@ -4,6 +4,7 @@
 #include <deal.II/base/index_set.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
 
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/geometry.h>
@@ -341,6 +342,10 @@ namespace fdem
     require_sync(const char *what) const;
     void
     assemble_and_solve(double theta, double step_length, bool steady);
+    /// The implicit solver's matrix and vectors from the whole pattern
+    /// @p dsp (each process its rows of it, with several).
+    void
+    set_up_matrix(const dealii::DynamicSparsityPattern &dsp);
     /// 2 / (Gershgorin bound of C^{-1} (K + H + links)) with the
     /// convection coefficients at t = 0.
     double
