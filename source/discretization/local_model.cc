@@ -39,13 +39,14 @@ namespace fdem
     const auto description = dealii::TriangulationDescription::Utilities::
       create_description_from_triangulation(partitioned, comm);
     partitioned.clear();
-    build(description, comm);
+    build(description, comm, true);
   }
 
   LocalModel::LocalModel(
     const std::function<void(dealii::Triangulation<3> &)> &make_mesh,
     const MPI_Comm                                         comm,
-    const unsigned int                                     group_size)
+    const unsigned int                                     group_size,
+    const bool                                             with_model)
   {
     // the serial mesh on the first process of each group only; a mesh
     // that fails there, or more processes than its blocks, stop every
@@ -74,13 +75,25 @@ namespace fdem
            const unsigned int) { set_owners(tria, c); },
         comm,
         group);
-    build(description, comm);
+    build(description, comm, with_model);
+  }
+
+  TetRanges
+  LocalModel::tet_ranges(const MPI_Comm comm) const
+  {
+    TetRanges r(n_global_tets, comm);
+    r.own_shift = int(r.tet_begin) - int(own_begin);
+    r.tet_begin = own_begin;
+    r.tet_end   = own_end;
+    r.tet_owner = &tet_owner;
+    return r;
   }
 
   void
   LocalModel::build(
     const dealii::TriangulationDescription::Description<3, 3> &description,
-    const MPI_Comm                                             comm)
+    const MPI_Comm                                             comm,
+    const bool                                                 with_model)
   {
     triangulation =
       std::make_unique<dealii::parallel::fullydistributed::Triangulation<3>>(
@@ -90,20 +103,25 @@ namespace fdem
     const TetRanges ranges(n_global_tets, comm);
 
     // per-tet nodes: the DoFs of a discontinuous linear vector element
-    fe = std::make_unique<dealii::FESystem<3>>(dealii::FE_SimplexDGP<3>(1), 3);
-    dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
-    dof_handler->distribute_dofs(*fe);
-    // a degenerate or inverted tet is refused on every process alike (the
-    // message names its number in the part)
-    collectively<InputError>(comm, [&]() {
-      model.build(*triangulation, *dof_handler);
-    });
+    if (with_model)
+      {
+        fe =
+          std::make_unique<dealii::FESystem<3>>(dealii::FE_SimplexDGP<3>(1), 3);
+        dof_handler = std::make_unique<dealii::DoFHandler<3>>(*triangulation);
+        dof_handler->distribute_dofs(*fe);
+        // a degenerate or inverted tet is refused on every process alike
+        // (the message names its number in the part)
+        collectively<InputError>(comm, [&]() {
+          model.build(*triangulation, *dof_handler);
+        });
+      }
 
     // the tets' global ids: the serial mesh's cell numbers (one coarse
     // level, so a cell's coarse id is its number there)
-    global_tet.assign(model.n_tets, 0);
-    tet_owner.assign(model.n_tets, 0);
-    own_begin = model.n_tets;
+    const unsigned int n_tets = triangulation->n_active_cells();
+    global_tet.assign(n_tets, 0);
+    tet_owner.assign(n_tets, 0);
+    own_begin = n_tets;
     for (const auto &cell : triangulation->active_cell_iterators())
       {
         const unsigned int t = cell->active_cell_index();
@@ -115,7 +133,7 @@ namespace fdem
             own_end   = std::max(own_end, t + 1);
           }
       }
-    for (unsigned int t = 1; t < model.n_tets; ++t)
+    for (unsigned int t = 1; t < n_tets; ++t)
       if (global_tet[t] <= global_tet[t - 1])
         throw std::logic_error("LocalModel: the tets are not in the order "
                                "of their global ids");
@@ -124,18 +142,25 @@ namespace fdem
       throw std::logic_error("LocalModel: the own tets are not the range of "
                              "the tets' ranges");
 
-    // the outer faces' ids of all processes
+    // the outer faces' ids of all processes (those of the own tets)
     {
       std::vector<unsigned int> mine;
-      for (const auto &bf : model.boundary_faces)
-        if (std::find(mine.begin(), mine.end(), bf.boundary_id) == mine.end())
-          mine.push_back(bf.boundary_id);
+      for (const auto &cell : triangulation->active_cell_iterators())
+        if (cell->is_locally_owned())
+          for (unsigned int f = 0; f < 4; ++f)
+            if (const auto id = cell->face(f)->boundary_id();
+                cell->at_boundary(f) &&
+                std::find(mine.begin(), mine.end(), id) == mine.end())
+              mine.push_back(id);
       for (const auto &ids : dealii::Utilities::MPI::all_gather(comm, mine))
         boundary_ids.insert(boundary_ids.end(), ids.begin(), ids.end());
       std::sort(boundary_ids.begin(), boundary_ids.end());
       boundary_ids.erase(std::unique(boundary_ids.begin(), boundary_ids.end()),
                          boundary_ids.end());
     }
+
+    if (!with_model)
+      return;
 
     // Each own tet's first joint and the faces on which it is tet a (the
     // neighbour's global id the larger), then the same for the ghosts from
@@ -206,7 +231,7 @@ namespace fdem
   LocalModel::memory_consumption() const
   {
     return model.memory_consumption() + triangulation->memory_consumption() +
-           dof_handler->memory_consumption() +
+           (dof_handler ? dof_handler->memory_consumption() : 0) +
            sizeof(std::uint32_t) *
              (global_tet.capacity() + global_joint.capacity());
   }

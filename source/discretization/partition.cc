@@ -104,18 +104,10 @@ namespace fdem
   Partition::Partition(const FDEMModel  &m,
                        const MPI_Comm    c,
                        const LocalModel *p)
-    : TetRanges(p ? p->n_global_tets : m.n_tets, c)
+    : TetRanges(p ? p->tet_ranges(c) : TetRanges(m.n_tets, c))
     , model(m)
     , part(p)
   {
-    if (part)
-      {
-        // the same own tets, in the part's numbering
-        own_shift = int(tet_begin) - int(part->own_begin);
-        tet_begin = part->own_begin;
-        tet_end   = part->own_end;
-        tet_owner = &part->tet_owner;
-      }
     owned_joint_count.assign(n_ranks, 0);
     std::vector<std::vector<std::uint32_t>> owned(n_ranks);
     for (unsigned int j = 0; j < model.n_joints; ++j)

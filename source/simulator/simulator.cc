@@ -328,7 +328,9 @@ namespace fdem
             grains    = assign_grains(parameters.grains, serial);
             n_ids     = material_ids(serial);
           },
-          MPI_COMM_WORLD);
+          MPI_COMM_WORLD,
+          0,
+          parameters.physics != Parameters::Physics::thermal);
         if (n_processes() > 1)
           {
             mesh_hash =
@@ -421,9 +423,9 @@ namespace fdem
           parameters.material_parts(&Parameters::Material::thermal);
         if (part)
           {
-            if (!explicit_solver)
+            if (!explicit_solver) // (the part has no model then)
               heat_partition =
-                std::make_unique<Partition>(*part, MPI_COMM_WORLD);
+                std::make_unique<TetRanges>(part->tet_ranges(MPI_COMM_WORLD));
             heat_solver =
               std::make_unique<HeatSolver>(*part->triangulation,
                                            *thermal_dof_handler,
@@ -604,7 +606,9 @@ namespace fdem
   const TetRanges &
   Simulator::part_tets() const
   {
-    return explicit_solver ? explicit_solver->partition() : *heat_partition;
+    if (explicit_solver)
+      return explicit_solver->partition();
+    return *heat_partition;
   }
 
   void

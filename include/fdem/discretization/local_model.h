@@ -7,6 +7,7 @@
 #include <deal.II/grid/tria_description.h>
 
 #include <fdem/discretization/fdem_model.h>
+#include <fdem/discretization/partition.h>
 
 #include <cstdint>
 #include <functional>
@@ -43,13 +44,21 @@ namespace fdem
     /// Distribute @p serial (the whole mesh, the same on every process of
     /// @p comm) and build this process's part (collective).
     LocalModel(const dealii::Triangulation<3> &serial, MPI_Comm comm);
+    /// (@p with_model false: the part's triangulation and tets' numbers
+    /// only, no FDEMModel, DoF handler or joints: for the heat alone)
     /// The same from the mesh that @p make_mesh fills on the first process
     /// of each group of @p group_size processes (0: one group), which
     /// sends the others their parts: the other processes never hold the
     /// whole mesh (collective).
     LocalModel(const std::function<void(dealii::Triangulation<3> &)> &make_mesh,
                MPI_Comm                                               comm,
-               unsigned int group_size = 0);
+               unsigned int group_size = 0,
+               bool         with_model = true);
+
+    /// The own tets' ranges in the part's numbering (what Partition adds
+    /// the joints to).
+    TetRanges
+    tet_ranges(MPI_Comm comm) const;
 
     std::unique_ptr<dealii::parallel::fullydistributed::Triangulation<3>>
                                            triangulation;
@@ -86,7 +95,8 @@ namespace fdem
     void
     build(
       const dealii::TriangulationDescription::Description<3, 3> &description,
-      MPI_Comm                                                   comm);
+      MPI_Comm                                                   comm,
+      bool                                                       with_model);
   };
 } // namespace fdem
 

@@ -189,8 +189,8 @@ namespace fdem
     /// model the mechanics run on (no triangulation, dof_handler then)
     std::unique_ptr<LocalModel> part;
     /// the part's tets by process when no mechanics has them (the heat
-    /// alone on a part)
-    std::unique_ptr<Partition>                   heat_partition;
+    /// alone on a part, whose LocalModel then has no FDEMModel)
+    std::unique_ptr<TetRanges>                   heat_partition;
     std::unique_ptr<ExplicitSolver>              explicit_solver;
     std::unique_ptr<OutputWriter>                output;
     std::unique_ptr<dealii::FiniteElement<3, 3>> thermal_fe;
