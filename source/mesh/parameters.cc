@@ -65,9 +65,10 @@ namespace fdem
         "falls with the number of processes; process 0 makes the mesh and "
         "sends the others their parts. false: every process holds the "
         "whole model and computes its own range of it. The results are the "
-        "same bits either way, and a checkpoint written either way resumes "
-        "either way. For now a distributed mesh runs the mechanics alone "
-        "(physics = mechanical), without contact or mass scaling.");
+        "same bits either way (the implicit and steady heat: the same to "
+        "the solver's tolerance), and a checkpoint written either way "
+        "resumes either way. For now a distributed mesh runs without "
+        "contact, mass scaling or the prescribed temperature field.");
       prm.enter_subsection("box");
       prm.declare_entry("lower corner",
                         "0, 0, 0",
