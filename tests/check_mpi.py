@@ -74,6 +74,29 @@ def close(a, b, files, rtol, skip=()):
     print(f"{b}: {', '.join(files)} within {rtol:g} of {a}")
 
 
+def datasets(f):
+    r = subprocess.run(["h5ls", f], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return [l.split()[0] for l in r.stdout.splitlines()]
+
+
+def h5diff(a, b, *paths):
+    r = subprocess.run(["h5diff", a, b, *paths], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, f"{a} and {b} differ {paths}:\n{r.stdout}"
+
+
+def same_checkpoints(a, b, step, at_least):
+    """The checkpoints of step in folders a and b hold the same datasets,
+    value for value (at least at_least of them); returns their number."""
+    f = [os.path.join(out, d, f"checkpoint_{step:09d}.h5") for d in (a, b)]
+    keys = datasets(f[0])
+    assert len(keys) >= at_least, keys
+    for k in keys:
+        h5diff(f[0], f[1], "/" + k, "/" + k)
+    return len(keys)
+
+
 def across(case, counts, *sets, threads=(1,), tag=""):
     """The case on 1 process, then on each count: the same files (in
     folders named tag + np...)."""
@@ -202,16 +225,6 @@ elif test == "checkpoint":
     # HDF5) is the file one process writes whole: the same datasets (h5diff)
     # for 1, 2 and 3 processes, the same file for 2 and 3 (there the
     # snapshots' names in it are .pvtu too)
-    def datasets(f):
-        r = subprocess.run(["h5ls", f], capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
-        return [l.split()[0] for l in r.stdout.splitlines()]
-
-    def h5diff(a, b, *paths):
-        r = subprocess.run(["h5diff", a, b, *paths], capture_output=True,
-                           text=True)
-        assert r.returncode == 0, f"{a} and {b} differ {paths}:\n{r.stdout}"
-
     cases = (("uniaxial_tension", ("time/end time = 2e-4",
                                    "checkpoint/interval = 2000"),
               (2000, 4000)),
@@ -407,16 +420,8 @@ elif test == "parts":
     run("uniaxial_tension", "whole_stopped", 1, *every, stop)
     run("uniaxial_tension", "parts_stopped", 2, part, *every, stop)
     for step in (1000, 3000, 6000):
-        f = [os.path.join(out, d, f"checkpoint_{step:09d}.h5")
-             for d in ("whole_stopped", "parts_stopped")]
-        keys = [l.split()[0] for l in subprocess.run(
-            ["h5ls", f[0]], capture_output=True, text=True).stdout.splitlines()]
-        assert len(keys) > 20, keys
-        for k in keys:
-            r = subprocess.run(["h5diff", f[0], f[1], "/" + k, "/" + k],
-                               capture_output=True, text=True)
-            assert r.returncode == 0, f"{f[1]}: {k} differs\n{r.stdout}"
-    print(f"checkpoints of the parts: {len(keys)} datasets the same")
+        n = same_checkpoints("whole_stopped", "parts_stopped", step, 21)
+    print(f"checkpoints of the parts: {n} datasets the same")
     text = run("uniaxial_tension", "parts_stopped", 3, part, *every,
                resume=True)
     assert "after step 6000" in text, text
@@ -476,16 +481,8 @@ elif test == "heat_parts":
     stop = "heat/end time = 1500"
     run(case, "whole_stopped", 1, *every, stop)
     run(case, "parts_stopped", 2, part, *every, stop)
-    f = [os.path.join(out, d, "checkpoint_000001000.h5")
-         for d in ("whole_stopped", "parts_stopped")]
-    keys = [l.split()[0] for l in subprocess.run(
-        ["h5ls", f[0]], capture_output=True, text=True).stdout.splitlines()]
-    assert len(keys) > 10, keys
-    for k in keys:
-        r = subprocess.run(["h5diff", f[0], f[1], "/" + k, "/" + k],
-                           capture_output=True, text=True)
-        assert r.returncode == 0, f"{f[1]}: {k} differs\n{r.stdout}"
-    print(f"checkpoints of the heat's parts: {len(keys)} datasets the same")
+    n = same_checkpoints("whole_stopped", "parts_stopped", 1000, 11)
+    print(f"checkpoints of the heat's parts: {n} datasets the same")
     text = run(case, "parts_stopped", 3, part, *every, resume=True)
     assert "after step 1500" in text, text
     same("disc_np1", "parts_stopped")

@@ -1646,11 +1646,12 @@ namespace fdem
               P.part_tets();
     const auto blocks = P.own_blocks();
     // an array per tet or block, or empty
-    // (a part reads its items of a whole entry that is not empty)
-    const auto item = [&c, whole](const char               *name,
-                                  std::vector<double>      &v,
-                                  const Checkpoint::Pieces &p) {
-      if (v.empty() && (whole || c.writing()))
+    // (an array not in use is written as an empty whole entry; read, it
+    // comes back empty)
+    const auto item = [&c](const char               *name,
+                           std::vector<double>      &v,
+                           const Checkpoint::Pieces &p) {
+      if (v.empty() && c.writing())
         c.item(name, v);
       else
         c.item(name, v, p, 1);

@@ -373,8 +373,8 @@ namespace fdem
     const auto dof_vector = [](DofVector &v, const dealii::DoFHandler<3> &dh) {
       v.reinit(dh.locally_owned_dofs(), dh.get_communicator());
     };
-    DofVector                          displacement, velocity, part_temperature;
-    dealii::Vector<double>             temperature;
+    DofVector                          displacement, velocity, temperature;
+    dealii::Vector<double>             corner_temperature;
     std::vector<dealii::Vector<float>> cell;
     std::vector<std::string>           cell_names;
     if (model && solver)
@@ -468,46 +468,37 @@ namespace fdem
           {
             // cracks split nodes: the temperature of each tet corner
             const auto &dh = corner_handler();
-            temperature.reinit(dh.n_dofs());
+            corner_temperature.reinit(dh.n_dofs());
             for (unsigned int c = 0; c < corner_dof.size(); ++c)
-              temperature[corner_dof[c]] =
+              corner_temperature[corner_dof[c]] =
                 heat->temperature[heat->tet_nodes[c]];
             fields.push_back([&](Out &d) {
-              d.add_data_vector(*corner_dofs, temperature, "temperature");
-            });
-          }
-        else if (!heat->node_dof.empty())
-          {
-            // a part of the mesh: the values of the DoFs it owns, which
-            // are at its own tets (deal.II numbers the DoFs otherwise
-            // than the heat its nodes)
-            dof_vector(part_temperature, *thermal_dofs);
-            const auto &own = thermal_dofs->locally_owned_dofs();
-            std::vector<dealii::types::global_dof_index> dofs(4);
-            for (const auto &c : thermal_dofs->active_cell_iterators())
-              if (const unsigned int t = c->active_cell_index();
-                  t >= ranges.tet_begin && t < ranges.tet_end)
-                {
-                  c->get_dof_indices(dofs);
-                  for (unsigned int v = 0; v < 4; ++v)
-                    if (own.is_element(dofs[v]))
-                      part_temperature[dofs[v]] =
-                        heat->temperature[heat->tet_nodes[4 * t + v]];
-                }
-            fields.push_back([&](Out &d) {
-              d.add_data_vector(*thermal_dofs, part_temperature, "temperature");
+              d.add_data_vector(*corner_dofs,
+                                corner_temperature,
+                                "temperature");
             });
           }
         else
           {
-            temperature.reinit(thermal_dofs->n_dofs());
-            for (unsigned int i = 0; i < temperature.size(); ++i)
-              temperature[i] = heat->temperature[i];
+            // the values of the DoFs at the tets [t_first, t_end), from
+            // their corners (on a part of the mesh, deal.II numbers the
+            // DoFs otherwise than the heat its nodes; each process fills
+            // the DoFs it owns, which are at its own tets)
+            dof_vector(temperature, *thermal_dofs);
+            const auto &own = thermal_dofs->locally_owned_dofs();
+            std::vector<dealii::types::global_dof_index> dofs(4);
+            for (const auto &c : thermal_dofs->active_cell_iterators())
+              if (const unsigned int t = c->active_cell_index();
+                  t >= t_first && t < t_end)
+                {
+                  c->get_dof_indices(dofs);
+                  for (unsigned int v = 0; v < 4; ++v)
+                    if (own.is_element(dofs[v]))
+                      temperature[dofs[v]] =
+                        heat->temperature[heat->tet_nodes[4 * t + v]];
+                }
             fields.push_back([&](Out &d) {
-              if (mechanics_dofs)
-                d.add_data_vector(*thermal_dofs, temperature, "temperature");
-              else
-                d.add_data_vector(temperature, "temperature");
+              d.add_data_vector(*thermal_dofs, temperature, "temperature");
             });
           }
         const unsigned int n = heat->tet_nodes.size() / 4;

@@ -414,7 +414,8 @@ namespace fdem
     if (parameters.physics != Physics::mechanical)
       {
         // Temperatures on the mesh vertices: the DoFs of FE_SimplexP(1).
-        // (on a part of the mesh, deal.II numbers them as on the whole)
+        // (on a part of the mesh, the heat numbers its nodes as the whole
+        // mesh's: deal.II's DoFs of a part are numbered otherwise)
         thermal_fe          = std::make_unique<dealii::FE_SimplexP<3>>(1);
         thermal_dof_handler = std::make_unique<dealii::DoFHandler<3>>(
           part ? *part->triangulation : *triangulation);

@@ -188,11 +188,11 @@ namespace fdem
       return global[a] < global[b];
     });
     relevant_node.resize(n_rel);
-    node_dof.resize(n_rel);
+    node_number.resize(n_rel);
     for (unsigned int k = 0; k < n_rel; ++k)
       {
         relevant_node[order[k]] = k;
-        node_dof[k]             = global[order[k]];
+        node_number[k]          = global[order[k]];
       }
     set_up(tria, boundaries, materials, density, &mesh_boundary_ids);
   }
@@ -206,10 +206,11 @@ namespace fdem
   unsigned int
   HeatSolver::node_of_number(const std::uint64_t number) const
   {
-    const auto i = std::lower_bound(node_dof.begin(), node_dof.end(), number);
-    AssertThrow(i != node_dof.end() && *i == number,
+    const auto i =
+      std::lower_bound(node_number.begin(), node_number.end(), number);
+    AssertThrow(i != node_number.end() && *i == number,
                 dealii::ExcInternalError());
-    return i - node_dof.begin();
+    return i - node_number.begin();
   }
 
   void
@@ -220,8 +221,8 @@ namespace fdem
                      const std::vector<unsigned int> *mesh_boundary_ids)
   {
     const dealii::DoFHandler<3> &dh = dof_handler;
-    n_nodes                         = on_part ? node_dof.size() : dh.n_dofs();
-    n_tets                          = tria.n_active_cells();
+    n_nodes = on_part ? node_number.size() : dh.n_dofs();
+    n_tets  = tria.n_active_cells();
     tet_nodes.resize(4 * n_tets);
     node_position.assign(3 * n_nodes, 0.);
     conductance.resize(n_tets);
@@ -596,16 +597,16 @@ namespace fdem
             const dealii::types::global_dof_index N = dh.n_dofs();
             dealii::IndexSet                      rows(N), part_nodes(N);
             for (const auto n : own_nodes)
-              rows.add_index(node_dof[n]);
-            part_nodes.add_indices(node_dof.begin(), node_dof.end());
+              rows.add_index(node_number[n]);
+            part_nodes.add_indices(node_number.begin(), node_number.end());
             rows.compress();
             part_nodes.compress();
             dealii::DynamicSparsityPattern dsp(N, N, part_nodes);
             for (unsigned int t = 0; t < n_tets; ++t)
               for (unsigned int l = 0; l < 4; ++l)
                 for (unsigned int m = 0; m < 4; ++m)
-                  dsp.add(node_dof[tet_nodes[4 * t + l]],
-                          node_dof[tet_nodes[4 * t + m]]);
+                  dsp.add(node_number[tet_nodes[4 * t + l]],
+                          node_number[tet_nodes[4 * t + m]]);
             im.matrix.reinit(rows, rows, dsp, ranges.comm);
             im.rhs.reinit(rows, ranges.comm);
             im.solution.reinit(rows, ranges.comm);
@@ -799,13 +800,13 @@ namespace fdem
     for (unsigned int n = 0; n < n_nodes; ++n)
       if (needed[n] && !own_node[n])
         receive[owner[n]].push_back(n);
-    // (a part's nodes are asked for by their DoFs, its own numbers)
+    // (a part's nodes are asked for by their numbers in the whole mesh)
     const auto number = [this](std::vector<std::vector<std::uint32_t>> &lists,
-                               const bool to_dof) {
+                               const bool to_number) {
       if (on_part)
         for (auto &list : lists)
           for (auto &n : list)
-            n = to_dof ? node_dof[n] : node_of_number(n);
+            n = to_number ? number_of(n) : node_of_number(n);
     };
     number(receive, true);
     auto send =
@@ -846,7 +847,7 @@ namespace fdem
           starts[r - 1] = std::min(starts[r - 1], starts[r]);
         for (unsigned int n = 0; n < n_nodes; ++n)
           owner[n] =
-            std::upper_bound(starts.begin(), starts.end(), node_dof[n]) -
+            std::upper_bound(starts.begin(), starts.end(), node_number[n]) -
             starts.begin() - 1;
         return owner;
       }
@@ -937,7 +938,7 @@ namespace fdem
   void
   HeatSolver::require_sync(const char *what) const
   {
-    if (!in_sync)
+    if (!in_sync && !on_part) // (a part is never made whole)
       throw std::logic_error(std::string("HeatSolver::") + what +
                              " needs synchronize() after the last step");
   }
@@ -1131,7 +1132,7 @@ namespace fdem
       }
     else if (explicit_scheme)
       {
-        in_sync = !pieces || on_part; // a part is never made whole
+        in_sync = !pieces;
         for (const auto n : own_boundary_nodes)
           node_step_in[n] = 0;
         for (unsigned int s = 0; s < n_sub_steps; ++s)
@@ -1273,13 +1274,10 @@ namespace fdem
   {
     auto        &im    = *implicit;
     const double t_new = steady ? time : time + k_step;
-    in_sync = !pieces || on_part; // each process its own nodes and ring
+    in_sync            = !pieces; // each process its own nodes and ring
 
-    // (the matrix's rows and columns: the nodes' numbers, node_dof on a
-    // part)
-    const auto number = [this](const unsigned int n) -> std::uint64_t {
-      return on_part ? node_dof[n] : n;
-    };
+    // (the matrix's rows and columns: the nodes' numbers)
+    const auto number = [this](const unsigned int n) { return number_of(n); };
     im.constraints.clear();
     for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
       {
@@ -1618,7 +1616,7 @@ namespace fdem
       {
         if (c.reading())
           {
-            in_sync    = !pieces || on_part;
+            in_sync    = !pieces;
             not_finite = false;
           }
       }
@@ -1644,12 +1642,12 @@ namespace fdem
     c.item("heat.iterations", iterations);
     // in pieces (the explicit scheme on several processes), each process
     // writes its own nodes' values
-    // (a part: its own nodes at their DoFs; read, every node of the part)
+    // (a part: its own nodes at their numbers; read, every node of the part)
     const auto own =
       on_part ?
         Checkpoint::Pieces::part(dof_handler.n_dofs(),
-                                 std::vector<std::uint64_t>(node_dof.begin(),
-                                                            node_dof.end()),
+                                 std::vector<std::uint64_t>(node_number.begin(),
+                                                            node_number.end()),
                                  own_nodes) :
         Checkpoint::Pieces::of(temperature.size(), own_nodes);
     const auto per_node = [&](const char *name, std::vector<double> &v) {
@@ -1699,7 +1697,7 @@ namespace fdem
           slots.insert(face.bc);
     std::ostringstream s;
     s << "The temperature is not finite (" << temperature[n] << ") at node "
-      << (on_part ? node_dof[n] : n) << " (x = " << node_position[3 * n] << ", "
+      << number_of(n) << " (x = " << node_position[3 * n] << ", "
       << node_position[3 * n + 1] << ", " << node_position[3 * n + 2]
       << ") after heat step " << step << " (t = " << time << " s)";
     if (slots.empty())

@@ -55,17 +55,19 @@ namespace fdem
    * Trilinos' distributed matrix (its nodes' rows) and gather the solution
    * whole after each solve; the prescribed field is whole on every process.
    *
-   * On a part of the mesh (LocalModel, `mesh/distributed`; explicit solver
-   * only) the tria and DoF handler are the part's: its tets are the own
-   * tets and the ghosts that share a vertex with them (every tet the
-   * pieces above compute), its nodes the part's vertices, numbered
-   * locally in the order of their DoFs (node_dof), which deal.II numbers
-   * as the whole mesh's on one process: each process its own nodes, those
-   * whose first tet it owns, in the order of those tets. So the own nodes,
-   * their sums and the halo are those of the whole model's pieces. The
-   * state is never made whole there: synchronize() does nothing, the
-   * output writes each process's own nodes, a checkpoint each process's
-   * nodes at their DoFs.
+   * On a part of the mesh (LocalModel, `mesh/distributed`; all solvers
+   * but the prescribed field) the tria and DoF handler are the part's: its
+   * tets are the own tets and the ghosts that share a vertex with them
+   * (every tet the pieces above compute), its nodes the part's vertices.
+   * deal.II's DoF numbers of a part differ from the whole mesh's on one
+   * process, so the heat numbers the nodes as those (node_number: each
+   * process its own nodes, those whose first tet it owns, in the order of
+   * those tets, after the processes before) and keeps them in that order.
+   * So the own nodes, their sums and the halo are those of the whole
+   * model's pieces. The state is never made whole there: synchronize()
+   * does nothing, the output writes each process's own nodes, a
+   * checkpoint each process's nodes at their numbers; the implicit and
+   * steady solvers hold the own nodes' rows in those numbers.
    */
   class HeatSolver
   {
@@ -257,12 +259,12 @@ namespace fdem
     double        time = 0;
     unsigned long step = 0;
     /// Nodal temperatures, indexed by the DoFs of FE_SimplexP(1) (on a
-    /// part: by the local node, whose DoF is node_dof).
+    /// part: by the local node, whose number is node_number).
     std::vector<double> temperature;
     /// On a part of the mesh: the number of each local node, increasing:
     /// its DoF in the whole mesh on one process (empty otherwise: the node
     /// is its DoF). deal.II's DoFs of the part's handler differ.
-    std::vector<std::uint64_t> node_dof;
+    std::vector<std::uint64_t> node_number;
     /// The initial temperature field, before boundary values were imposed.
     std::vector<double> initial_condition;
     /// DoF of vertex v of tet t: tet_nodes[4 t + v].
@@ -279,10 +281,17 @@ namespace fdem
            const std::vector<Parameters::ThermalMaterial> &materials,
            const std::vector<double>                      &density,
            const std::vector<unsigned int>                *mesh_boundary_ids);
-    /// The local node of DoF @p dof (the DoF itself but on a part).
+    /// The local node of deal.II's DoF @p dof (the DoF itself but on a
+    /// part).
     unsigned int
     local_node(dealii::types::global_dof_index dof) const;
-    /// The local node of number @p number (node_dof) on a part.
+    /// Node @p n's number in the whole mesh (node_number on a part).
+    std::uint64_t
+    number_of(const unsigned int n) const
+    {
+      return on_part ? node_number[n] : n;
+    }
+    /// The local node of number @p number (node_number) on a part.
     unsigned int
     node_of_number(std::uint64_t number) const;
     /// Throws the InstabilityError of check_finite() for node @p n.
