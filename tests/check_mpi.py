@@ -6,7 +6,7 @@ processes (and threads) as for one process (scripts/compare_outputs.py).
     check_mpi.py PROGRAM SOURCE_DIR TEST
 
 TEST: uniaxial | cracking | contact | heat | resume | checkpoint | bad_input |
-      too_many | parts | heat_parts
+      too_many | parts | heat_parts | contact_parts
 """
 import os
 import shutil
@@ -95,6 +95,25 @@ def same_checkpoints(a, b, step, at_least):
     for k in keys:
         h5diff(f[0], f[1], "/" + k, "/" + k)
     return len(keys)
+
+
+def stopped_and_resumed(case, reference, sets, stop, step, at_least, after,
+                        what):
+    """The case stopped at stop on 1 process (the whole model) and on 2
+    processes' parts: the checkpoints of step hold the same datasets (at
+    least at_least); the parts resumed on 3 processes and the whole model
+    resumed on 2 processes' parts (both after step after): the files of
+    reference, a run never stopped."""
+    part = "mesh/distributed = true"
+    run(case, "whole_stopped", 1, *sets, stop)
+    run(case, "parts_stopped", 2, part, *sets, stop)
+    n = same_checkpoints("whole_stopped", "parts_stopped", step, at_least)
+    print(f"checkpoints of {what}: {n} datasets the same")
+    text = run(case, "parts_stopped", 3, part, *sets, resume=True)
+    assert f"after step {after}" in text, text
+    same(reference, "parts_stopped")
+    run(case, "whole_stopped", 2, part, *sets, resume=True)
+    same(reference, "whole_stopped")
 
 
 def across(case, counts, *sets, threads=(1,), tag=""):
@@ -442,9 +461,8 @@ elif test == "parts":
     print(said[1])
     # what a distributed mesh cannot run yet: refused clearly, exit 1
     for case, sets, what in (
-            ("uniaxial_tension", ("contact/enable = true",),
-             "has no contact yet"),
-            ("tests/inputs/crack_heat", (), "has no contact yet"),
+            ("tests/inputs/crack_heat", (),
+             "has no cracks that hinder heat yet"),
             ("uniaxial_tension", ("mechanics/mass scaling = true",),
              "has no mass scaling yet")):
         text = run(case, "refused", 2, part, *sets, expect=1)
@@ -478,16 +496,8 @@ elif test == "heat_parts":
     # and resumed on 3, stopped whole and resumed on parts: the files of a
     # run never stopped
     every = disc + ("checkpoint/interval = 500", "checkpoint/keep = 10")
-    stop = "heat/end time = 1500"
-    run(case, "whole_stopped", 1, *every, stop)
-    run(case, "parts_stopped", 2, part, *every, stop)
-    n = same_checkpoints("whole_stopped", "parts_stopped", 1000, 11)
-    print(f"checkpoints of the heat's parts: {n} datasets the same")
-    text = run(case, "parts_stopped", 3, part, *every, resume=True)
-    assert "after step 1500" in text, text
-    same("disc_np1", "parts_stopped")
-    run(case, "whole_stopped", 2, part, *every, resume=True)
-    same("disc_np1", "whole_stopped")
+    stopped_and_resumed(case, "disc_np1", every, "heat/end time = 1500",
+                        1000, 11, 1500, "the heat's parts")
     # a temperature that becomes infinite at some process's nodes: every
     # process stops with the whole model's message (its node), said once
     hot = ("physics = thermal", "heat/end time = 400",
@@ -553,10 +563,56 @@ elif test == "heat_parts":
     # what the heat on parts cannot run yet: refused clearly, exit 1
     for sets, what in ((("physics = thermal", "heat/solver = prescribed"),
                         "has no prescribed temperature field yet"),
-                       ((), "has no contact yet")):
+                       ((), "has no mass scaling yet")):
         text = run(case, "refused", 2, part, *sets, expect=1)
         assert text.count("Input error:") == 1 and what in text, text
         print(text.strip().splitlines()[-1])
+elif test == "contact_parts":
+    # contact on the processes' parts of the mesh: the split cube (a crack
+    # of broken joints, pressed shut by 10 MPa, the heat coupled), its two
+    # halves in contact from the start, friction; the same files as the
+    # whole model on one process
+    part = "mesh/distributed = true"
+    split = ("coupling/cracks hinder heat = false",)
+    case = "tests/inputs/crack_heat"
+    run(case, "split_np1", 1, *split)
+    for n, t in ((2, 1), (3, 1), (4, 1), (2, 2)):
+        name = f"split_parts_np{n}_threads{t}"
+        text = run(case, name, n, part, *split, threads=t)
+        assert f"on the parts of the mesh of {n} process" in text or \
+            f"Distributed mesh: {n} parts" in text, text
+        same("split_np1", name)
+    # checkpoints of the parts (each process its own pairs, the pairs in
+    # the tets' global ids) hold the whole model's datasets; stopped on 2
+    # parts and resumed on 3 (the pairs' tets of other parts fetched from
+    # their owners), or stopped whole and resumed on parts: the files of a
+    # run never stopped
+    every = split + ("checkpoint/interval = 30", "checkpoint/keep = 10")
+    stopped_and_resumed(case, "split_np1", every, "heat/end time = 1.3", 60,
+                        40, 60, "the parts with contact")
+    # two separate blocks, the upper one pressed and slid onto the lower:
+    # on 2 parts every pair across the gap has a tet beyond the ghost layer
+    # of the other (received at each detection, its positions and
+    # velocities every step); stopped in contact on 2 parts and resumed on
+    # 3 (those tets fetched from their owners) and on 2
+    blocks = "tests/inputs/stacked_bodies"
+    run(blocks, "blocks_np1", 1)
+    for n in (2, 3):
+        run(blocks, f"blocks_parts_np{n}", n, part)
+        same("blocks_np1", f"blocks_parts_np{n}")
+    every = ("checkpoint/interval = 5000", "checkpoint/keep = 10")
+    for n in (2, 3):
+        run(blocks, f"blocks_stopped_{n}", 2, part, *every,
+            "time/end time = 1.5e-3")
+        text = run(blocks, f"blocks_stopped_{n}", n, part, *every,
+                   resume=True)
+        assert "after step 10000" in text, text
+        same("blocks_np1", f"blocks_stopped_{n}")
+    rows = open(os.path.join(out, "blocks_np1", "statistics.csv")).readlines()
+    head = rows[0].split(",")
+    last = dict(zip(head, rows[-1].split(",")))
+    assert float(last["contact_pairs"]) > 100, last
+    assert float(last["friction_dissipation"]) > 0, last
 elif test == "too_many":
     # 48 tets: one block, one process at most
     text = run("uniaxial_tension", "small", 2,

@@ -279,6 +279,46 @@ namespace
   // states and damage, bit for bit, the merged breaks the same list, and
   // every 100 steps the energies of a statistics row and the recovered
   // stress of the own nodes.
+  /// The whole model of @p serial on this process alone (the reference)
+  /// and this process's part of it, each with its mechanics; two threads
+  /// on one process (more would oversubscribe the cores of a small
+  /// machine; the bits do not depend on them).
+  struct WholeAndParts
+  {
+    WholeAndParts(const dealii::Triangulation<3> &serial,
+                  const Parameters::All          &prm,
+                  const MPI_Comm                  comm)
+      : part(serial, comm)
+    {
+      whole.build(serial);
+      ref    = make_mechanics(whole, prm, MPI_COMM_SELF);
+      solver = make_mechanics(part.model, prm, comm, &part);
+      omp_set_num_threads(n_processes(comm) == 1 ? 2 : 1);
+    }
+    FDEMModel                       whole;
+    LocalModel                      part;
+    std::unique_ptr<ExplicitSolver> ref, solver;
+  };
+
+  /// Whether every own node of @p part (partition @p P) has the position
+  /// and velocity of its node in @p whole, bit for bit.
+  bool
+  same_own_nodes(const LocalModel &part,
+                 const Partition  &P,
+                 const FDEMModel  &whole)
+  {
+    const FDEMModel &m = part.model;
+    for (unsigned int n = P.node_begin(); n < P.node_end(); ++n)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          const std::uint64_t g = 3 * part.global_node(n) + d;
+          if (!same_bits(m.x[3 * n + d], whole.x[g]) ||
+              !same_bits(m.v[3 * n + d], whole.v[g]))
+            return false;
+        }
+    return true;
+  }
+
   void
   mechanics_step()
   {
@@ -301,18 +341,10 @@ namespace
     dealii::Triangulation<3> serial;
     create_mesh(prm.mesh, ".", serial);
     prm.cover_material_ids(1);
-    // the reference: the whole model on this process alone
-    FDEMModel whole;
-    whole.build(serial);
-    const auto      whole_solver = make_mechanics(whole, prm, MPI_COMM_SELF);
-    ExplicitSolver &ref          = *whole_solver;
-    // the parts
-    LocalModel      part(serial, comm);
-    const auto      part_solver = make_mechanics(part.model, prm, comm, &part);
-    ExplicitSolver &solver      = *part_solver;
-    // two threads on one process (more would oversubscribe the cores of a
-    // small machine; the bits do not depend on them)
-    omp_set_num_threads(n_processes(comm) == 1 ? 2 : 1);
+    WholeAndParts     both(serial, prm, comm);
+    ExplicitSolver   &ref = *both.ref, &solver = *both.solver;
+    const FDEMModel  &whole = both.whole;
+    const LocalModel &part  = both.part;
     CHECK(same_bits(solver.time_step(), ref.time_step()));
 
     const FDEMModel &m = part.model, &w = whole;
@@ -324,14 +356,7 @@ namespace
         ref.advance();
         solver.advance();
         ++steps;
-        bool ok = true;
-        for (unsigned int n = P.node_begin(); n < P.node_end(); ++n)
-          for (unsigned int d = 0; d < 3; ++d)
-            {
-              const std::uint64_t g = 3 * part.global_node(n) + d;
-              ok                    = ok && same_bits(m.x[3 * n + d], w.x[g]) &&
-                   same_bits(m.v[3 * n + d], w.v[g]);
-            }
+        bool ok = same_own_nodes(part, P, w);
         for (unsigned int j = 0; j < m.n_joints; ++j)
           if (P.owns_tet(m.joint_tets[2 * j]) ||
               P.owns_tet(m.joint_tets[2 * j + 1]))
@@ -385,6 +410,117 @@ namespace
     CHECK(dealii::Utilities::MPI::sum(bad_states, comm) == 0);
     CHECK(dealii::Utilities::MPI::sum(bad_steps, comm) == 0);
   }
+
+  /// Contact between two bodies that share no mesh vertex (a cube thrown
+  /// obliquely onto a free base, friction active): on parts, the tets of
+  /// the other body that reach a process's own are beyond its ghost layer
+  /// (far tets, received at each detection and every step). Every own
+  /// node's x and v, the energies and the contact's counters are the bits
+  /// of the whole model's.
+  void
+  contact_run(const double buffer)
+  {
+    const MPI_Comm     comm = MPI_COMM_WORLD;
+    std::ostringstream text;
+    text << "subsection mesh\n set source = gmsh\n set file = "
+         << FDEM_TEST_SOURCE_DIR << "/meshes/stacked_bodies.geo\nend\n"
+         << "subsection time\n set end time = 1\nend\n"
+         << "subsection mechanics\n set mass damping = 0\n"
+         << " set broken material interfaces = true\nend\n"
+         << "subsection contact\n set enable = true\n"
+         << " set search buffer = " << buffer << "\nend\n"
+         << "subsection output\n set directory = output_contact_step\nend\n";
+    for (const unsigned int id : {1, 2})
+      text << "subsection material " << id << "\n set density = 2300\n"
+           << " set young's modulus = 20e9\n set poisson's ratio = 0.2\n"
+           << " set fracture penalty = 200e9\n set tensile strength = 1e9\n"
+           << " set cohesion = 1e9\n set normal contact penalty = 200e9\n"
+           << "end\n";
+    Parameters::All prm = Parameters::All::from_string(text.str());
+    prm.cover_material_ids(3);
+    dealii::Triangulation<3> serial;
+    // process 0 meshes, the others read its .msh
+    if (this_process(comm) == 0)
+      create_mesh(prm.mesh, ".", serial);
+    MPI_Barrier(comm);
+    if (this_process(comm) != 0)
+      create_mesh(prm.mesh, ".", serial, false);
+    WholeAndParts     both(serial, prm, comm);
+    ExplicitSolver   &ref = *both.ref, &solver = *both.solver;
+    const LocalModel &part = both.part;
+    CHECK(same_bits(solver.time_step(), ref.time_step()));
+    CHECK(same_bits(solver.contact()->buffer(), ref.contact()->buffer()));
+    // the cube (material 2) thrown at the base
+    for (FDEMModel *m : {&both.whole, &both.part.model})
+      for (unsigned int n = 0; n < m->n_nodes; ++n)
+        if (m->material[n / 4] == 2)
+          {
+            m->v[3 * n]     = 1.5;
+            m->v[3 * n + 2] = -3.0;
+          }
+    const FDEMModel &w     = both.whole;
+    const Partition &P     = solver.partition();
+    unsigned int bad_steps = 0, steps = 0, bad_energies = 0, bad_counters = 0,
+                 most_active = 0;
+    std::size_t most_far = 0, most_far_pairs = 0;
+    while (ref.time < 0.004)
+      {
+        ref.advance();
+        solver.advance();
+        ++steps;
+        bool ok = same_own_nodes(part, P, w);
+        bad_steps += !ok;
+        most_far = std::max(most_far, solver.contact()->far_tets());
+        // the pairs held here with a tet beyond the part
+        std::size_t n_far = 0;
+        for (const auto &c : solver.contact()->candidates())
+          n_far += P.local_tet(c[0]) < 0 || P.local_tet(c[1]) < 0;
+        most_far_pairs = std::max(most_far_pairs, n_far);
+        if (steps % 50 == 0)
+          {
+            bad_energies += !same_bits(solver.energies(), ref.energies());
+            const auto a = solver.contact()->statistics_now(),
+                       b = ref.contact()->statistics_now();
+            bad_counters +=
+              a.active_pairs != b.active_pairs ||
+              a.candidate_pairs != b.candidate_pairs ||
+              a.detections != b.detections ||
+              !same_bits(a.total_normal_force, b.total_normal_force) ||
+              !same_bits(a.total_friction_force, b.total_friction_force);
+            most_active = std::max(most_active, b.active_pairs);
+          }
+      }
+    const Energies e     = ref.energies();
+    const auto     far   = dealii::Utilities::MPI::sum(most_far, comm);
+    const auto far_pairs = dealii::Utilities::MPI::sum(most_far_pairs, comm);
+    if (this_process(comm) == 0)
+      std::cout << "search buffer " << ref.contact()->buffer()
+                << " m: " << steps << " steps, "
+                << ref.contact()->statistics.detections << " detections, up to "
+                << most_active << " pairs in contact, friction dissipated "
+                << e.friction
+                << " J; far tets held (the most, summed over the processes): "
+                << far << ", pairs with one: " << far_pairs
+                << "; steps with a difference: " << bad_steps
+                << ", energies that differ: " << bad_energies
+                << ", counters that differ: " << bad_counters << std::endl;
+    CHECK(most_active > 10);
+    CHECK(buffer > 0 || ref.contact()->statistics.detections == 1);
+    CHECK(buffer == 0 || ref.contact()->statistics.detections > 3);
+    CHECK(e.friction > 0);
+    CHECK(n_processes(comm) == 1 || (far > 0 && far_pairs > 0));
+    CHECK(bad_energies == 0);
+    CHECK(bad_counters == 0);
+    CHECK(dealii::Utilities::MPI::sum(bad_steps, comm) == 0);
+  }
+  void
+  contact_step()
+  {
+    // the search buffer from the mesh (0: the whole mesh's on every part),
+    // and a small one: detection again and again while the cube moves
+    for (const double buffer : {0., 0.003})
+      contact_run(buffer);
+  }
 } // namespace
 
 int
@@ -395,7 +531,8 @@ main(int argc, char **argv)
     {"local_model_box", local_model_box},
     {"local_model_cylinder", local_model_cylinder},
     {"local_model_refusals", local_model_refusals},
-    {"mechanics_step", mechanics_step}};
+    {"mechanics_step", mechanics_step},
+    {"contact_step", contact_step}};
   const int failed = run_tests(tests, argc, argv);
   // every process's checks count
   return dealii::Utilities::MPI::max(failed, MPI_COMM_WORLD);

@@ -37,7 +37,8 @@ namespace fdem
             M_PI / 180.);
         }
     search_buffer = prm.search_buffer;
-    if (!(search_buffer > 0))
+    buffer_given  = search_buffer > 0;
+    if (!buffer_given)
       {
         double sum = 0;
         for (unsigned int t = 0; t < model.n_tets; ++t)
@@ -55,6 +56,48 @@ namespace fdem
     n_tet_blocks = (model.n_tets + Partition::block - 1) / Partition::block;
     normal_block_work.assign(n_tet_blocks, 0.);
     friction_block_work.assign(n_tet_blocks, 0.);
+    assign_pairs();
+  }
+
+  void
+  ContactSolver::set_partition(const FDEMModel &model, const Partition *p)
+  {
+    partition = p;
+    if (p && p->is_part())
+      {
+        const Partition &P = *p;
+        n_tet_blocks       = P.n_blocks();
+        normal_block_work.assign(n_tet_blocks, 0.);
+        friction_block_work.assign(n_tet_blocks, 0.);
+        if (!buffer_given && P.distributed())
+          {
+            // the whole mesh's sum of edge lengths in tet order: each
+            // process goes on with the sum of the processes before it
+            double sum = 0, n_global = 0;
+            if (P.rank > 0)
+              check_mpi(MPI_Recv(&sum,
+                                 1,
+                                 MPI_DOUBLE,
+                                 P.rank - 1,
+                                 17,
+                                 P.comm,
+                                 MPI_STATUS_IGNORE),
+                        "the contact's search buffer");
+            for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
+              {
+                const double *x = &model.X0[12 * t];
+                for (unsigned int a = 0; a < 4; ++a)
+                  for (unsigned int b = a + 1; b < 4; ++b)
+                    sum += norm(sub(x + 3 * b, x + 3 * a));
+              }
+            if (P.rank + 1 < P.n_ranks)
+              check_mpi(MPI_Send(&sum, 1, MPI_DOUBLE, P.rank + 1, 17, P.comm),
+                        "the contact's search buffer");
+            n_global = P.tet_range.back();
+            sum = dealii::Utilities::MPI::broadcast(P.comm, sum, P.n_ranks - 1);
+            search_buffer = 0.2 * sum / (6. * std::max(1., n_global));
+          }
+      }
     assign_pairs();
   }
 
@@ -82,15 +125,158 @@ namespace fdem
                          std::array<std::uint32_t, 2>{{t, 0}}) -
         pairs.begin());
     };
-    own_first = from(P.tet_begin);
-    own_last  = from(P.tet_end);
-    pair_halo = P.halo(pairs);
+    const unsigned int g0 = P.global_begin(), g1 = P.global_end();
+    own_first = from(g0);
+    own_last  = from(g1);
+    // the halo of the pairs between two processes: per other process this
+    // process's tets of them and the other's, in the order of their global
+    // ids on both sides, as slots
+    std::vector<std::vector<std::uint32_t>> send(P.n_ranks), receive(P.n_ranks);
+    for (const auto &p : pairs)
+      {
+        const bool mine_a = p[0] >= g0 && p[0] < g1,
+                   mine_b = p[1] >= g0 && p[1] < g1;
+        if (mine_a == mine_b)
+          continue;
+        const std::uint32_t mine  = mine_a ? p[0] : p[1],
+                            other = mine_a ? p[1] : p[0];
+        const unsigned int r      = P.global_owner(other);
+        send[r].push_back(mine);
+        receive[r].push_back(other);
+      }
+    pair_halo.per_item = 24;
+    pair_halo.tag      = 12;
+    pair_halo.comm     = P.comm;
+    for (unsigned int r = 0; r < P.n_ranks; ++r)
+      {
+        if (send[r].empty())
+          continue;
+        for (auto *list : {&send[r], &receive[r]})
+          {
+            std::sort(list->begin(), list->end());
+            list->erase(std::unique(list->begin(), list->end()), list->end());
+            for (auto &t : *list)
+              t = slot_of(t);
+          }
+        pair_halo.add(r, std::move(send[r]), std::move(receive[r]));
+      }
     // every process's number of owned pairs: the stretches of the list
     const std::vector<double> counts =
       P.all_gather({static_cast<double>(own_last - own_first)});
     pair_range.assign(P.n_ranks + 1, 0);
     for (unsigned int r = 0; r < P.n_ranks; ++r)
       pair_range[r + 1] = pair_range[r] + static_cast<unsigned int>(counts[r]);
+  }
+
+  std::uint32_t
+  ContactSolver::slot_of(const std::uint32_t g) const
+  {
+    if (!partition || !partition->is_part())
+      return g;
+    if (const int t = partition->local_tet(g); t >= 0)
+      return t;
+    const auto it = std::lower_bound(far_gid.begin(), far_gid.end(), g);
+    if (it == far_gid.end() || *it != g)
+      throw std::logic_error("ContactSolver: tet " + std::to_string(g) +
+                             " of a pair is neither in the part nor "
+                             "received");
+    return n_tets + static_cast<std::uint32_t>(it - far_gid.begin());
+  }
+
+  void
+  ContactSolver::find_pair_slots()
+  {
+    pair_slots.resize(pairs.size());
+    for (std::size_t p = 0; p < pairs.size(); ++p)
+      pair_slots[p] = {{slot_of(pairs[p][0]), slot_of(pairs[p][1])}};
+  }
+
+  namespace
+  {
+    /// A tet as it travels: global id, material, 12 positions, 12
+    /// velocities.
+    constexpr unsigned int tet_record = 26;
+  } // namespace
+
+  std::vector<std::uint32_t>
+  ContactSolver::send_tets(const std::vector<std::vector<std::uint32_t>> &send,
+                           FDEMModel                                     &model)
+  {
+    const Partition                 &P = *partition;
+    std::vector<std::vector<double>> out(P.n_ranks);
+    for (unsigned int r = 0; r < P.n_ranks; ++r)
+      if (r != P.rank)
+        for (const auto t : send[r])
+          {
+            auto &b = out[r];
+            b.push_back(P.global_tet(t));
+            b.push_back(model.material[t]);
+            b.insert(b.end(), &model.x[12 * t], &model.x[12 * t] + 12);
+            b.insert(b.end(), &model.v[12 * t], &model.v[12 * t] + 12);
+          }
+    const auto in = P.all_to_all(out, 13, "the contact's detection");
+    // a tet the model has (the whole model, or a part's ghost) is
+    // written into it, the others into far slots in the order of their
+    // global ids
+    std::vector<const double *> records;
+    for (const auto &from : in)
+      for (std::size_t k = 0; k + tet_record <= from.size(); k += tet_record)
+        records.push_back(&from[k]);
+    std::sort(records.begin(),
+              records.end(),
+              [](const double *a, const double *b) { return a[0] < b[0]; });
+    far_gid.clear();
+    far_material.clear();
+    far_x.clear();
+    far_v.clear();
+    std::vector<std::uint32_t> received;
+    for (const double *b : records)
+      {
+        const auto g = static_cast<std::uint32_t>(b[0]);
+        if (const int t = P.local_tet(g); t >= 0)
+          {
+            std::copy_n(b + 2, 12, &model.x[12 * t]);
+            std::copy_n(b + 14, 12, &model.v[12 * t]);
+            received.push_back(t);
+            continue;
+          }
+        received.push_back(n_tets + far_gid.size());
+        far_gid.push_back(g);
+        far_material.push_back(static_cast<unsigned int>(b[1]));
+        far_x.insert(far_x.end(), b + 2, b + 14);
+        far_v.insert(far_v.end(), b + 14, b + 26);
+      }
+    return received;
+  }
+
+  void
+  ContactSolver::fetch_pair_tets(FDEMModel &model)
+  {
+    // ask each owner for its tets of the pairs held here, in increasing
+    // order; it sends them as at a detection
+    const Partition                        &P = *partition;
+    std::vector<std::vector<std::uint32_t>> ask(P.n_ranks);
+    for (const auto &p : pairs)
+      for (const auto g : p)
+        if (const unsigned int r = P.global_owner(g); r != P.rank)
+          ask[r].push_back(g);
+    for (auto &list : ask)
+      {
+        std::sort(list.begin(), list.end());
+        list.erase(std::unique(list.begin(), list.end()), list.end());
+      }
+    const auto asked = P.all_to_all(ask, 18, "the contact's resume");
+    std::vector<std::vector<std::uint32_t>> send(P.n_ranks);
+    for (unsigned int r = 0; r < P.n_ranks; ++r)
+      for (const auto g : asked[r])
+        {
+          const int t = P.local_tet(g);
+          if (t < 0 || !P.owns_tet(t))
+            throw std::logic_error("ContactSolver: asked for a tet of "
+                                   "another process");
+          send[r].push_back(t);
+        }
+    send_tets(send, model);
   }
 
   void
@@ -107,7 +293,7 @@ namespace fdem
     };
     const std::size_t np = pairs.size();
     tet_offset.assign(n_map + 1, 0);
-    for (const auto &p : pairs)
+    for (const auto &p : pair_slots)
       for (const auto t : p)
         if (here(t))
           ++tet_offset[t - map_first + 1];
@@ -117,8 +303,8 @@ namespace fdem
     std::vector<std::uint32_t> fill(tet_offset.begin(), tet_offset.end() - 1);
     for (std::size_t p = 0; p < np; ++p)
       for (unsigned int side = 0; side < 2; ++side)
-        if (here(pairs[p][side]))
-          tet_entries[fill[pairs[p][side] - map_first]++] = 2 * p + side;
+        if (here(pair_slots[p][side]))
+          tet_entries[fill[pair_slots[p][side] - map_first]++] = 2 * p + side;
   }
 
   void
@@ -131,7 +317,7 @@ namespace fdem
     const unsigned int  nb = n_tet_blocks;
     std::vector<double> w(2 * nb, 0.);
     for (unsigned int g = 0; g < nb; ++g)
-      if (P.owns_tet(g * Partition::block))
+      if (P.owns_block(g))
         {
           w[g]      = normal_block_work[g];
           w[nb + g] = friction_block_work[g];
@@ -271,17 +457,16 @@ namespace fdem
     // this process's
     const int          np = pairs.size();
     const unsigned int nm = n_materials;
-    const double      *x  = model.x.data();
-    const double      *v  = model.v.data();
 #pragma omp parallel for schedule(dynamic, 64)
     for (int i = 0; i < np; ++i)
       {
-        const int              p = i;
-        const auto             a = pairs[p][0], b = pairs[p][1];
-        const auto             mp = model.material[a] * nm + model.material[b];
+        const int     p = i;
+        const auto    a = pair_slots[p][0], b = pair_slots[p][1];
+        const auto    mp = material_of(model, a) * nm + material_of(model, b);
+        const double *va = velocity(model, a), *vb = velocity(model, b);
         const PotentialContact c =
-          potential_contact(x + 12 * a,
-                            x + 12 * b,
+          potential_contact(position(model, a),
+                            position(model, b),
                             normal_penalty[mp] * penalty_scale[p]);
         double *h = &history[3 * p];
         if (!c.touching)
@@ -306,8 +491,7 @@ namespace fdem
         Vec3 vrel = {{0, 0, 0}};
         for (unsigned int i = 0; i < 4; ++i)
           for (unsigned int d = 0; d < 3; ++d)
-            vrel[d] +=
-              c.la[i] * v[12 * a + 3 * i + d] - c.lb[i] * v[12 * b + 3 * i + d];
+            vrel[d] += c.la[i] * va[3 * i + d] - c.lb[i] * vb[3 * i + d];
         const double k = tangential_penalty[mp] * c.area;
         coulomb_friction(h, n, vrel, k, dt, friction[mp] * fn);
         std::copy(h, h + 3, &pair_friction[3 * p]);
@@ -343,8 +527,28 @@ namespace fdem
   void
   ContactSolver::synchronize_pairs(FDEMModel &model)
   {
-    if (partition && partition->distributed())
-      partition->exchange(pair_halo, model);
+    if (!partition || !partition->distributed())
+      return;
+    // (slots: a tet of the model or a far tet)
+    const auto at = [&](const std::uint32_t s) {
+      return s < n_tets ? std::make_pair(&model.x[12 * s], &model.v[12 * s]) :
+                          std::make_pair(&far_x[12 * (s - n_tets)],
+                                         &far_v[12 * (s - n_tets)]);
+    };
+    pair_halo.start(
+      [&](const std::uint32_t s, double *p) {
+        const auto [x, v] = at(s);
+        std::copy_n(x, 12, p);
+        std::copy_n(v, 12, p + 12);
+      },
+      "the contact's exchange");
+    pair_halo.finish(
+      [&](const std::uint32_t s, const double *p) {
+        const auto [x, v] = at(s);
+        std::copy_n(p, 12, x);
+        std::copy_n(p + 12, 12, v);
+      },
+      "the contact's exchange");
   }
 
   void
@@ -353,12 +557,10 @@ namespace fdem
     // Called twice per step, with v(t - dt/2) and v(t + dt/2): the
     // trapezoidal work of the contact forces over the step, dt/2 each, per
     // block of tets (this process's blocks: the pairs it owns).
-    const double *v      = model.v.data();
-    const bool    shared = partition && partition->distributed();
-    constexpr int B      = Partition::block;
-    const int     g0     = shared ? partition->tet_begin / B : 0;
-    const int     g1     = shared ? (partition->tet_end + B - 1) / B :
-                                    static_cast<int>(n_tet_blocks);
+    const bool shared = partition && partition->distributed();
+    const int  g0     = shared ? partition->block_begin() : 0;
+    const int  g1 =
+      shared ? partition->block_end() : static_cast<int>(n_tet_blocks);
 #pragma omp parallel for schedule(dynamic, 16)
     for (int g = g0; g < g1; ++g)
       {
@@ -369,11 +571,12 @@ namespace fdem
           {
             if (!pair_active[p])
               continue;
-            const auto    a = pairs[p][0], b = pairs[p][1];
+            const double *va = velocity(model, pair_slots[p][0]),
+                         *vb = velocity(model, pair_slots[p][1]);
             const double *fp = &pair_force[24 * p];
             double        w  = 0;
             for (unsigned int i = 0; i < 12; ++i)
-              w += fp[i] * v[12 * a + i] + fp[12 + i] * v[12 * b + i];
+              w += fp[i] * va[i] + fp[12 + i] * vb[i];
             normal += w;
             const double *lw = &pair_weights[8 * p];
             double        s  = 0;
@@ -381,8 +584,7 @@ namespace fdem
               {
                 double vr = 0;
                 for (unsigned int i = 0; i < 4; ++i)
-                  vr += lw[i] * v[12 * a + 3 * i + d] -
-                        lw[4 + i] * v[12 * b + 3 * i + d];
+                  vr += lw[i] * va[3 * i + d] - lw[4 + i] * vb[3 * i + d];
                 s += pair_friction[3 * p + d] * vr;
               }
             tangential += s;
@@ -404,7 +606,7 @@ namespace fdem
     for (std::size_t p = own_first; p < own_last; ++p)
       if (pair_active[p])
         {
-          const int j = shared_joint(model, pairs[p][0], pairs[p][1]);
+          const int j = shared_joint(model, pair_slots[p][0], pair_slots[p][1]);
           if (j < 0 || model.joint_state[j] == FailureMode::intact)
             continue;
           Vec3 fa = {{0, 0, 0}};
@@ -413,13 +615,19 @@ namespace fdem
               fa[d] += pair_force[24 * p + 3 * i + d];
           force[j] = norm(fa);
           if (distributed)
-            mine.insert(mine.end(), {static_cast<double>(j), force[j]});
+            mine.insert(mine.end(),
+                        {static_cast<double>(partition->global_joint(j)),
+                         force[j]});
         }
     if (!distributed)
       return;
+    // (the joints' global numbers: a part has those of its tets)
     const std::vector<double> all = partition->all_gather(mine);
     for (std::size_t i = 0; i + 1 < all.size(); i += 2)
-      force[static_cast<unsigned int>(all[i])] = all[i + 1];
+      if (const int j =
+            partition->local_joint(static_cast<unsigned int>(all[i]));
+          j >= 0)
+        force[j] = all[i + 1];
   }
 
   ContactStatistics
@@ -444,6 +652,9 @@ namespace fdem
   ContactSolver::pair_tets_in_order() const
   {
     // each process the tets of the pairs it owns, in the order met
+    if (partition && partition->is_part())
+      throw std::logic_error("ContactSolver::pair_tets_in_order() on a part "
+                             "of the mesh");
     std::vector<std::uint8_t>  seen(n_tets, 0);
     std::vector<std::uint32_t> order;
     for (std::size_t p = own_first; p < own_last; ++p)
@@ -487,10 +698,12 @@ namespace fdem
   void
   ContactSolver::keep_computed_pairs()
   {
-    const Partition &P = *partition;
-    std::size_t      n = 0;
+    const Partition   &P  = *partition;
+    const unsigned int g0 = P.global_begin(), g1 = P.global_end();
+    const auto  own = [&](const std::uint32_t g) { return g >= g0 && g < g1; };
+    std::size_t n   = 0;
     for (std::size_t p = 0; p < pairs.size(); ++p)
-      if (P.owns_tet(pairs[p][0]) || P.owns_tet(pairs[p][1]))
+      if (own(pairs[p][0]) || own(pairs[p][1]))
         {
           if (n != p)
             {
@@ -508,7 +721,7 @@ namespace fdem
   }
 
   void
-  ContactSolver::state(Checkpoint &c)
+  ContactSolver::state(Checkpoint &c, FDEMModel &model)
   {
     // the bonds are built anew at the next detection (from the joints'
     // states, the same roots)
@@ -526,7 +739,14 @@ namespace fdem
       Checkpoint::Pieces::concatenated(own_first, own_last - own_first);
     const auto taking_part =
       Checkpoint::Pieces::concatenated(0, active_tets.size());
+    // (the tets' global ids in the file; slots of the model here)
+    if (c.writing())
+      for (auto &t : active_tets)
+        t = global_of(t);
     c.item("contact.active_tets", active_tets, taking_part, 1);
+    if (c.writing())
+      for (auto &t : active_tets)
+        t = slot_of(t);
     c.item("contact.x_at_detection", x_detect, taking_part, 12);
     c.item("contact.pairs", pairs, own, 1);
     c.item("contact.pair_active", pair_active, own, 1);
@@ -540,7 +760,8 @@ namespace fdem
             const Partition &P = *partition;
             std::size_t      n = 0;
             for (std::size_t i = 0; i < active_tets.size(); ++i)
-              if (P.owns_tet(active_tets[i]))
+              if (active_tets[i] >= P.global_begin() &&
+                  active_tets[i] < P.global_end())
                 {
                   active_tets[n] = active_tets[i];
                   std::copy_n(&x_detect[12 * i], 12, &x_detect[12 * n]);
@@ -550,6 +771,19 @@ namespace fdem
             x_detect.resize(12 * n);
             keep_computed_pairs();
           }
+        // the own tets' slots; on a part the pairs' other tets from their
+        // owners
+        far_gid.clear();
+        far_material.clear();
+        far_x.clear();
+        far_v.clear();
+        if (partition && partition->is_part())
+          {
+            for (auto &t : active_tets)
+              t = slot_of(t);
+            fetch_pair_tets(model);
+          }
+        find_pair_slots();
         assign_pairs();
         build_tet_map();
       }

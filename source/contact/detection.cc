@@ -164,6 +164,9 @@ namespace fdem
     const int j = shared_joint(model, a, b);
     if (j >= 0)
       return model.joint_state[j] == FailureMode::intact;
+    // (a far tet, beyond a part's ghost layer, shares no vertex with a's)
+    if (b >= n_tets)
+      return false;
     unsigned int shared = 0, tied = 0;
     for (unsigned int k = 0; k < 4; ++k)
       for (unsigned int l = 0; l < 4; ++l)
@@ -191,7 +194,7 @@ namespace fdem
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; ++i)
       {
-        const double *x = &model.x[12 * tets[i]];
+        const double *x = position(model, tets[i]);
         double       *b = &box[6 * i];
         for (unsigned int d = 0; d < 3; ++d)
           {
@@ -220,13 +223,15 @@ namespace fdem
     constexpr double          big = std::numeric_limits<double>::max();
     std::vector<double>       mine;
     std::vector<unsigned int> own_start;
+    // (blocks of the whole mesh's numbering)
     for (std::size_t k = 0; k < own.size(); ++k)
       {
-        if (k == 0 || own[k] / B != own[k - 1] / B)
+        if (k == 0 || P.block_of(own[k]) != P.block_of(own[k - 1]))
           {
             own_start.push_back(k);
-            mine.insert(mine.end(),
-                        {double(own[k] / B), big, big, big, -big, -big, -big});
+            mine.insert(
+              mine.end(),
+              {double(P.block_of(own[k])), big, big, big, -big, -big, -big});
           }
         grow(&mine[mine.size() - 6], &box[6 * k]);
       }
@@ -240,7 +245,7 @@ namespace fdem
     double                    lo_corner[3] = {big, big, big};
     for (std::size_t e = 0; e < all.size(); e += 7)
       {
-        const bool here = P.owns_tet(static_cast<unsigned int>(all[e]) * B);
+        const bool here = P.owns_block(static_cast<unsigned int>(all[e]));
         for (unsigned int d = 0; d < 3; ++d)
           {
             cell         = std::max(cell, all[e + 4 + d] - all[e + 1 + d]);
@@ -297,7 +302,7 @@ namespace fdem
                         if (!boxes_meet(b, q + 1))
                           continue;
                         const unsigned int r =
-                          P.owner(static_cast<unsigned int>(q[0]) * B);
+                          P.global_owner(static_cast<std::uint64_t>(q[0]) * B);
                         for (auto k = own_start[ob]; k < own_start[ob + 1]; ++k)
                           if (boxes_meet(&box[6 * k], q + 1))
                             send[r].push_back(own[k]);
@@ -310,10 +315,16 @@ namespace fdem
             list.erase(std::unique(list.begin(), list.end()), list.end());
           }
       }
-    const auto                 received = P.send_tets(send, model);
+    const auto                 received = send_tets(send, model);
     std::vector<std::uint32_t> tets(own.size() + received.size());
-    std::merge(
-      own.begin(), own.end(), received.begin(), received.end(), tets.begin());
+    std::merge(own.begin(),
+               own.end(),
+               received.begin(),
+               received.end(),
+               tets.begin(),
+               [&](const std::uint32_t a, const std::uint32_t b) {
+                 return global_of(a) < global_of(b);
+               });
     return tets;
   }
 
@@ -392,7 +403,7 @@ namespace fdem
                     continue;
                   const auto ta = tets[i], tb = tets[j];
                   if (bonded(model, ta, tb) ||
-                      face_gap(&model.x[12 * ta], &model.x[12 * tb]) >
+                      face_gap(position(model, ta), position(model, tb)) >
                         gap_limit)
                     continue;
                   emit(j);
@@ -401,12 +412,22 @@ namespace fdem
     };
     // With processes, each finds the pairs whose tet a is its own (the
     // tets are in increasing order, so its i are one stretch).
+    // (in the order of the global ids)
     int i0 = 0, i1 = n;
     if (shared)
       {
-        const auto first = tets.begin();
-        i0 = std::lower_bound(first, tets.end(), partition->tet_begin) - first;
-        i1 = std::lower_bound(first, tets.end(), partition->tet_end) - first;
+        const auto first  = tets.begin();
+        const auto before = [&](const std::uint32_t s, const std::uint32_t g) {
+          return global_of(s) < g;
+        };
+        i0 = std::lower_bound(first,
+                              tets.end(),
+                              partition->global_begin(),
+                              before) -
+             first;
+        i1 =
+          std::lower_bound(first, tets.end(), partition->global_end(), before) -
+          first;
       }
     std::vector<std::uint32_t> count(i1 - i0 + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256)
@@ -423,7 +444,9 @@ namespace fdem
     for (int i = i0; i < i1; ++i)
       {
         auto pos = count[i - i0];
-        visit(i, [&](int j) { new_pairs[pos++] = {{tets[i], tets[j]}}; });
+        visit(i, [&](int j) {
+          new_pairs[pos++] = {{global_of(tets[i]), global_of(tets[j])}};
+        });
         std::sort(new_pairs.begin() + count[i - i0],
                   new_pairs.begin() + count[i - i0 + 1]);
       }
@@ -437,7 +460,8 @@ namespace fdem
     std::vector<double> new_scale(new_pairs.size(), 1.);
     for (std::size_t p = 0; p < new_pairs.size(); ++p)
       {
-        const auto a = new_pairs[p][0], b = new_pairs[p][1];
+        // (tet a is this process's; b, across a joint, is in its model)
+        const auto a = slot_of(new_pairs[p][0]), b = slot_of(new_pairs[p][1]);
         const int  j = shared_joint(model, a, b);
         if (j < 0)
           continue;
@@ -480,7 +504,7 @@ namespace fdem
         std::vector<std::vector<double>> out(P.n_ranks);
         for (std::size_t p = 0; p < new_pairs.size(); ++p)
           {
-            const unsigned int r = P.owner(new_pairs[p][1]);
+            const unsigned int r = P.global_owner(new_pairs[p][1]);
             if (r == P.rank)
               continue;
             const double *h = &new_history[3 * p];
@@ -528,6 +552,7 @@ namespace fdem
     pair_active.assign(np, 0);
     spring.assign(np, 0.);
     penalty_scale.swap(new_scale);
+    find_pair_slots();
     build_tet_map();
     x_detect.resize(12 * active_tets.size());
     for (std::size_t i = 0; i < active_tets.size(); ++i)

@@ -50,6 +50,23 @@ namespace fdem
   {
   }
 
+  std::uint32_t
+  Partition::global_tet(const unsigned int t) const
+  {
+    return part ? part->global_tet[t] : t;
+  }
+
+  int
+  Partition::local_tet(const std::uint32_t g) const
+  {
+    if (!part)
+      return g < model.n_tets ? int(g) : -1;
+    // the part's tets are in the order of their global ids
+    const auto &ids = part->global_tet;
+    const auto  it  = std::lower_bound(ids.begin(), ids.end(), g);
+    return it != ids.end() && *it == g ? int(it - ids.begin()) : -1;
+  }
+
   unsigned int
   Partition::global_joint(const unsigned int j) const
   {
@@ -321,54 +338,6 @@ namespace fdem
                 send[q].push_back(t);
       }
     return halo_of(std::move(send), std::move(receive), per_tet, tag);
-  }
-
-  void
-  Partition::exchange(Halo &h, FDEMModel &m) const
-  {
-    h.start(
-      [&m](const unsigned int t, double *p) {
-        std::copy_n(&m.x[12 * t], 12, p);
-        std::copy_n(&m.v[12 * t], 12, p + 12);
-      },
-      "the contact's exchange");
-    h.finish(
-      [&m](const unsigned int t, const double *p) {
-        std::copy_n(p, 12, &m.x[12 * t]);
-        std::copy_n(p + 12, 12, &m.v[12 * t]);
-      },
-      "the contact's exchange");
-  }
-
-  std::vector<std::uint32_t>
-  Partition::send_tets(const std::vector<std::vector<std::uint32_t>> &send,
-                       FDEMModel                                     &m) const
-  {
-    // the tets (number, x, v) to each process
-    constexpr unsigned int           per_tet = 25;
-    std::vector<std::vector<double>> out(n_ranks);
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      if (r != rank)
-        for (const auto t : send[r])
-          {
-            auto &b = out[r];
-            b.push_back(t);
-            b.insert(b.end(), &m.x[12 * t], &m.x[12 * t] + 12);
-            b.insert(b.end(), &m.v[12 * t], &m.v[12 * t] + 12);
-          }
-    const auto in = all_to_all(out, 13, "the contact's detection");
-    std::vector<std::uint32_t> received;
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      for (std::size_t k = 0; k < in[r].size() / per_tet; ++k)
-        {
-          const double      *b = &in[r][per_tet * k];
-          const unsigned int t = static_cast<unsigned int>(b[0]);
-          std::copy_n(b + 1, 12, &m.x[12 * t]);
-          std::copy_n(b + 13, 12, &m.v[12 * t]);
-          received.push_back(t);
-        }
-    std::sort(received.begin(), received.end());
-    return received;
   }
 
   void

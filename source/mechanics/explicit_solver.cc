@@ -103,9 +103,9 @@ namespace fdem
     if (part && &part->model != &model)
       throw std::logic_error(
         "ExplicitSolver: a part's solver on another model");
-    if (part && (contact_solver || mechanics.mass_scaling))
-      throw std::logic_error("ExplicitSolver: contact and mass scaling are "
-                             "not yet done on a part of the mesh");
+    if (part && mechanics.mass_scaling)
+      throw std::logic_error("ExplicitSolver: mass scaling is not yet done "
+                             "on a part of the mesh");
     parts = part ? std::make_unique<Partition>(*part, comm) :
                    std::make_unique<Partition>(model, comm);
     for (const auto &mat : materials)
@@ -133,10 +133,21 @@ namespace fdem
     assign_joint_strengths();
     for (unsigned int d = 0; d < 3; ++d)
       gravity[d] = mechanics.gravity[d];
-    // joints broken from the start (FDEMModel::assign_materials)
-    for (unsigned int j = 0; j < model.n_joints; ++j)
-      if (model.joint_state[j] == FailureMode::pre_existing)
-        ++broken_count[static_cast<unsigned int>(FailureMode::pre_existing)];
+    // joints broken from the start (FDEMModel::assign_materials; a part
+    // of the mesh counts the joints it owns, summed over the processes)
+    {
+      unsigned long pre = 0;
+      if (parts->is_part())
+        {
+          for (const unsigned int j : parts->own_joints())
+            pre += model.joint_state[j] == FailureMode::pre_existing;
+          pre = dealii::Utilities::MPI::sum(pre, comm);
+        }
+      else
+        for (unsigned int j = 0; j < model.n_joints; ++j)
+          pre += model.joint_state[j] == FailureMode::pre_existing;
+      broken_count[static_cast<unsigned int>(FailureMode::pre_existing)] += pre;
+    }
 
     // the gather's node of each pair: a node of the tet itself (4 t + v)
     face_pair_vertices.assign(4 * model.n_tets, 0);
@@ -155,7 +166,7 @@ namespace fdem
     bcs = std::make_unique<BoundaryConditions>(
       model, boundaries, materials, part ? &part->boundary_ids : nullptr);
     if (contact_solver)
-      contact_solver->set_partition(parts.get());
+      contact_solver->set_partition(model, parts.get());
     tet_block_work.assign(parts->n_blocks(), 0.);
     node_block_work.assign(tet_block_work.size(), 0.);
     thermal_block_work.assign(tet_block_work.size(), 0.);
@@ -1727,6 +1738,6 @@ namespace fdem
       }
     bcs->state(c, P);
     if (contact_solver)
-      contact_solver->state(c);
+      contact_solver->state(c, model);
   }
 } // namespace fdem

@@ -558,8 +558,10 @@ namespace fdem
              "'heat/solver'");
     if (p.physics == Parameters::Physics::thermal)
       return;
-    if (p.contact.enabled)
-      refuse("has no contact yet: set 'contact/enable = false'");
+    if (p.physics == Parameters::Physics::thermo_mechanical &&
+        p.coupling.cracks_hinder_heat)
+      refuse("has no cracks that hinder heat yet: set 'coupling/cracks "
+             "hinder heat = false'");
     if (p.mechanics.mass_scaling)
       refuse("has no mass scaling yet: set 'mechanics/mass scaling = false'");
   }

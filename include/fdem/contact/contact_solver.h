@@ -83,12 +83,16 @@ namespace fdem
     /// forces is kept per block of Partition::block tets (of the pairs'
     /// tet a) and summed in block order when read, the same for any number
     /// of processes.
+    ///
+    /// On a part of the mesh (Partition::is_part, LocalModel) the same, in
+    /// the tets' global ids: the pairs are held in global ids (so sorted
+    /// and checkpointed as the whole model's), and the tets outside the
+    /// part that reach its own (far tets: those received at a detection)
+    /// get slots after the part's tets, with their material, positions and
+    /// velocities. The default search buffer is then the whole mesh's
+    /// (collective).
     void
-    set_partition(const Partition *p)
-    {
-      partition = p;
-      assign_pairs();
-    }
+    set_partition(const FDEMModel &model, const Partition *p);
 
     /// With more than one process: the work of every block of pairs, as
     /// one process would have it (before a checkpoint; the pairs' state
@@ -150,6 +154,14 @@ namespace fdem
     {
       update_bonds(model);
       return bond_root;
+    }
+
+    /// The tets held in slots outside the model (on a part of the mesh:
+    /// those of other parts that reach this one's own tets).
+    std::size_t
+    far_tets() const
+    {
+      return far_gid.size();
     }
 
     /// The same candidates by testing all pairs (O(n^2), for tests).
@@ -219,8 +231,11 @@ namespace fdem
     /// own pairs (a stretch of the whole list) and taking-part tets; a
     /// whole one is read by keeping this process's pairs, one in pieces
     /// kept in memory holds this process's pairs as they are.
+    /// (@p model: with processes, on a part, the positions and
+    /// velocities of the pairs' tets from the other processes are written
+    /// into it when reading)
     void
-    state(Checkpoint &c);
+    state(Checkpoint &c, FDEMModel &model);
 
   private:
     /// After the pairs changed: the stretch this process owns, the pairs
@@ -258,6 +273,49 @@ namespace fdem
     /// the first time), with the same roots as FDEMModel::bonded_roots.
     void
     update_bonds(const FDEMModel &model);
+    /// With processes, at a detection: send the tets @p send[r] (this
+    /// process's, material, positions and velocities) to each process r,
+    /// receive the others' (into the model, or into far slots where the
+    /// model has no such tet); returns the slots received, in the order of
+    /// their global ids (collective).
+    std::vector<std::uint32_t>
+    send_tets(const std::vector<std::vector<std::uint32_t>> &send,
+              FDEMModel                                     &model);
+    /// On a part after a checkpoint was read: the tets of the pairs held
+    /// here that are not this process's, from their owners (collective).
+    void
+    fetch_pair_tets(FDEMModel &model);
+    /// The slots of the pairs (pair_slots) from their global ids.
+    void
+    find_pair_slots();
+
+    /// Tet slots: the model's tets (0 <= s < n_tets), then the far tets.
+    const double *
+    position(const FDEMModel &model, const std::uint32_t s) const
+    {
+      return s < n_tets ? &model.x[12 * s] : &far_x[12 * (s - n_tets)];
+    }
+    const double *
+    velocity(const FDEMModel &model, const std::uint32_t s) const
+    {
+      return s < n_tets ? &model.v[12 * s] : &far_v[12 * (s - n_tets)];
+    }
+    unsigned int
+    material_of(const FDEMModel &model, const std::uint32_t s) const
+    {
+      return s < n_tets ? model.material[s] : far_material[s - n_tets];
+    }
+    /// The global id of slot @p s, and the slot of global id @p g.
+    std::uint32_t
+    global_of(const std::uint32_t s) const
+    {
+      if (s >= n_tets)
+        return far_gid[s - n_tets];
+      return partition ? partition->global_tet(s) : s;
+    }
+    std::uint32_t
+    slot_of(std::uint32_t g) const;
+
     bool
     takes_part(const FDEMModel &model, unsigned int t) const;
     bool
@@ -292,8 +350,18 @@ namespace fdem
     /// 12 per active tet: its node positions at the detection
     std::vector<double> x_detect;
 
+    /// whether 'contact/search buffer' was given (else found from the mesh)
+    bool buffer_given = false;
+
     // Pairs of the last detection and their state.
+    /// (the tets' global ids: the same as the model's but on a part)
     std::vector<std::array<std::uint32_t, 2>> pairs;
+    /// the pairs' tets as slots (position(), velocity(), material_of())
+    std::vector<std::array<std::uint32_t, 2>> pair_slots;
+    /// the far tets (slots n_tets + k), in the order of their global ids
+    std::vector<std::uint32_t> far_gid;
+    std::vector<unsigned int>  far_material;
+    std::vector<double>        far_x, far_v; ///< 12 each
     /// with processes: the tets of the pairs between two processes, sent
     /// and received after each update
     Partition::Halo           pair_halo;
@@ -320,7 +388,8 @@ namespace fdem
     /// the work of the normal and the friction forces since the start, per
     /// block of tets (each on its own process), summed in block order
     std::vector<double> normal_block_work, friction_block_work;
-    unsigned int        n_tet_blocks = 0, n_tets = 0;
+    /// the whole mesh's blocks; the model's tets (a part's on a part)
+    unsigned int n_tet_blocks = 0, n_tets = 0;
   };
 } // namespace fdem
 

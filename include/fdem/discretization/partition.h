@@ -58,6 +58,34 @@ namespace fdem
         tet_range.begin() - 1);
     }
 
+    /// The process that owns tet @p g of the whole mesh's numbering (its
+    /// global id; in the whole model the same as owner()).
+    unsigned int
+    global_owner(const std::uint64_t g) const
+    {
+      return static_cast<unsigned int>(
+        std::upper_bound(tet_range.begin(), tet_range.end(), g) -
+        tet_range.begin() - 1);
+    }
+    /// This process's own tets in the whole mesh's numbering: [global_begin,
+    /// global_end).
+    unsigned int
+    global_begin() const
+    {
+      return tet_begin + own_shift;
+    }
+    unsigned int
+    global_end() const
+    {
+      return tet_end + own_shift;
+    }
+    /// Whether this process owns block @p blk of the whole mesh.
+    bool
+    owns_block(const unsigned int blk) const
+    {
+      return blk >= block_begin() && blk < block_end();
+    }
+
     /// The number of blocks of the whole mesh.
     unsigned int
     n_blocks() const
@@ -275,6 +303,12 @@ namespace fdem
     {
       return part != nullptr;
     }
+    /// The global id of tet @p t of the model.
+    std::uint32_t
+    global_tet(unsigned int t) const;
+    /// The model's tet of global id @p g, or -1 if it has none.
+    int
+    local_tet(std::uint32_t g) const;
     /// The global number of joint @p j of the model.
     unsigned int
     global_joint(unsigned int j) const;
@@ -384,10 +418,6 @@ namespace fdem
     /// from the other processes.
     Halo
     vertex_halo(unsigned int per_tet, int tag) const;
-    /// Send x and v of this process's tets of @p h, receive the others'.
-    void
-    exchange(Halo &h, FDEMModel &model_to_fill) const;
-
     /// The ghost tets: the other side of the joints between two processes,
     /// whose 12 positions travel every step (start_ghost_exchange).
     Halo ghosts;
@@ -398,13 +428,6 @@ namespace fdem
     {
       return ghosts.bytes();
     }
-
-    /// Send x and v of the tets @p send[r] to each process r (none to this
-    /// one) and receive what the others send (collective); returns the
-    /// tets received, in increasing order.
-    std::vector<std::uint32_t>
-    send_tets(const std::vector<std::vector<std::uint32_t>> &send,
-              FDEMModel &model_to_fill) const;
 
   private:
     Partition(const FDEMModel &model, MPI_Comm comm, const LocalModel *part);
