@@ -98,22 +98,24 @@ def same_checkpoints(a, b, step, at_least):
 
 
 def stopped_and_resumed(case, reference, sets, stop, step, at_least, after,
-                        what):
+                        what, tag=""):
     """The case stopped at stop on 1 process (the whole model) and on 2
-    processes' parts: the checkpoints of step hold the same datasets (at
-    least at_least); the parts resumed on 3 processes and the whole model
-    resumed on 2 processes' parts (both after step after): the files of
-    reference, a run never stopped."""
+    processes' parts (in folders tag + whole_stopped, tag + parts_stopped):
+    the checkpoints of step hold the same datasets (at least at_least); the
+    parts resumed on 3 processes and the whole model resumed on 2
+    processes' parts (both after step after): the files of reference, a
+    run never stopped."""
     part = "mesh/distributed = true"
-    run(case, "whole_stopped", 1, *sets, stop)
-    run(case, "parts_stopped", 2, part, *sets, stop)
-    n = same_checkpoints("whole_stopped", "parts_stopped", step, at_least)
+    whole, parts = tag + "whole_stopped", tag + "parts_stopped"
+    run(case, whole, 1, *sets, stop)
+    run(case, parts, 2, part, *sets, stop)
+    n = same_checkpoints(whole, parts, step, at_least)
     print(f"checkpoints of {what}: {n} datasets the same")
-    text = run(case, "parts_stopped", 3, part, *sets, resume=True)
+    text = run(case, parts, 3, part, *sets, resume=True)
     assert f"after step {after}" in text, text
-    same(reference, "parts_stopped")
-    run(case, "whole_stopped", 2, part, *sets, resume=True)
-    same(reference, "whole_stopped")
+    same(reference, parts)
+    run(case, whole, 2, part, *sets, resume=True)
+    same(reference, whole)
 
 
 def across(case, counts, *sets, threads=(1,), tag=""):
@@ -462,9 +464,7 @@ elif test == "parts":
     # what a distributed mesh cannot run yet: refused clearly, exit 1
     for case, sets, what in (
             ("tests/inputs/crack_heat", (),
-             "has no cracks that hinder heat yet"),
-            ("uniaxial_tension", ("mechanics/mass scaling = true",),
-             "has no mass scaling yet")):
+             "has no cracks that hinder heat yet"),):
         text = run(case, "refused", 2, part, *sets, expect=1)
         assert text.count("Input error:") == 1 and what in text, text
         print(text.strip().splitlines()[-1])
@@ -562,8 +562,7 @@ elif test == "heat_parts":
             (q, q1)
     # what the heat on parts cannot run yet: refused clearly, exit 1
     for sets, what in ((("physics = thermal", "heat/solver = prescribed"),
-                        "has no prescribed temperature field yet"),
-                       ((), "has no mass scaling yet")):
+                        "has no prescribed temperature field yet"),):
         text = run(case, "refused", 2, part, *sets, expect=1)
         assert text.count("Input error:") == 1 and what in text, text
         print(text.strip().splitlines()[-1])
@@ -613,6 +612,27 @@ elif test == "contact_parts":
     last = dict(zip(head, rows[-1].split(",")))
     assert float(last["contact_pairs"]) > 100, last
     assert float(last["friction_dissipation"]) > 0, last
+    # the small case 1 with contact and mass scaling (the faces of new
+    # candidates get their mass at each detection), heated 20x faster so
+    # that it breaks from coupled step ~1,640 on: on 2 and 3 parts the same
+    # files as the whole model; stopped at 1,700 (after the first breaks,
+    # pairs in contact) and resumed (the scaled masses in the checkpoint)
+    disc = "cylinder_cracking_outer_heating_small"
+    heated = ("thermal boundary conditions/bc 1/function = "
+              "min(25 + 0.2*step, 500)", "heat/end time = 1800",
+              "heat/statistics interval = 20",
+              "coupling/output interval = 300")
+    text = run(disc, "disc_np1", 1, *heated)
+    rows = open(os.path.join(out, "disc_np1", "breaks.csv")).readlines()
+    assert len(rows) > 10 and "mass scaling added" in text, (rows, text)
+    for n in (2, 3):
+        run(disc, f"disc_parts_np{n}", n, part, *heated)
+        same("disc_np1", f"disc_parts_np{n}")
+    stopped_and_resumed(disc, "disc_np1",
+                        heated + ("checkpoint/interval = 850",
+                                  "checkpoint/keep = 10"),
+                        "heat/end time = 1700", 1700, 60, 1700,
+                        "the parts with mass scaling", tag="disc_")
 elif test == "too_many":
     # 48 tets: one block, one process at most
     text = run("uniaxial_tension", "small", 2,

@@ -71,31 +71,18 @@ namespace fdem
         friction_block_work.assign(n_tet_blocks, 0.);
         if (!buffer_given && P.distributed())
           {
-            // the whole mesh's sum of edge lengths in tet order: each
-            // process goes on with the sum of the processes before it
-            double sum = 0, n_global = 0;
-            if (P.rank > 0)
-              check_mpi(MPI_Recv(&sum,
-                                 1,
-                                 MPI_DOUBLE,
-                                 P.rank - 1,
-                                 17,
-                                 P.comm,
-                                 MPI_STATUS_IGNORE),
-                        "the contact's search buffer");
-            for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
-              {
-                const double *x = &model.X0[12 * t];
-                for (unsigned int a = 0; a < 4; ++a)
-                  for (unsigned int b = a + 1; b < 4; ++b)
-                    sum += norm(sub(x + 3 * b, x + 3 * a));
-              }
-            if (P.rank + 1 < P.n_ranks)
-              check_mpi(MPI_Send(&sum, 1, MPI_DOUBLE, P.rank + 1, 17, P.comm),
-                        "the contact's search buffer");
-            n_global = P.tet_range.back();
-            sum = dealii::Utilities::MPI::broadcast(P.comm, sum, P.n_ranks - 1);
-            search_buffer = 0.2 * sum / (6. * std::max(1., n_global));
+            // the whole mesh's sum of edge lengths in tet order
+            const double sum      = P.sum_in_process_order(1, [&](double *s) {
+              for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
+                {
+                  const double *x = &model.X0[12 * t];
+                  for (unsigned int a = 0; a < 4; ++a)
+                    for (unsigned int b = a + 1; b < 4; ++b)
+                      s[0] += norm(sub(x + 3 * b, x + 3 * a));
+                }
+            })[0];
+            const double n_global = P.tet_range.back();
+            search_buffer         = 0.2 * sum / (6. * std::max(1., n_global));
           }
       }
     assign_pairs();
@@ -651,11 +638,24 @@ namespace fdem
   std::vector<std::uint32_t>
   ContactSolver::pair_tets_in_order() const
   {
-    // each process the tets of the pairs it owns, in the order met
+    std::vector<std::uint8_t> seen(n_tets, 0);
     if (partition && partition->is_part())
-      throw std::logic_error("ContactSolver::pair_tets_in_order() on a part "
-                             "of the mesh");
-    std::vector<std::uint8_t>  seen(n_tets, 0);
+      {
+        // The pairs held here are every pair with a tet of this process's
+        // in the order of the whole list (those of the processes before it
+        // come first, and no later process's pair holds its tets, whose
+        // ids are lower): its own tets in the order the list meets them.
+        std::vector<std::uint32_t> order;
+        for (const auto &p : pair_slots)
+          for (const auto t : p)
+            if (partition->owns_tet(t) && !seen[t])
+              {
+                seen[t] = 1;
+                order.push_back(t);
+              }
+        return order;
+      }
+    // each process the tets of the pairs it owns, in the order met
     std::vector<std::uint32_t> order;
     for (std::size_t p = own_first; p < own_last; ++p)
       for (const auto t : pairs[p])

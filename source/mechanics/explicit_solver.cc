@@ -103,9 +103,6 @@ namespace fdem
     if (part && &part->model != &model)
       throw std::logic_error(
         "ExplicitSolver: a part's solver on another model");
-    if (part && mechanics.mass_scaling)
-      throw std::logic_error("ExplicitSolver: mass scaling is not yet done "
-                             "on a part of the mesh");
     parts = part ? std::make_unique<Partition>(*part, comm) :
                    std::make_unique<Partition>(model, comm);
     for (const auto &mat : materials)
@@ -209,15 +206,7 @@ namespace fdem
   double
   ExplicitSolver::added_mass_fraction() const
   {
-    if (!mass_scaling)
-      return 0;
-    double added = 0, total = 0;
-    for (unsigned int n = 0; n < model.n_nodes; ++n)
-      {
-        added += scaled_mass[n] - model.mass[n];
-        total += model.mass[n];
-      }
-    return added / total;
+    return mass_scaling ? added_fraction : 0;
   }
 
   void
@@ -250,7 +239,7 @@ namespace fdem
         }
     };
     // the candidates' tets in the order of the pairs (with processes
-    // collective: the same order as on one process)
+    // collective: the same order as on one process; a part: its own tets)
     for (const auto t : contact_solver->pair_tets_in_order())
       mark(t);
     const double dc = dt / safety_factor;
@@ -266,13 +255,41 @@ namespace fdem
             double      *v  = &model.v[3 * n];
             double       v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
             const double r  = scaled_mass[n] / needed;
-            scaling_block_work[n / (4 * Partition::block)] +=
+            scaling_block_work[parts->block_of(n / 4)] +=
               0.5 * scaled_mass[n] * v2 * (1 - r);
             for (unsigned int d = 0; d < 3; ++d)
               v[d] *= r;
           }
         scaled_mass[n] = needed;
       }
+    find_added_mass();
+  }
+
+  void
+  ExplicitSolver::find_added_mass()
+  {
+    // over the nodes in order (a part: its own, after those of the
+    // processes before it; collective)
+    const Partition &P = *parts;
+    const auto       add =
+      [&](const unsigned int n0, const unsigned int n1, double *sum) {
+        for (unsigned int n = n0; n < n1; ++n)
+          {
+            sum[0] += scaled_mass[n] - model.mass[n];
+            sum[1] += model.mass[n];
+          }
+      };
+    double sum[2] = {0, 0};
+    if (P.is_part())
+      {
+        const auto s = P.sum_in_process_order(2, [&](double *s) {
+          add(P.node_begin(), P.node_end(), s);
+        });
+        std::copy_n(s.begin(), 2, sum);
+      }
+    else
+      add(0, model.n_nodes, sum);
+    added_fraction = sum[0] / sum[1];
   }
 
   ExplicitSolver::~ExplicitSolver() = default;
@@ -1729,12 +1746,25 @@ namespace fdem
       }
     if (mass_scaling)
       {
-        c.item("mechanics.scaled_mass", scaled_mass);
-        c.item("mechanics.node_omega2", node_omega2);
-        c.item("mechanics.face_touching", face_touching);
+        // (a part: its own nodes' and tets' at their places in the whole
+        // entries)
+        if (whole)
+          {
+            c.item("mechanics.scaled_mass", scaled_mass);
+            c.item("mechanics.node_omega2", node_omega2);
+            c.item("mechanics.face_touching", face_touching);
+          }
+        else
+          {
+            c.item("mechanics.scaled_mass", scaled_mass, nodes, 1);
+            c.item("mechanics.node_omega2", node_omega2, nodes, 1);
+            c.item("mechanics.face_touching", face_touching, tets, 4);
+          }
         std::uint64_t seen = seen_detections;
         c.item("mechanics.seen_detections", seen);
         seen_detections = seen;
+        if (c.reading())
+          find_added_mass();
       }
     bcs->state(c, P);
     if (contact_solver)

@@ -472,29 +472,22 @@ namespace fdem
     check_step_count();
     // process 0 opens the files; the others' writer writes nothing
     const auto make_output = [&]() {
-      if (part)
-        output = std::make_unique<OutputWriter>(parameters.output,
-                                                parameters.monitors,
-                                                *part->triangulation,
-                                                explicit_solver ?
+      // (a part of the mesh: its triangulation and DoFs, its own tets)
+      const dealii::DoFHandler<3> *dofs = !part ? dof_handler.get() :
+                                          explicit_solver ?
                                                   part->dof_handler.get() :
-                                                  nullptr,
-                                                thermal_dof_handler.get(),
-                                                thermal_load != nullptr,
-                                                resume,
-                                                false,
-                                                &part_tets());
-      else
-        output =
-          std::make_unique<OutputWriter>(parameters.output,
-                                         parameters.monitors,
-                                         *triangulation,
-                                         dof_handler.get(),
-                                         thermal_dof_handler.get(),
-                                         thermal_load != nullptr,
-                                         resume,
-                                         explicit_solver &&
-                                           explicit_solver->mass_scaled());
+                                                  nullptr;
+      output = std::make_unique<OutputWriter>(parameters.output,
+                                              parameters.monitors,
+                                              part ? *part->triangulation :
+                                                     *triangulation,
+                                              dofs,
+                                              thermal_dof_handler.get(),
+                                              thermal_load != nullptr,
+                                              resume,
+                                              explicit_solver &&
+                                                explicit_solver->mass_scaled(),
+                                              part ? &part_tets() : nullptr);
     };
     if (part) // at once: finding the monitor points is collective there
       collectively<InputError>(MPI_COMM_WORLD, make_output);
@@ -562,8 +555,6 @@ namespace fdem
         p.coupling.cracks_hinder_heat)
       refuse("has no cracks that hinder heat yet: set 'coupling/cracks "
              "hinder heat = false'");
-    if (p.mechanics.mass_scaling)
-      refuse("has no mass scaling yet: set 'mechanics/mass scaling = false'");
   }
 
   void

@@ -134,7 +134,9 @@ namespace fdem
 
     /// Every tet of a candidate pair, in the order one process meets them
     /// first (tet a, then b, of each pair in the order of the whole list;
-    /// with processes collective: each its own stretch, all-gathered).
+    /// with processes collective: each its own stretch, all-gathered). On
+    /// a part of the mesh only this process's own tets, in that order (no
+    /// communication).
     std::vector<std::uint32_t>
     pair_tets_in_order() const;
 

@@ -150,6 +150,32 @@ namespace fdem
     /// its one owner's value, the others 0: the sum is that value).
     void
     sum(std::vector<double> &v) const;
+    /// Running sums carried from process to process: @p add adds this
+    /// process's terms, in order, to the @p n sums of the processes before
+    /// it; every process gets the last one's (collective: n_ranks - 1
+    /// messages in a chain, then a broadcast). The bits of one process
+    /// adding every term in order, where each process's terms follow
+    /// those of the processes before it (its own tets, nodes ...).
+    template <typename Add>
+    std::vector<double>
+    sum_in_process_order(unsigned int n, const Add &add) const
+    {
+      std::vector<double> s(n, 0.);
+      if (distributed() && rank > 0)
+        check_mpi(
+          MPI_Recv(
+            s.data(), n, MPI_DOUBLE, rank - 1, 17, comm, MPI_STATUS_IGNORE),
+          "a sum in process order");
+      add(s.data());
+      if (!distributed())
+        return s;
+      if (rank + 1 < n_ranks)
+        check_mpi(MPI_Send(s.data(), n, MPI_DOUBLE, rank + 1, 17, comm),
+                  "a sum in process order");
+      check_mpi(MPI_Bcast(s.data(), n, MPI_DOUBLE, n_ranks - 1, comm),
+                "a sum in process order");
+      return s;
+    }
     /// All processes' items of @p mine, concatenated in process order.
     std::vector<double>
     all_gather(const std::vector<double> &mine) const;

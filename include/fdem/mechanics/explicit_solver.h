@@ -355,6 +355,9 @@ namespace fdem
     /// contact stiffness and the nodes that then need it their mass.
     void
     update_mass_scaling();
+    /// added_fraction from the masses now (collective on a part).
+    void
+    find_added_mass();
 
     /// The breaks found on this process since the last merge (of its own
     /// joints) join the list of every process's, in the order of steps and
@@ -435,8 +438,10 @@ namespace fdem
     /// Mass scaling: on; the dynamic masses; the squared highest frequency
     /// (with the physical mass) and viscous ratio mu / M of each node; the
     /// tet faces whose contact stiffness is counted; the detections seen.
-    bool                                 mass_scaling = false;
-    std::vector<double>                  scaled_mass;
+    bool                mass_scaling = false;
+    std::vector<double> scaled_mass;
+    /// added_mass_fraction(), found when the masses change
+    double                               added_fraction = 0;
     std::vector<double>                  node_omega2, node_xi_rate;
     std::vector<std::uint8_t>            face_touching;
     unsigned long                        seen_detections = 0;
