@@ -560,12 +560,24 @@ elif test == "heat_parts":
         assert len(q) == 2 and abs(q[0] + q[1]) < 1e-6 * abs(q[0]), text
         assert all(abs(a - b) < 1e-7 * abs(q1[0]) for a, b in zip(q, q1)), \
             (q, q1)
-    # what the heat on parts cannot run yet: refused clearly, exit 1
-    for sets, what in ((("physics = thermal", "heat/solver = prescribed"),
-                        "has no prescribed temperature field yet"),):
-        text = run(case, "refused", 2, part, *sets, expect=1)
-        assert text.count("Input error:") == 1 and what in text, text
-        print(text.strip().splitlines()[-1])
+    # the prescribed temperature field (heat/solver = prescribed) on parts:
+    # the granite cube with grains heated at 1 degC/min, coupled, cracking
+    # from its grain boundaries; the heat it takes (heat.csv) one sum over
+    # the nodes in order, each part adding its own nodes' to the sum of the
+    # parts before it. The same files as the whole model; stopped and
+    # resumed (the checkpoints' datasets the same)
+    granite = ("heat/end time = 3000", "coupling/output interval = 25")
+    run("granite_heating", "granite_np1", 1, *granite)
+    rows = open(os.path.join(out, "granite_np1", "breaks.csv")).readlines()
+    assert len(rows) > 20, len(rows)
+    for n in (2, 3):
+        run("granite_heating", f"granite_parts_np{n}", n, part, *granite)
+        same("granite_np1", f"granite_parts_np{n}")
+    stopped_and_resumed("granite_heating", "granite_np1",
+                        granite + ("checkpoint/interval = 15",
+                                   "checkpoint/keep = 10"),
+                        "heat/end time = 1800", 30, 40, 30,
+                        "the prescribed field's parts", tag="granite_")
 elif test == "contact_parts":
     # contact on the processes' parts of the mesh: the split cube (a crack
     # of broken joints, pressed shut by 10 MPa, the heat coupled), its two

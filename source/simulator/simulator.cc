@@ -545,12 +545,6 @@ namespace fdem
                        " (or set 'mesh/distributed = false': every process "
                         "then holds the whole model).");
     };
-    if (p.physics != Parameters::Physics::mechanical &&
-        p.heat.solver == Parameters::HeatSolverType::prescribed)
-      refuse("has no prescribed temperature field yet: choose another "
-             "'heat/solver'");
-    if (p.physics == Parameters::Physics::thermal)
-      return;
     if (p.physics == Parameters::Physics::thermo_mechanical &&
         p.coupling.cracks_hinder_heat)
       refuse("has no cracks that hinder heat yet: set 'coupling/cracks "

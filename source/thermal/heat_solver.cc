@@ -106,10 +106,6 @@ namespace fdem
     , ranges(part)
     , on_part(true)
   {
-    if (prm.solver == Parameters::HeatSolverType::prescribed)
-      throw InputError("'mesh/distributed = true' does not run 'heat/solver = "
-                       "prescribed' yet: choose another solver, or set "
-                       "'mesh/distributed = false'.");
     // The part's nodes: its locally relevant DoFs. deal.II numbers them
     // by its own rule for the owner of a DoF between processes; the heat
     // numbers them as the whole mesh's DoFs on one process (by their first
@@ -1123,12 +1119,29 @@ namespace fdem
       {
         // the field of the next time; the heat it takes counts as entered
         time += k;
-        for (unsigned int n = 0; n < n_nodes; ++n)
+        // (on a part: every node takes the field, the own nodes add their
+        // heat to the sum of the processes before them, in node order)
+        const auto take = [&](const unsigned int n, double &sum) {
+          const double T = prescribed->value(&node_position[3 * n], time, 0);
+          sum += capacity[n] * (T - temperature[n]);
+          temperature[n] = T;
+        };
+        if (on_part)
           {
-            const double T = prescribed->value(&node_position[3 * n], time, 0);
-            heat_in += capacity[n] * (T - temperature[n]);
-            temperature[n] = T;
+            heat_in = ranges.sum_in_process_order(1, [&](double *sum) {
+              if (ranges.rank == 0)
+                sum[0] = heat_in;
+              for (const auto n : own_nodes)
+                take(n, sum[0]);
+            })[0];
+            double ignored = 0;
+            for (unsigned int n = 0; n < n_nodes; ++n)
+              if (!own_node[n])
+                take(n, ignored);
           }
+        else
+          for (unsigned int n = 0; n < n_nodes; ++n)
+            take(n, heat_in);
       }
     else if (explicit_scheme)
       {
