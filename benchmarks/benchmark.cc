@@ -288,45 +288,52 @@ namespace
 
     // The contact of the fragmented box (the contact table of one
     // process): every joint broken, every tet grown by 1%, one thread per
-    // process; the detection and the forces of a step (slowest process).
+    // process; the detection and the forces of a step (slowest process);
+    // each process holding the whole model, or its part of the mesh
+    // (mesh/distributed)
     if (first)
       std::cout << "\nContact, every joint broken:\n\n| tets | processes | "
-                   "candidate pairs | active pairs | detection (ms) | forces "
-                   "per step (ms) | pairs held (MB, largest) | resident (MB, "
-                   "largest) |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+                   "mesh | candidate pairs | active pairs | detection (ms) | "
+                   "forces per step (ms) | pairs held (MB, largest) | "
+                   "resident (MB, largest) |\n"
+                   "|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
     omp_set_num_threads(1);
     for (const double target : sizes)
-      {
-        std::ostringstream log;
-        Simulator          sim(Parameters::All::from_string(
-                        box_prm(target) +
-                        "subsection contact\n set enable = true\nend\n"),
-                      log);
-        sim.setup();
-        auto &m = sim.model();
-        fragment(m);
-        auto        &contact = *sim.solver().contact();
-        const double detection =
-          median_time(comm, repeat, 1, [&] { contact.detect(m); });
-        const double dt = sim.solver().time_step();
-        contact.add_forces(m, dt, false); // warm-up
-        const double forces = median_time(comm, repeat, steps, [&] {
-          contact.add_forces(m, dt, false);
-        });
-        contact.synchronize();
-        const auto   cs = contact.statistics_now();
-        const double held =
-          dealii::Utilities::MPI::max(static_cast<double>(contact.pair_bytes()),
-                                      comm);
-        const double memory =
-          dealii::Utilities::MPI::max(resident_bytes(), comm);
-        if (first)
-          std::cout << "| " << m.n_tets << " | " << P << " | "
-                    << cs.candidate_pairs << " | " << cs.active_pairs << " | "
-                    << 1e3 * detection << " | " << 1e3 * forces << " | "
-                    << held / 1e6 << " | " << std::lround(memory / 1e6) << " |"
-                    << std::endl;
-      }
+      for (const bool parts : {false, true})
+        {
+          std::ostringstream log;
+          Simulator          sim(Parameters::All::from_string(
+                          box_prm(target) +
+                          "subsection contact\n set enable = true\nend\n" +
+                          (parts ? "subsection mesh\n set distributed = "
+                                            "true\nend\n" :
+                                            "")),
+                        log);
+          sim.setup();
+          auto &m = sim.model();
+          fragment(m);
+          auto        &contact = *sim.solver().contact();
+          const double detection =
+            median_time(comm, repeat, 1, [&] { contact.detect(m); });
+          const double dt = sim.solver().time_step();
+          contact.add_forces(m, dt, false); // warm-up
+          const double forces = median_time(comm, repeat, steps, [&] {
+            contact.add_forces(m, dt, false);
+          });
+          contact.synchronize();
+          const auto   cs   = contact.statistics_now();
+          const double held = dealii::Utilities::MPI::max(
+            static_cast<double>(contact.pair_bytes()), comm);
+          const double memory =
+            dealii::Utilities::MPI::max(resident_bytes(), comm);
+          if (first)
+            std::cout << "| " << sim.solver().partition().tet_range.back()
+                      << " | " << P << " | " << (parts ? "parts" : "whole")
+                      << " | " << cs.candidate_pairs << " | " << cs.active_pairs
+                      << " | " << 1e3 * detection << " | " << 1e3 * forces
+                      << " | " << held / 1e6 << " | "
+                      << std::lround(memory / 1e6) << " |" << std::endl;
+        }
 
     // What a break costs the contact on the intact box: a new detection
     // with one more broken joint (an interior one each time; slowest

@@ -68,7 +68,7 @@ namespace fdem
         "same bits either way (the implicit and steady heat: the same to "
         "the solver's tolerance), and a checkpoint written either way "
         "resumes either way. For now a distributed mesh runs without "
-        "contact, mass scaling or the prescribed temperature field.");
+        "'coupling/cracks hinder heat'.");
       prm.enter_subsection("box");
       prm.declare_entry("lower corner",
                         "0, 0, 0",
