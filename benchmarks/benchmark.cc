@@ -49,6 +49,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include <malloc.h>
 #include <omp.h>
 
 using namespace fdem;
@@ -137,10 +138,13 @@ namespace
     return prm.str();
   }
 
-  /// This process's resident memory now (bytes; 0 if unknown).
+  /// This process's resident memory now (bytes; 0 if unknown), after
+  /// handing the free heap back to the system (so that what an earlier
+  /// table freed does not count).
   double
   resident_bytes()
   {
+    malloc_trim(0);
     std::ifstream status("/proc/self/status");
     std::string   line;
     while (std::getline(status, line))

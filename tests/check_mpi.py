@@ -449,18 +449,25 @@ elif test == "parts":
     same("extra_np1", "parts_stopped")
     run("uniaxial_tension", "whole_stopped", 3, part, *every, resume=True)
     same("extra_np1", "whole_stopped")
-    # an instability found on one process's part: every process stops, the
-    # same message as the whole model's, said once
+    # an instability found on one process's part, after the first breaks:
+    # every process stops, the same message as the whole model's, said
+    # once; the last good state (read back from its checkpoint, each
+    # process its piece: last_good_state.pvtu) and its cracks the whole
+    # model's
     away = ("boundary conditions/bc 1/function = "
-            "0; 0; 0.1*min(t/2e-5, 1) + (t > 3e-5 ? 1e9 : 0)",)
+            "0; 0; 0.1*min(t/2e-5, 1) + (t > 3.5e-4 ? 1e9 : 0)",)
     said = []
     for n, sets in ((1, away), (3, (part,) + away)):
         text = run("uniaxial_tension", f"away_{n}", n, *sets, expect=2)
         assert text.count("The run became unstable") == 1, text
         line = [l for l in text.splitlines() if "became unstable" in l][0]
         said.append(line[line.index("The run"):line.index(". Lower")])
+        assert "last_good_state." + ("pvtu" if n > 1 else "vtu") in line, line
+        assert os.path.exists(os.path.join(out, f"away_{n}",
+                                           "last_good_cracks.vtu")), n
     assert said[0] == said[1], said
     print(said[1])
+    same("away_1", "away_3")
     # what a distributed mesh cannot run yet: refused clearly, exit 1
     for case, sets, what in (
             ("tests/inputs/crack_heat", (),
@@ -626,9 +633,10 @@ elif test == "contact_parts":
     assert float(last["friction_dissipation"]) > 0, last
     # the small case 1 with contact and mass scaling (the faces of new
     # candidates get their mass at each detection), heated 20x faster so
-    # that it breaks from coupled step ~1,640 on: on 2 and 3 parts the same
-    # files as the whole model; stopped at 1,700 (after the first breaks,
-    # pairs in contact) and resumed (the scaled masses in the checkpoint)
+    # that it breaks from coupled step ~1,640 on: on 2 to 4 parts, and on 2
+    # with 2 threads each, the same files as the whole model; stopped at
+    # 1,700 (after the first breaks, pairs in contact) and resumed (the
+    # scaled masses in the checkpoint)
     disc = "cylinder_cracking_outer_heating_small"
     heated = ("thermal boundary conditions/bc 1/function = "
               "min(25 + 0.2*step, 500)", "heat/end time = 1800",
@@ -637,9 +645,10 @@ elif test == "contact_parts":
     text = run(disc, "disc_np1", 1, *heated)
     rows = open(os.path.join(out, "disc_np1", "breaks.csv")).readlines()
     assert len(rows) > 10 and "mass scaling added" in text, (rows, text)
-    for n in (2, 3):
-        run(disc, f"disc_parts_np{n}", n, part, *heated)
-        same("disc_np1", f"disc_parts_np{n}")
+    for n, t in ((2, 1), (3, 1), (4, 1), (2, 2)):
+        name = f"disc_parts_np{n}_threads{t}"
+        run(disc, name, n, part, *heated, threads=t)
+        same("disc_np1", name)
     stopped_and_resumed(disc, "disc_np1",
                         heated + ("checkpoint/interval = 850",
                                   "checkpoint/keep = 10"),

@@ -439,16 +439,23 @@ namespace fdem
       }
     for (int i = i0; i < i1; ++i)
       count[i - i0 + 1] += count[i - i0];
-    std::vector<std::array<std::uint32_t, 2>> new_pairs(count[i1 - i0]);
+    // (the pairs in global ids, and their tets' slots here)
+    std::vector<std::array<std::uint32_t, 2>> new_pairs(count[i1 - i0]),
+      new_slots(new_pairs.size());
 #pragma omp parallel for schedule(dynamic, 256)
     for (int i = i0; i < i1; ++i)
       {
         auto pos = count[i - i0];
-        visit(i, [&](int j) {
-          new_pairs[pos++] = {{global_of(tets[i]), global_of(tets[j])}};
-        });
-        std::sort(new_pairs.begin() + count[i - i0],
-                  new_pairs.begin() + count[i - i0 + 1]);
+        visit(i, [&](int j) { new_slots[pos++] = {{tets[i], tets[j]}}; });
+        // (tet a the same: by the global id of b)
+        std::sort(new_slots.begin() + count[i - i0],
+                  new_slots.begin() + count[i - i0 + 1],
+                  [&](const auto &x, const auto &y) {
+                    return global_of(x[1]) < global_of(y[1]);
+                  });
+        for (auto k = count[i - i0]; k < count[i - i0 + 1]; ++k)
+          new_pairs[k] = {
+            {global_of(new_slots[k][0]), global_of(new_slots[k][1])}};
       }
 
     // Across a broken joint the contact takes the joint's normal stiffness:
@@ -461,7 +468,7 @@ namespace fdem
     for (std::size_t p = 0; p < new_pairs.size(); ++p)
       {
         // (tet a is this process's; b, across a joint, is in its model)
-        const auto a = slot_of(new_pairs[p][0]), b = slot_of(new_pairs[p][1]);
+        const auto a = new_slots[p][0], b = new_slots[p][1];
         const int  j = shared_joint(model, a, b);
         if (j < 0)
           continue;
@@ -517,13 +524,15 @@ namespace fdem
                            h[2]});
           }
         const auto in = P.all_to_all(out, 16, "the contact's detection");
-        std::vector<std::array<std::uint32_t, 2>> held;
+        std::vector<std::array<std::uint32_t, 2>> held, held_slots;
         std::vector<double>                       held_scale, held_history;
         const auto take = [&](const std::vector<double> &from) {
           for (std::size_t k = 0; k + 5 < from.size(); k += 6)
             {
               held.push_back({{static_cast<std::uint32_t>(from[k]),
                                static_cast<std::uint32_t>(from[k + 1])}});
+              held_slots.push_back(
+                {{slot_of(held.back()[0]), slot_of(held.back()[1])}});
               held_scale.push_back(from[k + 2]);
               held_history.insert(held_history.end(),
                                   &from[k + 3],
@@ -533,6 +542,7 @@ namespace fdem
         for (unsigned int r = 0; r < P.rank; ++r)
           take(in[r]);
         held.insert(held.end(), new_pairs.begin(), new_pairs.end());
+        held_slots.insert(held_slots.end(), new_slots.begin(), new_slots.end());
         held_scale.insert(held_scale.end(), new_scale.begin(), new_scale.end());
         held_history.insert(held_history.end(),
                             new_history.begin(),
@@ -540,6 +550,7 @@ namespace fdem
         for (unsigned int r = P.rank + 1; r < P.n_ranks; ++r)
           take(in[r]);
         new_pairs.swap(held);
+        new_slots.swap(held_slots);
         new_scale.swap(held_scale);
         new_history.swap(held_history);
       }
@@ -552,7 +563,7 @@ namespace fdem
     pair_active.assign(np, 0);
     spring.assign(np, 0.);
     penalty_scale.swap(new_scale);
-    find_pair_slots();
+    pair_slots.swap(new_slots);
     build_tet_map();
     x_detect.resize(12 * active_tets.size());
     for (std::size_t i = 0; i < active_tets.size(); ++i)

@@ -1654,6 +1654,13 @@ namespace fdem
             pending_events.clear();
           }
       }
+    else if (c.reading() && parts->is_part())
+      {
+        // a part reads its items from the whole file (a resume, the last
+        // good state); it is never whole
+        in_sync = !parts->distributed();
+        pending_events.clear();
+      }
     else
       require_sync("state()");
     // written in pieces, each process its own nodes, joints, tets and

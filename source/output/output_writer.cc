@@ -237,11 +237,16 @@ namespace fdem
                                       const ExplicitSolver *solver,
                                       const HeatSolver     *heat)
   {
-    if (!active)
+    // (on parts: every process its piece, the cracks' faces from the
+    // joints' owners)
+    if (!active && !on_parts())
       return;
     write_fields("last_good_state", false, time, step, model, solver, heat);
-    if (solver && !solver->events.empty()) // the state is whole here
-      write_cracks(*solver, solver->crack_faces(), "last_good_cracks", false);
+    if (!solver || solver->events.empty())
+      return;
+    const std::vector<double> faces = solver->crack_faces();
+    if (active)
+      write_cracks(*solver, faces, "last_good_cracks", false);
   }
 
   namespace
@@ -355,8 +360,9 @@ namespace fdem
                              const ExplicitSolver *solver,
                              const HeatSolver     *heat)
   {
-    // a snapshot on several processes: each its own tets' piece
-    const bool         pieces  = listed && in_pieces();
+    // a snapshot on several processes: each its own tets' piece (on parts
+    // of the mesh the last good state too)
+    const bool         pieces  = (listed || on_parts()) && in_pieces();
     const unsigned int t_first = pieces ? ranges.tet_begin : 0,
                        t_end =
                          pieces ? ranges.tet_end : ranges.tet_range.back();
@@ -604,8 +610,11 @@ namespace fdem
             write_atomically(name, [&](std::ostream &o) {
               d->write_pvtu_record(o, names);
             });
-            solution_records.emplace_back(time, name);
-            write_pvd_records();
+            if (listed)
+              {
+                solution_records.emplace_back(time, name);
+                write_pvd_records();
+              }
           }
       }
     else

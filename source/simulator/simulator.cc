@@ -972,18 +972,22 @@ namespace fdem
       {
         // each process its part (collective)
         last_good->write(file, MPI_COMM_WORLD);
-        if (part) // (a part's state is not made whole for a VTU file)
-          {
-            m << " The last good state (step " << last_good_step << ") is in '"
-              << file << "', to resume from.";
-            last_good.reset();
-            return m.str();
-          }
         // the solvers back to that state (not the output: its files stay),
-        // whole for the snapshot of it
-        last_good->rewind();
-        solvers_state(*last_good);
-        synchronize();
+        // whole for the snapshot of it; a part of the mesh reads its part
+        // back from the file (as a resume does: the state in memory is the
+        // own items only) and writes its piece of the snapshot
+        if (part)
+          {
+            last_good.reset();
+            Checkpoint c = Checkpoint::read(file, MPI_COMM_WORLD);
+            solvers_state(c);
+          }
+        else
+          {
+            last_good->rewind();
+            solvers_state(*last_good);
+            synchronize();
+          }
         const double t =
           heat_solver ? heat_solver->time : explicit_solver->time;
         output->write_last_good_state(t,
@@ -992,8 +996,9 @@ namespace fdem
                                       explicit_solver.get(),
                                       heat_solver.get());
         m << " The last good state (step " << last_good_step << ", t = " << t
-          << " s) is in '" << dir << "/last_good_state.vtu' and, to resume "
-          << "from, in '" << file << "'.";
+          << " s) is in '" << dir << "/last_good_state."
+          << (part ? "pvtu" : "vtu") << "' and, to resume from, in '" << file
+          << "'.";
       }
     catch (const std::exception &e)
       {

@@ -189,6 +189,13 @@ namespace fdem
     {
       return ranges.distributed();
     }
+    /// Whether the processes hold parts of the mesh (mesh/distributed):
+    /// every snapshot, the last good state too, is written in pieces.
+    bool
+    on_parts() const
+    {
+      return in_pieces() && ranges.tet_owner != nullptr;
+    }
     /// A VTU snapshot in pieces: at most this many of a process's tets in
     /// one piece file (the patches of one piece at a time are in memory).
     static constexpr unsigned int cells_per_piece = 1u << 16;
