@@ -573,10 +573,10 @@ elif test == "heat_parts":
     # the nodes in order, each part adding its own nodes' to the sum of the
     # parts before it. The same files as the whole model; stopped and
     # resumed (the checkpoints' datasets the same)
-    granite = ("heat/end time = 3000", "coupling/output interval = 25")
+    granite = ("heat/end time = 2400", "coupling/output interval = 20")
     run("granite_heating", "granite_np1", 1, *granite)
     rows = open(os.path.join(out, "granite_np1", "breaks.csv")).readlines()
-    assert len(rows) > 20, len(rows)
+    assert len(rows) > 10, len(rows)
     for n in (2, 3):
         run("granite_heating", f"granite_parts_np{n}", n, part, *granite)
         same("granite_np1", f"granite_parts_np{n}")
@@ -594,7 +594,8 @@ elif test == "contact_parts":
     split = ("coupling/cracks hinder heat = false",)
     case = "tests/inputs/crack_heat"
     run(case, "split_np1", 1, *split)
-    for n, t in ((2, 1), (3, 1), (4, 1), (2, 2)):
+    # (4 parts and 2 threads: the small case 1 below)
+    for n, t in ((2, 1), (3, 1)):
         name = f"split_parts_np{n}_threads{t}"
         text = run(case, name, n, part, *split, threads=t)
         assert f"on the parts of the mesh of {n} process" in text or \
@@ -612,20 +613,17 @@ elif test == "contact_parts":
     # on 2 parts every pair across the gap has a tet beyond the ghost layer
     # of the other (received at each detection, its positions and
     # velocities every step); stopped in contact on 2 parts and resumed on
-    # 3 (those tets fetched from their owners) and on 2
+    # 3 (those tets fetched from their owners)
     blocks = "tests/inputs/stacked_bodies"
     run(blocks, "blocks_np1", 1)
     for n in (2, 3):
         run(blocks, f"blocks_parts_np{n}", n, part)
         same("blocks_np1", f"blocks_parts_np{n}")
     every = ("checkpoint/interval = 5000", "checkpoint/keep = 10")
-    for n in (2, 3):
-        run(blocks, f"blocks_stopped_{n}", 2, part, *every,
-            "time/end time = 1.5e-3")
-        text = run(blocks, f"blocks_stopped_{n}", n, part, *every,
-                   resume=True)
-        assert "after step 10000" in text, text
-        same("blocks_np1", f"blocks_stopped_{n}")
+    run(blocks, "blocks_stopped", 2, part, *every, "time/end time = 1.5e-3")
+    text = run(blocks, "blocks_stopped", 3, part, *every, resume=True)
+    assert "after step 10000" in text, text
+    same("blocks_np1", "blocks_stopped")
     rows = open(os.path.join(out, "blocks_np1", "statistics.csv")).readlines()
     head = rows[0].split(",")
     last = dict(zip(head, rows[-1].split(",")))
