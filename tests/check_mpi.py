@@ -598,8 +598,7 @@ elif test == "contact_parts":
     for n, t in ((2, 1), (3, 1)):
         name = f"split_parts_np{n}_threads{t}"
         text = run(case, name, n, part, *split, threads=t)
-        assert f"on the parts of the mesh of {n} process" in text or \
-            f"Distributed mesh: {n} parts" in text, text
+        assert f"Distributed mesh: {n} parts" in text, text
         same("split_np1", name)
     # checkpoints of the parts (each process its own pairs, the pairs in
     # the tets' global ids) hold the whole model's datasets; stopped on 2

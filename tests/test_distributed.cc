@@ -411,9 +411,10 @@ namespace
     CHECK(dealii::Utilities::MPI::sum(bad_steps, comm) == 0);
   }
 
-  /// Contact between two bodies that share no mesh vertex (a cube thrown
-  /// obliquely onto a free base, friction active): on parts, the tets of
-  /// the other body that reach a process's own are beyond its ghost layer
+  /// Contact between two bodies that share no mesh vertex (two stacked
+  /// blocks, the upper one thrown obliquely onto the lower, friction
+  /// active; the Morton order's first cut lies in the gap): on parts, the tets
+  /// of the other body that reach a process's own are beyond its ghost layer
   /// (far tets, received at each detection and every step). Every own
   /// node's x and v, the energies and the contact's counters are the bits
   /// of the whole model's.
@@ -450,7 +451,7 @@ namespace
     const LocalModel &part = both.part;
     CHECK(same_bits(solver.time_step(), ref.time_step()));
     CHECK(same_bits(solver.contact()->buffer(), ref.contact()->buffer()));
-    // the cube (material 2) thrown at the base
+    // the upper block (material 2) thrown at the lower
     for (FDEMModel *m : {&both.whole, &both.part.model})
       for (unsigned int n = 0; n < m->n_nodes; ++n)
         if (m->material[n / 4] == 2)

@@ -112,17 +112,15 @@ namespace fdem
                          std::array<std::uint32_t, 2>{{t, 0}}) -
         pairs.begin());
     };
-    const unsigned int g0 = P.global_begin(), g1 = P.global_end();
-    own_first = from(g0);
-    own_last  = from(g1);
+    own_first = from(P.global_begin());
+    own_last  = from(P.global_end());
     // the halo of the pairs between two processes: per other process this
     // process's tets of them and the other's, in the order of their global
     // ids on both sides, as slots
     std::vector<std::vector<std::uint32_t>> send(P.n_ranks), receive(P.n_ranks);
     for (const auto &p : pairs)
       {
-        const bool mine_a = p[0] >= g0 && p[0] < g1,
-                   mine_b = p[1] >= g0 && p[1] < g1;
+        const bool mine_a = P.owns_global(p[0]), mine_b = P.owns_global(p[1]);
         if (mine_a == mine_b)
           continue;
         const std::uint32_t mine  = mine_a ? p[0] : p[1],
@@ -698,12 +696,10 @@ namespace fdem
   void
   ContactSolver::keep_computed_pairs()
   {
-    const Partition   &P  = *partition;
-    const unsigned int g0 = P.global_begin(), g1 = P.global_end();
-    const auto  own = [&](const std::uint32_t g) { return g >= g0 && g < g1; };
-    std::size_t n   = 0;
+    const Partition &P = *partition;
+    std::size_t      n = 0;
     for (std::size_t p = 0; p < pairs.size(); ++p)
-      if (own(pairs[p][0]) || own(pairs[p][1]))
+      if (P.owns_global(pairs[p][0]) || P.owns_global(pairs[p][1]))
         {
           if (n != p)
             {
@@ -739,14 +735,11 @@ namespace fdem
       Checkpoint::Pieces::concatenated(own_first, own_last - own_first);
     const auto taking_part =
       Checkpoint::Pieces::concatenated(0, active_tets.size());
-    // (the tets' global ids in the file; slots of the model here)
-    if (c.writing())
-      for (auto &t : active_tets)
-        t = global_of(t);
-    c.item("contact.active_tets", active_tets, taking_part, 1);
-    if (c.writing())
-      for (auto &t : active_tets)
-        t = slot_of(t);
+    // (the tets' global ids in the file; the model's tets here)
+    std::vector<std::uint32_t> active_ids(active_tets.size());
+    for (std::size_t i = 0; i < active_tets.size(); ++i)
+      active_ids[i] = global_of(active_tets[i]);
+    c.item("contact.active_tets", active_ids, taking_part, 1);
     c.item("contact.x_at_detection", x_detect, taking_part, 12);
     c.item("contact.pairs", pairs, own, 1);
     c.item("contact.pair_active", pair_active, own, 1);
@@ -759,30 +752,24 @@ namespace fdem
             // this process's taking-part tets, and its pairs
             const Partition &P = *partition;
             std::size_t      n = 0;
-            for (std::size_t i = 0; i < active_tets.size(); ++i)
-              if (active_tets[i] >= P.global_begin() &&
-                  active_tets[i] < P.global_end())
+            for (std::size_t i = 0; i < active_ids.size(); ++i)
+              if (P.owns_global(active_ids[i]))
                 {
-                  active_tets[n] = active_tets[i];
+                  active_ids[n] = active_ids[i];
                   std::copy_n(&x_detect[12 * i], 12, &x_detect[12 * n]);
                   ++n;
                 }
-            active_tets.resize(n);
+            active_ids.resize(n);
             x_detect.resize(12 * n);
             keep_computed_pairs();
           }
-        // the own tets' slots; on a part the pairs' other tets from their
-        // owners
-        far_gid.clear();
-        far_material.clear();
-        far_x.clear();
-        far_v.clear();
+        // (own tets: the model has them); on a part the pairs' other
+        // tets from their owners (into far slots)
+        active_tets.resize(active_ids.size());
+        for (std::size_t i = 0; i < active_ids.size(); ++i)
+          active_tets[i] = slot_of(active_ids[i]);
         if (partition && partition->is_part())
-          {
-            for (auto &t : active_tets)
-              t = slot_of(t);
-            fetch_pair_tets(model);
-          }
+          fetch_pair_tets(model);
         find_pair_slots();
         assign_pairs();
         build_tet_map();

@@ -50,6 +50,17 @@ namespace fdem
   {
   }
 
+  namespace
+  {
+    /// The place of @p g in the increasing @p ids, or -1.
+    int
+    place_of(const std::vector<std::uint32_t> &ids, const std::uint32_t g)
+    {
+      const auto it = std::lower_bound(ids.begin(), ids.end(), g);
+      return it != ids.end() && *it == g ? int(it - ids.begin()) : -1;
+    }
+  } // namespace
+
   std::uint32_t
   Partition::global_tet(const unsigned int t) const
   {
@@ -61,10 +72,8 @@ namespace fdem
   {
     if (!part)
       return g < model.n_tets ? int(g) : -1;
-    // the part's tets are in the order of their global ids
-    const auto &ids = part->global_tet;
-    const auto  it  = std::lower_bound(ids.begin(), ids.end(), g);
-    return it != ids.end() && *it == g ? int(it - ids.begin()) : -1;
+    // (the part's tets are in the order of their global ids)
+    return place_of(part->global_tet, g);
   }
 
   unsigned int
@@ -113,9 +122,7 @@ namespace fdem
   {
     if (!part)
       return g < model.n_joints ? int(g) : -1;
-    const auto &ids = part->global_joint;
-    const auto  it  = std::lower_bound(ids.begin(), ids.end(), g);
-    return it != ids.end() && *it == g ? int(it - ids.begin()) : -1;
+    return place_of(part->global_joint, g);
   }
 
   Partition::Partition(const FDEMModel  &m,

@@ -1654,11 +1654,11 @@ namespace fdem
             pending_events.clear();
           }
       }
-    else if (c.reading() && parts->is_part())
+    else if (c.reading())
       {
-        // a part reads its items from the whole file (a resume, the last
-        // good state); it is never whole
-        in_sync = !parts->distributed();
+        // a whole file (a resume; on parts also the last good state): every
+        // process reads the whole state, a part of the mesh its items
+        in_sync = !(parts->is_part() && parts->distributed());
         pending_events.clear();
       }
     else

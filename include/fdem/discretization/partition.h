@@ -51,11 +51,7 @@ namespace fdem
     unsigned int
     owner(const unsigned int t) const
     {
-      if (tet_owner)
-        return (*tet_owner)[t];
-      return static_cast<unsigned int>(
-        std::upper_bound(tet_range.begin(), tet_range.end(), t) -
-        tet_range.begin() - 1);
+      return tet_owner ? (*tet_owner)[t] : global_owner(t);
     }
 
     /// The process that owns tet @p g of the whole mesh's numbering (its
@@ -78,6 +74,12 @@ namespace fdem
     global_end() const
     {
       return tet_end + own_shift;
+    }
+    /// Whether this process owns tet @p g of the whole mesh's numbering.
+    bool
+    owns_global(const std::uint64_t g) const
+    {
+      return g >= global_begin() && g < global_end();
     }
     /// Whether this process owns block @p blk of the whole mesh.
     bool
