@@ -138,6 +138,19 @@ namespace
     return prm.str();
   }
 
+  /// The line @p key ("VmRSS:" ...) of /proc/self/status, in bytes (0 if
+  /// there is none).
+  double
+  status_bytes(const std::string &key)
+  {
+    std::ifstream status("/proc/self/status");
+    std::string   line;
+    while (std::getline(status, line))
+      if (line.rfind(key, 0) == 0)
+        return 1024. * std::stod(line.substr(key.size()));
+    return 0;
+  }
+
   /// This process's resident memory now (bytes; 0 if unknown), after
   /// handing the free heap back to the system (so that what an earlier
   /// table freed does not count).
@@ -145,12 +158,23 @@ namespace
   resident_bytes()
   {
     malloc_trim(0);
-    std::ifstream status("/proc/self/status");
-    std::string   line;
-    while (std::getline(status, line))
-      if (line.rfind("VmRSS:", 0) == 0)
-        return 1024. * std::stod(line.substr(6));
-    return 0;
+    return status_bytes("VmRSS:");
+  }
+
+  /// This process's peak resident memory since the last
+  /// reset_peak_resident() (bytes; 0 if unknown).
+  double
+  peak_resident_bytes()
+  {
+    return status_bytes("VmHWM:");
+  }
+  /// The peak resident memory set back to the resident memory now (Linux:
+  /// 5 into /proc/self/clear_refs).
+  void
+  reset_peak_resident()
+  {
+    malloc_trim(0);
+    std::ofstream("/proc/self/clear_refs") << "5";
   }
 
   /// The fragmented box of the contact tables: every joint broken, every
@@ -446,6 +470,58 @@ namespace
                     << held << " | " << ghosts << " | " << bytes / 1e6 << " | "
                     << whole / 1e6 << " | " << setup << " | " << on_parts
                     << " | " << on_whole << " |" << std::endl;
+      }
+
+    // A checkpoint of the pulled box run on the parts (mesh/distributed),
+    // read back into the mechanics by every process: whole (every entry
+    // into memory, then the part's items taken) or as a run's --resume
+    // does (each entry read when asked for, only the part's items; the
+    // checksum checked by all together). The slowest process's time and
+    // the largest peak of resident memory the read added.
+    if (first)
+      std::cout << "\nA checkpoint read on the parts:\n\n| tets | processes | "
+                   "file (MB) | read whole (ms) | its peak added (MB) | "
+                   "read the part (ms) | its peak added (MB) |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const double target : sizes)
+      {
+        std::ostringstream log;
+        Simulator          sim(Parameters::All::from_string(
+                        pulled_box_prm(target) +
+                        "subsection mesh\n set distributed = true\nend\n"),
+                      log);
+        sim.setup();
+        sim.solver().advance();
+        sim.write_checkpoint(1);
+        const std::string file = "output_benchmark/checkpoint_000000001.h5";
+        double            ms[2], added[2];
+        for (const bool part : {false, true})
+          {
+            MPI_Barrier(comm);
+            reset_peak_resident();
+            const double before = peak_resident_bytes();
+            const auto   t0     = std::chrono::steady_clock::now();
+            {
+              Checkpoint c =
+                part ? Checkpoint::read(file, comm) : Checkpoint::read(file);
+              sim.solver().state(c);
+            }
+            ms[part] =
+              1e3 * dealii::Utilities::MPI::max(seconds_since(t0), comm);
+            added[part] =
+              dealii::Utilities::MPI::max(peak_resident_bytes() - before, comm);
+          }
+        MPI_Barrier(comm);
+        const double bytes =
+          first ? double(std::filesystem::file_size(file)) : 0.;
+        if (first)
+          {
+            std::filesystem::remove(file);
+            std::cout << "| " << sim.model().n_tets << " (part) | " << P
+                      << " | " << bytes / 1e6 << " | " << ms[0] << " | "
+                      << added[0] / 1e6 << " | " << ms[1] << " | "
+                      << added[1] / 1e6 << " |" << std::endl;
+          }
       }
   }
 

@@ -6,7 +6,7 @@ processes (and threads) as for one process (scripts/compare_outputs.py).
     check_mpi.py PROGRAM SOURCE_DIR TEST
 
 TEST: uniaxial | cracking | contact | heat | resume | checkpoint | bad_input |
-      too_many | parts | heat_parts | contact_parts
+      too_many | parts | heat_parts | contact_parts | crack_parts
 """
 import os
 import shutil
@@ -118,15 +118,22 @@ def stopped_and_resumed(case, reference, sets, stop, step, at_least, after,
     same(reference, whole)
 
 
+def summary(text):
+    """A run's closing lines that count for the whole mesh (steps, breaks,
+    the split nodes and touching cracks)."""
+    return [l for l in text.splitlines() if l.startswith(("Done:", "Cracks:"))]
+
+
 def across(case, counts, *sets, threads=(1,), tag=""):
     """The case on 1 process, then on each count: the same files (in
-    folders named tag + np...)."""
+    folders named tag + np...) and the same summary."""
     text = run(case, tag + "np1", 1, *sets)
     for n in counts:
         for t in threads:
             name = f"{tag}np{n}_threads{t}"
             more = run(case, name, n, *sets, threads=t)
             assert f"each of {n} processes" in more, more
+            assert summary(more) == summary(text), (summary(text), more)
             same(tag + "np1", name)
     return text
 
@@ -468,13 +475,6 @@ elif test == "parts":
     assert said[0] == said[1], said
     print(said[1])
     same("away_1", "away_3")
-    # what a distributed mesh cannot run yet: refused clearly, exit 1
-    for case, sets, what in (
-            ("tests/inputs/crack_heat", (),
-             "has no cracks that hinder heat yet"),):
-        text = run(case, "refused", 2, part, *sets, expect=1)
-        assert text.count("Input error:") == 1 and what in text, text
-        print(text.strip().splitlines()[-1])
 elif test == "heat_parts":
     # the heat alone on the processes' parts of the mesh (mesh/distributed):
     # the same files as the whole model on one process
@@ -586,28 +586,9 @@ elif test == "heat_parts":
                         "heat/end time = 1800", 30, 40, 30,
                         "the prescribed field's parts", tag="granite_")
 elif test == "contact_parts":
-    # contact on the processes' parts of the mesh: the split cube (a crack
-    # of broken joints, pressed shut by 10 MPa, the heat coupled), its two
-    # halves in contact from the start, friction; the same files as the
-    # whole model on one process
+    # contact on the processes' parts of the mesh (the split cube, contact
+    # across a closed crack: mpi.crack_parts)
     part = "mesh/distributed = true"
-    split = ("coupling/cracks hinder heat = false",)
-    case = "tests/inputs/crack_heat"
-    run(case, "split_np1", 1, *split)
-    # (4 parts and 2 threads: the small case 1 below)
-    for n, t in ((2, 1), (3, 1)):
-        name = f"split_parts_np{n}_threads{t}"
-        text = run(case, name, n, part, *split, threads=t)
-        assert f"Distributed mesh: {n} parts" in text, text
-        same("split_np1", name)
-    # checkpoints of the parts (each process its own pairs, the pairs in
-    # the tets' global ids) hold the whole model's datasets; stopped on 2
-    # parts and resumed on 3 (the pairs' tets of other parts fetched from
-    # their owners), or stopped whole and resumed on parts: the files of a
-    # run never stopped
-    every = split + ("checkpoint/interval = 30", "checkpoint/keep = 10")
-    stopped_and_resumed(case, "split_np1", every, "heat/end time = 1.3", 60,
-                        40, 60, "the parts with contact")
     # two separate blocks, the upper one pressed and slid onto the lower:
     # on 2 parts every pair across the gap has a tet beyond the ghost layer
     # of the other (received at each detection, its positions and
@@ -651,6 +632,77 @@ elif test == "contact_parts":
                                   "checkpoint/keep = 10"),
                         "heat/end time = 1700", 1700, 60, 1700,
                         "the parts with mass scaling", tag="disc_")
+elif test == "crack_parts":
+    # cracks that hinder heat on the processes' parts of the mesh: the
+    # thermal nodes split where joints are broken, each process numbering
+    # the pieces that start at its own tets as one process would. The split
+    # cube (a crack of broken joints from the start, pressed shut by 10
+    # MPa: contact across it with friction, the heat crossing through the
+    # contact conductance): the same files as the whole model on one
+    # process
+    part = "mesh/distributed = true"
+    case = "tests/inputs/crack_heat"
+    split = summary(run(case, "split_np1", 1))
+    assert "58 thermal nodes split off, 90 broken joints touching" in \
+        split[-1], split
+    for n, t in ((2, 1), (3, 1)):
+        name = f"split_parts_np{n}_threads{t}"
+        text = run(case, name, n, part, threads=t)
+        assert f"Distributed mesh: {n} parts" in text, text
+        assert summary(text) == split, (split, text)
+        same("split_np1", name)
+    # checkpoints of the parts (each process its own pairs in the tets'
+    # global ids, its own tets' corners' thermal nodes) hold the whole
+    # model's datasets; stopped on 2 parts and resumed on 3 (the pairs'
+    # tets of other parts fetched from their owners, the nodes numbered
+    # from the file), or stopped whole and resumed on parts: the files of a
+    # run never stopped
+    every = ("checkpoint/interval = 30", "checkpoint/keep = 10")
+    stopped_and_resumed(case, "split_np1", every, "heat/end time = 1.3", 60,
+                        40, 60, "the split nodes' parts")
+    # read on several processes, each process reads only its part's items
+    # and checks the checksum over its share of every entry: a value
+    # changed in the largest dataset of the newest checkpoint is found (by
+    # the process whose share holds it, for all), that checkpoint skipped
+    # and the run resumed from the one before, with the same files
+    run(case, "damaged", 2, part, *every, "heat/end time = 1.3")
+    newest = os.path.join(out, "damaged", "checkpoint_000000060.h5")
+    largest = (0, 0)
+    for k in datasets(newest):
+        r = subprocess.run(["h5dump", "-H", "-p", "-d", "/" + k, newest],
+                           capture_output=True, text=True)
+        words = r.stdout.split()
+        if "OFFSET" in words:
+            size = int(words[words.index("SIZE") + 1])
+            largest = max(largest, (size, int(words[words.index("OFFSET") + 1])))
+    assert largest[0] > 10000, largest
+    data = bytearray(open(newest, "rb").read())
+    data[largest[1] + largest[0] // 2] ^= 0xFF
+    open(newest, "wb").write(data)
+    text = run(case, "damaged", 3, part, *every, resume=True)
+    assert "fails its checksum" in text and "after step 30" in text, text
+    same("split_np1", "damaged")
+    # the small case 1 heated 20x faster, its nodes splitting as it cracks
+    # (from coupled step ~1,640 on; contact, mass scaling): on 2 to 4 parts
+    # and on 2 with 2 threads, the same files; stopped at 1,700 (after the
+    # first splits) and resumed
+    disc = "cylinder_cracking_outer_heating_small"
+    heated = ("thermal boundary conditions/bc 1/function = "
+              "min(25 + 0.2*step, 500)", "heat/end time = 1800",
+              "heat/statistics interval = 20",
+              "coupling/output interval = 300",
+              "coupling/cracks hinder heat = true")
+    split = summary(run(disc, "disc_np1", 1, *heated))
+    assert int(split[-1].split()[1]) > 100, split
+    for n, t in ((2, 1), (3, 1), (4, 1), (2, 2)):
+        name = f"disc_parts_np{n}_threads{t}"
+        assert summary(run(disc, name, n, part, *heated, threads=t)) == split
+        same("disc_np1", name)
+    stopped_and_resumed(disc, "disc_np1",
+                        heated + ("checkpoint/interval = 850",
+                                  "checkpoint/keep = 10"),
+                        "heat/end time = 1700", 1700, 80, 1700,
+                        "the parts' nodes split as they crack", tag="disc_")
 elif test == "too_many":
     # 48 tets: one block, one process at most
     text = run("uniaxial_tension", "small", 2,

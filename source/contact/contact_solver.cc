@@ -1,3 +1,4 @@
+#include <fdem/base/exceptions.h>
 #include <fdem/contact/contact_solver.h>
 #include <fdem/contact/friction.h>
 
@@ -583,11 +584,15 @@ namespace fdem
   ContactSolver::normal_force_across_joints(const FDEMModel     &model,
                                             std::vector<double> &force) const
   {
-    // each process its own pairs (one stretch of the list); a pair is the
-    // one across its joint, so each force comes from one process
+    // each process its own pairs (one stretch of the list, those of its
+    // tets a); a pair is the one across its joint, so each force comes
+    // from one process, which has every tet at the joint's vertices (those
+    // of its tet a) and sends the force to their owners
     force.assign(model.n_joints, 0.);
-    const bool          distributed = partition && partition->distributed();
-    std::vector<double> mine; // joint, force
+    const bool         distributed = partition && partition->distributed();
+    const unsigned int P           = distributed ? partition->n_ranks : 1;
+    std::vector<std::vector<double>> out(P); // joint, force
+    std::vector<unsigned int>        to;
     for (std::size_t p = own_first; p < own_last; ++p)
       if (pair_active[p])
         {
@@ -599,20 +604,35 @@ namespace fdem
             for (unsigned int d = 0; d < 3; ++d)
               fa[d] += pair_force[24 * p + 3 * i + d];
           force[j] = norm(fa);
-          if (distributed)
-            mine.insert(mine.end(),
-                        {static_cast<double>(partition->global_joint(j)),
-                         force[j]});
+          if (!distributed)
+            continue;
+          to.clear();
+          for (unsigned int k = 0; k < 3; ++k)
+            {
+              const auto v = model.tet_vertex[model.joint_nodes[j][k]];
+              for (auto n = vertex_nodes.offset[v];
+                   n < vertex_nodes.offset[v + 1];
+                   ++n)
+                to.push_back(partition->owner(vertex_nodes.nodes[n] / 4));
+            }
+          std::sort(to.begin(), to.end());
+          to.erase(std::unique(to.begin(), to.end()), to.end());
+          // (the joints' global numbers: a part has those of its tets)
+          for (const auto r : to)
+            if (r != partition->rank)
+              out[r].insert(out[r].end(),
+                            {static_cast<double>(partition->global_joint(j)),
+                             force[j]});
         }
     if (!distributed)
       return;
-    // (the joints' global numbers: a part has those of its tets)
-    const std::vector<double> all = partition->all_gather(mine);
-    for (std::size_t i = 0; i + 1 < all.size(); i += 2)
-      if (const int j =
-            partition->local_joint(static_cast<unsigned int>(all[i]));
-          j >= 0)
-        force[j] = all[i + 1];
+    const auto in = partition->all_to_all(out, 19, "the forces across cracks");
+    for (const auto &from : in)
+      for (std::size_t i = 0; i + 1 < from.size(); i += 2)
+        if (const int j =
+              partition->local_joint(static_cast<unsigned int>(from[i]));
+            j >= 0)
+          force[j] = from[i + 1];
   }
 
   ContactStatistics
@@ -694,26 +714,41 @@ namespace fdem
   }
 
   void
-  ContactSolver::keep_computed_pairs()
+  ContactSolver::read_computed_pairs(Checkpoint                 &c,
+                                     std::vector<std::uint32_t> &active_ids)
   {
+    // the taking-part tets' and the pairs' global ids whole (4 and 8 B
+    // each), then only the values of this process's (read from the file:
+    // only those)
     const Partition &P = *partition;
-    std::size_t      n = 0;
+    c.item("contact.active_tets", active_ids);
+    c.item("contact.pairs", pairs);
+    std::vector<std::uint64_t> tets, held;
+    for (std::size_t i = 0; i < active_ids.size(); ++i)
+      if (P.owns_global(active_ids[i]))
+        tets.push_back(i);
     for (std::size_t p = 0; p < pairs.size(); ++p)
       if (P.owns_global(pairs[p][0]) || P.owns_global(pairs[p][1]))
-        {
-          if (n != p)
-            {
-              pairs[n]       = pairs[p];
-              pair_active[n] = pair_active[p];
-              for (const auto &[a, w, name] : pair_arrays())
-                std::copy_n(&(*a)[w * p], w, &(*a)[w * n]);
-            }
-          ++n;
-        }
-    pairs.resize(n);
-    pair_active.resize(n);
+        held.push_back(p);
+    for (std::size_t k = 0; k < tets.size(); ++k)
+      active_ids[k] = active_ids[tets[k]];
+    active_ids.resize(tets.size());
+    for (std::size_t k = 0; k < held.size(); ++k)
+      pairs[k] = pairs[held[k]];
+    pairs.resize(held.size());
+    Checkpoint::Pieces of_tets, of_pairs;
+    of_tets.whole_item =
+      std::make_shared<const std::vector<std::uint64_t>>(std::move(tets));
+    of_pairs.whole_item =
+      std::make_shared<const std::vector<std::uint64_t>>(std::move(held));
+    c.item("contact.x_at_detection", x_detect, of_tets, 12);
+    c.item("contact.pair_active", pair_active, of_pairs, 1);
     for (const auto &[a, w, name] : pair_arrays())
-      a->resize(w * n);
+      c.item(name, *a, of_pairs, w);
+    for (const auto &[a, w, name] : pair_arrays())
+      if (a->size() != w * pairs.size())
+        throw InputError("Checkpoint '" + c.file() + "': the entry '" + name +
+                         "' does not fit its pairs (a damaged file?).");
   }
 
   void
@@ -736,33 +771,23 @@ namespace fdem
     const auto taking_part =
       Checkpoint::Pieces::concatenated(0, active_tets.size());
     // (the tets' global ids in the file; the model's tets here)
-    std::vector<std::uint32_t> active_ids(active_tets.size());
-    for (std::size_t i = 0; i < active_tets.size(); ++i)
-      active_ids[i] = global_of(active_tets[i]);
-    c.item("contact.active_tets", active_ids, taking_part, 1);
-    c.item("contact.x_at_detection", x_detect, taking_part, 12);
-    c.item("contact.pairs", pairs, own, 1);
-    c.item("contact.pair_active", pair_active, own, 1);
-    for (const auto &[a, w, name] : pair_arrays())
-      c.item(name, *a, own, w);
+    std::vector<std::uint32_t> active_ids;
+    if (c.writing())
+      for (const auto t : active_tets)
+        active_ids.push_back(global_of(t));
+    if (c.reading() && whole) // (this process's taking-part tets and pairs)
+      read_computed_pairs(c, active_ids);
+    else
+      {
+        c.item("contact.active_tets", active_ids, taking_part, 1);
+        c.item("contact.x_at_detection", x_detect, taking_part, 12);
+        c.item("contact.pairs", pairs, own, 1);
+        c.item("contact.pair_active", pair_active, own, 1);
+        for (const auto &[a, w, name] : pair_arrays())
+          c.item(name, *a, own, w);
+      }
     if (c.reading())
       {
-        if (whole)
-          {
-            // this process's taking-part tets, and its pairs
-            const Partition &P = *partition;
-            std::size_t      n = 0;
-            for (std::size_t i = 0; i < active_ids.size(); ++i)
-              if (P.owns_global(active_ids[i]))
-                {
-                  active_ids[n] = active_ids[i];
-                  std::copy_n(&x_detect[12 * i], 12, &x_detect[12 * n]);
-                  ++n;
-                }
-            active_ids.resize(n);
-            x_detect.resize(12 * n);
-            keep_computed_pairs();
-          }
         // (own tets: the model has them); on a part the pairs' other
         // tets from their owners (into far slots)
         active_tets.resize(active_ids.size());

@@ -5,19 +5,30 @@
 namespace fdem
 {
   CrackConduction::CrackConduction(const Parameters::Coupling &coupling,
-                                   HeatSolver                 &heat_solver)
+                                   HeatSolver                 &heat_solver,
+                                   const FDEMModel            &model,
+                                   const Partition            &partition)
     : prm(coupling)
     , heat(heat_solver)
+    , parts(partition)
   {
-    heat.enable_splitting();
+    if (!parts.is_part())
+      heat.enable_splitting();
+    else
+      {
+        // (the part's tets' global ids, for the heat's checkpoints)
+        std::vector<std::uint32_t> global(model.n_tets);
+        for (unsigned int t = 0; t < model.n_tets; ++t)
+          global[t] = parts.global_tet(t);
+        heat.enable_splitting(&global);
+      }
   }
 
   void
-  CrackConduction::update(const FDEMModel &model, ContactSolver &contact)
+  CrackConduction::update(const FDEMModel    &model,
+                          ContactSolver      &contact,
+                          const std::uint64_t n_broken)
   {
-    unsigned int n_broken = 0;
-    for (const auto s : model.joint_state)
-      n_broken += s != FailureMode::intact;
     if (n_broken != broken_seen)
       {
         broken_seen = n_broken;
@@ -47,11 +58,16 @@ namespace fdem
         const double h = prm.crack_conductance_at(force[j] / A);
         if (h <= 0)
           continue;
-        ++n_touching;
+        // (with processes the force is at the processes around the
+        // joint: each counts those it owns)
+        n_touching += !parts.distributed() || parts.owns_joint(j);
         for (unsigned int k = 0; k < 3; ++k)
           links.push_back(
             {model.joint_nodes[j][k], model.joint_nodes[j][3 + k], h * A / 3});
       }
     heat.set_crack_links(std::move(links));
+    if (parts.distributed())
+      n_touching =
+        dealii::Utilities::MPI::sum<unsigned long long>(n_touching, parts.comm);
   }
 } // namespace fdem

@@ -399,6 +399,17 @@ namespace fdem
               "a sum over the processes");
   }
 
+  std::array<std::uint64_t, 2>
+  TetRanges::offset_and_total(const std::uint64_t count) const
+  {
+    std::uint64_t first = 0, total = 0;
+    check_mpi(MPI_Exscan(&count, &first, 1, MPI_UINT64_T, MPI_SUM, comm),
+              "a count over the processes");
+    check_mpi(MPI_Allreduce(&count, &total, 1, MPI_UINT64_T, MPI_SUM, comm),
+              "a count over the processes");
+    return {{rank == 0 ? 0 : first, total}};
+  }
+
   std::vector<double>
   TetRanges::all_gather(const std::vector<double> &mine) const
   {

@@ -301,15 +301,7 @@ namespace fdem
                            const std::size_t                 n) {
       if (!part)
         return Checkpoint::Pieces::of(n, own);
-      std::uint64_t count = own.size(), first = 0, total = 0;
-      check_mpi(
-        MPI_Exscan(&count, &first, 1, MPI_UINT64_T, MPI_SUM, partition.comm),
-        "the boundary conditions' checkpoint");
-      check_mpi(
-        MPI_Allreduce(&count, &total, 1, MPI_UINT64_T, MPI_SUM, partition.comm),
-        "the boundary conditions' checkpoint");
-      if (partition.rank == 0)
-        first = 0;
+      const auto [first, total] = partition.offset_and_total(own.size());
       std::vector<std::uint64_t> whole(n, 0); // (others' items: not read)
       for (std::size_t k = 0; k < own.size(); ++k)
         whole[own[k]] = first + k;

@@ -67,8 +67,7 @@ namespace fdem
         "whole model and computes its own range of it. The results are the "
         "same bits either way (the implicit and steady heat: the same to "
         "the solver's tolerance), and a checkpoint written either way "
-        "resumes either way. For now a distributed mesh runs without "
-        "'coupling/cracks hinder heat'.");
+        "resumes either way.");
       prm.enter_subsection("box");
       prm.declare_entry("lower corner",
                         "0, 0, 0",

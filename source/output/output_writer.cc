@@ -379,8 +379,7 @@ namespace fdem
     const auto dof_vector = [](DofVector &v, const dealii::DoFHandler<3> &dh) {
       v.reinit(dh.locally_owned_dofs(), dh.get_communicator());
     };
-    DofVector                          displacement, velocity, temperature;
-    dealii::Vector<double>             corner_temperature;
+    DofVector displacement, velocity, temperature, corner_temperature;
     std::vector<dealii::Vector<float>> cell;
     std::vector<std::string>           cell_names;
     if (model && solver)
@@ -473,9 +472,8 @@ namespace fdem
         if (heat->split() && mechanics_dofs)
           {
             // cracks split nodes: the temperature of each tet corner
-            const auto &dh = corner_handler();
-            corner_temperature.reinit(dh.n_dofs());
-            for (unsigned int c = 0; c < corner_dof.size(); ++c)
+            dof_vector(corner_temperature, corner_handler());
+            for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
               corner_temperature[corner_dof[c]] =
                 heat->temperature[heat->tet_nodes[c]];
             fields.push_back([&](Out &d) {

@@ -318,7 +318,6 @@ namespace fdem
     unsigned int n_ids = 1;
     if (parameters.mesh.distributed)
       {
-        check_distributed();
         // process 0 meshes and lays the grains, then sends the others
         // their parts of the mesh and what they need of the rest
         part = std::make_unique<LocalModel>(
@@ -467,7 +466,10 @@ namespace fdem
             "a crack from the contact: set 'contact/enable = true' or turn "
             "it off.");
         crack_conduction =
-          std::make_unique<CrackConduction>(parameters.coupling, *heat_solver);
+          std::make_unique<CrackConduction>(parameters.coupling,
+                                            *heat_solver,
+                                            model(),
+                                            explicit_solver->partition());
       }
     check_step_count();
     // process 0 opens the files; the others' writer writes nothing
@@ -534,21 +536,6 @@ namespace fdem
         << heat_solver->temperature_rate() << " degC/s and kinetic / elastic "
         << "energy is " << ratio
         << "; stopping here ('coupling/stop when settled')." << std::endl;
-  }
-
-  void
-  Simulator::check_distributed() const
-  {
-    const auto &p      = parameters;
-    const auto  refuse = [](const std::string &what) {
-      throw InputError("'mesh/distributed = true' " + what +
-                       " (or set 'mesh/distributed = false': every process "
-                        "then holds the whole model).");
-    };
-    if (p.physics == Parameters::Physics::thermo_mechanical &&
-        p.coupling.cracks_hinder_heat)
-      refuse("has no cracks that hinder heat yet: set 'coupling/cracks "
-             "hinder heat = false'");
   }
 
   void
@@ -1147,7 +1134,10 @@ namespace fdem
     p.advance = [&]() {
       timed(0, [&]() {
         if (crack_conduction) // the pairs' forces: each from its owner
-          crack_conduction->update(fdem_model, *s->contact());
+          crack_conduction->update(model(),
+                                   *s->contact(),
+                                   s->broken_count[1] + s->broken_count[2] +
+                                     s->broken_count[3] + s->broken_count[4]);
         if (steady)
           h->solve_steady();
         else

@@ -137,11 +137,7 @@ namespace fdem
     for (unsigned int c = 4 * part.tet_begin; c < 4 * part.tet_end; ++c)
       if (first[corner[c]] == c / 4 && global[corner[c]] == none)
         global[corner[c]] = n_own++;
-    std::uint64_t offset = 0;
-    check_mpi(MPI_Exscan(&n_own, &offset, 1, MPI_UINT64_T, MPI_SUM, part.comm),
-              "the heat nodes' numbers");
-    if (part.rank == 0)
-      offset = 0;
+    const auto [offset, total] = part.offset_and_total(n_own);
     for (auto &g : global)
       if (g != none)
         g += offset;
@@ -149,30 +145,16 @@ namespace fdem
     // the owners send their tets' numbers to the ghosts' copies: first
     // those they own (which gives every node of an own tet its number:
     // its first tet is in the part), then all
-    using Cell = dealii::DoFHandler<3>::active_cell_iterator;
-    const auto *pt =
-      dynamic_cast<const dealii::parallel::TriangulationBase<3> *>(&tria);
-    for (unsigned int round = 0; round < 2 && pt; ++round)
-      dealii::GridTools::exchange_cell_data_to_ghosts<
-        std::array<std::uint64_t, 4>,
-        dealii::DoFHandler<3>>(
-        dh,
-        [&](const Cell &cell)
-          -> dealii::std_cxx17::optional<std::array<std::uint64_t, 4>> {
-          const unsigned int           t = cell->active_cell_index();
-          std::array<std::uint64_t, 4> a;
-          for (unsigned int v = 0; v < 4; ++v)
-            a[v] = global[corner[4 * t + v]];
-          return a;
-        },
-        [&](const Cell &cell, const std::array<std::uint64_t, 4> &a) {
-          const unsigned int t = cell->active_cell_index();
-          for (unsigned int v = 0; v < 4; ++v)
-            if (a[v] != none)
-              global[corner[4 * t + v]] = a[v];
-        });
-    const std::uint64_t total =
-      dealii::Utilities::MPI::sum<unsigned long long>(n_own, part.comm);
+    std::vector<std::uint64_t> of_corner(4 * nt);
+    for (unsigned int round = 0; round < 2; ++round)
+      {
+        for (unsigned int c = 0; c < 4 * nt; ++c)
+          of_corner[c] = global[corner[c]];
+        send_corners_to_ghosts(of_corner, none);
+        for (unsigned int c = 0; c < 4 * nt; ++c)
+          if (of_corner[c] != none)
+            global[corner[c]] = of_corner[c];
+      }
     for (const auto g : global)
       AssertThrow(g != none && total == dh.n_dofs(),
                   dealii::ExcMessage("The heat's nodes on a part: a node "
@@ -217,8 +199,9 @@ namespace fdem
                      const std::vector<unsigned int> *mesh_boundary_ids)
   {
     const dealii::DoFHandler<3> &dh = dof_handler;
-    n_nodes = on_part ? node_number.size() : dh.n_dofs();
-    n_tets  = tria.n_active_cells();
+    n_nodes        = on_part ? node_number.size() : dh.n_dofs();
+    n_global_nodes = dh.n_dofs();
+    n_tets         = tria.n_active_cells();
     tet_nodes.resize(4 * n_tets);
     node_position.assign(3 * n_nodes, 0.);
     conductance.resize(n_tets);
@@ -686,20 +669,22 @@ namespace fdem
   }
 
   void
-  HeatSolver::enable_splitting()
+  HeatSolver::enable_splitting(
+    const std::vector<std::uint32_t> *const part_global_tet)
   {
-    if (on_part)
-      throw InputError(
-        "'coupling/cracks hinder heat = true' splits the thermal nodes, "
-        "which 'mesh/distributed = true' does not do yet: set one of them "
-        "to false.");
+    AssertThrow(on_part == (part_global_tet != nullptr) &&
+                  (!on_part || part_global_tet->size() == n_tets),
+                dealii::ExcInternalError());
     if (prm.solver != Parameters::HeatSolverType::explicit_nodal)
       throw InputError(
         "'coupling/cracks hinder heat = true' splits the thermal nodes where "
         "joints break, which only 'heat/solver = explicit' supports: choose "
         "the explicit solver or set it to false.");
-    splitting                = true;
-    n_vertex_nodes           = n_nodes;
+    splitting       = true;
+    n_vertex_nodes  = n_nodes;
+    n_vertex_global = n_global_nodes;
+    if (part_global_tet)
+      global_tet = *part_global_tet;
     vertex_node              = tet_nodes;
     vertex_position          = node_position;
     vertex_initial           = initial_temperature;
@@ -824,6 +809,31 @@ namespace fdem
     // a node is owned by the owner of its first tet (its corners in order)
     const unsigned int        none = ~0u;
     std::vector<unsigned int> owner(n_nodes, none);
+    if (on_part && split())
+      {
+        // a node at a vertex of an own tet has all its corners here, its
+        // first is the whole mesh's; the others' come from their tets'
+        // owners (a node is at some tet's corner here)
+        std::vector<std::uint64_t> of_corner(tet_nodes.size(), none);
+        const std::vector<char>    complete = own_tets_vertices();
+        for (std::size_t c = 0; c < tet_nodes.size(); ++c)
+          if (complete[vertex_node[c]])
+            {
+              auto &o = owner[tet_nodes[c]];
+              if (o == none)
+                o = ranges.owner(c / 4);
+              of_corner[c] = o;
+            }
+        send_corners_to_ghosts(of_corner, none);
+        for (std::size_t c = 0; c < tet_nodes.size(); ++c)
+          if (of_corner[c] != none)
+            owner[tet_nodes[c]] = of_corner[c];
+        for (const auto o : owner)
+          AssertThrow(o != none,
+                      dealii::ExcMessage("A split thermal node of a part "
+                                         "has no owner."));
+        return owner;
+      }
     if (on_part)
       {
         // the numbers of each process's own nodes are one range, in
@@ -945,6 +955,8 @@ namespace fdem
     n_nodes = 0;
     for (const auto n : tet_nodes)
       n_nodes = std::max<unsigned int>(n_nodes, n + 1);
+    if (!on_part)
+      n_global_nodes = n_nodes;
     // the mesh vertex of each node
     std::vector<std::uint32_t> origin(n_nodes);
     for (std::size_t c = 0; c < tet_nodes.size(); ++c)
@@ -983,6 +995,13 @@ namespace fdem
   {
     AssertThrow(splitting && corner_root.size() == tet_nodes.size(),
                 dealii::ExcInternalError());
+    if (on_part)
+      {
+        split_part(corner_root);
+        crack_bound = bound;
+        set_sub_steps();
+        return;
+      }
     // group (its root, a corner of it) -> node; the first group of a node
     // in corner order keeps its number. A group lies in one node: the
     // groups only split as joints break, and a node is one group or the
@@ -1021,6 +1040,140 @@ namespace fdem
       }
     crack_bound = bound;
     set_sub_steps();
+  }
+
+  std::vector<char>
+  HeatSolver::own_tets_vertices() const
+  {
+    std::vector<char> at(n_vertex_nodes, 0);
+    for (unsigned int c = 4 * ranges.tet_begin; c < 4 * ranges.tet_end; ++c)
+      at[vertex_node[c]] = 1;
+    return at;
+  }
+
+  void
+  HeatSolver::split_part(const std::vector<std::uint32_t> &corner_root)
+  {
+    // the whole model's split (split_nodes) at the mesh vertices of the
+    // own tets, whose tets are all here, in the same corner order (the
+    // part's tets are in the order of their global ids)
+    constexpr std::uint64_t    none     = ~std::uint64_t(0);
+    constexpr std::uint32_t    no       = ~0u;
+    const std::size_t          nc       = tet_nodes.size();
+    const std::vector<char>    complete = own_tets_vertices();
+    std::vector<std::uint64_t> number(nc, none);
+    // per root, the first corner of its group; per corner, its group's
+    std::vector<std::uint32_t> group_first(nc, no), first_of(nc, no);
+    std::vector<char>          kept(n_nodes, 0);
+    std::vector<std::uint32_t> fresh; // new pieces that start at own tets
+    for (std::size_t c = 0; c < nc; ++c)
+      if (complete[vertex_node[c]])
+        {
+          const std::uint32_t n = tet_nodes[c], r = corner_root[c];
+          AssertThrow(r < nc, dealii::ExcInternalError());
+          if (group_first[r] == no)
+            {
+              group_first[r] = c;
+              if (!kept[n]) // the node's first group keeps its number
+                {
+                  kept[n]   = 1;
+                  number[c] = node_number[n];
+                }
+              else if (ranges.owns_tet(c / 4))
+                fresh.push_back(c);
+              // (else a piece that an earlier process numbers)
+            }
+          else
+            AssertThrow(tet_nodes[group_first[r]] == n,
+                        dealii::ExcInternalError());
+          first_of[c] = group_first[r];
+        }
+    // the new pieces after the whole mesh's nodes, in corner order:
+    // process after process, each in its own tets' order
+    const auto [offset, total] = ranges.offset_and_total(fresh.size());
+    if (total == 0)
+      return;
+    for (std::size_t k = 0; k < fresh.size(); ++k)
+      number[fresh[k]] = n_global_nodes + offset + k;
+    const auto from_first = [&]() {
+      for (std::size_t c = 0; c < nc; ++c)
+        if (first_of[c] != no && number[first_of[c]] != none)
+          number[c] = number[first_of[c]];
+    };
+    // a piece that starts at another process's tet has its number from
+    // that owner; then every corner's comes from its tet's owner
+    from_first();
+    send_corners_to_ghosts(number, none);
+    from_first();
+    send_corners_to_ghosts(number, none);
+    n_global_nodes += total;
+    take_node_numbers(number);
+  }
+
+  void
+  HeatSolver::send_corners_to_ghosts(std::vector<std::uint64_t> &per_corner,
+                                     const std::uint64_t         none) const
+  {
+    using Cell = dealii::DoFHandler<3>::active_cell_iterator;
+    if (!dynamic_cast<const dealii::parallel::TriangulationBase<3> *>(
+          &dof_handler.get_triangulation()))
+      return; // (one process: no ghosts)
+    dealii::GridTools::exchange_cell_data_to_ghosts<
+      std::array<std::uint64_t, 4>,
+      dealii::DoFHandler<3>>(
+      dof_handler,
+      [&](const Cell &cell)
+        -> dealii::std_cxx17::optional<std::array<std::uint64_t, 4>> {
+        const unsigned int           t = cell->active_cell_index();
+        std::array<std::uint64_t, 4> a;
+        std::copy_n(&per_corner[4 * t], 4, a.begin());
+        return a;
+      },
+      [&](const Cell &cell, const std::array<std::uint64_t, 4> &a) {
+        const unsigned int t = cell->active_cell_index();
+        for (unsigned int v = 0; v < 4; ++v)
+          if (a[v] != none)
+            per_corner[4 * t + v] = a[v];
+      });
+  }
+
+  void
+  HeatSolver::take_node_numbers(const std::vector<std::uint64_t> &number)
+  {
+    AssertThrow(number.size() == tet_nodes.size(), dealii::ExcInternalError());
+    std::vector<std::uint64_t> numbers(number);
+    std::sort(numbers.begin(), numbers.end());
+    numbers.erase(std::unique(numbers.begin(), numbers.end()), numbers.end());
+    AssertThrow(numbers.back() < n_global_nodes,
+                dealii::ExcMessage("A thermal node of a part has no number "
+                                   "of the whole mesh."));
+    const std::vector<std::uint64_t> old_number = std::move(node_number);
+    node_number                                 = std::move(numbers);
+    std::vector<std::uint32_t> nodes(tet_nodes.size());
+    for (std::size_t c = 0; c < nodes.size(); ++c)
+      nodes[c] = node_of_number(number[c]);
+    // each piece at its node's temperature; the counters stay with the
+    // numbers
+    const unsigned int               m = node_number.size();
+    std::vector<double>              T(m, 0.);
+    std::vector<double> *const       counters[4] = {&node_in,
+                                                    &node_step_in,
+                                                    &node_across,
+                                                    &node_stored};
+    std::vector<std::vector<double>> kept(4, std::vector<double>(m, 0.));
+    for (std::size_t c = 0; c < nodes.size(); ++c)
+      {
+        const auto o = tet_nodes[c], n = nodes[c];
+        T[n] = temperature[o];
+        if (old_number[o] == number[c])
+          for (unsigned int i = 0; i < 4; ++i)
+            kept[i][n] = (*counters[i])[o];
+      }
+    temperature = std::move(T);
+    for (unsigned int i = 0; i < 4; ++i)
+      *counters[i] = std::move(kept[i]);
+    tet_nodes = std::move(nodes);
+    rebuild_topology();
   }
 
   void
@@ -1128,7 +1281,7 @@ namespace fdem
         };
         if (on_part)
           {
-            heat_in = ranges.sum_in_process_order(1, [&](double *sum) {
+            heat_in        = ranges.sum_in_process_order(1, [&](double *sum) {
               if (ranges.rank == 0)
                 sum[0] = heat_in;
               for (const auto n : own_nodes)
@@ -1640,7 +1793,40 @@ namespace fdem
         in_sync    = true;
         not_finite = false;
       }
-    if (splitting)
+    if (splitting && on_part)
+      {
+        // the whole model's node of each corner, each process its own
+        // tets' corners
+        const unsigned int         nc = tet_nodes.size();
+        std::vector<std::uint64_t> whole(nc);
+        for (unsigned int c = 0; c < nc; ++c)
+          whole[c] = 4 * std::uint64_t(global_tet[c / 4]) + c % 4;
+        std::vector<std::uint32_t> own(4 * (ranges.tet_end - ranges.tet_begin));
+        std::iota(own.begin(), own.end(), 4 * ranges.tet_begin);
+        const auto corners =
+          Checkpoint::Pieces::part(4 * std::uint64_t(ranges.tet_range.back()),
+                                   std::move(whole),
+                                   own);
+        std::vector<std::uint32_t> numbers(nc);
+        for (unsigned int c = 0; c < nc; ++c)
+          numbers[c] = node_number[tet_nodes[c]];
+        c.item("heat.tet_nodes", numbers, corners, 1);
+        if (!c.writing())
+          {
+            // the largest number is some part's
+            std::uint64_t largest = 0;
+            for (const auto n : numbers)
+              largest = std::max<std::uint64_t>(largest, n);
+            check_mpi(
+              MPI_Allreduce(
+                MPI_IN_PLACE, &largest, 1, MPI_UINT64_T, MPI_MAX, ranges.comm),
+              "the checkpoint's thermal nodes");
+            n_global_nodes = largest + 1;
+            take_node_numbers(
+              std::vector<std::uint64_t>(numbers.begin(), numbers.end()));
+          }
+      }
+    else if (splitting)
       {
         c.item("heat.tet_nodes", tet_nodes);
         if (!c.writing())
@@ -1658,7 +1844,7 @@ namespace fdem
     // (a part: its own nodes at their numbers; read, every node of the part)
     const auto own =
       on_part ?
-        Checkpoint::Pieces::part(dof_handler.n_dofs(),
+        Checkpoint::Pieces::part(n_global_nodes,
                                  std::vector<std::uint64_t>(node_number.begin(),
                                                             node_number.end()),
                                  own_nodes) :

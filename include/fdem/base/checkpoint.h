@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <mpi.h>
@@ -66,6 +67,12 @@ namespace fdem
    * entry of the one file (parallel HDF5), process 0 the entries without
    * pieces; nothing is gathered. The file is the one a single process
    * would write of the same state, and read() reads it whole.
+   *
+   * Read on several processes (read(name, comm)), each process opens the
+   * file and reads an entry when a class asks for it: whole, or into a
+   * part of the mesh (Pieces::part) only the items the part holds, so
+   * that no process holds the whole file. The checksum is then checked
+   * by the processes together, each over its share of every entry.
    */
   class Checkpoint
   {
@@ -130,9 +137,11 @@ namespace fdem
     static Checkpoint
     read(const std::string &file_name);
 
-    /// read() on every process of @p comm at once (parallel HDF5,
-    /// collective reads of every entry); an InputError on any process is
-    /// thrown on all.
+    /// read() on every process of @p comm at once: each opens the file
+    /// and reads the entries as they are asked for (a part of the mesh
+    /// only its items); the checksum is checked by all together, each
+    /// over its share of the values. An InputError on any process is
+    /// thrown on all (collective).
     static Checkpoint
     read(const std::string &file_name, MPI_Comm comm);
 
@@ -162,6 +171,7 @@ namespace fdem
     void
     rewrite()
     {
+      load_all();
       reading_mode = false;
     }
 
@@ -205,7 +215,10 @@ namespace fdem
     {
       if (reading() && pieces.whole_item)
         {
-          // a part of the mesh: its items from the whole entry
+          // a part of the mesh: its items from the whole entry (from the
+          // file, only those)
+          if (read_items(name, v, *pieces.whole_item, width))
+            return;
           std::vector<T> whole;
           item(name, whole);
           if (whole.empty()) // (an array not yet in use)
@@ -323,7 +336,73 @@ namespace fdem
       /// 0's whole array is written)
       std::shared_ptr<const Pieces> pieces;
       unsigned int                  width = 1;
+      /// read from a file on several processes: its values are read when
+      /// asked for (not loaded yet: false), its dataset and their number
+      bool          loaded = true;
+      std::string   key;
+      std::uint64_t in_file = 0;
     };
+    /// The file an entry not loaded yet is read from (read(name, comm)).
+    struct Source;
+
+    /// Read the values of entry @p e (named @p name) from the file, if it
+    /// is not loaded.
+    void
+    load(const std::string &name, Entry &e) const;
+    /// Every entry loaded.
+    void
+    load_all();
+    /// The values of items @p items (@p per_item values each) of entry
+    /// @p name of type @p type, not loaded, from the file (in the order
+    /// of @p items); false if the entry is loaded. Refuses (InputError)
+    /// an entry of another type, missing or too short.
+    bool
+    read_selected(const std::string                &name,
+                  Type                              type,
+                  const std::vector<std::uint64_t> &items,
+                  unsigned int                      per_item,
+                  std::vector<double>              &doubles,
+                  std::vector<unsigned int>        &integers);
+    /// item() of a part of the mesh from the file: into @p v the items
+    /// @p items of @p width values each; false if the entry is loaded.
+    template <typename T>
+    bool
+    read_items(const std::string                &name,
+               std::vector<T>                   &v,
+               const std::vector<std::uint64_t> &items,
+               const unsigned int                width)
+    {
+      std::vector<double>       d;
+      std::vector<unsigned int> u;
+      if constexpr (std::is_same_v<T, double>)
+        {
+          if (!read_selected(name, Type::doubles, items, width, v, u))
+            return false;
+        }
+      else if constexpr (std::is_same_v<T, std::uint64_t>)
+        {
+          if (!read_selected(name, Type::integers64, items, 2 * width, d, u))
+            return false;
+          v.resize(u.size() / 2);
+          for (std::size_t i = 0; i < v.size(); ++i)
+            v[i] =
+              std::uint64_t(u[2 * i]) | (std::uint64_t(u[2 * i + 1]) << 32);
+        }
+      else
+        {
+          static_assert(sizeof(T) <= sizeof(std::uint32_t));
+          if (!read_selected(name, Type::integers, items, width, d, u))
+            return false;
+          v.resize(u.size());
+          for (std::size_t i = 0; i < v.size(); ++i)
+            v[i] = static_cast<T>(u[i]);
+        }
+      return true;
+    }
+    /// read(name, comm) on several processes: the index, the text
+    /// entries, and the checksum checked together (collective).
+    static Checkpoint
+    open_shared(const std::string &file_name, MPI_Comm comm);
 
     Entry &
     entry(const std::string &name, Type type);
@@ -344,10 +423,13 @@ namespace fdem
     /// @p pieces, @p width values per item.
     void
     own_part(const std::string &name, const Pieces &pieces, unsigned int width);
-    /// read(), through a file opened on the processes of @p comm (null:
-    /// this process alone).
+    /// read(), the file's index and values (@p values false: the index
+    /// and the texts only, the other entries not loaded; the checksum not
+    /// checked, but put into @p checksum_in_file if given).
     static Checkpoint
-    read_from(const std::string &file_name, const MPI_Comm *comm);
+    read_from(const std::string &file_name,
+              bool               values,
+              std::string       *checksum_in_file);
     /// An entry's share of checksum().
     static std::uint64_t
     entry_checksum(const std::string &name, const Entry &e);
@@ -392,6 +474,7 @@ namespace fdem
     bool                         of_pieces    = false;
     std::string                  file_name;
     std::map<std::string, Entry> entries;
+    std::shared_ptr<Source>      source;
   };
 } // namespace fdem
 

@@ -221,7 +221,9 @@ namespace fdem
     /// The normal contact force (N) of the last step between the two tets
     /// across each broken joint: @p force[j], 0 where their faces do not
     /// touch (and for intact joints). With processes: collective, each
-    /// force from the owner of its pair (the whole state not needed).
+    /// force from the owner of its pair, sent to the processes that own a
+    /// tet at the joint's vertices (those whose nodes its heat links
+    /// join); on the others' joints 0.
     void
     normal_force_across_joints(const FDEMModel     &model,
                                std::vector<double> &force) const;
@@ -248,13 +250,14 @@ namespace fdem
     /// The CSR map tet -> (pair, side) of the pairs held here.
     void
     build_tet_map();
-    /// Keep only the pairs with a tet of this process's (after a whole
-    /// list was read).
+    /// From a whole checkpoint on several processes: only the taking-part
+    /// tets of this process (into @p active_ids, their global ids) and the
+    /// pairs with a tet of its own, with their values.
     void
-    keep_computed_pairs();
+    read_computed_pairs(Checkpoint &c, std::vector<std::uint32_t> &active_ids);
     /// The per-pair arrays of doubles, their values per pair and their
     /// checkpoint entries (the pairs and pair_active aside): what
-    /// keep_computed_pairs and state() move together.
+    /// read_computed_pairs and state() read and write together.
     struct PairArray
     {
       std::vector<double> *values;

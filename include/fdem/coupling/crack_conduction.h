@@ -4,6 +4,7 @@
 #include <fdem/contact/contact_solver.h>
 #include <fdem/coupling/parameters.h>
 #include <fdem/discretization/fdem_model.h>
+#include <fdem/discretization/partition.h>
 #include <fdem/thermal/heat_solver.h>
 
 #include <cstdint>
@@ -21,19 +22,35 @@ namespace fdem
    * (Parameters::Coupling::crack_conductance_at); an open crack passes no
    * heat. Deterministic: it depends on the state only, not on the order of
    * the threads.
+   *
+   * On a part of the mesh (`mesh/distributed`) the model, the contact and
+   * the heat are the part's: it splits the nodes with the others when the
+   * whole mesh's count of broken joints changes (the split is
+   * collective). With processes, each counts the touching joints it owns
+   * (a joint's force is known around it only).
    */
   class CrackConduction
   {
   public:
-    CrackConduction(const Parameters::Coupling &coupling, HeatSolver &heat);
+    /// (@p model, @p parts: the mechanics' model and its processes,
+    /// ExplicitSolver::partition())
+    CrackConduction(const Parameters::Coupling &coupling,
+                    HeatSolver                 &heat,
+                    const FDEMModel            &model,
+                    const Partition            &parts);
 
-    /// Split the nodes if joints broke since the last call and set the
-    /// links of the next heat step from the contact forces now.
+    /// Split the nodes if joints broke since the last call (@p n_broken:
+    /// the broken joints of the whole mesh, the same on every process)
+    /// and set the links of the next heat step from the contact forces
+    /// now (collective with several processes).
     void
-    update(const FDEMModel &model, ContactSolver &contact);
+    update(const FDEMModel &model,
+           ContactSolver   &contact,
+           std::uint64_t    n_broken);
 
-    /// Broken joints whose faces touch now (the links carrying heat).
-    unsigned int
+    /// Broken joints of the whole mesh whose faces touch now (the links
+    /// carrying heat).
+    std::uint64_t
     touching() const
     {
       return n_touching;
@@ -42,10 +59,11 @@ namespace fdem
   private:
     const Parameters::Coupling prm;
     HeatSolver                &heat;
-    unsigned int               broken_seen = ~0u;
+    const Partition           &parts;
+    std::uint64_t              broken_seen = ~std::uint64_t(0);
     std::vector<std::uint32_t> broken; ///< the broken joints, in order
     std::vector<double>        force;  ///< per joint, normal contact force
-    unsigned int               n_touching = 0;
+    std::uint64_t              n_touching = 0;
   };
 } // namespace fdem
 

@@ -178,6 +178,10 @@ namespace fdem
                 "a sum in process order");
       return s;
     }
+    /// This process's @p count items after those of the processes before
+    /// it: the number of those before, and of all (collective).
+    std::array<std::uint64_t, 2>
+    offset_and_total(std::uint64_t count) const;
     /// All processes' items of @p mine, concatenated in process order.
     std::vector<double>
     all_gather(const std::vector<double> &mine) const;

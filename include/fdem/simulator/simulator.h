@@ -111,9 +111,6 @@ namespace fdem
     /// settled)? Says so once it has.
     void
     check_settled();
-    /// Refuses what a distributed mesh (mesh/distributed) cannot run yet.
-    void
-    check_distributed() const;
     /// Refuses a run of more steps than could ever end.
     void
     check_step_count() const;

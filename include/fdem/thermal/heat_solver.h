@@ -211,10 +211,13 @@ namespace fdem
     /**
      * Cracks that hinder heat (explicit solver only): from now on the
      * thermal nodes may split where joints break, and checkpoints carry
-     * which node each tet corner belongs to.
+     * which node each tet corner belongs to. On a part of the mesh,
+     * @p part_global_tet gives the global id of each of its tets
+     * (LocalModel::global_tet; the whole model: nullptr).
      */
     void
-    enable_splitting();
+    enable_splitting(
+      const std::vector<std::uint32_t> *part_global_tet = nullptr);
 
     /**
      * Split the thermal nodes: the corners c = 4 t + v of the tets with the
@@ -224,6 +227,16 @@ namespace fdem
      * (stored heat unchanged), the first in corner order its number.
      * @p bound: every crack link with the largest conductance it can take,
      * for the stable step; the explicit step is sub-stepped if it has to.
+     *
+     * On a part of the mesh (collective): @p corner_root is the part's,
+     * right at the mesh vertices of its own tets (every tet around such a
+     * vertex is in the part). Each process splits the nodes at those
+     * vertices as one process would and numbers the new pieces whose
+     * first corner is in its own tets, after the whole mesh's nodes and
+     * those of the processes before it (so in the whole model's corner
+     * order); the owners then send their tets' numbers to the ghosts'
+     * copies, twice (a piece's number comes from its first corner's
+     * owner, and then every corner's from its tet's owner).
      */
     void
     split_nodes(const std::vector<std::uint32_t> &corner_root,
@@ -238,17 +251,19 @@ namespace fdem
       crack_links = std::move(links);
     }
 
-    /// Whether some node has split (more nodes than mesh vertices).
+    /// Whether some node has split (more nodes than mesh vertices; on a
+    /// part of the mesh: anywhere in the mesh).
     bool
     split() const
     {
-      return splitting && n_nodes > n_vertex_nodes;
+      return splitting && n_global_nodes > n_vertex_global;
     }
 
-    unsigned int
+    /// The thermal nodes of the whole mesh.
+    std::uint64_t
     n_thermal_nodes() const
     {
-      return n_nodes;
+      return n_global_nodes;
     }
 
     /// The heat that crossed cracks through the links since the start (J,
@@ -294,6 +309,27 @@ namespace fdem
     /// The local node of number @p number (node_number) on a part.
     unsigned int
     node_of_number(std::uint64_t number) const;
+    /// A part's split nodes: the whole mesh's node number of each of its
+    /// corners becomes its node (the part's nodes those numbers, in
+    /// increasing order); the temperatures go with the corners, the heat
+    /// counters with the numbers (a new number: 0). Then
+    /// rebuild_topology() (collective).
+    void
+    take_node_numbers(const std::vector<std::uint64_t> &number);
+    /// One value per corner of the part's tets, @p per_corner: the owners
+    /// send those of their own tets to the ghosts' copies, which take the
+    /// values other than @p none (collective; a part of the mesh).
+    void
+    send_corners_to_ghosts(std::vector<std::uint64_t> &per_corner,
+                           std::uint64_t               none) const;
+    /// Per mesh vertex (vertex_node), whether it is a vertex of an own tet:
+    /// a part holds every tet and joint around it, and so every corner of
+    /// its nodes.
+    std::vector<char>
+    own_tets_vertices() const;
+    /// split_nodes() on a part of the mesh.
+    void
+    split_part(const std::vector<std::uint32_t> &corner_root);
     /// Throws the InstabilityError of check_finite() for node @p n.
     [[noreturn]] void
     report_not_finite(unsigned int n) const;
@@ -381,6 +417,9 @@ namespace fdem
     const dealii::DoFHandler<3> &dof_handler;
     const Parameters::Heat       prm;
     unsigned int                 n_nodes = 0, n_tets = 0;
+    /// the nodes of the whole mesh (n_nodes but on a part), and its
+    /// vertices
+    std::uint64_t n_global_nodes = 0, n_vertex_global = 0;
     /// per tet: the 10 distinct entries of the 4x4 conductance matrix
     std::vector<std::array<double, 10>> conductance;
     std::vector<double>                 volume;
@@ -428,6 +467,8 @@ namespace fdem
     std::vector<CrackLink> crack_links;
     std::vector<CrackLink> crack_bound; ///< the links at their largest
     unsigned int           n_sub_steps_initial = 1;
+    /// on a part: the global id of each tet (LocalModel::global_tet)
+    std::vector<std::uint32_t> global_tet;
 
     // The solver's pieces (all of the model on one process).
     TetRanges ranges;
