@@ -12,7 +12,9 @@
 //
 // --order source keeps the mesh's own cell order (mesh/spatial order =
 // false) instead of the Morton order. The stream triad measured in the same
-// run gives the fraction of the memory bandwidth the step reaches.
+// run gives the fraction of the memory bandwidth the step reaches, by two
+// counts of the bytes: every array once per step, and each pass's own
+// (ExplicitSolver::pass_bytes(), with the passes' times in a table).
 //
 // A contact table times the broad phase per tet and the contact forces per
 // active pair on fragmented boxes, and the step of an intact body with
@@ -835,8 +837,17 @@ main(int argc, char **argv)
             << triad[1] / 1e9 << " GB/s on " << all_threads << "\n\n";
   std::cout << "| tets | joints | bytes/tet | threads | updates/s (median of "
             << repeat
-            << ") | per core | ms/step | GB/s moved | of stream |\n"
-               "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+            << ") | per core | ms/step | GB/s moved | of stream | GB/s by "
+               "passes | of stream |\n"
+               "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  // the passes of the step, printed after the table
+  std::ostringstream passes;
+  passes << "\nThe step's passes (ExplicitSolver::Pass): ms per step (the mean "
+            "of all repeats), the bytes each reads and writes per step (each "
+            "array it touches once, a written one once more: the triad's "
+            "count) and that rate as a fraction of the stream triad\n\n"
+            "| tets | threads | pass | ms/step | MB/step | GB/s | of stream "
+            "|\n|---:|---:|---|---:|---:|---:|---:|\n";
   for (const double target : sizes)
     {
       // 5 tets per cube, cubes as close to a cube as the count allows
@@ -865,6 +876,7 @@ main(int argc, char **argv)
         {
           omp_set_num_threads(threads);
           sim.solver().advance(); // warm-up
+          const auto          seconds0 = sim.solver().pass_seconds;
           std::vector<double> times;
           for (unsigned int r = 0; r < repeat; ++r)
             {
@@ -880,15 +892,35 @@ main(int argc, char **argv)
           // every array of the time loop read once per step: a lower bound
           // of the traffic (written arrays move twice)
           const double moved = model_bytes(model) * steps / t;
+          const double bw    = triad[threads == 1 ? 0 : 1];
+          // the passes: each pass's arrays, as many times as it goes over
+          // them
+          const auto  &solver    = sim.solver();
+          const auto   bytes     = solver.pass_bytes();
+          double       by_passes = 0;
+          const double n         = double(steps) * repeat;
+          for (unsigned int p = 0; p < ExplicitSolver::n_passes; ++p)
+            {
+              by_passes += bytes[p];
+              const double dt = (solver.pass_seconds[p] - seconds0[p]) / n;
+              passes << "| " << model.n_tets << " | " << threads << " | "
+                     << ExplicitSolver::pass_names[p] << " | " << 1e3 * dt
+                     << " | " << bytes[p] / 1e6 << " | "
+                     << (bytes[p] > 0 ? bytes[p] / dt / 1e9 : 0.) << " | "
+                     << std::lround(100 * bytes[p] / dt / bw) << "% |\n";
+            }
           std::cout << "| " << model.n_tets << " | " << model.n_joints << " | "
                     << std::round(model_bytes(model) / model.n_tets) << " | "
                     << threads << " | " << updates / t << " | "
                     << updates / t / threads << " | " << 1e3 * t / steps
                     << " | " << moved / 1e9 << " | "
-                    << std::lround(100 * moved / triad[threads == 1 ? 0 : 1])
-                    << "% |" << std::endl;
+                    << std::lround(100 * moved / bw) << "% | "
+                    << by_passes * steps / t / 1e9 << " | "
+                    << std::lround(100 * by_passes * steps / t / bw) << "% |"
+                    << std::endl;
         }
     }
+  std::cout << passes.str();
   heat_benchmark(heat_sizes, steps, repeat);
   if (!contact_sizes.empty() && contact_sizes[0] > 0)
     contact_benchmark(contact_sizes, steps, repeat);

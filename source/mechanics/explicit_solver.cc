@@ -1044,6 +1044,12 @@ namespace fdem
   void
   ExplicitSolver::advance()
   {
+    double     t_last = omp_get_wtime();
+    const auto passed = [&](const Pass p) {
+      const double now = omp_get_wtime();
+      pass_seconds[p] += now - t_last;
+      t_last = now;
+    };
     double *const       x  = model.x.data();
     double *const       v  = model.v.data();
     double *const       f  = model.f.data();
@@ -1089,6 +1095,7 @@ namespace fdem
     }
     if (P.distributed())
       parts->finish_ghost_exchange(x);
+    passed(tets_pass);
 
     // 2. Joints (eq 11-12, Fig. 5): each joint writes its own force buffer;
     //    with processes, the joints with a tet here (those between two
@@ -1144,8 +1151,11 @@ namespace fdem
     for (auto &te : thread_events)
       pending_events.insert(pending_events.end(), te.begin(), te.end());
 
+    passed(joints_pass);
+
     // 3. Each tet gathers the forces of the joints on its faces.
     gather_joint_forces(t0, t1);
+    passed(gather_pass);
 
     // 4. Contact between tets that broke apart (eq 2-8). With processes,
     //    the breaks of all (and so every joint's state) are merged now; a
@@ -1166,6 +1176,7 @@ namespace fdem
 
     // 5. Tractions and pressures on boundary faces (few: serial).
     bcs->add_loads(model, time, dt, P);
+    passed(contact_pass);
 
     // 6. Central-difference update with mass damping (eq 1, 13); the work
     //    of the damping force eta m v (at the mid-step velocity) per block.
@@ -1199,16 +1210,66 @@ namespace fdem
       tet_shares.end_stretch(s);
     }
 
+    passed(update_pass);
     bcs->apply_constraints(model, time, dt, m, P);
     if (contact_solver)
       {
         contact_solver->synchronize_pairs(model);
         contact_solver->finish_step(model, dt);
       }
+    passed(constraints_pass);
     tet_shares.after_step();
     joint_shares.after_step();
     time += dt;
     ++step;
+  }
+
+  std::array<double, ExplicitSolver::n_passes>
+  ExplicitSolver::pass_bytes() const
+  {
+    const Partition &P = *parts;
+    // an array of n items of T, read (r = 1) or read and written (r = 2)
+    const auto size = [](const auto &a, const double n, const double r) {
+      return r * n * sizeof(a[0]) / 1.;
+    };
+    const double tets   = P.tet_end - P.tet_begin;
+    const double nodes  = 4 * tets;
+    const double joints = P.distributed() ? P.joints.size() : model.n_joints;
+    const auto  &m      = model;
+    std::array<double, n_passes> b{};
+    // x and v read, f written; R, the masses (gravity), the material
+    b[tets_pass] =
+      size(m.x, 3 * nodes, 1) + size(m.v, 3 * nodes, 1) +
+      size(m.f, 3 * nodes, 1) + size(m.reference_inverse, tets, 1) +
+      size(m.mass, nodes, 1) + size(m.material, tets, 1) +
+      size(thermal_stress_of_tet, thermal_stress_of_tet.empty() ? 0 : tets, 1) +
+      size(modulus_factor, modulus_factor.empty() ? 0 : tets, 1);
+    // the joints' state, nodes and positions (each position once), their
+    // pair forces, deltas, work and normal stress read and written, the
+    // diagnostics written
+    b[joints_pass] =
+      size(m.joint_state, joints, 1) + size(m.joint_damage, joints, 1) +
+      size(m.joint_plastic_length, joints, 1) +
+      size(m.joint_material, joints, 1) + size(m.joint_size, joints, 1) +
+      size(m.joint_plastic_slip, 2 * joints, 1) +
+      size(m.joint_nodes, joints, 1) + size(m.x, 3 * nodes, 1) +
+      (m.sampled_strengths ? size(m.joint_tensile_strength, joints, 1) +
+                               size(m.joint_cohesion, joints, 1) :
+                             0.) +
+      size(m.joint_force, 9 * joints, 2) + size(m.joint_delta, 9 * joints, 2) +
+      size(m.joint_work, joints, 2) + size(m.joint_normal_stress, joints, 2) +
+      size(m.joint_shear_stress, joints, 1) + size(m.joint_opening, joints, 1) +
+      size(m.joint_slip, joints, 1);
+    // the tets' faces, their joints' state and pair forces (each once),
+    // f read and written
+    b[gather_pass] =
+      size(m.face_joint, 4 * tets, 1) + size(face_pair_vertices, 4 * tets, 1) +
+      size(m.joint_state, joints, 1) + size(m.joint_force, 9 * joints, 1) +
+      size(m.f, 3 * nodes, 2);
+    // x and v read and written, f and the masses read
+    b[update_pass] = size(m.x, 3 * nodes, 2) + size(m.v, 3 * nodes, 2) +
+                     size(m.f, 3 * nodes, 1) + size(m.mass, nodes, 1);
+    return b;
   }
 
   bool

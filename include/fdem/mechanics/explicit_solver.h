@@ -10,6 +10,7 @@
 #include <fdem/mechanics/parameters.h>
 #include <fdem/mechanics/tet_kernels.h>
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -275,6 +276,34 @@ namespace fdem
     /// accumulators, the boundary conditions' and the contact's state.
     void
     state(Checkpoint &c);
+
+    /// The passes of advance(), in order on one process (with processes
+    /// the joints and the gather come after the tets' ghost exchange).
+    enum Pass : unsigned int
+    {
+      tets_pass,        ///< tet forces (eq 9-10) and gravity
+      joints_pass,      ///< the joints (eq 11-12, Fig. 5)
+      gather_pass,      ///< each tet adds its faces' joint forces
+      contact_pass,     ///< contact, mass scaling's update, face loads
+      update_pass,      ///< the central-difference update (eq 1, 13)
+      constraints_pass, ///< constraints, the contact's end of step
+      n_passes
+    };
+    static constexpr const char *pass_names[n_passes] =
+      {"tets", "joints", "gather", "contact, loads", "update", "constraints"};
+
+    /// Wall seconds advance() has spent in each pass since the solver was
+    /// made (on the calling thread, around the threads' work).
+    std::array<double, n_passes> pass_seconds = {};
+
+    /// The bytes each pass reads and writes in a step of this process
+    /// while every joint is intact and elastic (the elastic joints' path):
+    /// every array it touches counted once, a written one once more (the
+    /// count of the stream triad: no write-allocate, no cache misses
+    /// beyond one pass over each array). The contact's pass is not counted
+    /// (0).
+    std::array<double, n_passes>
+    pass_bytes() const;
 
   private:
     void
