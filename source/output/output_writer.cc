@@ -220,10 +220,7 @@ namespace fdem
     write_fields("solution_" + suffix, true, time, step, model, solver, heat);
     // the cracks (one file, process 0's), their faces from the joints'
     // owners
-    const bool cracks = solver && solver->broken_count[1] +
-                                      solver->broken_count[2] +
-                                      solver->broken_count[3] >
-                                    0;
+    const bool                cracks = solver && solver->n_broken() > 0;
     const std::vector<double> faces =
       cracks ? solver->crack_faces() : std::vector<double>();
     if (active && cracks)

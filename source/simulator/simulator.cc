@@ -22,6 +22,7 @@
 #include <fstream>
 #include <functional>
 #include <iomanip>
+#include <iostream>
 #include <map>
 #include <ostream>
 #include <string>
@@ -506,12 +507,11 @@ namespace fdem
   void
   Simulator::check_settled()
   {
-    const auto         &c = parameters.coupling;
-    auto               &s = *explicit_solver;
-    const std::uint64_t broken =
-      s.broken_count[1] + s.broken_count[2] + s.broken_count[3];
-    auto      &l      = loop;
-    const bool softer = s.damage_grew(); // collective
+    const auto         &c      = parameters.coupling;
+    auto               &s      = *explicit_solver;
+    const std::uint64_t broken = s.n_broken();
+    auto               &l      = loop;
+    const bool          softer = s.damage_grew(); // collective
     if (softer || broken != l.broken_seen ||
         heat_solver->temperature_rate() > c.settled_temperature_rate)
       {
@@ -1003,11 +1003,9 @@ namespace fdem
     std::signal(SIGTERM, on_stop_signal);
     std::signal(SIGINT, on_stop_signal);
     using Parameters::HeatSolverType;
-    auto      *s = explicit_solver.get();
-    auto      *h = heat_solver.get();
-    const auto b = [s]() {
-      return s->broken_count[1] + s->broken_count[2] + s->broken_count[3];
-    };
+    auto      *s           = explicit_solver.get();
+    auto      *h           = heat_solver.get();
+    const auto b           = [s]() { return s->n_broken(); };
     const auto broken_text = [s]() {
       const auto &b    = s->broken_count;
       std::string text = "broken joints: " + std::to_string(b[1]) +
@@ -1134,10 +1132,7 @@ namespace fdem
     p.advance = [&]() {
       timed(0, [&]() {
         if (crack_conduction) // the pairs' forces: each from its owner
-          crack_conduction->update(model(),
-                                   *s->contact(),
-                                   s->broken_count[1] + s->broken_count[2] +
-                                     s->broken_count[3] + s->broken_count[4]);
+          crack_conduction->update(model(), *s->contact(), s->n_broken(true));
         if (steady)
           h->solve_steady();
         else
@@ -1321,7 +1316,24 @@ namespace fdem
                          "progress, checkpoint entries and 'mesh/distributed' "
                          "may change.");
       }
-    state(*c);
+    // Every check above is made by all processes alike. A read that fails
+    // after the checksum passed (an I/O error, the file gone meanwhile) may
+    // fail on one process only while the others wait for it in the
+    // exchanges of state(): that process says why and ends them all.
+    try
+      {
+        state(*c);
+      }
+    catch (const InputError &e)
+      {
+        if (n_processes() > 1)
+          {
+            std::cerr << "Input error on process " << this_process() << ": "
+                      << e.what() << std::endl;
+            MPI_Abort(MPI_COMM_WORLD, 1);
+          }
+        throw;
+      }
     log << "Resumed from '" << c->file() << "' after step " << loop.n_steps
         << std::endl;
   }

@@ -217,6 +217,14 @@ namespace fdem
     std::vector<BreakEvent> events;
     /// Broken joints per mode (index: FailureMode).
     std::array<unsigned int, 5> broken_count = {{0, 0, 0, 0, 0}};
+    /// The joints broken in the run (modes I, II and I-II), and with
+    /// @p pre_existing those broken from the start too.
+    unsigned int
+    n_broken(const bool pre_existing = false) const
+    {
+      return broken_count[1] + broken_count[2] + broken_count[3] +
+             (pre_existing ? broken_count[4] : 0);
+    }
 
     /// The contact phase, or nullptr if contact is off.
     ContactSolver *
