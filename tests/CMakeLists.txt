@@ -223,6 +223,12 @@ foreach(t uniaxial cracking contact heat resume checkpoint bad_input too_many
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
 set_tests_properties(mpi.uniaxial mpi.cracking PROPERTIES TIMEOUT 900)
+# mpi.checkpoint cuts a checkpoint short with a checksum that passes
+add_executable(cut_checkpoint cut_checkpoint.cc)
+target_link_libraries(cut_checkpoint fdem)
+deal_ii_setup_target(cut_checkpoint)
+set_tests_properties(mpi.checkpoint PROPERTIES ENVIRONMENT
+  "FDEM_CUT_CHECKPOINT=$<TARGET_FILE:cut_checkpoint>")
 
 # Each process's part of the mesh (LocalModel) against the whole model, on
 # 1 to 4 processes.

@@ -276,6 +276,26 @@ elif test == "checkpoint":
             h5diff(f[1], f[2])
             print(f"{name}: checkpoint {step}: {len(keys)} datasets the same "
                   "on 1, 2 and 3 processes; the files of 2 and 3 the same")
+    # a checkpoint whose checksum passes but whose positions are too few
+    # for the second process's part: that process says so and ends both
+    # (none left waiting in an exchange of the solvers' state), exit 1
+    # (in the folder it was written in: the parameters in the file name it)
+    cut = os.path.join(out, "written")
+    shutil.copytree(os.path.join(out, "uniaxial_tension_np1"), cut)
+    newest = sorted(f for f in os.listdir(cut)
+                    if f.startswith("checkpoint_") and f.endswith(".h5"))[-1]
+    r = subprocess.run([os.environ["FDEM_CUT_CHECKPOINT"],
+                        os.path.join(cut, newest), "model.x", "0.9"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    text = run("uniaxial_tension", "written", 2, "mesh/distributed = true",
+               *cases[0][1], "checkpoint/keep = 5", resume=True, expect=1,
+               timeout=120)
+    assert "Input error on process 1" in text and "too few" in text, text
+    assert "on process 0" not in text, text
+    print(f"{newest} with model.x cut to 90%, resumed on 2 parts: "
+          "process 1 says so and ends both, exit 1")
+    shutil.rmtree(cut)
     # HDF5 snapshots, each process writing its own tets' part: the same
     # files (and XDMF lists) as one process's
     # (the small case 1 heated 20x: breaks from coupled step ~1,000)
