@@ -302,6 +302,7 @@ namespace
     PlaneResult  r;
     auto        &s        = sim.solver();
     unsigned int n_broken = 0;
+    s.record_joint_diagnostics(true); // the plane's tau at every step
     while (n_broken < plane.size() && s.time < t_max)
       {
         s.advance();
@@ -446,6 +447,7 @@ namespace
     std::vector<double> peak(m.n_joints, 0), sigma_at_peak(m.n_joints, 0);
     auto               &s_      = sim.solver();
     double              t_check = 2.5e-4;
+    s_.record_joint_diagnostics(true); // each joint's tau at every step
     while (s_.time < 2e-3)
       {
         s_.advance();

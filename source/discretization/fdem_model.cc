@@ -337,9 +337,26 @@ namespace fdem
     c.item("model.joint_plastic_slip", joint_plastic_slip, joints, 2);
     c.item("model.joint_plastic_length", joint_plastic_length, joints, 1);
     c.item("model.joint_normal_stress", joint_normal_stress, joints, 1);
-    c.item("model.joint_shear_stress", joint_shear_stress, joints, 1);
-    c.item("model.joint_opening", joint_opening, joints, 1);
-    c.item("model.joint_slip", joint_slip, joints, 1);
+    // the joint law's last tau, o and s: of the damaged and broken joints
+    // (those of undamaged ones depend on which steps took the elastic path,
+    // which depends on the joints' groups: 0 in the file)
+    for (auto *a : {&joint_shear_stress, &joint_opening, &joint_slip})
+      {
+        const char *name = a == &joint_shear_stress ?
+                             "model.joint_shear_stress" :
+                           a == &joint_opening ? "model.joint_opening" :
+                                                 "model.joint_slip";
+        if (!c.writing())
+          {
+            c.item(name, *a, joints, 1);
+            continue;
+          }
+        std::vector<double> kept(*a);
+        for (std::size_t j = 0; j < kept.size(); ++j)
+          if (joint_damage[j] == 0 && joint_state[j] == FailureMode::intact)
+            kept[j] = 0;
+        c.item(name, kept, joints, 1);
+      }
     c.item("model.joint_work", joint_work, joints, 1);
     // the pair values joint by joint (pair_value())
     for (auto *a : {&joint_delta, &joint_force})

@@ -837,6 +837,7 @@ namespace fdem
     }
   }
 
+  template <bool diagnostics>
   bool
   ExplicitSolver::advance_elastic_joints(const unsigned int *j, const double *x)
   {
@@ -1013,9 +1014,12 @@ namespace fdem
         __builtin_memcpy(&w.v, &model.joint_work[j[0]], sizeof(V));
         store(model.joint_work, w + (work - 0.)); // - handed, as below
         store(model.joint_normal_stress, normal_stress);
-        store(model.joint_shear_stress, shear_stress);
-        store(model.joint_opening, jk.opening);
-        store(model.joint_slip, jk.slip);
+        if constexpr (diagnostics)
+          {
+            store(model.joint_shear_stress, shear_stress);
+            store(model.joint_opening, jk.opening);
+            store(model.joint_slip, jk.slip);
+          }
         return true;
       }
     for (int l = 0; l < L; ++l)
@@ -1034,9 +1038,12 @@ namespace fdem
         const double handed = 0; // as advance_joint: none, nothing broke
         model.joint_work[j[l]] += work - handed;
         model.joint_normal_stress[j[l]] = normal_stress[l];
-        model.joint_shear_stress[j[l]]  = shear_stress[l];
-        model.joint_opening[j[l]]       = jk.opening[l];
-        model.joint_slip[j[l]]          = jk.slip[l];
+        if constexpr (diagnostics)
+          {
+            model.joint_shear_stress[j[l]] = shear_stress[l];
+            model.joint_opening[j[l]]      = jk.opening[l];
+            model.joint_slip[j[l]]         = jk.slip[l];
+          }
       }
     return true;
   }
@@ -1138,7 +1145,9 @@ namespace fdem
               for (unsigned int p = 0; p < 6; ++p)
                 __builtin_prefetch(x + 3 * jn[p]);
             }
-          if (i1 - i0 == L && advance_elastic_joints(j, x))
+          if (i1 - i0 == L &&
+              (joint_diagnostics ? advance_elastic_joints<true>(j, x) :
+                                   advance_elastic_joints<false>(j, x)))
             continue;
           for (int l = 0; l < i1 - i0; ++l)
             if (model.joint_state[j[l]] == FailureMode::intact)
@@ -1245,8 +1254,8 @@ namespace fdem
       size(thermal_stress_of_tet, thermal_stress_of_tet.empty() ? 0 : tets, 1) +
       size(modulus_factor, modulus_factor.empty() ? 0 : tets, 1);
     // the joints' state, nodes and positions (each position once), their
-    // pair forces, deltas, work and normal stress read and written, the
-    // diagnostics written
+    // pair forces, deltas, work and normal stress read and written (tau,
+    // o and s written only with record_joint_diagnostics())
     b[joints_pass] =
       size(m.joint_state, joints, 1) + size(m.joint_damage, joints, 1) +
       size(m.joint_plastic_length, joints, 1) +
@@ -1258,8 +1267,10 @@ namespace fdem
                              0.) +
       size(m.joint_force, 9 * joints, 2) + size(m.joint_delta, 9 * joints, 2) +
       size(m.joint_work, joints, 2) + size(m.joint_normal_stress, joints, 2) +
-      size(m.joint_shear_stress, joints, 1) + size(m.joint_opening, joints, 1) +
-      size(m.joint_slip, joints, 1);
+      (joint_diagnostics ?
+         size(m.joint_shear_stress, joints, 1) +
+           size(m.joint_opening, joints, 1) + size(m.joint_slip, joints, 1) :
+         0.);
     // the tets' faces, their joints' state and pair forces (each once),
     // f read and written
     b[gather_pass] =

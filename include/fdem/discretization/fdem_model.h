@@ -71,7 +71,14 @@ namespace fdem
     std::vector<double> joint_plastic_slip;   ///< 2 per joint, own frame
     std::vector<double> joint_plastic_length; ///< accumulated plastic slip
     std::vector<double> joint_normal_stress;  ///< sigma of the last step
-    std::vector<double> joint_shear_stress;   ///< tau of the last step
+    /// tau, o and s of each joint's last step off its elastic path (every
+    /// step where ExplicitSolver::record_joint_diagnostics() says so):
+    /// nothing of the time loop reads them; a joint that stays undamaged
+    /// inside its elastic range keeps its last values (o <= o_p there, so
+    /// the energies read the same), and a checkpoint holds them for the
+    /// damaged and broken joints only (0 for the others: the same file for
+    /// any number of processes).
+    std::vector<double> joint_shear_stress;
     std::vector<double> joint_opening, joint_slip;
     std::vector<double> joint_work; ///< work done on the joint (J)
     /// 9 per joint: pair deltas of the last step (pair_value())

@@ -285,6 +285,18 @@ namespace fdem
     void
     state(Checkpoint &c);
 
+    /// Whether every joint writes its shear stress, opening and slip
+    /// (FDEMModel::joint_shear_stress, joint_opening, joint_slip) at every
+    /// step, those on the elastic path too; off (the default), only the
+    /// joints off it do: nothing of the time loop or the output reads them,
+    /// and three stores per joint and step less make the step about 8%
+    /// faster at 10^6 tets (doc/benchmark.md).
+    void
+    record_joint_diagnostics(const bool every_step)
+    {
+      joint_diagnostics = every_step;
+    }
+
     /// The passes of advance(), in order on one process (with processes
     /// the joints and the gather come after the tets' ghost exchange).
     enum Pass : unsigned int
@@ -305,7 +317,8 @@ namespace fdem
     std::array<double, n_passes> pass_seconds = {};
 
     /// The bytes each pass reads and writes in a step of this process
-    /// while every joint is intact and elastic (the elastic joints' path):
+    /// while every joint is intact and elastic (the elastic joints' path,
+    /// without record_joint_diagnostics()):
     /// every array it touches counted once, a written one once more (the
     /// count of the stream triad: no write-allocate, no cache misses
     /// beyond one pass over each array). The contact's pass is not counted
@@ -374,6 +387,10 @@ namespace fdem
     /// undamaged, without plastic slip and stays inside its elastic range
     /// (most joints, most steps): the same bits as advance_joint() for each.
     /// Returns false, having changed nothing, if one is not.
+    /// With @p diagnostics, their shear stress, opening and slip too
+    /// (record_joint_diagnostics()); without, the compiler leaves out the
+    /// slip's and the shear stress's arithmetic.
+    template <bool diagnostics>
     bool
     advance_elastic_joints(const unsigned int *j, const double *x);
 
@@ -417,6 +434,7 @@ namespace fdem
     require_sync(const char *what) const;
 
     FDEMModel               &model;
+    bool                     joint_diagnostics = false;
     std::vector<TetMaterial> tet_materials;
     std::vector<double>      thermal_stress_of_tet; ///< per tet, or empty
     /// E(T) / E per tet (young's modulus factor), or empty
