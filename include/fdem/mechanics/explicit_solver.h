@@ -289,8 +289,8 @@ namespace fdem
     /// (FDEMModel::joint_shear_stress, joint_opening, joint_slip) at every
     /// step, those on the elastic path too; off (the default), only the
     /// joints off it do: nothing of the time loop or the output reads them,
-    /// and three stores per joint and step less make the step about 8%
-    /// faster at 10^6 tets (doc/benchmark.md).
+    /// and leaving out their arithmetic and stores made
+    /// the step 5-6% faster at 10^5-10^6 tets (doc/benchmark.md).
     void
     record_joint_diagnostics(const bool every_step)
     {
