@@ -598,15 +598,28 @@ namespace fdem
     TetMaterialOf<T> mat;
     T                x[12], v[12];
     std::array<T, 9> R;
-    for (int l = 0; l < L; ++l)
+    // one material and no temperature-dependent moduli (the common case):
+    // its constants in every lane, the values material_of() gives each
+    bool same = modulus_factor.empty();
+    for (int l = 1; same && l < L; ++l)
+      same = model.material[t + l] == model.material[t];
+    if (same)
       {
-        const TetMaterial m = material_of(t + l);
-        mat.two_mu_lame[l]  = m.two_mu_lame;
-        mat.three_kappa[l]  = m.three_kappa;
-        mat.viscosity[l]    = m.viscosity;
-        if ((m.viscosity > 0) != (mat.viscosity[0] > 0))
-          return false;
+        const TetMaterial &m = tet_materials[model.material[t]];
+        mat.two_mu_lame      = m.two_mu_lame;
+        mat.three_kappa      = m.three_kappa;
+        mat.viscosity        = m.viscosity;
       }
+    else
+      for (int l = 0; l < L; ++l)
+        {
+          const TetMaterial m = material_of(t + l);
+          mat.two_mu_lame[l]  = m.two_mu_lame;
+          mat.three_kappa[l]  = m.three_kappa;
+          mat.viscosity[l]    = m.viscosity;
+          if ((m.viscosity > 0) != (mat.viscosity[0] > 0))
+            return false;
+        }
 #if defined(__AVX512F__)
     if constexpr (L == 8)
       {
@@ -633,8 +646,11 @@ namespace fdem
         const double *r = model.reference_inverse[0].data();
         to_lanes(r, 9, 0, R.data());
         to_lanes(r, 9, 4, R.data() + 4);
-        for (int l = 0; l < L; ++l)
-          R[8][l] = model.reference_inverse[t + l][8];
+        // entry 8 of the 8 tets, 9 values apart: one gather
+        const __m512i every_ninth =
+          _mm512_set_epi64(63, 54, 45, 36, 27, 18, 9, 0);
+        R[8].v = (Eight)_mm512_mask_i64gather_pd(
+          _mm512_setzero_pd(), 0xFF, every_ninth, r + 9 * t + 8, 8);
       }
     else
 #endif
@@ -653,13 +669,14 @@ namespace fdem
     T                p_visc;
     std::array<T, 9> S = tet_stress(x, v, R, mat, false, &p_visc);
     if (!thermal_stress_of_tet.empty())
-      for (int l = 0; l < L; ++l)
-        {
-          const double s = thermal_stress_of_tet[t + l];
-          S[0][l] += s;
-          S[4][l] += s;
-          S[8][l] += s;
-        }
+      {
+        // the L tets' thermal stresses, read as one vector
+        T s;
+        __builtin_memcpy(&s.v, &thermal_stress_of_tet[t], sizeof(s.v));
+        S[0] += s;
+        S[4] += s;
+        S[8] += s;
+      }
     T ft[12];
     for (auto &c : ft)
       c = 0.;
@@ -921,12 +938,28 @@ namespace fdem
             sigma_before[l] = model.joint_normal_stress[j[l]];
           }
       }
-    for (int l = 0; l < L; ++l)
+#if defined(__AVX512F__)
+    if (consecutive)
       {
-        slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
-        slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
+        // the 8 joints' (s_0, s_1) pairs as two vectors, split into s_0
+        // and s_1
+        static_assert(L == 8, "8 lanes with AVX-512");
+        Eight lo, hi;
+        __builtin_memcpy(&lo, &model.joint_plastic_slip[2 * j[0]], 64);
+        __builtin_memcpy(&hi, &model.joint_plastic_slip[2 * j[0] + 8], 64);
+        slip_pl[0].v =
+          __builtin_shufflevector(lo, hi, 0, 2, 4, 6, 8, 10, 12, 14);
+        slip_pl[1].v =
+          __builtin_shufflevector(lo, hi, 1, 3, 5, 7, 9, 11, 13, 15);
       }
-      // the nodes of faces a and b
+    else
+#endif
+      for (int l = 0; l < L; ++l)
+        {
+          slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
+          slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
+        }
+        // the nodes of faces a and b
 #if defined(__AVX512F__)
     if constexpr (L == 8)
       for (unsigned int p = 0; p < 6; ++p)
