@@ -1169,14 +1169,17 @@ namespace fdem
           unsigned int j[L];
           for (int i = i0; i < i1; ++i)
             j[i - i0] = all ? i : jlist[i];
-          // the nodes of the joints a few lanes ahead, on their way from
-          // memory while these are computed (no effect on any value)
-          constexpr int ahead = 4 * L;
+          // the side-b nodes of the joints a few lanes ahead, on their way
+          // from memory while these are computed (no effect on any value):
+          // the 12 positions of that tet, two lines (side a's tets come in
+          // order)
+          constexpr int ahead = 2 * L;
           for (int i = i0 + ahead; i < std::min(nj, i1 + ahead); ++i)
             {
-              const auto &jn = model.joint_nodes[all ? i : jlist[i]];
-              for (unsigned int p = 0; p < 6; ++p)
-                __builtin_prefetch(x + 3 * jn[p]);
+              const double *xb =
+                x + 12 * (model.joint_nodes[all ? i : jlist[i]][3] / 4);
+              __builtin_prefetch(xb);
+              __builtin_prefetch(xb + 8);
             }
           if (i1 - i0 == L &&
               (joint_diagnostics ? advance_elastic_joints<true>(j, x) :
