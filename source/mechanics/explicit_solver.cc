@@ -942,7 +942,8 @@ namespace fdem
     if (consecutive)
       {
         // the 8 joints' (s_0, s_1) pairs as two vectors, split into s_0
-        // and s_1
+        // and s_1 (on this path they are 0: a plastic slip comes with a
+        // plastic length; read all the same, for the bits of -0)
         static_assert(L == 8, "8 lanes with AVX-512");
         Eight lo, hi;
         __builtin_memcpy(&lo, &model.joint_plastic_slip[2 * j[0]], 64);
@@ -959,12 +960,12 @@ namespace fdem
           slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
           slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
         }
-        // the nodes of faces a and b
 #if defined(__AVX512F__)
     if constexpr (L == 8)
       for (unsigned int p = 0; p < 6; ++p)
         {
-          // node p of the 8 joints: x, y, z of each to lanes
+          // node p (of faces a and b) of the 8 joints: x, y, z of each to
+          // lanes
           const double *row[8];
           for (int l = 0; l < 8; ++l)
             row[l] = x + 3 * model.joint_nodes[j[l]][p];
@@ -1172,7 +1173,8 @@ namespace fdem
           // the side-b nodes of the joints a few lanes ahead, on their way
           // from memory while these are computed (no effect on any value):
           // the 12 positions of that tet, two lines (side a's tets come in
-          // order)
+          // order); the tet from the joint's node b0 (= 4 b + v), whose
+          // line of joint_nodes these joints read anyway, not joint_tets
           constexpr int ahead = 2 * L;
           for (int i = i0 + ahead; i < std::min(nj, i1 + ahead); ++i)
             {
