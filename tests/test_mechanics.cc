@@ -10,6 +10,7 @@
 #include "test_case.h"
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -588,6 +589,134 @@ namespace
         CHECK(x[0] == x[k]);
       }
   }
+  // The tets and joints computed lanes at a time (advance_tets(),
+  // advance_elastic_joints(): the lanes filled from the model's arrays by
+  // transposes, vector loads, shuffles and gathers) give every value the
+  // bits of each alone (advance_tet(), advance_joint()), state by state:
+  // grains of 3 minerals (several joint laws in a group of lanes), one
+  // mineral viscous (lanes that disagree), Weibull strengths, a thermal
+  // stress per tet, a modulus factor per tet from half way on, and plastic
+  // slips on every joint (no physical state holds them without a plastic
+  // length, so they are set by hand: the elastic path reads them for its
+  // elastic range and the shear stress, which the joints' diagnostics
+  // write in the first half), in a box pulled apart and sheared until
+  // joints soften and break.
+  void
+  lanes_same_as_one_by_one()
+  {
+    std::ostringstream s;
+    s << "set number of threads = 1\n"
+      << box("0.006, 0.006, 0.006", "6, 6, 6") << common("lanes", 1, 3e6)
+      << "subsection grains\n set number of grains = 20\n set seed = 1\n"
+         " set minerals = 0, 1, 2\n set volume fractions = 0.3, 0.6, 0.1\n"
+         " set boundary tensile strength = 4e6\n"
+         " set boundary cohesion = 15e6\n"
+         " set boundary internal friction angle = 30\n"
+         " set boundary mode I fracture energy = 3\n"
+         " set boundary mode II fracture energy = 15\nend\n";
+    const char *E[3] = {"95e9", "70e9", "40e9"},
+               *K[3] = {"950e9", "700e9", "400e9"};
+    for (unsigned int m = 0; m < 3; ++m)
+      s << "subsection material " << m << "\n set density = 2650\n"
+        << " set young's modulus = " << E[m]
+        << "\n set poisson's ratio = 0.2\n"
+           " set tensile strength = 10e6\n set cohesion = 35e6\n"
+           " set mode I fracture energy = 5\n set mode II fracture energy = "
+           "25\n"
+        << " set fracture penalty = " << K[m] << "\n"
+        << (m == 0 ? " set weibull modulus = 6\n" : "")
+        << (m == 1 ? " set viscous damping = 0.1\n" : "") << "end\n";
+    s << bc(0, 4, "fixed", "x, y, z")
+      << bc(1,
+            5,
+            "velocity",
+            "x, y, z",
+            "0.3*min(t/2e-6,1); 0; 1*min(t/2e-6,1)");
+    TestCase a(s.str()), b(s.str());
+    b.solver().compute_in_lanes(false);
+    a.solver().record_joint_diagnostics(true);
+    b.solver().record_joint_diagnostics(true);
+    std::mt19937_64                        gen(3);
+    std::uniform_real_distribution<double> u(-1, 1);
+    FDEMModel                             &ma = a.model(), &mb = b.model();
+    for (auto &sl : ma.joint_plastic_slip)
+      sl = 1e-8 * u(gen); // of the elastic range's 5e-8 m
+    mb.joint_plastic_slip = ma.joint_plastic_slip;
+    std::vector<double> stress(ma.n_tets), factor(ma.n_tets);
+    const auto          bits = [](const auto &p, const auto &q) {
+      return p.size() == q.size() &&
+             std::memcmp(p.data(), q.data(), p.size() * sizeof(p[0])) == 0;
+    };
+    const unsigned int n_steps = 4000;
+    unsigned int       differ  = 0;
+    for (unsigned int i = 0; i < n_steps; ++i)
+      {
+        if (i % 1000 == 0)
+          {
+            for (auto &st : stress)
+              st = 2e6 * u(gen);
+            a.solver().set_thermal_stress(stress);
+            b.solver().set_thermal_stress(stress);
+          }
+        if (i == n_steps / 2)
+          {
+            for (auto &fa : factor)
+              fa = 1 + 0.1 * u(gen);
+            a.solver().set_modulus_factor(factor);
+            b.solver().set_modulus_factor(factor);
+            a.solver().record_joint_diagnostics(false);
+            b.solver().record_joint_diagnostics(false);
+          }
+        a.solver().advance();
+        b.solver().advance();
+        if (i % 50 != 49)
+          continue;
+        const bool same =
+          bits(ma.x, mb.x) && bits(ma.v, mb.v) && bits(ma.f, mb.f) &&
+          bits(ma.joint_state, mb.joint_state) &&
+          bits(ma.joint_damage, mb.joint_damage) &&
+          bits(ma.joint_plastic_slip, mb.joint_plastic_slip) &&
+          bits(ma.joint_plastic_length, mb.joint_plastic_length) &&
+          bits(ma.joint_normal_stress, mb.joint_normal_stress) &&
+          bits(ma.joint_work, mb.joint_work) &&
+          bits(ma.joint_force, mb.joint_force) &&
+          bits(ma.joint_delta, mb.joint_delta) &&
+          (i >= n_steps / 2 ||
+           (bits(ma.joint_shear_stress, mb.joint_shear_stress) &&
+            bits(ma.joint_opening, mb.joint_opening) &&
+            bits(ma.joint_slip, mb.joint_slip)));
+        const Energies ea = a.solver().energies(), eb = b.solver().energies();
+        const double   pa[4] = {ea.kinetic,
+                                ea.joint_dissipated,
+                                ea.damping,
+                                ea.thermal_work},
+                     pb[4]   = {eb.kinetic,
+                                eb.joint_dissipated,
+                                eb.damping,
+                                eb.thermal_work};
+        if (!same || std::memcmp(pa, pb, sizeof(pa)) != 0)
+          {
+            if (differ == 0)
+              std::cout << "first difference after step " << i + 1 << "\n";
+            ++differ;
+          }
+      }
+    unsigned int damaged = 0, plastic = 0;
+    for (unsigned int j = 0; j < ma.n_joints; ++j)
+      {
+        damaged += ma.joint_damage[j] > 0;
+        plastic += ma.joint_plastic_length[j] > 0;
+      }
+    std::cout << ma.n_tets << " tets, " << ma.n_joints
+              << " joints: " << a.solver().events.size() << " broken, "
+              << damaged << " damaged, " << plastic << " with plastic slip; "
+              << differ << " of " << n_steps / 50 << " states differ\n";
+    CHECK(differ == 0);
+    CHECK(a.solver().events.size() == b.solver().events.size());
+    // the run takes the lanes' paths and the others: breaks, softening
+    CHECK(a.solver().events.size() > 10);
+    CHECK(damaged > a.solver().events.size());
+  }
   // The threads' shares follow their speeds: thread 1 twice as fast as
   // thread 0 (busy times share / speed, as a loop split by the shares
   // takes) ends with shares 1/3 and 2/3; a team of one takes everything.
@@ -834,6 +963,7 @@ main(int argc, char **argv)
     {"mesh_sources", mesh_sources},
     {"numbered_blocks", numbered_blocks},
     {"thread_determinism", thread_determinism},
+    {"lanes_same_as_one_by_one", lanes_same_as_one_by_one},
     {"thread_shares", thread_shares}};
   return run_tests(tests, argc, argv);
 }

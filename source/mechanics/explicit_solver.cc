@@ -1123,8 +1123,8 @@ namespace fdem
           double    power = 0;
           const int end   = std::min(t1, P.block_first_tet(blk + 1));
           int       t     = std::max(t0, P.block_first_tet(blk));
-          // four tets at a time where they agree on being viscous
-          for (; t + tet_lanes <= end; t += tet_lanes)
+          // tet_lanes tets at a time where they agree on being viscous
+          for (; in_lanes && t + tet_lanes <= end; t += tet_lanes)
             if (!advance_tets(t, power))
               for (int l = 0; l < tet_lanes; ++l)
                 power += advance_tet(t + l);
@@ -1183,7 +1183,7 @@ namespace fdem
               __builtin_prefetch(xb);
               __builtin_prefetch(xb + 8);
             }
-          if (i1 - i0 == L &&
+          if (in_lanes && i1 - i0 == L &&
               (joint_diagnostics ? advance_elastic_joints<true>(j, x) :
                                    advance_elastic_joints<false>(j, x)))
             continue;

@@ -297,6 +297,16 @@ namespace fdem
       joint_diagnostics = every_step;
     }
 
+    /// Whether a step computes its tets and joints lanes at a time
+    /// (advance_tets(), advance_elastic_joints(); the default) or each
+    /// alone (advance_tet(), advance_joint()). Both give the same bits:
+    /// the switch is there for the tests that show it.
+    void
+    compute_in_lanes(const bool on)
+    {
+      in_lanes = on;
+    }
+
     /// The passes of advance(), in order on one process (with processes
     /// the joints and the gather come after the tets' ghost exchange).
     enum Pass : unsigned int
@@ -435,6 +445,7 @@ namespace fdem
 
     FDEMModel               &model;
     bool                     joint_diagnostics = false;
+    bool                     in_lanes          = true;
     std::vector<TetMaterial> tet_materials;
     std::vector<double>      thermal_stress_of_tet; ///< per tet, or empty
     /// E(T) / E per tet (young's modulus factor), or empty
