@@ -162,6 +162,116 @@ namespace fdem
         }
       return power;
     }
+
+    /// Each tet t0 <= t < t1 adds the pair forces of the intact joints on
+    /// its faces to its nodes' forces @p f, face by face (the pairs' nodes
+    /// 2 bits each in @p face_pair_vertices).
+    void
+    gather_faces(const int t0,
+                 const int t1,
+                 double *__restrict const f,
+                 const std::int32_t *__restrict const face_joint,
+                 const std::uint8_t *__restrict const face_pair_vertices,
+                 const FailureMode *__restrict const joint_state,
+                 const double *__restrict const joint_force)
+    {
+      constexpr unsigned int S = FDEMModel::pair_group;
+#if defined(__AVX512F__)
+      // the tet's 12 forces in two vectors; a face's 9 pair forces (value
+      // k = 3 p + d of the pair group, 8 apart) permuted onto the
+      // positions 3 v_p + d of its nodes and added there only (masked:
+      // the face's 4th node keeps its bits)
+      static_assert(S == 8, "a joint's 9 values 8 apart");
+      struct Placement
+      {
+        __m512i  low, high; // source of positions 0-7 and 8-11
+        __mmask8 low_mask, high_mask;
+      };
+      static const auto placement = [] {
+        std::array<Placement, 64> table{};
+        for (unsigned int w = 0; w < 64; ++w)
+          {
+            long long low[8] = {}, high[8] = {};
+            unsigned  lm = 0, hm = 0;
+            for (unsigned int p = 0; p < 3; ++p)
+              for (unsigned int d = 0; d < 3; ++d)
+                {
+                  const unsigned int k      = 3 * ((w >> (2 * p)) & 3) + d;
+                  const long long    source = 3 * p + d; // 8: the broadcast
+                  if (k < 8)
+                    low[k] = source, lm |= 1u << k;
+                  else
+                    high[k - 8] = source, hm |= 1u << (k - 8);
+                }
+            table[w] = {_mm512_loadu_si512(low),
+                        _mm512_loadu_si512(high),
+                        static_cast<__mmask8>(lm),
+                        static_cast<__mmask8>(hm)};
+          }
+        return table;
+      }();
+      for (int t = t0; t < t1; ++t)
+        {
+          double *const ft   = f + 12 * std::size_t(t);
+          __m512d       low  = _mm512_loadu_pd(ft);
+          __m512d       high = _mm512_maskz_loadu_pd(0x0F, ft + 8);
+          for (unsigned int fc = 0; fc < 4; ++fc)
+            {
+              const int code = face_joint[4 * t + fc];
+              if (code < 0)
+                continue;
+              const unsigned int j = code >> 1, side = code & 1;
+              if (joint_state[j] != FailureMode::intact)
+                continue;
+              const double    *fj   = joint_force + FDEMModel::pair_value(j, 0);
+              const __m512d    sign = _mm512_set1_pd(side == 0 ? 1. : -1.);
+              const __m512d    g    = _mm512_setr_pd(fj[0],
+                                               fj[S],
+                                               fj[2 * S],
+                                               fj[3 * S],
+                                               fj[4 * S],
+                                               fj[5 * S],
+                                               fj[6 * S],
+                                               fj[7 * S]);
+              const __m512d    g8   = _mm512_set1_pd(fj[S * 8]);
+              const Placement &at   = placement[face_pair_vertices[4 * t + fc]];
+              low                   = _mm512_mask_add_pd(
+                low,
+                at.low_mask,
+                low,
+                _mm512_mul_pd(sign, _mm512_permutex2var_pd(g, at.low, g8)));
+              high = _mm512_mask_add_pd(
+                high,
+                at.high_mask,
+                high,
+                _mm512_mul_pd(sign, _mm512_permutex2var_pd(g, at.high, g8)));
+            }
+          _mm512_storeu_pd(ft, low);
+          _mm512_mask_storeu_pd(ft + 8, 0x0F, high);
+        }
+#else
+      for (int t = t0; t < t1; ++t)
+        for (unsigned int fc = 0; fc < 4; ++fc)
+          {
+            const int code = face_joint[4 * t + fc];
+            if (code < 0)
+              continue;
+            const unsigned int j = code >> 1, side = code & 1;
+            if (joint_state[j] != FailureMode::intact)
+              continue;
+            const double       sign = side == 0 ? 1. : -1.;
+            const double      *fj   = joint_force + FDEMModel::pair_value(j, 0);
+            const unsigned int vertices = face_pair_vertices[4 * t + fc];
+            for (unsigned int p = 0; p < 3; ++p)
+              {
+                const unsigned int n = 4 * t + ((vertices >> (2 * p)) & 3);
+                f[3 * n] += sign * fj[S * (3 * p)];
+                f[3 * n + 1] += sign * fj[S * (3 * p + 1)];
+                f[3 * n + 2] += sign * fj[S * (3 * p + 2)];
+              }
+          }
+#endif
+    }
   } // namespace
 
   ExplicitSolver::ExplicitSolver(
@@ -900,35 +1010,18 @@ namespace fdem
   void
   ExplicitSolver::gather_joint_forces(const int t0, const int t1)
   {
-    double *const f = model.f.data();
 #pragma omp parallel
     {
       // the tets' blocks as in the tets' loop (the same thread's nodes)
       const ThreadShares::Stretch s =
         tet_shares.begin_stretch(parts->block_begin(), parts->block_end());
-      for (int t = std::max(t0, parts->block_first_tet(s.begin));
-           t < std::min(t1, parts->block_first_tet(s.end));
-           ++t)
-        for (unsigned int fc = 0; fc < 4; ++fc)
-          {
-            const int code = model.face_joint[4 * t + fc];
-            if (code < 0)
-              continue;
-            const unsigned int j = code >> 1, side = code & 1;
-            if (model.joint_state[j] != FailureMode::intact)
-              continue;
-            const double  sign = side == 0 ? 1. : -1.;
-            const double *fj = &model.joint_force[FDEMModel::pair_value(j, 0)];
-            constexpr unsigned int S        = FDEMModel::pair_group;
-            const unsigned int     vertices = face_pair_vertices[4 * t + fc];
-            for (unsigned int p = 0; p < 3; ++p)
-              {
-                const unsigned int n = 4 * t + ((vertices >> (2 * p)) & 3);
-                f[3 * n] += sign * fj[S * (3 * p)];
-                f[3 * n + 1] += sign * fj[S * (3 * p + 1)];
-                f[3 * n + 2] += sign * fj[S * (3 * p + 2)];
-              }
-          }
+      gather_faces(std::max(t0, parts->block_first_tet(s.begin)),
+                   std::min(t1, parts->block_first_tet(s.end)),
+                   model.f.data(),
+                   model.face_joint.data(),
+                   face_pair_vertices.data(),
+                   model.joint_state.data(),
+                   model.joint_force.data());
       tet_shares.end_stretch(s);
     }
   }
@@ -969,16 +1062,15 @@ namespace fdem
         T damage, length;
         load(model.joint_damage, damage);
         load(model.joint_plastic_length, length);
-        bool elastic = true;
-        for (int l = 0; l < L; ++l)
-          elastic = elastic && damage[l] == 0 && length[l] == 0;
-        if (!elastic)
+        if (!((damage == 0.) & (length == 0.)).all())
           return false;
-        bool same = true;
-        for (int l = 1; l < L; ++l)
-          same =
-            same && model.joint_material[j[l]] == model.joint_material[j[0]];
-        if (same)
+        // the L law slots (one byte each) all the first one's
+        static_assert(sizeof(model.joint_material[0]) == 1 && L <= 8,
+                      "L slots in 64 bits");
+        std::uint64_t slots = 0;
+        __builtin_memcpy(&slots, &model.joint_material[j[0]], L);
+        constexpr std::uint64_t ones = 0x0101010101010101ull >> (64 - 8 * L);
+        if (slots == ones * model.joint_material[j[0]])
           {
             const JointLaw &law = joint_laws[model.joint_material[j[0]]];
             penalty             = law.penalty;

@@ -20,6 +20,10 @@
 #include <cmath>
 #include <cstdint>
 
+#if defined(__AVX512DQ__)
+#include <immintrin.h>
+#endif
+
 namespace fdem
 {
   /// The vector types of GCC's (and Clang's) vector extension for W
@@ -86,6 +90,11 @@ namespace fdem
     FDEM_KERNEL bool
     all() const
     {
+#if defined(__AVX512DQ__)
+      // the lanes' top bits as one mask register (a lane is 0 or -1)
+      if constexpr (W == 8)
+        return _mm512_movepi64_mask(reinterpret_cast<__m512i>(v)) == 0xFF;
+#endif
       bool a = true;
       for (int l = 0; l < W; ++l)
         a = a && v[l] != 0;
@@ -141,6 +150,21 @@ namespace fdem
               operator<=(const Lanes<W> &a, const Lanes<W> &b)
   {
     return LaneMask<W>{a.v <= b.v};
+  }
+
+  template <int W>
+  FDEM_KERNEL LaneMask<W>
+              operator==(const Lanes<W> &a, const double b)
+  {
+    return LaneMask<W>{a.v == b};
+  }
+
+  /// both comparisons held, lane by lane
+  template <int W>
+  FDEM_KERNEL LaneMask<W>
+              operator&(const LaneMask<W> &a, const LaneMask<W> &b)
+  {
+    return LaneMask<W>{a.v & b.v};
   }
 
   /// c ? a : b, lane by lane
