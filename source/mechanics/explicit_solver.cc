@@ -176,6 +176,13 @@ namespace fdem
                  const double *__restrict const joint_force)
     {
       constexpr unsigned int S = FDEMModel::pair_group;
+      // the joint on face fc of tet t (2 j + side) if it is intact, else -1
+      const auto intact_joint = [&](const int t, const unsigned int fc) {
+        const int code = face_joint[4 * t + fc];
+        return code >= 0 && joint_state[code >> 1] == FailureMode::intact ?
+                 code :
+                 -1;
+      };
 #if defined(__AVX512F__)
       // the tet's 12 forces in two vectors; a face's 9 pair forces (value
       // k = 3 p + d of the pair group, 8 apart) permuted onto the
@@ -217,15 +224,13 @@ namespace fdem
           __m512d       high = _mm512_maskz_loadu_pd(0x0F, ft + 8);
           for (unsigned int fc = 0; fc < 4; ++fc)
             {
-              const int code = face_joint[4 * t + fc];
+              const int code = intact_joint(t, fc);
               if (code < 0)
                 continue;
               const unsigned int j = code >> 1, side = code & 1;
-              if (joint_state[j] != FailureMode::intact)
-                continue;
-              const double    *fj   = joint_force + FDEMModel::pair_value(j, 0);
-              const __m512d    sign = _mm512_set1_pd(side == 0 ? 1. : -1.);
-              const __m512d    g    = _mm512_setr_pd(fj[0],
+              const double      *fj = joint_force + FDEMModel::pair_value(j, 0);
+              const __m512d      sign = _mm512_set1_pd(side == 0 ? 1. : -1.);
+              const __m512d      g    = _mm512_setr_pd(fj[0],
                                                fj[S],
                                                fj[2 * S],
                                                fj[3 * S],
@@ -233,8 +238,8 @@ namespace fdem
                                                fj[5 * S],
                                                fj[6 * S],
                                                fj[7 * S]);
-              const __m512d    g8   = _mm512_set1_pd(fj[S * 8]);
-              const Placement &at   = placement[face_pair_vertices[4 * t + fc]];
+              const __m512d      g8   = _mm512_set1_pd(fj[S * 8]);
+              const Placement   &at = placement[face_pair_vertices[4 * t + fc]];
               low                   = _mm512_mask_add_pd(
                 low,
                 at.low_mask,
@@ -253,12 +258,10 @@ namespace fdem
       for (int t = t0; t < t1; ++t)
         for (unsigned int fc = 0; fc < 4; ++fc)
           {
-            const int code = face_joint[4 * t + fc];
+            const int code = intact_joint(t, fc);
             if (code < 0)
               continue;
             const unsigned int j = code >> 1, side = code & 1;
-            if (joint_state[j] != FailureMode::intact)
-              continue;
             const double       sign = side == 0 ? 1. : -1.;
             const double      *fj   = joint_force + FDEMModel::pair_value(j, 0);
             const unsigned int vertices = face_pair_vertices[4 * t + fc];
