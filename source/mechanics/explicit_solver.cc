@@ -87,6 +87,19 @@ namespace fdem
 
   namespace
   {
+    /// Whether the L <= 8 bytes from @p p (L elements' materials or law
+    /// slots) are all p[0]: one compare of 64 bits.
+    template <int L>
+    inline bool
+    same_bytes(const std::uint8_t *const p)
+    {
+      static_assert(L <= 8, "L bytes in 64 bits");
+      std::uint64_t b = 0;
+      __builtin_memcpy(&b, p, L);
+      constexpr std::uint64_t ones = 0x0101010101010101ull >> (64 - 8 * L);
+      return b == ones * p[0];
+    }
+
     /// The central-difference update with mass damping (eq 1, 13) of nodes
     /// n0 <= n < n1; returns the damping power eta m v_mid . v_mid of these
     /// nodes, summed node by node and component by component. With AVX-512
@@ -792,10 +805,7 @@ namespace fdem
     std::array<T, 9> R;
     // one material and no temperature-dependent moduli (the common case):
     // its constants in every lane, the values material_of() gives each
-    bool same = modulus_factor.empty();
-    for (int l = 1; same && l < L; ++l)
-      same = model.material[t + l] == model.material[t];
-    if (same)
+    if (modulus_factor.empty() && same_bytes<L>(&model.material[t]))
       {
         const TetMaterial &m = tet_materials[model.material[t]];
         mat.two_mu_lame      = m.two_mu_lame;
@@ -1067,13 +1077,7 @@ namespace fdem
         load(model.joint_plastic_length, length);
         if (!((damage == 0.) & (length == 0.)).all())
           return false;
-        // the L law slots (one byte each) all the first one's
-        static_assert(sizeof(model.joint_material[0]) == 1 && L <= 8,
-                      "L slots in 64 bits");
-        std::uint64_t slots = 0;
-        __builtin_memcpy(&slots, &model.joint_material[j[0]], L);
-        constexpr std::uint64_t ones = 0x0101010101010101ull >> (64 - 8 * L);
-        if (slots == ones * model.joint_material[j[0]])
+        if (same_bytes<L>(&model.joint_material[j[0]]))
           {
             const JointLaw &law = joint_laws[model.joint_material[j[0]]];
             penalty             = law.penalty;

@@ -278,10 +278,7 @@ namespace fdem
     M bits;
     __builtin_memcpy(&bits, &x.v, sizeof(V));
     const M biased = (bits >> 52) & 0x7ff;
-    bool    normal = true;
-    for (int l = 0; l < W; ++l)
-      normal = normal && biased[l] != 0 && biased[l] != 0x7ff;
-    if (!normal)
+    if (!LaneMask<W>{(biased != 0) & (biased != 0x7ff)}.all())
       {
         Lanes<W> r;
         for (int l = 0; l < W; ++l)
@@ -340,10 +337,7 @@ namespace fdem
   FDEM_KERNEL bool
   positive(const Lanes<W> &a)
   {
-    bool p = true;
-    for (int l = 0; l < W; ++l)
-      p = p && a.v[l] > 0;
-    return p;
+    return LaneMask<W>{a.v > 0.}.all();
   }
 } // namespace fdem
 
