@@ -591,8 +591,10 @@ namespace
   }
   // The tets and joints computed lanes at a time (advance_tets(),
   // advance_elastic_joints(): the lanes filled from the model's arrays by
-  // transposes, vector loads, shuffles and gathers) give every value the
-  // bits of each alone (advance_tet(), advance_joint()), state by state:
+  // transposes, vector loads, shuffles and gathers), and the gather and the
+  // update on vectors, give every value the bits of each element and node
+  // alone (advance_tet(), advance_joint(), the one-value loops), state by
+  // state:
   // grains of 3 minerals (several joint laws in a group of lanes), one
   // mineral viscous (lanes that disagree), Weibull strengths, a thermal
   // stress per tet, a modulus factor per tet from half way on, and plastic

@@ -106,10 +106,12 @@ namespace fdem
     /// 8 nodes (24 values) at a time, each value the operations of the
     /// one-node loop below (the node's 1 / m and eta m put in its 3 lanes
     /// by permutes); only the power's chain of additions stays scalar, in
-    /// the same order.
+    /// the same order. Without @p in_lanes every node alone (the same bits:
+    /// ExplicitSolver::compute_in_lanes()).
     double
-    update_nodes(const int n0,
-                 const int n1,
+    update_nodes([[maybe_unused]] const bool in_lanes,
+                 const int                   n0,
+                 const int                   n1,
                  double *__restrict const x,
                  double *__restrict const v,
                  const double *__restrict const f,
@@ -129,7 +131,7 @@ namespace fdem
       const __m512d C1 = _mm512_set1_pd(c1), C2 = _mm512_set1_pd(c2),
                     ETA = _mm512_set1_pd(eta), DT = _mm512_set1_pd(dt),
                     HALF = _mm512_set1_pd(0.5);
-      for (; n + 8 <= n1; n += 8)
+      for (; in_lanes && n + 8 <= n1; n += 8)
         {
           const __m512d      mass = _mm512_loadu_pd(m + n);
           const __m512d      im   = _mm512_div_pd(C2, mass);
@@ -178,10 +180,13 @@ namespace fdem
 
     /// Each tet t0 <= t < t1 adds the pair forces of the intact joints on
     /// its faces to its nodes' forces @p f, face by face (the pairs' nodes
-    /// 2 bits each in @p face_pair_vertices).
+    /// 2 bits each in @p face_pair_vertices). With AVX-512 and @p in_lanes
+    /// a tet's forces in two vectors, else one value at a time (the same
+    /// bits: ExplicitSolver::compute_in_lanes()).
     void
-    gather_faces(const int t0,
-                 const int t1,
+    gather_faces([[maybe_unused]] const bool in_lanes,
+                 const int                   t0,
+                 const int                   t1,
                  double *__restrict const f,
                  const std::int32_t *__restrict const face_joint,
                  const std::uint8_t *__restrict const face_pair_vertices,
@@ -230,7 +235,7 @@ namespace fdem
           }
         return table;
       }();
-      for (int t = t0; t < t1; ++t)
+      for (int t = t0; in_lanes && t < t1; ++t)
         {
           double *const ft   = f + 12 * std::size_t(t);
           __m512d       low  = _mm512_loadu_pd(ft);
@@ -267,7 +272,9 @@ namespace fdem
           _mm512_storeu_pd(ft, low);
           _mm512_mask_storeu_pd(ft + 8, 0x0F, high);
         }
-#else
+      if (in_lanes)
+        return;
+#endif
       for (int t = t0; t < t1; ++t)
         for (unsigned int fc = 0; fc < 4; ++fc)
           {
@@ -286,7 +293,6 @@ namespace fdem
                 f[3 * n + 2] += sign * fj[S * (3 * p + 2)];
               }
           }
-#endif
     }
   } // namespace
 
@@ -1028,7 +1034,8 @@ namespace fdem
       // the tets' blocks as in the tets' loop (the same thread's nodes)
       const ThreadShares::Stretch s =
         tet_shares.begin_stretch(parts->block_begin(), parts->block_end());
-      gather_faces(std::max(t0, parts->block_first_tet(s.begin)),
+      gather_faces(in_lanes,
+                   std::max(t0, parts->block_first_tet(s.begin)),
                    std::min(t1, parts->block_first_tet(s.end)),
                    model.f.data(),
                    model.face_joint.data(),
@@ -1416,7 +1423,8 @@ namespace fdem
       for (int blk = s.begin; blk < s.end; ++blk)
         {
           const double power =
-            update_nodes(std::max(n0, 4 * P.block_first_tet(blk)),
+            update_nodes(in_lanes,
+                         std::max(n0, 4 * P.block_first_tet(blk)),
                          std::min(n1, 4 * P.block_first_tet(blk + 1)),
                          x,
                          v,

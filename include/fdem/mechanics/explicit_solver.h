@@ -298,9 +298,11 @@ namespace fdem
     }
 
     /// Whether a step computes its tets and joints lanes at a time
-    /// (advance_tets(), advance_elastic_joints(); the default) or each
-    /// alone (advance_tet(), advance_joint()). Both give the same bits:
-    /// the switch is there for the tests that show it.
+    /// (advance_tets(), advance_elastic_joints(); the default), and with
+    /// AVX-512 gathers and updates 8 nodes' or a tet's values as vectors,
+    /// or each element and node alone (advance_tet(), advance_joint(), the
+    /// one-value loops). Both give the same bits: the switch is there for
+    /// the tests that show it.
     void
     compute_in_lanes(const bool on)
     {
