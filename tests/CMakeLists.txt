@@ -95,6 +95,8 @@ add_bad_input_test(crack_heat_implicit "cracks hinder heat = true. splits the th
 add_bad_input_test(crack_heat_no_contact "cracks hinder heat = true. takes the pressure across a crack from the contact: set .contact/enable = true.")
 add_bad_input_test(mass_scaling_no_contact "mechanics/mass scaling. = true needs contact")
 add_bad_input_test(modulus_factor_mechanical "young.s modulus factor. makes E depend on the temperature, which a mechanical run does not have")
+add_bad_input_test(crack_heat_not_coupled "cracks hinder heat = true. needs a coupled run: set .physics = thermo-mechanical.")
+add_bad_input_test(grains_too_many_materials "With grains, at most 128 material ids")
 # a function that turns NaN during the run: exit 2, naming it, and the last
 # good state written
 add_test(NAME bad_input.velocity_nan_later

@@ -185,5 +185,25 @@ namespace fdem
               p + " = '" + expansion_function + "' is " + std::to_string(a) +
                 " at T = 20 degC: alpha(T) must be finite.");
     }
+
+    void
+    Coupling::check(const bool  coupled,
+                    const bool  contact,
+                    const Heat &heat) const
+    {
+      if (!cracks_hinder_heat)
+        return;
+      require(coupled,
+              "'coupling/cracks hinder heat = true' needs a coupled run: set "
+              "'physics = thermo-mechanical' or turn it off.");
+      require(contact,
+              "'coupling/cracks hinder heat = true' takes the pressure across "
+              "a crack from the contact: set 'contact/enable = true' or turn "
+              "it off.");
+      require(heat.solver == HeatSolverType::explicit_nodal,
+              "'coupling/cracks hinder heat = true' splits the thermal nodes "
+              "where joints break, which only 'heat/solver = explicit' "
+              "supports: choose the explicit solver or set it to false.");
+    }
   } // namespace Parameters
 } // namespace fdem

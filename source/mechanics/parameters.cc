@@ -376,6 +376,15 @@ namespace fdem
     }
 
     void
+    Mechanics::check(const bool contact) const
+    {
+      require(!mass_scaling || contact,
+              "Parameter 'mechanics/mass scaling' = true needs contact "
+              "('contact/enable' = true): without contact the step is the "
+              "tets' and joints' anyway.");
+    }
+
+    void
     Mechanics::parse_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("mechanics");

@@ -200,6 +200,28 @@ namespace fdem
       for (unsigned int b = 0; b < thermal_boundaries.size(); ++b)
         thermal_boundaries[b].check("thermal boundary conditions/bc " +
                                     std::to_string(b));
+      check_across_blocks();
+    }
+
+    void
+    All::check_across_blocks() const
+    {
+      // each block's check against the blocks it needs, for the physics
+      // that reads them
+      if (physics == Physics::mechanical)
+        for (unsigned int m = 0; m < materials.size(); ++m)
+          require(materials[m].mechanics.modulus_factor == "1",
+                  "Parameter 'material " + std::to_string(m) +
+                    "/young's modulus factor' makes E depend on the "
+                    "temperature, which a mechanical run does not have: set "
+                    "'physics = thermo-mechanical' or remove the entry.");
+      if (physics != Physics::thermal)
+        mechanics.check(contact.enabled);
+      if (physics != Physics::mechanical)
+        heat.check(thermal_boundaries);
+      coupling.check(physics == Physics::thermo_mechanical,
+                     contact.enabled,
+                     heat);
     }
 
     void

@@ -117,6 +117,21 @@ namespace fdem
     }
 
     void
+    Heat::check(const std::vector<ThermalBoundary> &boundaries) const
+    {
+      if (solver != HeatSolverType::prescribed)
+        return;
+      for (unsigned int b = 0; b < boundaries.size(); ++b)
+        require(boundaries[b].boundary_id < 0 ||
+                  boundaries[b].type == ThermalBoundaryType::none,
+                "Subsection 'thermal boundary conditions/bc " +
+                  std::to_string(b) +
+                  "' sets a condition, but 'heat/solver = prescribed' solves "
+                  "no heat equation: remove the thermal boundary conditions "
+                  "or choose another solver.");
+    }
+
+    void
     ThermalBoundary::declare_parameters(ParameterHandler &prm)
     {
       prm.declare_entry("boundary id",

@@ -65,6 +65,29 @@ namespace fdem
       return;
     throw Error(dealii::Utilities::MPI::broadcast(comm, message, first));
   }
+
+  /// Run @p work on process 0 of MPI_COMM_WORLD only (what writes or
+  /// makes a file), and throw its InputError on every process, so that
+  /// none is left waiting.
+  template <typename Work>
+  void
+  on_first_process(const Work &work)
+  {
+    std::string error;
+    if (this_process() == 0)
+      try
+        {
+          work();
+        }
+      catch (const InputError &e)
+        {
+          error = e.what();
+        }
+    if (n_processes() > 1)
+      error = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, error, 0);
+    if (!error.empty())
+      throw InputError(error);
+  }
 } // namespace fdem
 
 #endif

@@ -3,6 +3,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <fdem/thermal/parameters.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -49,6 +51,10 @@ namespace fdem
       declare_parameters(dealii::ParameterHandler &prm);
       void
       parse_parameters(dealii::ParameterHandler &prm);
+      /// The checks against the other blocks: cracks that hinder heat need
+      /// a @p coupled run, @p contact and the explicit @p heat solver.
+      void
+      check(bool coupled, bool contact, const Heat &heat) const;
     };
 
     /// The coupling's entry of a material block (subsection "material N").

@@ -48,6 +48,9 @@ namespace fdem
       declare_parameters(dealii::ParameterHandler &prm);
       void
       parse_parameters(dealii::ParameterHandler &prm);
+      /// The check against the contact: mass scaling needs @p contact.
+      void
+      check(bool contact) const;
     };
 
     /// How the tets of a material move.

@@ -111,6 +111,10 @@ namespace fdem
                        const BlockCounts        &counts);
       void
       check() const;
+      /// The checks that span blocks (part of check()): each block's
+      /// check handed the other blocks it needs.
+      void
+      check_across_blocks() const;
 
       /// Read, parse and check a .prm file, then apply the overrides
       /// 'path/entry=value' (throws InputError).

@@ -5,6 +5,7 @@
 #include <deal.II/grid/tria.h>
 
 #include <fdem/base/checkpoint.h>
+#include <fdem/coupling/coupled_step.h>
 #include <fdem/coupling/crack_conduction.h>
 #include <fdem/coupling/thermal_load.h>
 #include <fdem/discretization/fdem_model.h>
@@ -14,6 +15,7 @@
 #include <fdem/thermal/heat_solver.h>
 
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 
@@ -28,6 +30,7 @@ namespace dealii
 namespace fdem
 {
   class OutputWriter;
+  class Stepper;
   struct LocalModel;
 
   /**
@@ -45,11 +48,15 @@ namespace fdem
 
   /**
    * The top-level program: builds the mesh and the modules the physics
-   * needs, then runs the time loop and writes the output. run() reads like
-   * the algorithm; the three physics (mechanical, thermal, coupled) share
-   * one loop: a step, the output that falls due, a progress line, and at
-   * the end the last state and a summary. Tests call setup() and then drive
-   * the modules or the pieces of the coupled step themselves.
+   * needs, then runs the time loop and writes the output. run() picks the
+   * stepper of the physics (mechanical, thermal, coupled: steppers.h) and
+   * runs the one loop: a step, the output that falls due, a progress line,
+   * and at the end the last state and a summary. Tests call setup() and
+   * then drive the modules or the pieces of the coupled step themselves.
+   *
+   * Its files: simulator.cc (the set-up), run.cc (the loop), steppers.cc
+   * (the physics' steps and rows), checkpoint_restart.cc (the state,
+   * checkpoints and resume), summaries.cc (what a run says at its start).
    */
   class Simulator
   {
@@ -104,13 +111,6 @@ namespace fdem
     relax_mechanics();
 
   private:
-    /// The stepping of one physics, as the shared loop drives it.
-    struct Stepping;
-
-    /// After a coupled step: has the run settled (coupling/stop when
-    /// settled)? Says so once it has.
-    void
-    check_settled();
     /// Refuses a run of more steps than could ever end.
     void
     check_step_count() const;
@@ -122,11 +122,29 @@ namespace fdem
     /// with the heat alone, heat_partition).
     const TetRanges &
     part_tets() const;
+    /// The parts of setup(): the output folder; the mesh and the grains
+    /// (returns how many material ids the mesh has); the mechanics, the
+    /// heat, the coupling of the two and the output.
     void
-    run_loop(Stepping &stepping);
+    set_up_output_folder();
+    unsigned int
+    set_up_mesh();
+    void
+    set_up_mechanics();
+    void
+    set_up_heat();
+    void
+    set_up_coupling();
+    void
+    set_up_output(bool resume);
+    /// The steady temperature of a heat-only run, in one solve.
+    void
+    run_steady_heat();
+    void
+    run_loop(Stepper &stepping);
     /// The steps of run_loop, with its output and checkpoints.
     void
-    steps(Stepping                                         &stepping,
+    steps(Stepper                                          &stepping,
           const std::function<void()>                      &progress,
           const std::function<void(std::function<void()>)> &write,
           double                                           &last_checkpoint,
@@ -164,12 +182,8 @@ namespace fdem
       /// after which step statistics, monitors and a snapshot were written
       std::uint64_t statistics_at = 0, monitors_at = 0, snapshot_at = 0;
       double        next_snapshot_time = 0;
-      std::uint64_t n_mech_total       = 0; ///< coupled runs
-      unsigned int  n_mech_last = 0, n_coupled = 0;
-      /// the settled check of coupled runs: coupled steps without change,
-      /// the damage and breaks they compare with, whether it has settled
-      std::uint64_t settled_for = 0, broken_seen = 0;
-      unsigned int  settled = 0;
+      /// the coupled loop's counters (coupled runs)
+      CoupledStep::Counters coupled;
     };
     LoopState   loop;
     std::string mesh_hash;
@@ -195,7 +209,8 @@ namespace fdem
     std::unique_ptr<HeatSolver>                  heat_solver;
     std::unique_ptr<ThermalLoad>                 thermal_load;
     std::unique_ptr<CrackConduction>             crack_conduction;
-    double                                       last_kinetic_ratio = 0;
+    /// the coupled step of Fig. 8 (coupled runs)
+    std::unique_ptr<CoupledStep> coupled_step;
     std::unique_ptr<Checkpoint>                  last_good;
     std::uint64_t                                last_good_step = 0;
     /// the share of the steps the thread balancer ran with threads

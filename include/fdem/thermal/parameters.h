@@ -19,6 +19,8 @@ namespace fdem
       prescribed      ///< no equation: a given field T(x, y, z, t)
     };
 
+    struct ThermalBoundary;
+
     /// Heat conduction (subsection "heat").
     struct Heat
     {
@@ -40,6 +42,10 @@ namespace fdem
       parse_parameters(dealii::ParameterHandler &prm);
       void
       check() const;
+      /// The check against the thermal boundary conditions: a prescribed
+      /// field takes none.
+      void
+      check(const std::vector<ThermalBoundary> &boundaries) const;
     };
 
     enum class ThermalBoundaryType
