@@ -288,14 +288,73 @@ namespace fdem
     std::vector<double> node_position;
 
   private:
+    struct Face
+    {
+      std::array<std::uint32_t, 3> nodes; ///< DoFs
+      std::array<std::uint8_t, 3>  local; ///< vertex numbers in the tet
+      std::uint32_t                tet;
+      double                       area;
+      double                       centre[3];
+      std::uint8_t                 bc;
+    };
+
+    /// Index of entry (l, m) of a symmetric 4x4 matrix stored as 10 values.
+    static unsigned int
+    sym4(const unsigned int l, const unsigned int m)
+    {
+      static const unsigned int idx[4][4] = {{0, 1, 2, 3},
+                                             {1, 4, 5, 6},
+                                             {2, 5, 7, 8},
+                                             {3, 6, 8, 9}};
+      return idx[l][m];
+    }
+
+    // The common set-up, properties and dispatch (heat_solver.cc).
+
     /// The set-up of both constructors (@p mesh_boundary_ids: the whole
-    /// mesh's, on a part; nullptr: those of @p tria).
+    /// mesh's, on a part; nullptr: those of @p tria), in the steps below,
+    /// then the scheme's.
     void
     set_up(const dealii::Triangulation<3>                 &tria,
            const std::vector<Parameters::ThermalBoundary> &boundaries,
            const std::vector<Parameters::ThermalMaterial> &materials,
            const std::vector<double>                      &density,
            const std::vector<unsigned int>                *mesh_boundary_ids);
+    /// The nodes of each tet, their positions, and per tet the
+    /// conductivity, the gradients, the conductance matrix and the
+    /// capacity; returns each tet's surface area (for eq 23).
+    std::vector<double>
+    set_up_tets(const std::vector<Parameters::ThermalMaterial> &materials,
+                const std::vector<double>                      &density);
+    /// The materials' factors of k(T) and C_p(T), and the operator at
+    /// factor 1 if some factor is not 1.
+    void
+    set_up_factors(const dealii::Triangulation<3>                 &tria,
+                   const std::vector<Parameters::ThermalMaterial> &materials);
+    /// The boundary conditions: their functions, the faces with flux or
+    /// convection (sorted by tet) and the fixed nodes.
+    void
+    set_up_boundaries(
+      const dealii::Triangulation<3>                 &tria,
+      const std::vector<Parameters::ThermalBoundary> &boundaries,
+      const std::vector<unsigned int>                *mesh_boundary_ids);
+    /// The tets this process computes and its pieces (build_pieces()).
+    void
+    set_up_work_tets();
+    /// Refuses boundary functions that are not finite where they act at
+    /// t = 0 and negative heat transfer coefficients; returns per tet the
+    /// largest coefficient on its faces (collective).
+    std::vector<double>
+    check_boundary_values() const;
+    /// The initial temperatures (the prescribed field at t = 0 for that
+    /// solver).
+    void
+    set_up_initial_temperature();
+    /// A scheme of 'heat/solver': its set-up and one step.
+    struct Scheme;
+    /// The scheme of prm.solver.
+    const Scheme &
+    scheme() const;
     /// The local node of deal.II's DoF @p dof (the DoF itself but on a
     /// part).
     unsigned int
@@ -309,48 +368,33 @@ namespace fdem
     /// The local node of number @p number (node_number) on a part.
     unsigned int
     node_of_number(std::uint64_t number) const;
-    /// A part's split nodes: the whole mesh's node number of each of its
-    /// corners becomes its node (the part's nodes those numbers, in
-    /// increasing order); the temperatures go with the corners, the heat
-    /// counters with the numbers (a new number: 0). Then
-    /// rebuild_topology() (collective).
-    void
-    take_node_numbers(const std::vector<std::uint64_t> &number);
-    /// One value per corner of the part's tets, @p per_corner: the owners
-    /// send those of their own tets to the ghosts' copies, which take the
-    /// values other than @p none (collective; a part of the mesh).
-    void
-    send_corners_to_ghosts(std::vector<std::uint64_t> &per_corner,
-                           std::uint64_t               none) const;
-    /// Per mesh vertex (vertex_node), whether it is a vertex of an own tet:
-    /// a part holds every tet and joint around it, and so every corner of
-    /// its nodes.
-    std::vector<char>
-    own_tets_vertices() const;
-    /// split_nodes() on a part of the mesh.
-    void
-    split_part(const std::vector<std::uint32_t> &corner_root);
-    /// Throws the InstabilityError of check_finite() for node @p n.
-    [[noreturn]] void
-    report_not_finite(unsigned int n) const;
-
-    struct Face
-    {
-      std::array<std::uint32_t, 3> nodes; ///< DoFs
-      std::array<std::uint8_t, 3>  local; ///< vertex numbers in the tet
-      std::uint32_t                tet;
-      double                       area;
-      double                       centre[3];
-      std::uint8_t                 bc;
-    };
-
-    void
-    explicit_step(double h);
     /// The fixed temperatures at time @p t: on every node (@p in_step
     /// false, at the set-up) or, in an explicit step, on this process's
     /// nodes, with the heat they put in.
     void
     apply_fixed_temperatures(double t, bool in_step);
+    /// The CSR node -> entries of the per-tet heat buffer (the gather).
+    void
+    build_node_entries();
+    /// The lumped capacity of each node: the sum of its tets' shares (of
+    /// the tets this process computes, if @p work_only).
+    void
+    sum_capacities(bool work_only = false);
+    /// k(T) and C_p(T): each tet's conductance and capacity at its mean
+    /// temperature now, the nodal capacities and the sub-steps from them.
+    void
+    update_properties();
+    /// Throws the InstabilityError of check_finite() for node @p n.
+    [[noreturn]] void
+    report_not_finite(unsigned int n) const;
+
+    // The heat on several processes and on a part (heat_pieces.cc).
+
+    /// The part's nodes and their numbers (node_number, relevant_node,
+    /// first_own_number) for the second constructor. Collective.
+    void
+    number_part_nodes(const dealii::Triangulation<3> &tria,
+                      const TetRanges                &part);
     /// Which nodes, tets and faces this process computes (the explicit
     /// scheme's, the implicit's rows and boundary flows), and the halo of
     /// the temperatures (all of them on one process). Collective; after
@@ -385,34 +429,110 @@ namespace fdem
     /// Throws std::logic_error unless the state is whole (synchronize()).
     void
     require_sync(const char *what) const;
+
+    // The explicit scheme (explicit_scheme.cc).
+
+    /// The stable step of the explicit scheme (gershgorin_step(), for
+    /// every solver: stable_time_step()) and that of eq 23, from each tet's
+    /// surface area @p tet_area and the largest heat transfer coefficient
+    /// on its faces @p h_tet.
     void
-    assemble_and_solve(double theta, double step_length, bool steady);
-    /// The implicit solver's matrix and vectors from the whole pattern
-    /// @p dsp (each process its rows of it, with several).
+    set_up_stable_steps(
+      const dealii::Triangulation<3>                 &tria,
+      const std::vector<Parameters::ThermalMaterial> &materials,
+      const std::vector<double>                      &density,
+      const std::vector<double>                      &tet_area,
+      const std::vector<double>                      &h_tet);
+    /// The time step and its sub-steps from the stable step.
     void
-    set_up_matrix(const dealii::DynamicSparsityPattern &dsp);
+    set_up_explicit();
+    /// One step of length @p k in n_sub_steps sub-steps, with the heat
+    /// the boundaries put in.
+    void
+    explicit_step(double k);
+    /// One sub-step of length @p h (eq 16-22).
+    void
+    explicit_sub_step(double h);
     /// 2 / (Gershgorin bound of C^{-1} (K + H + links)) with the
     /// convection coefficients at t = 0.
     double
     gershgorin_step(const std::vector<CrackLink> &bound) const;
-    /// The CSR node -> entries of the per-tet heat buffer (the gather).
-    void
-    build_node_entries();
-    /// The lumped capacity of each node: the sum of its tets' shares (of
-    /// the tets this process computes, if @p work_only).
-    void
-    sum_capacities(bool work_only = false);
-    /// Every array indexed by node, from tet_nodes and the vertex arrays.
-    void
-    rebuild_topology();
-    /// k(T) and C_p(T): each tet's conductance and capacity at its mean
-    /// temperature now, the nodal capacities and the sub-steps from them.
-    void
-    update_properties();
     /// The explicit sub-steps the current operator needs (at least those of
     /// the set-up).
     void
     set_sub_steps();
+
+    // The implicit and steady schemes (implicit_scheme.cc).
+
+    /// The time step and the matrix's pattern (Implicit).
+    void
+    set_up_implicit();
+    /// One step of length @p k of the theta scheme.
+    void
+    implicit_step(double k);
+    /// The implicit solver's matrix and vectors from the whole pattern
+    /// @p dsp (each process its rows of it, with several).
+    void
+    set_up_matrix(const dealii::DynamicSparsityPattern &dsp);
+    /// The matrix changes (k(T), C_p(T)): the next solve rebuilds it.
+    void
+    discard_implicit_matrix();
+    /// The parameters and the tet system of one solve.
+    struct ImplicitSolve;
+    /// A solve of the theta scheme with @p theta and @p step_length
+    /// (@p steady: of the steady state).
+    void
+    assemble_and_solve(double theta, double step_length, bool steady);
+    /// The constraints of the fixed temperatures at the solve's time,
+    /// whether the matrix is rebuilt, and the system (collective).
+    void
+    assemble(ImplicitSolve &s);
+    /// The system of tet t in @p s (its matrix, right-hand side and rows).
+    void
+    tet_system(unsigned int t, ImplicitSolve &s) const;
+    /// CG with the AMG preconditioner; the temperatures from the solution.
+    void
+    solve_system();
+    /// bc_flow and flow from the solution; the heat in and the time.
+    void
+    sum_boundary_flows(ImplicitSolve &s);
+
+    // The prescribed field (prescribed_field.cc).
+
+    /// Refuses boundary conditions; the time step.
+    void
+    set_up_prescribed();
+    /// The field at the end of a step of length @p k, and the heat it
+    /// takes.
+    void
+    prescribed_step(double k);
+
+    // Split nodes where cracks hinder heat (node_splitting.cc).
+
+    /// Every array indexed by node, from tet_nodes and the vertex arrays.
+    void
+    rebuild_topology();
+    /// A part's split nodes: the whole mesh's node number of each of its
+    /// corners becomes its node (the part's nodes those numbers, in
+    /// increasing order); the temperatures go with the corners, the heat
+    /// counters with the numbers (a new number: 0). Then
+    /// rebuild_topology() (collective).
+    void
+    take_node_numbers(const std::vector<std::uint64_t> &number);
+    /// One value per corner of the part's tets, @p per_corner: the owners
+    /// send those of their own tets to the ghosts' copies, which take the
+    /// values other than @p none (collective; a part of the mesh).
+    void
+    send_corners_to_ghosts(std::vector<std::uint64_t> &per_corner,
+                           std::uint64_t               none) const;
+    /// Per mesh vertex (vertex_node), whether it is a vertex of an own tet:
+    /// a part holds every tet and joint around it, and so every corner of
+    /// its nodes.
+    std::vector<char>
+    own_tets_vertices() const;
+    /// split_nodes() on a part of the mesh.
+    void
+    split_part(const std::vector<std::uint32_t> &corner_root);
 
     const dealii::DoFHandler<3> &dof_handler;
     const Parameters::Heat       prm;
@@ -453,7 +573,13 @@ namespace fdem
     unsigned int        iterations = 0;
 
     struct Implicit;
-    std::unique_ptr<Implicit> implicit;
+    /// deletes an Implicit (in implicit_scheme.cc, where it is complete)
+    struct DeleteImplicit
+    {
+      void
+      operator()(Implicit *p) const;
+    };
+    std::unique_ptr<Implicit, DeleteImplicit> implicit;
     /// the field of solver = prescribed (null for the others)
     std::unique_ptr<TimeFunction> prescribed;
 
