@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -49,6 +50,7 @@ namespace fdem
     number_part_nodes(tria, part);
     set_up(tria, boundaries, materials, density, &mesh_boundary_ids);
   }
+
   unsigned int
   HeatSolver::local_node(const dealii::types::global_dof_index dof) const
   {
@@ -432,6 +434,7 @@ namespace fdem
       node_entries[fill[tet_nodes[e]]++] = e;
     node_heat.assign(n_nodes, 0.);
   }
+
   void
   HeatSolver::sum_capacities(const bool work_only)
   {
@@ -447,6 +450,7 @@ namespace fdem
       for (unsigned int t = 0; t < n_tets; ++t)
         add(t);
   }
+
   void
   HeatSolver::update_properties()
   {
@@ -473,6 +477,7 @@ namespace fdem
     discard_implicit_matrix();
     set_sub_steps();
   }
+
   void
   HeatSolver::apply_fixed_temperatures(const double t, const bool in_step)
   {
@@ -491,6 +496,7 @@ namespace fdem
       for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
         fix(i);
   }
+
   void
   HeatSolver::advance()
   {
@@ -536,6 +542,7 @@ namespace fdem
     if (not_finite) // check_finite() names the node on every process
       synchronize();
   }
+
   HeatSolver::Totals
   HeatSolver::totals() const
   {
@@ -718,6 +725,7 @@ namespace fdem
     if (splitting)
       per_node("heat.crack_heat_per_node", node_across);
   }
+
   void
   HeatSolver::check_finite() const
   {
