@@ -56,18 +56,14 @@ namespace fdem
                         "keeps the order of the source.");
       prm.declare_entry(
         "distributed",
-        "false",
+        "true",
         Patterns::Bool(),
-        "With MPI processes (mpirun -np N): true gives each process only "
-        "its own part of the mesh (its contiguous range of the tets, cut at "
+        "Deprecated, without effect: every run gives each process only its "
+        "own part of the mesh (its contiguous range of the tets, cut at "
         "blocks of 64, and a layer of ghost tets around it, on deal.II's "
-        "fully distributed triangulation), so that the memory per process "
-        "falls with the number of processes; process 0 makes the mesh and "
-        "sends the others their parts. false: every process holds the "
-        "whole model and computes its own range of it. The results are the "
-        "same bits either way (the implicit and steady heat: the same to "
-        "the solver's tolerance), and a checkpoint written either way "
-        "resumes either way.");
+        "fully distributed triangulation; one process holds the whole "
+        "mesh). false, which gave every process the whole model, is "
+        "accepted with a warning; the results were the same bits.");
       prm.enter_subsection("box");
       prm.declare_entry("lower corner",
                         "0, 0, 0",

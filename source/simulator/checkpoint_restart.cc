@@ -108,22 +108,13 @@ namespace fdem
       {
         // each process its part (collective)
         last_good->write(file, MPI_COMM_WORLD);
-        // the solvers back to that state (not the output: its files stay),
-        // whole for the snapshot of it; a part of the mesh reads its part
-        // back from the file (as a resume does: the state in memory is the
-        // own items only) and writes its piece of the snapshot
-        if (part)
-          {
-            last_good.reset();
-            Checkpoint c = Checkpoint::read(file, MPI_COMM_WORLD);
-            solvers_state(c);
-          }
-        else
-          {
-            last_good->rewind();
-            solvers_state(*last_good);
-            synchronize();
-          }
+        // the solvers back to that state (not the output: its files
+        // stay): each process reads its part back from the file (as a
+        // resume does: the state in memory is the own items only) and
+        // writes its piece of the snapshot
+        last_good.reset();
+        Checkpoint c = Checkpoint::read(file, MPI_COMM_WORLD);
+        solvers_state(c);
         const double t =
           heat_solver ? heat_solver->time : explicit_solver->time;
         output->write_last_good_state(t,
@@ -133,7 +124,7 @@ namespace fdem
                                       heat_solver.get());
         m << " The last good state (step " << last_good_step << ", t = " << t
           << " s) is in '" << dir << "/last_good_state."
-          << (part ? "pvtu" : "vtu") << "' and, to resume from, in '" << file
+          << (n_processes() > 1 ? "pvtu" : "vtu") << "' and, to resume from, in '" << file
           << "'.";
       }
     catch (const std::exception &e)

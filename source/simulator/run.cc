@@ -220,15 +220,6 @@ namespace fdem
   }
 
   void
-  Simulator::synchronize()
-  {
-    if (explicit_solver)
-      explicit_solver->synchronize();
-    if (heat_solver)
-      heat_solver->synchronize();
-  }
-
-  void
   Simulator::run_steady_heat()
   {
     auto &h = *heat_solver;

@@ -111,13 +111,13 @@ namespace fdem
   FDEMModel &
   Simulator::model()
   {
-    return part ? part->model : fdem_model;
+    return part->model;
   }
 
   const FDEMModel &
   Simulator::model() const
   {
-    return part ? part->model : fdem_model;
+    return part->model;
   }
 
   void
@@ -168,7 +168,11 @@ namespace fdem
       log << "Warning: " << w << "\n";
     for (const auto &o : parameters.overrides)
       log << "--set " << o << "\n";
-
+    if (!parameters.mesh.distributed)
+      log << "Warning: 'mesh/distributed = false' has no effect any more: "
+             "every process holds its own part of the mesh (one process "
+             "the whole of it), with the same results as the whole mesh on "
+             "every process had; remove the entry.\n";
   }
 
   unsigned int
@@ -189,52 +193,36 @@ namespace fdem
         }
       return n;
     };
-    // material ids that no block sets take the defaults
+    // Every run is a run on parts: process 0 meshes and lays the grains,
+    // then sends every process its part of the mesh (its tets and a layer
+    // of ghosts; one process: the whole mesh, no ghosts) and what it
+    // needs of the rest.
     unsigned int n_ids = 1;
-    if (parameters.mesh.distributed)
+    part = std::make_unique<LocalModel>(
+      [&](dealii::Triangulation<3> &serial) {
+        create_mesh(parameters.mesh, dir, serial);
+        mesh_hash = mesh_fingerprint(serial);
+        grains    = assign_grains(parameters.grains, serial);
+        n_ids     = material_ids(serial);
+      },
+      MPI_COMM_WORLD,
+      0,
+      parameters.physics != Parameters::Physics::thermal);
+    if (n_processes() > 1)
       {
-        // process 0 meshes and lays the grains, then sends the others
-        // their parts of the mesh and what they need of the rest
-        part = std::make_unique<LocalModel>(
-          [&](dealii::Triangulation<3> &serial) {
-            create_mesh(parameters.mesh, dir, serial);
-            mesh_hash = mesh_fingerprint(serial);
-            grains    = assign_grains(parameters.grains, serial);
-            n_ids     = material_ids(serial);
-          },
-          MPI_COMM_WORLD,
-          0,
-          parameters.physics != Parameters::Physics::thermal);
-        if (n_processes() > 1)
-          {
-            mesh_hash =
-              dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, mesh_hash, 0);
-            n_ids = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, n_ids, 0);
-            auto &g         = grains;
-            g.grain_of_cell = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
-                                                                g.grain_of_cell,
-                                                                0);
-            g.mineral_of_grain =
-              dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
-                                                g.mineral_of_grain,
-                                                0);
-            g.grain_volume = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
-                                                               g.grain_volume,
-                                                               0);
-          }
-      }
-    else
-      {
-        // process 0 meshes (gmsh writes the .msh to the output folder),
-        // the others read what it wrote: every process holds the same mesh
-        triangulation = std::make_unique<dealii::Triangulation<3>>();
-        on_first_process(
-          [&]() { create_mesh(parameters.mesh, dir, *triangulation); });
-        if (this_process() != 0)
-          create_mesh(parameters.mesh, dir, *triangulation, false);
-        mesh_hash = mesh_fingerprint(*triangulation);
-        grains    = assign_grains(parameters.grains, *triangulation);
-        n_ids     = material_ids(*triangulation);
+        mesh_hash =
+          dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, mesh_hash, 0);
+        n_ids = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, n_ids, 0);
+        auto &g         = grains;
+        g.grain_of_cell = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
+                                                            g.grain_of_cell,
+                                                            0);
+        g.mineral_of_grain =
+          dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
+                                            g.mineral_of_grain,
+                                            0);
+        g.grain_volume =
+          dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, g.grain_volume, 0);
       }
     return n_ids;
   }
@@ -242,25 +230,13 @@ namespace fdem
   void
   Simulator::set_up_mechanics()
   {
-    // Per-tet nodes: the DoFs of a discontinuous linear vector element.
-    if (part) // (the part's model is built: LocalModel)
-      {
-        auto &g = part->model.grain;
-        if (!grains.grain_of_cell.empty())
-          for (const unsigned int t : part->global_tet)
-            g.push_back(grains.grain_of_cell[t]);
-        grains.grain_of_cell.clear();
-      }
-    else
-      {
-        fe = std::make_unique<dealii::FESystem<3, 3>>(
-          dealii::FE_SimplexDGP<3>(1), 3);
-        dof_handler =
-          std::make_unique<dealii::DoFHandler<3>>(*triangulation);
-        dof_handler->distribute_dofs(*fe);
-        fdem_model.build(*triangulation, *dof_handler);
-        fdem_model.grain = grains.grain_of_cell;
-      }
+    // the part's model is built (LocalModel: its per-tet nodes are the
+    // DoFs of a discontinuous linear vector element); its grains
+    auto &g = part->model.grain;
+    if (!grains.grain_of_cell.empty())
+      for (const unsigned int t : part->global_tet)
+        g.push_back(grains.grain_of_cell[t]);
+    grains.grain_of_cell.clear();
     explicit_solver =
       make_mechanics(model(), parameters, MPI_COMM_WORLD, part.get());
     check_step_count();
@@ -278,35 +254,22 @@ namespace fdem
     // (on a part of the mesh, the heat numbers its nodes as the whole
     // mesh's: deal.II's DoFs of a part are numbered otherwise)
     thermal_fe          = std::make_unique<dealii::FE_SimplexP<3>>(1);
-    thermal_dof_handler = std::make_unique<dealii::DoFHandler<3>>(
-      part ? *part->triangulation : *triangulation);
+    thermal_dof_handler =
+      std::make_unique<dealii::DoFHandler<3>>(*part->triangulation);
     thermal_dof_handler->distribute_dofs(*thermal_fe);
     const auto thermal =
       parameters.material_parts(&Parameters::Material::thermal);
-    if (part)
-      {
-        if (!explicit_solver) // (the part has no model then)
-          heat_partition =
-            std::make_unique<TetRanges>(part->tet_ranges(MPI_COMM_WORLD));
-        heat_solver =
-          std::make_unique<HeatSolver>(*part->triangulation,
-                                       *thermal_dof_handler,
-                                       parameters.heat,
-                                       parameters.thermal_boundaries,
-                                       thermal,
-                                       rho,
-                                       part_tets(),
-                                       part->boundary_ids);
-      }
-    else
-      heat_solver =
-        std::make_unique<HeatSolver>(*triangulation,
-                                     *thermal_dof_handler,
-                                     parameters.heat,
-                                     parameters.thermal_boundaries,
-                                     thermal,
-                                     rho,
-                                     MPI_COMM_WORLD);
+    if (!explicit_solver) // (the part has no model then)
+      heat_partition =
+        std::make_unique<TetRanges>(part->tet_ranges(MPI_COMM_WORLD));
+    heat_solver = std::make_unique<HeatSolver>(*part->triangulation,
+                                               *thermal_dof_handler,
+                                               parameters.heat,
+                                               parameters.thermal_boundaries,
+                                               thermal,
+                                               rho,
+                                               part_tets(),
+                                               part->boundary_ids);
     print_thermal_summary();
   }
 
@@ -342,34 +305,22 @@ namespace fdem
   void
   Simulator::set_up_output(const bool resume)
   {
-    const auto &dir = parameters.output.directory;
-    // process 0 opens the files; the others' writer writes nothing
-    const auto make_output = [&]() {
-      // (a part of the mesh: its triangulation and DoFs, its own tets)
-      const dealii::DoFHandler<3> *dofs = !part ? dof_handler.get() :
-                                          explicit_solver ?
-                                                  part->dof_handler.get() :
-                                                  nullptr;
-      output = std::make_unique<OutputWriter>(parameters.output,
-                                              parameters.monitors,
-                                              part ? *part->triangulation :
-                                                     *triangulation,
-                                              dofs,
-                                              thermal_dof_handler.get(),
-                                              thermal_load != nullptr,
-                                              resume,
-                                              explicit_solver &&
-                                                explicit_solver->mass_scaled(),
-                                              part ? &part_tets() : nullptr);
-    };
-    if (part) // at once: finding the monitor points is collective there
-      collectively<InputError>(MPI_COMM_WORLD, make_output);
-    else
-      {
-        on_first_process(make_output);
-        if (this_process() != 0)
-          make_output();
-      }
+    // process 0 opens the files; the others' writer writes nothing. At
+    // once on every process: finding the monitor points is collective.
+    collectively<InputError>(MPI_COMM_WORLD, [&]() {
+      // the part's triangulation and DoFs (none without mechanics), its
+      // own tets
+      output = std::make_unique<OutputWriter>(
+        parameters.output,
+        parameters.monitors,
+        *part->triangulation,
+        explicit_solver ? part->dof_handler.get() : nullptr,
+        thermal_dof_handler.get(),
+        thermal_load != nullptr,
+        resume,
+        explicit_solver && explicit_solver->mass_scaled(),
+        &part_tets());
+    });
   }
 
   void

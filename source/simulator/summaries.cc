@@ -33,41 +33,33 @@ namespace fdem
   {
     const FDEMModel &m = model();
     const Partition &P = explicit_solver->partition();
-    // the whole mesh's counts: on parts of it, sums of the processes'
-    // own tets and joints (collective)
+    // the whole mesh's counts: sums of the processes' own tets and joints
+    // (collective)
     const auto sum = [&](const unsigned long n) {
-      return part ? dealii::Utilities::MPI::sum(n, MPI_COMM_WORLD) : n;
+      return dealii::Utilities::MPI::sum(n, MPI_COMM_WORLD);
     };
-    if (!part)
-      log << m.summary() << "\n";
-    else
-      {
-        double min[2] = {-m.min_edge, -m.min_height}, hi = m.max_edge;
-        MPI_Allreduce(
-          MPI_IN_PLACE, min, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-        const unsigned long held =
-          dealii::Utilities::MPI::max<unsigned long>(m.n_tets, MPI_COMM_WORLD);
-        const double megabytes =
-          dealii::Utilities::MPI::max(1e-6 * part->memory_consumption(),
-                                      MPI_COMM_WORLD);
-        log << "Mesh: " << part->n_global_tets << " tetrahedra, "
-            << part->n_global_joints << " joint elements, "
-            << sum(m.boundary_faces.size()) << " boundary faces, "
-            << 4ul * part->n_global_tets << " FDEM nodes\n"
-            << "      edge length " << -min[0] << " .. "
-            << dealii::Utilities::MPI::max(hi, MPI_COMM_WORLD)
-            << " m, smallest element height " << -min[1] << " m\n"
-            << "Distributed mesh: " << P.n_ranks << " parts; the largest holds "
-            << held << " tets (its own and the ghosts around them), "
-            << megabytes << " MB\n";
-      }
+    double min[2] = {-m.min_edge, -m.min_height}, hi = m.max_edge;
+    MPI_Allreduce(MPI_IN_PLACE, min, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    const unsigned long held =
+      dealii::Utilities::MPI::max<unsigned long>(m.n_tets, MPI_COMM_WORLD);
+    const double megabytes =
+      dealii::Utilities::MPI::max(1e-6 * part->memory_consumption(),
+                                  MPI_COMM_WORLD);
+    log << "Mesh: " << part->n_global_tets << " tetrahedra, "
+        << part->n_global_joints << " joint elements, "
+        << sum(m.boundary_faces.size()) << " boundary faces, "
+        << 4ul * part->n_global_tets << " FDEM nodes\n"
+        << "      edge length " << -min[0] << " .. "
+        << dealii::Utilities::MPI::max(hi, MPI_COMM_WORLD)
+        << " m, smallest element height " << -min[1] << " m\n";
+    if (P.n_ranks > 1)
+      log << "Distributed mesh: " << P.n_ranks << " parts; the largest holds "
+          << held << " tets (its own and the ghosts around them), "
+          << megabytes << " MB\n";
     std::vector<unsigned long> count(256, 0);
-    for (unsigned int t = part ? P.tet_begin : 0;
-         t < (part ? P.tet_end : m.n_tets);
-         ++t)
+    for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
       ++count[m.material[t]];
-    if (part)
-      MPI_Allreduce(MPI_IN_PLACE,
+    MPI_Allreduce(MPI_IN_PLACE,
                     count.data(),
                     count.size(),
                     MPI_UNSIGNED_LONG,
@@ -98,7 +90,7 @@ namespace fdem
       {
         unsigned long n = 0;
         for (unsigned int j = 0; j < m.n_joints; ++j)
-          n += m.grain_boundary(j) && (!part || P.owns_joint(j));
+          n += m.grain_boundary(j) && P.owns_joint(j);
         n             = sum(n);
         const auto &g = parameters.grain_boundary;
         log << "Grain boundaries (" << n
@@ -134,7 +126,7 @@ namespace fdem
   {
     const auto &h = *heat_solver;
     log << "Mesh: "
-        << (part ? part->n_global_tets : triangulation->n_active_cells())
+        << part->n_global_tets
         << " tetrahedra, " << thermal_dof_handler->n_dofs()
         << " temperature nodes\n";
     using Parameters::HeatSolverType;
@@ -152,16 +144,9 @@ namespace fdem
           << "', step " << h.time_step() << " s";
     else
       log << "Heat: steady (Trilinos CG + AMG)";
-    if (part)
+    if (n_processes() > 1)
       log << "; on the parts of the mesh of " << n_processes()
-          << " process(es)";
-    else if (n_processes() > 1)
-      log << (solver == HeatSolverType::explicit_nodal ?
-                "; in pieces: its own nodes on each of " :
-              solver == HeatSolverType::prescribed ?
-                "; the whole field on each of " :
-                "; the matrix's rows of its own nodes on each of ")
-          << n_processes() << " processes";
+          << " processes";
     log << "; output in '" << parameters.output.directory << "'" << std::endl;
   }
 } // namespace fdem

@@ -81,8 +81,8 @@ namespace fdem
     void
     write_checkpoint(std::uint64_t step);
 
-    /// The mechanics' model: the whole mesh's, or this process's part's
-    /// (mesh/distributed).
+    /// The mechanics' model: this process's part's (one process: the
+    /// whole mesh's).
     FDEMModel &
     model();
     const FDEMModel &
@@ -149,10 +149,6 @@ namespace fdem
           const std::function<void(std::function<void()>)> &write,
           double                                           &last_checkpoint,
           double                                           &last_progress);
-    /// With more than one process: make the mechanics' copies whole
-    /// (ExplicitSolver::synchronize) before anything reads them.
-    void
-    synchronize();
     /// What a statistics or monitor row or a snapshot in pieces reads
     /// besides what each process sums or writes of its own part: the
     /// breaks.
@@ -192,12 +188,8 @@ namespace fdem
 
     Parameters::All                           parameters;
     std::ostream                             &log;
-    std::unique_ptr<dealii::Triangulation<3>> triangulation;
-    std::unique_ptr<dealii::FESystem<3, 3>>   fe;
-    std::unique_ptr<dealii::DoFHandler<3>>    dof_handler;
-    FDEMModel                                 fdem_model;
-    /// with mesh/distributed: this process's part of the mesh, whose
-    /// model the mechanics run on (no triangulation, dof_handler then)
+    /// this process's part of the mesh (one process: the whole mesh),
+    /// whose model the mechanics run on
     std::unique_ptr<LocalModel> part;
     /// the part's tets by process when no mechanics has them (the heat
     /// alone on a part, whose LocalModel then has no FDEMModel)
