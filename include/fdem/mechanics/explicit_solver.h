@@ -350,11 +350,32 @@ namespace fdem
       T[8] += s;
     }
 
+    // The passes of advance() (Pass), each in the source file of its
+    // stage: mechanics/tet_forces.cc, joint_forces.cc and update.cc.
+
+    /// The tets' pass: each of this process's tets computes its forces
+    /// (advance_tets(), advance_tet()) and writes its own 4 nodes; the
+    /// viscous work per block of tets (tet_block_work).
+    void
+    compute_tet_forces();
+
+    /// The joints' pass: each joint with a tet here (advance_elastic_joints(),
+    /// advance_joint()) writes its own force buffer; the breaks found go to
+    /// pending_events in joint order.
+    void
+    compute_joint_forces();
+
     /// Each tet t0 <= t < t1 adds the forces of the intact joints on its
     /// faces to its nodes, face by face (the same order for any thread
     /// count).
     void
     gather_joint_forces(int t0, int t1);
+
+    /// The update's pass: the central-difference update with mass damping
+    /// (eq 1, 13) of this process's nodes with the dynamic masses @p m; the
+    /// damping work per block of nodes (node_block_work).
+    void
+    central_difference_update(const double *m);
 
     /// Whether a coordinate i0 <= i < i1 of a position or velocity is not
     /// finite or a node moved more than 10 domain sizes.
