@@ -138,6 +138,243 @@ namespace fdem
               }
           }
     }
+
+    /// What the elastic step of L intact joints reads besides their pair
+    /// forces and deltas, one joint per lane: its law's penalty, size,
+    /// strengths (the law's or the joint's Weibull draws), friction, the
+    /// law's softening at no damage, its plastic slip and last normal
+    /// stress, and the positions of its 6 nodes (faces a and b).
+    template <typename T>
+    struct ElasticJointInputs
+    {
+      T xa[3][3], xb[3][3];
+      T penalty, h, f_t, c, tan_phi, z, slip_pl[2], sigma_before;
+    };
+
+    /// The laws, strengths, sizes and last normal stresses of the L joints
+    /// @p j into @p in, as vectors where they are @p consecutive (and one
+    /// law if they share it); false, having read no more, if one of them
+    /// is not intact or has damage or a plastic length.
+    template <int L>
+    FDEM_KERNEL bool
+    read_elastic_joints(const FDEMModel              &model,
+                        const std::vector<JointLaw>  &joint_laws,
+                        const unsigned int           *j,
+                        const bool                    consecutive,
+                        ElasticJointInputs<Lanes<L>> &in)
+    {
+      using T         = Lanes<L>;
+      using V         = typename T::Vector;
+      const auto load = [&j](const std::vector<double> &a, T &to) {
+        __builtin_memcpy(&to.v, &a[j[0]], sizeof(V));
+      };
+      T &penalty = in.penalty, &h = in.h, &f_t = in.f_t, &c = in.c,
+        &tan_phi = in.tan_phi, &z = in.z, &sigma_before = in.sigma_before;
+      // lane l's law (its strengths the law's; Weibull draws are read below)
+      const auto lane_law = [&](const int l) {
+        const JointLaw &law = joint_laws[model.joint_material[j[l]]];
+        penalty[l]          = law.penalty;
+        tan_phi[l]          = law.tan_friction;
+        z[l]                = softening(law.law, 0.0);
+        f_t[l]              = law.tensile_strength;
+        c[l]                = law.cohesion;
+      };
+      const bool own = model.sampled_strengths;
+      if (consecutive)
+        {
+          // the same values as one lane at a time (below), read as
+          // vectors, and one law if the joints share it
+          std::uint64_t states[L / 8 + (L % 8 != 0)] = {};
+          __builtin_memcpy(states, &model.joint_state[j[0]], L);
+          for (const auto s : states)
+            if (s != 0) // FailureMode::intact is 0
+              return false;
+          T damage, length;
+          load(model.joint_damage, damage);
+          load(model.joint_plastic_length, length);
+          if (!((damage == 0.) & (length == 0.)).all())
+            return false;
+          if (internal::same_bytes<L>(&model.joint_material[j[0]]))
+            {
+              const JointLaw &law = joint_laws[model.joint_material[j[0]]];
+              penalty             = law.penalty;
+              tan_phi             = law.tan_friction;
+              z                   = softening(law.law, 0.0);
+              f_t                 = law.tensile_strength;
+              c                   = law.cohesion;
+            }
+          else
+            for (int l = 0; l < L; ++l)
+              lane_law(l);
+          if (own)
+            {
+              load(model.joint_tensile_strength, f_t);
+              load(model.joint_cohesion, c);
+            }
+          load(model.joint_size, h);
+          load(model.joint_normal_stress, sigma_before);
+        }
+      else
+        {
+          for (int l = 0; l < L; ++l)
+            if (model.joint_state[j[l]] != FailureMode::intact ||
+                model.joint_damage[j[l]] != 0 ||
+                model.joint_plastic_length[j[l]] != 0)
+              return false;
+          for (int l = 0; l < L; ++l)
+            {
+              lane_law(l);
+              if (own)
+                {
+                  f_t[l] = model.joint_tensile_strength[j[l]];
+                  c[l]   = model.joint_cohesion[j[l]];
+                }
+              h[l]            = model.joint_size[j[l]];
+              sigma_before[l] = model.joint_normal_stress[j[l]];
+            }
+        }
+      return true;
+    }
+
+    /// The plastic slips of the L joints @p j and the positions @p x of
+    /// their nodes into @p in, with AVX-512 by shuffles.
+    template <int L>
+    FDEM_KERNEL void
+    read_joint_slips_and_nodes(const FDEMModel              &model,
+                               const unsigned int           *j,
+                               const double                 *x,
+                               [[maybe_unused]] const bool   consecutive,
+                               ElasticJointInputs<Lanes<L>> &in)
+    {
+      auto &slip_pl = in.slip_pl;
+#if defined(__AVX512F__)
+      if (consecutive)
+        {
+          // the 8 joints' (s_0, s_1) pairs as two vectors, split into s_0
+          // and s_1 (on this path they are 0: a plastic slip comes with a
+          // plastic length; read all the same, for the bits of -0)
+          static_assert(L == 8, "8 lanes with AVX-512");
+          Eight lo, hi;
+          __builtin_memcpy(&lo, &model.joint_plastic_slip[2 * j[0]], 64);
+          __builtin_memcpy(&hi, &model.joint_plastic_slip[2 * j[0] + 8], 64);
+          slip_pl[0].v =
+            __builtin_shufflevector(lo, hi, 0, 2, 4, 6, 8, 10, 12, 14);
+          slip_pl[1].v =
+            __builtin_shufflevector(lo, hi, 1, 3, 5, 7, 9, 11, 13, 15);
+        }
+      else
+#endif
+        for (int l = 0; l < L; ++l)
+          {
+            slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
+            slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
+          }
+#if defined(__AVX512F__)
+      if constexpr (L == 8)
+        for (unsigned int p = 0; p < 6; ++p)
+          {
+            // node p (of faces a and b) of the 8 joints: x, y, z of each
+            // to lanes
+            const double *row[8];
+            for (int l = 0; l < 8; ++l)
+              row[l] = x + 3 * model.joint_nodes[j[l]][p];
+            Eight c[4];
+            internal::rows_to_lanes(row, c, 0x7);
+            auto &n = p < 3 ? in.xa[p] : in.xb[p - 3];
+            for (unsigned int d = 0; d < 3; ++d)
+              n[d].v = c[d];
+          }
+      else
+#endif
+        for (int l = 0; l < L; ++l)
+          {
+            const auto &jn = model.joint_nodes[j[l]];
+            for (unsigned int p = 0; p < 3; ++p)
+              for (unsigned int d = 0; d < 3; ++d)
+                {
+                  in.xa[p][d][l] = x[3 * jn[p] + d];
+                  in.xb[p][d][l] = x[3 * jn[3 + p] + d];
+                }
+          }
+    }
+
+    /// The elastic step's results of the L joints @p j: their pair forces
+    /// @p fp and deltas, work, normal stress and with @p diagnostics their
+    /// shear stress, opening and slip; as vectors where they are
+    /// @p consecutive, each lane the operations of the loop over the
+    /// joints.
+    template <bool diagnostics, int L>
+    FDEM_KERNEL void
+    store_elastic_joints(FDEMModel                         &model,
+                         const unsigned int                *j,
+                         const bool                         consecutive,
+                         const Lanes<L>                     fp[3][3],
+                         const JointKinematicsOf<Lanes<L>> &jk,
+                         const Lanes<L>                    &normal_stress,
+                         const Lanes<L>                    &shear_stress)
+    {
+      using T                  = Lanes<L>;
+      using V                  = typename T::Vector;
+      constexpr unsigned int S = FDEMModel::pair_group;
+      static_assert(S % L == 0, "a group holds whole lanes of joints");
+      if (consecutive)
+        {
+          // L consecutive joints in one group (the common case): their
+          // values as vectors, each lane the operations of the loop below
+          double *F = &model.joint_force[FDEMModel::pair_value(j[0], 0)];
+          double *D = &model.joint_delta[FDEMModel::pair_value(j[0], 0)];
+          T       work(0.);
+          for (unsigned int p = 0; p < 3; ++p)
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                const unsigned int i = S * (3 * p + d);
+                T                  f_old, d_old;
+                __builtin_memcpy(&f_old.v, F + i, sizeof(V));
+                __builtin_memcpy(&d_old.v, D + i, sizeof(V));
+                work += 0.5 * (fp[p][d] + f_old) * (jk.delta[p][d] - d_old);
+                __builtin_memcpy(F + i, &fp[p][d].v, sizeof(V));
+                __builtin_memcpy(D + i, &jk.delta[p][d].v, sizeof(V));
+              }
+          const auto store = [&j](std::vector<double> &a, const T &value) {
+            __builtin_memcpy(&a[j[0]], &value.v, sizeof(V));
+          };
+          T w;
+          __builtin_memcpy(&w.v, &model.joint_work[j[0]], sizeof(V));
+          store(model.joint_work, w + (work - 0.)); // - handed, as below
+          store(model.joint_normal_stress, normal_stress);
+          if constexpr (diagnostics)
+            {
+              store(model.joint_shear_stress, shear_stress);
+              store(model.joint_opening, jk.opening);
+              store(model.joint_slip, jk.slip);
+            }
+          return;
+        }
+      for (int l = 0; l < L; ++l)
+        {
+          double *fj   = &model.joint_force[FDEMModel::pair_value(j[l], 0)];
+          double *dj   = &model.joint_delta[FDEMModel::pair_value(j[l], 0)];
+          double  work = 0;
+          for (unsigned int p = 0; p < 3; ++p)
+            for (unsigned int d = 0; d < 3; ++d)
+              {
+                const unsigned int i = S * (3 * p + d);
+                work +=
+                  0.5 * (fp[p][d][l] + fj[i]) * (jk.delta[p][d][l] - dj[i]);
+                fj[i] = fp[p][d][l];
+                dj[i] = jk.delta[p][d][l];
+              }
+          const double handed = 0; // as advance_joint: none, nothing broke
+          model.joint_work[j[l]] += work - handed;
+          model.joint_normal_stress[j[l]] = normal_stress[l];
+          if constexpr (diagnostics)
+            {
+              model.joint_shear_stress[j[l]] = shear_stress[l];
+              model.joint_opening[j[l]]      = jk.opening[l];
+              model.joint_slip[j[l]]         = jk.slip[l];
+            }
+        }
+    }
   } // namespace
 
   void
@@ -301,133 +538,21 @@ namespace fdem
   {
     constexpr int L = joint_lanes;
     using T         = Lanes<L>;
-    using V         = typename T::Vector;
     // L consecutive joints from a multiple of L (one process: always)
     const bool consecutive = j[0] % L == 0 && j[L - 1] == j[0] + L - 1;
-    const auto load        = [&j](const std::vector<double> &a, T &to) {
-      __builtin_memcpy(&to.v, &a[j[0]], sizeof(V));
-    };
-    T xa[3][3], xb[3][3];
-    T penalty, h, f_t, c, tan_phi, z, slip_pl[2], sigma_before;
-    // lane l's law (its strengths the law's; Weibull draws are read below)
-    const auto lane_law = [&](const int l) {
-      const JointLaw &law = joint_laws[model.joint_material[j[l]]];
-      penalty[l]          = law.penalty;
-      tan_phi[l]          = law.tan_friction;
-      z[l]                = softening(law.law, 0.0);
-      f_t[l]              = law.tensile_strength;
-      c[l]                = law.cohesion;
-    };
-    const bool own = model.sampled_strengths;
-    if (consecutive)
-      {
-        // the same values as one lane at a time (below), read as vectors,
-        // and one law if the joints share it
-        std::uint64_t states[L / 8 + (L % 8 != 0)] = {};
-        __builtin_memcpy(states, &model.joint_state[j[0]], L);
-        for (const auto s : states)
-          if (s != 0) // FailureMode::intact is 0
-            return false;
-        T damage, length;
-        load(model.joint_damage, damage);
-        load(model.joint_plastic_length, length);
-        if (!((damage == 0.) & (length == 0.)).all())
-          return false;
-        if (internal::same_bytes<L>(&model.joint_material[j[0]]))
-          {
-            const JointLaw &law = joint_laws[model.joint_material[j[0]]];
-            penalty             = law.penalty;
-            tan_phi             = law.tan_friction;
-            z                   = softening(law.law, 0.0);
-            f_t                 = law.tensile_strength;
-            c                   = law.cohesion;
-          }
-        else
-          for (int l = 0; l < L; ++l)
-            lane_law(l);
-        if (own)
-          {
-            load(model.joint_tensile_strength, f_t);
-            load(model.joint_cohesion, c);
-          }
-        load(model.joint_size, h);
-        load(model.joint_normal_stress, sigma_before);
-      }
-    else
-      {
-        for (int l = 0; l < L; ++l)
-          if (model.joint_state[j[l]] != FailureMode::intact ||
-              model.joint_damage[j[l]] != 0 ||
-              model.joint_plastic_length[j[l]] != 0)
-            return false;
-        for (int l = 0; l < L; ++l)
-          {
-            lane_law(l);
-            if (own)
-              {
-                f_t[l] = model.joint_tensile_strength[j[l]];
-                c[l]   = model.joint_cohesion[j[l]];
-              }
-            h[l]            = model.joint_size[j[l]];
-            sigma_before[l] = model.joint_normal_stress[j[l]];
-          }
-      }
-#if defined(__AVX512F__)
-    if (consecutive)
-      {
-        // the 8 joints' (s_0, s_1) pairs as two vectors, split into s_0
-        // and s_1 (on this path they are 0: a plastic slip comes with a
-        // plastic length; read all the same, for the bits of -0)
-        static_assert(L == 8, "8 lanes with AVX-512");
-        Eight lo, hi;
-        __builtin_memcpy(&lo, &model.joint_plastic_slip[2 * j[0]], 64);
-        __builtin_memcpy(&hi, &model.joint_plastic_slip[2 * j[0] + 8], 64);
-        slip_pl[0].v =
-          __builtin_shufflevector(lo, hi, 0, 2, 4, 6, 8, 10, 12, 14);
-        slip_pl[1].v =
-          __builtin_shufflevector(lo, hi, 1, 3, 5, 7, 9, 11, 13, 15);
-      }
-    else
-#endif
-      for (int l = 0; l < L; ++l)
-        {
-          slip_pl[0][l] = model.joint_plastic_slip[2 * j[l]];
-          slip_pl[1][l] = model.joint_plastic_slip[2 * j[l] + 1];
-        }
-#if defined(__AVX512F__)
-    if constexpr (L == 8)
-      for (unsigned int p = 0; p < 6; ++p)
-        {
-          // node p (of faces a and b) of the 8 joints: x, y, z of each to
-          // lanes
-          const double *row[8];
-          for (int l = 0; l < 8; ++l)
-            row[l] = x + 3 * model.joint_nodes[j[l]][p];
-          Eight c[4];
-          internal::rows_to_lanes(row, c, 0x7);
-          auto &n = p < 3 ? xa[p] : xb[p - 3];
-          for (unsigned int d = 0; d < 3; ++d)
-            n[d].v = c[d];
-        }
-    else
-#endif
-      for (int l = 0; l < L; ++l)
-        {
-          const auto &jn = model.joint_nodes[j[l]];
-          for (unsigned int p = 0; p < 3; ++p)
-            for (unsigned int d = 0; d < 3; ++d)
-              {
-                xa[p][d][l] = x[3 * jn[p] + d];
-                xb[p][d][l] = x[3 * jn[3 + p] + d];
-              }
-        }
-    const JointKinematicsOf<T>  jk = joint_kinematics_of<T>(xa, xb);
+    ElasticJointInputs<T> in;
+    if (!read_elastic_joints<L>(model, joint_laws, j, consecutive, in))
+      return false;
+    read_joint_slips_and_nodes<L>(model, j, x, consecutive, in);
+    const T &penalty = in.penalty, &h = in.h, &f_t = in.f_t, &c = in.c,
+            &tan_phi = in.tan_phi, &z = in.z, &sigma_before = in.sigma_before;
+    const JointKinematicsOf<T>  jk = joint_kinematics_of<T>(in.xa, in.xb);
     const JointElasticLimits<T> lim =
       joint_elastic_limits(penalty, h, f_t, c, tan_phi, sigma_before);
     const T &k = lim.k, &o_p = lim.o_p, &s_p = lim.s_p;
     const T  sigma_trial = k * jk.opening;
-    const T  se[2]       = {jk.slip_local[0] - slip_pl[0],
-                            jk.slip_local[1] - slip_pl[1]};
+    const T  se[2]       = {jk.slip_local[0] - in.slip_pl[0],
+                            jk.slip_local[1] - in.slip_pl[1]};
     const T  se_n        = sqrt(se[0] * se[0] + se[1] * se[1]);
     if (!(jk.opening <= o_p).all() || !(se_n <= s_p).all())
       return false;
@@ -455,64 +580,8 @@ namespace fdem
         for (unsigned int d = 0; d < 3; ++d)
           fp[p][d] = f[d];
       }
-    constexpr unsigned int S = FDEMModel::pair_group;
-    static_assert(S % L == 0, "a group holds whole lanes of joints");
-    if (consecutive)
-      {
-        // L consecutive joints in one group (the common case): their
-        // values as vectors, each lane the operations of the loop below
-        double *F = &model.joint_force[FDEMModel::pair_value(j[0], 0)];
-        double *D = &model.joint_delta[FDEMModel::pair_value(j[0], 0)];
-        T       work(0.);
-        for (unsigned int p = 0; p < 3; ++p)
-          for (unsigned int d = 0; d < 3; ++d)
-            {
-              const unsigned int i = S * (3 * p + d);
-              T                  f_old, d_old;
-              __builtin_memcpy(&f_old.v, F + i, sizeof(V));
-              __builtin_memcpy(&d_old.v, D + i, sizeof(V));
-              work += 0.5 * (fp[p][d] + f_old) * (jk.delta[p][d] - d_old);
-              __builtin_memcpy(F + i, &fp[p][d].v, sizeof(V));
-              __builtin_memcpy(D + i, &jk.delta[p][d].v, sizeof(V));
-            }
-        const auto store = [&j](std::vector<double> &a, const T &value) {
-          __builtin_memcpy(&a[j[0]], &value.v, sizeof(V));
-        };
-        T w;
-        __builtin_memcpy(&w.v, &model.joint_work[j[0]], sizeof(V));
-        store(model.joint_work, w + (work - 0.)); // - handed, as below
-        store(model.joint_normal_stress, normal_stress);
-        if constexpr (diagnostics)
-          {
-            store(model.joint_shear_stress, shear_stress);
-            store(model.joint_opening, jk.opening);
-            store(model.joint_slip, jk.slip);
-          }
-        return true;
-      }
-    for (int l = 0; l < L; ++l)
-      {
-        double *fj   = &model.joint_force[FDEMModel::pair_value(j[l], 0)];
-        double *dj   = &model.joint_delta[FDEMModel::pair_value(j[l], 0)];
-        double  work = 0;
-        for (unsigned int p = 0; p < 3; ++p)
-          for (unsigned int d = 0; d < 3; ++d)
-            {
-              const unsigned int i = S * (3 * p + d);
-              work += 0.5 * (fp[p][d][l] + fj[i]) * (jk.delta[p][d][l] - dj[i]);
-              fj[i] = fp[p][d][l];
-              dj[i] = jk.delta[p][d][l];
-            }
-        const double handed = 0; // as advance_joint: none, nothing broke
-        model.joint_work[j[l]] += work - handed;
-        model.joint_normal_stress[j[l]] = normal_stress[l];
-        if constexpr (diagnostics)
-          {
-            model.joint_shear_stress[j[l]] = shear_stress[l];
-            model.joint_opening[j[l]]      = jk.opening[l];
-            model.joint_slip[j[l]]         = jk.slip[l];
-          }
-      }
+    store_elastic_joints<diagnostics, L>(
+      model, j, consecutive, fp, jk, normal_stress, shear_stress);
     return true;
   }
 
