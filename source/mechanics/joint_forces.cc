@@ -139,37 +139,31 @@ namespace fdem
           }
     }
 
-    /// What the elastic step of L intact joints reads besides their pair
-    /// forces and deltas, one joint per lane: its law's penalty, size,
-    /// strengths (the law's or the joint's Weibull draws), friction, the
-    /// law's softening at no damage, its plastic slip and last normal
-    /// stress, and the positions of its 6 nodes (faces a and b).
-    template <typename T>
-    struct ElasticJointInputs
-    {
-      T xa[3][3], xb[3][3];
-      T penalty, h, f_t, c, tan_phi, z, slip_pl[2], sigma_before;
-    };
-
-    /// The laws, strengths, sizes and last normal stresses of the L joints
-    /// @p j into @p in, as vectors where they are @p consecutive (and one
+    /// The elastic step's inputs of the L intact joints @p j, one joint per
+    /// lane: their laws' penalty, friction and softening at no damage, their
+    /// strengths (the law's or the joint's Weibull draws), sizes and last
+    /// normal stresses, as vectors where they are @p consecutive (and one
     /// law if they share it); false, having read no more, if one of them
     /// is not intact or has damage or a plastic length.
     template <int L>
     FDEM_KERNEL bool
-    read_elastic_joints(const FDEMModel              &model,
-                        const std::vector<JointLaw>  &joint_laws,
-                        const unsigned int           *j,
-                        const bool                    consecutive,
-                        ElasticJointInputs<Lanes<L>> &in)
+    read_elastic_joints(const FDEMModel             &model,
+                        const std::vector<JointLaw> &joint_laws,
+                        const unsigned int          *j,
+                        const bool                   consecutive,
+                        Lanes<L>                    &penalty,
+                        Lanes<L>                    &h,
+                        Lanes<L>                    &f_t,
+                        Lanes<L>                    &c,
+                        Lanes<L>                    &tan_phi,
+                        Lanes<L>                    &z,
+                        Lanes<L>                    &sigma_before)
     {
       using T         = Lanes<L>;
       using V         = typename T::Vector;
       const auto load = [&j](const std::vector<double> &a, T &to) {
         __builtin_memcpy(&to.v, &a[j[0]], sizeof(V));
       };
-      T &penalty = in.penalty, &h = in.h, &f_t = in.f_t, &c = in.c,
-        &tan_phi = in.tan_phi, &z = in.z, &sigma_before = in.sigma_before;
       // lane l's law (its strengths the law's; Weibull draws are read below)
       const auto lane_law = [&](const int l) {
         const JointLaw &law = joint_laws[model.joint_material[j[l]]];
@@ -236,17 +230,19 @@ namespace fdem
       return true;
     }
 
-    /// The plastic slips of the L joints @p j and the positions @p x of
-    /// their nodes into @p in, with AVX-512 by shuffles.
+    /// The plastic slips @p slip_pl of the L joints @p j and the positions
+    /// @p x of their nodes (faces a and b: @p xa, @p xb), with AVX-512 by
+    /// shuffles.
     template <int L>
     FDEM_KERNEL void
-    read_joint_slips_and_nodes(const FDEMModel              &model,
-                               const unsigned int           *j,
-                               const double                 *x,
-                               [[maybe_unused]] const bool   consecutive,
-                               ElasticJointInputs<Lanes<L>> &in)
+    read_joint_slips_and_nodes(const FDEMModel            &model,
+                               const unsigned int         *j,
+                               const double               *x,
+                               [[maybe_unused]] const bool consecutive,
+                               Lanes<L> (&slip_pl)[2],
+                               Lanes<L> (&xa)[3][3],
+                               Lanes<L> (&xb)[3][3])
     {
-      auto &slip_pl = in.slip_pl;
 #if defined(__AVX512F__)
       if (consecutive)
         {
@@ -280,7 +276,7 @@ namespace fdem
               row[l] = x + 3 * model.joint_nodes[j[l]][p];
             Eight c[4];
             internal::rows_to_lanes(row, c, 0x7);
-            auto &n = p < 3 ? in.xa[p] : in.xb[p - 3];
+            auto &n = p < 3 ? xa[p] : xb[p - 3];
             for (unsigned int d = 0; d < 3; ++d)
               n[d].v = c[d];
           }
@@ -292,8 +288,8 @@ namespace fdem
             for (unsigned int p = 0; p < 3; ++p)
               for (unsigned int d = 0; d < 3; ++d)
                 {
-                  in.xa[p][d][l] = x[3 * jn[p] + d];
-                  in.xb[p][d][l] = x[3 * jn[3 + p] + d];
+                  xa[p][d][l] = x[3 * jn[p] + d];
+                  xb[p][d][l] = x[3 * jn[3 + p] + d];
                 }
           }
     }
@@ -540,19 +536,28 @@ namespace fdem
     using T         = Lanes<L>;
     // L consecutive joints from a multiple of L (one process: always)
     const bool consecutive = j[0] % L == 0 && j[L - 1] == j[0] + L - 1;
-    ElasticJointInputs<T> in;
-    if (!read_elastic_joints<L>(model, joint_laws, j, consecutive, in))
+    T          xa[3][3], xb[3][3];
+    T          penalty, h, f_t, c, tan_phi, z, slip_pl[2], sigma_before;
+    if (!read_elastic_joints<L>(model,
+                                joint_laws,
+                                j,
+                                consecutive,
+                                penalty,
+                                h,
+                                f_t,
+                                c,
+                                tan_phi,
+                                z,
+                                sigma_before))
       return false;
-    read_joint_slips_and_nodes<L>(model, j, x, consecutive, in);
-    const T &penalty = in.penalty, &h = in.h, &f_t = in.f_t, &c = in.c,
-            &tan_phi = in.tan_phi, &z = in.z, &sigma_before = in.sigma_before;
-    const JointKinematicsOf<T>  jk = joint_kinematics_of<T>(in.xa, in.xb);
+    read_joint_slips_and_nodes<L>(model, j, x, consecutive, slip_pl, xa, xb);
+    const JointKinematicsOf<T>  jk = joint_kinematics_of<T>(xa, xb);
     const JointElasticLimits<T> lim =
       joint_elastic_limits(penalty, h, f_t, c, tan_phi, sigma_before);
     const T &k = lim.k, &o_p = lim.o_p, &s_p = lim.s_p;
     const T  sigma_trial = k * jk.opening;
-    const T  se[2]       = {jk.slip_local[0] - in.slip_pl[0],
-                            jk.slip_local[1] - in.slip_pl[1]};
+    const T  se[2]       = {jk.slip_local[0] - slip_pl[0],
+                            jk.slip_local[1] - slip_pl[1]};
     const T  se_n        = sqrt(se[0] * se[0] + se[1] * se[1]);
     if (!(jk.opening <= o_p).all() || !(se_n <= s_p).all())
       return false;
