@@ -126,8 +126,8 @@ namespace fdem
       return;
     l.settled = 1;
     log << "Settled at coupled step " << heat.step << " (t = " << heat.time
-        << " s): no joint has softened further or broken for "
-        << l.settled_for << " coupled steps, no temperature changes faster "
+        << " s): no joint has softened further or broken for " << l.settled_for
+        << " coupled steps, no temperature changes faster "
         << "than " << heat.temperature_rate() << " degC/s and kinetic / "
         << "elastic energy is " << ratio
         << "; stopping here ('coupling/stop when settled')." << std::endl;

@@ -12,16 +12,11 @@ namespace fdem
     , heat(heat_solver)
     , parts(partition)
   {
-    if (!parts.is_part())
-      heat.enable_splitting();
-    else
-      {
-        // (the part's tets' global ids, for the heat's checkpoints)
-        std::vector<std::uint32_t> global(model.n_tets);
-        for (unsigned int t = 0; t < model.n_tets; ++t)
-          global[t] = parts.global_tet(t);
-        heat.enable_splitting(&global);
-      }
+    // (the part's tets' global ids, for the heat's checkpoints)
+    std::vector<std::uint32_t> global(model.n_tets);
+    for (unsigned int t = 0; t < model.n_tets; ++t)
+      global[t] = parts.global_tet(t);
+    heat.enable_splitting(global);
   }
 
   void

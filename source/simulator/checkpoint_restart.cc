@@ -124,8 +124,8 @@ namespace fdem
                                       heat_solver.get());
         m << " The last good state (step " << last_good_step << ", t = " << t
           << " s) is in '" << dir << "/last_good_state."
-          << (n_processes() > 1 ? "pvtu" : "vtu") << "' and, to resume from, in '" << file
-          << "'.";
+          << (n_processes() > 1 ? "pvtu" : "vtu")
+          << "' and, to resume from, in '" << file << "'.";
       }
     catch (const std::exception &e)
       {
@@ -270,4 +270,3 @@ namespace fdem
         << std::endl;
   }
 } // namespace fdem
-

@@ -6,18 +6,18 @@
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/exceptions.h>
 #include <fdem/base/mpi_tools.h>
+#include <fdem/base/thread_balancer.h>
 #include <fdem/discretization/local_model.h>
 #include <fdem/output/output_writer.h>
 #include <fdem/simulator/simulator.h>
-#include <fdem/base/thread_balancer.h>
 
 #include "steppers.h"
 
-#include <csignal>
-#include <cstdlib>
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -108,8 +108,8 @@ namespace fdem
     p.summary();
     log << "Wall time " << wall_time() - start << " s";
     for (unsigned int i = 0; i < parts.size(); ++i)
-      log << (i == 0 ? ": " : ", ") << parts[i].first << " "
-          << parts[i].second << " s";
+      log << (i == 0 ? ": " : ", ") << parts[i].first << " " << parts[i].second
+          << " s";
     if (parameters.n_threads > 1)
       log << "; " << parameters.n_threads << " threads in "
           << std::lround(100 * thread_share)

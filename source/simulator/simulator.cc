@@ -198,7 +198,7 @@ namespace fdem
     // of ghosts; one process: the whole mesh, no ghosts) and what it
     // needs of the rest.
     unsigned int n_ids = 1;
-    part = std::make_unique<LocalModel>(
+    part               = std::make_unique<LocalModel>(
       [&](dealii::Triangulation<3> &serial) {
         create_mesh(parameters.mesh, dir, serial);
         mesh_hash = mesh_fingerprint(serial);
@@ -212,11 +212,10 @@ namespace fdem
       {
         mesh_hash =
           dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, mesh_hash, 0);
-        n_ids = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, n_ids, 0);
-        auto &g         = grains;
-        g.grain_of_cell = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
-                                                            g.grain_of_cell,
-                                                            0);
+        n_ids   = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, n_ids, 0);
+        auto &g = grains;
+        g.grain_of_cell =
+          dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, g.grain_of_cell, 0);
         g.mineral_of_grain =
           dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD,
                                             g.mineral_of_grain,
@@ -253,7 +252,7 @@ namespace fdem
     // Temperatures on the mesh vertices: the DoFs of FE_SimplexP(1).
     // (on a part of the mesh, the heat numbers its nodes as the whole
     // mesh's: deal.II's DoFs of a part are numbered otherwise)
-    thermal_fe          = std::make_unique<dealii::FE_SimplexP<3>>(1);
+    thermal_fe = std::make_unique<dealii::FE_SimplexP<3>>(1);
     thermal_dof_handler =
       std::make_unique<dealii::DoFHandler<3>>(*part->triangulation);
     thermal_dof_handler->distribute_dofs(*thermal_fe);
@@ -290,16 +289,17 @@ namespace fdem
                                           model(),
                                           explicit_solver->partition());
     if (thermal_load)
-      coupled_step = std::make_unique<CoupledStep>(
-        parameters.coupling,
-        parameters.heat.solver == Parameters::HeatSolverType::steady,
-        *explicit_solver,
-        *heat_solver,
-        *thermal_load,
-        crack_conduction.get(),
-        model(),
-        loop.coupled,
-        log);
+      coupled_step =
+        std::make_unique<CoupledStep>(parameters.coupling,
+                                      parameters.heat.solver ==
+                                        Parameters::HeatSolverType::steady,
+                                      *explicit_solver,
+                                      *heat_solver,
+                                      *thermal_load,
+                                      crack_conduction.get(),
+                                      model(),
+                                      loop.coupled,
+                                      log);
   }
 
   void

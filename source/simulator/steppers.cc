@@ -258,9 +258,8 @@ namespace fdem
         if (c.crack_conduction)
           c.log << "Cracks: " << h.n_thermal_nodes() - c.n_vertex_nodes
                 << " thermal nodes split off, "
-                << c.crack_conduction->touching()
-                << " broken joints touching, " << h.crack_heat()
-                << " J crossed cracks; " << h.sub_steps()
+                << c.crack_conduction->touching() << " broken joints touching, "
+                << h.crack_heat() << " J crossed cracks; " << h.sub_steps()
                 << " explicit heat sub-steps per step" << std::endl;
       }
       std::vector<std::pair<std::string, double>>
@@ -281,12 +280,12 @@ namespace fdem
       }
 
     private:
-      const StepperContext          c;
-      ExplicitSolver               &s;
-      HeatSolver                   &h;
-      CoupledStep                  &coupled;
-      const CoupledStep::Counters  &counters;
-      const std::uint64_t           mech_at_start;
+      const StepperContext         c;
+      ExplicitSolver              &s;
+      HeatSolver                  &h;
+      CoupledStep                 &coupled;
+      const CoupledStep::Counters &counters;
+      const std::uint64_t          mech_at_start;
     };
   } // namespace
 

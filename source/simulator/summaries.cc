@@ -54,17 +54,17 @@ namespace fdem
         << " m, smallest element height " << -min[1] << " m\n";
     if (P.n_ranks > 1)
       log << "Distributed mesh: " << P.n_ranks << " parts; the largest holds "
-          << held << " tets (its own and the ghosts around them), "
-          << megabytes << " MB\n";
+          << held << " tets (its own and the ghosts around them), " << megabytes
+          << " MB\n";
     std::vector<unsigned long> count(256, 0);
     for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
       ++count[m.material[t]];
     MPI_Allreduce(MPI_IN_PLACE,
-                    count.data(),
-                    count.size(),
-                    MPI_UNSIGNED_LONG,
-                    MPI_SUM,
-                    MPI_COMM_WORLD);
+                  count.data(),
+                  count.size(),
+                  MPI_UNSIGNED_LONG,
+                  MPI_SUM,
+                  MPI_COMM_WORLD);
     std::map<unsigned int, unsigned long> per_material;
     for (unsigned int id = 0; id < count.size(); ++id)
       if (count[id] > 0)
@@ -125,10 +125,8 @@ namespace fdem
   Simulator::print_thermal_summary() const
   {
     const auto &h = *heat_solver;
-    log << "Mesh: "
-        << part->n_global_tets
-        << " tetrahedra, " << thermal_dof_handler->n_dofs()
-        << " temperature nodes\n";
+    log << "Mesh: " << part->n_global_tets << " tetrahedra, "
+        << thermal_dof_handler->n_dofs() << " temperature nodes\n";
     using Parameters::HeatSolverType;
     const auto solver = parameters.heat.solver;
     if (solver == HeatSolverType::explicit_nodal)
@@ -145,8 +143,7 @@ namespace fdem
     else
       log << "Heat: steady (Trilinos CG + AMG)";
     if (n_processes() > 1)
-      log << "; on the parts of the mesh of " << n_processes()
-          << " processes";
+      log << "; on the parts of the mesh of " << n_processes() << " processes";
     log << "; output in '" << parameters.output.directory << "'" << std::endl;
   }
 } // namespace fdem

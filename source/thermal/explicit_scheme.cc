@@ -22,18 +22,9 @@ namespace fdem
               const bool           threads,
               const F             &f)
     {
-      if (list)
-        {
 #pragma omp parallel for schedule(static) if (threads)
-          for (int i = 0; i < n; ++i)
-            f(list[i]);
-        }
-      else
-        {
-#pragma omp parallel for schedule(static) if (threads)
-          for (int i = 0; i < n; ++i)
-            f(static_cast<std::uint32_t>(i));
-        }
+      for (int i = 0; i < n; ++i)
+        f(list[i]);
     }
   } // namespace
 
@@ -64,7 +55,7 @@ namespace fdem
     for (const auto &cell : tria.active_cell_iterators())
       {
         const unsigned int t = cell->active_cell_index();
-        if (on_part && !ranges.owns_tet(t))
+        if (!ranges.owns_tet(t))
           continue;
         const auto  &mat  = materials[cell->material_id()];
         const double rc   = density[cell->material_id()] * mat.specific_heat;
@@ -75,8 +66,8 @@ namespace fdem
           std::min(paper_critical_step,
                    1. / (kmax / rc / (L * L) + h_tet[t] / (rc * L)));
       }
-    if (on_part) // the smallest of the whole mesh
-      paper_critical_step = -ranges.max(-paper_critical_step);
+    // the smallest of the whole mesh
+    paper_critical_step = -ranges.max(-paper_critical_step);
   }
 
   void
@@ -126,7 +117,6 @@ namespace fdem
   void
   HeatSolver::explicit_step(const double k)
   {
-    in_sync = !pieces;
     for (const auto n : own_boundary_nodes)
       node_step_in[n] = 0;
     for (unsigned int s = 0; s < n_sub_steps; ++s)
@@ -144,9 +134,9 @@ namespace fdem
     const bool    threads = static_cast<int>(n_tets) > parallel_threshold;
     double *const T       = temperature.data();
 
-    // on one process every tet and node, in order
-    const std::uint32_t *tets  = pieces ? work_tets.data() : nullptr;
-    const std::uint32_t *nodes = pieces ? own_nodes.data() : nullptr;
+    // the tets this process computes and its own nodes
+    const std::uint32_t *tets  = work_tets.data();
+    const std::uint32_t *nodes = own_nodes.data();
     const std::uint32_t *tn    = tet_nodes.data();
     const auto          *K     = conductance.data();
     double *const        tq    = tet_heat.data();
@@ -181,7 +171,7 @@ namespace fdem
         const double v0 = fun.value(face.centre, time, 0);
         const double v1 = conv ? fun.value(face.centre, time, 1) : 0;
         for (const auto n : face.nodes)
-          if (!pieces || own_node[n])
+          if (own_node[n])
             {
               const double q = (conv ? v0 * (v1 - T[n]) : v0) * face.area / 3.;
               node_heat[n] += q;
@@ -211,8 +201,7 @@ namespace fdem
     });
     time += h;
     apply_fixed_temperatures(time, true);
-    if (pieces)
-      receive_temperatures();
+    receive_temperatures();
   }
 
   double
@@ -245,8 +234,7 @@ namespace fdem
     double lambda = 0;
     for (const auto n : own_nodes)
       lambda = std::max(lambda, row[n] / capacity[n]);
-    if (pieces)
-      lambda = ranges.max(lambda);
+    lambda = ranges.max(lambda);
     return 2. / lambda;
   }
 

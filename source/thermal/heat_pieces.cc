@@ -1,17 +1,17 @@
 #include <deal.II/base/index_set.h>
 #include <deal.II/dofs/dof_tools.h>
 
-#include <fdem/base/mpi_tools.h>
 #include <fdem/base/exceptions.h>
+#include <fdem/base/mpi_tools.h>
 #include <fdem/thermal/heat_solver.h>
 
 #include <algorithm>
 #include <limits>
 #include <numeric>
 
-// The heat solver on several processes and on a part of the mesh: the
-// part's node numbers, which nodes, tets and faces each process computes,
-// the halo of the temperatures and the gather of the whole state.
+// The heat solver on its part of the mesh: the part's node numbers, which
+// nodes, tets and faces each process computes, and the halo of the
+// temperatures.
 
 namespace fdem
 {
@@ -95,7 +95,6 @@ namespace fdem
     own_faces.clear();
     own_fixed.clear();
     own_boundary_nodes.clear();
-    gather_order.clear();
     node_in.resize(n_nodes, 0.);
     node_step_in.resize(n_nodes, 0.);
     node_across.resize(n_nodes, 0.);
@@ -105,20 +104,8 @@ namespace fdem
     for (std::size_t c = 0; c < tet_nodes.size(); ++c)
       if (node_block[tet_nodes[c]] == ~0u)
         node_block[tet_nodes[c]] = ranges.block_of(c / 4);
-    if (!pieces)
-      {
-        own_node.assign(n_nodes, 1);
-        for (unsigned int n = 0; n < n_nodes; ++n)
-          own_nodes.push_back(n);
-        for (unsigned int i = 0; i < faces.size(); ++i)
-          own_faces.push_back(i);
-        for (unsigned int i = 0; i < fixed_nodes.size(); ++i)
-          own_fixed.push_back(i);
-        list_boundary_nodes();
-        return;
-      }
     const std::vector<unsigned int> owner = node_owners();
-    nodes_by_owner(owner, own_nodes, gather_order);
+    nodes_by_owner(owner, own_nodes);
     own_node.assign(n_nodes, 0);
     for (const auto n : own_nodes)
       own_node[n] = 1;
@@ -147,10 +134,9 @@ namespace fdem
     // (a part's nodes are asked for by their numbers in the whole mesh)
     const auto number = [this](std::vector<std::vector<std::uint32_t>> &lists,
                                const bool to_number) {
-      if (on_part)
-        for (auto &list : lists)
-          for (auto &n : list)
-            n = to_number ? number_of(n) : node_of_number(n);
+      for (auto &list : lists)
+        for (auto &n : list)
+          n = to_number ? number_of(n) : node_of_number(n);
     };
     number(receive, true);
     auto send =
@@ -172,7 +158,7 @@ namespace fdem
     // a node is owned by the owner of its first tet (its corners in order)
     const unsigned int        none = ~0u;
     std::vector<unsigned int> owner(n_nodes, none);
-    if (on_part && split())
+    if (split())
       {
         // a node at a vertex of an own tet has all its corners here, its
         // first is the whole mesh's; the others' come from their tets'
@@ -197,63 +183,32 @@ namespace fdem
                                          "has no owner."));
         return owner;
       }
-    if (on_part)
-      {
-        // the numbers of each process's own nodes are one range, in
-        // process order: the first number of each (the last one's end, if
-        // it has none)
-        const std::uint64_t        first = first_own_number;
-        std::vector<std::uint64_t> starts(ranges.n_ranks);
-        check_mpi(MPI_Allgather(&first,
-                                1,
-                                MPI_UINT64_T,
-                                starts.data(),
-                                1,
-                                MPI_UINT64_T,
-                                ranges.comm),
-                  "the heat nodes' owners");
-        for (unsigned int r = ranges.n_ranks - 1; r > 0; --r)
-          starts[r - 1] = std::min(starts[r - 1], starts[r]);
-        for (unsigned int n = 0; n < n_nodes; ++n)
-          owner[n] =
-            std::upper_bound(starts.begin(), starts.end(), node_number[n]) -
-            starts.begin() - 1;
-        return owner;
-      }
-    for (std::size_t c = 0; c < tet_nodes.size(); ++c)
-      if (owner[tet_nodes[c]] == none)
-        owner[tet_nodes[c]] = ranges.owner(c / 4);
+    // the numbers of each process's own nodes are one range, in
+    // process order: the first number of each (the last one's end, if
+    // it has none)
+    const std::uint64_t        first = first_own_number;
+    std::vector<std::uint64_t> starts(ranges.n_ranks);
+    check_mpi(
+      MPI_Allgather(
+        &first, 1, MPI_UINT64_T, starts.data(), 1, MPI_UINT64_T, ranges.comm),
+      "the heat nodes' owners");
+    for (unsigned int r = ranges.n_ranks - 1; r > 0; --r)
+      starts[r - 1] = std::min(starts[r - 1], starts[r]);
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      owner[n] =
+        std::upper_bound(starts.begin(), starts.end(), node_number[n]) -
+        starts.begin() - 1;
     return owner;
   }
 
   void
   HeatSolver::nodes_by_owner(const std::vector<unsigned int> &owner,
-                             std::vector<std::uint32_t>      &own,
-                             std::vector<std::uint32_t>      &order) const
+                             std::vector<std::uint32_t>      &own) const
   {
-    std::vector<std::vector<std::uint32_t>> by_owner(ranges.n_ranks);
+    own.clear();
     for (unsigned int n = 0; n < n_nodes; ++n)
-      by_owner[owner[n]].push_back(n);
-    own = by_owner[ranges.rank];
-    order.clear();
-    for (const auto &list : by_owner)
-      order.insert(order.end(), list.begin(), list.end());
-  }
-
-  template <typename Pack, typename Unpack>
-  void
-  HeatSolver::gather_nodes(const std::vector<std::uint32_t> &own,
-                           const std::vector<std::uint32_t> &order,
-                           const unsigned int                per_node,
-                           const Pack                       &pack,
-                           const Unpack                     &unpack) const
-  {
-    std::vector<double> mine(per_node * own.size());
-    for (std::size_t k = 0; k < own.size(); ++k)
-      pack(own[k], &mine[per_node * k]);
-    const std::vector<double> all = ranges.all_gather(mine);
-    for (std::size_t k = 0; k < order.size(); ++k)
-      unpack(order[k], &all[per_node * k]);
+      if (owner[n] == ranges.rank)
+        own.push_back(n);
   }
 
   void
@@ -268,48 +223,6 @@ namespace fdem
     for (unsigned int n = 0; n < n_nodes; ++n)
       if (on[n])
         own_boundary_nodes.push_back(n);
-  }
-
-  void
-  HeatSolver::synchronize()
-  {
-    if (!pieces || in_sync || on_part)
-      return;
-    // per own node: T and the counters, in node order; then every
-    // process's, unpacked in the gather order
-    std::vector<double> *const fields[5] = {
-      &temperature, &node_in, &node_step_in, &node_across, &node_stored};
-    const unsigned int m = variable_properties ? 5 : 4;
-    gather_nodes(
-      own_nodes,
-      gather_order,
-      m,
-      [&](const std::uint32_t n, double *v) {
-        for (unsigned int i = 0; i < m; ++i)
-          v[i] = (*fields[i])[n];
-      },
-      [&](const std::uint32_t n, const double *v) {
-        for (unsigned int i = 0; i < m; ++i)
-          (*fields[i])[n] = v[i];
-      });
-    if (variable_properties)
-      {
-        // the conductivities of the last update (the fluxes of the
-        // output), each tet's from the owner of its range
-        ranges.synchronize_per_tet(tet_k_factor, 1);
-        for (unsigned int t = 0; t < n_tets; ++t)
-          for (unsigned int i = 0; i < 9; ++i)
-            conductivity[t][i] = tet_k_factor[t] * conductivity0[t][i];
-      }
-    in_sync = true;
-  }
-
-  void
-  HeatSolver::require_sync(const char *what) const
-  {
-    if (!in_sync && !on_part) // (a part is never made whole)
-      throw std::logic_error(std::string("HeatSolver::") + what +
-                             " needs synchronize() after the last step");
   }
 
   void

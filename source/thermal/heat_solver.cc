@@ -13,26 +13,11 @@
 // The heat solver's construction, its common set-up, the properties, the
 // fixed temperatures, the totals, the state and the dispatch to the
 // schemes (explicit_scheme.cc, implicit_scheme.cc with the steady solve,
-// prescribed_field.cc); the pieces on several processes in heat_pieces.cc,
+// prescribed_field.cc); the part's pieces in heat_pieces.cc,
 // the split nodes in node_splitting.cc.
 
 namespace fdem
 {
-  HeatSolver::HeatSolver(
-    const dealii::Triangulation<3>                 &tria,
-    const dealii::DoFHandler<3>                    &dh,
-    const Parameters::Heat                         &heat,
-    const std::vector<Parameters::ThermalBoundary> &boundaries,
-    const std::vector<Parameters::ThermalMaterial> &materials,
-    const std::vector<double>                      &density,
-    const MPI_Comm                                  comm)
-    : dof_handler(dh)
-    , prm(heat)
-    , ranges(tria.n_active_cells(), comm)
-  {
-    set_up(tria, boundaries, materials, density, nullptr);
-  }
-
   HeatSolver::HeatSolver(
     const dealii::Triangulation<3>                 &tria,
     const dealii::DoFHandler<3>                    &dh,
@@ -45,7 +30,6 @@ namespace fdem
     : dof_handler(dh)
     , prm(heat)
     , ranges(part)
-    , on_part(true)
   {
     number_part_nodes(tria, part);
     set_up(tria, boundaries, materials, density, &mesh_boundary_ids);
@@ -54,7 +38,7 @@ namespace fdem
   unsigned int
   HeatSolver::local_node(const dealii::types::global_dof_index dof) const
   {
-    return on_part ? relevant_node[relevant.index_within_set(dof)] : dof;
+    return relevant_node[relevant.index_within_set(dof)];
   }
 
   unsigned int
@@ -100,10 +84,10 @@ namespace fdem
                      const std::vector<double>                      &density,
                      const std::vector<unsigned int> *mesh_boundary_ids)
   {
-    const dealii::DoFHandler<3> &dh = dof_handler;
-    n_nodes        = on_part ? node_number.size() : dh.n_dofs();
-    n_global_nodes = dh.n_dofs();
-    n_tets         = tria.n_active_cells();
+    const dealii::DoFHandler<3> &dh    = dof_handler;
+    n_nodes                            = node_number.size();
+    n_global_nodes                     = dh.n_dofs();
+    n_tets                             = tria.n_active_cells();
     const std::vector<double> tet_area = set_up_tets(materials, density);
     set_up_factors(tria, materials);
     set_up_boundaries(tria, boundaries, mesh_boundary_ids);
@@ -116,8 +100,8 @@ namespace fdem
 
     // the boundary values hold from the start
     apply_fixed_temperatures(0, false);
-    if (on_part) // the others' nodes from their owners
-      receive_temperatures();
+    // the others' nodes from their owners
+    receive_temperatures();
     initial_temperature = temperature;
   }
 
@@ -265,10 +249,9 @@ namespace fdem
     // such a node are all in the part, so they are the mesh's (the ghost
     // layer's end has no such node). Other nodes' values come from their
     // owners.
-    std::vector<char> at_own(n_nodes, !on_part);
-    if (on_part)
-      for (unsigned int c = 4 * ranges.tet_begin; c < 4 * ranges.tet_end; ++c)
-        at_own[tet_nodes[c]] = 1;
+    std::vector<char> at_own(n_nodes, 0);
+    for (unsigned int c = 4 * ranges.tet_begin; c < 4 * ranges.tet_end; ++c)
+      at_own[tet_nodes[c]] = 1;
     for (unsigned int b = 0; b < boundaries.size(); ++b)
       {
         const auto &bc  = boundaries[b];
@@ -347,20 +330,12 @@ namespace fdem
     // the tets this process computes: those with a vertex of its own tets
     // (every tet around its nodes, and the other side of every crack link
     // at them); the mesh's vertices do not change, so neither do they
-    pieces = on_part || (ranges.distributed() &&
-                         prm.solver != Parameters::HeatSolverType::prescribed);
-    if (pieces)
-      {
-        std::vector<char> mine(n_nodes, 0);
-        for (unsigned int c = 4 * ranges.tet_begin; c < 4 * ranges.tet_end; ++c)
-          mine[tet_nodes[c]] = 1;
-        for (unsigned int t = 0; t < n_tets; ++t)
-          if (mine[tet_nodes[4 * t]] || mine[tet_nodes[4 * t + 1]] ||
-              mine[tet_nodes[4 * t + 2]] || mine[tet_nodes[4 * t + 3]])
-            work_tets.push_back(t);
-      }
-    else
-      for (unsigned int t = 0; t < n_tets; ++t)
+    std::vector<char> mine(n_nodes, 0);
+    for (unsigned int c = 4 * ranges.tet_begin; c < 4 * ranges.tet_end; ++c)
+      mine[tet_nodes[c]] = 1;
+    for (unsigned int t = 0; t < n_tets; ++t)
+      if (mine[tet_nodes[4 * t]] || mine[tet_nodes[4 * t + 1]] ||
+          mine[tet_nodes[4 * t + 2]] || mine[tet_nodes[4 * t + 3]])
         work_tets.push_back(t);
     build_pieces();
   }
@@ -506,41 +481,30 @@ namespace fdem
     const double k    = left > 0 && left < dt * (1 + 1e-6) ? left : dt;
     if (variable_properties)
       update_properties();
-    if (pieces)
-      for (const auto n : own_nodes)
-        T_before[n] = temperature[n];
-    else
-      std::copy(temperature.begin(), temperature.end(), T_before.begin());
+    for (const auto n : own_nodes)
+      T_before[n] = temperature[n];
     (this->*scheme().step)(k);
     last_step     = k;
     double change = 0;
     bool   bad    = false;
-    if (pieces)
-      for (const auto n : own_nodes)
-        {
-          change = std::max(change, std::abs(temperature[n] - T_before[n]));
-          bad |= !std::isfinite(temperature[n]);
-        }
-    else // check_finite() looks at every node
-      for (unsigned int n = 0; n < n_nodes; ++n)
-        change = std::max(change, std::abs(temperature[n] - T_before[n]));
-    if (pieces) // one reduction: the fastest change, a bad value anywhere
+    for (const auto n : own_nodes)
       {
-        double both[2] = {change, bad ? 1. : 0.};
-        check_mpi(MPI_Allreduce(
-                    MPI_IN_PLACE, both, 2, MPI_DOUBLE, MPI_MAX, ranges.comm),
-                  "the heat step's maximum");
-        change = both[0];
-        bad    = both[1] > 0;
+        change = std::max(change, std::abs(temperature[n] - T_before[n]));
+        bad |= !std::isfinite(temperature[n]);
       }
+    // one reduction: the fastest change, a bad value anywhere
+    double both[2] = {change, bad ? 1. : 0.};
+    check_mpi(
+      MPI_Allreduce(MPI_IN_PLACE, both, 2, MPI_DOUBLE, MPI_MAX, ranges.comm),
+      "the heat step's maximum");
+    change     = both[0];
+    bad        = both[1] > 0;
     rate       = change / k;
     not_finite = bad;
     if (variable_properties)
       for (const auto n : own_nodes)
         node_stored[n] += capacity[n] * (temperature[n] - T_before[n]);
     ++step;
-    if (not_finite) // check_finite() names the node on every process
-      synchronize();
   }
 
   HeatSolver::Totals
@@ -565,15 +529,12 @@ namespace fdem
         t.min_temperature = std::min(t.min_temperature, temperature[n]);
         t.max_temperature = std::max(t.max_temperature, temperature[n]);
       }
-    if (pieces)
-      {
-        ranges.synchronize_blocks(v, K);
-        t.min_temperature =
-          dealii::Utilities::MPI::min(t.min_temperature, ranges.comm);
-        t.max_temperature = ranges.max(t.max_temperature);
-      }
-    double step_in = 0;
-    t.boundary     = heat_in;
+    ranges.synchronize_blocks(v, K);
+    t.min_temperature =
+      dealii::Utilities::MPI::min(t.min_temperature, ranges.comm);
+    t.max_temperature = ranges.max(t.max_temperature);
+    double step_in    = 0;
+    t.boundary        = heat_in;
     for (unsigned int g = 0; g < nb; ++g)
       {
         t.stored += v[K * g];
@@ -640,22 +601,9 @@ namespace fdem
   void
   HeatSolver::state(Checkpoint &c)
   {
-    if (c.in_pieces()) // the own part: synchronize() makes it whole
-      {
-        if (c.reading())
-          {
-            in_sync    = !pieces;
-            not_finite = false;
-          }
-      }
-    else if (c.writing())
-      require_sync("state()");
-    else // every process reads the whole state
-      {
-        in_sync    = true;
-        not_finite = false;
-      }
-    if (splitting && on_part)
+    if (!c.writing())
+      not_finite = false;
+    if (splitting)
       {
         // the whole model's node of each corner, each process its own
         // tets' corners
@@ -688,12 +636,6 @@ namespace fdem
               std::vector<std::uint64_t>(numbers.begin(), numbers.end()));
           }
       }
-    else if (splitting)
-      {
-        c.item("heat.tet_nodes", tet_nodes);
-        if (!c.writing())
-          rebuild_topology();
-      }
     c.item("heat.time", time);
     c.item("heat.step", step);
     c.item("heat.heat_in", heat_in);
@@ -701,21 +643,15 @@ namespace fdem
     c.item("heat.last_step", last_step);
     c.item("heat.rate", rate);
     c.item("heat.iterations", iterations);
-    // in pieces (the explicit scheme on several processes), each process
-    // writes its own nodes' values
-    // (a part: its own nodes at their numbers; read, every node of the part)
+    // each process writes its own nodes' values at their numbers; read,
+    // every node of the part
     const auto own =
-      on_part ?
-        Checkpoint::Pieces::part(n_global_nodes,
-                                 std::vector<std::uint64_t>(node_number.begin(),
-                                                            node_number.end()),
-                                 own_nodes) :
-        Checkpoint::Pieces::of(temperature.size(), own_nodes);
+      Checkpoint::Pieces::part(n_global_nodes,
+                               std::vector<std::uint64_t>(node_number.begin(),
+                                                          node_number.end()),
+                               own_nodes);
     const auto per_node = [&](const char *name, std::vector<double> &v) {
-      if (pieces)
-        c.item(name, v, own, 1);
-      else
-        c.item(name, v);
+      c.item(name, v, own, 1);
     };
     per_node("heat.temperature", temperature);
     per_node("heat.boundary_heat_per_node", node_in);
@@ -729,20 +665,14 @@ namespace fdem
   void
   HeatSolver::check_finite() const
   {
-    if (pieces && !not_finite) // the step's reduction found none
+    if (!not_finite) // the step's reduction found none
       return;
-    if (on_part) // the first own node: that of the lowest process
-      return collectively(ranges.comm, [this]() {
-        for (const auto n : own_nodes)
-          if (!std::isfinite(temperature[n]))
-            report_not_finite(n);
-      });
-    std::size_t n = 0;
-    while (n < temperature.size() && std::isfinite(temperature[n]))
-      ++n;
-    if (n == temperature.size())
-      return;
-    report_not_finite(n);
+    // the first own node: that of the lowest process
+    collectively(ranges.comm, [this]() {
+      for (const auto n : own_nodes)
+        if (!std::isfinite(temperature[n]))
+          report_not_finite(n);
+    });
   }
 
   void

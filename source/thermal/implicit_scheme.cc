@@ -27,7 +27,6 @@ namespace fdem
   /// The objects of the implicit and steady solvers (Trilinos).
   struct HeatSolver::Implicit
   {
-    dealii::SparsityPattern                                    sparsity;
     dealii::TrilinosWrappers::SparseMatrix                     matrix;
     dealii::TrilinosWrappers::MPI::Vector                      rhs, solution;
     dealii::AffineConstraints<double>                          constraints;
@@ -57,58 +56,24 @@ namespace fdem
                        "larger step.");
     implicit.reset(new Implicit());
     auto &im = *implicit;
-    if (on_part)
-      {
-        // the rows of its own nodes, in the nodes' numbers: every tet
-        // at them is in the part
-        const dealii::types::global_dof_index N = dh.n_dofs();
-        dealii::IndexSet                      rows(N), part_nodes(N);
-        for (const auto n : own_nodes)
-          rows.add_index(node_number[n]);
-        part_nodes.add_indices(node_number.begin(), node_number.end());
-        rows.compress();
-        part_nodes.compress();
-        dealii::DynamicSparsityPattern dsp(N, N, part_nodes);
-        for (unsigned int t = 0; t < n_tets; ++t)
-          for (unsigned int l = 0; l < 4; ++l)
-            for (unsigned int m = 0; m < 4; ++m)
-              dsp.add(node_number[tet_nodes[4 * t + l]],
-                      node_number[tet_nodes[4 * t + m]]);
-        im.matrix.reinit(rows, rows, dsp, ranges.comm);
-        im.rhs.reinit(rows, ranges.comm);
-        im.solution.reinit(rows, ranges.comm);
-      }
-    else
-      {
-        dealii::DynamicSparsityPattern dsp(n_nodes);
-        dealii::DoFTools::make_sparsity_pattern(dh, dsp);
-        set_up_matrix(dsp);
-      }
-  }
-
-  void
-  HeatSolver::set_up_matrix(const dealii::DynamicSparsityPattern &dsp)
-  {
-    auto &im = *implicit;
-    if (ranges.distributed())
-      {
-        // each process its rows of Trilinos' distributed matrix (the
-        // whole pattern is here: it takes its rows from it)
-        dealii::IndexSet rows(n_nodes);
-        rows.add_indices(own_nodes.begin(), own_nodes.end());
-        rows.compress();
-        im.matrix.reinit(rows, rows, dsp, ranges.comm);
-        im.rhs.reinit(rows, ranges.comm);
-        im.solution.reinit(rows, ranges.comm);
-      }
-    else
-      {
-        im.sparsity.copy_from(dsp);
-        im.matrix.reinit(im.sparsity);
-        const dealii::IndexSet all_dofs = dealii::complete_index_set(n_nodes);
-        im.rhs.reinit(all_dofs, MPI_COMM_SELF);
-        im.solution.reinit(all_dofs, MPI_COMM_SELF);
-      }
+    // the rows of its own nodes, in the nodes' numbers: every tet
+    // at them is in the part
+    const dealii::types::global_dof_index N = dh.n_dofs();
+    dealii::IndexSet                      rows(N), part_nodes(N);
+    for (const auto n : own_nodes)
+      rows.add_index(node_number[n]);
+    part_nodes.add_indices(node_number.begin(), node_number.end());
+    rows.compress();
+    part_nodes.compress();
+    dealii::DynamicSparsityPattern dsp(N, N, part_nodes);
+    for (unsigned int t = 0; t < n_tets; ++t)
+      for (unsigned int l = 0; l < 4; ++l)
+        for (unsigned int m = 0; m < 4; ++m)
+          dsp.add(node_number[tet_nodes[4 * t + l]],
+                  node_number[tet_nodes[4 * t + m]]);
+    im.matrix.reinit(rows, rows, dsp, ranges.comm);
+    im.rhs.reinit(rows, ranges.comm);
+    im.solution.reinit(rows, ranges.comm);
   }
 
   void
@@ -153,7 +118,6 @@ namespace fdem
     s.k_step = k_step;
     s.steady = steady;
     s.t_new  = steady ? time : time + k_step;
-    in_sync  = !pieces; // each process its own nodes and ring
     assemble(s);
     solve_system();
     sum_boundary_flows(s);
@@ -184,8 +148,8 @@ namespace fdem
         h_now.push_back(bc_function[face.bc]->value(face.centre, s.t_new, 0));
     s.rebuild = !im.amg || im.matrix_steady != s.steady ||
                 im.matrix_step != s.k_step || im.matrix_h != h_now;
-    if (on_part) // (each part has its faces; the rebuild is collective)
-      s.rebuild = ranges.max(int(s.rebuild)) != 0;
+    // (each part has its faces; the rebuild is collective)
+    s.rebuild = ranges.max(int(s.rebuild)) != 0;
     if (s.rebuild)
       {
         im.matrix        = 0;
@@ -197,10 +161,7 @@ namespace fdem
     s.T_old = temperature;
 
     // each tet assembled once: by the owner of its range
-    for (unsigned int t   = pieces ? ranges.tet_begin : 0,
-                      end = pieces ? ranges.tet_end : n_tets;
-         t < end;
-         ++t)
+    for (unsigned int t = ranges.tet_begin; t < ranges.tet_end; ++t)
       {
         tet_system(t, s);
         if (s.rebuild)
@@ -294,15 +255,9 @@ namespace fdem
   HeatSolver::solve_system()
   {
     auto &im = *implicit;
-    if (pieces)
-      {
-        for (const auto n : own_nodes)
-          im.solution[number_of(n)] = temperature[n];
-        im.solution.compress(dealii::VectorOperation::insert);
-      }
-    else
-      for (unsigned int n = 0; n < n_nodes; ++n)
-        im.solution[n] = temperature[n];
+    for (const auto n : own_nodes)
+      im.solution[number_of(n)] = temperature[n];
+    im.solution.compress(dealii::VectorOperation::insert);
     dealii::SolverControl                                   control(10000,
                                   prm.solver_tolerance * im.rhs.l2_norm() +
                                     1e-300);
@@ -318,15 +273,10 @@ namespace fdem
       }
     im.constraints.distribute(im.solution);
     iterations = control.last_step();
-    if (pieces) // its own nodes, and the others' of its work tets
-      {
-        for (const auto n : own_nodes)
-          temperature[n] = im.solution[number_of(n)];
-        receive_temperatures();
-      }
-    else
-      for (unsigned int n = 0; n < n_nodes; ++n)
-        temperature[n] = im.solution[n];
+    // its own nodes, and the others' of its work tets
+    for (const auto n : own_nodes)
+      temperature[n] = im.solution[number_of(n)];
+    receive_temperatures();
   }
 
   void
@@ -383,13 +333,12 @@ namespace fdem
                 }
           }
       }
-    if (pieces)
-      {
-        const std::vector<double> all = ranges.all_gather(bc_flow);
-        std::fill(bc_flow.begin(), bc_flow.end(), 0.);
-        for (std::size_t i = 0; i < all.size(); ++i)
-          bc_flow[i % bc_flow.size()] += all[i];
-      }
+    {
+      const std::vector<double> all = ranges.all_gather(bc_flow);
+      std::fill(bc_flow.begin(), bc_flow.end(), 0.);
+      for (std::size_t i = 0; i < all.size(); ++i)
+        bc_flow[i % bc_flow.size()] += all[i];
+    }
     flow = 0;
     for (const double q : bc_flow)
       flow += q;

@@ -14,21 +14,18 @@ namespace fdem
 {
   void
   HeatSolver::enable_splitting(
-    const std::vector<std::uint32_t> *const part_global_tet)
+    const std::vector<std::uint32_t> &part_global_tet)
   {
-    AssertThrow(on_part == (part_global_tet != nullptr) &&
-                  (!on_part || part_global_tet->size() == n_tets),
-                dealii::ExcInternalError());
+    AssertThrow(part_global_tet.size() == n_tets, dealii::ExcInternalError());
     if (prm.solver != Parameters::HeatSolverType::explicit_nodal)
       throw InputError(
         "'coupling/cracks hinder heat = true' splits the thermal nodes where "
         "joints break, which only 'heat/solver = explicit' supports: choose "
         "the explicit solver or set it to false.");
-    splitting       = true;
-    n_vertex_nodes  = n_nodes;
-    n_vertex_global = n_global_nodes;
-    if (part_global_tet)
-      global_tet = *part_global_tet;
+    splitting                = true;
+    n_vertex_nodes           = n_nodes;
+    n_vertex_global          = n_global_nodes;
+    global_tet               = part_global_tet;
     vertex_node              = tet_nodes;
     vertex_position          = node_position;
     vertex_initial           = initial_temperature;
@@ -42,8 +39,6 @@ namespace fdem
     n_nodes = 0;
     for (const auto n : tet_nodes)
       n_nodes = std::max<unsigned int>(n_nodes, n + 1);
-    if (!on_part)
-      n_global_nodes = n_nodes;
     // the mesh vertex of each node
     std::vector<std::uint32_t> origin(n_nodes);
     for (std::size_t c = 0; c < tet_nodes.size(); ++c)
@@ -82,49 +77,7 @@ namespace fdem
   {
     AssertThrow(splitting && corner_root.size() == tet_nodes.size(),
                 dealii::ExcInternalError());
-    if (on_part)
-      {
-        split_part(corner_root);
-        crack_bound = bound;
-        set_sub_steps();
-        return;
-      }
-    // group (its root, a corner of it) -> node; the first group of a node
-    // in corner order keeps its number. A group lies in one node: the
-    // groups only split as joints break, and a node is one group or the
-    // piece of one.
-    constexpr std::uint32_t    none = ~0u;
-    std::vector<std::uint32_t> piece(tet_nodes.size(), none),
-      piece_of(tet_nodes.size(), none);
-    std::vector<char>          kept(n_nodes, 0);
-    std::vector<std::uint32_t> nodes(tet_nodes.size());
-    std::uint32_t              next = n_nodes;
-    for (std::size_t c = 0; c < tet_nodes.size(); ++c)
-      {
-        const std::uint32_t n = tet_nodes[c], r = corner_root[c];
-        AssertThrow(r < piece.size(), dealii::ExcInternalError());
-        if (piece[r] != none)
-          {
-            AssertThrow(piece_of[r] == n, dealii::ExcInternalError());
-            nodes[c] = piece[r];
-          }
-        else
-          {
-            nodes[c]    = kept[n] ? next++ : n;
-            kept[n]     = 1;
-            piece[r]    = nodes[c];
-            piece_of[r] = n;
-          }
-      }
-    if (next > n_nodes)
-      {
-        // each piece starts at the temperature of the node it came from
-        temperature.resize(next);
-        for (std::size_t c = 0; c < nodes.size(); ++c)
-          temperature[nodes[c]] = temperature[tet_nodes[c]];
-        tet_nodes = std::move(nodes);
-        rebuild_topology();
-      }
+    split_part(corner_root);
     crack_bound = bound;
     set_sub_steps();
   }

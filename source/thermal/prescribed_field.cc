@@ -40,22 +40,16 @@ namespace fdem
       sum += capacity[n] * (T - temperature[n]);
       temperature[n] = T;
     };
-    if (on_part)
-      {
-        heat_in        = ranges.sum_in_process_order(1, [&](double *sum) {
-          if (ranges.rank == 0)
-            sum[0] = heat_in;
-          for (const auto n : own_nodes)
-            take(n, sum[0]);
-        })[0];
-        double ignored = 0;
-        for (unsigned int n = 0; n < n_nodes; ++n)
-          if (!own_node[n])
-            take(n, ignored);
-      }
-    else
-      for (unsigned int n = 0; n < n_nodes; ++n)
-        take(n, heat_in);
+    heat_in        = ranges.sum_in_process_order(1, [&](double *sum) {
+      if (ranges.rank == 0)
+        sum[0] = heat_in;
+      for (const auto n : own_nodes)
+        take(n, sum[0]);
+    })[0];
+    double ignored = 0;
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      if (!own_node[n])
+        take(n, ignored);
     flow = (heat_in - heat_before) / k;
   }
 } // namespace fdem

@@ -186,8 +186,8 @@ namespace fdem
     /// the grains laid over the mesh (empty without 'grains')
     GrainStructure grains;
 
-    Parameters::All                           parameters;
-    std::ostream                             &log;
+    Parameters::All parameters;
+    std::ostream   &log;
     /// this process's part of the mesh (one process: the whole mesh),
     /// whose model the mechanics run on
     std::unique_ptr<LocalModel> part;
@@ -203,8 +203,8 @@ namespace fdem
     std::unique_ptr<CrackConduction>             crack_conduction;
     /// the coupled step of Fig. 8 (coupled runs)
     std::unique_ptr<CoupledStep> coupled_step;
-    std::unique_ptr<Checkpoint>                  last_good;
-    std::uint64_t                                last_good_step = 0;
+    std::unique_ptr<Checkpoint>  last_good;
+    std::uint64_t                last_good_step = 0;
     /// the share of the steps the thread balancer ran with threads
     double thread_share = 1;
   };

@@ -41,44 +41,30 @@ namespace fdem
    * - steady: the steady state in one solve;
    * - prescribed: no equation, the temperature is a given field T(x, t).
    *
-   * On several MPI processes the explicit solver runs in pieces: a thermal
-   * node is owned by the process that owns its first tet (the tets' ranges
-   * of TetRanges, as the mechanics'); each process computes the heats of
-   * the tets that share a vertex with one of its own tets, sums and moves
-   * its own nodes, and receives after each (sub-)step the temperatures of
-   * the other nodes of those tets from their owners (a Halo). Each node's
-   * sum is the one process's sum in the same order, so the temperatures
-   * are the same bits for any number of processes. The heat counters are
-   * kept per node and added in node order when read. synchronize() makes
-   * the temperatures and counters whole for output and checkpoints. The
-   * implicit and steady solvers assemble each process's range of tets into
-   * Trilinos' distributed matrix (its nodes' rows) and gather the solution
-   * whole after each solve; the prescribed field is whole on every process.
-   *
-   * On a part of the mesh (LocalModel, `mesh/distributed`; all solvers
-   * but the prescribed field) the tria and DoF handler are the part's: its
-   * tets are the own tets and the ghosts that share a vertex with them
-   * (every tet the pieces above compute), its nodes the part's vertices.
+   * The heat runs on its process's part of the mesh (LocalModel; one
+   * process: the whole mesh): the tria and DoF handler are the part's, its
+   * tets the own tets and the ghosts that share a vertex with them. A
+   * thermal node is owned by the process that owns its first tet (the
+   * tets' ranges of TetRanges, as the mechanics'); each process computes
+   * the heats of the tets that share a vertex with one of its own tets,
+   * sums and moves its own nodes, and receives after each (sub-)step the
+   * temperatures of the other nodes of those tets from their owners (a
+   * Halo). Each node's sum is the one process's sum in the same order, so
+   * the temperatures are the same bits for any number of processes. The
+   * heat counters are kept per node and added in node order when read.
    * deal.II's DoF numbers of a part differ from the whole mesh's on one
    * process, so the heat numbers the nodes as those (node_number: each
    * process its own nodes, those whose first tet it owns, in the order of
    * those tets, after the processes before) and keeps them in that order.
-   * So the own nodes, their sums and the halo are those of the whole
-   * model's pieces. The state is never made whole there: synchronize()
-   * does nothing, the output writes each process's own nodes, a
-   * checkpoint each process's nodes at their numbers; the implicit and
-   * steady solvers hold the own nodes' rows in those numbers.
+   * The state is never made whole: the output writes each process's own
+   * nodes, a checkpoint each process's nodes at their numbers; the
+   * implicit and steady solvers assemble each process's range of tets
+   * into Trilinos' distributed matrix, the rows of its own nodes in those
+   * numbers.
    */
   class HeatSolver
   {
   public:
-    HeatSolver(const dealii::Triangulation<3>                 &tria,
-               const dealii::DoFHandler<3>                    &dof_handler,
-               const Parameters::Heat                         &heat,
-               const std::vector<Parameters::ThermalBoundary> &boundaries,
-               const std::vector<Parameters::ThermalMaterial> &materials,
-               const std::vector<double>                      &density,
-               MPI_Comm comm = MPI_COMM_SELF);
     /// The heat on a part of the mesh: @p tria and @p dof_handler are the
     /// part's, @p part its tets' ranges (the mechanics' Partition of the
     /// part), @p mesh_boundary_ids the whole mesh's boundary ids
@@ -93,11 +79,6 @@ namespace fdem
                const TetRanges                                &part,
                const std::vector<unsigned int> &mesh_boundary_ids);
     ~HeatSolver();
-
-    /// Make the temperatures and the heat counters whole on every process
-    /// (the explicit solver in pieces; otherwise nothing to do). Collective.
-    void
-    synchronize();
 
     /// Advance by one thermal step (explicit: in stable sub-steps if asked).
     void
@@ -140,8 +121,8 @@ namespace fdem
     void
     check_finite() const;
 
-    /// The sums and extremes of the nodes, as heat.csv has them. With the
-    /// explicit solver in pieces: collective, from each process's own
+    /// The sums and extremes of the nodes, as heat.csv has them.
+    /// Collective, from each process's own
     /// nodes (the whole state not needed); every sum is added per 64-tet
     /// block of the nodes' first tets and then in block order, the same
     /// bits for any number of processes.
@@ -211,13 +192,11 @@ namespace fdem
     /**
      * Cracks that hinder heat (explicit solver only): from now on the
      * thermal nodes may split where joints break, and checkpoints carry
-     * which node each tet corner belongs to. On a part of the mesh,
-     * @p part_global_tet gives the global id of each of its tets
-     * (LocalModel::global_tet; the whole model: nullptr).
+     * which node each tet corner belongs to. @p part_global_tet gives the
+     * global id of each tet of the part (LocalModel::global_tet).
      */
     void
-    enable_splitting(
-      const std::vector<std::uint32_t> *part_global_tet = nullptr);
+    enable_splitting(const std::vector<std::uint32_t> &part_global_tet);
 
     /**
      * Split the thermal nodes: the corners c = 4 t + v of the tets with the
@@ -355,17 +334,16 @@ namespace fdem
     /// The scheme of prm.solver.
     const Scheme &
     scheme() const;
-    /// The local node of deal.II's DoF @p dof (the DoF itself but on a
-    /// part).
+    /// The local node of deal.II's DoF @p dof on the part.
     unsigned int
     local_node(dealii::types::global_dof_index dof) const;
-    /// Node @p n's number in the whole mesh (node_number on a part).
+    /// Node @p n's number in the whole mesh (node_number).
     std::uint64_t
     number_of(const unsigned int n) const
     {
-      return on_part ? node_number[n] : n;
+      return node_number[n];
     }
-    /// The local node of number @p number (node_number) on a part.
+    /// The local node of number @p number (node_number).
     unsigned int
     node_of_number(std::uint64_t number) const;
     /// The fixed temperatures at time @p t: on every node (@p in_step
@@ -408,27 +386,14 @@ namespace fdem
     /// The process that owns each node: the owner of its first tet.
     std::vector<unsigned int>
     node_owners() const;
-    /// From @p owner (node_owners()): this process's nodes @p own, and all
-    /// nodes by owner, then number, @p order (the order of gather_nodes).
+    /// From @p owner (node_owners()): this process's nodes @p own, in
+    /// increasing order.
     void
     nodes_by_owner(const std::vector<unsigned int> &owner,
-                   std::vector<std::uint32_t>      &own,
-                   std::vector<std::uint32_t>      &order) const;
-    /// Every process's @p per_node values of its nodes @p own, pack(n,
-    /// values), to every process: unpack(n, values) in @p order.
-    template <typename Pack, typename Unpack>
-    void
-    gather_nodes(const std::vector<std::uint32_t> &own,
-                 const std::vector<std::uint32_t> &order,
-                 unsigned int                      per_node,
-                 const Pack                       &pack,
-                 const Unpack                     &unpack) const;
+                   std::vector<std::uint32_t>      &own) const;
     /// own_boundary_nodes, from own_faces and own_fixed
     void
     list_boundary_nodes();
-    /// Throws std::logic_error unless the state is whole (synchronize()).
-    void
-    require_sync(const char *what) const;
 
     // The explicit scheme (explicit_scheme.cc).
 
@@ -470,10 +435,6 @@ namespace fdem
     /// One step of length @p k of the theta scheme.
     void
     implicit_step(double k);
-    /// The implicit solver's matrix and vectors from the whole pattern
-    /// @p dsp (each process its rows of it, with several).
-    void
-    set_up_matrix(const dealii::DynamicSparsityPattern &dsp);
     /// The matrix changes (k(T), C_p(T)): the next solve rebuilds it.
     void
     discard_implicit_matrix();
@@ -596,17 +557,13 @@ namespace fdem
     /// on a part: the global id of each tet (LocalModel::global_tet)
     std::vector<std::uint32_t> global_tet;
 
-    // The solver's pieces (all of the model on one process).
+    // The solver's pieces: the part's tets by process.
     TetRanges ranges;
-    /// on a part of the mesh (LocalModel): the part's nodes are local
-    bool on_part = false;
     /// the part's DoFs (deal.II's numbers) and the local node of each
     dealii::IndexSet           relevant;
     std::vector<std::uint32_t> relevant_node;
     /// the number of this process's first own node (none: the node count)
     std::uint64_t first_own_number = 0;
-    bool pieces  = false; ///< solved, not prescribed, on several processes
-    bool in_sync = true;  ///< the whole state is here
     /// the tets sharing a vertex with this process's tets (fixed)
     std::vector<std::uint32_t> work_tets;
     /// this process's nodes, in increasing order, and a flag per node
@@ -618,8 +575,6 @@ namespace fdem
     std::vector<std::uint32_t> own_faces, own_fixed;
     /// its nodes on those faces or fixed (the boundary heat's), in order
     std::vector<std::uint32_t> own_boundary_nodes;
-    /// all nodes by owner, then number: the order of the gather
-    std::vector<std::uint32_t> gather_order;
     /// the temperatures of the other nodes of the work tets
     Halo temperature_halo;
     /// a temperature is not finite somewhere (after the last step)
