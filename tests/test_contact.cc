@@ -2,6 +2,8 @@
 // eq 2-8): the potential force against a volume integral of eq 2, the broad
 // phase against all pairs, and whole runs against conservation laws and the
 // closed forms of resting, bouncing and sliding blocks.
+#include <deal.II/base/mpi.h>
+
 #include <fdem/contact/contact_solver.h>
 #include <fdem/simulator/simulator.h>
 
@@ -1063,6 +1065,8 @@ namespace
 int
 main(int argc, char **argv)
 {
+  // the runs of a case are runs on parts, which speak MPI (one process)
+  dealii::Utilities::MPI::MPI_InitFinalize           mpi(argc, argv, 1);
   const std::map<std::string, std::function<void()>> tests = {
     {"potential_volume_integral", potential_volume_integral},
     {"detection_brute_force", detection_brute_force},
