@@ -177,64 +177,6 @@ namespace fdem
       pair_slots[p] = {{slot_of(pairs[p][0]), slot_of(pairs[p][1])}};
   }
 
-  namespace
-  {
-    /// A tet as it travels: global id, material, 12 positions, 12
-    /// velocities.
-    constexpr unsigned int tet_record = 26;
-  } // namespace
-
-  std::vector<std::uint32_t>
-  ContactSolver::send_tets(const std::vector<std::vector<std::uint32_t>> &send,
-                           FDEMModel                                     &model)
-  {
-    const Partition                 &P = *partition;
-    std::vector<std::vector<double>> out(P.n_ranks);
-    for (unsigned int r = 0; r < P.n_ranks; ++r)
-      if (r != P.rank)
-        for (const auto t : send[r])
-          {
-            auto &b = out[r];
-            b.push_back(P.global_tet(t));
-            b.push_back(model.material[t]);
-            b.insert(b.end(), &model.x[12 * t], &model.x[12 * t] + 12);
-            b.insert(b.end(), &model.v[12 * t], &model.v[12 * t] + 12);
-          }
-    const auto in = P.all_to_all(out, 13, "the contact's detection");
-    // a tet the model has (the whole model, or a part's ghost) is
-    // written into it, the others into far slots in the order of their
-    // global ids
-    std::vector<const double *> records;
-    for (const auto &from : in)
-      for (std::size_t k = 0; k + tet_record <= from.size(); k += tet_record)
-        records.push_back(&from[k]);
-    std::sort(records.begin(),
-              records.end(),
-              [](const double *a, const double *b) { return a[0] < b[0]; });
-    far_gid.clear();
-    far_material.clear();
-    far_x.clear();
-    far_v.clear();
-    std::vector<std::uint32_t> received;
-    for (const double *b : records)
-      {
-        const auto g = static_cast<std::uint32_t>(b[0]);
-        if (const int t = P.local_tet(g); t >= 0)
-          {
-            std::copy_n(b + 2, 12, &model.x[12 * t]);
-            std::copy_n(b + 14, 12, &model.v[12 * t]);
-            received.push_back(t);
-            continue;
-          }
-        received.push_back(n_tets + far_gid.size());
-        far_gid.push_back(g);
-        far_material.push_back(static_cast<unsigned int>(b[1]));
-        far_x.insert(far_x.end(), b + 2, b + 14);
-        far_v.insert(far_v.end(), b + 14, b + 26);
-      }
-    return received;
-  }
-
   void
   ContactSolver::fetch_pair_tets(FDEMModel &model)
   {

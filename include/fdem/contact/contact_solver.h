@@ -273,6 +273,64 @@ namespace fdem
     /// and velocities it receives now (collective).
     std::vector<std::uint32_t>
     reaching_tets(FDEMModel &model);
+    /// The box around the taking-part tets of each own block of
+    /// Partition::block tets (its number and the box: 7 numbers, into
+    /// @p mine), and the first tet in active_tets of each (and their
+    /// number at the end, into @p own_start); from the boxes of
+    /// active_tets.
+    void
+    own_block_boxes(std::vector<double>       &mine,
+                    std::vector<unsigned int> &own_start) const;
+    /// Per process the own tets whose boxes overlap a block box of its
+    /// (@p all: every process's own_block_boxes, all-gathered), each list
+    /// in increasing order.
+    std::vector<std::vector<std::uint32_t>>
+    tets_to_send(const std::vector<double>       &mine,
+                 const std::vector<unsigned int> &own_start,
+                 const std::vector<double>       &all) const;
+    /// The uniform cells of a broad phase (defined in detection.cc).
+    struct CellGrid;
+    /// The candidate pairs of a detection before they replace the last
+    /// ones: the pairs (in global ids), their tets' slots, penalty scales
+    /// and friction histories (3 per pair).
+    struct FoundPairs
+    {
+      std::vector<std::array<std::uint32_t, 2>> pairs, slots;
+      std::vector<double>                       scale, history;
+    };
+    /// The stretch [first, second) of @p tets (in the order of the global
+    /// ids) that are this process's own.
+    std::array<int, 2>
+    own_stretch(const std::vector<std::uint32_t> &tets) const;
+    /// The pairs (i < j) of @p tets whose boxes (in box, binned in
+    /// @p grid) overlap, whose tets are not bonded and no face plane of
+    /// which separates the tets by more than the search buffer; those of
+    /// the tets i in @p stretch, sorted by a, then by the global id of b.
+    void
+    find_candidates(const FDEMModel                  &model,
+                    const std::vector<std::uint32_t> &tets,
+                    const CellGrid                   &grid,
+                    std::array<int, 2>                stretch,
+                    FoundPairs                       &found) const;
+    /// The penalty scale of each pair (@p slots): < 1 across a broken
+    /// joint.
+    std::vector<double>
+    joint_scales(const FDEMModel                                 &model,
+                 const std::vector<std::array<std::uint32_t, 2>> &slots) const;
+    /// The friction history of the last detection's pairs that are among
+    /// @p new_pairs (else 0), 3 per pair.
+    std::vector<double>
+    carried_history(
+      const std::vector<std::array<std::uint32_t, 2>> &new_pairs) const;
+    /// With processes: the pairs whose tet b is another process's go to it
+    /// too, and this process's stretch of the whole list comes back into
+    /// @p found (collective).
+    void
+    hand_over_pairs(FoundPairs &found) const;
+    /// The pairs found replace the last ones: fresh force buffers, the tet
+    /// map, the positions at detection and the pairs' owners.
+    void
+    install_pairs(const FDEMModel &model, FoundPairs &found);
     /// The bonds after joints broke: the nodes at the mesh vertices of
     /// the joints whose state changed since the last call (all of them
     /// the first time), with the same roots as FDEMModel::bonded_roots.
