@@ -14,6 +14,158 @@
 
 namespace fdem
 {
+  namespace
+  {
+    /// The nodes of each tet (4 per tet: their positions, DoFs and mesh
+    /// vertices), its material and reference data, and the mesh's edge
+    /// lengths and smallest height; a degenerate or inverted tet is refused.
+    void
+    read_tets(FDEMModel &m, const dealii::DoFHandler<3> &dh)
+    {
+      const auto                                  &fe = dh.get_fe();
+      std::vector<dealii::types::global_dof_index> dofs(fe.n_dofs_per_cell());
+
+      for (const auto &cell : dh.active_cell_iterators())
+        {
+          // a fully distributed triangulation holds its own and ghost tets
+          if (cell->is_artificial())
+            throw std::logic_error("FDEMModel::build: an artificial cell");
+          const unsigned int t = cell->active_cell_index();
+          // ids above 255 are refused by the set-up (Simulator::setup)
+          m.material[t] = cell->material_id();
+          for (unsigned int v = 0; v < 4; ++v)
+            {
+              m.tet_vertex[4 * t + v] = cell->vertex_index(v);
+              for (unsigned int d = 0; d < 3; ++d)
+                m.X0[3 * (4 * t + v) + d] = cell->vertex(v)[d];
+            }
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            {
+              const auto ci = fe.system_to_component_index(i);
+              m.dof[3 * (4 * t + ci.second) + ci.first] = dofs[i];
+            }
+
+          const double *xt   = &m.X0[12 * t];
+          const Mat3    dX   = edge_matrix(xt);
+          const double  vol  = determinant(dX) / 6.0;
+          double        lmax = 0, lmin = std::numeric_limits<double>::max();
+          for (unsigned int a = 0; a < 4; ++a)
+            for (unsigned int b = a + 1; b < 4; ++b)
+              {
+                const double l = norm(sub(xt + 3 * b, xt + 3 * a));
+                lmax           = std::max(lmax, l);
+                lmin           = std::min(lmin, l);
+              }
+          std::ostringstream where;
+          where << "tetrahedron " << t << " at " << cell->center();
+          if (std::abs(vol) < 1e-9 * lmax * lmax * lmax)
+            throw InputError("The mesh has a degenerate " + where.str() +
+                             " (zero volume): fix or remesh.");
+          if (vol < 0)
+            throw InputError(
+              "The mesh has an inverted " + where.str() +
+              " (negative volume): fix the node order or remesh.");
+          m.min_edge = std::min(m.min_edge, lmin);
+          m.max_edge = std::max(m.max_edge, lmax);
+          // smallest height: 3 V / largest face area
+          double amax = 0;
+          for (unsigned int o = 0; o < 4; ++o)
+            amax = std::max(amax, 0.5 * norm(outward_face_normal(xt, o)));
+          m.min_height = std::min(m.min_height, 3 * vol / amax);
+
+          m.reference_inverse[t] = inverse(dX);
+          m.volume0[t]           = vol;
+        }
+    }
+
+    /// The joints on interior faces and the boundary faces on the outer
+    /// boundary, each face ordered so that its normal points out of its
+    /// (first) tet.
+    void
+    make_joints_and_faces(FDEMModel &m, const dealii::Triangulation<3> &tria)
+    {
+      m.joint_nodes.clear();
+      m.joint_tets.clear();
+      m.joint_size.clear();
+      m.joint_area0.clear();
+      m.joint_material.clear();
+      m.boundary_faces.clear();
+      auto local_vertex = [](const auto &cell, const unsigned int global) {
+        for (unsigned int v = 0; v < 4; ++v)
+          if (cell->vertex_index(v) == global)
+            return v;
+        return 4u;
+      };
+      for (const auto &cell : tria.active_cell_iterators())
+        {
+          const unsigned int a = cell->active_cell_index();
+          for (unsigned int f = 0; f < 4; ++f)
+            {
+              unsigned int gv[3], la[3];
+              for (unsigned int k = 0; k < 3; ++k)
+                {
+                  gv[k] = cell->face(f)->vertex_index(k);
+                  la[k] = local_vertex(cell, gv[k]);
+                }
+              // Order the face so that its normal points out of tet a.
+              const double *xa       = &m.X0[12 * a];
+              unsigned int  opposite = 6 - la[0] - la[1] - la[2];
+              const Vec3    n = cross(sub(xa + 3 * la[1], xa + 3 * la[0]),
+                                   sub(xa + 3 * la[2], xa + 3 * la[0]));
+              if (dot(n, sub(xa + 3 * la[0], xa + 3 * opposite)) < 0)
+                {
+                  std::swap(gv[1], gv[2]);
+                  std::swap(la[1], la[2]);
+                }
+              const double area =
+                0.5 * norm(cross(sub(xa + 3 * la[1], xa + 3 * la[0]),
+                                 sub(xa + 3 * la[2], xa + 3 * la[0])));
+
+              if (cell->at_boundary(f))
+                {
+                  // a ghost tet's face at the edge of a process's layer of
+                  // ghosts (LocalModel) is no outer face: the owners of the
+                  // tets of the outer faces keep them
+                  if (!cell->is_locally_owned())
+                    continue;
+                  m.boundary_faces.push_back(
+                    {a,
+                     {{4 * a + la[0], 4 * a + la[1], 4 * a + la[2]}},
+                     static_cast<unsigned int>(cell->face(f)->boundary_id()),
+                     area});
+                  continue;
+                }
+              const auto         nb = cell->neighbor(f);
+              const unsigned int b  = nb->active_cell_index();
+              if (b < a)
+                continue; // the joint was made from the other side
+              const unsigned int           fb = cell->neighbor_of_neighbor(f);
+              const unsigned int           j  = m.joint_nodes.size();
+              std::array<std::uint32_t, 6> nodes;
+              for (unsigned int k = 0; k < 3; ++k)
+                {
+                  nodes[k]     = 4 * a + la[k];
+                  nodes[3 + k] = 4 * b + local_vertex(nb, gv[k]);
+                }
+              m.joint_nodes.push_back(nodes);
+              m.joint_tets.push_back(a);
+              m.joint_tets.push_back(b);
+              m.face_joint[4 * a + f]  = 2 * j;
+              m.face_joint[4 * b + fb] = 2 * j + 1;
+              // characteristic size h: the mean edge length of the face
+              double h = 0;
+              for (unsigned int k = 0; k < 3; ++k)
+                h += norm(sub(xa + 3 * la[(k + 1) % 3], xa + 3 * la[k])) / 3.;
+              m.joint_size.push_back(h);
+              m.joint_area0.push_back(area);
+              m.joint_material.push_back(
+                m.material[a]); // the solver picks the weaker
+            }
+        }
+    }
+  } // namespace
+
   void
   FDEMModel::build(const dealii::Triangulation<3> &tria,
                    const dealii::DoFHandler<3>    &dh)
@@ -33,140 +185,8 @@ namespace fdem
     max_edge   = 0;
     min_height = std::numeric_limits<double>::max();
 
-    const auto                                  &fe = dh.get_fe();
-    std::vector<dealii::types::global_dof_index> dofs(fe.n_dofs_per_cell());
-
-    for (const auto &cell : dh.active_cell_iterators())
-      {
-        // a fully distributed triangulation holds its own and ghost tets
-        if (cell->is_artificial())
-          throw std::logic_error("FDEMModel::build: an artificial cell");
-        const unsigned int t = cell->active_cell_index();
-        // ids above 255 are refused by the set-up (Simulator::setup)
-        material[t] = cell->material_id();
-        for (unsigned int v = 0; v < 4; ++v)
-          {
-            tet_vertex[4 * t + v] = cell->vertex_index(v);
-            for (unsigned int d = 0; d < 3; ++d)
-              X0[3 * (4 * t + v) + d] = cell->vertex(v)[d];
-          }
-        cell->get_dof_indices(dofs);
-        for (unsigned int i = 0; i < dofs.size(); ++i)
-          {
-            const auto ci = fe.system_to_component_index(i);
-            dof[3 * (4 * t + ci.second) + ci.first] = dofs[i];
-          }
-
-        const double *xt   = &X0[12 * t];
-        const Mat3    dX   = edge_matrix(xt);
-        const double  vol  = determinant(dX) / 6.0;
-        double        lmax = 0, lmin = std::numeric_limits<double>::max();
-        for (unsigned int a = 0; a < 4; ++a)
-          for (unsigned int b = a + 1; b < 4; ++b)
-            {
-              const double l = norm(sub(xt + 3 * b, xt + 3 * a));
-              lmax           = std::max(lmax, l);
-              lmin           = std::min(lmin, l);
-            }
-        std::ostringstream where;
-        where << "tetrahedron " << t << " at " << cell->center();
-        if (std::abs(vol) < 1e-9 * lmax * lmax * lmax)
-          throw InputError("The mesh has a degenerate " + where.str() +
-                           " (zero volume): fix or remesh.");
-        if (vol < 0)
-          throw InputError("The mesh has an inverted " + where.str() +
-                           " (negative volume): fix the node order or remesh.");
-        min_edge = std::min(min_edge, lmin);
-        max_edge = std::max(max_edge, lmax);
-        // smallest height: 3 V / largest face area
-        double amax = 0;
-        for (unsigned int o = 0; o < 4; ++o)
-          amax = std::max(amax, 0.5 * norm(outward_face_normal(xt, o)));
-        min_height = std::min(min_height, 3 * vol / amax);
-
-        reference_inverse[t] = inverse(dX);
-        volume0[t]           = vol;
-      }
-
-    // Joints on interior faces, boundary faces on the outer boundary.
-    joint_nodes.clear();
-    joint_tets.clear();
-    joint_size.clear();
-    joint_area0.clear();
-    joint_material.clear();
-    boundary_faces.clear();
-    auto local_vertex = [](const auto &cell, const unsigned int global) {
-      for (unsigned int v = 0; v < 4; ++v)
-        if (cell->vertex_index(v) == global)
-          return v;
-      return 4u;
-    };
-    for (const auto &cell : tria.active_cell_iterators())
-      {
-        const unsigned int a = cell->active_cell_index();
-        for (unsigned int f = 0; f < 4; ++f)
-          {
-            unsigned int gv[3], la[3];
-            for (unsigned int k = 0; k < 3; ++k)
-              {
-                gv[k] = cell->face(f)->vertex_index(k);
-                la[k] = local_vertex(cell, gv[k]);
-              }
-            // Order the face so that its normal points out of tet a.
-            const double *xa       = &X0[12 * a];
-            unsigned int  opposite = 6 - la[0] - la[1] - la[2];
-            const Vec3    n        = cross(sub(xa + 3 * la[1], xa + 3 * la[0]),
-                                 sub(xa + 3 * la[2], xa + 3 * la[0]));
-            if (dot(n, sub(xa + 3 * la[0], xa + 3 * opposite)) < 0)
-              {
-                std::swap(gv[1], gv[2]);
-                std::swap(la[1], la[2]);
-              }
-            const double area =
-              0.5 * norm(cross(sub(xa + 3 * la[1], xa + 3 * la[0]),
-                               sub(xa + 3 * la[2], xa + 3 * la[0])));
-
-            if (cell->at_boundary(f))
-              {
-                // a ghost tet's face at the edge of a process's layer of
-                // ghosts (LocalModel) is no outer face: the owners of the
-                // tets of the outer faces keep them
-                if (!cell->is_locally_owned())
-                  continue;
-                boundary_faces.push_back(
-                  {a,
-                   {{4 * a + la[0], 4 * a + la[1], 4 * a + la[2]}},
-                   static_cast<unsigned int>(cell->face(f)->boundary_id()),
-                   area});
-                continue;
-              }
-            const auto         nb = cell->neighbor(f);
-            const unsigned int b  = nb->active_cell_index();
-            if (b < a)
-              continue; // the joint was made from the other side
-            const unsigned int           fb = cell->neighbor_of_neighbor(f);
-            const unsigned int           j  = joint_nodes.size();
-            std::array<std::uint32_t, 6> nodes;
-            for (unsigned int k = 0; k < 3; ++k)
-              {
-                nodes[k]     = 4 * a + la[k];
-                nodes[3 + k] = 4 * b + local_vertex(nb, gv[k]);
-              }
-            joint_nodes.push_back(nodes);
-            joint_tets.push_back(a);
-            joint_tets.push_back(b);
-            face_joint[4 * a + f]  = 2 * j;
-            face_joint[4 * b + fb] = 2 * j + 1;
-            // characteristic size h: the mean edge length of the face
-            double h = 0;
-            for (unsigned int k = 0; k < 3; ++k)
-              h += norm(sub(xa + 3 * la[(k + 1) % 3], xa + 3 * la[k])) / 3.;
-            joint_size.push_back(h);
-            joint_area0.push_back(area);
-            joint_material.push_back(
-              material[a]); // the solver picks the weaker
-          }
-      }
+    read_tets(*this, dh);
+    make_joints_and_faces(*this, tria);
     n_joints = joint_nodes.size();
     joint_damage.assign(n_joints, 0.);
     joint_plastic_slip.assign(2 * n_joints, 0.);
