@@ -119,91 +119,6 @@ namespace fdem
   OutputWriter::~OutputWriter() = default;
 
   void
-  OutputWriter::write_monitors(const double          time,
-                               const unsigned long   step,
-                               const ExplicitSolver *solver,
-                               const HeatSolver     *heat)
-  {
-    monitor_writer->write(time, step, solver, heat); // collective
-  }
-
-  void
-  OutputWriter::write_coupled_step(const unsigned long   coupled_step,
-                                   const double          time,
-                                   const unsigned int    mechanical_steps,
-                                   const double          kinetic_ratio,
-                                   const unsigned int    softening,
-                                   const ExplicitSolver &solver)
-  {
-    if (!active)
-      return;
-    const auto &b = solver.broken_count;
-    coupled_statistics << coupled_step << ',' << time << ',' << mechanical_steps
-                       << ',' << kinetic_ratio << ',' << solver.time_step()
-                       << ',' << solver.time << ',' << b[1] + b[2] + b[3] << ','
-                       << softening << '\n';
-  }
-
-  void
-  OutputWriter::write_statistics(const ExplicitSolver &solver)
-  {
-    // with processes: every process takes part in the sums
-    ContactStatistics cs;
-    const Energies    e = solver.energies(&cs);
-    if (!active)
-      return;
-    const auto &b = solver.broken_count;
-    statistics << solver.time << ',' << solver.step << ',' << e.kinetic << ','
-               << e.strain << ',' << e.joint_elastic << ','
-               << e.joint_dissipated << ',' << e.damping << ','
-               << e.boundary_work << ',' << e.gravity_work << ','
-               << b[1] + b[2] + b[3] << ',' << b[1] << ',' << b[2] << ','
-               << b[3] << ',' << e.contact << ',' << e.friction;
-    if (solver.contact())
-      {
-        statistics << ',' << cs.candidate_pairs << ',' << cs.active_pairs << ','
-                   << cs.total_normal_force << ',' << cs.detections;
-      }
-    else
-      statistics << ",0,0,0,0";
-    statistics << ',' << e.thermal_work;
-    if (solver.mass_scaled())
-      statistics << ',' << solver.added_mass_fraction();
-    statistics << '\n';
-    statistics.flush();
-  }
-
-  void
-  OutputWriter::write_new_events(const ExplicitSolver &solver)
-  {
-    if (!active)
-      return;
-    static const char *names[] = {"intact", "I", "II", "I-II"};
-    for (; events_written < solver.events.size(); ++events_written)
-      {
-        const auto &e = solver.events[events_written];
-        breaks << e.step << ',' << e.coupled_step << ',' << e.time << ','
-               << e.joint << ',' << names[static_cast<unsigned int>(e.mode)]
-               << ',' << e.position[0] << ',' << e.position[1] << ','
-               << e.position[2] << ',' << e.tensile_strength << ','
-               << e.grain_boundary << '\n';
-      }
-    breaks.flush();
-  }
-
-  void
-  OutputWriter::write_heat_statistics(const HeatSolver &heat)
-  {
-    const HeatSolver::Totals q = heat.totals(); // collective in pieces
-    if (!active)
-      return;
-    heat_statistics << heat.time << ',' << heat.step << ',' << q.min_temperature
-                    << ',' << q.max_temperature << ',' << q.stored << ','
-                    << q.boundary << ',' << q.flow << '\n';
-    heat_statistics.flush();
-  }
-
-  void
   OutputWriter::write_snapshot(const double          time,
                                const unsigned long   step,
                                const FDEMModel      *model,
@@ -348,6 +263,31 @@ namespace fdem
     return *corner_dofs;
   }
 
+  struct OutputWriter::Fields
+  {
+    using Out = dealii::DataOut<3>;
+    /// the DoF values of the own tets (a part of the mesh numbers its DoFs
+    /// globally; each process has those of its own tets)
+    using DofVector = dealii::LinearAlgebra::distributed::Vector<double>;
+    /// the fields, added to each DataOut the snapshot is written from
+    std::vector<std::function<void(Out &)>> add;
+    DofVector displacement, velocity, temperature, corner_temperature;
+    std::vector<dealii::Vector<float>> cell;
+    std::vector<std::string>           cell_names;
+    std::vector<DofVector>             recovered;
+  };
+
+  namespace
+  {
+    /// @p v with the DoFs of @p dh this process owns.
+    void
+    dof_vector(dealii::LinearAlgebra::distributed::Vector<double> &v,
+               const dealii::DoFHandler<3>                        &dh)
+    {
+      v.reinit(dh.locally_owned_dofs(), dh.get_communicator());
+    }
+  } // namespace
+
   void
   OutputWriter::write_fields(const std::string    &base,
                              const bool            listed,
@@ -363,162 +303,196 @@ namespace fdem
     const unsigned int t_first = pieces ? ranges.tet_begin : 0,
                        t_end =
                          pieces ? ranges.tet_end : ranges.tet_range.back();
-    // the fields, added to each DataOut the snapshot is written from
-    using Out = dealii::DataOut<3>;
-    std::vector<std::function<void(Out &)>> fields;
+    Fields fields;
+    if (model && solver)
+      mechanical_fields(fields, t_first, t_end, *model, *solver);
+    if (recovered_stress && model && solver)
+      recovered_stress_fields(fields, t_first, t_end, *solver);
+    if (heat)
+      thermal_fields(fields, t_first, t_end, *heat);
+    using Out = Fields::Out;
+    for (unsigned int k = 0; k < fields.cell.size(); ++k)
+      fields.add.push_back([&, k](Out &d) {
+        d.add_data_vector(fields.cell[k],
+                          fields.cell_names[k],
+                          Out::type_cell_data);
+      });
+    write_field_files(fields, base, listed, time, step, pieces, t_first, t_end);
+  }
+
+  void
+  OutputWriter::mechanical_fields(Fields               &fields,
+                                  const unsigned int    t_first,
+                                  const unsigned int    t_end,
+                                  const FDEMModel      &model,
+                                  const ExplicitSolver &solver)
+  {
+    using Out = Fields::Out;
     const std::vector<
       dealii::DataComponentInterpretation::DataComponentInterpretation>
       vector_field(
         3, dealii::DataComponentInterpretation::component_is_part_of_vector);
-    // the DoF values of the own tets (a part of the mesh numbers its DoFs
-    // globally; each process has those of its own tets)
-    using DofVector       = dealii::LinearAlgebra::distributed::Vector<double>;
-    const auto dof_vector = [](DofVector &v, const dealii::DoFHandler<3> &dh) {
-      v.reinit(dh.locally_owned_dofs(), dh.get_communicator());
-    };
-    DofVector displacement, velocity, temperature, corner_temperature;
-    std::vector<dealii::Vector<float>> cell;
-    std::vector<std::string>           cell_names;
-    if (model && solver)
+    auto &displacement = fields.displacement;
+    auto &velocity     = fields.velocity;
+    // nodal fields through the DoFs of FESystem(FE_SimplexDGP(1), 3)
+    dof_vector(displacement, *mechanics_dofs);
+    dof_vector(velocity, *mechanics_dofs);
+    for (unsigned int i = 12 * t_first; i < 12 * t_end; ++i)
       {
-        // nodal fields through the DoFs of FESystem(FE_SimplexDGP(1), 3)
-        dof_vector(displacement, *mechanics_dofs);
-        dof_vector(velocity, *mechanics_dofs);
-        for (unsigned int i = 12 * t_first; i < 12 * t_end; ++i)
-          {
-            displacement[model->dof[i]] = model->x[i] - model->X0[i];
-            velocity[model->dof[i]]     = model->v[i];
-          }
-        for (auto *v : {&displacement, &velocity})
-          fields.push_back([&, v](Out &d) {
-            d.add_data_vector(*v,
-                              std::vector<std::string>(3,
-                                                       v == &velocity ?
-                                                         "velocity" :
-                                                         "displacement"),
-                              Out::type_dof_data,
-                              vector_field);
-          });
-        const unsigned int n = model->n_tets;
-        cell_names           = {"stress_xx",
-                                "stress_yy",
-                                "stress_zz",
-                                "stress_xy",
-                                "stress_yz",
-                                "stress_xz",
-                                "max_principal_stress",
-                                "material_id",
-                                "joint_damage"};
-        if (!model->grain.empty())
-          cell_names.push_back("grain_id");
-        if (model->sampled_strengths)
-          cell_names.push_back("weakest_joint_tensile_strength");
-        cell.assign(cell_names.size(), dealii::Vector<float>(n));
-        for (unsigned int t = t_first; t < t_end; ++t)
-          {
-            put_stress(solver->stress(t), cell, t);
-            cell[7][t]  = model->material[t];
-            double dmax = 0;
-            for (unsigned int fc = 0; fc < 4; ++fc)
-              if (model->face_joint[4 * t + fc] >= 0)
-                dmax = std::max(
-                  dmax,
-                  model->joint_damage[model->face_joint[4 * t + fc] >> 1]);
-            cell[8][t]     = dmax;
-            unsigned int k = 9;
-            if (!model->grain.empty())
-              cell[k++][t] = model->grain[t];
-            if (model->sampled_strengths)
-              {
-                double weakest = 0;
-                for (unsigned int fc = 0; fc < 4; ++fc)
-                  if (const int code = model->face_joint[4 * t + fc]; code >= 0)
-                    {
-                      const double f = model->joint_tensile_strength[code >> 1];
-                      weakest        = weakest == 0 ? f : std::min(weakest, f);
-                    }
-                cell[k][t] = weakest;
-              }
-          }
+        displacement[model.dof[i]] = model.x[i] - model.X0[i];
+        velocity[model.dof[i]]     = model.v[i];
       }
-    std::vector<DofVector> recovered(recovered_stress && model && solver ? 7 :
-                                                                           0);
-    if (!recovered.empty())
-      {
-        // the recovered nodal stress, per tet corner (FE_SimplexDGP(1))
-        const auto             &dh = corner_handler();
-        const std::vector<Mat3> R  = solver->recovered_stress();
-        for (auto &r : recovered)
-          dof_vector(r, dh);
-        for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
-          put_stress(R[c], recovered, corner_dof[c]);
-        static const char *names[7] = {"recovered_stress_xx",
-                                       "recovered_stress_yy",
-                                       "recovered_stress_zz",
-                                       "recovered_stress_xy",
-                                       "recovered_stress_yz",
-                                       "recovered_stress_xz",
-                                       "recovered_max_principal_stress"};
-        for (unsigned int k = 0; k < 7; ++k)
-          fields.push_back([&, k](Out &d) {
-            d.add_data_vector(*corner_dofs, recovered[k], names[k]);
-          });
-      }
-    if (heat)
-      {
-        if (heat->split() && mechanics_dofs)
-          {
-            // cracks split nodes: the temperature of each tet corner
-            dof_vector(corner_temperature, corner_handler());
-            for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
-              corner_temperature[corner_dof[c]] =
-                heat->temperature[heat->tet_nodes[c]];
-            fields.push_back([&](Out &d) {
-              d.add_data_vector(*corner_dofs,
-                                corner_temperature,
-                                "temperature");
-            });
-          }
-        else
-          {
-            // the values of the DoFs at the tets [t_first, t_end), from
-            // their corners (on a part of the mesh, deal.II numbers the
-            // DoFs otherwise than the heat its nodes; each process fills
-            // the DoFs it owns, which are at its own tets)
-            dof_vector(temperature, *thermal_dofs);
-            const auto &own = thermal_dofs->locally_owned_dofs();
-            std::vector<dealii::types::global_dof_index> dofs(4);
-            for (const auto &c : thermal_dofs->active_cell_iterators())
-              if (const unsigned int t = c->active_cell_index();
-                  t >= t_first && t < t_end)
-                {
-                  c->get_dof_indices(dofs);
-                  for (unsigned int v = 0; v < 4; ++v)
-                    if (own.is_element(dofs[v]))
-                      temperature[dofs[v]] =
-                        heat->temperature[heat->tet_nodes[4 * t + v]];
-                }
-            fields.push_back([&](Out &d) {
-              d.add_data_vector(*thermal_dofs, temperature, "temperature");
-            });
-          }
-        const unsigned int n = heat->tet_nodes.size() / 4;
-        for (const char *name : {"heat_flux_x", "heat_flux_y", "heat_flux_z"})
-          {
-            cell_names.push_back(name);
-            cell.emplace_back(n);
-          }
-        for (unsigned int t = t_first; t < t_end; ++t)
-          {
-            const Vec3 q = heat->heat_flux(t);
-            for (unsigned int d = 0; d < 3; ++d)
-              cell[cell.size() - 3 + d][t] = q[d];
-          }
-      }
-    for (unsigned int k = 0; k < cell.size(); ++k)
-      fields.push_back([&, k](Out &d) {
-        d.add_data_vector(cell[k], cell_names[k], Out::type_cell_data);
+    for (auto *v : {&displacement, &velocity})
+      fields.add.push_back([vector_field, v, velocity = &velocity](Out &d) {
+        d.add_data_vector(*v,
+                          std::vector<std::string>(
+                            3, v == velocity ? "velocity" : "displacement"),
+                          Out::type_dof_data,
+                          vector_field);
       });
+    const unsigned int n          = model.n_tets;
+    auto              &cell       = fields.cell;
+    auto              &cell_names = fields.cell_names;
+    cell_names                    = {"stress_xx",
+                                     "stress_yy",
+                                     "stress_zz",
+                                     "stress_xy",
+                                     "stress_yz",
+                                     "stress_xz",
+                                     "max_principal_stress",
+                                     "material_id",
+                                     "joint_damage"};
+    if (!model.grain.empty())
+      cell_names.push_back("grain_id");
+    if (model.sampled_strengths)
+      cell_names.push_back("weakest_joint_tensile_strength");
+    cell.assign(cell_names.size(), dealii::Vector<float>(n));
+    for (unsigned int t = t_first; t < t_end; ++t)
+      {
+        put_stress(solver.stress(t), cell, t);
+        cell[7][t]  = model.material[t];
+        double dmax = 0;
+        for (unsigned int fc = 0; fc < 4; ++fc)
+          if (model.face_joint[4 * t + fc] >= 0)
+            dmax =
+              std::max(dmax,
+                       model.joint_damage[model.face_joint[4 * t + fc] >> 1]);
+        cell[8][t]     = dmax;
+        unsigned int k = 9;
+        if (!model.grain.empty())
+          cell[k++][t] = model.grain[t];
+        if (model.sampled_strengths)
+          {
+            double weakest = 0;
+            for (unsigned int fc = 0; fc < 4; ++fc)
+              if (const int code = model.face_joint[4 * t + fc]; code >= 0)
+                {
+                  const double f = model.joint_tensile_strength[code >> 1];
+                  weakest        = weakest == 0 ? f : std::min(weakest, f);
+                }
+            cell[k][t] = weakest;
+          }
+      }
+  }
+
+  void
+  OutputWriter::recovered_stress_fields(Fields               &fields,
+                                        const unsigned int    t_first,
+                                        const unsigned int    t_end,
+                                        const ExplicitSolver &solver)
+  {
+    using Out = Fields::Out;
+    // the recovered nodal stress, per tet corner (FE_SimplexDGP(1))
+    auto &recovered = fields.recovered;
+    recovered.resize(7);
+    const auto             &dh = corner_handler();
+    const std::vector<Mat3> R  = solver.recovered_stress();
+    for (auto &r : recovered)
+      dof_vector(r, dh);
+    for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
+      put_stress(R[c], recovered, corner_dof[c]);
+    static const char *names[7] = {"recovered_stress_xx",
+                                   "recovered_stress_yy",
+                                   "recovered_stress_zz",
+                                   "recovered_stress_xy",
+                                   "recovered_stress_yz",
+                                   "recovered_stress_xz",
+                                   "recovered_max_principal_stress"};
+    for (unsigned int k = 0; k < 7; ++k)
+      fields.add.push_back([this, r = &recovered[k], k](Out &d) {
+        d.add_data_vector(*corner_dofs, *r, names[k]);
+      });
+  }
+
+  void
+  OutputWriter::thermal_fields(Fields            &fields,
+                               const unsigned int t_first,
+                               const unsigned int t_end,
+                               const HeatSolver  &heat)
+  {
+    using Out = Fields::Out;
+    if (heat.split() && mechanics_dofs)
+      {
+        // cracks split nodes: the temperature of each tet corner
+        auto &corner_temperature = fields.corner_temperature;
+        dof_vector(corner_temperature, corner_handler());
+        for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
+          corner_temperature[corner_dof[c]] =
+            heat.temperature[heat.tet_nodes[c]];
+        fields.add.push_back([this, T = &corner_temperature](Out &d) {
+          d.add_data_vector(*corner_dofs, *T, "temperature");
+        });
+      }
+    else
+      {
+        // the values of the DoFs at the tets [t_first, t_end), from
+        // their corners (on a part of the mesh, deal.II numbers the
+        // DoFs otherwise than the heat its nodes; each process fills
+        // the DoFs it owns, which are at its own tets)
+        auto &temperature = fields.temperature;
+        dof_vector(temperature, *thermal_dofs);
+        const auto &own = thermal_dofs->locally_owned_dofs();
+        std::vector<dealii::types::global_dof_index> dofs(4);
+        for (const auto &c : thermal_dofs->active_cell_iterators())
+          if (const unsigned int t = c->active_cell_index();
+              t >= t_first && t < t_end)
+            {
+              c->get_dof_indices(dofs);
+              for (unsigned int v = 0; v < 4; ++v)
+                if (own.is_element(dofs[v]))
+                  temperature[dofs[v]] =
+                    heat.temperature[heat.tet_nodes[4 * t + v]];
+            }
+        fields.add.push_back([this, T = &temperature](Out &d) {
+          d.add_data_vector(*thermal_dofs, *T, "temperature");
+        });
+      }
+    auto              &cell = fields.cell;
+    const unsigned int n    = heat.tet_nodes.size() / 4;
+    for (const char *name : {"heat_flux_x", "heat_flux_y", "heat_flux_z"})
+      {
+        fields.cell_names.push_back(name);
+        cell.emplace_back(n);
+      }
+    for (unsigned int t = t_first; t < t_end; ++t)
+      {
+        const Vec3 q = heat.heat_flux(t);
+        for (unsigned int d = 0; d < 3; ++d)
+          cell[cell.size() - 3 + d][t] = q[d];
+      }
+  }
+
+  void
+  OutputWriter::write_field_files(const Fields       &fields,
+                                  const std::string  &base,
+                                  const bool          listed,
+                                  const double        time,
+                                  const unsigned long step,
+                                  const bool          pieces,
+                                  const unsigned int  t_first,
+                                  const unsigned int  t_end)
+  {
+    using Out = Fields::Out;
     // the patches of the tets [first, last) (a piece: of this process's)
     const dealii::MappingFE<3>    mapping(dealii::FE_SimplexP<3>(1));
     dealii::DataOutBase::VtkFlags flags;
@@ -535,7 +509,7 @@ namespace fdem
             return c->is_active() && c->active_cell_index() >= first &&
                    c->active_cell_index() < last;
           }));
-      for (const auto &f : fields)
+      for (const auto &f : fields.add)
         f(*d);
       d->build_patches(mapping, 1);
       d->set_flags(flags);
@@ -733,124 +707,5 @@ namespace fdem
       write_atomically("cracks.pvd", [&](std::ostream &out) {
         dealii::DataOutBase::write_pvd_record(out, crack_records);
       });
-  }
-
-  namespace
-  {
-    /// Save the length of a CSV file now, or cut it back to the saved
-    /// length and append from there.
-    void
-    csv_state(Checkpoint        &c,
-              const std::string &name,
-              std::ofstream     &file,
-              const std::string &path,
-              const int          precision)
-    {
-      std::uint64_t length = 0;
-      if (c.writing() && file.is_open())
-        {
-          file.flush();
-          length = static_cast<std::uint64_t>(file.tellp());
-        }
-      c.item("output." + name, length);
-      if (c.reading() && file.is_open())
-        {
-          file.close();
-          if (!std::filesystem::exists(path) ||
-              std::filesystem::file_size(path) < length)
-            throw InputError("Cannot resume: '" + path +
-                             "' is shorter than at the checkpoint (was the "
-                             "output folder changed?).");
-          std::filesystem::resize_file(path, length);
-          file.open(path, std::ios::app);
-          file << std::setprecision(precision);
-        }
-    }
-
-    void
-    records_state(Checkpoint                                  &c,
-                  const std::string                           &name,
-                  std::vector<std::pair<double, std::string>> &records)
-    {
-      std::vector<double> times;
-      std::string         names;
-      for (const auto &r : records)
-        {
-          times.push_back(r.first);
-          names += r.second + "\n";
-        }
-      c.item("output." + name + ".times", times);
-      c.item("output." + name + ".files", names);
-      if (c.reading())
-        {
-          records.clear();
-          std::istringstream in(names);
-          std::string        file;
-          for (unsigned int i = 0; std::getline(in, file); ++i)
-            records.emplace_back(times.at(i), file);
-        }
-    }
-  } // namespace
-
-  void
-  OutputWriter::state(Checkpoint &c)
-  {
-    // every process numbers its pieces of the snapshots
-    c.item("output.snapshot", snapshot);
-    if (!active)
-      return;
-    const std::string d = output_directory + "/";
-    csv_state(c, "statistics", statistics, d + "statistics.csv", 12);
-    csv_state(c, "breaks", breaks, d + "breaks.csv", 12);
-    csv_state(c, "heat", heat_statistics, d + "heat.csv", 12);
-    csv_state(c, "coupled", coupled_statistics, d + "coupled.csv", 10);
-    csv_state(c, "monitors", monitor_writer->file(), d + "monitors.csv", 12);
-    records_state(c, "solution", solution_records);
-    records_state(c, "cracks", crack_records);
-    for (auto *entries : {&solution_xdmf, &crack_xdmf})
-      {
-        // the XDMF entries, one per line (their text has no '\x1e')
-        std::string joined;
-        for (const auto &e : *entries)
-          joined += e + '\x1e';
-        c.item(entries == &solution_xdmf ? "output.solution.xdmf" :
-                                           "output.cracks.xdmf",
-               joined);
-        if (c.reading())
-          {
-            entries->clear();
-            std::istringstream in(joined);
-            std::string        e;
-            while (std::getline(in, e, '\x1e'))
-              entries->push_back(e);
-          }
-      }
-    std::uint64_t events = events_written;
-    c.item("output.events_written", events);
-    if (c.reading())
-      {
-        events_written = events;
-        // the snapshots up to the checkpoint, and no later ones
-        write_pvd_records();
-        for (const auto &f : std::filesystem::directory_iterator(d))
-          {
-            const std::string n   = f.path().stem().string();
-            const std::string ext = f.path().extension().string();
-            // solution_NNNNN.vtu / .pvtu / .h5, a piece solution_NNNNN.RRRR.vtu
-            for (const std::string prefix : {"solution_", "cracks_"})
-              if (n.rfind(prefix, 0) == 0 &&
-                  (n.size() == prefix.size() + 5 ||
-                   (n.size() == prefix.size() + 10 &&
-                    n[prefix.size() + 5] == '.')) &&
-                  (ext == ".vtu" || ext == ".pvtu" || ext == ".h5") &&
-                  std::all_of(n.begin() + prefix.size(),
-                              n.begin() + prefix.size() + 5,
-                              [](const char ch) {
-                                return ch >= '0' && ch <= '9';
-                              }) &&
-                  std::stoul(n.substr(prefix.size(), 5)) >= snapshot)
-                std::filesystem::remove(f.path());
-          }
-      }
   }
 } // namespace fdem

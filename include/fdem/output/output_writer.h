@@ -137,6 +137,45 @@ namespace fdem
                  const FDEMModel      *model,
                  const ExplicitSolver *solver,
                  const HeatSolver     *heat);
+    /// The fields of one snapshot (write_fields()): the vectors the
+    /// DataOut objects it is written from read, and the calls that add
+    /// them to each, in order.
+    struct Fields;
+    /// write_fields(): the per-tet nodal displacement and velocity, and
+    /// the tets' stress, material, joint damage (grain, weakest joint)
+    /// of the tets [@p first, @p last).
+    void
+    mechanical_fields(Fields               &fields,
+                      unsigned int          first,
+                      unsigned int          last,
+                      const FDEMModel      &model,
+                      const ExplicitSolver &solver);
+    /// write_fields(): the recovered nodal stress per tet corner
+    /// (output/recovered stress) of the tets [@p first, @p last).
+    void
+    recovered_stress_fields(Fields               &fields,
+                            unsigned int          first,
+                            unsigned int          last,
+                            const ExplicitSolver &solver);
+    /// write_fields(): the temperature (per tet corner where cracks split
+    /// the nodes) and the tets' heat flux of the tets [@p first, @p last).
+    void
+    thermal_fields(Fields           &fields,
+                   unsigned int      first,
+                   unsigned int      last,
+                   const HeatSolver &heat);
+    /// write_fields(): @p fields of the tets [@p first, @p last) as
+    /// @p base.h5, @p base.vtu or (@p pieces) this process's pieces of
+    /// @p base.pvtu, and the records that list them (collective).
+    void
+    write_field_files(const Fields      &fields,
+                      const std::string &base,
+                      bool               listed,
+                      double             time,
+                      unsigned long      step,
+                      bool               pieces,
+                      unsigned int       first,
+                      unsigned int       last);
     /// The cracks: a triangle per break at @p faces
     /// (ExplicitSolver::crack_faces()).
     void
