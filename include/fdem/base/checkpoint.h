@@ -469,6 +469,27 @@ namespace fdem
     /// The file's index: a line per entry, its name, type and values.
     std::string
     index(const std::map<std::string, Placed> &placed) const;
+    /// write(name, comm), first step: the entries in pieces are the same
+    /// on every process of @p comm (names, types, widths, sizes) and their
+    /// runs fit the arrays (std::logic_error naming @p file_name if not,
+    /// on every process); the item counts of this process's
+    /// concatenations, in the order of the entries (collective).
+    std::vector<std::uint64_t>
+    check_pieces(const std::string &file_name, MPI_Comm comm) const;
+    /// write(name, comm): where each entry in pieces lies, from the
+    /// concatenations' item counts @p counts of this process (check_pieces())
+    /// and of the others (collective).
+    std::map<std::string, Placed>
+    place_pieces(const std::vector<std::uint64_t> &counts, MPI_Comm comm) const;
+    /// write(name, comm): every process writes its parts of the entries in
+    /// pieces (@p placed) into the datasets that process 0 made in @p file,
+    /// the datasets' numbers @p keys; false on every process if one failed
+    /// (collective; parallel HDF5).
+    bool
+    write_parts(const std::string                   &file,
+                const std::map<std::string, Placed> &placed,
+                const std::vector<unsigned int>     &keys,
+                MPI_Comm                             comm) const;
 
     bool                         reading_mode = false;
     bool                         of_pieces    = false;
