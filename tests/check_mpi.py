@@ -132,7 +132,10 @@ def across(case, counts, *sets, threads=(1,), tag=""):
         for t in threads:
             name = f"{tag}np{n}_threads{t}"
             more = run(case, name, n, *sets, threads=t)
-            assert f"each of {n} processes" in more, more
+            # (the mechanics run "in each of N processes", the heat "on
+            # the parts of the mesh of N processes")
+            assert f"each of {n} processes" in more or \
+                f"of the mesh of {n} processes" in more, more
             assert summary(more) == summary(text), (summary(text), more)
             same(tag + "np1", name)
     return text
@@ -375,14 +378,16 @@ elif test == "bad_input":
     assert text.count("must be finite over the temperatures") == 1, text
     print(text.strip().splitlines()[-1])
 elif test == "parts":
-    # each process holds only its own part of the mesh (mesh/distributed):
-    # the same files as the whole model on one process
+    # each process holds only its own part of the mesh: the same files as
+    # one process ('mesh/distributed = true', the entry of earlier
+    # versions, is accepted without effect)
     part = "mesh/distributed = true"
     run("uniaxial_tension", "np1", 1)
     for n, t in ((1, 1), (2, 1), (3, 1), (4, 1), (2, 2)):
         name = f"parts_np{n}_threads{t}"
         text = run("uniaxial_tension", name, n, part, threads=t)
-        assert f"Distributed mesh: {n} parts" in text, text
+        # (one process is one part: no line of parts)
+        assert (f"Distributed mesh: {n} parts" in text) == (n > 1), text
         assert "Mesh: 640 tetrahedra, 1120 joint elements" in text, text
         same("np1", name)
     # the recovered stress at monitor points and in the snapshots, grains
@@ -504,7 +509,8 @@ elif test == "heat_parts":
     for n, t in ((1, 1), (2, 1), (3, 1), (2, 2)):
         name = f"strip_parts_np{n}_threads{t}"
         text = run("heat_strip", name, n, part, *strip, threads=t)
-        assert f"on the parts of the mesh of {n} process" in text, text
+        assert (f"on the parts of the mesh of {n} process" in text) == \
+            (n > 1), text
         same("strip_np1", name)
     # the small case 1's disc heated by a fixed-temperature ramp on its
     # outer face, the conductivity and the specific heat depending on the
