@@ -103,9 +103,12 @@ namespace fdem
                         "vtu: solution_NNNNN.vtu and cracks_NNNNN.vtu, listed "
                         "in solution.pvd and cracks.pvd; hdf5: the same "
                         "snapshots as .h5 files (HDF5), listed in "
-                        "solution.xdmf and cracks.xdmf, smaller and faster to "
-                        "write for large meshes. ParaView opens the .pvd or "
-                        "the .xdmf files (XDMF reader).");
+                        "solution.xdmf and cracks.xdmf, in double precision "
+                        "and uncompressed (larger than the compressed VTU: "
+                        "2.0 MB against 0.54 MB per snapshot of the default "
+                        "example), one file written by all processes at once. "
+                        "ParaView opens the .pvd or the .xdmf files (XDMF "
+                        "reader).");
       prm.declare_entry(
         "vtu compression",
         "default",
