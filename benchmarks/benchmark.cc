@@ -25,8 +25,7 @@
 // mpirun -np P benchmark --mpi on --tets ...; per box, the processes, the
 // threads per process, the step's wall time (slowest process, median of the
 // repeats), the ghost exchange per step (bytes and messages of the busiest
-// process), the all-gather that makes the state whole (bytes per process,
-// its time), the energies of a statistics row without it, and each
+// process), the energies of a statistics row, a checkpoint, and each
 // process's resident memory; then the contact of the
 // fragmented boxes on the processes (pairs, detection, forces per step,
 // the pairs' bytes and the memory of the largest process) and a detection
@@ -243,10 +242,9 @@ namespace
       std::cout << "| tets | processes | threads each | ms/step (median of "
                 << repeat
                 << ") | ghost bytes/step | ghost messages/step | "
-                   "all-gather bytes | all-gather ms | energies ms | "
-                   "checkpoint ms | resident MB per process (max) |\n"
-                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-                   "\n";
+                   "energies ms | checkpoint ms | resident MB per process "
+                   "(max) |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const double target : sizes)
       {
         std::ostringstream log;
@@ -278,10 +276,6 @@ namespace
                   .count(),
                 comm);
             };
-            // the all-gather of the whole state (snapshots, checkpoints);
-            // the first one also sets up MPI's buffers: the second is timed
-            solver.synchronize();
-            const double sync = after_a_step([&]() { solver.synchronize(); });
             // a statistics row's energies: each process sums its own
             // blocks, the blocks' sums travel (no whole state)
             const double energies =
@@ -300,17 +294,12 @@ namespace
               static_cast<double>(part.ghost_bytes_per_step()), comm);
             const double messages = dealii::Utilities::MPI::max(
               static_cast<double>(part.ghosts.neighbours.size()), comm);
-            const double gathered =
-              P > 1 ?
-                8. * (24. * sim.model().n_tets + 28. * sim.model().n_joints) :
-                0.;
             const double memory =
               dealii::Utilities::MPI::max(resident_bytes(), comm);
             if (first)
               std::cout << "| " << sim.model().n_tets << " | " << P << " | "
                         << threads << " | " << 1e3 * t << " | " << ghost
-                        << " | " << messages << " | " << gathered << " | "
-                        << 1e3 * sync << " | " << 1e3 * energies << " | "
+                        << " | " << messages << " | " << 1e3 * energies << " | "
                         << 1e3 * checkpoint << " | "
                         << std::lround(memory / 1e6) << " |" << std::endl;
           }
@@ -318,26 +307,21 @@ namespace
 
     // The contact of the fragmented box (the contact table of one
     // process): every joint broken, every tet grown by 1%, one thread per
-    // process; the detection and the forces of a step (slowest process);
-    // each process holding the whole model, or its part of the mesh
-    // (mesh/distributed)
+    // process; the detection and the forces of a step (slowest process),
+    // each process on its part of the mesh
     if (first)
       std::cout << "\nContact, every joint broken:\n\n| tets | processes | "
-                   "mesh | candidate pairs | active pairs | detection (ms) | "
+                   "candidate pairs | active pairs | detection (ms) | "
                    "forces per step (ms) | pairs held (MB, largest) | "
                    "resident (MB, largest) |\n"
-                   "|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
+                   "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     omp_set_num_threads(1);
     for (const double target : sizes)
-      for (const bool parts : {false, true})
         {
           std::ostringstream log;
           Simulator          sim(Parameters::All::from_string(
                           box_prm(target) +
-                          "subsection contact\n set enable = true\nend\n" +
-                          (parts ? "subsection mesh\n set distributed = "
-                                            "true\nend\n" :
-                                            "")),
+                          "subsection contact\n set enable = true\nend\n"),
                         log);
           sim.setup();
           auto &m = sim.model();
@@ -350,7 +334,6 @@ namespace
           const double forces = median_time(comm, repeat, steps, [&] {
             contact.add_forces(m, dt, false);
           });
-          contact.synchronize();
           const auto   cs   = contact.statistics_now();
           const double held = dealii::Utilities::MPI::max(
             static_cast<double>(contact.pair_bytes()), comm);
@@ -358,8 +341,7 @@ namespace
             dealii::Utilities::MPI::max(resident_bytes(), comm);
           if (first)
             std::cout << "| " << sim.solver().partition().tet_range.back()
-                      << " | " << P << " | " << (parts ? "parts" : "whole")
-                      << " | " << cs.candidate_pairs << " | " << cs.active_pairs
+                      << " | " << P << " | " << cs.candidate_pairs << " | " << cs.active_pairs
                       << " | " << 1e3 * detection << " | " << 1e3 * forces
                       << " | " << held / 1e6 << " | "
                       << std::lround(memory / 1e6) << " |" << std::endl;
@@ -414,15 +396,14 @@ namespace
     // whole model every process holds today: tets and bytes (model arrays,
     // triangulation, DoFs) of the largest part, its set-up time (the mesh
     // made on process 0, the parts sent from there), and the mechanical
-    // step of the pulled box on the parts and on the whole model (one
-    // thread per process, slowest process, median of the repeats).
+    // step of the pulled box on the parts (one thread per process, slowest
+    // process, median of the repeats).
     if (first)
       std::cout << "\nThe part of each process (LocalModel):\n\n| tets | "
                    "processes | tets held (largest part) | of which ghosts | "
                    "bytes held (MB, largest part) | whole model and mesh (MB) "
-                   "| set-up of the parts (s) | ms/step, parts | ms/step, "
-                   "whole model |\n"
-                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+                   "| set-up of the parts (s) | ms/step |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     omp_set_num_threads(1);
     for (const double target : sizes)
       {
@@ -455,23 +436,16 @@ namespace
           double(part.model.n_tets - (part.own_end - part.own_begin)), comm);
         const double bytes =
           dealii::Utilities::MPI::max(double(part.memory_consumption()), comm);
-        // the step on the parts and on the whole model
-        const auto step_ms = [&](FDEMModel &model, const LocalModel *p) {
-          const auto solver = make_mechanics(model, prm, comm, p);
-          solver->advance(); // warm-up
-          return 1e3 *
-                 median_time(comm, repeat, steps, [&] { solver->advance(); });
-        };
-        // alternated, the faster of two runs each
-        double on_parts = step_ms(part.model, &part);
-        double on_whole = step_ms(m, nullptr);
-        on_parts        = std::min(on_parts, step_ms(part.model, &part));
-        on_whole        = std::min(on_whole, step_ms(m, nullptr));
+        // the step on the parts
+        const auto solver = make_mechanics(part, prm, comm);
+        solver->advance(); // warm-up
+        const double on_parts =
+          1e3 * median_time(comm, repeat, steps, [&] { solver->advance(); });
         if (first)
           std::cout << "| " << serial.n_active_cells() << " | " << P << " | "
                     << held << " | " << ghosts << " | " << bytes / 1e6 << " | "
                     << whole / 1e6 << " | " << setup << " | " << on_parts
-                    << " | " << on_whole << " |" << std::endl;
+                    << " |" << std::endl;
       }
 
     // A checkpoint of the pulled box run on the parts (mesh/distributed),

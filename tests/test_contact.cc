@@ -470,8 +470,8 @@ namespace
     m.joint_plastic_length[j] = 1e3;
     solver.advance();
     CHECK(m.joint_state[j] == FailureMode::mode_II);
-    CHECK(!solver.events.empty() && solver.events.back().joint == j);
-    const double handed = solver.events.back().handed_to_contact;
+    CHECK(!solver.breaks().empty() && solver.breaks().back().joint == j);
+    const double handed = solver.breaks().back().handed_to_contact;
     std::cout << "closure " << closure << " m: joint energy p_f A d^2 / 2h "
               << E_j << " J, handed to contact " << handed << " J\n";
     CHECK_CLOSE(handed, E_j, 0.05 * E_j);

@@ -638,7 +638,7 @@ namespace
     // first joint anywhere starts to soften
     bool                softening = false;
     std::vector<double> peak_sigma(m.n_joints, 0.); // every coupled step
-    while (s.events.empty() && h.step < 40000)
+    while (s.breaks().empty() && h.step < 40000)
       {
         if (h.step % 10 == 0)
           {
@@ -657,17 +657,17 @@ namespace
             record(!softening);
           }
         h.advance();
-        s.coupled_step = h.step;
+        s.start_coupled_step(h.step);
         sim.update_thermal_load();
         sim.relax_mechanics();
         for (unsigned int j = 0; j < m.n_joints; ++j)
           peak_sigma[j] = std::max(peak_sigma[j], m.joint_normal_stress[j]);
       }
     s.check_stability();
-    CHECK(!s.events.empty());
-    if (s.events.empty())
+    CHECK(!s.breaks().empty());
+    if (s.breaks().empty())
       return;
-    const auto     first = s.events.front();
+    const auto     first = s.breaks().front();
     const double   r1    = std::hypot(first.position[0], first.position[1]);
     const unsigned ta    = m.joint_tets[2 * first.joint],
                    tb    = m.joint_tets[2 * first.joint + 1];
@@ -697,19 +697,19 @@ namespace
     }
     const unsigned long step1 = first.coupled_step;
     // run on to see where the cracking goes
-    while (s.events.size() < 12 && h.step < step1 + 6000)
+    while (s.breaks().size() < 12 && h.step < step1 + 6000)
       {
         h.advance();
-        s.coupled_step = h.step;
+        s.start_coupled_step(h.step);
         sim.update_thermal_load();
         sim.relax_mechanics();
       }
     double r_last = 0;
-    for (unsigned int i = 1; i < std::min<std::size_t>(12, s.events.size());
+    for (unsigned int i = 1; i < std::min<std::size_t>(12, s.breaks().size());
          ++i)
       {
         const double r =
-          std::hypot(s.events[i].position[0], s.events[i].position[1]);
+          std::hypot(s.breaks()[i].position[0], s.breaks()[i].position[1]);
         r_last = inner_heated ? std::min(r_last > 0 ? r_last : 1., r) :
                                 std::max(r_last, r);
       }
@@ -720,7 +720,7 @@ namespace
               << " Pa (closed form at r = a, b from the mean temperature: "
               << hoop_closed[0] << ", " << hoop_closed[1]
               << " Pa); max principal stress of its tets " << s_at << " Pa; "
-              << s.events.size() << " breaks by step " << h.step
+              << s.breaks().size() << " breaks by step " << h.step
               << ", reaching r = " << r_last << " m" << std::endl;
     const double sign = inner_heated ? -1. : 1.;
     CHECK(sign * hoop[0] > 0); // eq 31-32: the cooler side in tension
@@ -747,7 +747,7 @@ namespace
               << peak_sigma[first.joint] << " Pa" << std::endl;
     CHECK(peak_sigma[first.joint] > 0.97 * f_t);
     CHECK(peak_sigma[first.joint] < f_t * (1 + 1e-9));
-    CHECK(s.events.size() >= 12);
+    CHECK(s.breaks().size() >= 12);
     // the cracks grow away from the boundary they started at
     if (inner_heated)
       CHECK(r_last < r1 - 0.01);

@@ -272,30 +272,38 @@ namespace
 
   // The mechanical step on the parts (LocalModel, each process its own
   // tets and the ghosts' positions from their owners) against the step on
-  // the whole model on one process (on each, MPI_COMM_SELF): a box pulled until
+  // one process (on each, MPI_COMM_SELF: one part, the whole mesh, no
+  // ghosts): a box pulled until
   // it breaks, with viscous damping, gravity and Weibull strengths (drawn by
   // the joints' global numbers), on 2 threads with one process; after
   // every step the own nodes' positions and velocities, and the joints'
   // states and damage, bit for bit, the merged breaks the same list, and
   // every 100 steps the energies of a statistics row and the recovered
   // stress of the own nodes.
-  /// The whole model of @p serial on this process alone (the reference)
-  /// and this process's part of it, each with its mechanics; two threads
-  /// on one process (more would oversubscribe the cores of a small
-  /// machine; the bits do not depend on them).
+  /// The model of @p serial on this process alone (the reference: one
+  /// part, the whole mesh, its local numbers the global ones) and this
+  /// process's part of it on @p comm, each with its mechanics; two
+  /// threads on one process (more would oversubscribe the cores of a
+  /// small machine; the bits do not depend on them).
   struct WholeAndParts
   {
     WholeAndParts(const dealii::Triangulation<3> &serial,
                   const Parameters::All          &prm,
                   const MPI_Comm                  comm)
-      : part(serial, comm)
+      : alone(serial, MPI_COMM_SELF)
+      , whole(alone.model)
+      , part(serial, comm)
     {
-      whole.build(serial);
-      ref    = make_mechanics(whole, prm, MPI_COMM_SELF);
-      solver = make_mechanics(part.model, prm, comm, &part);
+      for (unsigned int t = 0; t < whole.n_tets; ++t)
+        CHECK(alone.global_tet[t] == t);
+      for (unsigned int j = 0; j < whole.n_joints; ++j)
+        CHECK(alone.global_joint[j] == j);
+      ref    = make_mechanics(alone, prm, MPI_COMM_SELF);
+      solver = make_mechanics(part, prm, comm);
       omp_set_num_threads(n_processes(comm) == 1 ? 2 : 1);
     }
-    FDEMModel                       whole;
+    LocalModel                      alone;
+    FDEMModel                      &whole;
     LocalModel                      part;
     std::unique_ptr<ExplicitSolver> ref, solver;
   };
@@ -392,18 +400,18 @@ namespace
           }
       }
     solver.synchronize_breaks();
-    bool same_breaks = solver.events.size() == ref.events.size();
-    for (std::size_t i = 0; same_breaks && i < solver.events.size(); ++i)
-      same_breaks = solver.events[i].step == ref.events[i].step &&
-                    solver.events[i].joint == ref.events[i].joint &&
-                    solver.events[i].mode == ref.events[i].mode;
+    bool same_breaks = solver.breaks().size() == ref.breaks().size();
+    for (std::size_t i = 0; same_breaks && i < solver.breaks().size(); ++i)
+      same_breaks = solver.breaks()[i].step == ref.breaks()[i].step &&
+                    solver.breaks()[i].joint == ref.breaks()[i].joint &&
+                    solver.breaks()[i].mode == ref.breaks()[i].mode;
     if (this_process(comm) == 0)
-      std::cout << steps << " steps, " << ref.events.size() << " breaks; "
+      std::cout << steps << " steps, " << ref.breaks().size() << " breaks; "
                 << "steps with a difference: " << bad_steps
                 << ", energies that differ: " << bad_energies
                 << ", recovered stresses that differ here: " << bad_stress
                 << ", joint states after a merge: " << bad_states << std::endl;
-    CHECK(ref.events.size() > 10);
+    CHECK(ref.breaks().size() > 10);
     CHECK(same_breaks);
     CHECK(bad_energies == 0);
     CHECK(dealii::Utilities::MPI::sum(bad_stress, comm) == 0);

@@ -575,7 +575,7 @@ namespace
             sim.solver().advance();
           }
         x[k]        = sim.model().x;
-        n_events[k] = sim.solver().events.size();
+        n_events[k] = sim.solver().breaks().size();
         std::cout << "shares of the tets:";
         for (const double a : sim.solver().tet_thread_shares().shares())
           std::cout << " " << a;
@@ -710,14 +710,14 @@ namespace
         plastic += ma.joint_plastic_length[j] > 0;
       }
     std::cout << ma.n_tets << " tets, " << ma.n_joints
-              << " joints: " << a.solver().events.size() << " broken, "
+              << " joints: " << a.solver().breaks().size() << " broken, "
               << damaged << " damaged, " << plastic << " with plastic slip; "
               << differ << " of " << n_steps / 50 << " states differ\n";
     CHECK(differ == 0);
-    CHECK(a.solver().events.size() == b.solver().events.size());
+    CHECK(a.solver().breaks().size() == b.solver().breaks().size());
     // the run takes the lanes' paths and the others: breaks, softening
-    CHECK(a.solver().events.size() > 10);
-    CHECK(damaged > a.solver().events.size());
+    CHECK(a.solver().breaks().size() > 10);
+    CHECK(damaged > a.solver().breaks().size());
   }
   // The threads' shares follow their speeds: thread 1 twice as fast as
   // thread 0 (busy times share / speed, as a loop split by the shares
@@ -805,7 +805,7 @@ namespace
                   << e.damping << ", joints " << e.joint_dissipated << ")\n";
         CHECK_CLOSE(sum, e.boundary_work, 0.01 * e.boundary_work);
       }
-    CHECK(s_.events.size() > 10); // it did break
+    CHECK(s_.breaks().size() > 10); // it did break
   }
 
   // The numbered blocks are as many as the file (and the overrides) set;

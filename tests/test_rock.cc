@@ -180,7 +180,7 @@ namespace
         for (unsigned int t = 0; t < m.n_tets; ++t)
           mean += solver.stress(t)[8] * m.volume0[t] / volume;
         peak = std::max(peak, mean);
-        if (!solver.events.empty() && mean < 0.5 * peak)
+        if (!solver.breaks().empty() && mean < 0.5 * peak)
           break;
       }
     solver.check_stability();
@@ -549,7 +549,7 @@ namespace
                   log);
     sim.run();
     const auto &m      = sim.model();
-    const auto &events = sim.solver().events;
+    const auto &events = sim.solver().breaks();
     CHECK(events.size() >= 10);
     if (events.empty())
       return;

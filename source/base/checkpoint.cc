@@ -274,18 +274,6 @@ namespace fdem
   }
 
   Checkpoint::Pieces
-  Checkpoint::Pieces::range(const std::uint64_t n_items,
-                            const std::uint64_t first,
-                            const std::uint64_t last)
-  {
-    Pieces p;
-    p.n_items = n_items;
-    if (last > first)
-      p.runs.push_back({{first, first, last - first}});
-    return p;
-  }
-
-  Checkpoint::Pieces
   Checkpoint::Pieces::concatenated(const std::uint64_t first,
                                    const std::uint64_t count)
   {

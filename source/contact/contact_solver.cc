@@ -37,20 +37,8 @@ namespace fdem
             std::min(ma.fracture_friction_angle, mb.fracture_friction_angle) *
             M_PI / 180.);
         }
-    search_buffer = prm.search_buffer;
+    search_buffer = prm.search_buffer; // (0: set_partition finds it)
     buffer_given  = search_buffer > 0;
-    if (!buffer_given)
-      {
-        double sum = 0;
-        for (unsigned int t = 0; t < model.n_tets; ++t)
-          {
-            const double *x = &model.X0[12 * t];
-            for (unsigned int a = 0; a < 4; ++a)
-              for (unsigned int b = a + 1; b < 4; ++b)
-                sum += norm(sub(x + 3 * b, x + 3 * a));
-          }
-        search_buffer = 0.2 * sum / (6. * std::max(1u, model.n_tets));
-      }
     n_tets = model.n_tets;
     // the nodes of each mesh vertex, for the bonds
     vertex_nodes = model.vertex_nodes();
@@ -61,30 +49,26 @@ namespace fdem
   }
 
   void
-  ContactSolver::set_partition(const FDEMModel &model, const Partition *p)
+  ContactSolver::set_partition(const FDEMModel &model, const Partition &P)
   {
-    partition = p;
-    if (p && p->is_part())
+    partition    = &P;
+    n_tet_blocks = P.n_blocks();
+    normal_block_work.assign(n_tet_blocks, 0.);
+    friction_block_work.assign(n_tet_blocks, 0.);
+    if (!buffer_given)
       {
-        const Partition &P = *p;
-        n_tet_blocks       = P.n_blocks();
-        normal_block_work.assign(n_tet_blocks, 0.);
-        friction_block_work.assign(n_tet_blocks, 0.);
-        if (!buffer_given && P.distributed())
-          {
-            // the whole mesh's sum of edge lengths in tet order
-            const double sum      = P.sum_in_process_order(1, [&](double *s) {
-              for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
-                {
-                  const double *x = &model.X0[12 * t];
-                  for (unsigned int a = 0; a < 4; ++a)
-                    for (unsigned int b = a + 1; b < 4; ++b)
-                      s[0] += norm(sub(x + 3 * b, x + 3 * a));
-                }
-            })[0];
-            const double n_global = P.tet_range.back();
-            search_buffer         = 0.2 * sum / (6. * std::max(1., n_global));
-          }
+        // the whole mesh's sum of edge lengths in tet order
+        const double sum      = P.sum_in_process_order(1, [&](double *s) {
+          for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
+            {
+              const double *x = &model.X0[12 * t];
+              for (unsigned int a = 0; a < 4; ++a)
+                for (unsigned int b = a + 1; b < 4; ++b)
+                  s[0] += norm(sub(x + 3 * b, x + 3 * a));
+            }
+        })[0];
+        const double n_global = P.tet_range.back();
+        search_buffer         = 0.2 * sum / (6. * std::max(1., n_global));
       }
     assign_pairs();
   }
@@ -157,8 +141,6 @@ namespace fdem
   std::uint32_t
   ContactSolver::slot_of(const std::uint32_t g) const
   {
-    if (!partition || !partition->is_part())
-      return g;
     if (const int t = partition->local_tet(g); t >= 0)
       return t;
     const auto it = std::lower_bound(far_gid.begin(), far_gid.end(), g);
@@ -233,26 +215,6 @@ namespace fdem
       for (unsigned int side = 0; side < 2; ++side)
         if (here(pair_slots[p][side]))
           tet_entries[fill[pair_slots[p][side] - map_first]++] = 2 * p + side;
-  }
-
-  void
-  ContactSolver::synchronize()
-  {
-    if (!partition || !partition->distributed())
-      return;
-    const Partition &P = *partition;
-    // each block's work from its own process (the others 0), then one sum
-    const unsigned int  nb = n_tet_blocks;
-    std::vector<double> w(2 * nb, 0.);
-    for (unsigned int g = 0; g < nb; ++g)
-      if (P.owns_block(g))
-        {
-          w[g]      = normal_block_work[g];
-          w[nb + g] = friction_block_work[g];
-        }
-    P.sum(w);
-    std::copy_n(w.begin(), nb, normal_block_work.begin());
-    std::copy_n(w.begin() + nb, nb, friction_block_work.begin());
   }
 
   void
@@ -599,48 +561,18 @@ namespace fdem
   ContactSolver::pair_tets_in_order() const
   {
     std::vector<std::uint8_t> seen(n_tets, 0);
-    if (partition && partition->is_part())
-      {
-        // The pairs held here are every pair with a tet of this process's
-        // in the order of the whole list (those of the processes before it
-        // come first, and no later process's pair holds its tets, whose
-        // ids are lower): its own tets in the order the list meets them.
-        std::vector<std::uint32_t> order;
-        for (const auto &p : pair_slots)
-          for (const auto t : p)
-            if (partition->owns_tet(t) && !seen[t])
-              {
-                seen[t] = 1;
-                order.push_back(t);
-              }
-        return order;
-      }
-    // each process the tets of the pairs it owns, in the order met
+    // The pairs held here are every pair with a tet of this process's in
+    // the order of the whole list (those of the processes before it come
+    // first, and no later process's pair holds its tets, whose ids are
+    // lower): its own tets in the order the list meets them.
     std::vector<std::uint32_t> order;
-    for (std::size_t p = own_first; p < own_last; ++p)
-      for (const auto t : pairs[p])
-        if (!seen[t])
+    for (const auto &p : pair_slots)
+      for (const auto t : p)
+        if (partition->owns_tet(t) && !seen[t])
           {
             seen[t] = 1;
             order.push_back(t);
           }
-    if (!partition || !partition->distributed())
-      return order;
-    // the processes' lists in process order (the order of the whole list),
-    // each tet where it is met first
-    const std::vector<double> all =
-      partition->all_gather(std::vector<double>(order.begin(), order.end()));
-    std::fill(seen.begin(), seen.end(), 0);
-    order.clear();
-    for (const double d : all)
-      {
-        const auto t = static_cast<std::uint32_t>(d);
-        if (!seen[t])
-          {
-            seen[t] = 1;
-            order.push_back(t);
-          }
-      }
     return order;
   }
 
@@ -730,20 +662,17 @@ namespace fdem
       }
     if (c.reading())
       {
-        // (own tets: the model has them); on a part the pairs' other
-        // tets from their owners (into far slots)
+        // (own tets: the model has them); the pairs' other tets from
+        // their owners (into far slots)
         active_tets.resize(active_ids.size());
         for (std::size_t i = 0; i < active_ids.size(); ++i)
           active_tets[i] = slot_of(active_ids[i]);
-        if (partition && partition->is_part())
-          fetch_pair_tets(model);
+        fetch_pair_tets(model);
         find_pair_slots();
         assign_pairs();
         build_tet_map();
       }
-    const Checkpoint::Pieces blocks =
-      partition ? partition->own_blocks() :
-                  Checkpoint::Pieces::range(n_tet_blocks, 0, n_tet_blocks);
+    const Checkpoint::Pieces blocks = partition->own_blocks();
     c.item("contact.normal_block_work", normal_block_work, blocks, 1);
     c.item("contact.friction_block_work", friction_block_work, blocks, 1);
     c.item("contact.candidate_pairs", statistics.candidate_pairs);

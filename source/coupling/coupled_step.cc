@@ -57,7 +57,7 @@ namespace fdem
         heat.advance();
       heat.check_finite();
     });
-    mechanics.coupled_step = steady ? count.n_coupled + 1 : heat.step;
+    mechanics.start_coupled_step(steady ? count.n_coupled + 1 : heat.step);
     timed(1, [&]() { apply_thermal_load(); });
     timed(2, [&]() {
       count.n_mech_last = relax_mechanics();

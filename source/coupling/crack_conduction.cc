@@ -55,14 +55,12 @@ namespace fdem
           continue;
         // (with processes the force is at the processes around the
         // joint: each counts those it owns)
-        n_touching += !parts.distributed() || parts.owns_joint(j);
+        n_touching += parts.owns_joint(j);
         for (unsigned int k = 0; k < 3; ++k)
           links.push_back(
             {model.joint_nodes[j][k], model.joint_nodes[j][3 + k], h * A / 3});
       }
     heat.set_crack_links(std::move(links));
-    if (parts.distributed())
-      n_touching =
-        dealii::Utilities::MPI::sum<unsigned long long>(n_touching, parts.comm);
+    n_touching = parts.sum(n_touching);
   }
 } // namespace fdem

@@ -10,13 +10,6 @@
 
 namespace fdem
 {
-  namespace
-  {
-    /// The per-joint arrays the time loop writes, as doubles (the state as
-    /// its number): what synchronize_joints moves.
-    constexpr unsigned int joint_values = 28;
-  } // namespace
-
   TetRanges::TetRanges(const unsigned int nt, const MPI_Comm c)
     : comm(c)
   {
@@ -40,16 +33,6 @@ namespace fdem
       block_range.push_back((t + block - 1) / block);
   }
 
-  Partition::Partition(const LocalModel &p, const MPI_Comm c)
-    : Partition(p.model, c, &p)
-  {
-  }
-
-  Partition::Partition(const FDEMModel &m, const MPI_Comm c)
-    : Partition(m, c, nullptr)
-  {
-  }
-
   namespace
   {
     /// The place of @p g in the increasing @p ids, or -1.
@@ -64,22 +47,20 @@ namespace fdem
   std::uint32_t
   Partition::global_tet(const unsigned int t) const
   {
-    return part ? part->global_tet[t] : t;
+    return part.global_tet[t];
   }
 
   int
   Partition::local_tet(const std::uint32_t g) const
   {
-    if (!part)
-      return g < model.n_tets ? int(g) : -1;
     // (the part's tets are in the order of their global ids)
-    return place_of(part->global_tet, g);
+    return place_of(part.global_tet, g);
   }
 
   unsigned int
   Partition::global_joint(const unsigned int j) const
   {
-    return part ? part->global_joint[j] : j;
+    return part.global_joint[j];
   }
 
   Checkpoint::Pieces
@@ -87,10 +68,10 @@ namespace fdem
   {
     std::vector<std::uint64_t> whole(model.n_nodes);
     for (unsigned int n = 0; n < model.n_nodes; ++n)
-      whole[n] = part->global_node(n);
+      whole[n] = part.global_node(n);
     std::vector<std::uint32_t> own(node_end() - node_begin());
     std::iota(own.begin(), own.end(), node_begin());
-    return Checkpoint::Pieces::part(4 * std::uint64_t(part->n_global_tets),
+    return Checkpoint::Pieces::part(4 * std::uint64_t(part.n_global_tets),
                                     std::move(whole),
                                     own);
   }
@@ -99,9 +80,9 @@ namespace fdem
   Partition::part_joints() const
   {
     const auto                 r = own_joints();
-    std::vector<std::uint64_t> whole(part->global_joint.begin(),
-                                     part->global_joint.end());
-    return Checkpoint::Pieces::part(part->n_global_joints,
+    std::vector<std::uint64_t> whole(part.global_joint.begin(),
+                                     part.global_joint.end());
+    return Checkpoint::Pieces::part(part.n_global_joints,
                                     std::move(whole),
                                     std::vector<std::uint32_t>(r.begin(),
                                                                r.end()));
@@ -110,26 +91,32 @@ namespace fdem
   Checkpoint::Pieces
   Partition::part_tets() const
   {
-    std::vector<std::uint64_t> whole(part->global_tet.begin(),
-                                     part->global_tet.end());
+    std::vector<std::uint64_t> whole(part.global_tet.begin(),
+                                     part.global_tet.end());
     std::vector<std::uint32_t> own(tet_end - tet_begin);
     std::iota(own.begin(), own.end(), tet_begin);
-    return Checkpoint::Pieces::part(part->n_global_tets, std::move(whole), own);
+    return Checkpoint::Pieces::part(part.n_global_tets, std::move(whole), own);
   }
 
   int
   Partition::local_joint(const unsigned int g) const
   {
-    if (!part)
-      return g < model.n_joints ? int(g) : -1;
-    return place_of(part->global_joint, g);
+    return place_of(part.global_joint, g);
   }
 
-  Partition::Partition(const FDEMModel  &m,
-                       const MPI_Comm    c,
-                       const LocalModel *p)
-    : TetRanges(p ? p->tet_ranges(c) : TetRanges(m.n_tets, c))
-    , model(m)
+  Checkpoint::Pieces
+  TetRanges::own_blocks() const
+  {
+    std::vector<std::uint64_t> whole(block_range.back());
+    std::iota(whole.begin(), whole.end(), 0);
+    std::vector<std::uint32_t> own(block_end() - block_begin());
+    std::iota(own.begin(), own.end(), block_begin());
+    return Checkpoint::Pieces::part(block_range.back(), std::move(whole), own);
+  }
+
+  Partition::Partition(const LocalModel &p, const MPI_Comm c)
+    : TetRanges(p.tet_ranges(c))
+    , model(p.model)
     , part(p)
   {
     owned_joint_count.assign(n_ranks, 0);
@@ -204,35 +191,6 @@ namespace fdem
               what);
   }
 
-  template <typename Pack, typename Unpack>
-  void
-  Partition::gather_owned_joints(const unsigned int per_joint,
-                                 const Pack        &pack,
-                                 const Unpack      &unpack) const
-  {
-    std::vector<double> mine(per_joint * owned_joint_count[rank]),
-      all(per_joint * owned_joints.size());
-    std::size_t k = 0;
-    for (const auto j : own_joints())
-      pack(j, &mine[per_joint * k++]);
-    std::vector<std::size_t> count(n_ranks), offset(n_ranks);
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      {
-        count[r]  = std::size_t(per_joint) * owned_joint_count[r];
-        offset[r] = std::size_t(per_joint) * owned_joint_offset[r];
-      }
-    gather(mine.data(), all.data(), count, offset, "the joint exchange");
-    for (std::size_t k = 0; k < owned_joints.size(); ++k)
-      unpack(owned_joints[k], &all[per_joint * k]);
-  }
-
-  void
-  TetRanges::synchronize_per_tet(std::vector<double> &a,
-                                 const unsigned int   per_tet) const
-  {
-    synchronize_stretches(a, per_tet, tet_range);
-  }
-
   void
   TetRanges::synchronize_stretches(std::vector<double>             &a,
                                    const unsigned int               per_item,
@@ -247,24 +205,6 @@ namespace fdem
         count[r]  = std::size_t(per_item) * (first[r + 1] - first[r]);
       }
     gather(nullptr, a.data(), count, offset, "the exchange of owned items");
-  }
-
-  void
-  Partition::synchronize_nodes(FDEMModel &m) const
-  {
-    synchronize_per_tet(m.x, 12);
-    synchronize_per_tet(m.v, 12);
-  }
-
-  void
-  Partition::synchronize_joint_values(std::vector<double> &a) const
-  {
-    if (!distributed())
-      return;
-    gather_owned_joints(
-      1,
-      [&a](const unsigned int j, double *p) { *p = a[j]; },
-      [&a](const unsigned int j, const double *p) { a[j] = *p; });
   }
 
   Partition::Halo
@@ -345,48 +285,6 @@ namespace fdem
                 send[q].push_back(t);
       }
     return halo_of(std::move(send), std::move(receive), per_tet, tag);
-  }
-
-  void
-  Partition::synchronize_joints(FDEMModel &m) const
-  {
-    if (!distributed())
-      return;
-    const auto pack = [&m](const unsigned int j, double *p) {
-      p[0] = m.joint_damage[j];
-      p[1] = m.joint_plastic_slip[2 * j];
-      p[2] = m.joint_plastic_slip[2 * j + 1];
-      p[3] = m.joint_plastic_length[j];
-      p[4] = m.joint_normal_stress[j];
-      p[5] = m.joint_shear_stress[j];
-      p[6] = m.joint_opening[j];
-      p[7] = m.joint_slip[j];
-      p[8] = m.joint_work[j];
-      p[9] = static_cast<double>(m.joint_state[j]);
-      for (unsigned int k = 0; k < 9; ++k)
-        {
-          p[10 + k] = m.joint_delta[FDEMModel::pair_value(j, k)];
-          p[19 + k] = m.joint_force[FDEMModel::pair_value(j, k)];
-        }
-    };
-    const auto unpack = [&m](const unsigned int j, const double *p) {
-      m.joint_damage[j]               = p[0];
-      m.joint_plastic_slip[2 * j]     = p[1];
-      m.joint_plastic_slip[2 * j + 1] = p[2];
-      m.joint_plastic_length[j]       = p[3];
-      m.joint_normal_stress[j]        = p[4];
-      m.joint_shear_stress[j]         = p[5];
-      m.joint_opening[j]              = p[6];
-      m.joint_slip[j]                 = p[7];
-      m.joint_work[j]                 = p[8];
-      m.joint_state[j] = static_cast<FailureMode>(static_cast<int>(p[9]));
-      for (unsigned int k = 0; k < 9; ++k)
-        {
-          m.joint_delta[FDEMModel::pair_value(j, k)] = p[10 + k];
-          m.joint_force[FDEMModel::pair_value(j, k)] = p[19 + k];
-        }
-    };
-    gather_owned_joints(joint_values, pack, unpack);
   }
 
   void

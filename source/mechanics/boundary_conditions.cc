@@ -9,15 +9,14 @@ namespace fdem
     const FDEMModel                                   &model,
     const std::vector<Parameters::Boundary>           &boundaries,
     const std::vector<Parameters::MechanicalMaterial> &materials,
-    const std::vector<unsigned int>                   *mesh_ids)
+    const std::vector<unsigned int>                   &mesh_ids)
   {
     // Boundary conditions.
     std::map<unsigned int, bool> ids_in_mesh;
     for (const auto &bf : model.boundary_faces)
       ids_in_mesh[bf.boundary_id] = true;
-    if (mesh_ids)
-      for (const unsigned int id : *mesh_ids)
-        ids_in_mesh[id] = true;
+    for (const unsigned int id : mesh_ids)
+      ids_in_mesh[id] = true;
     std::map<std::pair<std::uint32_t, unsigned int>, std::uint8_t> constrained;
     for (unsigned int b = 0; b < boundaries.size(); ++b)
       {
@@ -229,40 +228,21 @@ namespace fdem
   void
   BoundaryConditions::synchronize(const Partition &partition)
   {
-    if (!partition.distributed())
-      return;
     face_work.resize(loaded_faces.size(), 0.);
     constraint_work.resize(constraints.size(), 0.);
-    if (partition.is_part())
-      {
-        // a part of the mesh: its own faces and constraints follow each
-        // other in the whole mesh's lists (by tet, by node), in process
-        // order, so the own items of all processes in process order are
-        // the whole lists
-        std::vector<double> faces, nodes;
-        for (unsigned int i = 0; i < loaded_faces.size(); ++i)
-          if (partition.owns_tet(loaded_faces[i].tet))
-            faces.push_back(face_work[i]);
-        for (unsigned int k = 0; k < constraints.size(); ++k)
-          if (partition.owns_node(constraints[k].node))
-            nodes.push_back(constraint_work[k]);
-        all_face_work       = partition.all_gather(faces);
-        all_constraint_work = partition.all_gather(nodes);
-        gathered            = true;
-        return;
-      }
-    // each item's own process gives its value, the others 0
-    all_face_work = face_work;
+    // each process's own faces and constraints follow each other in the
+    // whole mesh's lists (by tet, by node), in process order, so the own
+    // items of all processes in process order are the whole lists
+    std::vector<double> faces, nodes;
     for (unsigned int i = 0; i < loaded_faces.size(); ++i)
-      if (!partition.owns_tet(loaded_faces[i].tet))
-        all_face_work[i] = 0;
-    all_constraint_work = constraint_work;
+      if (partition.owns_tet(loaded_faces[i].tet))
+        faces.push_back(face_work[i]);
     for (unsigned int k = 0; k < constraints.size(); ++k)
-      if (!partition.owns_node(constraints[k].node))
-        all_constraint_work[k] = 0;
-    partition.sum(all_face_work);
-    partition.sum(all_constraint_work);
-    gathered = true;
+      if (partition.owns_node(constraints[k].node))
+        nodes.push_back(constraint_work[k]);
+    all_face_work       = partition.all_gather(faces);
+    all_constraint_work = partition.all_gather(nodes);
+    gathered            = true;
   }
 
   double
@@ -281,12 +261,9 @@ namespace fdem
   void
   BoundaryConditions::state(Checkpoint &c, const Partition &partition)
   {
-    // each process's own items (checkpoint in pieces), or every item
-    const bool all = gathered && !c.in_pieces();
-    auto      &fw  = all ? all_face_work : face_work;
-    auto      &cw  = all ? all_constraint_work : constraint_work;
-    fw.resize(loaded_faces.size(), 0.);
-    cw.resize(constraints.size(), 0.);
+    // each process's own items, at their places in the whole lists
+    face_work.resize(loaded_faces.size(), 0.);
+    constraint_work.resize(constraints.size(), 0.);
     std::vector<std::uint32_t> own_faces, own_constraints;
     for (unsigned int i = 0; i < loaded_faces.size(); ++i)
       if (partition.owns_tet(loaded_faces[i].tet))
@@ -294,30 +271,28 @@ namespace fdem
     for (unsigned int k = 0; k < constraints.size(); ++k)
       if (partition.owns_node(constraints[k].node))
         own_constraints.push_back(k);
-    // a part of the mesh: the whole lists are the processes' own items in
-    // process order (synchronize())
-    const bool part  = partition.is_part() && partition.distributed();
+    // the whole lists are the processes' own items in process order
+    // (synchronize())
     const auto piece = [&](const std::vector<std::uint32_t> &own,
                            const std::size_t                 n) {
-      if (!part)
-        return Checkpoint::Pieces::of(n, own);
       const auto [first, total] = partition.offset_and_total(own.size());
       std::vector<std::uint64_t> whole(n, 0); // (others' items: not read)
       for (std::size_t k = 0; k < own.size(); ++k)
         whole[own[k]] = first + k;
       return Checkpoint::Pieces::part(total, std::move(whole), own);
     };
-    c.item("boundary_conditions.face_work", fw, piece(own_faces, fw.size()), 1);
+    c.item("boundary_conditions.face_work",
+           face_work,
+           piece(own_faces, face_work.size()),
+           1);
     c.item("boundary_conditions.constraint_work",
-           cw,
-           piece(own_constraints, cw.size()),
+           constraint_work,
+           piece(own_constraints, constraint_work.size()),
            1);
     if (c.reading())
       {
-        face_work           = fw;
-        constraint_work     = cw;
-        all_face_work       = fw;
-        all_constraint_work = cw;
+        all_face_work       = face_work;
+        all_constraint_work = constraint_work;
       }
   }
 

@@ -6,6 +6,8 @@
  * check, and the bytes of the step's passes.
  */
 
+#include <deal.II/base/symmetric_tensor.h>
+
 #include <fdem/base/exceptions.h>
 #include <fdem/mechanics/explicit_solver.h>
 
@@ -28,19 +30,80 @@ namespace fdem
     return T;
   }
 
+  void
+  stress_components(const Mat3 &T, double out[7])
+  {
+    dealii::SymmetricTensor<2, 3> s;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = i; j < 3; ++j)
+        s[i][j] = 0.5 * (T[3 * i + j] + T[3 * j + i]);
+    out[0] = s[0][0];
+    out[1] = s[1][1];
+    out[2] = s[2][2];
+    out[3] = s[0][1];
+    out[4] = s[1][2];
+    out[5] = s[0][2];
+    out[6] = dealii::eigenvalues(s)[0];
+  }
+
+  std::vector<std::string>
+  stress_component_names(const std::string &prefix)
+  {
+    std::vector<std::string> names;
+    for (const char *c : {"xx", "yy", "zz", "xy", "yz", "xz"})
+      names.push_back(prefix + "stress_" + c);
+    names.push_back(prefix + "max_principal_stress");
+    return names;
+  }
+
+  void
+  ExplicitSolver::cell_fields(CellFields &fields) const
+  {
+    unsigned int k = fields.n_tets; // (the first field's number, below)
+    for (const auto &name : stress_component_names(""))
+      k = std::min(k, fields.add(name));
+    const unsigned int material = fields.add("material_id"),
+                       damage   = fields.add("joint_damage"),
+                       grain =
+                         model.grain.empty() ? 0 : fields.add("grain_id"),
+                       weakest = model.sampled_strengths ?
+                                   fields.add("weakest_joint_tensile_strength") :
+                                   0;
+    for (unsigned int t = fields.first; t < fields.last; ++t)
+      {
+        double s[7];
+        stress_components(stress(t), s);
+        for (unsigned int i = 0; i < 7; ++i)
+          fields(k + i, t) = s[i];
+        fields(material, t) = model.material[t];
+        double dmax = 0, f_min = 0;
+        for (unsigned int fc = 0; fc < 4; ++fc)
+          if (const int code = model.face_joint[4 * t + fc]; code >= 0)
+            {
+              dmax = std::max(dmax, model.joint_damage[code >> 1]);
+              const double f = model.joint_tensile_strength[code >> 1];
+              f_min          = f_min == 0 ? f : std::min(f_min, f);
+            }
+        fields(damage, t) = dmax;
+        if (!model.grain.empty())
+          fields(grain, t) = model.grain[t];
+        if (model.sampled_strengths)
+          fields(weakest, t) = f_min;
+      }
+  }
+
   std::vector<Mat3>
   ExplicitSolver::recovered_stress() const
   {
     // Each node's group (its root) sums V S over the tets with a node in
-    // it, in tet order. In pieces a process computes the groups of its own
-    // nodes: their tets are its own and the others' tets at the same mesh
-    // vertices, whose stresses its owners send (stress_halo); summed in
-    // the same order, the values are the bits of the whole state's.
-    const Partition &P      = *parts;
-    const bool       pieces = P.distributed() && !in_sync;
-    if (pieces && !pending_events.empty())
-      throw std::logic_error("ExplicitSolver::recovered_stress() in pieces "
-                             "needs the breaks merged (synchronize_breaks())");
+    // it, in tet order. A process computes the groups of its own nodes:
+    // their tets are its own and the others' tets at the same mesh
+    // vertices, whose stresses their owners send (stress_halo); summed in
+    // the same order, the values are the bits of one process's.
+    const Partition &P = *parts;
+    if (!pending_events.empty())
+      throw std::logic_error("ExplicitSolver::recovered_stress() needs the "
+                             "breaks merged (synchronize_breaks())");
     const std::vector<std::uint32_t> root = model.bonded_roots();
     std::vector<Mat3>   sum(model.n_nodes, Mat3{{0, 0, 0, 0, 0, 0, 0, 0, 0}});
     std::vector<double> weight(model.n_nodes, 0.);
@@ -54,11 +117,7 @@ namespace fdem
           weight[r] += V;
         }
     };
-    if (!pieces)
-      for (unsigned int t = 0; t < model.n_tets; ++t)
-        add(t, stress(t));
-    else
-      {
+    {
         if (!stress_halo)
           stress_halo = std::make_unique<Partition::Halo>(P.vertex_halo(9, 17));
         std::vector<std::pair<std::uint32_t, Mat3>> others;
@@ -91,9 +150,7 @@ namespace fdem
           add(g->first, g->second);
       }
     std::vector<Mat3>  out(model.n_nodes, Mat3{{0, 0, 0, 0, 0, 0, 0, 0, 0}});
-    const unsigned int n0 = pieces ? P.node_begin() : 0,
-                       n1 = pieces ? P.node_end() : model.n_nodes;
-    for (unsigned int n = n0; n < n1; ++n)
+    for (unsigned int n = P.node_begin(); n < P.node_end(); ++n)
       for (unsigned int k = 0; k < 9; ++k)
         out[n][k] = sum[root[n]][k] / weight[root[n]];
     return out;
@@ -124,7 +181,7 @@ namespace fdem
     };
     const double tets   = P.tet_end - P.tet_begin;
     const double nodes  = 4 * tets;
-    const double joints = P.distributed() ? P.joints.size() : model.n_joints;
+    const double joints = P.n_computed_joints();
     const auto  &m      = model;
     std::array<double, n_passes> b{};
     // x and v read, f written; R, the masses (gravity), the material
@@ -277,8 +334,7 @@ namespace fdem
     for (const unsigned int j : P.own_joints())
       softening += model.joint_damage[j] > 0 &&
                    model.joint_state[j] == FailureMode::intact;
-    return P.distributed() ? dealii::Utilities::MPI::sum(softening, P.comm) :
-                             softening;
+    return P.sum(softening);
   }
 
   void
@@ -286,18 +342,14 @@ namespace fdem
   {
     // after a step the ghost tets' positions are one update behind (they
     // travel before the joints of a step)
-    if (parts->distributed() && !in_sync)
-      {
-        parts->start_ghost_exchange(model.x.data());
-        parts->finish_ghost_exchange(model.x.data());
-      }
+    parts->start_ghost_exchange(model.x.data());
+    parts->finish_ghost_exchange(model.x.data());
   }
 
   std::vector<double>
   ExplicitSolver::crack_faces() const
   {
-    const Partition &P      = *parts;
-    const bool       pieces = P.distributed() && !in_sync;
+    const Partition &P = *parts;
     update_ghosts();
     std::vector<double>       mine;
     std::vector<unsigned int> owner;
@@ -308,18 +360,16 @@ namespace fdem
                                 model.x[3 * model.joint_node(j, 1, k) + d]));
     };
     // each break's from the process that has its joint with side a of its
-    // own (a part of the mesh may lack the joint: one reduction names
-    // that process for all)
+    // own (a process's part may lack the joint: one reduction names that
+    // process for all)
     for (const auto &e : events)
       {
         const int  j    = P.local_joint(e.joint);
-        const bool here = j >= 0 && (!pieces || P.owns_joint(j));
+        const bool here = j >= 0 && P.owns_joint(j);
         owner.push_back(here ? P.rank : 0);
         if (here)
           add(j);
       }
-    if (!pieces)
-      return mine;
     check_mpi(MPI_Allreduce(MPI_IN_PLACE,
                             owner.data(),
                             owner.size(),
@@ -371,18 +421,12 @@ namespace fdem
   void
   ExplicitSolver::check_stability()
   {
-    // with processes, each looks at its own nodes (the whole state when it
-    // is here); the first coordinate that ran away, and whether it moved
-    // too far or is not finite, by two reductions: the same message on all
-    const bool         pieces = parts->distributed() && !in_sync;
-    const unsigned int i0     = pieces ? 3 * parts->node_begin() : 0,
-                       i1 = pieces ? 3 * parts->node_end() : 3 * model.n_nodes;
-    if (pieces)
-      {
-        if (parts->max(int(ran_away(i0, i1))) == 0)
-          return;
-      }
-    else if (!ran_away(i0, i1))
+    // each process looks at its own nodes; the first coordinate that ran
+    // away, and whether it moved too far or is not finite, by two
+    // reductions: the same message on all
+    const unsigned int i0 = 3 * parts->node_begin(),
+                       i1 = 3 * parts->node_end();
+    if (parts->max(int(ran_away(i0, i1))) == 0)
       return;
     const auto gone = [&](const unsigned int i) {
       const double u = model.x[i] - model.X0[i];
@@ -399,17 +443,14 @@ namespace fdem
     constexpr std::uint64_t none  = ~std::uint64_t(0);
     const std::int64_t      shift = 12 * std::int64_t(parts->own_shift);
     std::uint64_t           g     = first == ~0u ? none : first + shift;
-    if (pieces)
-      {
-        check_mpi(MPI_Allreduce(
-                    MPI_IN_PLACE, &g, 1, MPI_UINT64_T, MPI_MIN, parts->comm),
-                  "the stability check");
-        far = g != none && std::int64_t(g) >= i0 + shift &&
-                  std::int64_t(g) < i1 + shift ?
-                far :
-                0;
-        far = parts->max(far);
-      }
+    check_mpi(
+      MPI_Allreduce(MPI_IN_PLACE, &g, 1, MPI_UINT64_T, MPI_MIN, parts->comm),
+      "the stability check");
+    far = g != none && std::int64_t(g) >= i0 + shift &&
+              std::int64_t(g) < i1 + shift ?
+            far :
+            0;
+    far = parts->max(far);
     if (g == none) // at exactly 10 domain sizes: not yet
       return;
     std::ostringstream s;
@@ -417,14 +458,11 @@ namespace fdem
       << " s): node " << g / 3
       << (far ? " moved more than 10 domain sizes" : " has a NaN/inf state");
     std::string bad = bcs->non_finite_function(model, time);
-    if (pieces) // each process looks at its own faces: the lowest
-      {         // process's finding for all
-        const unsigned int n = parts->n_ranks,
-                           r = dealii::Utilities::MPI::min(
-                             bad.empty() ? n : parts->rank, parts->comm);
-        bad =
-          r == n ? "" : dealii::Utilities::MPI::broadcast(parts->comm, bad, r);
-      }
+    // each process looks at its own faces: the lowest process's finding
+    // for all
+    const unsigned int n = parts->n_ranks,
+                       r = parts->min(bad.empty() ? n : parts->rank);
+    bad = r == n ? "" : dealii::Utilities::MPI::broadcast(parts->comm, bad, r);
     if (!bad.empty())
       s << ": parameter '" << bad
         << "' is not finite at this time where it acts (a division "

@@ -14,7 +14,7 @@
 namespace fdem
 {
   ExplicitSolver::ExplicitSolver(
-    FDEMModel                                         &m,
+    LocalModel                                        &local,
     const Parameters::Time                            &time_stepping,
     const Parameters::Mechanics                       &mechanics,
     const std::vector<Parameters::MechanicalMaterial> &materials,
@@ -22,17 +22,12 @@ namespace fdem
     const std::vector<Parameters::Boundary>           &boundaries,
     std::unique_ptr<ContactSolver>                     contact,
     const Parameters::GrainBoundary                   *grain_boundary,
-    const MPI_Comm                                     comm,
-    const LocalModel                                  *part)
-    : model(m)
+    const MPI_Comm                                     comm)
+    : model(local.model)
     , mass_damping(mechanics.mass_damping)
     , contact_solver(std::move(contact))
   {
-    if (part && &part->model != &model)
-      throw std::logic_error(
-        "ExplicitSolver: a part's solver on another model");
-    parts = part ? std::make_unique<Partition>(*part, comm) :
-                   std::make_unique<Partition>(model, comm);
+    parts = std::make_unique<Partition>(local, comm);
     for (const auto &mat : materials)
       {
         tet_materials.push_back(mat.tet_material());
@@ -58,19 +53,13 @@ namespace fdem
     assign_joint_strengths();
     for (unsigned int d = 0; d < 3; ++d)
       gravity[d] = mechanics.gravity[d];
-    // joints broken from the start (FDEMModel::assign_materials; a part
-    // of the mesh counts the joints it owns, summed over the processes)
+    // joints broken from the start (FDEMModel::assign_materials): each
+    // process counts the joints it owns, summed over the processes
     {
       unsigned long pre = 0;
-      if (parts->is_part())
-        {
-          for (const unsigned int j : parts->own_joints())
-            pre += model.joint_state[j] == FailureMode::pre_existing;
-          pre = dealii::Utilities::MPI::sum(pre, comm);
-        }
-      else
-        for (unsigned int j = 0; j < model.n_joints; ++j)
-          pre += model.joint_state[j] == FailureMode::pre_existing;
+      for (const unsigned int j : parts->own_joints())
+        pre += model.joint_state[j] == FailureMode::pre_existing;
+      pre = dealii::Utilities::MPI::sum(pre, comm);
       broken_count[static_cast<unsigned int>(FailureMode::pre_existing)] += pre;
     }
 
@@ -89,9 +78,9 @@ namespace fdem
             }
 
     bcs = std::make_unique<BoundaryConditions>(
-      model, boundaries, materials, part ? &part->boundary_ids : nullptr);
+      model, boundaries, materials, local.boundary_ids);
     if (contact_solver)
-      contact_solver->set_partition(model, parts.get());
+      contact_solver->set_partition(model, *parts);
     tet_block_work.assign(parts->n_blocks(), 0.);
     node_block_work.assign(tet_block_work.size(), 0.);
     thermal_block_work.assign(tet_block_work.size(), 0.);
@@ -104,12 +93,11 @@ namespace fdem
           lo[d] = std::min(lo[d], model.X0[3 * n + d]);
           hi[d] = std::max(hi[d], model.X0[3 * n + d]);
         }
-    if (part) // the whole mesh's box
-      for (unsigned int d = 0; d < 3; ++d)
-        {
-          lo[d] = dealii::Utilities::MPI::min(lo[d], comm);
-          hi[d] = dealii::Utilities::MPI::max(hi[d], comm);
-        }
+    for (unsigned int d = 0; d < 3; ++d) // the whole mesh's box
+      {
+        lo[d] = dealii::Utilities::MPI::min(lo[d], comm);
+        hi[d] = dealii::Utilities::MPI::max(hi[d], comm);
+      }
     domain_size = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) +
                             (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                             (hi[2] - lo[2]) * (hi[2] - lo[2]));
@@ -167,7 +155,7 @@ namespace fdem
         }
     };
     // the candidates' tets in the order of the pairs (with processes
-    // collective: the same order as on one process; a part: its own tets)
+    // collective: its own tets, in the order of one process)
     for (const auto t : contact_solver->pair_tets_in_order())
       mark(t);
     const double dc = dt / safety_factor;
@@ -196,27 +184,16 @@ namespace fdem
   void
   ExplicitSolver::find_added_mass()
   {
-    // over the nodes in order (a part: its own, after those of the
-    // processes before it; collective)
-    const Partition &P = *parts;
-    const auto       add =
-      [&](const unsigned int n0, const unsigned int n1, double *sum) {
-        for (unsigned int n = n0; n < n1; ++n)
-          {
-            sum[0] += scaled_mass[n] - model.mass[n];
-            sum[1] += model.mass[n];
-          }
-      };
-    double sum[2] = {0, 0};
-    if (P.is_part())
-      {
-        const auto s = P.sum_in_process_order(2, [&](double *s) {
-          add(P.node_begin(), P.node_end(), s);
-        });
-        std::copy_n(s.begin(), 2, sum);
-      }
-    else
-      add(0, model.n_nodes, sum);
+    // over the nodes in order: each process its own, after those of the
+    // processes before it (collective)
+    const Partition &P   = *parts;
+    const auto       sum = P.sum_in_process_order(2, [&](double *s) {
+      for (unsigned int n = P.node_begin(); n < P.node_end(); ++n)
+        {
+          s[0] += scaled_mass[n] - model.mass[n];
+          s[1] += model.mass[n];
+        }
+    });
     added_fraction = sum[0] / sum[1];
   }
 
@@ -307,17 +284,13 @@ namespace fdem
         node_xi_rate = xi_rate;
         face_touching.assign(4 * model.n_tets, 0);
       }
-    // a part of the mesh: its own nodes (a ghost's node may lack joints
-    // here), the smallest over the processes
-    const bool         part = parts->is_part();
-    const unsigned int n0   = part ? parts->node_begin() : 0,
-                       n1   = part ? parts->node_end() : model.n_nodes;
-    critical_step           = std::numeric_limits<double>::max();
-    for (unsigned int n = n0; n < n1; ++n)
+    // each process its own nodes (a ghost's node may lack joints here),
+    // the smallest over the processes
+    critical_step = std::numeric_limits<double>::max();
+    for (unsigned int n = parts->node_begin(); n < parts->node_end(); ++n)
       critical_step =
         std::min(critical_step, damped_limit(omega2[n], xi_rate[n]));
-    if (part)
-      critical_step = dealii::Utilities::MPI::min(critical_step, parts->comm);
+    critical_step = dealii::Utilities::MPI::min(critical_step, parts->comm);
     if (!(critical_step > 0) || !std::isfinite(critical_step))
       {
         std::ostringstream s;
@@ -410,14 +383,11 @@ namespace fdem
     };
     double *const       x = model.x.data();
     const double *const m = dynamic_mass();
-    const Partition    &P = *parts;
-    if (P.distributed())
-      in_sync = false;
+    Partition          &P = *parts;
 
     // 0. The positions of the ghost tets (the other side of the joints
     //    between two processes) travel while the tets' forces are computed.
-    if (P.distributed())
-      parts->start_ghost_exchange(x);
+    P.start_ghost_exchange(x);
 
     // 1. Tet forces (eq 9-10) and gravity: each tet writes its own 4 nodes.
     //    The viscous work is kept per block of tets, so that its total does
@@ -425,8 +395,7 @@ namespace fdem
     tet_shares.team_of(omp_get_max_threads());
     joint_shares.team_of(omp_get_max_threads());
     compute_tet_forces();
-    if (P.distributed())
-      parts->finish_ghost_exchange(x);
+    P.finish_ghost_exchange(x);
     passed(tets_pass);
 
     // 2. Joints (eq 11-12, Fig. 5): each joint writes its own force buffer;
@@ -524,16 +493,10 @@ namespace fdem
       }
     for (auto &e : merged)
       {
-        // a joint broken on another process breaks in this copy too (a
-        // part of the mesh: if it has the joint; the event keeps the
-        // global number)
-        if (parts->distributed())
-          {
-            if (const int j = parts->local_joint(e.joint); j >= 0)
-              model.joint_state[j] = e.mode;
-          }
-        else
-          model.joint_state[e.joint] = e.mode;
+        // a joint broken on another process breaks in this copy too, if
+        // the part has it (the event keeps the global number)
+        if (const int j = parts->local_joint(e.joint); j >= 0)
+          model.joint_state[j] = e.mode;
         events.push_back(e);
         handed_to_contact += e.handed_to_contact;
         ++broken_count[static_cast<unsigned int>(e.mode)];
@@ -542,103 +505,26 @@ namespace fdem
   }
 
   void
-  ExplicitSolver::synchronize()
-  {
-    const Partition &P = *parts;
-    if (!P.distributed() || in_sync)
-      return;
-    if (P.is_part())
-      throw std::logic_error("ExplicitSolver::synchronize(): a part of the "
-                             "mesh cannot be made whole");
-    P.synchronize_nodes(model);
-    P.synchronize_joints(model);
-    if (!damage_seen.empty())
-      P.synchronize_joint_values(damage_seen);
-    merge_events();
-    if (contact_solver)
-      contact_solver->synchronize();
-    bcs->synchronize(P);
-    if (!volume_at_load.empty())
-      P.synchronize_per_tet(volume_at_load, 1);
-    // the thermal load of each tet is set by its owner (ThermalLoad)
-    if (!thermal_stress_of_tet.empty())
-      P.synchronize_per_tet(thermal_stress_of_tet, 1);
-    if (!modulus_factor.empty())
-      P.synchronize_per_tet(modulus_factor, 1);
-    // the per-block work: each block's from its own process (the others 0)
-    constexpr unsigned int B  = Partition::block;
-    const unsigned int     nb = tet_block_work.size();
-    std::vector<double>    w;
-    const auto             blocks = {&tet_block_work,
-                                     &node_block_work,
-                                     &thermal_block_work,
-                                     &scaling_block_work};
-    for (const auto *a : blocks)
-      for (unsigned int b = 0; b < nb; ++b)
-        w.push_back(P.owns_tet(b * B) ? (*a)[b] : 0.);
-    P.sum(w);
-    unsigned int k = 0;
-    for (auto *a : blocks)
-      for (unsigned int b = 0; b < nb; ++b)
-        (*a)[b] = w[k++];
-    in_sync = true;
-  }
-
-  void
   ExplicitSolver::synchronize_breaks()
   {
-    if (!parts->distributed() || in_sync)
-      return;
-    merge_events(); // the damage stays with the joints' processes
-  }
-
-  void
-  ExplicitSolver::require_sync(const char *what) const
-  {
-    if (!in_sync)
-      throw std::logic_error(std::string("ExplicitSolver::") + what +
-                             " needs synchronize() after the last step");
+    if (parts->distributed()) // (one process merges them at each step)
+      merge_events();         // the damage stays with the joints' processes
   }
 
   void
   ExplicitSolver::state(Checkpoint &c)
   {
-    if (c.in_pieces())
-      {
-        // the own part only: synchronize() makes it whole after reading
-        // (the breaks are merged whenever such a checkpoint is taken)
-        if (c.reading())
-          {
-            in_sync = !parts->distributed();
-            pending_events.clear();
-          }
-      }
-    else if (c.reading())
-      {
-        // a whole file (a resume; on parts also the last good state): every
-        // process reads the whole state, a part of the mesh its items
-        in_sync = !(parts->is_part() && parts->distributed());
-        pending_events.clear();
-      }
-    else
-      require_sync("state()");
-    // written in pieces, each process its own nodes, joints, tets and
-    // blocks of tets (the breaks are merged: every process has them all)
-    // (a part of the mesh: the own items at their places in the whole
-    // entries, every item of the part read from there)
-    const Partition &P     = *parts;
-    const bool       whole = !P.is_part();
-    const auto       nodes =
-      whole ?
-              Checkpoint::Pieces::range(model.n_nodes, P.node_begin(), P.node_end()) :
-              P.part_nodes();
-    const auto own_joints =
-      whole ? Checkpoint::Pieces::of(model.n_joints, P.own_joints()) :
-              P.part_joints();
-    const auto tets =
-      whole ? Checkpoint::Pieces::range(model.n_tets, P.tet_begin, P.tet_end) :
-              P.part_tets();
-    const auto blocks = P.own_blocks();
+    // (the breaks are merged whenever a checkpoint is taken)
+    if (c.reading())
+      pending_events.clear();
+    // each process writes its own nodes, joints, tets and blocks of tets
+    // at their places in the whole entries, and reads every item of its
+    // part from there (the breaks are merged: every process has them all)
+    const Partition &P          = *parts;
+    const auto       nodes      = P.part_nodes();
+    const auto       own_joints = P.part_joints();
+    const auto       tets       = P.part_tets();
+    const auto       blocks     = P.own_blocks();
     // an array per tet or block, or empty
     // (an array not in use is written as an empty whole entry; read, it
     // comes back empty)
@@ -712,20 +598,9 @@ namespace fdem
       }
     if (mass_scaling)
       {
-        // (a part: its own nodes' and tets' at their places in the whole
-        // entries)
-        if (whole)
-          {
-            c.item("mechanics.scaled_mass", scaled_mass);
-            c.item("mechanics.node_omega2", node_omega2);
-            c.item("mechanics.face_touching", face_touching);
-          }
-        else
-          {
-            c.item("mechanics.scaled_mass", scaled_mass, nodes, 1);
-            c.item("mechanics.node_omega2", node_omega2, nodes, 1);
-            c.item("mechanics.face_touching", face_touching, tets, 4);
-          }
+        c.item("mechanics.scaled_mass", scaled_mass, nodes, 1);
+        c.item("mechanics.node_omega2", node_omega2, nodes, 1);
+        c.item("mechanics.face_touching", face_touching, tets, 4);
         std::uint64_t seen = seen_detections;
         c.item("mechanics.seen_detections", seen);
         seen_detections = seen;

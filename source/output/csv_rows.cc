@@ -73,9 +73,9 @@ namespace fdem
     if (!active)
       return;
     static const char *names[] = {"intact", "I", "II", "I-II"};
-    for (; events_written < solver.events.size(); ++events_written)
+    for (; events_written < solver.breaks().size(); ++events_written)
       {
-        const auto &e = solver.events[events_written];
+        const auto &e = solver.breaks()[events_written];
         breaks << e.step << ',' << e.coupled_step << ',' << e.time << ','
                << e.joint << ',' << names[static_cast<unsigned int>(e.mode)]
                << ',' << e.position[0] << ',' << e.position[1] << ','

@@ -40,13 +40,12 @@ namespace fdem
         double                best     = -1e300;
         unsigned int          best_tet = 0;
         std::array<double, 4> best_lambda{};
-        // a part of the mesh (LocalModel): its own tets only, then the
-        // best of all processes' (ties: the lowest process, whose tets
-        // come first, as on one process)
-        const bool part = ranges.tet_owner != nullptr;
+        // each process its own tets, then the best of all processes'
+        // (ties: the lowest process, whose tets come first, as on one
+        // process)
         for (const auto &cell : tria.active_cell_iterators())
           {
-            if (part && !ranges.owns_tet(cell->active_cell_index()))
+            if (!ranges.owns_tet(cell->active_cell_index()))
               continue;
             double x[12];
             for (unsigned int v = 0; v < 4; ++v)
@@ -73,7 +72,7 @@ namespace fdem
               }
           }
         unsigned int owner = ranges.owner(best_tet);
-        if (part && ranges.distributed())
+        if (ranges.distributed())
           {
             struct
             {

@@ -30,7 +30,7 @@ namespace fdem
                              const bool                      coupled,
                              const bool                      resume,
                              const bool                      mass_scaling,
-                             const TetRanges                *part_tets)
+                             const TetRanges                &tets)
     : output_directory(output.directory)
     , mechanics_dofs(mech)
     , thermal_dofs(thermal)
@@ -42,8 +42,7 @@ namespace fdem
                     dealii::DataOutBase::VtkFlags::best_compression :
                     dealii::DataOutBase::VtkFlags::default_compression)
     , active(this_process() == 0)
-    , ranges(part_tets ? *part_tets :
-                         TetRanges(tria.n_active_cells(), MPI_COMM_WORLD))
+    , ranges(tets)
   {
     // the XDMF records of HDF5 snapshots count nodes in 32 bits (deal.II's
     // XDMFEntry): a solution snapshot has 4 per tet, a cracks snapshot 3
@@ -149,12 +148,11 @@ namespace fdem
                                       const ExplicitSolver *solver,
                                       const HeatSolver     *heat)
   {
-    // (on parts: every process its piece, the cracks' faces from the
-    // joints' owners)
-    if (!active && !on_parts())
+    // (every process its piece, the cracks' faces from the joints' owners)
+    if (!active && !in_pieces())
       return;
     write_fields("last_good_state", false, time, step, model, solver, heat);
-    if (!solver || solver->events.empty())
+    if (!solver || solver->breaks().empty())
       return;
     const std::vector<double> faces = solver->crack_faces();
     if (active)
@@ -163,24 +161,6 @@ namespace fdem
 
   namespace
   {
-    /// The stress components xx, yy, zz, xy, yz, xz and the max principal
-    /// stress of @p T into entry @p i of out[0..6].
-    template <typename VectorType>
-    void
-    put_stress(const Mat3              &T,
-               std::vector<VectorType> &out,
-               const unsigned int       i)
-    {
-      const auto s = symmetric_part(T);
-      out[0][i]    = s[0][0];
-      out[1][i]    = s[1][1];
-      out[2][i]    = s[2][2];
-      out[3][i]    = s[0][1];
-      out[4][i]    = s[1][2];
-      out[5][i]    = s[0][2];
-      out[6][i]    = dealii::eigenvalues(s)[0];
-    }
-
     /// The XDMF file that lists the HDF5 snapshots @p entries (the content
     /// of each XDMFEntry) as one time series.
     void
@@ -297,35 +277,47 @@ namespace fdem
                              const ExplicitSolver *solver,
                              const HeatSolver     *heat)
   {
-    // a snapshot on several processes: each its own tets' piece (on parts
-    // of the mesh the last good state too)
-    const bool         pieces  = (listed || on_parts()) && in_pieces();
-    const unsigned int t_first = pieces ? ranges.tet_begin : 0,
-                       t_end =
-                         pieces ? ranges.tet_end : ranges.tet_range.back();
+    // a snapshot (the last good state too) on several processes: each its
+    // own tets' piece
+    const bool         pieces  = in_pieces();
+    const unsigned int t_first = ranges.tet_begin, t_end = ranges.tet_end;
     Fields fields;
     if (model && solver)
-      mechanical_fields(fields, t_first, t_end, *model, *solver);
+      mechanical_fields(fields, t_first, t_end, *model);
     if (recovered_stress && model && solver)
       recovered_stress_fields(fields, t_first, t_end, *solver);
     if (heat)
       thermal_fields(fields, t_first, t_end, *heat);
+    // the cell data, from the modules that produce it
+    CellFields cells(model ? model->n_tets : heat->tet_nodes.size() / 4,
+                     t_first,
+                     t_end);
+    if (model && solver)
+      solver->cell_fields(cells);
+    if (heat)
+      heat->cell_fields(cells);
     using Out = Fields::Out;
-    for (unsigned int k = 0; k < fields.cell.size(); ++k)
-      fields.add.push_back([&, k](Out &d) {
-        d.add_data_vector(fields.cell[k],
-                          fields.cell_names[k],
-                          Out::type_cell_data);
-      });
+    fields.cell.resize(cells.values.size());
+    for (unsigned int k = 0; k < cells.values.size(); ++k)
+      {
+        fields.cell[k].reinit(cells.n_tets);
+        std::copy(cells.values[k].begin(),
+                  cells.values[k].end(),
+                  fields.cell[k].begin());
+        fields.add.push_back([&fields, &cells, k](Out &d) {
+          d.add_data_vector(fields.cell[k],
+                            cells.names[k],
+                            Out::type_cell_data);
+        });
+      }
     write_field_files(fields, base, listed, time, step, pieces, t_first, t_end);
   }
 
   void
-  OutputWriter::mechanical_fields(Fields               &fields,
-                                  const unsigned int    t_first,
-                                  const unsigned int    t_end,
-                                  const FDEMModel      &model,
-                                  const ExplicitSolver &solver)
+  OutputWriter::mechanical_fields(Fields            &fields,
+                                  const unsigned int t_first,
+                                  const unsigned int t_end,
+                                  const FDEMModel   &model)
   {
     using Out = Fields::Out;
     const std::vector<
@@ -350,49 +342,6 @@ namespace fdem
                           Out::type_dof_data,
                           vector_field);
       });
-    const unsigned int n          = model.n_tets;
-    auto              &cell       = fields.cell;
-    auto              &cell_names = fields.cell_names;
-    cell_names                    = {"stress_xx",
-                                     "stress_yy",
-                                     "stress_zz",
-                                     "stress_xy",
-                                     "stress_yz",
-                                     "stress_xz",
-                                     "max_principal_stress",
-                                     "material_id",
-                                     "joint_damage"};
-    if (!model.grain.empty())
-      cell_names.push_back("grain_id");
-    if (model.sampled_strengths)
-      cell_names.push_back("weakest_joint_tensile_strength");
-    cell.assign(cell_names.size(), dealii::Vector<float>(n));
-    for (unsigned int t = t_first; t < t_end; ++t)
-      {
-        put_stress(solver.stress(t), cell, t);
-        cell[7][t]  = model.material[t];
-        double dmax = 0;
-        for (unsigned int fc = 0; fc < 4; ++fc)
-          if (model.face_joint[4 * t + fc] >= 0)
-            dmax =
-              std::max(dmax,
-                       model.joint_damage[model.face_joint[4 * t + fc] >> 1]);
-        cell[8][t]     = dmax;
-        unsigned int k = 9;
-        if (!model.grain.empty())
-          cell[k++][t] = model.grain[t];
-        if (model.sampled_strengths)
-          {
-            double weakest = 0;
-            for (unsigned int fc = 0; fc < 4; ++fc)
-              if (const int code = model.face_joint[4 * t + fc]; code >= 0)
-                {
-                  const double f = model.joint_tensile_strength[code >> 1];
-                  weakest        = weakest == 0 ? f : std::min(weakest, f);
-                }
-            cell[k][t] = weakest;
-          }
-      }
   }
 
   void
@@ -410,17 +359,16 @@ namespace fdem
     for (auto &r : recovered)
       dof_vector(r, dh);
     for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
-      put_stress(R[c], recovered, corner_dof[c]);
-    static const char *names[7] = {"recovered_stress_xx",
-                                   "recovered_stress_yy",
-                                   "recovered_stress_zz",
-                                   "recovered_stress_xy",
-                                   "recovered_stress_yz",
-                                   "recovered_stress_xz",
-                                   "recovered_max_principal_stress"};
+      {
+        double s[7];
+        stress_components(R[c], s);
+        for (unsigned int k = 0; k < 7; ++k)
+          recovered[k][corner_dof[c]] = s[k];
+      }
+    const auto names = stress_component_names("recovered_");
     for (unsigned int k = 0; k < 7; ++k)
-      fields.add.push_back([this, r = &recovered[k], k](Out &d) {
-        d.add_data_vector(*corner_dofs, *r, names[k]);
+      fields.add.push_back([this, r = &recovered[k], name = names[k]](Out &d) {
+        d.add_data_vector(*corner_dofs, *r, name);
       });
   }
 
@@ -438,7 +386,7 @@ namespace fdem
         dof_vector(corner_temperature, corner_handler());
         for (unsigned int c = 4 * t_first; c < 4 * t_end; ++c)
           corner_temperature[corner_dof[c]] =
-            heat.temperature[heat.tet_nodes[c]];
+            heat.corner_temperature(c);
         fields.add.push_back([this, T = &corner_temperature](Out &d) {
           d.add_data_vector(*corner_dofs, *T, "temperature");
         });
@@ -461,24 +409,11 @@ namespace fdem
               for (unsigned int v = 0; v < 4; ++v)
                 if (own.is_element(dofs[v]))
                   temperature[dofs[v]] =
-                    heat.temperature[heat.tet_nodes[4 * t + v]];
+                    heat.corner_temperature(4 * t + v);
             }
         fields.add.push_back([this, T = &temperature](Out &d) {
           d.add_data_vector(*thermal_dofs, *T, "temperature");
         });
-      }
-    auto              &cell = fields.cell;
-    const unsigned int n    = heat.tet_nodes.size() / 4;
-    for (const char *name : {"heat_flux_x", "heat_flux_y", "heat_flux_z"})
-      {
-        fields.cell_names.push_back(name);
-        cell.emplace_back(n);
-      }
-    for (unsigned int t = t_first; t < t_end; ++t)
-      {
-        const Vec3 q = heat.heat_flux(t);
-        for (unsigned int d = 0; d < 3; ++d)
-          cell[cell.size() - 3 + d][t] = q[d];
       }
   }
 
@@ -606,9 +541,9 @@ namespace fdem
                              const bool                 listed)
   {
     std::vector<dealii::DataOutBase::Patch<2, 3>> patches;
-    for (std::size_t i = 0; i < solver.events.size(); ++i)
+    for (std::size_t i = 0; i < solver.breaks().size(); ++i)
       {
-        const auto                      &e = solver.events[i];
+        const auto                      &e = solver.breaks()[i];
         dealii::DataOutBase::Patch<2, 3> p;
         p.reference_cell = dealii::ReferenceCells::Triangle;
         p.n_subdivisions = 1;

@@ -58,11 +58,11 @@ namespace fdem
   } // namespace
 
   std::unique_ptr<ExplicitSolver>
-  make_mechanics(FDEMModel             &model,
+  make_mechanics(LocalModel            &local,
                  const Parameters::All &prm,
-                 const MPI_Comm         comm,
-                 const LocalModel      *part)
+                 const MPI_Comm         comm)
   {
+    FDEMModel          &model = local.model;
     std::vector<double> rho, strength, penalty;
     for (const auto &b : prm.material_parts(&Parameters::Material::body))
       rho.push_back(b.density);
@@ -86,7 +86,7 @@ namespace fdem
                                         prm.material_parts(
                                           &Parameters::Material::contact),
                                         penalty);
-    return std::make_unique<ExplicitSolver>(model,
+    return std::make_unique<ExplicitSolver>(local,
                                             prm.time,
                                             prm.mechanics,
                                             mechanics,
@@ -94,8 +94,7 @@ namespace fdem
                                             prm.boundaries,
                                             std::move(contact),
                                             &prm.grain_boundary,
-                                            comm,
-                                            part);
+                                            comm);
   }
 
   Simulator::Simulator(const Parameters::All &prm, std::ostream &log_stream)
@@ -111,13 +110,13 @@ namespace fdem
   FDEMModel &
   Simulator::model()
   {
-    return part->model;
+    return local_model->model;
   }
 
   const FDEMModel &
   Simulator::model() const
   {
-    return part->model;
+    return local_model->model;
   }
 
   void
@@ -198,7 +197,7 @@ namespace fdem
     // of ghosts; one process: the whole mesh, no ghosts) and what it
     // needs of the rest.
     unsigned int n_ids = 1;
-    part               = std::make_unique<LocalModel>(
+    local_model               = std::make_unique<LocalModel>(
       [&](dealii::Triangulation<3> &serial) {
         create_mesh(parameters.mesh, dir, serial);
         mesh_hash = mesh_fingerprint(serial);
@@ -231,13 +230,13 @@ namespace fdem
   {
     // the part's model is built (LocalModel: its per-tet nodes are the
     // DoFs of a discontinuous linear vector element); its grains
-    auto &g = part->model.grain;
+    auto &g = local_model->model.grain;
     if (!grains.grain_of_cell.empty())
-      for (const unsigned int t : part->global_tet)
+      for (const unsigned int t : local_model->global_tet)
         g.push_back(grains.grain_of_cell[t]);
     grains.grain_of_cell.clear();
     explicit_solver =
-      make_mechanics(model(), parameters, MPI_COMM_WORLD, part.get());
+      make_mechanics(*local_model, parameters, MPI_COMM_WORLD);
     check_step_count();
     print_summary();
   }
@@ -254,21 +253,21 @@ namespace fdem
     // mesh's: deal.II's DoFs of a part are numbered otherwise)
     thermal_fe = std::make_unique<dealii::FE_SimplexP<3>>(1);
     thermal_dof_handler =
-      std::make_unique<dealii::DoFHandler<3>>(*part->triangulation);
+      std::make_unique<dealii::DoFHandler<3>>(*local_model->triangulation);
     thermal_dof_handler->distribute_dofs(*thermal_fe);
     const auto thermal =
       parameters.material_parts(&Parameters::Material::thermal);
     if (!explicit_solver) // (the part has no model then)
       heat_partition =
-        std::make_unique<TetRanges>(part->tet_ranges(MPI_COMM_WORLD));
-    heat_solver = std::make_unique<HeatSolver>(*part->triangulation,
+        std::make_unique<TetRanges>(local_model->tet_ranges(MPI_COMM_WORLD));
+    heat_solver = std::make_unique<HeatSolver>(*local_model->triangulation,
                                                *thermal_dof_handler,
                                                parameters.heat,
                                                parameters.thermal_boundaries,
                                                thermal,
                                                rho,
                                                part_tets(),
-                                               part->boundary_ids);
+                                               local_model->boundary_ids);
     print_thermal_summary();
   }
 
@@ -313,13 +312,13 @@ namespace fdem
       output = std::make_unique<OutputWriter>(
         parameters.output,
         parameters.monitors,
-        *part->triangulation,
-        explicit_solver ? part->dof_handler.get() : nullptr,
+        *local_model->triangulation,
+        explicit_solver ? local_model->dof_handler.get() : nullptr,
         thermal_dof_handler.get(),
         thermal_load != nullptr,
         resume,
         explicit_solver && explicit_solver->mass_scaled(),
-        &part_tets());
+        part_tets());
     });
   }
 

@@ -43,12 +43,12 @@ namespace fdem
     const unsigned long held =
       dealii::Utilities::MPI::max<unsigned long>(m.n_tets, MPI_COMM_WORLD);
     const double megabytes =
-      dealii::Utilities::MPI::max(1e-6 * part->memory_consumption(),
+      dealii::Utilities::MPI::max(1e-6 * local_model->memory_consumption(),
                                   MPI_COMM_WORLD);
-    log << "Mesh: " << part->n_global_tets << " tetrahedra, "
-        << part->n_global_joints << " joint elements, "
+    log << "Mesh: " << local_model->n_global_tets << " tetrahedra, "
+        << local_model->n_global_joints << " joint elements, "
         << sum(m.boundary_faces.size()) << " boundary faces, "
-        << 4ul * part->n_global_tets << " FDEM nodes\n"
+        << 4ul * local_model->n_global_tets << " FDEM nodes\n"
         << "      edge length " << -min[0] << " .. "
         << dealii::Utilities::MPI::max(hi, MPI_COMM_WORLD)
         << " m, smallest element height " << -min[1] << " m\n";
@@ -125,7 +125,7 @@ namespace fdem
   Simulator::print_thermal_summary() const
   {
     const auto &h = *heat_solver;
-    log << "Mesh: " << part->n_global_tets << " tetrahedra, "
+    log << "Mesh: " << local_model->n_global_tets << " tetrahedra, "
         << thermal_dof_handler->n_dofs() << " temperature nodes\n";
     using Parameters::HeatSolverType;
     const auto solver = parameters.heat.solver;

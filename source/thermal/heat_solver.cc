@@ -588,6 +588,20 @@ namespace fdem
     return q;
   }
 
+  void
+  HeatSolver::cell_fields(CellFields &fields) const
+  {
+    const unsigned int k = fields.add("heat_flux_x");
+    fields.add("heat_flux_y");
+    fields.add("heat_flux_z");
+    for (unsigned int t = fields.first; t < fields.last; ++t)
+      {
+        const Vec3 q = heat_flux(t);
+        for (unsigned int d = 0; d < 3; ++d)
+          fields(k + d, t) = q[d];
+      }
+  }
+
   double
   HeatSolver::temperature_in_tet(const unsigned int           t,
                                  const std::array<double, 4> &lambda) const

@@ -81,7 +81,11 @@ namespace fdem
      * Where one process's part of an entry lies in the whole entry (a
      * checkpoint in pieces, written by every process at once): runs of
      * items (an item: `width` values), each a first item in this
-     * process's array, a first item in the whole entry and a count.
+     * process's array, a first item in the whole entry and a count. Two
+     * kinds: the items of a process's part of the mesh at their places in
+     * the whole entry (part(): nodes, joints, tets, blocks of tets), and
+     * lists whose whole entry is the processes' lists in process order
+     * (concatenated(): the contact's pairs).
      */
     struct Pieces
     {
@@ -92,31 +96,12 @@ namespace fdem
       bool                                      concatenation = false;
       std::vector<std::array<std::uint64_t, 3>> runs;
 
-      /// This process's array is whole-sized (@p n_items items) and its
-      /// own are @p items (increasing): they are what it writes.
-      /// (@p items: any range of item numbers, e.g. a std::vector)
-      template <typename Items>
-      static Pieces
-      of(const std::uint64_t n_items, const Items &items)
-      {
-        Pieces p;
-        p.n_items = n_items;
-        for (const std::uint64_t i : items)
-          if (!p.runs.empty() && p.runs.back()[0] + p.runs.back()[2] == i)
-            ++p.runs.back()[2];
-          else
-            p.runs.push_back({{i, i, 1}});
-        return p;
-      }
-      /// Whole-sized, its own the items [@p first, @p last).
-      static Pieces
-      range(std::uint64_t n_items, std::uint64_t first, std::uint64_t last);
       /// This process's items [@p first, @p first + @p count) of its array
       /// follow those of the processes before it in the whole entry.
       static Pieces
       concatenated(std::uint64_t first, std::uint64_t count);
 
-      /// A part of the mesh (LocalModel): item i of this process's array
+      /// This process's part of the mesh (LocalModel): item i of its array
       /// is item whole_item[i] of the whole entry; those in @p own
       /// (increasing) are what it writes. Read, every item of the array
       /// (own or a ghost's copy) comes from its place in the whole entry.

@@ -84,21 +84,14 @@ namespace fdem
     /// tet a) and summed in block order when read, the same for any number
     /// of processes.
     ///
-    /// On a part of the mesh (Partition::is_part, LocalModel) the same, in
-    /// the tets' global ids: the pairs are held in global ids (so sorted
-    /// and checkpointed as the whole model's), and the tets outside the
-    /// part that reach its own (far tets: those received at a detection)
-    /// get slots after the part's tets, with their material, positions and
-    /// velocities. The default search buffer is then the whole mesh's
-    /// (collective).
+    /// The pairs are held in the tets' global ids (so sorted and
+    /// checkpointed as one process's), and the tets outside the process's
+    /// part of the mesh that reach its own (far tets: those received at a
+    /// detection) get slots after the part's tets, with their material,
+    /// positions and velocities. The default search buffer is the whole
+    /// mesh's (collective). Called once, by the ExplicitSolver.
     void
-    set_partition(const FDEMModel &model, const Partition *p);
-
-    /// With more than one process: the work of every block of pairs, as
-    /// one process would have it (before a checkpoint; the pairs' state
-    /// is gathered from their owners by state() itself).
-    void
-    synchronize();
+    set_partition(const FDEMModel &model, const Partition &p);
 
     /// Detect if needed, compute the pair forces with the velocities of the
     /// last half step and add them to model.f; @p broke: a joint broke in

@@ -23,8 +23,8 @@ namespace fdem
    * heat. Deterministic: it depends on the state only, not on the order of
    * the threads.
    *
-   * On a part of the mesh (`mesh/distributed`) the model, the contact and
-   * the heat are the part's: it splits the nodes with the others when the
+   * The model, the contact and the heat are those of the process's part
+   * of the mesh: it splits the nodes with the other processes when the
    * whole mesh's count of broken joints changes (the split is
    * collective). With processes, each counts the touching joints it owns
    * (a joint's force is known around it only).

@@ -121,18 +121,11 @@ namespace fdem
       return block_range[rank + 1];
     }
 
-    /// This process's blocks as the pieces of a checkpoint entry per block.
+    /// This process's blocks as the pieces of a checkpoint entry per block
+    /// (every process holds every block's entry: read, all of them).
     Checkpoint::Pieces
-    own_blocks() const
-    {
-      return Checkpoint::Pieces::range(block_range.back(),
-                                       block_begin(),
-                                       block_end());
-    }
+    own_blocks() const;
 
-    /// Make @p a, @p per_tet values per tet, whole.
-    void
-    synchronize_per_tet(std::vector<double> &a, unsigned int per_tet) const;
     /// Make @p a, @p per_block values per block of tets, whole (each
     /// block's from its process): what per-block partial sums need before
     /// they are added in block order, the same bits for any process count.
@@ -199,6 +192,20 @@ namespace fdem
     max(const T value) const
     {
       return distributed() ? dealii::Utilities::MPI::max(value, comm) : value;
+    }
+    /// The smallest of @p value over the processes.
+    template <typename T>
+    T
+    min(const T value) const
+    {
+      return distributed() ? dealii::Utilities::MPI::min(value, comm) : value;
+    }
+    /// The sum of @p value over the processes (an integer: exact).
+    template <typename T>
+    T
+    sum(const T value) const
+    {
+      return distributed() ? dealii::Utilities::MPI::sum(value, comm) : value;
     }
     /// Send @p out[r] to each process r (nothing to this one) and return
     /// what each process sent to this one (collective: an all-to-all of
@@ -323,18 +330,10 @@ namespace fdem
   class Partition : public TetRanges
   {
   public:
-    /// The partition of @p model over the processes of @p comm.
-    Partition(const FDEMModel &model, MPI_Comm comm = MPI_COMM_SELF);
-    /// The partition of this process's part of the mesh (@p part.model
-    /// is the model): the same own tets, in its numbering.
-    Partition(const LocalModel &part, MPI_Comm comm);
-
-    /// Whether the model is a part of the mesh (LocalModel).
-    bool
-    is_part() const
-    {
-      return part != nullptr;
-    }
+    /// The partition of this process's part of the mesh @p local over
+    /// the processes of @p comm (local.model is the model; one process:
+    /// one part, every tet its own).
+    Partition(const LocalModel &local, MPI_Comm comm);
     /// The global id of tet @p t of the model.
     std::uint32_t
     global_tet(unsigned int t) const;
@@ -348,9 +347,9 @@ namespace fdem
     int
     local_joint(const unsigned int g) const;
 
-    /// A part of the mesh's checkpoint entries per node, joint and tet:
-    /// the own items written at their places in the whole entry, every
-    /// item (own or a ghost's copy) read from its place there
+    /// The part's checkpoint entries per node, joint and tet: the own
+    /// items written at their places in the whole entry, every item (own
+    /// or a ghost's copy) read from its place there
     /// (Checkpoint::Pieces::part).
     Checkpoint::Pieces
     part_nodes() const;
@@ -390,20 +389,15 @@ namespace fdem
     void
     finish_ghost_exchange(double *x);
 
-    /// Make x and v whole on every process.
-    void
-    synchronize_nodes(FDEMModel &model_to_fill) const;
-    /// Make @p a, one value per joint, whole (from each joint's owner).
-    void
-    synchronize_joint_values(std::vector<double> &a) const;
-    /// Make every joint's state and history whole (all per-joint arrays
-    /// the time loop writes).
-    void
-    synchronize_joints(FDEMModel &model_to_fill) const;
-
     /// the joints this process computes (a tet of its own on a side), in
     /// increasing order; empty when it computes all
     std::vector<std::uint32_t> joints;
+    /// How many joints this process computes.
+    std::size_t
+    n_computed_joints() const
+    {
+      return distributed() ? joints.size() : model.n_joints;
+    }
     /// the joints each process owns, process after process
     std::vector<std::uint32_t> owned_joints;
     std::vector<int>           owned_joint_count, owned_joint_offset;
@@ -462,8 +456,6 @@ namespace fdem
     }
 
   private:
-    Partition(const FDEMModel &model, MPI_Comm comm, const LocalModel *part);
-
     /// The halo of the tets @p send[r] to and @p receive[r] from each
     /// process r (each list sorted and without repeats here).
     Halo
@@ -472,16 +464,8 @@ namespace fdem
             unsigned int                            per_tet,
             int                                     tag) const;
 
-    /// Every joint's @p per_joint values from its owner: @p pack (joint,
-    /// values) on the owner, @p unpack (joint, values) on every process.
-    template <typename Pack, typename Unpack>
-    void
-    gather_owned_joints(unsigned int  per_joint,
-                        const Pack   &pack,
-                        const Unpack &unpack) const;
-
     const FDEMModel  &model;
-    const LocalModel *part = nullptr;
+    const LocalModel &part;
   };
 } // namespace fdem
 

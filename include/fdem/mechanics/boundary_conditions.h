@@ -25,13 +25,13 @@ namespace fdem
   {
   public:
     /// Refuses a condition on a boundary id the mesh does not have, and a
-    /// function that is not finite where it acts at t = 0. A part of the
-    /// mesh (LocalModel) gives the whole mesh's ids in @p mesh_ids.
+    /// function that is not finite where it acts at t = 0; @p mesh_ids:
+    /// the whole mesh's boundary ids (LocalModel::boundary_ids).
     BoundaryConditions(
       const FDEMModel                                   &model,
       const std::vector<Parameters::Boundary>           &boundaries,
       const std::vector<Parameters::MechanicalMaterial> &materials,
-      const std::vector<unsigned int>                   *mesh_ids = nullptr);
+      const std::vector<unsigned int>                   &mesh_ids);
     ~BoundaryConditions();
 
     /// Add the tractions and pressures at @p time to model.f, on the faces
@@ -53,8 +53,8 @@ namespace fdem
                       const double    *mass,
                       const Partition &partition);
 
-    /// Gather the work of every process's faces and constraints (with more
-    /// than one process; collective).
+    /// Gather the work of every process's faces and constraints
+    /// (collective).
     void
     synchronize(const Partition &partition);
 
@@ -66,7 +66,7 @@ namespace fdem
 
     /// Work of the prescribed motions and loads so far (J): the work of
     /// each loaded face and each constraint, summed in their order (at the
-    /// last synchronize() with more than one process).
+    /// last synchronize()).
     double
     work() const;
 

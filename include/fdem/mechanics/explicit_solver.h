@@ -1,6 +1,7 @@
 #ifndef fdem_mechanics_explicit_solver_h
 #define fdem_mechanics_explicit_solver_h
 
+#include <fdem/base/cell_fields.h>
 #include <fdem/base/thread_balancer.h>
 #include <fdem/contact/contact_solver.h>
 #include <fdem/discretization/fdem_model.h>
@@ -62,17 +63,28 @@ namespace fdem
    * With MPI each process runs the step on its share of the tets
    * (Partition), with the same bits for any number of processes.
    */
+  /// The six components xx, yy, zz, xy, yz, xz of the symmetric part of
+  /// the stress @p T and its largest principal value, in @p out.
+  void
+  stress_components(const Mat3 &T, double out[7]);
+
+  /// Their names in a snapshot, with @p prefix ("" or "recovered_").
+  std::vector<std::string>
+  stress_component_names(const std::string &prefix);
+
   class ExplicitSolver
   {
   public:
     /**
-     * The solver of @p model (whose masses and joint materials are set,
+     * The solver of this process's part of the mesh @p local (whose
+     * model's masses and joint materials are set,
      * FDEMModel::assign_materials) with the materials' mechanical entries,
      * their densities and the boundary conditions, indexed by material id
      * and slot; @p contact is the contact phase, or nullptr without contact;
-     * @p comm: the processes that share the work (Partition).
+     * @p comm: the processes that share the work (Partition; one process:
+     * one part, the whole mesh, with no ghosts).
      */
-    ExplicitSolver(FDEMModel                                         &model,
+    ExplicitSolver(LocalModel                                        &local,
                    const Parameters::Time                            &time,
                    const Parameters::Mechanics                       &mechanics,
                    const std::vector<Parameters::MechanicalMaterial> &materials,
@@ -80,8 +92,7 @@ namespace fdem
                    const std::vector<Parameters::Boundary> &boundaries,
                    std::unique_ptr<ContactSolver>           contact,
                    const Parameters::GrainBoundary *grain_boundary = nullptr,
-                   MPI_Comm                         comm = MPI_COMM_SELF,
-                   const LocalModel                *part = nullptr);
+                   MPI_Comm                         comm = MPI_COMM_SELF);
     ~ExplicitSolver();
 
     /// What this process computes of the model.
@@ -90,15 +101,6 @@ namespace fdem
     {
       return *parts;
     }
-
-    /// With more than one process: make every process's copy of the model
-    /// whole (positions, velocities, every joint), merge the breaks of all
-    /// processes in the order of steps and joints, and sum the work
-    /// accumulators. What reads the whole state (checkpoints, snapshots
-    /// written whole, the recovered stress) needs it after advance(); it
-    /// does nothing with one process or when nothing changed since.
-    void
-    synchronize();
 
     /// With more than one process, the lighter exchange of a coupled step
     /// and of a statistics row: every process's breaks merged (and so
@@ -210,11 +212,22 @@ namespace fdem
 
     double        time = 0;
     unsigned long step = 0;
-    /// The coupled step (Fig. 8) being run, recorded with each break.
-    unsigned long coupled_step = 0;
 
-    /// Every break so far, in the order of steps and joint numbers.
-    std::vector<BreakEvent> events;
+    /// The coupled step (Fig. 8) being run from now on, recorded with each
+    /// break (0: none).
+    void
+    start_coupled_step(const unsigned long n)
+    {
+      coupled_step = n;
+    }
+
+    /// Every break so far, in the order of steps and joint numbers (with
+    /// processes: every process's, once merged, synchronize_breaks()).
+    const std::vector<BreakEvent> &
+    breaks() const
+    {
+      return events;
+    }
     /// Broken joints per mode (index: FailureMode).
     std::array<unsigned int, 5> broken_count = {{0, 0, 0, 0, 0}};
     /// The joints broken in the run (modes I, II and I-II), and with
@@ -243,15 +256,22 @@ namespace fdem
     Mat3
     stress(unsigned int t) const;
 
+    /// The mechanics' cell data of a snapshot, for the own tets of
+    /// @p fields: the stress of each tet (stress_components()), its
+    /// material id, the largest damage of the joints on its faces, its
+    /// grain (with grains) and the weakest tensile strength on its faces
+    /// (with sampled strengths).
+    void
+    cell_fields(CellFields &fields) const;
+
     /// The recovered nodal stress, per node (tet corner 4 t + v): the
     /// mean, weighted by the tets' volumes, of the stress of the tets
     /// bonded to the node at its mesh vertex (FDEMModel::bonded_roots), so
     /// continuous in intact rock and not averaged across a crack. With
-    /// processes and the state in pieces (no synchronize() since the last
-    /// step, the breaks merged): collective, the values of this process's
-    /// own nodes (the others' 0), with the bits of the whole state's; the
-    /// stresses of the other processes' tets at its vertices travel point
-    /// to point (Partition::vertex_halo).
+    /// the breaks merged (synchronize_breaks()); collective: the values of
+    /// this process's own nodes (the others' 0), with the bits of one
+    /// process's; the stresses of the other processes' tets at its
+    /// vertices travel point to point (Partition::vertex_halo).
     std::vector<Mat3>
     recovered_stress() const;
 
@@ -461,11 +481,6 @@ namespace fdem
     void
     update_ghosts() const;
 
-    /// Throws std::logic_error unless synchronize() has run since the last
-    /// step: a reader of the whole state was called without it.
-    void
-    require_sync(const char *what) const;
-
     FDEMModel               &model;
     bool                     joint_diagnostics = false;
     bool                     in_lanes          = true;
@@ -519,8 +534,11 @@ namespace fdem
     /// and what the mass scaling took, per block of nodes
     std::vector<double> tet_block_work, node_block_work, scaling_block_work;
     std::unique_ptr<Partition> parts;
-    bool                       in_sync = true;
     std::vector<BreakEvent>    pending_events;
+    /// every break so far (breaks())
+    std::vector<BreakEvent> events;
+    /// the coupled step being run (start_coupled_step())
+    unsigned long coupled_step = 0;
     /// each joint's damage at the last damage_grew()
     std::vector<double> damage_seen;
     double handed_to_contact = 0; ///< sum of BreakEvent::handed_to_contact

@@ -51,19 +51,19 @@ namespace fdem
     /// @p coupled: a thermo-mechanical run (coupled.csv); @p resume: a run
     /// that continues from a checkpoint appends to the files, which state()
     /// then cuts back to the checkpoint; @p mass_scaling: statistics.csv
-    /// gets the added mass fraction. @p part_tets: where @p tria is this
-    /// process's part of the mesh (LocalModel), the processes' tets
-    /// (ExplicitSolver::partition()); the snapshots are then in pieces,
-    /// each process its own tets'.
+    /// gets the added mass fraction. @p tria is this process's part of
+    /// the mesh (LocalModel) and @p tets the processes' tets
+    /// (ExplicitSolver::partition()); with several processes the snapshots
+    /// are in pieces, each process its own tets'.
     OutputWriter(const Parameters::Output       &output,
                  const Parameters::Monitors     &monitors,
                  const dealii::Triangulation<3> &tria,
                  const dealii::DoFHandler<3>    *mechanics_dofs,
                  const dealii::DoFHandler<3>    *thermal_dofs,
                  bool                            coupled,
-                 bool                            resume       = false,
-                 bool                            mass_scaling = false,
-                 const TetRanges                *part_tets    = nullptr);
+                 bool                            resume,
+                 bool                            mass_scaling,
+                 const TetRanges                &tets);
     ~OutputWriter();
 
     void
@@ -141,15 +141,14 @@ namespace fdem
     /// DataOut objects it is written from read, and the calls that add
     /// them to each, in order.
     struct Fields;
-    /// write_fields(): the per-tet nodal displacement and velocity, and
-    /// the tets' stress, material, joint damage (grain, weakest joint)
-    /// of the tets [@p first, @p last).
+    /// write_fields(): the per-tet nodal displacement and velocity of the
+    /// tets [@p first, @p last) (their cell data: the modules'
+    /// cell_fields()).
     void
-    mechanical_fields(Fields               &fields,
-                      unsigned int          first,
-                      unsigned int          last,
-                      const FDEMModel      &model,
-                      const ExplicitSolver &solver);
+    mechanical_fields(Fields            &fields,
+                      unsigned int       first,
+                      unsigned int       last,
+                      const FDEMModel   &model);
     /// write_fields(): the recovered nodal stress per tet corner
     /// (output/recovered stress) of the tets [@p first, @p last).
     void
@@ -158,7 +157,7 @@ namespace fdem
                             unsigned int          last,
                             const ExplicitSolver &solver);
     /// write_fields(): the temperature (per tet corner where cracks split
-    /// the nodes) and the tets' heat flux of the tets [@p first, @p last).
+    /// the nodes) of the tets [@p first, @p last).
     void
     thermal_fields(Fields           &fields,
                    unsigned int      first,
@@ -227,13 +226,6 @@ namespace fdem
     in_pieces() const
     {
       return ranges.distributed();
-    }
-    /// Whether the processes hold parts of the mesh (mesh/distributed):
-    /// every snapshot, the last good state too, is written in pieces.
-    bool
-    on_parts() const
-    {
-      return in_pieces() && ranges.tet_owner != nullptr;
     }
     /// A VTU snapshot in pieces: at most this many of a process's tets in
     /// one piece file (the patches of one piece at a time are in memory).

@@ -34,17 +34,14 @@ namespace fdem
   struct LocalModel;
 
   /**
-   * The mechanics of @p model as a run sets them up from @p prm: the
-   * materials' masses and joint laws (FDEMModel::assign_materials; a grain
-   * structure, model.grain, set before), the contact if enabled, and the
-   * solver on the processes of @p comm (on this process's @p part of the
-   * mesh if given, whose model @p model is).
+   * The mechanics of this process's part of the mesh @p local as a run
+   * sets them up from @p prm: the materials' masses and joint laws
+   * (FDEMModel::assign_materials; a grain structure, model.grain, set
+   * before), the contact if enabled, and the solver on the processes of
+   * @p comm.
    */
   std::unique_ptr<ExplicitSolver>
-  make_mechanics(FDEMModel             &model,
-                 const Parameters::All &prm,
-                 MPI_Comm               comm,
-                 const LocalModel      *part = nullptr);
+  make_mechanics(LocalModel &local, const Parameters::All &prm, MPI_Comm comm);
 
   /**
    * The top-level program: builds the mesh and the modules the physics
@@ -190,7 +187,7 @@ namespace fdem
     std::ostream   &log;
     /// this process's part of the mesh (one process: the whole mesh),
     /// whose model the mechanics run on
-    std::unique_ptr<LocalModel> part;
+    std::unique_ptr<LocalModel> local_model;
     /// the part's tets by process when no mechanics has them (the heat
     /// alone on a part, whose LocalModel then has no FDEMModel)
     std::unique_ptr<TetRanges>                   heat_partition;

@@ -6,6 +6,7 @@
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 
+#include <fdem/base/cell_fields.h>
 #include <fdem/base/checkpoint.h>
 #include <fdem/base/geometry.h>
 #include <fdem/base/halo.h>
@@ -172,6 +173,11 @@ namespace fdem
     Vec3
     heat_flux(unsigned int t) const;
 
+    /// The heat's cell data of a snapshot, for the own tets of @p fields:
+    /// the heat flux (heat_flux_x, _y, _z).
+    void
+    cell_fields(CellFields &fields) const;
+
     /// Temperature at barycentric coordinates @p lambda of tet t.
     double
     temperature_in_tet(unsigned int                 t,
@@ -265,6 +271,13 @@ namespace fdem
     std::vector<std::uint32_t> tet_nodes;
     /// Node positions (3 per node).
     std::vector<double> node_position;
+
+    /// The temperature at corner @p c = 4 t + v of tet t (its node's).
+    double
+    corner_temperature(const unsigned int c) const
+    {
+      return temperature[tet_nodes[c]];
+    }
 
   private:
     struct Face
