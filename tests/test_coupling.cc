@@ -4,6 +4,7 @@
 #include <deal.II/base/symmetric_tensor.h>
 
 #include <fdem/base/parameter_tools.h>
+#include <fdem/base/wall_clock.h>
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
@@ -11,7 +12,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -23,14 +23,6 @@ using namespace fdem;
 namespace
 {
   const double E = 20e9, nu = 0.2, alpha = 1e-5;
-
-  double
-  wall_clock()
-  {
-    return std::chrono::duration<double>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-  }
 
   // Table 1's rock with strong, stiff joints: the suddenly applied uniform
   // load of these tests (100 degC at once) would otherwise shear inclined
@@ -327,7 +319,7 @@ namespace
             << "\nend\n";
       prm << extra;
       std::ostringstream log;
-      const double       start = wall_clock();
+      const double       start = wall_seconds();
       Simulator          sim(Parameters::All::from_string(prm.str()), log);
       sim.run();
       Errors      e;
@@ -336,7 +328,7 @@ namespace
       e.h                       = h;
       e.h_hole                  = h_hole > 0 ? h_hole : h;
       e.n_tets                  = m.n_tets;
-      e.wall                    = wall_clock() - start;
+      e.wall                    = wall_seconds() - start;
       const std::vector<Mat3> R = sim.solver().recovered_stress();
       // Gauss points of a tet: barycentric (a, b, b, b) and permutations
       const double ga = 0.5854101966249685, gb = 0.1381966011250105;

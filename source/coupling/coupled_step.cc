@@ -1,22 +1,11 @@
+#include <fdem/base/wall_clock.h>
 #include <fdem/coupling/coupled_step.h>
 
 #include <algorithm>
-#include <chrono>
 #include <ostream>
 
 namespace fdem
 {
-  namespace
-  {
-    double
-    wall_time()
-    {
-      return std::chrono::duration<double>(
-               std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-    }
-  } // namespace
-
   CoupledStep::CoupledStep(const Parameters::Coupling &coupling,
                            const bool                  steady,
                            ExplicitSolver             &mechanics,
@@ -42,9 +31,9 @@ namespace fdem
   CoupledStep::advance()
   {
     const auto timed = [this](const unsigned int part, const auto &work) {
-      const double start = wall_time();
+      const double start = wall_seconds();
       work();
-      wall[part].second += wall_time() - start;
+      wall[part].second += wall_seconds() - start;
     };
     timed(0, [&]() {
       if (crack_conduction) // the pairs' forces: each from its owner

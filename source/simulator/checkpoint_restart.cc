@@ -171,7 +171,7 @@ namespace fdem
       explicit_solver->check_stability();
     if (heat_solver)
       heat_solver->check_finite();
-    const double start = wall_time();
+    const double start = wall_seconds();
     Checkpoint   c;
     std::string  mesh = mesh_hash, prm = parameters.parameters_in_effect;
     c.item("run.mesh", mesh);
@@ -192,7 +192,7 @@ namespace fdem
     for (std::size_t i = 0; i + parameters.checkpoint.keep < all.size(); ++i)
       fs::remove(all[i]);
     log << "Checkpoint '" << name << "': " << fs::file_size(name) / 1e6
-        << " MB in " << wall_time() - start << " s" << std::endl;
+        << " MB in " << wall_seconds() - start << " s" << std::endl;
   }
 
   void

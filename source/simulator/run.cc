@@ -52,10 +52,10 @@ namespace fdem
   void
   Simulator::run_loop(Stepper &p)
   {
-    const double start         = wall_time();
+    const double start         = wall_seconds();
     double       last_progress = start;
     auto         progress      = [&]() {
-      const double now      = wall_time();
+      const double now      = wall_seconds();
       last_progress         = now;
       const double fraction = p.finished() ? 1 : p.time() / p.end_time;
       const double eta =
@@ -71,9 +71,9 @@ namespace fdem
     // the wall time of the output, added to the part "output" of the step
     double     output_time = 0;
     const auto write       = [&output_time](const std::function<void()> &w) {
-      const double t0 = wall_time();
+      const double t0 = wall_seconds();
       w();
-      output_time += wall_time() - t0;
+      output_time += wall_seconds() - t0;
     };
     // what was written after which step (nothing is written twice) is part
     // of the run's state, as is the next snapshot time
@@ -106,7 +106,7 @@ namespace fdem
     auto parts = p.parts();
     parts.emplace_back("output", output_time);
     p.summary();
-    log << "Wall time " << wall_time() - start << " s";
+    log << "Wall time " << wall_seconds() - start << " s";
     for (unsigned int i = 0; i < parts.size(); ++i)
       log << (i == 0 ? ": " : ", ") << parts[i].first << " " << parts[i].second
           << " s";
@@ -144,7 +144,7 @@ namespace fdem
         threads.after_step();
         ++l.n_steps;
         const unsigned long step = p.step();
-        const double        now  = wall_time();
+        const double        now  = wall_seconds();
         // what process 0's clock says and a signal to any process are
         // decided together, so that every process takes the same path
         int stop       = stop_signal;
@@ -190,7 +190,7 @@ namespace fdem
         if (checkpoint || stop != 0)
           {
             write_checkpoint(step);
-            last_checkpoint = wall_time();
+            last_checkpoint = wall_seconds();
           }
         if (stop != 0)
           {

@@ -4,13 +4,13 @@
 // The steppers of the run loop (Simulator::run_loop): what one physics
 // does in a step and what it writes. Internal to the simulator.
 
+#include <fdem/base/wall_clock.h>
 #include <fdem/coupling/coupled_step.h>
 #include <fdem/mechanics/explicit_solver.h>
 #include <fdem/output/output_writer.h>
 #include <fdem/simulator/parameters.h>
 #include <fdem/thermal/heat_solver.h>
 
-#include <chrono>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -19,14 +19,6 @@
 
 namespace fdem
 {
-  inline double
-  wall_time()
-  {
-    return std::chrono::duration<double>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-  }
-
   /// When snapshots fall due: every @p time_interval of simulated time
   /// (s) and/or every @p step_interval steps; 0 switches either off.
   class SnapshotSchedule

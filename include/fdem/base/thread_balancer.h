@@ -1,8 +1,9 @@
 #ifndef fdem_base_thread_balancer_h
 #define fdem_base_thread_balancer_h
 
+#include <fdem/base/wall_clock.h>
+
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -32,7 +33,7 @@ namespace fdem
       , chosen(this->max_threads)
     {
       omp_set_num_threads(chosen);
-      next_trial = now() + first_trial_after;
+      next_trial = wall_seconds() + first_trial_after;
     }
 
     /// Before a step: the number of threads it runs with.
@@ -41,7 +42,7 @@ namespace fdem
     {
       if (max_threads == 1)
         return;
-      start = now();
+      start = wall_seconds();
       if (block < 0 && start >= next_trial)
         {
           block       = 0;
@@ -60,7 +61,7 @@ namespace fdem
     {
       if (max_threads == 1)
         return;
-      const double end = now();
+      const double end = wall_seconds();
       ++steps_with[current == 1 ? 0 : 1];
       if (block < 0)
         return;
@@ -103,14 +104,6 @@ namespace fdem
     }
 
   private:
-    static double
-    now()
-    {
-      return std::chrono::duration<double>(
-               std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-    }
-
     /// a trial: this many blocks of at least block_time each (s)
     static constexpr int    n_blocks          = 4;
     static constexpr double block_time        = 0.02;
