@@ -32,7 +32,7 @@ namespace fdem
     , ranges(part)
   {
     number_part_nodes(tria, part);
-    set_up(tria, boundaries, materials, density, &mesh_boundary_ids);
+    set_up(tria, boundaries, materials, density, mesh_boundary_ids);
   }
 
   unsigned int
@@ -82,7 +82,7 @@ namespace fdem
                      const std::vector<Parameters::ThermalBoundary> &boundaries,
                      const std::vector<Parameters::ThermalMaterial> &materials,
                      const std::vector<double>                      &density,
-                     const std::vector<unsigned int> *mesh_boundary_ids)
+                     const std::vector<unsigned int> &mesh_boundary_ids)
   {
     const dealii::DoFHandler<3> &dh    = dof_handler;
     n_nodes                            = node_number.size();
@@ -90,7 +90,7 @@ namespace fdem
     n_tets                             = tria.n_active_cells();
     const std::vector<double> tet_area = set_up_tets(materials, density);
     set_up_factors(tria, materials);
-    set_up_boundaries(tria, boundaries, mesh_boundary_ids);
+    set_up_boundaries(boundaries, mesh_boundary_ids);
     set_up_work_tets();
     const std::vector<double> h_tet = check_boundary_values();
     set_up_stable_steps(tria, materials, density, tet_area, h_tet);
@@ -225,22 +225,15 @@ namespace fdem
 
   void
   HeatSolver::set_up_boundaries(
-    const dealii::Triangulation<3>                 &tria,
     const std::vector<Parameters::ThermalBoundary> &boundaries,
-    const std::vector<unsigned int>                *mesh_boundary_ids)
+    const std::vector<unsigned int>                &mesh_boundary_ids)
   {
     const dealii::DoFHandler<3>                 &dh = dof_handler;
     std::vector<dealii::types::global_dof_index> dofs(4);
     // Boundary conditions.
     std::map<unsigned int, bool> ids_in_mesh;
-    if (mesh_boundary_ids)
-      for (const auto id : *mesh_boundary_ids)
-        ids_in_mesh[id] = true;
-    else
-      for (const auto &cell : tria.active_cell_iterators())
-        for (unsigned int f = 0; f < 4; ++f)
-          if (cell->at_boundary(f))
-            ids_in_mesh[cell->face(f)->boundary_id()] = true;
+    for (const auto id : mesh_boundary_ids)
+      ids_in_mesh[id] = true;
     const double     step_length = prm.time_step > 0 ? prm.time_step : 0;
     std::vector<int> node_fixed(n_nodes, -1);
     // A part's tria has a boundary also where its ghost layer ends. The

@@ -290,15 +290,14 @@ namespace fdem
 
     // The common set-up, properties and dispatch (heat_solver.cc).
 
-    /// The set-up of both constructors (@p mesh_boundary_ids: the whole
-    /// mesh's, on a part; nullptr: those of @p tria), in the steps below,
-    /// then the scheme's.
+    /// The set-up of the constructor (@p mesh_boundary_ids: the whole
+    /// mesh's boundary ids), in the steps below, then the scheme's.
     void
     set_up(const dealii::Triangulation<3>                 &tria,
            const std::vector<Parameters::ThermalBoundary> &boundaries,
            const std::vector<Parameters::ThermalMaterial> &materials,
            const std::vector<double>                      &density,
-           const std::vector<unsigned int>                *mesh_boundary_ids);
+           const std::vector<unsigned int>                &mesh_boundary_ids);
     /// The nodes of each tet, their positions, and per tet the
     /// conductivity, the gradients, the conductance matrix and the
     /// capacity; returns each tet's surface area (for eq 23).
@@ -311,12 +310,12 @@ namespace fdem
     set_up_factors(const dealii::Triangulation<3>                 &tria,
                    const std::vector<Parameters::ThermalMaterial> &materials);
     /// The boundary conditions: their functions, the faces with flux or
-    /// convection (sorted by tet) and the fixed nodes.
+    /// convection (sorted by tet) and the fixed nodes; @p mesh_boundary_ids
+    /// (the whole mesh's) are the ids a condition may name.
     void
     set_up_boundaries(
-      const dealii::Triangulation<3>                 &tria,
       const std::vector<Parameters::ThermalBoundary> &boundaries,
-      const std::vector<unsigned int>                *mesh_boundary_ids);
+      const std::vector<unsigned int>                &mesh_boundary_ids);
     /// The tets this process computes and its pieces (build_pieces()).
     void
     set_up_work_tets();
