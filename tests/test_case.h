@@ -26,6 +26,14 @@ namespace fdem
     {
       setup();
     }
+
+    /// A set-up Simulator of @p parameters (read from a file of
+    /// tests/inputs/, say).
+    explicit TestCase(const Parameters::All &parameters)
+      : Simulator(parameters, screen)
+    {
+      setup();
+    }
   };
 } // namespace fdem
 

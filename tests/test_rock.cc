@@ -608,63 +608,40 @@ namespace
     CHECK(rows == events.size());
   }
   // ------------------------------------------------------------------
-  // Cracks that hinder heat: the unit cube of split_cube.geo cut at
-  // z = 0.5 by broken joints (materials 1 below, 2 above), held at 100 degC
-  // at z = 0 and 0 degC at z = 1, insulated at the sides, without thermal
-  // expansion. With the crack closed by a load, the steady state is the
-  // series of k, h and k: flux q = 100 / (0.5/k + 1/h + 0.5/k) and a jump
-  // q / h at the crack; the linear fields on both sides are in the finite
-  // element space, so the discrete steady state is that closed form.
-  std::string
-  crack_heat_case(const std::string &name,
-                  const std::string &top_load,
-                  const bool         broken,
-                  const bool         hinder)
+  // Cracks that hinder heat: the case of tests/inputs/crack_heat.prm, the
+  // unit cube of split_cube.geo cut at z = 0.5 by broken joints (materials
+  // 1 below, 2 above), held at 100 degC at z = 0 and 0 degC at z = 1,
+  // insulated at the sides, without thermal expansion. With the crack
+  // closed by a load, the steady state is the series of k, h and k: flux
+  // q = 100 / (0.5/k + 1/h + 0.5/k) and a jump q / h at the crack; the
+  // linear fields on both sides are in the finite element space, so the
+  // discrete steady state is that closed form.
+  /// That case as @p name: its top (boundary 2) under the traction
+  /// @p top_traction, its material interfaces @p broken or not, the crack
+  /// hindering the heat (@p hinder) or not, and the further @p overrides.
+  Parameters::All
+  crack_heat_case(const std::string       &name,
+                  const std::string       &top_traction,
+                  const bool               broken,
+                  const bool               hinder,
+                  std::vector<std::string> overrides = {})
   {
-    std::ostringstream s;
-    s << "set physics = thermo-mechanical\n"
-      << "subsection mesh\n set source = gmsh\n set file = "
-      << FDEM_TEST_SOURCE_DIR << "/meshes/split_cube.geo\nend\n"
-      << "subsection mechanics\n set mass damping = 8000\n"
-      << " set broken material interfaces = " << (broken ? "true" : "false")
-      << "\nend\n"
-      << "subsection contact\n set enable = true\nend\n"
-      << "subsection heat\n set end time = 2\n set time step = 0.02\n"
-      << " set sub-stepping = true\n set initial temperature = 50\n"
-      << " set statistics interval = 100\nend\n"
-      << "subsection coupling\n set mechanical steps per coupled step = 50\n"
-      << " set cracks hinder heat = " << (hinder ? "true" : "false") << "\n"
-      << " set crack conductance = 4\nend\n"
-      << "subsection output\n set directory = output_rock_" << name
-      << "\nend\n";
-    for (const unsigned int m : {1, 2})
-      s << "subsection material " << m << "\n set young's modulus = 20e9\n"
-        << " set poisson's ratio = 0.2\n set density = 2500\n"
-        << " set thermal expansion = 0\n set thermal conductivity = 1\n"
-        << " set specific heat = 4e-4\n set tensile strength = 1e8\n"
-        << " set cohesion = 1e8\nend\n";
-    s << "subsection boundary conditions\n"
-         " subsection bc 0\n  set boundary id = 1\n  set type = fixed\n"
-         "  set components = z\n end\n"
-         " subsection bc 1\n  set boundary id = 3\n  set type = fixed\n"
-         "  set components = y\n end\n"
-         " subsection bc 2\n  set boundary id = 4\n  set type = fixed\n"
-         "  set components = x\n end\n"
-      << " subsection bc 3\n  set boundary id = 2\n"
-      << top_load << " end\nend\n"
-      << "subsection thermal boundary conditions\n"
-         " subsection bc 0\n  set boundary id = 1\n  set type = temperature\n"
-         "  set function = 100\n end\n"
-         " subsection bc 1\n  set boundary id = 2\n  set type = temperature\n"
-         "  set function = 0\n end\nend\n";
-    return s.str();
+    const std::string flag[2] = {"false", "true"};
+    overrides.insert(overrides.begin(),
+                     {"heat/statistics interval=100",
+                      "output/directory=output_rock_" + name,
+                      "mechanics/broken material interfaces=" + flag[broken],
+                      "coupling/cracks hinder heat=" + flag[hinder],
+                      "boundary conditions/bc 3/function=" + top_traction});
+    return Parameters::All::from_file(FDEM_TEST_SOURCE_DIR
+                                      "/inputs/crack_heat.prm",
+                                      overrides);
   }
 
-  const std::string crack_pressed =
-    "  set type = traction\n  set function = 0; 0; -10e6\n";
+  // the file's load: pressed shut
+  const std::string crack_pressed = "0; 0; -10e6";
   // a gentle pull: the upper block moves off as a rigid body
-  const std::string crack_pulled =
-    "  set type = traction\n  set function = 0; 0; 1e5\n";
+  const std::string crack_pulled = "0; 0; 1e5";
 
   /// The largest difference of the temperature of every tet corner from
   /// @p closed(z, material).
@@ -714,8 +691,8 @@ namespace
     // a run to 1 s and one to 2 s pass the same heat, none after
     double across_at_1s = 0;
     {
-      TestCase sim(crack_heat_case("crack_open_1s", crack_pulled, true, true) +
-                   "subsection heat\n set end time = 1\nend\n");
+      TestCase sim(crack_heat_case(
+        "crack_open_1s", crack_pulled, true, true, {"heat/end time=1"}));
       sim.run();
       across_at_1s = sim.heat().crack_heat();
     }
