@@ -8,6 +8,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "prm_blocks.h"
 #include "test_case.h"
 
 #include <cmath>
@@ -18,8 +19,6 @@ using namespace fdem;
 
 namespace
 {
-  const std::string mesh_dir = FDEM_TEST_SOURCE_DIR "/meshes/";
-
   std::string
   material(unsigned int       id,
            const std::string &motion  = "free",
@@ -27,16 +26,10 @@ namespace
            double             penalty = 200e9)
   {
     std::ostringstream s;
-    s << "subsection material " << id << "\n"
-      << "  set density = 2300\n  set young's modulus = 20e9\n"
-      << "  set poisson's ratio = 0.2\n  set fracture penalty = 200e9\n"
-      << "  set tensile strength = 1e9\n  set cohesion = 1e9\n"
-      << "  set mode I fracture energy = 1e6\n"
-      << "  set mode II fracture energy = 1e6\n"
-      << "  set normal contact penalty = " << penalty << "\n"
+    s << "  set normal contact penalty = " << penalty << "\n"
       << "  set motion = " << motion << "\n"
-      << extra << "end\n";
-    return s.str();
+      << extra;
+    return prm_blocks::strong_material(id, "200e9", s.str());
   }
 
   std::string
@@ -47,8 +40,7 @@ namespace
                double             end_time)
   {
     std::ostringstream s;
-    s << "subsection mesh\n set source = gmsh\n set file = " << mesh_dir << geo
-      << "\nend\n"
+    s << prm_blocks::test_mesh(geo)
       << "subsection time\n set end time = " << end_time << "\nend\n"
       << "subsection mechanics\n set gravity = " << gravity
       << "\n set mass damping = " << mass_damping
@@ -57,6 +49,23 @@ namespace
       << "subsection output\n set directory = output_contact_" << name
       << "\nend\n";
     return s.str();
+  }
+
+  // Mass scaling (mechanics/mass scaling), with a smaller fraction of the
+  // larger stable step it allows.
+  const std::string scaled_masses =
+    "subsection mechanics\n set mass scaling = true\nend\n"
+    "subsection time\n set safety factor = 0.25\nend\n";
+
+  // The unit box of @p subdivisions cubes with contact on.
+  std::string
+  contact_box(const std::string &output,
+              const std::string &subdivisions = "3, 3, 3")
+  {
+    return prm_blocks::box("1, 1, 1", subdivisions) +
+           "subsection contact\n set enable = true\nend\n"
+           "subsection output\n set directory = " +
+           output + "\nend\n";
   }
 
   double
@@ -205,11 +214,7 @@ namespace
   detection_brute_force()
   {
     std::ostringstream s;
-    s << "subsection mesh\n set source = box\n subsection box\n"
-         "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
-         "  set subdivisions = 5, 5, 5\n end\nend\n"
-      << "subsection contact\n set enable = true\nend\n"
-      << "subsection output\n set directory = output_contact_detection\nend\n";
+    s << contact_box("output_contact_detection", "5, 5, 5");
     std::mt19937 rng(3);
     for (const double fraction : {0.3, 1.0})
       {
@@ -241,11 +246,7 @@ namespace
   incremental_bonds()
   {
     std::ostringstream s;
-    s << "subsection mesh\n set source = box\n subsection box\n"
-         "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
-         "  set subdivisions = 4, 4, 4\n end\nend\n"
-      << "subsection contact\n set enable = true\nend\n"
-      << "subsection output\n set directory = output_contact_bonds\nend\n";
+    s << contact_box("output_contact_bonds", "4, 4, 4");
     TestCase                               sim(s.str());
     auto                                  &m       = sim.model();
     auto                                  &contact = *sim.solver().contact();
@@ -400,18 +401,6 @@ namespace
           }
       }
     return j;
-  }
-
-  // The unit box of 3 x 3 x 3 cubes with contact on.
-  std::string
-  contact_box(const std::string &output)
-  {
-    return "subsection mesh\n set source = box\n subsection box\n"
-           "  set lower corner = 0, 0, 0\n  set upper corner = 1, 1, 1\n"
-           "  set subdivisions = 3, 3, 3\n end\nend\n"
-           "subsection contact\n set enable = true\nend\n"
-           "subsection output\n set directory = " +
-           output + "\nend\n";
   }
 
   // Unit normal of joint j's face a, pointing from its tet a to tet b.
@@ -820,22 +809,16 @@ namespace
   std::string
   pressed_crack_case(const double q, const std::string &name, bool scaled)
   {
-    std::ostringstream s;
+    std::ostringstream pressure, s;
+    pressure << "0; 0; -" << q << "*min(1, t/0.002)";
     s << contact_case(name, "split_cube.geo", "0, 0, 0", 8000, 0.005)
       << material(1) << material(2)
-      << "subsection boundary conditions\n"
-         " subsection bc 0\n  set boundary id = 1\n  set type = fixed\n"
-         "  set components = z\n end\n"
-         " subsection bc 1\n  set boundary id = 3\n  set type = fixed\n"
-         "  set components = y\n end\n"
-         " subsection bc 2\n  set boundary id = 4\n  set type = fixed\n"
-         "  set components = x\n end\n"
-         " subsection bc 3\n  set boundary id = 2\n  set type = traction\n"
-         "  set function = 0; 0; -"
-      << q << "*min(1, t/0.002)\n end\nend\n";
+      << prm_blocks::boundary_conditions(
+           prm_blocks::fixed(0, 1, "z") + prm_blocks::fixed(1, 3, "y") +
+           prm_blocks::fixed(2, 4, "x") +
+           prm_blocks::bc(3, 2, "traction", pressure.str()));
     if (scaled) // a smaller fraction of the larger step (see mass_scaling)
-      s << "subsection mechanics\n set mass scaling = true\nend\n"
-        << "subsection time\n set safety factor = 0.25\nend\n";
+      s << scaled_masses;
     return s.str();
   }
 
@@ -987,10 +970,7 @@ namespace
       }
 
     // 2. the falling cube
-    TestCase bounce(
-      falling_cube_case("mass_bounce",
-                        "subsection mechanics\n set mass scaling = true\nend\n"
-                        "subsection time\n set safety factor = 0.25\nend\n"));
+    TestCase     bounce(falling_cube_case("mass_bounce", scaled_masses));
     auto        &mb = bounce.model();
     auto        &sb = bounce.solver();
     const double v0 = -5.0;

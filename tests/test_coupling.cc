@@ -8,6 +8,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "prm_blocks.h"
 #include "test_case.h"
 
 #include <algorithm>
@@ -24,29 +25,20 @@ namespace
 {
   const double E = 20e9, nu = 0.2, alpha = 1e-5;
 
-  // Table 1's rock with strong, stiff joints: the suddenly applied uniform
-  // load of these tests (100 degC at once) would otherwise shear inclined
-  // joints dynamically, and with p_f = 100 E the joints' compliance lowers
-  // the stress of the held bar by 2.6% (measured); here the thermal stress
-  // is under test, so p_f = 1000 E.
-  std::string
-  material()
-  {
-    return "subsection material 0\n set young's modulus = 20e9\n"
-           " set poisson's ratio = 0.2\n set thermal expansion = 1e-5\n"
-           " set density = 2500\n set tensile strength = 1e9\n"
-           " set cohesion = 1e9\n set fracture penalty = 20000e9\nend\n";
-  }
-
+  // The body sits at 100 degC, stress free at 0 degC; no heat flows. Table
+  // 1's rock with strong, stiff joints: the suddenly applied uniform load of
+  // these tests (100 degC at once) would otherwise shear inclined joints
+  // dynamically, and with p_f = 100 E the joints' compliance lowers the
+  // stress of the held bar by 2.6% (measured); here the thermal stress is
+  // under test, so p_f = 1000 E.
   std::string
   uniform_heating(const std::string &name)
   {
-    // the body sits at 100 degC, stress free at 0 degC; no heat flows
     return "set physics = thermo-mechanical\n"
            "subsection heat\n set initial temperature = 100\nend\n"
            "subsection coupling\n set reference temperature = 0\nend\n"
            "subsection output\n set directory = output_coupling_" +
-           name + "\nend\n" + material();
+           name + "\nend\n" + prm_blocks::stiff_rock();
   }
 
   void
@@ -65,8 +57,7 @@ namespace
   free_expansion()
   {
     std::ostringstream s;
-    s << uniform_heating("free") << "subsection mesh\n set source = box\n"
-      << " subsection box\n  set subdivisions = 2, 2, 2\n end\nend\n"
+    s << uniform_heating("free") << prm_blocks::box("1, 1, 1", "2, 2, 2")
       << "subsection mechanics\n set mass damping = 5000\nend\n";
     TestCase sim(s.str());
     relax(sim, 8e-3);
@@ -113,19 +104,9 @@ namespace
   constrained_bar()
   {
     std::ostringstream s;
-    s << uniform_heating("bar") << "subsection mesh\n set source = box\n"
-      << " subsection box\n  set upper corner = 0.1, 0.1, 1\n"
-      << "  set subdivisions = 1, 1, 10\n end\nend\n"
+    s << uniform_heating("bar") << prm_blocks::box("0.1, 0.1, 1", "1, 1, 10")
       << "subsection mechanics\n set mass damping = 5000\nend\n"
-      << "subsection boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 4\n  set type = fixed\n"
-      << "  set components = z\n end\n"
-      << " subsection bc 1\n  set boundary id = 5\n  set type = fixed\n"
-      << "  set components = z\n end\n"
-      << " subsection bc 2\n  set boundary id = 0\n  set type = fixed\n"
-      << "  set components = x\n end\n"
-      << " subsection bc 3\n  set boundary id = 2\n  set type = fixed\n"
-      << "  set components = y\n end\nend\n";
+      << prm_blocks::bar_on_rollers(prm_blocks::fixed(1, 5, "z"));
     TestCase sim(s.str());
     relax(sim, 8e-3);
     const double s0 = -E * alpha * 100;
@@ -177,19 +158,15 @@ namespace
     const auto case_text = [](const std::string &name, const bool stop) {
       std::ostringstream s;
       s << "set physics = thermo-mechanical\n"
-        << "subsection mesh\n set source = box\n subsection box\n"
-        << "  set upper corner = 0.05, 0.05, 0.05\n"
-        << "  set subdivisions = 2, 2, 2\n end\nend\n"
+        << prm_blocks::box("0.05, 0.05, 0.05", "2, 2, 2")
         << "subsection material 0\n set thermal conductivity = 200\n"
         << " set tensile strength = 1e9\n set cohesion = 1e9\nend\n"
         << "subsection heat\n set time step = 1\n set end time = 3000\n"
         << " set sub-stepping = true\n"
         << " set initial temperature = 25\nend\n"
-        << "subsection thermal boundary conditions\n subsection bc 0\n"
-        << "  set boundary id = 0\n  set type = temperature\n"
-        << "  set function = min(25 + t, 35)\n end\nend\n"
-        << "subsection boundary conditions\n subsection bc 0\n"
-        << "  set boundary id = 4\n  set type = fixed\n end\nend\n"
+        << prm_blocks::thermal_boundary_conditions(
+             prm_blocks::bc(0, 0, "temperature", "min(25 + t, 35)"))
+        << prm_blocks::boundary_conditions(prm_blocks::bc(0, 4, "fixed"))
         << "subsection mechanics\n set mass damping = 2e5\nend\n"
         << "subsection coupling\n set mechanical steps per coupled step = 20\n"
         << " set stop when settled = " << (stop ? "true" : "false")

@@ -12,6 +12,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "prm_blocks.h"
 
 #include <array>
 #include <cstring>
@@ -324,9 +325,7 @@ namespace
   {
     const MPI_Comm     comm = MPI_COMM_WORLD;
     std::ostringstream text;
-    text << "subsection mesh\n set source = box\n subsection box\n"
-         << "  set upper corner = 0.02, 0.02, 0.04\n"
-         << "  set subdivisions = 4, 4, 8\n end\nend\n"
+    text << prm_blocks::box("0.02, 0.02, 0.04", "4, 4, 8")
          << "subsection time\n set end time = 1\nend\n"
          << "subsection mechanics\n set mass damping = 1e4\n"
          << " set gravity = 0, 0, -9.81\nend\n"
@@ -423,8 +422,7 @@ namespace
   {
     const MPI_Comm     comm = MPI_COMM_WORLD;
     std::ostringstream text;
-    text << "subsection mesh\n set source = gmsh\n set file = "
-         << FDEM_TEST_SOURCE_DIR << "/meshes/stacked_bodies.geo\nend\n"
+    text << prm_blocks::test_mesh("stacked_bodies.geo")
          << "subsection time\n set end time = 1\nend\n"
          << "subsection mechanics\n set mass damping = 0\n"
          << " set broken material interfaces = true\nend\n"

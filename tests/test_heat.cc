@@ -9,6 +9,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "prm_blocks.h"
 #include "test_case.h"
 
 #include <algorithm>
@@ -20,6 +21,16 @@ using namespace fdem;
 
 namespace
 {
+  using prm_blocks::bc;
+  using prm_blocks::box;
+  using prm_blocks::thermal_boundary_conditions;
+
+  // material 0 with rho = k = C_p = 1: the heat equation of a unit
+  // diffusivity
+  const std::string unit_diffusivity =
+    "subsection material 0\n set density = 1\n set thermal conductivity = 1\n"
+    " set specific heat = 1\nend\n";
+
   std::string
   output(const std::string &name)
   {
@@ -140,17 +151,10 @@ namespace
   dirichlet_erfc()
   {
     std::ostringstream s;
-    s << "set physics = thermal\nsubsection mesh\n set source = box\n"
-      << " subsection box\n  set upper corner = 1, 0.05, 0.05\n"
-      << "  set subdivisions = 80, 1, 1\n end\nend\n"
-      << "subsection material 0\n set density = 1\n set thermal conductivity = "
-         "1\n"
-      << " set specific heat = 1\nend\n"
+    s << "set physics = thermal\n"
+      << box("1, 0.05, 0.05", "80, 1, 1") << unit_diffusivity
       << "subsection heat\n set end time = 0.01\nend\n"
-      << "subsection thermal boundary conditions\n subsection bc 0\n"
-      << "  set boundary id = 0\n  set type = temperature\n  set function = "
-         "100\n"
-      << " end\nend\n"
+      << thermal_boundary_conditions(bc(0, 0, "temperature", "100"))
       << output("erfc");
     TestCase sim(s.str());
     auto    &h = sim.heat();
@@ -175,19 +179,13 @@ namespace
     for (const unsigned int n : {4u, 8u, 16u, 32u})
       {
         std::ostringstream s;
-        s << "set physics = thermal\nsubsection mesh\n set source = box\n"
-          << " subsection box\n  set subdivisions = " << n << ", " << n << ", "
-          << n << "\n end\nend\n"
-          << "subsection material 0\n set density = 1\n set thermal "
-             "conductivity = 1\n"
-          << " set specific heat = 1\nend\n"
+        s << "set physics = thermal\n"
+          << box(1, 1, 1, n, n, n) << unit_diffusivity
           << "subsection heat\n set safety factor = 0.25\n"
           << " set initial temperature = sin(pi*x)*sin(pi*y)*sin(pi*z)\nend\n"
-          << "subsection thermal boundary conditions\n";
-        for (unsigned int b = 0; b < 6; ++b)
-          s << " subsection bc " << b << "\n  set boundary id = " << b
-            << "\n  set type = temperature\n  set function = 0\n end\n";
-        s << "end\n" << output("convergence");
+          << thermal_boundary_conditions(
+               prm_blocks::on_box_faces("temperature", "0"))
+          << output("convergence");
         TestCase     sim(s.str());
         auto        &h     = sim.heat();
         const double t_end = 1. / (3 * M_PI * M_PI);
@@ -292,17 +290,13 @@ namespace
   std::string
   balance_case(const std::string &solver, const std::string &bc2)
   {
-    return "set physics = thermal\nsubsection mesh\n set source = box\n"
-           " subsection box\n  set subdivisions = 4, 3, 2\n end\nend\n"
+    return "set physics = thermal\n" + box("1, 1, 1", "4, 3, 2") +
            "subsection heat\n set end time = 2e5\n"
            " set initial temperature = 10 + x\n" +
-           solver +
-           "end\nsubsection thermal boundary conditions\n"
-           " subsection bc 0\n  set boundary id = 0\n  set type = convection\n"
-           "  set function = 50; 300\n end\n"
-           " subsection bc 1\n  set boundary id = 3\n  set type = flux\n"
-           "  set function = 1000*sin(t/1e4)\n end\n" +
-           bc2 + "end\n";
+           solver + "end\n" +
+           thermal_boundary_conditions(bc(0, 0, "convection", "50; 300") +
+                                       bc(1, 3, "flux", "1000*sin(t/1e4)") +
+                                       bc2);
   }
 
   // Explicit solver with convection and flux boundaries: the heat stored
@@ -311,10 +305,7 @@ namespace
   energy_balance()
   {
     TestCase sim(
-      balance_case("",
-                   " subsection bc 2\n  set boundary id = 5\n  set type = "
-                   "convection\n  set function = 5 + 1e-4*t; -20 + 10*y\n"
-                   " end\n") +
+      balance_case("", bc(2, 5, "convection", "5 + 1e-4*t; -20 + 10*y")) +
       output("balance"));
     auto &h = sim.heat();
     while (h.time < 2e5)
@@ -341,9 +332,7 @@ namespace
           balance_case(" set solver = implicit\n set theta = " + theta +
                          "\n set time step = 5000\n"
                          " set solver tolerance = 1e-12\n",
-                       " subsection bc 2\n  set boundary id = 1\n  set type "
-                       "= temperature\n  set function = 20 + 1e-3*t*z\n"
-                       " end\n") +
+                       bc(2, 1, "temperature", "20 + 1e-3*t*z")) +
           output("implicit_balance"));
         auto &h = sim.heat();
         while (h.time < 2e5 * (1 - 1e-12))
@@ -369,16 +358,12 @@ namespace
   steady_slab_flow()
   {
     std::ostringstream s;
-    s << "set physics = thermal\nsubsection mesh\n set source = box\n"
-      << " subsection box\n  set lower corner = 0, 0, 0\n"
-      << "  set upper corner = 0.5, 2, 3\n  set subdivisions = 3, 2, 2\n"
-      << " end\nend\nsubsection material 0\n set thermal conductivity = 2\n"
+    s << "set physics = thermal\n"
+      << box("0.5, 2, 3", "3, 2, 2")
+      << "subsection material 0\n set thermal conductivity = 2\n"
       << "end\nsubsection heat\n set solver = steady\nend\n"
-      << "subsection thermal boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 0\n  set type = temperature\n"
-      << "  set function = 100\n end\n"
-      << " subsection bc 1\n  set boundary id = 1\n  set type = temperature\n"
-      << "  set function = 40\n end\nend\n"
+      << thermal_boundary_conditions(bc(0, 0, "temperature", "100") +
+                                     bc(1, 1, "temperature", "40"))
       << output("steady_slab");
     TestCase sim(s.str());
     auto    &h = sim.heat();
@@ -400,8 +385,8 @@ namespace
     for (const std::string solver : {"explicit", "implicit"})
       {
         std::ostringstream s;
-        s << "set physics = thermal\nsubsection mesh\n set source = box\n"
-          << " subsection box\n  set subdivisions = 4, 3, 2\n end\nend\n"
+        s << "set physics = thermal\n"
+          << box("1, 1, 1", "4, 3, 2")
           << "subsection heat\n set solver = " << solver
           << "\n set end time = 155.367\n set time step = "
           << (solver == "explicit" ? "0" : "0.7")
@@ -432,14 +417,12 @@ namespace
     for (unsigned int k = 0; k < 2; ++k)
       {
         std::ostringstream s;
-        s << "set physics = thermal\nsubsection mesh\n set source = box\n"
-          << " subsection box\n  set subdivisions = 4, 2, 2\n end\nend\n"
+        s << "set physics = thermal\n"
+          << box("1, 1, 1", "4, 2, 2")
           << "subsection heat\n set time step = " << (k == 0 ? "2000" : "20000")
           << "\n set sub-stepping = true\n set safety factor = 0.5\nend\n"
-          << "subsection thermal boundary conditions\n"
-          << " subsection bc 0\n  set boundary id = 0\n  set type = "
-             "temperature\n"
-          << "  set function = min(1e-4*t, 500)\n end\nend\n"
+          << thermal_boundary_conditions(
+               bc(0, 0, "temperature", "min(1e-4*t, 500)"))
           << output("substep");
         TestCase sim(s.str());
         auto    &h = sim.heat();
@@ -466,16 +449,14 @@ namespace
   anisotropic_conductivity()
   {
     std::ostringstream s;
-    s << "set physics = thermal\nsubsection mesh\n set source = box\n"
-      << " subsection box\n  set subdivisions = 3, 3, 3\n end\nend\n"
+    s << "set physics = thermal\n"
+      << box("1, 1, 1", "3, 3, 3")
       << "subsection material 0\n set conductivity tensor = 2, 3, 1, 1, 0.5, "
          "-0.4\nend\n"
       << "subsection heat\n set solver = steady\nend\n"
-      << "subsection thermal boundary conditions\n";
-    for (unsigned int b = 0; b < 6; ++b)
-      s << " subsection bc " << b << "\n  set boundary id = " << b
-        << "\n  set type = temperature\n  set function = x\n end\n";
-    s << "end\n" << output("anisotropic");
+      << thermal_boundary_conditions(
+           prm_blocks::on_box_faces("temperature", "x"))
+      << output("anisotropic");
     TestCase sim(s.str());
     auto    &h = sim.heat();
     h.solve_steady();
@@ -500,9 +481,8 @@ namespace
     s << "set physics = thermal\nsubsection mesh\n set source = box\nend\n"
       << "subsection heat\n set time step = 10\n set end time = 1000\n"
       << " set initial temperature = 25\nend\n"
-      << "subsection thermal boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 1\n  set type = temperature\n"
-      << "  set function = min(25 + 0.01*step, 500)\n end\nend\n"
+      << thermal_boundary_conditions(
+           bc(0, 1, "temperature", "min(25 + 0.01*step, 500)"))
       << output("step");
     TestCase sim(s.str());
     auto    &h = sim.heat();

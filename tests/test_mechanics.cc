@@ -7,6 +7,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "prm_blocks.h"
 #include "test_case.h"
 
 #include <cmath>
@@ -22,14 +23,11 @@ using namespace fdem;
 
 namespace
 {
-  const std::string box_material =
-    "subsection material 0\n"
-    "  set density = 2300\n  set young's modulus = 20e9\n"
-    "  set poisson's ratio = 0.2\n  set fracture penalty = 2000e9\n"
-    // strong joints: the tests that do not break anything stay elastic
-    "  set tensile strength = 1e9\n  set cohesion = 1e9\n"
-    "  set mode I fracture energy = 1e6\n  set mode II fracture energy = 1e6\n"
-    "end\n";
+  using prm_blocks::box;
+
+  // strong joints of Table 1's penalty (100 E): the tests that do not break
+  // anything stay elastic
+  const std::string box_material = prm_blocks::strong_material(0, "2000e9");
 
   std::string
   bc(unsigned int       slot,
@@ -38,20 +36,8 @@ namespace
      const std::string &components = "x, y, z",
      const std::string &function   = "0; 0; 0")
   {
-    std::ostringstream s;
-    s << "subsection boundary conditions\n subsection bc " << slot << "\n"
-      << "  set boundary id = " << id << "\n  set type = " << type << "\n"
-      << "  set components = " << components
-      << "\n  set function = " << function << "\n end\nend\n";
-    return s.str();
-  }
-
-  std::string
-  box(const std::string &upper, const std::string &subdivisions)
-  {
-    return "subsection mesh\n set source = box\n subsection box\n"
-           "  set lower corner = 0, 0, 0\n  set upper corner = " +
-           upper + "\n  set subdivisions = " + subdivisions + "\n end\nend\n";
+    return prm_blocks::boundary_conditions(
+      prm_blocks::bc(slot, id, type, function, components));
   }
 
   std::string
@@ -206,8 +192,7 @@ namespace
     const double E = 20e9, nu = 0.2, rho = 2300, V = 0.1, L = 1.0;
     const double cp = std::sqrt(E * (1 - nu) / (rho * (1 + nu) * (1 - 2 * nu)));
     std::ostringstream s;
-    std::string        material = box_material;
-    material.replace(material.find("2000e9"), 6, penalty);
+    const std::string  material = prm_blocks::strong_material(0, penalty);
     s << box("0.0125, 0.0125, 1", "1, 1, 80") << material << common("pwave", 1)
       << bc(0, 0, "fixed", "x") << bc(1, 1, "fixed", "x")
       << bc(2, 2, "fixed", "y") << bc(3, 3, "fixed", "y")
@@ -837,8 +822,7 @@ namespace
     // two_blocks.geo has material ids 1 and 2; the file sets only 1, so
     // the blocks are 0 and 1, and id 2 takes the defaults
     std::ostringstream s;
-    s << "subsection mesh\n set source = gmsh\n set file = "
-      << FDEM_TEST_SOURCE_DIR << "/meshes/two_blocks.geo\nend\n"
+    s << prm_blocks::test_mesh("two_blocks.geo")
       << "subsection material 1\n set density = 1000\nend\n"
       << "subsection output\n set directory = output_numbered_blocks\nend\n";
     TestCase    sim(s.str());
@@ -856,9 +840,8 @@ namespace
   {
     {
       std::ostringstream s;
-      s << "subsection mesh\n set source = gmsh\n set file = "
-        << FDEM_TEST_SOURCE_DIR << "/meshes/two_blocks.geo\nend\n"
-        << common("geo", 1) << bc(0, 7, "fixed");
+      s << prm_blocks::test_mesh("two_blocks.geo") << common("geo", 1)
+        << bc(0, 7, "fixed");
       TestCase     sim(s.str());
       const auto  &m  = sim.model();
       unsigned int n1 = 0, n2 = 0;

@@ -8,6 +8,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "prm_blocks.h"
 #include "test_case.h"
 
 #include <algorithm>
@@ -21,21 +22,7 @@ using namespace fdem;
 
 namespace
 {
-  std::string
-  box(const double   lx,
-      const double   ly,
-      const double   lz,
-      const unsigned nx,
-      const unsigned ny,
-      const unsigned nz)
-  {
-    std::ostringstream s;
-    s << "subsection mesh\n set source = box\n subsection box\n"
-      << "  set upper corner = " << lx << ", " << ly << ", " << lz << "\n"
-      << "  set subdivisions = " << nx << ", " << ny << ", " << nz
-      << "\n end\nend\n";
-    return s.str();
-  }
+  using prm_blocks::box;
 
   // Maximum-likelihood Weibull modulus of a sample: the root of
   // sum x^m ln x / sum x^m - 1/m - mean(ln x) (increasing in m).
@@ -144,7 +131,8 @@ namespace
   bar_peak(const unsigned int nz, const unsigned int seed, double modulus = 4)
   {
     const double       L = 0.005 * nz;
-    std::ostringstream s;
+    std::ostringstream pull, s;
+    pull << "0; 0; " << 2 * L << " * min(t / 2e-5, 1)";
     s << box(0.01, 0.01, L, 2, 2, nz)
       << "subsection time\n set end time = 1e-3\nend\n"
       << "subsection mechanics\n set softening law = linear\n"
@@ -154,16 +142,8 @@ namespace
       << " set tensile strength = 10e6\n set weibull modulus = " << modulus
       << "\n"
       << " set fracture penalty = 200e9\nend\n"
-      << "subsection boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 4\n  set type = fixed\n"
-      << "  set components = z\n end\n"
-      << " subsection bc 1\n  set boundary id = 5\n  set type = velocity\n"
-      << "  set components = z\n  set function = 0; 0; " << 2 * L
-      << " * min(t / 2e-5, 1)\n end\n"
-      << " subsection bc 2\n  set boundary id = 0\n  set type = fixed\n"
-      << "  set components = x\n end\n"
-      << " subsection bc 3\n  set boundary id = 2\n  set type = fixed\n"
-      << "  set components = y\n end\nend\n"
+      << prm_blocks::bar_on_rollers(
+           prm_blocks::bc(1, 5, "velocity", pull.str(), "z"))
       << "subsection output\n set directory = output_rock_bar\nend\n";
     TestCase    sim(s.str());
     auto       &solver = sim.solver();
@@ -421,8 +401,7 @@ namespace
     const double       eps = (alpha_i - alpha_m) * dT;
     std::ostringstream s;
     s << "set physics = thermo-mechanical\n"
-      << "subsection mesh\n set source = gmsh\n set file = "
-      << FDEM_TEST_SOURCE_DIR << "/meshes/spherical_inclusion.geo\nend\n"
+      << prm_blocks::test_mesh("spherical_inclusion.geo")
       << "subsection heat\n set solver = prescribed\n"
       << " set prescribed temperature = " << dT << "\n set time step = 1\nend\n"
       << "subsection coupling\n set reference temperature = 0\nend\n"
@@ -434,12 +413,11 @@ namespace
         << "\n set density = 2500\n set tensile strength = 1e10\n"
         << " set cohesion = 1e10\n set fracture penalty = " << 1000 * E
         << "\nend\n";
-    s << "subsection boundary conditions\n";
+    std::string symmetry_planes;
     for (unsigned int d = 0; d < 3; ++d)
-      s << " subsection bc " << d << "\n  set boundary id = " << 2 * d
-        << "\n  set type = fixed\n  set components = "
-        << "xyz"[d] << "\n end\n";
-    s << "end\nsubsection output\n set directory = output_rock_eshelby\nend\n";
+      symmetry_planes += prm_blocks::fixed(d, 2 * d, std::string(1, "xyz"[d]));
+    s << prm_blocks::boundary_conditions(symmetry_planes)
+      << "subsection output\n set directory = output_rock_eshelby\nend\n";
     TestCase sim(s.str());
     sim.update_thermal_load();
     auto       &solver = sim.solver();
@@ -740,11 +718,9 @@ namespace
       << " set conductivity factor = 1 + 0.01 * T\nend\n"
       << "subsection heat\n set end time = 4\n set initial temperature = 0\n"
       << " set statistics interval = 1000\nend\n"
-      << "subsection thermal boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 0\n  set type = temperature\n"
-      << "  set function = 100\n end\n"
-      << " subsection bc 1\n  set boundary id = 1\n  set type = temperature\n"
-      << "  set function = 0\n end\nend\n"
+      << prm_blocks::thermal_boundary_conditions(
+           prm_blocks::bc(0, 0, "temperature", "100") +
+           prm_blocks::bc(1, 1, "temperature", "0"))
       << "subsection output\n set directory = output_rock_k_of_T\nend\n";
     TestCase sim(s.str());
     sim.run();
@@ -779,12 +755,10 @@ namespace
       << " set specific heat factor = 1 + 0.01 * T\nend\n"
       << "subsection heat\n set end time = 0.3\n set initial temperature = "
          "100\n"
-      << " set statistics interval = 1000\nend\n"
-      << "subsection thermal boundary conditions\n";
-    for (unsigned int b = 0; b < 6; ++b)
-      s << " subsection bc " << b << "\n  set boundary id = " << b
-        << "\n  set type = convection\n  set function = 1; 0\n end\n";
-    s << "end\nsubsection output\n set directory = output_rock_cp_of_T\nend\n";
+      << " set statistics interval = 1000\nend\n";
+    s << prm_blocks::thermal_boundary_conditions(
+           prm_blocks::on_box_faces("convection", "1; 0"))
+      << "subsection output\n set directory = output_rock_cp_of_T\nend\n";
     TestCase sim(s.str());
     sim.run();
     const auto  &h   = sim.heat();
@@ -830,21 +804,9 @@ namespace
       << "subsection heat\n set initial temperature = 100\nend\n"
       << "subsection coupling\n set reference temperature = 0\nend\n"
       << "subsection output\n set directory = output_rock_E_of_T\nend\n"
-      << "subsection material 0\n set young's modulus = 20e9\n"
-      << " set poisson's ratio = 0.2\n set thermal expansion = 1e-5\n"
-      << " set young's modulus factor = 1 - 0.002 * T\n"
-      << " set density = 2500\n set tensile strength = 1e9\n"
-      << " set cohesion = 1e9\n set fracture penalty = 20000e9\nend\n"
+      << prm_blocks::stiff_rock(" set young's modulus factor = 1 - 0.002 * T\n")
       << "subsection mechanics\n set mass damping = 5000\nend\n"
-      << "subsection boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 4\n  set type = fixed\n"
-      << "  set components = z\n end\n"
-      << " subsection bc 1\n  set boundary id = 5\n  set type = fixed\n"
-      << "  set components = z\n end\n"
-      << " subsection bc 2\n  set boundary id = 0\n  set type = fixed\n"
-      << "  set components = x\n end\n"
-      << " subsection bc 3\n  set boundary id = 2\n  set type = fixed\n"
-      << "  set components = y\n end\nend\n";
+      << prm_blocks::bar_on_rollers(prm_blocks::fixed(1, 5, "z"));
     TestCase sim(s.str());
     auto    &solver = sim.solver();
     for (const double T : {100., 200.})
