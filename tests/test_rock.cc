@@ -8,6 +8,7 @@
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
+#include "prm_blocks.h"
 #include "test_case.h"
 
 #include <algorithm>
@@ -21,21 +22,7 @@ using namespace fdem;
 
 namespace
 {
-  std::string
-  box(const double   lx,
-      const double   ly,
-      const double   lz,
-      const unsigned nx,
-      const unsigned ny,
-      const unsigned nz)
-  {
-    std::ostringstream s;
-    s << "subsection mesh\n set source = box\n subsection box\n"
-      << "  set upper corner = " << lx << ", " << ly << ", " << lz << "\n"
-      << "  set subdivisions = " << nx << ", " << ny << ", " << nz
-      << "\n end\nend\n";
-    return s.str();
-  }
+  using prm_blocks::box;
 
   // Maximum-likelihood Weibull modulus of a sample: the root of
   // sum x^m ln x / sum x^m - 1/m - mean(ln x) (increasing in m).
@@ -144,7 +131,8 @@ namespace
   bar_peak(const unsigned int nz, const unsigned int seed, double modulus = 4)
   {
     const double       L = 0.005 * nz;
-    std::ostringstream s;
+    std::ostringstream pull, s;
+    pull << "0; 0; " << 2 * L << " * min(t / 2e-5, 1)";
     s << box(0.01, 0.01, L, 2, 2, nz)
       << "subsection time\n set end time = 1e-3\nend\n"
       << "subsection mechanics\n set softening law = linear\n"
@@ -154,16 +142,8 @@ namespace
       << " set tensile strength = 10e6\n set weibull modulus = " << modulus
       << "\n"
       << " set fracture penalty = 200e9\nend\n"
-      << "subsection boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 4\n  set type = fixed\n"
-      << "  set components = z\n end\n"
-      << " subsection bc 1\n  set boundary id = 5\n  set type = velocity\n"
-      << "  set components = z\n  set function = 0; 0; " << 2 * L
-      << " * min(t / 2e-5, 1)\n end\n"
-      << " subsection bc 2\n  set boundary id = 0\n  set type = fixed\n"
-      << "  set components = x\n end\n"
-      << " subsection bc 3\n  set boundary id = 2\n  set type = fixed\n"
-      << "  set components = y\n end\nend\n"
+      << prm_blocks::bar_on_rollers(
+           prm_blocks::bc(1, 5, "velocity", pull.str(), "z"))
       << "subsection output\n set directory = output_rock_bar\nend\n";
     TestCase    sim(s.str());
     auto       &solver = sim.solver();
@@ -421,8 +401,7 @@ namespace
     const double       eps = (alpha_i - alpha_m) * dT;
     std::ostringstream s;
     s << "set physics = thermo-mechanical\n"
-      << "subsection mesh\n set source = gmsh\n set file = "
-      << FDEM_TEST_SOURCE_DIR << "/meshes/spherical_inclusion.geo\nend\n"
+      << prm_blocks::test_mesh("spherical_inclusion.geo")
       << "subsection heat\n set solver = prescribed\n"
       << " set prescribed temperature = " << dT << "\n set time step = 1\nend\n"
       << "subsection coupling\n set reference temperature = 0\nend\n"
@@ -434,12 +413,11 @@ namespace
         << "\n set density = 2500\n set tensile strength = 1e10\n"
         << " set cohesion = 1e10\n set fracture penalty = " << 1000 * E
         << "\nend\n";
-    s << "subsection boundary conditions\n";
+    std::string symmetry_planes;
     for (unsigned int d = 0; d < 3; ++d)
-      s << " subsection bc " << d << "\n  set boundary id = " << 2 * d
-        << "\n  set type = fixed\n  set components = "
-        << "xyz"[d] << "\n end\n";
-    s << "end\nsubsection output\n set directory = output_rock_eshelby\nend\n";
+      symmetry_planes += prm_blocks::fixed(d, 2 * d, std::string(1, "xyz"[d]));
+    s << prm_blocks::boundary_conditions(symmetry_planes)
+      << "subsection output\n set directory = output_rock_eshelby\nend\n";
     TestCase sim(s.str());
     sim.update_thermal_load();
     auto       &solver = sim.solver();
@@ -608,63 +586,40 @@ namespace
     CHECK(rows == events.size());
   }
   // ------------------------------------------------------------------
-  // Cracks that hinder heat: the unit cube of split_cube.geo cut at
-  // z = 0.5 by broken joints (materials 1 below, 2 above), held at 100 degC
-  // at z = 0 and 0 degC at z = 1, insulated at the sides, without thermal
-  // expansion. With the crack closed by a load, the steady state is the
-  // series of k, h and k: flux q = 100 / (0.5/k + 1/h + 0.5/k) and a jump
-  // q / h at the crack; the linear fields on both sides are in the finite
-  // element space, so the discrete steady state is that closed form.
-  std::string
-  crack_heat_case(const std::string &name,
-                  const std::string &top_load,
-                  const bool         broken,
-                  const bool         hinder)
+  // Cracks that hinder heat: the case of tests/inputs/crack_heat.prm, the
+  // unit cube of split_cube.geo cut at z = 0.5 by broken joints (materials
+  // 1 below, 2 above), held at 100 degC at z = 0 and 0 degC at z = 1,
+  // insulated at the sides, without thermal expansion. With the crack
+  // closed by a load, the steady state is the series of k, h and k: flux
+  // q = 100 / (0.5/k + 1/h + 0.5/k) and a jump q / h at the crack; the
+  // linear fields on both sides are in the finite element space, so the
+  // discrete steady state is that closed form.
+  /// That case as @p name: its top (boundary 2) under the traction
+  /// @p top_traction, its material interfaces @p broken or not, the crack
+  /// hindering the heat (@p hinder) or not, and the further @p overrides.
+  Parameters::All
+  crack_heat_case(const std::string       &name,
+                  const std::string       &top_traction,
+                  const bool               broken,
+                  const bool               hinder,
+                  std::vector<std::string> overrides = {})
   {
-    std::ostringstream s;
-    s << "set physics = thermo-mechanical\n"
-      << "subsection mesh\n set source = gmsh\n set file = "
-      << FDEM_TEST_SOURCE_DIR << "/meshes/split_cube.geo\nend\n"
-      << "subsection mechanics\n set mass damping = 8000\n"
-      << " set broken material interfaces = " << (broken ? "true" : "false")
-      << "\nend\n"
-      << "subsection contact\n set enable = true\nend\n"
-      << "subsection heat\n set end time = 2\n set time step = 0.02\n"
-      << " set sub-stepping = true\n set initial temperature = 50\n"
-      << " set statistics interval = 100\nend\n"
-      << "subsection coupling\n set mechanical steps per coupled step = 50\n"
-      << " set cracks hinder heat = " << (hinder ? "true" : "false") << "\n"
-      << " set crack conductance = 4\nend\n"
-      << "subsection output\n set directory = output_rock_" << name
-      << "\nend\n";
-    for (const unsigned int m : {1, 2})
-      s << "subsection material " << m << "\n set young's modulus = 20e9\n"
-        << " set poisson's ratio = 0.2\n set density = 2500\n"
-        << " set thermal expansion = 0\n set thermal conductivity = 1\n"
-        << " set specific heat = 4e-4\n set tensile strength = 1e8\n"
-        << " set cohesion = 1e8\nend\n";
-    s << "subsection boundary conditions\n"
-         " subsection bc 0\n  set boundary id = 1\n  set type = fixed\n"
-         "  set components = z\n end\n"
-         " subsection bc 1\n  set boundary id = 3\n  set type = fixed\n"
-         "  set components = y\n end\n"
-         " subsection bc 2\n  set boundary id = 4\n  set type = fixed\n"
-         "  set components = x\n end\n"
-      << " subsection bc 3\n  set boundary id = 2\n"
-      << top_load << " end\nend\n"
-      << "subsection thermal boundary conditions\n"
-         " subsection bc 0\n  set boundary id = 1\n  set type = temperature\n"
-         "  set function = 100\n end\n"
-         " subsection bc 1\n  set boundary id = 2\n  set type = temperature\n"
-         "  set function = 0\n end\nend\n";
-    return s.str();
+    const std::string flag[2] = {"false", "true"};
+    overrides.insert(overrides.begin(),
+                     {"heat/statistics interval=100",
+                      "output/directory=output_rock_" + name,
+                      "mechanics/broken material interfaces=" + flag[broken],
+                      "coupling/cracks hinder heat=" + flag[hinder],
+                      "boundary conditions/bc 3/function=" + top_traction});
+    return Parameters::All::from_file(FDEM_TEST_SOURCE_DIR
+                                      "/inputs/crack_heat.prm",
+                                      overrides);
   }
 
-  const std::string crack_pressed =
-    "  set type = traction\n  set function = 0; 0; -10e6\n";
+  // the file's load: pressed shut
+  const std::string crack_pressed = "0; 0; -10e6";
   // a gentle pull: the upper block moves off as a rigid body
-  const std::string crack_pulled =
-    "  set type = traction\n  set function = 0; 0; 1e5\n";
+  const std::string crack_pulled = "0; 0; 1e5";
 
   /// The largest difference of the temperature of every tet corner from
   /// @p closed(z, material).
@@ -714,8 +669,8 @@ namespace
     // a run to 1 s and one to 2 s pass the same heat, none after
     double across_at_1s = 0;
     {
-      TestCase sim(crack_heat_case("crack_open_1s", crack_pulled, true, true) +
-                   "subsection heat\n set end time = 1\nend\n");
+      TestCase sim(crack_heat_case(
+        "crack_open_1s", crack_pulled, true, true, {"heat/end time=1"}));
       sim.run();
       across_at_1s = sim.heat().crack_heat();
     }
@@ -763,11 +718,9 @@ namespace
       << " set conductivity factor = 1 + 0.01 * T\nend\n"
       << "subsection heat\n set end time = 4\n set initial temperature = 0\n"
       << " set statistics interval = 1000\nend\n"
-      << "subsection thermal boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 0\n  set type = temperature\n"
-      << "  set function = 100\n end\n"
-      << " subsection bc 1\n  set boundary id = 1\n  set type = temperature\n"
-      << "  set function = 0\n end\nend\n"
+      << prm_blocks::thermal_boundary_conditions(
+           prm_blocks::bc(0, 0, "temperature", "100") +
+           prm_blocks::bc(1, 1, "temperature", "0"))
       << "subsection output\n set directory = output_rock_k_of_T\nend\n";
     TestCase sim(s.str());
     sim.run();
@@ -802,12 +755,10 @@ namespace
       << " set specific heat factor = 1 + 0.01 * T\nend\n"
       << "subsection heat\n set end time = 0.3\n set initial temperature = "
          "100\n"
-      << " set statistics interval = 1000\nend\n"
-      << "subsection thermal boundary conditions\n";
-    for (unsigned int b = 0; b < 6; ++b)
-      s << " subsection bc " << b << "\n  set boundary id = " << b
-        << "\n  set type = convection\n  set function = 1; 0\n end\n";
-    s << "end\nsubsection output\n set directory = output_rock_cp_of_T\nend\n";
+      << " set statistics interval = 1000\nend\n";
+    s << prm_blocks::thermal_boundary_conditions(
+           prm_blocks::on_box_faces("convection", "1; 0"))
+      << "subsection output\n set directory = output_rock_cp_of_T\nend\n";
     TestCase sim(s.str());
     sim.run();
     const auto  &h   = sim.heat();
@@ -853,21 +804,9 @@ namespace
       << "subsection heat\n set initial temperature = 100\nend\n"
       << "subsection coupling\n set reference temperature = 0\nend\n"
       << "subsection output\n set directory = output_rock_E_of_T\nend\n"
-      << "subsection material 0\n set young's modulus = 20e9\n"
-      << " set poisson's ratio = 0.2\n set thermal expansion = 1e-5\n"
-      << " set young's modulus factor = 1 - 0.002 * T\n"
-      << " set density = 2500\n set tensile strength = 1e9\n"
-      << " set cohesion = 1e9\n set fracture penalty = 20000e9\nend\n"
+      << prm_blocks::stiff_rock(" set young's modulus factor = 1 - 0.002 * T\n")
       << "subsection mechanics\n set mass damping = 5000\nend\n"
-      << "subsection boundary conditions\n"
-      << " subsection bc 0\n  set boundary id = 4\n  set type = fixed\n"
-      << "  set components = z\n end\n"
-      << " subsection bc 1\n  set boundary id = 5\n  set type = fixed\n"
-      << "  set components = z\n end\n"
-      << " subsection bc 2\n  set boundary id = 0\n  set type = fixed\n"
-      << "  set components = x\n end\n"
-      << " subsection bc 3\n  set boundary id = 2\n  set type = fixed\n"
-      << "  set components = y\n end\nend\n";
+      << prm_blocks::bar_on_rollers(prm_blocks::fixed(1, 5, "z"));
     TestCase sim(s.str());
     auto    &solver = sim.solver();
     for (const double T : {100., 200.})
