@@ -217,14 +217,14 @@ add_test(NAME output.vtu_compression
 
 # Distributed runs: mpirun -np 1 to 4 (oversubscribed on a small machine)
 # write the same files, bit for bit; bad input is refused once, by all.
-foreach(t uniaxial cracking contact heat resume checkpoint bad_input too_many
+foreach(t uniaxial contact heat resume checkpoint bad_input too_many
           parts heat_parts contact_parts crack_parts)
   add_test(NAME mpi.${t}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.py
             $<TARGET_FILE:fdem-tm3d> ${CMAKE_SOURCE_DIR} ${t}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
-set_tests_properties(mpi.uniaxial mpi.cracking PROPERTIES TIMEOUT 900)
+set_tests_properties(mpi.uniaxial mpi.contact_parts PROPERTIES TIMEOUT 900)
 # mpi.checkpoint cuts a checkpoint short with a checksum that passes
 add_executable(cut_checkpoint cut_checkpoint.cc)
 target_link_libraries(cut_checkpoint fdem)

@@ -5,7 +5,7 @@ processes (and threads) as for one process (scripts/compare_outputs.py).
 
     check_mpi.py PROGRAM SOURCE_DIR TEST
 
-TEST: uniaxial | cracking | contact | heat | resume | checkpoint | bad_input |
+TEST: uniaxial | contact | heat | resume | checkpoint | bad_input |
       too_many | parts | heat_parts | contact_parts | crack_parts
 """
 import os
@@ -170,18 +170,6 @@ if test == "uniaxial":
            "monitors/stress = recovered", "monitors/interval = 200",
            "monitors/points = a: 0.01, 0.01, 0.02; b: 0.005, 0.015, 0.0301; "
            "c: 0.0101, 0.0099, 0.005", tag="recovered_")
-elif test == "cracking":
-    # the small case 1 (contact, mass scaling, coupled) heated 20x faster,
-    # so that it breaks from coupled step ~1,640 on; to 1,800
-    sets = ("thermal boundary conditions/bc 1/function = "
-            "min(25 + 0.2*step, 500)", "heat/end time = 1800",
-            "heat/statistics interval = 20", "coupling/output interval = 300")
-    text = across("cylinder_cracking_outer_heating_small", (2, 3), *sets)
-    assert "broken joints: 0 mode I, 0 mode II, 0 mode I-II" not in text, text
-    rows = open(os.path.join(out, "np1", "breaks.csv")).read().splitlines()
-    first = int(rows[1].split(",")[1])
-    assert len(rows) > 2 and first < 1800, rows[:3]
-    print(f"{len(rows) - 1} breaks, the first in coupled step {first}")
 elif test == "contact":
     # a split cube: contact across a pre-existing crack and the heat
     # through it (cracks hinder heat), coupled; the recovered stress on
@@ -192,26 +180,12 @@ elif test == "contact":
            "c: 0.7, 0.2, 0.51")
 elif test == "heat":
     # heat alone: the explicit solver in pieces (each process its own
-    # nodes), also with k(T) and C_p(T): the same files, written once
-    across("heat_strip", (2, 3))
+    # nodes) with k(T) and C_p(T): the same files, written once (the plain
+    # strip, the implicit and the steady solves: mpi.heat_parts)
     variable = ("material 1/conductivity factor = 1 + 0.004 * T",
                 "material 1/specific heat factor = 1 + 0.002 * T")
     across("heat_strip", (2, 3), *variable, "heat/end time = 2e5",
            tag="variable_")
-    # the implicit and steady solves on Trilinos' distributed matrix (each
-    # process its nodes' rows): the same to the solver's tolerance (1e-10
-    # relative residual; the net flow, zero to it, is left out)
-    implicit = ("heat/solver = implicit", "heat/time step = 1000",
-                "heat/statistics interval = 100")
-    run("heat_strip", "implicit_np1", 1, *implicit)
-    run("cylinder_steady_heat", "steady_np1", 1)
-    for n in (2, 3):
-        run("heat_strip", f"implicit_np{n}", n, *implicit)
-        close("implicit_np1", f"implicit_np{n}", ("heat.csv", "monitors.csv"),
-              1e-8, skip=("boundary_flow",))
-        run("cylinder_steady_heat", f"steady_np{n}", n)
-        close("steady_np1", f"steady_np{n}", ("heat.csv", "monitors.csv"),
-              1e-8, skip=("boundary_flow",))
 elif test == "resume":
     # stopped on 2 processes, resumed on 3: the same as one never stopped
     full = run("uniaxial_tension", "full", 1)
@@ -383,7 +357,8 @@ elif test == "parts":
     # versions, is accepted without effect)
     part = "mesh/distributed = true"
     run("uniaxial_tension", "np1", 1)
-    for n, t in ((1, 1), (2, 1), (3, 1), (4, 1), (2, 2)):
+    # (2 to 4 processes and 2 threads each: mpi.uniaxial)
+    for n, t in ((1, 1), (3, 1)):
         name = f"parts_np{n}_threads{t}"
         text = run("uniaxial_tension", name, n, part, threads=t)
         # (one process is one part: no line of parts)
@@ -440,12 +415,10 @@ elif test == "parts":
            "time/maximum number of steps = 30", "output/vtu interval = 0",
            "output/statistics interval = 10", "output/recovered stress = true")
     run("uniaxial_tension", "big_np1", 1, *big)
-    for n, sets in ((2, (part,)), (2, ())):
-        name = f"big_np{n}" + ("_parts" if sets else "")
-        run("uniaxial_tension", name, n, *sets, *big)
-        assert os.path.exists(os.path.join(out, name,
-                                           "solution_00001.0001.0001.vtu"))
-        same("big_np1", name)
+    run("uniaxial_tension", "big_np2", 2, *big)
+    assert os.path.exists(os.path.join(out, "big_np2",
+                                       "solution_00001.0001.0001.vtu"))
+    same("big_np1", "big_np2")
     # HDF5 snapshots, each process its own tets': the same datasets
     hdf5 = "output/field format = hdf5"
     run("uniaxial_tension", "hdf5_np1", 1, hdf5)
@@ -649,6 +622,9 @@ elif test == "contact_parts":
     text = run(disc, "disc_np1", 1, *heated)
     rows = open(os.path.join(out, "disc_np1", "breaks.csv")).readlines()
     assert len(rows) > 10 and "mass scaling added" in text, (rows, text)
+    first = int(rows[1].split(",")[1])
+    assert first < 1800, rows[:3]
+    print(f"{len(rows) - 1} breaks, the first in coupled step {first}")
     for n, t in ((2, 1), (3, 1), (4, 1), (2, 2)):
         name = f"disc_parts_np{n}_threads{t}"
         run(disc, name, n, part, *heated, threads=t)

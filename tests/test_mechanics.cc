@@ -4,6 +4,7 @@
 #include <deal.II/base/hdf5.h>
 #include <deal.II/base/mpi.h>
 
+#include <fdem/base/exceptions.h>
 #include <fdem/simulator/simulator.h>
 
 #include "check.h"
@@ -793,6 +794,47 @@ namespace
     CHECK(s_.breaks().size() > 10); // it did break
   }
 
+  // The boundary kinds' table: each name in a file gives its kind, whose
+  // function has the table's components (one component more is refused),
+  // and the table is in the order of BoundaryType.
+  void
+  boundary_kinds()
+  {
+    using Parameters::All;
+    unsigned int i = 0;
+    for (const auto &k : Parameters::boundary_kinds())
+      {
+        CHECK(static_cast<unsigned int>(k.type) == i++);
+        CHECK(&Parameters::boundary_kind(k.type) == &k);
+        const std::string bc =
+          std::string("subsection boundary conditions\n subsection bc 0\n"
+                      "  set boundary id = 0\n  set type = ") +
+          k.name + "\n";
+        // a function of as many components as the kind has (0: none)
+        std::string f = "  set function = 0";
+        for (unsigned int c = 1; c < k.n_components; ++c)
+          f += "; 0";
+        const All a = All::from_string(
+          bc + (k.n_components > 0 ? f + "\n" : "") + " end\nend\n");
+        CHECK(a.boundaries[0].type == k.type);
+        CHECK(a.boundaries[0].n_function_components() == k.n_components);
+        if (k.n_components == 0)
+          continue;
+        // one component more is refused
+        bool refused = false;
+        try
+          {
+            All::from_string(bc + f + "; 0\n end\nend\n");
+          }
+        catch (const InputError &)
+          {
+            refused = true;
+          }
+        CHECK(refused);
+      }
+    CHECK(i == 6);
+  }
+
   // The numbered blocks are as many as the file (and the overrides) set;
   // mesh material ids without a block take the defaults (Table 1).
   void
@@ -931,6 +973,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize           mpi(argc, argv, 1);
   const std::map<std::string, std::function<void()>> tests = {
     {"hdf5_fields", hdf5_fields},
+    {"boundary_kinds", boundary_kinds},
     {"patch_uniaxial", patch_uniaxial},
     {"rigid_rotation", rigid_rotation},
     // Table 1's penalty (100 E), and a stiffer one: the joint compliance

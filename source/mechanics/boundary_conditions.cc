@@ -28,7 +28,8 @@ namespace fdem
         if (bc_type.back() == Parameters::BoundaryType::none)
           continue;
         require_boundary_id_in_mesh(ids_in_mesh, bc.boundary_id, name);
-        if (bc.type != Parameters::BoundaryType::fixed)
+        const auto &kind = Parameters::boundary_kind(bc.type);
+        if (kind.n_components > 0)
           bc_function.back() =
             std::make_unique<TimeFunction>(bc.function,
                                            bc.n_function_components(),
@@ -38,8 +39,7 @@ namespace fdem
             const auto &bf = model.boundary_faces[i];
             if (bf.boundary_id != static_cast<unsigned int>(bc.boundary_id))
               continue;
-            if (bc.type == Parameters::BoundaryType::traction ||
-                bc.type == Parameters::BoundaryType::pressure)
+            if (kind.acts == Parameters::BoundaryKind::Acts::faces)
               loaded_faces.push_back(
                 {i, static_cast<std::uint8_t>(b), model.boundary_faces[i].tet});
             else

@@ -15,9 +15,54 @@ namespace fdem
         {"linear", "munjiza"}};
       constexpr std::array<const char *, 3> motions = {
         {"free", "fixed", "velocity"}};
-      constexpr std::array<const char *, 6> boundary_types = {
-        {"none", "fixed", "velocity", "displacement", "traction", "pressure"}};
     } // namespace
+
+    const std::vector<BoundaryKind> &
+    boundary_kinds()
+    {
+      using A = BoundaryKind::Acts;
+      static const std::vector<BoundaryKind> kinds = {
+        {BoundaryType::none, "none", A::nothing, 0, "the slot is unused"},
+        {BoundaryType::fixed,
+         "fixed",
+         A::components,
+         0,
+         "the chosen components do not move"},
+        {BoundaryType::velocity,
+         "velocity",
+         A::components,
+         3,
+         "the chosen components' velocity follows 'function' (3 "
+         "components, m/s)"},
+        {BoundaryType::displacement,
+         "displacement",
+         A::components,
+         3,
+         "the chosen components' displacement follows 'function' (3 "
+         "components, m)"},
+        {BoundaryType::traction,
+         "traction",
+         A::faces,
+         3,
+         "a dead load (3 components, Pa, per reference area)"},
+        {BoundaryType::pressure,
+         "pressure",
+         A::faces,
+         1,
+         "a follower load normal to the current face, positive pushing "
+         "into the body (1 component, Pa)"}};
+      return kinds;
+    }
+
+    const BoundaryKind &
+    boundary_kind(const BoundaryType type)
+    {
+      const auto &kinds = boundary_kinds();
+      const auto  k     = static_cast<std::size_t>(type);
+      if (k >= kinds.size() || kinds[k].type != type)
+        throw std::logic_error("boundary_kind: the table is out of order");
+      return kinds[k];
+    }
 
     namespace
     {
@@ -405,6 +450,14 @@ namespace fdem
     void
     Boundary::declare_parameters(ParameterHandler &prm)
     {
+      std::string names, help;
+      for (const auto &k : boundary_kinds())
+        {
+          names += (names.empty() ? "" : "|") + std::string(k.name);
+          if (k.type != BoundaryType::none)
+            help += (help.empty() ? "" : "; ") + std::string(k.name) + ": " +
+                    k.help;
+        }
       prm.declare_entry("boundary id",
                         "-1",
                         Patterns::Integer(-1, 254),
@@ -412,13 +465,8 @@ namespace fdem
                         "condition applies to; -1 leaves the slot unused.");
       prm.declare_entry("type",
                         "none",
-                        Patterns::Selection(selection_names(boundary_types)),
-                        "fixed: the chosen components do not move; velocity / "
-                        "displacement: the chosen components follow 'function' "
-                        "(3 components, m/s or m); traction: a dead load "
-                        "(3 components, Pa, per reference area); pressure: a "
-                        "follower load normal to the current face, positive "
-                        "pushing into the body (1 component, Pa).");
+                        Patterns::Selection(names),
+                        help + ".");
       prm.declare_entry("components",
                         "x, y, z",
                         Patterns::Anything(),
@@ -435,7 +483,10 @@ namespace fdem
     Boundary::parse_parameters(ParameterHandler &prm)
     {
       boundary_id = prm.get_integer("boundary id");
-      type        = to_enum<BoundaryType>(prm.get("type"), boundary_types);
+      type = boundary_kinds().front().type;
+      for (const auto &k : boundary_kinds())
+        if (prm.get("type") == k.name)
+          type = k.type;
       components  = {{false, false, false}};
       for (const auto &c :
            dealii::Utilities::split_string_list(prm.get("components"), ','))
@@ -457,13 +508,14 @@ namespace fdem
     unsigned int
     Boundary::n_function_components() const
     {
-      return type == BoundaryType::pressure ? 1 : 3;
+      return boundary_kind(type).n_components;
     }
 
     void
     Boundary::check(const std::string &s) const
     {
-      if (boundary_id >= 0 && type != BoundaryType::none)
+      // (a kind without a function, fixed, ignores the entry)
+      if (boundary_id >= 0 && n_function_components() > 0)
         require_function_components(s, function, n_function_components());
     }
   } // namespace Parameters

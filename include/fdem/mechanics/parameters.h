@@ -124,6 +124,35 @@ namespace fdem
       pressure
     };
 
+    /**
+     * The kinds of mechanical boundary condition by name: the one table
+     * that the parameter file's 'type' (its names and help) and
+     * BoundaryConditions (what a kind acts on) read. A new kind is an
+     * entry here and its action in BoundaryConditions.
+     */
+    struct BoundaryKind
+    {
+      /// What the kind acts on.
+      enum class Acts
+      {
+        nothing,
+        components, ///< the chosen components of the faces' nodes
+        faces       ///< a load on the faces
+      };
+      BoundaryType type;
+      const char  *name;
+      Acts         acts;
+      /// components of its function (0: it has none)
+      unsigned int n_components;
+      const char  *help;
+    };
+    /// Every kind, in the order of BoundaryType.
+    const std::vector<BoundaryKind> &
+    boundary_kinds();
+    /// The kind of @p type.
+    const BoundaryKind &
+    boundary_kind(BoundaryType type);
+
     /// One boundary condition (subsection "boundary conditions/bc N").
     struct Boundary
     {
