@@ -525,8 +525,8 @@ namespace
                         log);
           sim.setup();
           auto &h = sim.heat();
-          n_nodes = h.temperature.size();
-          n_tets  = h.tet_nodes.size() / 4;
+          n_nodes = h.temperatures().size();
+          n_tets  = h.corner_nodes().size() / 4;
           for (const int threads : {1, omp_get_num_procs()})
             {
               omp_set_num_threads(threads);

@@ -192,8 +192,8 @@ namespace
     CHECK(a.time >= 10 + 200); // the heating, then the settled window
     CHECK(a.temperature_rate() <= 1e-5);
     double dT = 0, ds = 0, smax = 0;
-    for (unsigned int n = 0; n < a.temperature.size(); ++n)
-      dT = std::max(dT, std::abs(a.temperature[n] - b.temperature[n]));
+    for (unsigned int n = 0; n < a.temperatures().size(); ++n)
+      dT = std::max(dT, std::abs(a.temperatures()[n] - b.temperatures()[n]));
     for (unsigned int t = 0; t < stopped.model().n_tets; ++t)
       {
         const Mat3 sa = stopped.solver().stress(t),
@@ -339,7 +339,7 @@ namespace
                     x[d] += lambda[v] * X[3 * v + d];
                   for (unsigned int k = 0; k < 9; ++k)
                     Rq[k] += lambda[v] * R[4 * t + v][k];
-                  Tq += lambda[v] * ht.temperature[ht.tet_nodes[4 * t + v]];
+                  Tq += lambda[v] * ht.temperatures()[ht.corner_nodes()[4 * t + v]];
                 }
               const double r  = std::hypot(x[0], x[1]);
               const auto   Sq = polar(sim.solver().stress(t), x[0], x[1]);
@@ -381,13 +381,13 @@ namespace
       e.hole_recovered /= peak_s;
       e.stress_bulk /= peak_s;
       e.stress_max /= peak_s;
-      for (unsigned int n = 0; n < ht.temperature.size(); ++n)
+      for (unsigned int n = 0; n < ht.temperatures().size(); ++n)
         {
           const double r =
-            std::hypot(ht.node_position[3 * n], ht.node_position[3 * n + 1]);
+            std::hypot(ht.node_positions()[3 * n], ht.node_positions()[3 * n + 1]);
           e.T_max =
             std::max(e.T_max,
-                     std::abs(ht.temperature[n] - temperature(r)) / (Ta - Tb));
+                     std::abs(ht.temperatures()[n] - temperature(r)) / (Ta - Tb));
         }
       for (const auto st : m.joint_state)
         e.broken += st != FailureMode::intact;

@@ -62,11 +62,11 @@ namespace
       {
         while (h.time < t_check * (1 - 1e-12))
           h.advance();
-        for (unsigned int n = 0; n < h.temperature.size(); ++n)
+        for (unsigned int n = 0; n < h.temperatures().size(); ++n)
           error =
             std::max(error,
-                     std::abs(h.temperature[n] -
-                              strip_solution(h.node_position[3 * n], h.time)));
+                     std::abs(h.temperatures()[n] -
+                              strip_solution(h.node_positions()[3 * n], h.time)));
       }
     return error;
   }
@@ -109,13 +109,13 @@ namespace
   {
     const double a = 0.02, b = 0.15, Ta = 100, Tb = 25;
     double       error = 0;
-    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+    for (unsigned int n = 0; n < h.temperatures().size(); ++n)
       {
         const double r =
-          std::hypot(h.node_position[3 * n], h.node_position[3 * n + 1]);
+          std::hypot(h.node_positions()[3 * n], h.node_positions()[3 * n + 1]);
         const double T = std::log(b / r) / std::log(b / a) * Ta +
                          std::log(a / r) / std::log(a / b) * Tb;
-        error = std::max(error, std::abs(h.temperature[n] - T));
+        error = std::max(error, std::abs(h.temperatures()[n] - T));
       }
     return error;
   }
@@ -126,7 +126,7 @@ namespace
     TestCase           sim(cylinder("steady") + output("cylinder_steady"));
     const unsigned int it = sim.heat().solve_steady();
     const double       e  = cylinder_error(sim.heat());
-    std::cout << "cylinder, steady solve: " << sim.heat().temperature.size()
+    std::cout << "cylinder, steady solve: " << sim.heat().temperatures().size()
               << " nodes, " << it << " CG iterations, max error " << e
               << " degC\n";
     CHECK(e < 0.01 * 75);
@@ -161,10 +161,10 @@ namespace
     while (h.time < 0.01)
       h.advance();
     double error = 0;
-    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+    for (unsigned int n = 0; n < h.temperatures().size(); ++n)
       error = std::max(error,
-                       std::abs(h.temperature[n] -
-                                100 * std::erfc(h.node_position[3 * n] /
+                       std::abs(h.temperatures()[n] -
+                                100 * std::erfc(h.node_positions()[3 * n] /
                                                 (2 * std::sqrt(h.time)))));
     std::cout << "erfc: max error " << error << " (T_a = 100)\n";
     CHECK(error < 1.0);
@@ -192,13 +192,13 @@ namespace
         while (h.time < t_end * (1 - 1e-12))
           h.advance();
         double error = 0;
-        for (unsigned int i = 0; i < h.temperature.size(); ++i)
+        for (unsigned int i = 0; i < h.temperatures().size(); ++i)
           {
-            const double *p = &h.node_position[3 * i];
+            const double *p = &h.node_positions()[3 * i];
             const double  T = std::sin(M_PI * p[0]) * std::sin(M_PI * p[1]) *
                              std::sin(M_PI * p[2]) *
                              std::exp(-3 * M_PI * M_PI * h.time);
-            error = std::max(error, std::abs(h.temperature[i] - T));
+            error = std::max(error, std::abs(h.temperatures()[i] - T));
           }
         errors.push_back(error);
       }
@@ -260,13 +260,13 @@ namespace
                      output("order_" + std::to_string(k)));
         auto    &h = sim.heat();
         h.solve_steady();
-        for (unsigned int n = 0; n < h.temperature.size(); ++n)
-          nodes[k].push_back({{h.node_position[3 * n],
-                               h.node_position[3 * n + 1],
-                               h.node_position[3 * n + 2],
-                               h.temperature[n]}});
+        for (unsigned int n = 0; n < h.temperatures().size(); ++n)
+          nodes[k].push_back({{h.node_positions()[3 * n],
+                               h.node_positions()[3 * n + 1],
+                               h.node_positions()[3 * n + 2],
+                               h.temperatures()[n]}});
         for (unsigned int d = 0; d < 3; ++d)
-          first_tet[k][d] = h.node_position[3 * h.tet_nodes[0] + d];
+          first_tet[k][d] = h.node_positions()[3 * h.corner_nodes()[0] + d];
         std::sort(nodes[k].begin(), nodes[k].end());
       }
     CHECK(first_tet[0] != first_tet[1]); // the order did change
@@ -430,7 +430,7 @@ namespace
           CHECK(h.sub_steps() > 1);
         while (h.time < 2e5 * (1 - 1e-12))
           h.advance();
-        T[k] = h.temperature;
+        T[k] = h.temperatures();
       }
     double diff = 0, peak = 0;
     for (unsigned int i = 0; i < T[0].size(); ++i)
@@ -460,10 +460,10 @@ namespace
     TestCase sim(s.str());
     auto    &h = sim.heat();
     h.solve_steady();
-    for (unsigned int n = 0; n < h.temperature.size(); ++n)
-      CHECK_CLOSE(h.temperature[n], h.node_position[3 * n], 1e-8);
+    for (unsigned int n = 0; n < h.temperatures().size(); ++n)
+      CHECK_CLOSE(h.temperatures()[n], h.node_positions()[3 * n], 1e-8);
     // k = [[2, 1, -0.4], [1, 3, 0.5], [-0.4, 0.5, 1]] (xx yy zz xy yz xz)
-    for (unsigned int t = 0; t < h.tet_nodes.size() / 4; ++t)
+    for (unsigned int t = 0; t < h.corner_nodes().size() / 4; ++t)
       {
         const Vec3 q = h.heat_flux(t);
         CHECK_CLOSE(q[0], -2.0, 1e-7);
@@ -489,7 +489,7 @@ namespace
     for (unsigned int i = 0; i < 100; ++i)
       h.advance();
     double T_max = 0;
-    for (const double T : h.temperature)
+    for (const double T : h.temperatures())
       T_max = std::max(T_max, T);
     CHECK_CLOSE(T_max, 26.0, 1e-9);
   }

@@ -371,14 +371,14 @@ namespace
       << "subsection output\n set directory = output_rock_prescribed\nend\n";
     TestCase sim(s.str());
     auto    &h = sim.heat();
-    for (unsigned int n = 0; n < h.temperature.size(); ++n)
-      CHECK(h.temperature[n] == 20);
+    for (unsigned int n = 0; n < h.temperatures().size(); ++n)
+      CHECK(h.temperatures()[n] == 20);
     while (h.time < 10)
       h.advance();
     CHECK_CLOSE(h.time, 10, 1e-12);
-    for (unsigned int n = 0; n < h.temperature.size(); ++n)
-      CHECK_CLOSE(h.temperature[n],
-                  20 + 5 * (1 + h.node_position[3 * n]),
+    for (unsigned int n = 0; n < h.temperatures().size(); ++n)
+      CHECK_CLOSE(h.temperatures()[n],
+                  20 + 5 * (1 + h.node_positions()[3 * n]),
                   1e-12);
     CHECK_CLOSE(h.boundary_heat(), h.stored_heat(), 1e-9 * h.stored_heat());
     CHECK(h.stored_heat() > 0);
@@ -632,7 +632,7 @@ namespace
     double      worst = 0;
     for (unsigned int c = 0; c < 4 * m.n_tets; ++c)
       worst = std::max(worst,
-                       std::abs(h.temperature[h.tet_nodes[c]] -
+                       std::abs(h.temperatures()[h.corner_nodes()[c]] -
                                 closed(m.X0[3 * c + 2], m.material[c / 4])));
     return worst;
   }
@@ -698,7 +698,7 @@ namespace
           hinder ? "intact_on" : "intact_off", crack_pressed, false, hinder));
         sim.run();
         CHECK(!sim.heat().split());
-        T[hinder] = sim.heat().temperature;
+        T[hinder] = sim.heat().temperatures();
       }
     CHECK(T[0] == T[1]);
   }
@@ -726,14 +726,14 @@ namespace
     sim.run();
     const auto &h     = sim.heat();
     double      worst = 0, at_half = 0;
-    for (unsigned int n = 0; n < h.temperature.size(); ++n)
+    for (unsigned int n = 0; n < h.temperatures().size(); ++n)
       {
-        const double x      = h.node_position[3 * n];
+        const double x      = h.node_positions()[3 * n];
         const double phi    = 150 * (1 - x);
         const double closed = (std::sqrt(1 + 0.02 * phi) - 1) / 0.01;
-        worst = std::max(worst, std::abs(h.temperature[n] - closed));
+        worst = std::max(worst, std::abs(h.temperatures()[n] - closed));
         if (std::abs(x - 0.5) < 1e-9)
-          at_half = h.temperature[n];
+          at_half = h.temperatures()[n];
       }
     std::cout << "k(T) slab: T(0.5) = " << at_half
               << " degC (closed form 58.11, constant k 50); largest error "
@@ -769,7 +769,7 @@ namespace
       T -= (std::log(T) + 0.01 * T - rhs) / (1 / T + 0.01);
     const double constant_cp = 100 * std::exp(-t / tau);
     double       lo = 1e9, hi = -1e9;
-    for (const double x : h.temperature)
+    for (const double x : h.temperatures())
       {
         lo = std::min(lo, x);
         hi = std::max(hi, x);
@@ -811,8 +811,7 @@ namespace
     auto    &solver = sim.solver();
     for (const double T : {100., 200.})
       {
-        for (auto &x : sim.heat().temperature)
-          x = T;
+        sim.heat().set_uniform_temperature(T);
         sim.update_thermal_load();
         const double t_end = solver.time + 8e-3;
         while (solver.time < t_end)

@@ -100,7 +100,7 @@ namespace fdem
                                               1.);
         modulus_of.push_back(f->is_one() ? nullptr : std::move(f));
       }
-    reference = tet_temperatures(heat.initial_condition);
+    reference = tet_temperatures(heat.initial_temperatures());
   }
 
   std::vector<double>
@@ -108,7 +108,7 @@ namespace fdem
                                 const unsigned int         first,
                                 const unsigned int         end) const
   {
-    const auto         &n = heat.tet_nodes;
+    const auto         &n = heat.corner_nodes();
     std::vector<double> T(n.size() / 4, 0.);
     for (unsigned int t = first; t < std::min<std::size_t>(end, T.size()); ++t)
       T[t] = 0.25 * (nodal[n[4 * t]] + nodal[n[4 * t + 1]] +
@@ -119,11 +119,11 @@ namespace fdem
   void
   ThermalLoad::apply(ExplicitSolver &solver) const
   {
-    // the load of this process's tets (the heat solver holds their
-    // temperatures; the others' come with ExplicitSolver::synchronize)
+    // the load of this process's own tets (the heat solver holds their
+    // temperatures)
     const TetRanges          &P = solver.partition();
     const std::vector<double> T =
-      tet_temperatures(heat.temperature, P.tet_begin, P.tet_end);
+      tet_temperatures(heat.temperatures(), P.tet_begin, P.tet_end);
     std::vector<double> s(T.size(), 0.);
     std::vector<double> f; // E(T) / E, if some material has it
     for (const auto &m : modulus_of)

@@ -289,7 +289,7 @@ namespace fdem
     if (heat)
       thermal_fields(fields, t_first, t_end, *heat);
     // the cell data, from the modules that produce it
-    CellFields cells(model ? model->n_tets : heat->tet_nodes.size() / 4,
+    CellFields cells(model ? model->n_tets : heat->corner_nodes().size() / 4,
                      t_first,
                      t_end);
     if (model && solver)

@@ -14,6 +14,7 @@
 #include <fdem/discretization/partition.h>
 #include <fdem/thermal/parameters.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -258,26 +259,58 @@ namespace fdem
 
     double        time = 0;
     unsigned long step = 0;
-    /// Nodal temperatures, indexed by the DoFs of FE_SimplexP(1) (on a
-    /// part: by the local node, whose number is node_number).
-    std::vector<double> temperature;
-    /// On a part of the mesh: the number of each local node, increasing:
-    /// its DoF in the whole mesh on one process (empty otherwise: the node
-    /// is its DoF). deal.II's DoFs of the part's handler differ.
-    std::vector<std::uint64_t> node_number;
-    /// The initial temperature field, before boundary values were imposed.
-    std::vector<double> initial_condition;
-    /// DoF of vertex v of tet t: tet_nodes[4 t + v].
-    std::vector<std::uint32_t> tet_nodes;
-    /// Node positions (3 per node).
-    std::vector<double> node_position;
 
+    /// The nodal temperatures, by the part's local node (node_numbers():
+    /// their numbers in the whole mesh).
+    const std::vector<double> &
+    temperatures() const
+    {
+      return temperature;
+    }
+    /// The initial temperature field, before boundary values were imposed.
+    const std::vector<double> &
+    initial_temperatures() const
+    {
+      return initial_condition;
+    }
+    /// The node of each tet corner: corner_nodes()[4 t + v].
+    const std::vector<std::uint32_t> &
+    corner_nodes() const
+    {
+      return tet_nodes;
+    }
+    /// The nodes' positions (3 per node).
+    const std::vector<double> &
+    node_positions() const
+    {
+      return node_position;
+    }
+    /// Set every node to @p T (a test's or a stage's uniform field; the
+    /// heat counters are not touched).
+    void
+    set_uniform_temperature(const double T)
+    {
+      std::fill(temperature.begin(), temperature.end(), T);
+    }
     /// The temperature at corner @p c = 4 t + v of tet t (its node's).
     double
     corner_temperature(const unsigned int c) const
     {
       return temperature[tet_nodes[c]];
     }
+
+  private:
+    /// Nodal temperatures, indexed by the part's local node (node_number).
+    std::vector<double> temperature;
+    /// The number of each local node, increasing: its DoF in the whole mesh
+    /// on one process. deal.II's DoFs of the part's handler differ.
+    std::vector<std::uint64_t> node_number;
+    /// The initial temperature field, before boundary values were imposed.
+    std::vector<double> initial_condition;
+    /// node of vertex v of tet t: tet_nodes[4 t + v]
+    std::vector<std::uint32_t> tet_nodes;
+    /// node positions (3 per node)
+    std::vector<double> node_position;
 
   private:
     struct Face
