@@ -73,6 +73,8 @@ namespace fdem
     for (const auto &c : constrained)
       constraints.push_back(
         {c.first.first, static_cast<std::uint8_t>(c.first.second), c.second});
+    face_work.assign(loaded_faces.size(), 0.);
+    constraint_work.assign(constraints.size(), 0.);
     // every function finite where it acts, from t = 0
     const std::string bad = non_finite_function(model, 0);
     if (!bad.empty())
@@ -225,11 +227,9 @@ namespace fdem
       }
   }
 
-  void
-  BoundaryConditions::synchronize(const Partition &partition)
+  double
+  BoundaryConditions::work(const Partition &partition) const
   {
-    face_work.resize(loaded_faces.size(), 0.);
-    constraint_work.resize(constraints.size(), 0.);
     // each process's own faces and constraints follow each other in the
     // whole mesh's lists (by tet, by node), in process order, so the own
     // items of all processes in process order are the whole lists
@@ -240,20 +240,10 @@ namespace fdem
     for (unsigned int k = 0; k < constraints.size(); ++k)
       if (partition.owns_node(constraints[k].node))
         nodes.push_back(constraint_work[k]);
-    all_face_work       = partition.all_gather(faces);
-    all_constraint_work = partition.all_gather(nodes);
-    gathered            = true;
-  }
-
-  double
-  BoundaryConditions::work() const
-  {
-    const auto &fw = gathered ? all_face_work : face_work;
-    const auto &cw = gathered ? all_constraint_work : constraint_work;
-    double      w  = 0;
-    for (const double x : fw)
+    double w = 0;
+    for (const double x : partition.all_gather(faces))
       w += x;
-    for (const double x : cw)
+    for (const double x : partition.all_gather(nodes))
       w += x;
     return w;
   }
@@ -272,7 +262,7 @@ namespace fdem
       if (partition.owns_node(constraints[k].node))
         own_constraints.push_back(k);
     // the whole lists are the processes' own items in process order
-    // (synchronize())
+    // (work())
     const auto piece = [&](const std::vector<std::uint32_t> &own,
                            const std::size_t                 n) {
       const auto [first, total] = partition.offset_and_total(own.size());
@@ -289,11 +279,6 @@ namespace fdem
            constraint_work,
            piece(own_constraints, constraint_work.size()),
            1);
-    if (c.reading())
-      {
-        all_face_work       = face_work;
-        all_constraint_work = constraint_work;
-      }
   }
 
 } // namespace fdem

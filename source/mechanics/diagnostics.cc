@@ -59,9 +59,9 @@ namespace fdem
   void
   ExplicitSolver::cell_fields(CellFields &fields) const
   {
-    unsigned int k = fields.n_tets; // (the first field's number, below)
+    const unsigned int k = fields.values.size(); // the first of the seven
     for (const auto &name : stress_component_names(""))
-      k = std::min(k, fields.add(name));
+      fields.add(name);
     const unsigned int material = fields.add("material_id"),
                        damage   = fields.add("joint_damage"),
                        grain =
@@ -117,38 +117,36 @@ namespace fdem
           weight[r] += V;
         }
     };
-    {
-        if (!stress_halo)
-          stress_halo = std::make_unique<Partition::Halo>(P.vertex_halo(9, 17));
-        std::vector<std::pair<std::uint32_t, Mat3>> others;
-        stress_halo->start(
-          [this](const unsigned int t, double *p) {
-            const Mat3 S = stress(t);
-            std::copy(S.begin(), S.end(), p);
-          },
-          "the recovered stress");
-        stress_halo->finish(
-          [&others](const unsigned int t, const double *p) {
-            Mat3 S;
-            std::copy_n(p, 9, S.begin());
-            others.emplace_back(t, S);
-          },
-          "the recovered stress");
-        std::sort(others.begin(),
-                  others.end(),
-                  [](const auto &a, const auto &b) {
-                    return a.first < b.first;
-                  });
-        // in tet order: the others' below this process's range, its own,
-        // the others' above
-        auto g = others.begin();
-        for (; g != others.end() && g->first < P.tet_begin; ++g)
-          add(g->first, g->second);
-        for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
-          add(t, stress(t));
-        for (; g != others.end(); ++g)
-          add(g->first, g->second);
-      }
+    if (!stress_halo)
+      stress_halo = std::make_unique<Partition::Halo>(P.vertex_halo(9, 17));
+    std::vector<std::pair<std::uint32_t, Mat3>> others;
+    stress_halo->start(
+      [this](const unsigned int t, double *p) {
+        const Mat3 S = stress(t);
+        std::copy(S.begin(), S.end(), p);
+      },
+      "the recovered stress");
+    stress_halo->finish(
+      [&others](const unsigned int t, const double *p) {
+        Mat3 S;
+        std::copy_n(p, 9, S.begin());
+        others.emplace_back(t, S);
+      },
+      "the recovered stress");
+    std::sort(others.begin(),
+              others.end(),
+              [](const auto &a, const auto &b) {
+                return a.first < b.first;
+              });
+    // in tet order: the others' below this process's range, its own,
+    // the others' above
+    auto g = others.begin();
+    for (; g != others.end() && g->first < P.tet_begin; ++g)
+      add(g->first, g->second);
+    for (unsigned int t = P.tet_begin; t < P.tet_end; ++t)
+      add(t, stress(t));
+    for (; g != others.end(); ++g)
+      add(g->first, g->second);
     std::vector<Mat3>  out(model.n_nodes, Mat3{{0, 0, 0, 0, 0, 0, 0, 0, 0}});
     for (unsigned int n = P.node_begin(); n < P.node_end(); ++n)
       for (unsigned int k = 0; k < 9; ++k)
@@ -299,8 +297,7 @@ namespace fdem
         e.joint_dissipated += o[4];
         e.thermal_work += o[8];
       }
-    bcs->synchronize(P); // (nothing on one process)
-    e.boundary_work = bcs->work();
+    e.boundary_work = bcs->work(P);
     if (contact_solver)
       {
         const auto t = contact_solver->totals(&v[k_mech], K);

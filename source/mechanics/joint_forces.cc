@@ -380,7 +380,7 @@ namespace fdem
     const double *const x         = model.x.data();
     const int           n_threads = omp_get_max_threads();
     const bool          all       = !P.distributed();
-    const int           nj        = all ? model.n_joints : P.joints.size();
+    const int           nj        = P.n_computed_joints();
     const auto         *jlist     = P.joints.data();
     thread_events.resize(n_threads);
 #pragma omp parallel

@@ -54,6 +54,19 @@ namespace fdem
       return kinds;
     }
 
+    namespace
+    {
+      /// The kinds' names, in the order of BoundaryType.
+      std::vector<const char *>
+      boundary_kind_names()
+      {
+        std::vector<const char *> names;
+        for (const auto &k : boundary_kinds())
+          names.push_back(k.name);
+        return names;
+      }
+    } // namespace
+
     const BoundaryKind &
     boundary_kind(const BoundaryType type)
     {
@@ -450,10 +463,9 @@ namespace fdem
     void
     Boundary::declare_parameters(ParameterHandler &prm)
     {
-      std::string names, help;
+      std::string help;
       for (const auto &k : boundary_kinds())
         {
-          names += (names.empty() ? "" : "|") + std::string(k.name);
           if (k.type != BoundaryType::none)
             help += (help.empty() ? "" : "; ") + std::string(k.name) + ": " +
                     k.help;
@@ -465,7 +477,8 @@ namespace fdem
                         "condition applies to; -1 leaves the slot unused.");
       prm.declare_entry("type",
                         "none",
-                        Patterns::Selection(names),
+                        Patterns::Selection(
+                          selection_names(boundary_kind_names())),
                         help + ".");
       prm.declare_entry("components",
                         "x, y, z",
@@ -483,10 +496,7 @@ namespace fdem
     Boundary::parse_parameters(ParameterHandler &prm)
     {
       boundary_id = prm.get_integer("boundary id");
-      type = boundary_kinds().front().type;
-      for (const auto &k : boundary_kinds())
-        if (prm.get("type") == k.name)
-          type = k.type;
+      type = to_enum<BoundaryType>(prm.get("type"), boundary_kind_names());
       components  = {{false, false, false}};
       for (const auto &c :
            dealii::Utilities::split_string_list(prm.get("components"), ','))

@@ -45,23 +45,24 @@ namespace fdem
 
     /// The index of @p value in @p names (the entry was checked against a
     /// Patterns::Selection of these names when it was read).
-    template <typename Enum, std::size_t N>
+    /// (@p names: a std::array or std::vector of const char *)
+    template <typename Enum, typename Names>
     Enum
-    to_enum(const std::string &value, const std::array<const char *, N> &names)
+    to_enum(const std::string &value, const Names &names)
     {
-      for (std::size_t i = 0; i < N; ++i)
+      for (std::size_t i = 0; i < names.size(); ++i)
         if (value == names[i])
           return static_cast<Enum>(i);
       throw InputError("Unknown selection '" + value + "'.");
     }
 
     /// The names of a selection as Patterns::Selection wants them: "a|b|c".
-    template <std::size_t N>
+    template <typename Names>
     std::string
-    selection_names(const std::array<const char *, N> &names)
+    selection_names(const Names &names)
     {
       std::string s;
-      for (std::size_t i = 0; i < N; ++i)
+      for (std::size_t i = 0; i < names.size(); ++i)
         s += (i > 0 ? "|" : "") + std::string(names[i]);
       return s;
     }

@@ -53,11 +53,6 @@ namespace fdem
                       const double    *mass,
                       const Partition &partition);
 
-    /// Gather the work of every process's faces and constraints
-    /// (collective).
-    void
-    synchronize(const Partition &partition);
-
     /// The parameter of a boundary function that is NaN or infinite at
     /// @p time where it acts ("" if none): for the message of an unstable
     /// run.
@@ -65,13 +60,13 @@ namespace fdem
     non_finite_function(const FDEMModel &model, double time) const;
 
     /// Work of the prescribed motions and loads so far (J): the work of
-    /// each loaded face and each constraint, summed in their order (at the
-    /// last synchronize()).
+    /// each loaded face and each constraint, summed in their order over
+    /// the whole mesh, each item's from its owner (collective).
     double
-    work() const;
+    work(const Partition &partition) const;
 
-    /// Save or restore the work done so far (after synchronize(), or in a
-    /// checkpoint in pieces each process its own items of @p partition).
+    /// Save or restore the work done so far, each process its own items of
+    /// @p partition at their places in the whole lists.
     void
     state(Checkpoint &c, const Partition &partition);
 
@@ -97,11 +92,9 @@ namespace fdem
     std::vector<std::unique_ptr<TimeFunction>> bc_function;
     std::vector<Constraint>                    constraints;
     std::vector<LoadedFace>                    loaded_faces;
-    /// the work of each loaded face and constraint so far (of this
-    /// process's ones), and of all processes' at the last synchronize()
+    /// the work of each loaded face and constraint so far (this process's
+    /// own items count; a checkpoint read fills the others with stale values)
     std::vector<double> face_work, constraint_work;
-    std::vector<double> all_face_work, all_constraint_work;
-    bool                gathered = false;
     /// values of the spatially uniform boundary functions in this step
     std::vector<std::array<double, 3>> uniform_values;
   };
